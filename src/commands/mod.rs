@@ -17,3 +17,4 @@ pub mod exo;
 pub mod motion;
 pub mod c3d;
 pub mod mechanism;
+pub mod paper_report;

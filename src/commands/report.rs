@@ -196,6 +196,90 @@ pub fn write_group_rms(study: &Study, summary: &Summary) -> anyhow::Result<Optio
     Ok(Some(md))
 }
 
+/// The mechanism comparison of every job that ran the `mechanism` stage
+/// (seed paper 001, sections 3.2–3.4), as `mechanisms.csv` and
+/// `mechanisms.md`. Returns the Markdown table, or `None` without such jobs.
+pub fn write_mechanisms(study: &Study, summary: &Summary) -> anyhow::Result<Option<String>> {
+    let col = |name: &str| summary.header.iter().position(|h| h == name);
+    let Some(fx) = col("mech_exo_frechet_mm") else { return Ok(None) };
+    let get = |r: &[String], name: &str| col(name).and_then(|j| r[j].parse::<f64>().ok());
+    let peak = |r: &[String], prefix: &str| {
+        summary
+            .header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| h.starts_with(prefix))
+            .filter_map(|(j, h)| r[j].parse::<f64>().ok().map(|v| (h[prefix.len()..].to_string(), v)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+    };
+    let threshold = study.spec.mechanism.as_ref().map(|m| m.threshold_nm).unwrap_or(40.0);
+    let mut csv = String::from("job,exo_max_peak_nm,exo_max_peak_joint,ee_max_peak_nm,ee_max_peak_joint,exo_joints_over_threshold,ee_joints_over_threshold,exo_frechet_mm,ee_frechet_mm,exo_r2_pooled,ee_r2_pooled,gh_excursion_mm,ee_max_hand_force_n\n");
+    let mut md = format!(
+        "| job | exoskeleton largest peak (N·m) | end-effector largest peak (N·m) | joints > {threshold} N·m exo / end-effector | Fréchet exo / end-effector (mm) | R² exo / end-effector | glenohumeral excursion (mm) | largest hand force (N) |\n|---|---|---|---|---|---|---|---|\n"
+    );
+    let mut any = false;
+    for r in summary.rows.iter().filter(|r| r[3].starts_with("ok") && r[fx].parse::<f64>().is_ok()) {
+        any = true;
+        let (px, pe) = (peak(r, "mech_exo_peak_abs_nm_"), peak(r, "mech_ee_peak_abs_nm_"));
+        let v = |n: &str| get(r, n).map(|x| format!("{x}")).unwrap_or_default();
+        let pk = |p: &Option<(String, f64)>| p.as_ref().map(|(c, x)| (format!("{x}"), c.clone())).unwrap_or_default();
+        let ((pxv, pxc), (pev, pec)) = (pk(&px), pk(&pe));
+        let _ = writeln!(
+            csv,
+            "{},{pxv},{pxc},{pev},{pec},{},{},{},{},{},{},{},{}",
+            r[0],
+            v("mech_exo_joints_over_threshold"),
+            v("mech_ee_joints_over_threshold"),
+            v("mech_exo_frechet_mm"),
+            v("mech_ee_frechet_mm"),
+            v("mech_exo_r2_pooled"),
+            v("mech_ee_r2_pooled"),
+            v("mech_gh_excursion_mm"),
+            v("mech_ee_max_hand_force_n")
+        );
+        let f = |n: &str, d: usize| get(r, n).map(|x| format!("{x:.d$}")).unwrap_or_default();
+        let pm = |p: &Option<(String, f64)>| p.as_ref().map(|(c, x)| format!("{x:.2} ({c})")).unwrap_or_default();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} / {} | {} / {} | {} / {} | {} | {} |",
+            r[0],
+            pm(&px),
+            pm(&pe),
+            f("mech_exo_joints_over_threshold", 0),
+            f("mech_ee_joints_over_threshold", 0),
+            f("mech_exo_frechet_mm", 2),
+            f("mech_ee_frechet_mm", 2),
+            f("mech_exo_r2_pooled", 5),
+            f("mech_ee_r2_pooled", 5),
+            f("mech_gh_excursion_mm", 1),
+            f("mech_ee_max_hand_force_n", 1)
+        );
+    }
+    if !any {
+        return Ok(None);
+    }
+    sinew_io::write_atomic(&study.output_root.join("mechanisms.csv"), csv.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join("mechanisms.md"), md.as_bytes())?;
+    Ok(Some(md))
+}
+
+fn md_table_html(h: &mut String, md: &str) {
+    h.push_str("<table>");
+    for (i, line) in md.lines().filter(|l| l.starts_with('|')).enumerate() {
+        if i == 1 {
+            continue;
+        }
+        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
+        let tag = if i == 0 { "th" } else { "td" };
+        h.push_str("<tr>");
+        for c in cells {
+            let _ = write!(h, "<{tag}>{}</{tag}>", esc(c.trim_matches('*')));
+        }
+        h.push_str("</tr>");
+    }
+    h.push_str("</table>");
+}
+
 /// Write `report.html` for the study; returns its path.
 pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary) -> anyhow::Result<PathBuf> {
     let mut by_trial: BTreeMap<&str, Vec<&JobOutcome>> = BTreeMap::new();
@@ -235,7 +319,7 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
                 continue;
             }
             let _ = write!(h, "<h3>{}</h3>", esc(&o.job.name));
-            for kind in ["angles", "moments", "muscle_forces"] {
+            for kind in ["angles", "moments", "muscle_forces", "mechanism_torques", "mechanism_paths"] {
                 let f = format!("{}_{kind}.png", o.job.trial);
                 if o.dir.join(&f).exists() {
                     let _ = write!(h, "<p><img src=\"{}/{f}\" alt=\"{kind}\"></p>", esc(&o.job.name));
@@ -244,20 +328,18 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
         }
     }
     if let Some(md) = write_group_rms(study, summary)? {
-        let _ = write!(h, "<h2>Muscle-group RMS forces, jobs ranked by engagement</h2><p><a href=\"group_rms.csv\">group_rms.csv</a></p><table>");
-        for (i, line) in md.lines().enumerate() {
-            if i == 1 {
-                continue;
-            }
-            let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
-            let tag = if i == 0 { "th" } else { "td" };
-            h.push_str("<tr>");
-            for c in cells {
-                let _ = write!(h, "<{tag}>{}</{tag}>", esc(c));
-            }
-            h.push_str("</tr>");
-        }
-        h.push_str("</table>");
+        let _ = write!(h, "<h2>Muscle-group RMS forces, jobs ranked by engagement</h2><p><a href=\"group_rms.csv\">group_rms.csv</a></p>");
+        md_table_html(&mut h, &md);
+    }
+    if let Some(md) = write_mechanisms(study, summary)? {
+        let _ = write!(h, "<h2>Exoskeleton vs end-effector</h2><p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms.csv\">mechanisms.csv</a></p>");
+        md_table_html(&mut h, &md);
+    }
+    if study.spec.reports.iter().any(|r| r == "paper001") {
+        crate::commands::paper_report::write(study, summary)?;
+        let (_, md) = crate::commands::paper_report::vs_study(summary);
+        let _ = write!(h, "<h2>Seed paper 001: claims beside this study</h2><p><a href=\"paper001_vs_study.md\">paper001_vs_study.md</a>, the paper's tables recomputed: <a href=\"paper001_tables.md\">paper001_tables.md</a></p>");
+        md_table_html(&mut h, &md);
     }
     let _ = write!(h, "<h2>Summary</h2><p><a href=\"summary.csv\">summary.csv</a></p><table><tr>");
     for c in &summary.header {

@@ -247,8 +247,54 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         }
         result.stages.push(rec);
     }
+    // ---- mechanisms (seed paper 001) --------------------------------------
+    if job.stages.contains(&Stage::Mechanism) {
+        let t = Instant::now();
+        let opts = mechanism_options(&job.mechanism, prep.clone())?;
+        let c = sinew_rehab::compare(&base, &coords, &opts).context("mechanism comparison")?;
+        super::mechanism::write_outputs(&c, out, stem)?;
+        let mut rec = StageRecord { stage: "mechanism".into(), frames: c.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
+        rec.warnings.extend(c.notes.iter().cloned());
+        for p in c.peaks() {
+            result.summary.insert(format!("mech_exo_peak_abs_nm_{}", p.coordinate), p.exoskeleton_nm);
+            result.summary.insert(format!("mech_ee_peak_abs_nm_{}", p.coordinate), p.end_effector_nm);
+        }
+        let (over_x, over_e) = c.over_threshold();
+        result.summary.insert("mech_exo_joints_over_threshold".into(), over_x.len() as f64);
+        result.summary.insert("mech_ee_joints_over_threshold".into(), over_e.len() as f64);
+        result.summary.insert("mech_exo_frechet_mm".into(), 1e3 * c.exoskeleton_fit.frechet_m);
+        result.summary.insert("mech_ee_frechet_mm".into(), 1e3 * c.end_effector_fit.frechet_m);
+        if let (Some(a), Some(b)) = (&c.exoskeleton_fit.r2, &c.end_effector_fit.r2) {
+            result.summary.insert("mech_exo_r2_pooled".into(), a.pooled);
+            result.summary.insert("mech_ee_r2_pooled".into(), b.pooled);
+        }
+        result.summary.insert("mech_gh_excursion_mm".into(), 1e3 * c.gh_excursion_m());
+        result.summary.insert("mech_ee_max_hand_force_n".into(), c.max_hand_force_n());
+        rec.stats.insert("exo_frechet_m".into(), c.exoskeleton_fit.frechet_m);
+        rec.stats.insert("ee_frechet_m".into(), c.end_effector_fit.frechet_m);
+        result.stages.push(rec);
+    }
     crate::commands::report::write_job_plots(&base, out, stem)?;
     Ok(result)
+}
+
+/// The study's `[mechanism]` settings as `sinew_rehab` options.
+pub fn mechanism_options(m: &sinew_pipeline::study::MechanismSpec, prep: sinew_id::preprocess::PrepOptions) -> anyhow::Result<sinew_rehab::MechanismOptions> {
+    Ok(sinew_rehab::MechanismOptions {
+        hand_body: m.hand_body.clone(),
+        hand_point_m: m.hand_point_m.map(nalgebra::Vector3::from),
+        upper_arm_body: m.upper_arm_body.clone(),
+        forearm_body: m.forearm_body.clone(),
+        link_area_m2: m.link_area_m2,
+        threshold_nm: m.threshold_nm,
+        prep,
+        exo_shoulder: super::mechanism::parse_shoulder(&m.exo_shoulder)?,
+        exo_shoulder_offset_m: nalgebra::Vector3::from(m.exo_shoulder_offset_m),
+        cuff_stiffness_n_per_m: m.cuff_stiffness_n_per_m,
+        end_effector_planar: m.end_effector != "spatial",
+        hand_force_damping_m: m.hand_force_damping_m,
+        ..Default::default()
+    })
 }
 
 /// RMS over time of each column.

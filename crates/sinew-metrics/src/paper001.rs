@@ -122,6 +122,17 @@ pub mod claims {
     /// Abstract, §4.1, §5: exoskeleton R² ≥ 0.9975, end-effector ≥ 0.9910.
     pub const R2_EXO_MIN: f64 = 0.9975;
     pub const R2_END_MIN: f64 = 0.9910;
+    /// §3.4: end-effector wrist and elbow torques "> 40 Nm at their peaks"
+    /// in flexion/extension, and the wrist "still > 40 Nm" in horizontal
+    /// adduction/abduction.
+    pub const END_DISTAL_TORQUE_MIN_NM: f64 = 40.0;
+    /// §3.4: exoskeleton joint torques "strictly < 40 Nm" in
+    /// flexion/extension and "< 30 Nm" in horizontal adduction/abduction.
+    pub const EXO_TORQUE_MAX_FE_NM: f64 = 40.0;
+    pub const EXO_TORQUE_MAX_HAA_NM: f64 = 30.0;
+    /// §3.1: the two movements selected for the mechanism study (highest
+    /// upper-arm engagement with full participation).
+    pub const SELECTED_MOVEMENTS: [&str; 2] = ["horizontal adduction/abduction", "flexion/extension"];
 }
 
 /// Table 8's printed RMS row. The extracted text reads

@@ -80,6 +80,15 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             out.push(err(p, "the file does not exist".into()));
         }
     }
+    if let (true, Some(m)) = (job.stages.contains(&Stage::Mechanism), &model) {
+        let mech = &job.mechanism;
+        for (key, b) in [("hand_body", &mech.hand_body), ("upper_arm_body", &mech.upper_arm_body), ("forearm_body", &mech.forearm_body)] {
+            if m.body_index(b).is_none() {
+                let names: Vec<&str> = m.bodies.iter().map(|x| x.name.as_str()).collect();
+                out.push(err(&job.model.file, format!("[mechanism] {key} = '{b}' is not a body of the model (bodies: {})", names.join(", "))));
+            }
+        }
+    }
     out.extend(check_time_overlap(&ranges, job.time));
     if let (Some(rate), true) = (marker_rate, job.lowpass_hz > 0.0) {
         let f = job.markers.clone().or(job.coordinates.clone()).unwrap_or_default();

@@ -105,6 +105,96 @@ pub enum Stage {
     Ik,
     Id,
     So,
+    /// Seed paper 001's exoskeleton vs end-effector comparison on the
+    /// job's coordinates (settings in the study's `[mechanism]` table).
+    Mechanism,
+}
+
+/// `[mechanism]`: settings of the exoskeleton vs end-effector comparison
+/// (see `sinew-rehab`). Every field is optional.
+///
+/// ```toml
+/// [mechanism]
+/// hand_body = "hand"                 # traction and trajectory body
+/// # hand_point_m = [0.0, -0.07, 0.01] # default: the hand's centre of mass
+/// upper_arm_body = "humerus"
+/// forearm_body = "radius"
+/// link_area_m2 = 1.445e-4            # aluminium tube, 25 x 2 mm
+/// threshold_nm = 40.0
+/// exo_shoulder = "start"             # start | mean | follow
+/// exo_shoulder_offset_m = [0.0, 0.0, 0.0]
+/// # cuff_stiffness_n_per_m = 2000.0
+/// end_effector = "planar"            # planar | spatial
+/// hand_force_damping_m = 0.01
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanismSpec {
+    #[serde(default = "default_hand")]
+    pub hand_body: String,
+    #[serde(default)]
+    pub hand_point_m: Option<[f64; 3]>,
+    #[serde(default = "default_upper_arm")]
+    pub upper_arm_body: String,
+    #[serde(default = "default_forearm")]
+    pub forearm_body: String,
+    #[serde(default = "default_link_area")]
+    pub link_area_m2: f64,
+    #[serde(default = "default_threshold")]
+    pub threshold_nm: f64,
+    #[serde(default = "default_exo_shoulder")]
+    pub exo_shoulder: String,
+    #[serde(default)]
+    pub exo_shoulder_offset_m: [f64; 3],
+    #[serde(default)]
+    pub cuff_stiffness_n_per_m: Option<f64>,
+    #[serde(default = "default_end_effector")]
+    pub end_effector: String,
+    #[serde(default = "default_damping")]
+    pub hand_force_damping_m: f64,
+}
+
+fn default_hand() -> String {
+    "hand".into()
+}
+fn default_upper_arm() -> String {
+    "humerus".into()
+}
+fn default_forearm() -> String {
+    "radius".into()
+}
+fn default_link_area() -> f64 {
+    1.445e-4
+}
+fn default_threshold() -> f64 {
+    40.0
+}
+fn default_exo_shoulder() -> String {
+    "start".into()
+}
+fn default_end_effector() -> String {
+    "planar".into()
+}
+fn default_damping() -> f64 {
+    0.01
+}
+
+impl Default for MechanismSpec {
+    fn default() -> Self {
+        toml::from_str("").expect("every field has a default")
+    }
+}
+
+impl MechanismSpec {
+    fn validate(&self) -> Result<(), String> {
+        if !["start", "mean", "follow"].contains(&self.exo_shoulder.as_str()) {
+            return Err(format!("[mechanism] exo_shoulder = '{}': expected \"start\", \"mean\" or \"follow\"", self.exo_shoulder));
+        }
+        if !["planar", "spatial"].contains(&self.end_effector.as_str()) {
+            return Err(format!("[mechanism] end_effector = '{}': expected \"planar\" or \"spatial\"", self.end_effector));
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -146,6 +236,14 @@ pub struct StudySpec {
     pub trials: Vec<TrialSpec>,
     #[serde(default)]
     pub muscle_groups: BTreeMap<String, Vec<String>>,
+    /// Settings of the `mechanism` stage.
+    #[serde(default)]
+    pub mechanism: Option<MechanismSpec>,
+    /// Study-level reports to write besides the summary, e.g.
+    /// `["paper001"]`: seed paper 001's tables recomputed, and its claims set
+    /// beside this study's numbers.
+    #[serde(default)]
+    pub reports: Vec<String>,
 }
 
 /// One unit of work: a trial under one condition, with every path resolved.
@@ -167,6 +265,9 @@ pub struct Job {
     pub time: Option<[f64; 2]>,
     pub fill_gaps_frames: usize,
     pub muscle_groups: BTreeMap<String, Vec<String>>,
+    /// Settings of the `mechanism` stage (defaults when the study has no
+    /// `[mechanism]` table).
+    pub mechanism: MechanismSpec,
 }
 
 impl Job {
@@ -205,6 +306,14 @@ impl Study {
         let rel = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
         if spec.name.trim().is_empty() || spec.name.contains(['/', '\\']) {
             return Err(err(format!("study name '{}' must be a plain, non-empty folder name", spec.name)));
+        }
+        if let Some(m) = &spec.mechanism {
+            m.validate().map_err(err)?;
+        }
+        for r in &spec.reports {
+            if r != "paper001" {
+                return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"paper001\")")));
+            }
         }
         let output_root = rel(spec.output_dir.as_deref().unwrap_or(Path::new("outputs"))).join(&spec.name);
         let mut jobs = Vec::new();
@@ -251,6 +360,7 @@ impl Study {
                     time: t.time.or(spec.defaults.time),
                     fill_gaps_frames: spec.defaults.fill_gaps_frames,
                     muscle_groups: spec.muscle_groups.clone(),
+                    mechanism: spec.mechanism.clone().unwrap_or_default(),
                 });
             }
         }
@@ -309,6 +419,21 @@ markers = "r.trc"
         assert!(e.to_string().contains("model 'arm'"), "{e}");
         let e = Study::parse(&STUDY.replace("mass_kg", "mass"), Path::new("s.toml")).unwrap_err();
         assert!(e.to_string().contains("s.toml"), "{e}");
+    }
+
+    #[test]
+    fn mechanism_settings() {
+        let s = Study::parse(STUDY, Path::new("s.toml")).unwrap();
+        assert_eq!(s.jobs[0].mechanism, MechanismSpec::default());
+        assert_eq!(s.jobs[0].mechanism.threshold_nm, 40.0);
+        let t = format!("{STUDY}\n[mechanism]\nexo_shoulder = \"follow\"\nthreshold_nm = 30.0\n");
+        let s = Study::parse(&t, Path::new("s.toml")).unwrap();
+        assert_eq!(s.jobs[2].mechanism.exo_shoulder, "follow");
+        assert_eq!(s.jobs[2].mechanism.threshold_nm, 30.0);
+        let e = Study::parse(&format!("{STUDY}\n[mechanism]\nexo_shoulder = \"floating\"\n"), Path::new("s.toml")).unwrap_err();
+        assert!(e.to_string().contains("exo_shoulder = 'floating'"), "{e}");
+        let e = Study::parse(&format!("reports = [\"paper9\"]\n{STUDY}"), Path::new("s.toml")).unwrap_err();
+        assert!(e.to_string().contains("paper9"), "{e}");
     }
 
     #[test]

@@ -1,0 +1,215 @@
+//! Identities of the mechanism comparison on the project's arm model and a
+//! Brunnstrom movement (models/das3_simplified.osim, motions/brunnstrom/).
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3xX, Vector3};
+use sinew_id::preprocess::PrepOptions;
+use sinew_model::jacobian::{fold_couplers, point_jacobian};
+use sinew_model::{Model, Workspace};
+use sinew_rehab::end_effector::hand_force;
+use sinew_rehab::exoskeleton::ShoulderCentre;
+use sinew_rehab::{compare, MechanismOptions};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn das3() -> Model {
+    sinew_io::osim::load(&root().join("models/das3_simplified.osim")).unwrap()
+}
+
+fn movement(name: &str) -> sinew_io::storage::StorageTable {
+    sinew_io::storage::read(&root().join(format!("motions/brunnstrom/{name}.mot"))).unwrap()
+}
+
+fn opts() -> MechanismOptions {
+    MechanismOptions { prep: PrepOptions { lowpass_hz: Some(6.0), ..Default::default() }, ..Default::default() }
+}
+
+const INDEPENDENT: [&str; 7] = ["plane_elv", "shoulder_elv", "axial_rot", "elbow_flexion", "pro_sup", "wrist_flex", "wrist_dev"];
+
+/// Virtual work: the generalised force of a hand force F is Jᵀ F, the
+/// derivative of F·p(q) along each independent coordinate with the rhythm
+/// couplers applied (central differences, h = 1e-6).
+#[test]
+fn jt_f_is_the_virtual_work_of_the_hand_force() {
+    let m = das3();
+    let hand = m.body_index("hand").unwrap();
+    let pt = Vector3::new(0.0, -0.05, 0.01);
+    let force = Vector3::new(3.0, -7.0, 2.0);
+    let mut q = m.default_q();
+    for (name, v) in INDEPENDENT.iter().zip([0.4, 0.7, -0.2, 1.1, 0.3, 0.2, -0.1]) {
+        q[m.coordinate_index(name).unwrap()] = v;
+    }
+    m.apply_couplers(&mut q);
+    let mut ws = Workspace::new(&m);
+    ws.forward_kinematics(&m, &q).unwrap();
+    let mut jac = Matrix3xX::zeros(m.nq());
+    let pg = ws.point_in_ground(hand, &pt);
+    point_jacobian(&m, &ws, hand, &pg, &mut jac);
+    fold_couplers(&m, &q, &mut jac);
+    let h = 1e-6;
+    for name in INDEPENDENT {
+        let c = m.coordinate_index(name).unwrap();
+        let mut work = [0.0; 2];
+        for (s, w) in [1.0, -1.0].iter().zip(work.iter_mut()) {
+            let mut qq = q.clone();
+            qq[c] += s * h;
+            m.apply_couplers(&mut qq);
+            ws.forward_kinematics(&m, &qq).unwrap();
+            *w = force.dot(&ws.point_in_ground(hand, &pt));
+        }
+        let fd = (work[0] - work[1]) / (2.0 * h);
+        let jt = jac.column(c).dot(&force);
+        assert!((fd - jt).abs() < 1e-7, "{name}: Jᵀ F {jt} vs finite difference {fd}");
+    }
+}
+
+/// A demand that is exactly a hand force (τ = Jᵀ F₀) gives back F₀.
+#[test]
+fn hand_force_recovers_an_exact_demand() {
+    let m = das3();
+    let hand = m.body_index("hand").unwrap();
+    let mut q = m.default_q();
+    q[m.coordinate_index("shoulder_elv").unwrap()] = 0.5;
+    q[m.coordinate_index("elbow_flexion").unwrap()] = 1.0;
+    m.apply_couplers(&mut q);
+    let mut ws = Workspace::new(&m);
+    ws.forward_kinematics(&m, &q).unwrap();
+    let mut jac = Matrix3xX::zeros(m.nq());
+    let pg = ws.point_in_ground(hand, &Vector3::zeros());
+    point_jacobian(&m, &ws, hand, &pg, &mut jac);
+    fold_couplers(&m, &q, &mut jac);
+    let cols: Vec<usize> = INDEPENDENT.iter().map(|n| m.coordinate_index(n).unwrap()).collect();
+    let f0 = Vector3::new(-4.0, 12.0, 5.0);
+    let tau: Vec<f64> = cols.iter().map(|&c| jac.column(c).dot(&f0)).collect();
+    let f = hand_force(&jac, &cols, &tau, 0.0);
+    assert!((f - f0).norm() < 1e-9, "{f} vs {f0}");
+}
+
+/// Folding conserves power: with q̇_d = g q̇_i for every coupled coordinate,
+/// Σ_i τ̃_i q̇_i over the independent coordinates equals Σ_j τ_j q̇_j over all.
+#[test]
+fn folding_conserves_power() {
+    let m = das3();
+    let mut q = m.default_q();
+    for (name, v) in INDEPENDENT.iter().zip([0.3, 1.2, 0.1, 0.8, -0.4, 0.2, 0.05]) {
+        q[m.coordinate_index(name).unwrap()] = v;
+    }
+    m.apply_couplers(&mut q);
+    let all: Vec<usize> = (0..m.nq()).collect();
+    let tau: Vec<f64> = all.iter().map(|&j| 1.0 + 0.37 * j as f64 - 0.05 * (j * j) as f64).collect();
+    let (indep, folded) = sinew_rehab::fold::fold_generalised_forces(&m, &all, std::slice::from_ref(&tau), std::slice::from_ref(&q));
+    assert_eq!(indep.len(), 7);
+    // Independent speeds, and the dependent ones by finite differences of the couplers.
+    let qd_ind: Vec<f64> = (0..indep.len()).map(|k| 0.5 - 0.2 * k as f64).collect();
+    let h = 1e-6;
+    let mut qp = q.clone();
+    let mut qm = q.clone();
+    for (k, &c) in indep.iter().enumerate() {
+        qp[c] += h * qd_ind[k];
+        qm[c] -= h * qd_ind[k];
+    }
+    m.apply_couplers(&mut qp);
+    m.apply_couplers(&mut qm);
+    let qd: Vec<f64> = (0..m.nq()).map(|j| (qp[j] - qm[j]) / (2.0 * h)).collect();
+    let p_all: f64 = tau.iter().zip(&qd).map(|(t, v)| t * v).sum();
+    let p_ind: f64 = folded[0].iter().zip(&qd_ind).map(|(t, v)| t * v).sum();
+    assert!(m.couplers.len() >= 2);
+    assert!((p_all - p_ind).abs() < 1e-8, "power {p_all} vs folded {p_ind}");
+}
+
+/// Massless links change nothing; the links' share is linear in their mass.
+#[test]
+fn zero_mass_links_change_nothing_and_torques_are_linear_in_link_mass() {
+    let m = das3();
+    let table = movement("flexion_extension");
+    let none = compare(&m, &table, &MechanismOptions { link_density_kg_m3: 0.0, ..opts() }).unwrap();
+    for (h, x) in none.human_nm.iter().zip(&none.exoskeleton_nm) {
+        for (a, b) in h.iter().zip(x) {
+            assert!((a - b).abs() < 1e-10, "massless links: {a} vs {b}");
+        }
+    }
+    // RNEA is linear in the inertial parameters, so the links' share of the
+    // exoskeleton torque doubles with their density.
+    let one = compare(&m, &table, &opts()).unwrap();
+    let two = compare(&m, &table, &MechanismOptions { link_density_kg_m3: 2.0 * opts().link_density_kg_m3, ..opts() }).unwrap();
+    let mut worst: f64 = 0.0;
+    for f in 0..one.times_s.len() {
+        for k in 0..one.coordinates.len() {
+            let d1 = one.exoskeleton_nm[f][k] - one.human_nm[f][k];
+            let d2 = two.exoskeleton_nm[f][k] - two.human_nm[f][k];
+            worst = worst.max((d2 - 2.0 * d1).abs());
+        }
+    }
+    assert!(worst < 1e-9, "link share not linear in mass: {worst}");
+    // The links do add load (aluminium tubes of ~0.1 kg each).
+    assert!(one.links.iter().all(|l| l.mass_kg > 0.05 && l.mass_kg < 0.2), "{:?}", one.links);
+    let p = one.peaks();
+    let se = p.iter().find(|j| j.coordinate == "shoulder_elv").unwrap();
+    assert!(se.exoskeleton_nm > se.human_nm, "{se:?}");
+}
+
+/// The end-effector's applied and unsupplied torques add up to the demand,
+/// and a point force at the wrist centre (the hand's origin) cannot turn the
+/// wrist.
+#[test]
+fn end_effector_split_adds_up() {
+    let m = das3();
+    let c = compare(&m, &movement("horizontal_abduction_adduction"), &MechanismOptions { hand_point_m: Some(Vector3::zeros()), ..opts() }).unwrap();
+    let wf = c.coordinates.iter().position(|n| n == "wrist_flex").unwrap();
+    for f in 0..c.times_s.len() {
+        for k in 0..c.coordinates.len() {
+            assert!((c.end_effector_nm[f][k] + c.unsupplied_nm[f][k] - c.human_nm[f][k]).abs() < 1e-12);
+        }
+        assert!(c.end_effector_nm[f][wf].abs() < 1e-12, "hand origin force turned the wrist");
+    }
+}
+
+/// Trajectory identities: a self-aligning shoulder and a spatial
+/// end-effector reproduce the hand path (Fréchet 0, R² 1); a hinge fixed at
+/// the start is off by exactly the glenohumeral excursion, which the
+/// scapulohumeral rhythm makes non-zero when the arm elevates; the planar
+/// device's end lies in its plane and its same-time error is the hand's
+/// distance from that plane.
+#[test]
+fn trajectory_identities() {
+    let m = das3();
+    let table = movement("flexion_extension");
+    let ideal = compare(&m, &table, &MechanismOptions { exo_shoulder: ShoulderCentre::Follow, end_effector_planar: false, ..opts() }).unwrap();
+    for f in [&ideal.exoskeleton_fit, &ideal.end_effector_fit] {
+        assert!(f.frechet_m < 1e-15, "{}", f.frechet_m); // p + c − c rounds
+        assert!((f.r2.as_ref().unwrap().pooled - 1.0).abs() < 1e-15);
+    }
+    let c = compare(&m, &table, &opts()).unwrap();
+    for f in 0..c.times_s.len() {
+        let d = (c.exoskeleton_end_m[f] - c.hand_m[f]).norm();
+        let e = (c.gh_centre_m[f] - c.gh_centre_m[0]).norm();
+        assert!((d - e).abs() < 1e-15, "frame {f}: exo end off by {d}, GH moved {e}");
+    }
+    assert!(c.gh_excursion_m() > 0.005, "GH excursion {}", c.gh_excursion_m());
+    // Fréchet ≤ the largest same-time distance (the diagonal coupling is admissible).
+    assert!(c.exoskeleton_fit.frechet_m <= c.exoskeleton_fit.max_distance_m + 1e-15);
+    assert!(c.exoskeleton_fit.frechet_m > 0.0);
+    let plane = c.plane.unwrap();
+    for (h, e) in c.hand_m.iter().zip(&c.end_effector_end_m) {
+        assert!(plane.distance(e).abs() < 1e-14);
+        assert!(((h - e).norm() - plane.distance(h).abs()).abs() < 1e-14);
+    }
+    // A hinge placed 10 mm off shifts the exoskeleton end by 10 mm at the start.
+    let off = compare(&m, &table, &MechanismOptions { exo_shoulder_offset_m: Vector3::new(0.0, 0.0, 0.01), ..opts() }).unwrap();
+    assert!(((off.exoskeleton_end_m[0] - off.hand_m[0]).norm() - 0.01).abs() < 1e-15);
+}
+
+#[test]
+fn bad_options_are_errors_naming_the_problem() {
+    let m = das3();
+    let table = movement("elbow_flexion");
+    let e = compare(&m, &table, &MechanismOptions { hand_body: "paw".into(), ..opts() }).unwrap_err();
+    assert!(e.to_string().contains("'paw'"), "{e}");
+    let e = compare(&m, &table, &MechanismOptions { cuff_stiffness_n_per_m: Some(-3.0), ..opts() }).unwrap_err();
+    assert!(e.to_string().contains("cuff stiffness"), "{e}");
+    let e = compare(&m, &table, &MechanismOptions { forearm_body: "hand".into(), ..opts() }).unwrap_err();
+    assert!(e.to_string().contains("'hand'"), "{e}");
+}

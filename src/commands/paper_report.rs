@@ -1,0 +1,176 @@
+//! Study-level report for seed paper 001 (`reports = ["paper001"]` in a
+//! study file): the paper's own tables recomputed from its printed data
+//! (`paper001_tables.md`, `sinew_metrics::paper001`), and each of its
+//! claims about movements and mechanisms set beside the number this study
+//! computed (`paper001_vs_study.md`). Nothing is tuned to match: a claim the
+//! study does not reproduce is marked so.
+//!
+//! Movements are found by trial name: `elbow_flexion`,
+//! `horizontal_abduction_adduction`, `vertical_abduction_adduction`,
+//! `flexion_extension` (the names of `studies/brunnstrom.toml`).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use sinew_metrics::paper001::{claims, TABLE8_PRINTED_RMS};
+use sinew_pipeline::study::Study;
+use sinew_pipeline::summary::Summary;
+
+/// (trial name, paper's label, Table 8 column prefix).
+const MOVEMENTS: [(&str, &str, &str); 4] = [
+    ("elbow_flexion", "elbow flexion", "elbow_flexion"),
+    ("horizontal_abduction_adduction", "horizontal adduction/abduction", "horizontal"),
+    ("vertical_abduction_adduction", "vertical abduction/adduction", "vertical"),
+    ("flexion_extension", "flexion/extension", "flexion_extension"),
+];
+const FE: &str = "flexion_extension";
+const HAA: &str = "horizontal_abduction_adduction";
+
+struct Lookup<'a> {
+    s: &'a Summary,
+}
+
+impl Lookup<'_> {
+    fn get(&self, trial: &str, col: &str) -> Option<f64> {
+        let j = self.s.header.iter().position(|h| h == col)?;
+        self.s.rows.iter().find(|r| r[0] == trial && r[3].starts_with("ok")).and_then(|r| r[j].parse().ok())
+    }
+    /// Largest of the columns starting with `prefix` for a trial.
+    fn max_prefixed(&self, trial: &str, prefix: &str) -> Option<(String, f64)> {
+        let mut best: Option<(String, f64)> = None;
+        for h in self.s.header.iter().filter(|h| h.starts_with(prefix)) {
+            if let Some(v) = self.get(trial, h) {
+                if best.as_ref().is_none_or(|b| v > b.1) {
+                    best = Some((h[prefix.len()..].to_string(), v));
+                }
+            }
+        }
+        best
+    }
+}
+
+fn verdict(ok: Option<bool>) -> &'static str {
+    match ok {
+        Some(true) => "agrees",
+        Some(false) => "**disagrees**",
+        None => "not computed (movement or stage missing from the study)",
+    }
+}
+
+fn show(v: Option<f64>, decimals: usize, unit: &str) -> String {
+    v.map(|x| format!("{x:.decimals$}{unit}")).unwrap_or_else(|| "—".into())
+}
+
+/// The comparison rows (quantity, paper, study, verdict) and the report text.
+pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
+    let l = Lookup { s: summary };
+    let mut rows: Vec<[String; 4]> = Vec::new();
+    let mut push = |q: String, paper: String, sinew: String, ok: Option<bool>| rows.push([q, paper, sinew, verdict(ok).to_string()]);
+    // §3.1 / Table 8: RMS muscle force per group and the ranking.
+    for (trial, label, col) in MOVEMENTS {
+        for (group, suffix) in [("upper arm", "upper"), ("forearm", "forearm")] {
+            let printed = TABLE8_PRINTED_RMS.iter().find(|r| r.0 == format!("{col}_{suffix}")).map(|r| (r.1, r.2, r.3));
+            let v = l.get(trial, &format!("so_group_rms_force_n_{group}"));
+            if let Some((text, value, half)) = printed {
+                push(format!("Table 8 RMS, {label}, {group}"), format!("{text} N"), show(v, 2, " N"), v.map(|x| (x - value).abs() <= half));
+            }
+        }
+    }
+    let upper = |trial: &str| l.get(trial, "so_group_rms_force_n_upper arm");
+    let mut paper_order: Vec<(&str, f64)> = MOVEMENTS
+        .iter()
+        .filter_map(|(_, label, col)| TABLE8_PRINTED_RMS.iter().find(|r| r.0 == format!("{col}_upper")).map(|r| (*label, r.2)))
+        .collect();
+    paper_order.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut ours: Vec<(&str, f64)> = MOVEMENTS.iter().filter_map(|(t, label, _)| upper(t).map(|v| (*label, v))).collect();
+    ours.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let order = |v: &[(&str, f64)]| v.iter().map(|(m, _)| *m).collect::<Vec<_>>().join(" > ");
+    let complete = ours.len() == MOVEMENTS.len();
+    push(
+        "upper-arm engagement ranking (Table 8 RMS row)".into(),
+        order(&paper_order),
+        if complete { order(&ours) } else { "—".into() },
+        complete.then(|| paper_order.iter().map(|x| x.0).eq(ours.iter().map(|x| x.0))),
+    );
+    let top2: Vec<&str> = ours.iter().take(2).map(|x| x.0).collect();
+    push(
+        "§3.1 movements selected (most upper-arm engagement)".into(),
+        claims::SELECTED_MOVEMENTS.join(" and "),
+        if complete { format!("top two here: {}", top2.join(" and ")) } else { "—".into() },
+        complete.then(|| claims::SELECTED_MOVEMENTS.iter().all(|m| top2.contains(m))),
+    );
+    // §3.2 Fréchet distances and the error bounds.
+    for (mech, col, fe, haa, bound) in [
+        ("end-effector", "mech_ee_frechet_mm", claims::FRECHET_END_FE_MM, claims::FRECHET_END_HAA_MM, claims::END_ERROR_MAX_MM),
+        ("exoskeleton", "mech_exo_frechet_mm", claims::FRECHET_EXO_FE_MM, claims::FRECHET_EXO_HAA_MM, claims::EXO_ERROR_MAX_MM),
+    ] {
+        for (trial, label, claim) in [(FE, "flexion/extension", fe), (HAA, "horizontal adduction/abduction", haa)] {
+            let v = l.get(trial, col);
+            push(format!("§3.2 Fréchet distance, {mech}, {label}"), format!("{claim:.0} mm (≤ {bound:.0} mm)"), show(v, 1, " mm"), v.map(|x| (x - claim).abs() <= 0.5));
+        }
+    }
+    for (trial, label) in [(FE, "flexion/extension"), (HAA, "horizontal adduction/abduction")] {
+        let (x, e) = (l.get(trial, "mech_exo_frechet_mm"), l.get(trial, "mech_ee_frechet_mm"));
+        push(
+            format!("§4.1 exoskeleton closer to the hand path than the end-effector, {label}"),
+            "yes".into(),
+            match (x, e) {
+                (Some(x), Some(e)) => format!("exoskeleton {x:.1} mm vs end-effector {e:.1} mm"),
+                _ => "—".into(),
+            },
+            // A tie (e.g. both 0 mm) is not "closer": 1 µm margin.
+            x.zip(e).map(|(x, e)| x < e - 1e-3),
+        );
+    }
+    // §3.3 R² bounds.
+    for (mech, col, min, printed) in [("end-effector", "mech_ee_r2_pooled", claims::R2_END_MIN, claims::R2_END), ("exoskeleton", "mech_exo_r2_pooled", claims::R2_EXO_MIN, claims::R2_EXO)] {
+        for (trial, label) in [(FE, "flexion/extension"), (HAA, "horizontal adduction/abduction")] {
+            let v = l.get(trial, col);
+            push(format!("§3.3 R², {mech}, {label}"), format!("≥ {min} (printed {} and {})", printed[0], printed[1]), show(v, 5, ""), v.map(|x| x >= min));
+        }
+    }
+    // §3.4 torques.
+    for (trial, label, limit) in [(FE, "flexion/extension", claims::EXO_TORQUE_MAX_FE_NM), (HAA, "horizontal adduction/abduction", claims::EXO_TORQUE_MAX_HAA_NM)] {
+        let v = l.max_prefixed(trial, "mech_exo_peak_abs_nm_");
+        push(
+            format!("§3.4 exoskeleton, largest joint torque, {label}"),
+            format!("< {limit:.0} N·m"),
+            v.as_ref().map(|(c, x)| format!("{x:.2} N·m ({c})")).unwrap_or_else(|| "—".into()),
+            v.map(|(_, x)| x < limit),
+        );
+        let elbow = l.get(trial, "mech_ee_peak_abs_nm_elbow_flexion");
+        let wrist = [l.get(trial, "mech_ee_peak_abs_nm_wrist_flex"), l.get(trial, "mech_ee_peak_abs_nm_wrist_dev")].into_iter().flatten().reduce(f64::max);
+        let m = claims::END_DISTAL_TORQUE_MIN_NM;
+        push(format!("§3.4 end-effector, wrist torque peak, {label}"), format!("> {m:.0} N·m"), show(wrist, 2, " N·m"), wrist.map(|x| x > m));
+        if trial == FE {
+            push(format!("§3.4 end-effector, elbow torque peak, {label}"), format!("> {m:.0} N·m"), show(elbow, 2, " N·m"), elbow.map(|x| x > m));
+        }
+    }
+    let agree = rows.iter().filter(|r| r[3] == "agrees").count();
+    let disagree = rows.iter().filter(|r| r[3].contains("disagrees")).count();
+    let mut md = String::from("# Seed paper 001: its claims beside this study\n\n");
+    let _ = writeln!(
+        md,
+        "Paper: Han, Feng & Zhu, \"Design and Analysis of Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation Movements\" (seed 001). \
+         Study values from `summary.csv` (SO group RMS: RMS over the group's muscles and time; mechanisms: `<movement>_mechanisms.md` of each job). \
+         The paper used DAS3 in OpenSim 4.3 and ADAMS mechanism models it does not publish; this study uses `models/das3_simplified.osim` and the \
+         mechanism models of `sinew-rehab`, so agreement is not expected everywhere — each row says whether the claim holds here.\n"
+    );
+    let _ = writeln!(md, "{agree} agree, {disagree} disagree, {} not computed.\n", rows.len() - agree - disagree);
+    md.push_str("| quantity | paper | this study | verdict |\n|---|---|---|---|\n");
+    for r in &rows {
+        let _ = writeln!(md, "| {} | {} | {} | {} |", r[0], r[1], r[2], r[3]);
+    }
+    md.push_str("\nThe paper's own tables recomputed from its printed numbers: `paper001_tables.md`.\n");
+    (rows, md)
+}
+
+/// Write `paper001_tables.md` and `paper001_vs_study.md` into the study's
+/// output folder; returns the second path.
+pub fn write(study: &Study, summary: &Summary) -> anyhow::Result<PathBuf> {
+    sinew_io::write_atomic(&study.output_root.join("paper001_tables.md"), sinew_metrics::paper001::report().as_bytes())?;
+    let (_, md) = vs_study(summary);
+    let p = study.output_root.join("paper001_vs_study.md");
+    sinew_io::write_atomic(&p, md.as_bytes())?;
+    Ok(p)
+}

@@ -1,0 +1,83 @@
+//! Seed paper 001's study end to end through `sinew run`: the six Brunnstrom
+//! movements on `models/das3_simplified.osim`, IK → ID → SO → mechanism
+//! comparison, with the study-level mechanism table and the paper report.
+//! Checks that the files appear, that the summary's mechanism numbers are
+//! those of `sinew_rehab::compare` on the job's own IK output, and that the
+//! paper report quotes the same numbers.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+const MOVEMENTS: [&str; 6] = ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension", "shoulder_rotation", "elbow_rotation"];
+
+fn summary(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    (header, lines.map(|l| l.split(',').map(String::from).collect()).collect())
+}
+
+#[test]
+fn brunnstrom_study_with_mechanisms_and_paper_report() {
+    let dir = std::env::temp_dir().join(format!("sinew-rehab-study-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // The bundled study with absolute paths and its output in the scratch folder.
+    let text = std::fs::read_to_string(root().join("studies/brunnstrom.toml")).unwrap();
+    let text = text.replace("output_dir = \"../outputs\"", "output_dir = \"out\"").replace("\"../", &format!("\"{}/", root().display()));
+    let study = dir.join("brunnstrom.toml");
+    std::fs::write(&study, text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).arg("run").arg(&study).env("CI", "1").output().unwrap();
+    let log = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{log}");
+    let out = dir.join("out/brunnstrom");
+    for f in ["mechanisms.md", "mechanisms.csv", "group_rms.md", "paper001_vs_study.md", "paper001_tables.md", "report.html", "summary.csv"] {
+        assert!(out.join(f).exists(), "{f} missing\n{log}");
+    }
+    let (h, rows) = summary(&out.join("summary.csv"));
+    let col = |name: &str| h.iter().position(|x| x == name).unwrap_or_else(|| panic!("no column {name}"));
+    let model = sinew_io::osim::load(&root().join("models/das3_simplified.osim")).unwrap();
+    let opts = sinew_rehab::MechanismOptions { prep: sinew_id::preprocess::PrepOptions { lowpass_hz: Some(6.0), ..Default::default() }, ..Default::default() };
+    for m in MOVEMENTS {
+        let r = rows.iter().find(|r| r[0] == m).unwrap_or_else(|| panic!("no row {m}"));
+        assert!(r[3].starts_with("ok"), "{m}: {r:?}");
+        for f in ["mechanisms.csv", "mechanisms.md", "mechanism_torques.png", "mechanism_paths.svg"] {
+            assert!(out.join(m).join(format!("{m}_{f}")).exists(), "{m}_{f}");
+        }
+        // The stage's numbers are the library's on the job's own IK output.
+        let ik = sinew_io::storage::read(&out.join(m).join(format!("{m}_ik.mot"))).unwrap();
+        let c = sinew_rehab::compare(&model, &ik, &opts).unwrap();
+        let v = |name: &str| r[col(name)].parse::<f64>().unwrap();
+        assert!((v("mech_exo_frechet_mm") - 1e3 * c.exoskeleton_fit.frechet_m).abs() < 1e-9, "{m}");
+        assert!((v("mech_ee_frechet_mm") - 1e3 * c.end_effector_fit.frechet_m).abs() < 1e-9, "{m}");
+        assert!((v("mech_gh_excursion_mm") - 1e3 * c.gh_excursion_m()).abs() < 1e-9, "{m}");
+        for p in c.peaks() {
+            assert!((v(&format!("mech_exo_peak_abs_nm_{}", p.coordinate)) - p.exoskeleton_nm).abs() < 1e-9, "{m} {}", p.coordinate);
+            // The links add weight: the exoskeleton never needs less at the shoulder.
+            if p.coordinate == "shoulder_elv" {
+                assert!(p.exoskeleton_nm > p.human_nm, "{m}: {p:?}");
+            }
+        }
+        // A hinge fixed at the start posture: the exoskeleton's end is off by
+        // the glenohumeral excursion, and the Fréchet distance cannot exceed it.
+        assert!(c.exoskeleton_fit.frechet_m <= c.gh_excursion_m() + 1e-12, "{m}");
+    }
+    // Elevation moves the glenohumeral centre (rhythm), so the exoskeleton
+    // with a fixed hinge is off the hand path in flexion/extension.
+    let fe = rows.iter().find(|r| r[0] == "flexion_extension").unwrap();
+    assert!(fe[col("mech_gh_excursion_mm")].parse::<f64>().unwrap() > 10.0);
+    // The paper report quotes the summary's numbers and computes every row.
+    let paper = std::fs::read_to_string(out.join("paper001_vs_study.md")).unwrap();
+    assert!(paper.contains(", 0 not computed."), "{paper}");
+    let fe_exo = format!("{:.1} mm", fe[col("mech_exo_frechet_mm")].parse::<f64>().unwrap());
+    assert!(paper.contains(&format!("| §3.2 Fréchet distance, exoskeleton, flexion/extension | 2 mm (≤ 2 mm) | {fe_exo} |")), "{paper}");
+    let tables = std::fs::read_to_string(out.join("paper001_tables.md")).unwrap();
+    assert_eq!(tables, sinew_metrics::paper001::report());
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("Exoskeleton vs end-effector") && html.contains("Seed paper 001"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
