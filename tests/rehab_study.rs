@@ -50,6 +50,15 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
         }
         // The stage's numbers are the library's on the job's own IK output.
         let ik = sinew_io::storage::read(&out.join(m).join(format!("{m}_ik.mot"))).unwrap();
+        // IK lands on the movement's own angles, not whole turns away (the
+        // markers are those of joint angles within ±93.5°).
+        for (j, label) in ik.labels.iter().enumerate() {
+            let worst = ik.data.iter().map(|r| r[j].abs()).fold(0.0, f64::max);
+            assert!(worst <= 93.6, "{m}: {label} reaches {worst}°");
+        }
+        // ID and SO report the data's own frames (no padding row before t₀).
+        let id = sinew_io::storage::read(&out.join(m).join(format!("{m}_id.sto"))).unwrap();
+        assert_eq!(id.time_s, ik.time_s, "{m}");
         let c = sinew_rehab::compare(&model, &ik, &opts).unwrap();
         let v = |name: &str| r[col(name)].parse::<f64>().unwrap();
         assert!((v("mech_exo_frechet_mm") - 1e3 * c.exoskeleton_fit.frechet_m).abs() < 1e-9, "{m}");
@@ -79,5 +88,34 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
     assert_eq!(tables, sinew_metrics::paper001::report());
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("Exoskeleton vs end-effector") && html.contains("Seed paper 001"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A `[mechanism]` table naming a body the model lacks is a pre-flight
+/// error naming the key, the body and the model's bodies; `sinew run` fails
+/// that job with the reason and writes no folder for it.
+#[test]
+fn mechanism_body_typo_is_reported_before_running() {
+    let dir = std::env::temp_dir().join(format!("sinew-rehab-typo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("s.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "name = \"typo\"\noutput_dir = \"out\"\n[defaults]\nstages = [\"mechanism\"]\nlowpass_hz = 6.0\n[models.das3]\nfile = \"{0}/models/das3_simplified.osim\"\n[mechanism]\nhand_body = \"paw\"\n[[trials]]\nname = \"fe\"\nmodel = \"das3\"\ncoordinates = \"{0}/motions/brunnstrom/flexion_extension.mot\"\n",
+            root().display()
+        ),
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).arg("check").arg(&study).output().unwrap();
+    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("[mechanism] hand_body = 'paw' is not a body of the model") && text.contains("humerus"), "{text}");
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).arg("run").arg(&study).env("CI", "1").output().unwrap();
+    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let (h, rows) = summary(&dir.join("out/typo/summary.csv"));
+    let status = h.iter().position(|x| x == "status").unwrap();
+    assert!(rows[0][status].starts_with("failed"), "{text}");
+    assert!(!dir.join("out/typo/fe").exists(), "a failed job left a folder");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -205,7 +205,10 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         None
     };
 
-    let first = time[0].max(data_span.0 - 1e-9);
+    // An open start is the data's first time exactly, as if a setup gave it
+    // as `initial_time`: `find_index` ("last row ≤ t") then picks the grid
+    // row at (or a rounding below) it, never the padding row a step before.
+    let first = time[0].max(data_span.0);
     let last = time[time.len() - 1].min(data_span.1 + 1e-9);
     let start = first.max(t0);
     let end = last.min(t1);
@@ -252,6 +255,22 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Without a time range the frames are the data's rows, with or without
+    /// the filter's padding (which must never leak a frame before t₀).
+    #[test]
+    fn frames_stay_inside_the_data_without_a_time_range() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let model = sinew_io::osim::load(&root.join("models/das3_simplified.osim")).unwrap();
+        let table = sinew_io::storage::read(&root.join("motions/brunnstrom/elbow_flexion.mot")).unwrap();
+        for lowpass_hz in [None, Some(6.0)] {
+            let t = prepare(&model, &table, &PrepOptions { lowpass_hz, ..Default::default() }).unwrap();
+            assert_eq!(t.times_s.len(), table.time_s.len(), "{lowpass_hz:?}");
+            for (a, b) in t.times_s.iter().zip(&table.time_s) {
+                assert!((a - b).abs() < 1e-12, "{lowpass_hz:?}: frame at {a} s, data row at {b} s");
+            }
+        }
+    }
 
     #[test]
     fn find_index_is_opensims() {

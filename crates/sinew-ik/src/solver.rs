@@ -763,8 +763,44 @@ impl<'a> IkSolver<'a> {
         }
         let ok = best.is_some_and(|(_, ok)| ok);
         self.x.copy_from_slice(&self.x_best);
+        self.unwind_turns()?;
         self.start()?;
         Ok((evals, ok))
+    }
+
+    /// A cold start can land a rotational unknown whole turns away from its
+    /// range (an elbow at 360° + 93°, a wrist at −360°): the same pose, but
+    /// not the joint angle a reader expects, nor the one a muscle path with
+    /// conditional points or a coordinate-dependent function sees. Move each
+    /// such unknown by whole turns towards the middle of its range (its
+    /// default value when the range is unbounded) when that stays inside the
+    /// bounds and leaves the goal unchanged (to 1e-9 relative); later frames
+    /// warm-start from there.
+    fn unwind_turns(&mut self) -> Result<(), IkError> {
+        const TURN: f64 = std::f64::consts::TAU;
+        let p = self.problem;
+        let model = self.model;
+        self.x_trial.copy_from_slice(&self.x);
+        let base = self.eval_trial()?;
+        for v in 0..p.n_vars() {
+            let c = &model.coordinates[p.vars[v]];
+            if c.motion_type != sinew_model::MotionType::Rotational {
+                continue;
+            }
+            let [lo, hi] = c.range;
+            let centre = if lo.is_finite() && hi.is_finite() { 0.5 * (lo + hi) } else { c.default_value };
+            let turns = ((self.x[v] - centre) / TURN).round();
+            let shifted = self.x[v] - turns * TURN;
+            if turns == 0.0 || shifted < p.lower[v] || shifted > p.upper[v] {
+                continue;
+            }
+            self.x_trial.copy_from_slice(&self.x);
+            self.x_trial[v] = shifted;
+            if self.eval_trial()? <= base * (1.0 + 1e-9) + 1e-18 {
+                self.x[v] = shifted;
+            }
+        }
+        Ok(())
     }
 
     /// Whether `JᵀJ` over the free variables not held at a bound is
