@@ -8,11 +8,14 @@
 //! * `walk_grf.xml`: an ExternalLoads template naming those columns, with
 //!   placeholder bodies (`calcn_r`, `calcn_l`) to edit.
 //!
-//! All in the C3D lab frame (usually Z-up; OpenSim models are Y-up). See
+//! In the C3D lab frame (usually Z-up; OpenSim models are Y-up) unless
+//! `--rotate` is given: `--rotate x:-90` turns a Z-up, X-forward lab into
+//! OpenSim's Y-up frame, `(x, y, z) ↦ (x, z, −y)`, for markers, forces,
+//! centres of pressure and torques alike (`sinew_io::frame`). See
 //! `sinew_io::c3d` for the force-plate equations.
 //!
 //! ```text
-//! sinew c3d convert tests/data/c3d/Qualisys.c3d --out-dir outputs/c3d
+//! sinew c3d convert tests/data/c3d/Qualisys.c3d --out-dir outputs/c3d --rotate x:-90
 //! ```
 
 use std::path::PathBuf;
@@ -37,6 +40,9 @@ pub struct ConvertArgs {
     /// Vertical force below which a plate counts as unloaded (COP at the plate centre, zero torque), N.
     #[arg(long, default_value_t = 20.0)]
     pub min_vertical_force_n: f64,
+    /// Rotate the lab frame: AXIS:DEG[,AXIS:DEG…] applied in order (x:-90 = Z-up → OpenSim's Y-up).
+    #[arg(long, allow_hyphen_values = true)]
+    pub rotate: Option<String>,
 }
 
 pub fn run(cmd: C3dCmd) -> anyhow::Result<()> {
@@ -46,7 +52,11 @@ pub fn run(cmd: C3dCmd) -> anyhow::Result<()> {
 }
 
 fn convert(a: ConvertArgs) -> anyhow::Result<()> {
-    let trial = c3d::read(&a.file)?;
+    let rotation = a.rotate.as_deref().map(|r| sinew_io::frame::Rotation::parse(r, "--rotate")).transpose()?;
+    let mut trial = c3d::read(&a.file)?;
+    if let Some(r) = &rotation {
+        r.apply_to_markers(&mut trial.markers);
+    }
     let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).context("the C3D path has no file name")?;
     std::fs::create_dir_all(&a.out_dir).with_context(|| format!("creating {}", a.out_dir.display()))?;
     for w in &trial.markers.warnings {
@@ -61,7 +71,10 @@ fn convert(a: ConvertArgs) -> anyhow::Result<()> {
     }
     let mot_name = format!("{stem}_grf.mot");
     let mot = a.out_dir.join(&mot_name);
-    let table = c3d::grf_table(&trial, &format!("{stem}_grf"), a.min_vertical_force_n);
+    let mut table = c3d::grf_table(&trial, &format!("{stem}_grf"), a.min_vertical_force_n);
+    if let Some(r) = &rotation {
+        r.apply_to_table(&mut table);
+    }
     sinew_io::storage::write(&mot, &table)?;
     println!("{}: {} plate(s), {} samples at {} Hz (analog rate)", mot.display(), trial.plates.len(), table.time_s.len(), trial.analog.rate_hz);
     let xml = a.out_dir.join(format!("{stem}_grf.xml"));

@@ -19,6 +19,9 @@ pub enum IoError {
     /// A whole-file problem (e.g. a model that is not a tree).
     #[error("{}: {msg}", path.display())]
     Invalid { path: PathBuf, msg: String },
+    /// A setting given on the command line or in a study (not a file).
+    #[error("{what}: {msg}")]
+    Setting { what: String, msg: String },
 }
 
 /// Write `bytes` to `path` whole or not at all: write a temporary file in the

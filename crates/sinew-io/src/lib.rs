@@ -18,5 +18,6 @@ pub mod id_setup;
 pub mod external_loads;
 pub mod so_setup;
 pub mod markers;
+pub mod frame;
 #[cfg(feature = "c3d")]
 pub mod c3d;
