@@ -175,3 +175,26 @@ fn so_matches_opensim() {
     assert!(wa.1 <= 0.025, "activation RMS {} in {}", wa.1, wa.0);
     assert!(wf.1 <= 2.5, "force RMS {} in {}", wf.1, wf.0);
 }
+
+/// `auto_reserves = 1.0` (`sinew so --auto-reserves 1`) builds the same 7
+/// reserves as the bundled `models/das3_simplified_reserves.xml` (one per
+/// independent coordinate, none on the two rhythm-driven ones), so SO gives
+/// the same answer — the one checked against OpenSim above — to 1e-12.
+#[test]
+fn auto_reserves_equal_the_bundled_reserve_file() {
+    let s = sinew_io::so_setup::read(&data("setup_SO.xml")).unwrap();
+    let with_file = sinew_so::setup::load(&s, false).unwrap();
+    let mut auto = sinew_so::setup::load(&s, false).unwrap();
+    auto.options.extra_forces.clear();
+    let r = sinew_so::actuators::reserve_actuators(&auto.model, &auto.model.forces, 1.0).unwrap();
+    let names: Vec<&str> = r.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["reserve_plane_elv", "reserve_shoulder_elv", "reserve_axial_rot", "reserve_elbow_flexion", "reserve_pro_sup", "reserve_wrist_flex", "reserve_wrist_dev"]);
+    // A coordinate that already has a CoordinateActuator gets none.
+    assert!(sinew_so::actuators::reserve_actuators(&auto.model, &with_file.options.extra_forces, 1.0).unwrap().is_empty());
+    assert!(sinew_so::actuators::reserve_actuators(&auto.model, &[], 0.0).unwrap_err().to_string().contains("positive"));
+    auto.options.extra_forces = r;
+    let (a, b) = (with_file.run().unwrap(), auto.run().unwrap());
+    assert_eq!(a.names, b.names);
+    let worst = a.forces.iter().zip(&b.forces).flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max);
+    assert!(worst < 1e-12, "{worst}");
+}

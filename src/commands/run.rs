@@ -218,6 +218,10 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         if let Some(a) = &job.model.actuators {
             extra = sinew_io::osim::load_force_set(a, &loaded_model)?;
         }
+        if let Some(f) = job.model.auto_reserves {
+            let existing: Vec<sinew_model::ForceElement> = loaded_model.forces.iter().chain(&extra).cloned().collect();
+            extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
+        }
         let opts = sinew_so::tool::SoToolOptions {
             prep: sinew_id::preprocess::PrepOptions { accelerations_from_speed_spline: true, ..prep.clone() },
             extra_forces: extra,

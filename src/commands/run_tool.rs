@@ -30,6 +30,7 @@ pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
             coordinates: None,
             external_loads: None,
             actuators: Vec::new(),
+            auto_reserves: None,
             lowpass_hz: None,
             time: None,
             exponent: 2.0,

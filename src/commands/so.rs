@@ -25,6 +25,9 @@ pub struct SoArgs {
     /// Reserve/residual actuators (OpenSim ForceSet file); repeatable.
     #[arg(long)]
     pub actuators: Vec<PathBuf>,
+    /// Add an unbounded reserve CoordinateActuator with this optimal force (N·m or N) on every free coordinate that has none.
+    #[arg(long, value_name = "OPTIMAL_FORCE")]
+    pub auto_reserves: Option<f64>,
     /// Low-pass cut-off for the coordinates, Hz.
     #[arg(long)]
     pub lowpass_hz: Option<f64>,
@@ -92,6 +95,12 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         (LoadedSo { model, coordinates, loads, options }, name, a.out_dir.clone().unwrap_or_else(|| PathBuf::from(".")))
     };
     let mut loaded = loaded;
+    if let Some(f) = a.auto_reserves {
+        let existing: Vec<sinew_model::ForceElement> = loaded.model.forces.iter().chain(&loaded.options.extra_forces).cloned().collect();
+        let r = sinew_so::actuators::reserve_actuators(&loaded.model, &existing, f)?;
+        println!("auto reserves: {} CoordinateActuator(s), optimal force {f}", r.len());
+        loaded.options.extra_forces.extend(r);
+    }
     loaded.options.threads = a.threads;
     loaded.options.include_passive_fiber_force = a.include_passive;
     loaded.options.volume_weighted = a.volume_weighted;

@@ -15,6 +15,7 @@
 //! file = "../models/gait10dof18musc_subject01.osim"
 //! ik_tasks = "gait_ik_tasks.xml"        # optional IKTaskSet
 //! actuators = "gait_reserves.xml"       # optional SO reserves
+//! # auto_reserves = 1.0                 # or: a 1 N·m reserve on every free coordinate
 //!
 //! [conditions.unloaded]
 //! [conditions.backpack20]
@@ -75,6 +76,11 @@ pub struct ModelSpec {
     pub ik_tasks: Option<PathBuf>,
     #[serde(default)]
     pub actuators: Option<PathBuf>,
+    /// SO: add a reserve CoordinateActuator with this optimal force on
+    /// every free coordinate that has none (instead of, or besides, an
+    /// `actuators` file).
+    #[serde(default)]
+    pub auto_reserves: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -325,7 +331,7 @@ impl Study {
             let m = spec.models.get(&t.model).ok_or_else(|| {
                 err(format!("trial '{}' uses model '{}', which [models] does not define (defined: {:?})", t.name, t.model, spec.models.keys().collect::<Vec<_>>()))
             })?;
-            let model = ModelSpec { file: rel(&m.file), ik_tasks: m.ik_tasks.as_deref().map(rel), actuators: m.actuators.as_deref().map(rel) };
+            let model = ModelSpec { file: rel(&m.file), ik_tasks: m.ik_tasks.as_deref().map(rel), actuators: m.actuators.as_deref().map(rel), auto_reserves: m.auto_reserves };
             let conds: Vec<Option<String>> = if t.conditions.is_empty() { vec![None] } else { t.conditions.iter().cloned().map(Some).collect() };
             for c in conds {
                 let cond = match &c {

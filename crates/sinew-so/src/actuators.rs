@@ -110,6 +110,41 @@ pub fn muscle_volume(e: &ActuatorEntry) -> Option<f64> {
     }
 }
 
+/// Reserve actuators for a model that comes without a reserve file: one
+/// unbounded `CoordinateActuator` named `reserve_<coordinate>` with
+/// `optimal_force_nm` (N·m, or N for translations) on every coordinate that
+/// is neither locked nor driven by a coupler constraint and has no
+/// CoordinateActuator among `existing` (the model's forces and any reserve
+/// file). A small optimal force makes a reserve expensive in the
+/// Σ aᵖ cost, so muscles are used first (OpenSim's best practice; 1 N·m is
+/// what the bundled reserve files use).
+pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force_nm: f64) -> Result<Vec<ForceElement>, SoError> {
+    if !(optimal_force_nm > 0.0 && optimal_force_nm.is_finite()) {
+        return Err(SoError::Model(format!("reserve optimal force must be a positive number, got {optimal_force_nm}")));
+    }
+    let dependent: Vec<usize> = model.couplers.iter().map(|c| c.dependent).collect();
+    let actuated: Vec<usize> = existing.iter().filter(|f| f.type_name == "CoordinateActuator").filter_map(|f| f.coordinate).collect();
+    Ok(model
+        .coordinates
+        .iter()
+        .enumerate()
+        .filter(|(i, c)| !c.locked && !dependent.contains(i) && !actuated.contains(i))
+        .map(|(i, c)| ForceElement {
+            name: format!("reserve_{}", c.name),
+            type_name: "CoordinateActuator".into(),
+            applies_force: true,
+            scalars: [("optimal_force".to_string(), optimal_force_nm), ("min_control".to_string(), f64::NEG_INFINITY), ("max_control".to_string(), f64::INFINITY)].into_iter().collect(),
+            texts: [("coordinate".to_string(), c.name.clone())].into_iter().collect(),
+            vectors: Default::default(),
+            nested_scalars: Default::default(),
+            path: Vec::new(),
+            wraps: Vec::new(),
+            coordinate: Some(i),
+            bodies: Vec::new(),
+        })
+        .collect())
+}
+
 /// Build the actuators from the model's forces (those applying force) and
 /// extra force elements (reserves), in that order, as OpenSim lists them.
 /// `deprecated_thelen`: treat `Thelen2003Muscle` as `Thelen2003Muscle_Deprecated`.
