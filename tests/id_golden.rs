@@ -531,3 +531,35 @@ fn cli_id_study_writes_curves_peaks_and_plots() {
     assert!(std::fs::read(dir.join("torques.png")).unwrap().starts_with(b"\x89PNG"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A passive CoordinateLimitForce (the ankle spring–damper of the SO spring
+/// case, up to 218 N·m) stays on in OpenSim's ID: the generalised forces are
+/// what the actuators must add to it. Also with the spring excluded by name.
+#[test]
+fn coordinate_limit_force_is_applied_as_opensim_does() {
+    let r = run_setup("id/spring/setup_ID.xml", &[]);
+    assert!(r.notes.iter().any(|n| n.contains("AnkleLimitSpringDamper")), "{:?}", r.notes);
+    let reference = storage::read(&data("id/spring/opensim46_ID_6Hz.sto")).unwrap();
+    let cols = compare("ankle spring model, 6 Hz", &r, &reference);
+    // This input has 2537 unevenly spaced rows printed to 8 decimals (deg),
+    // which OpenSim resamples before filtering; Sinew's and OpenSim's
+    // resampled splines then differ by ~1e-5 of a column's peak in every
+    // column — largest on the pelvis, which the spring does not act on —
+    // so hold the columns to 1e-5 of peak, and the spring's own column to
+    // 2e-6 N·m (of ~218 N·m the spring adds there).
+    assert_rel_peak("ankle spring 6 Hz", &cols, 1e-5);
+    let ankle = cols.iter().find(|c| c.0 == "ankle_angle_r_moment").unwrap();
+    assert!(ankle.1 < 2e-6, "{ankle:?}");
+    let r = unfiltered("id/spring/setup_ID.xml", &[]);
+    let cols = compare("ankle spring model, unfiltered", &r, &storage::read(&data("id/spring/opensim46_ID_unfiltered.sto")).unwrap());
+    assert_rel_peak("ankle spring unfiltered", &cols, 1e-6);
+    let ankle = cols.iter().find(|c| c.0 == "ankle_angle_r_moment").unwrap();
+    assert!(ankle.1 < 1e-6, "{ankle:?}");
+    let s = sinew_io::id_setup::read(&data("id/spring/setup_ID.xml")).unwrap();
+    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    loaded.options.prep.lowpass_hz = None;
+    loaded.options.forces_to_exclude.push("AnkleLimitSpringDamper".into());
+    let r = loaded.run().unwrap();
+    let cols = compare("ankle spring excluded, unfiltered", &r, &storage::read(&data("id/spring/opensim46_ID_unfiltered_spring_excluded.sto")).unwrap());
+    assert_rel_peak("ankle spring excluded", &cols, 1e-6);
+}

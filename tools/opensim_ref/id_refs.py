@@ -24,6 +24,12 @@ Outputs (all produced by OpenSim 4.6 through its Python bindings):
   splines InverseDynamicsTool and ExternalForce build) evaluated with
   derivatives 0..2 at knots, between knots and outside the data, for degrees
   5 and 3.
+* ``spring/opensim46_ID_{6Hz,unfiltered}.sto``: the ankle-spring model of
+  the SO tests (``subject01_adjusted_spring.osim``, a CoordinateLimitForce
+  on ``ankle_angle_r``) over 0.5-1.3 s with its GRF, muscles excluded and
+  the spring left on, as OpenSim's ID does; and
+  ``spring/opensim46_ID_unfiltered_spring_excluded.sto`` with the spring
+  excluded too (to show what the spring contributes).
 * ``dynamics_ref.json``: per model (muscles disabled), random states
   ``(q, u = q̇, u̇)`` and OpenSim's ``InverseDynamicsSolver.solve(state, u̇)``
   (gravity, no external loads) and ``SimbodyMatterSubsystem.calcM``, plus the
@@ -155,6 +161,19 @@ def id_runs(out):
             p = os.path.join(g, f"opensim46_ID_refIK_payload_{tag}.sto")
             write_sto(p, t)
             print("wrote", p)
+
+
+def spring_runs(out):
+    d = os.path.join(out, "spring")
+    os.makedirs(d, exist_ok=True)
+    model = rel("tests/data/models/gait10dof18musc_spring_so/subject01_adjusted_spring.osim")
+    coords = rel("tests/data/so/spring/walk_subject01_Kinematics_q.sto")
+    loads = rel("tests/data/so/spring/externalForces.xml")
+    for lp, tag, exclude in [(6, "6Hz", "Muscles"), (-1, "unfiltered", "Muscles"), (-1, "unfiltered_spring_excluded", "Muscles AnkleLimitSpringDamper")]:
+        t = run_id(setup_xml(model, coords, lp, 0.5, 1.3, "id.sto", loads, exclude), None, "id.sto")
+        p = os.path.join(d, f"opensim46_ID_{tag}.sto")
+        write_sto(p, t)
+        print("wrote", p)
 
 
 def storage_table(s):
@@ -299,7 +318,7 @@ def dynamics_ref(out):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=rel("tests/data/id"))
-    ap.add_argument("--only", choices=["id", "filter", "spline", "dynamics"], default=None)
+    ap.add_argument("--only", choices=["id", "filter", "spline", "dynamics", "spring"], default=None)
     args = ap.parse_args()
     osim.Logger.setLevelString("error")
     osim.Logger.removeFileSink()  # no opensim.log in the working directory
@@ -312,6 +331,8 @@ def main():
         dynamics_ref(out)
     if args.only in (None, "id"):
         id_runs(out)
+    if args.only in (None, "spring"):
+        spring_runs(out)
 
 
 if __name__ == "__main__":

@@ -13,10 +13,12 @@
 //! * actuators other than muscles (`CoordinateActuator`, `PointActuator`,
 //!   `TorqueActuator`, …): zero, because ID runs without controls (OpenSim's
 //!   default controls are zero) — reported as a note;
-//! * muscles that were not excluded, and passive force elements (springs,
-//!   ligaments, `CoordinateLimitForce`, bushings, contact, …): Sinew cannot
-//!   compute them; each is reported as a warning, and the generalised forces
-//!   then differ from OpenSim's by those elements' contributions.
+//! * `CoordinateLimitForce`: applied ([`crate::passive`]); ID reports the
+//!   generalised forces the actuators must add to it, as OpenSim does;
+//! * muscles that were not excluded, and other passive force elements
+//!   (springs, ligaments, bushings, contact, …): Sinew cannot compute them;
+//!   each is reported as a warning, and the generalised forces then differ
+//!   from OpenSim's by those elements' contributions.
 
 use sinew_model::{ForceElement, Model};
 
@@ -41,6 +43,8 @@ pub struct ForcePlan {
     pub notes: Vec<String>,
     /// Forces left on that Sinew cannot compute.
     pub unsupported: Vec<String>,
+    /// Active `CoordinateLimitForce`s, by index into `model.forces`.
+    pub coordinate_limits: Vec<usize>,
 }
 
 /// Apply OpenSim's exclusion rules (see module docs).
@@ -87,6 +91,8 @@ pub fn plan(model: &Model, forces_to_exclude: &[String]) -> ForcePlan {
             ));
         } else if is_actuator(f) {
             zero_actuators.push(f.name.clone());
+        } else if f.type_name == "CoordinateLimitForce" {
+            out.coordinate_limits.push(i);
         } else {
             out.unsupported.push(format!(
                 "force '{}' ({}) applies force but Sinew cannot compute it; its contribution is missing from the generalised forces",

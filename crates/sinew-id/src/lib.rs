@@ -17,6 +17,7 @@ pub mod crba;
 pub mod external_loads;
 pub mod filter;
 pub mod forces;
+pub mod passive;
 pub mod payload;
 pub mod preprocess;
 pub mod rnea;

@@ -125,6 +125,14 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
             ));
         }
     }
+    let limits: Vec<crate::passive::CoordinateLimit> =
+        plan.coordinate_limits.iter().map(|&i| crate::passive::CoordinateLimit::from_force_element(model, &model.forces[i])).collect::<Result<_, _>>()?;
+    if !limits.is_empty() {
+        notes.push(format!(
+            "applied passive force(s): {} (CoordinateLimitForce); the generalised forces are what the actuators add to them",
+            limits.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+        ));
+    }
     let order = tree_order(model);
     let labels: Vec<String> = order.iter().map(|&c| label(model, c)).collect();
     let mut id = InverseDynamics::new(model);
@@ -160,6 +168,9 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
             id.add_force_at_body_point(*b, local, force);
         }
         id.solve(model, &mut tau_all);
+        for l in &limits {
+            tau_all[l.coord] -= l.force(traj.q[f][l.coord], traj.qd[f][l.coord]);
+        }
         out.push(order.iter().map(|&c| tau_all[c]).collect());
     }
     if opts.loaded_grf_estimate.is_some() {

@@ -17,6 +17,7 @@ use sinew_muscle::hill::{Muscle, MuscleKind};
 use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 
 use crate::SoError;
+pub use sinew_id::passive::{smooth_step, CoordinateLimit};
 
 /// One actuator of the problem.
 pub enum Actuator {
@@ -32,42 +33,6 @@ pub struct ActuatorEntry {
     pub lower: f64,
     pub upper: f64,
     pub actuator: Actuator,
-}
-
-/// `CoordinateLimitForce` (OpenSim): stiffness `K` beyond the limits with a
-/// quintic smooth step over `transition`, damping scaled by the same step.
-/// Stored in SI (the file's per-degree values converted for rotational
-/// coordinates).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CoordinateLimit {
-    pub name: String,
-    pub coord: usize,
-    pub q_up: f64,
-    pub q_low: f64,
-    pub k_up: f64,
-    pub k_low: f64,
-    pub damping: f64,
-    pub transition: f64,
-}
-
-/// Simbody's smooth step from `y0` at `x0` to `y1` at `x1`:
-/// `y0 + (y1 − y0)(10t³ − 15t⁴ + 6t⁵)`, clamped outside.
-pub fn smooth_step(y0: f64, y1: f64, x0: f64, x1: f64, x: f64) -> f64 {
-    let t = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
-    y0 + (y1 - y0) * t * t * t * (10.0 + t * (6.0 * t - 15.0))
-}
-
-impl CoordinateLimit {
-    /// Generalised force at `(q, q̇)`, N·m or N.
-    pub fn force(&self, q: f64, qd: f64) -> f64 {
-        let ku = smooth_step(0.0, self.k_up, self.q_up, self.q_up + self.transition, q);
-        let kl = smooth_step(self.k_low, 0.0, self.q_low - self.transition, self.q_low, q);
-        let f_up = -ku * (q - self.q_up);
-        let f_low = kl * (self.q_low - q);
-        let up = if self.k_up != 0.0 { ku / self.k_up } else { 0.0 };
-        let low = if self.k_low != 0.0 { kl / self.k_low } else { 0.0 };
-        f_up + f_low - self.damping * (up + low) * qd
-    }
 }
 
 fn scalar(f: &ForceElement, key: &str, default: f64) -> f64 {
@@ -192,18 +157,7 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
                 Actuator::Torque { body_a, body_b, axis: vec3(f, "axis", Vector3::x()), torque_is_global: flag(f, "torque_is_global", true), optimal_force }
             }
             "CoordinateLimitForce" => {
-                let coord = f.coordinate.ok_or_else(|| SoError::Model(format!("CoordinateLimitForce '{}' names no coordinate", f.name)))?;
-                let w = if model.coordinates[coord].motion_type == sinew_model::MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
-                limits.push(CoordinateLimit {
-                    name: f.name.clone(),
-                    coord,
-                    q_up: w * scalar(f, "upper_limit", 0.0),
-                    q_low: w * scalar(f, "lower_limit", 0.0),
-                    k_up: scalar(f, "upper_stiffness", 0.0) / w,
-                    k_low: scalar(f, "lower_stiffness", 0.0) / w,
-                    damping: scalar(f, "damping", 0.0) / w,
-                    transition: w * scalar(f, "transition", 0.0),
-                });
+                limits.push(CoordinateLimit::from_force_element(model, f).map_err(|e| SoError::Model(e.to_string()))?);
                 continue;
             }
             other => {
