@@ -421,3 +421,65 @@ fn cli_from_file_coordinate_task_follows_the_file() {
     let worst = t.data.iter().zip(&table.data).map(|(a, b)| (a[k] - b[c]).abs()).fold(0.0, f64::max);
     assert!(worst < 0.05, "elbow off the shifted file by {worst}°");
 }
+
+/// The ThoracoscapularShoulderModel's acromioclavicular PointConstraint is
+/// enforced (augmented Lagrangian, exact to 1e-10 m), as OpenSim's IK
+/// enforces it (references by `tools/opensim_ref/ik_thoracoscapular_ref.py`):
+///
+/// * markers of 51 poses that OpenSim assembled to satisfy the constraint:
+///   Sinew recovers those poses to 1e-6° (OpenSim, run to accuracy 1e-8,
+///   stays up to 1.5° away on the weakly determined glenohumeral angles);
+/// * the same markers with 2 mm noise: Sinew's marker objective is never
+///   above OpenSim's, the constraint holds, the thorax, clavicle and scapula
+///   angles agree with OpenSim's to 0.01° and the humerus orientation to
+///   0.05° — its three gimbal angles are compared through the rotation they
+///   produce, since near zero elevation plane and axial rotation trade off
+///   (their separate values differ by up to ~110° between equally good fits).
+#[test]
+fn thoracoscapular_point_constraint_is_enforced() {
+    let dir = root().join("tests/data/ik/thoracoscapular");
+    let s = solve(&dir.join("setup_IK.xml"));
+    assert_eq!(s.problem.n_point_constraints, 1);
+    assert!(s.problem.warnings.iter().all(|w| !w.contains("point constraint")), "{:?}", s.problem.warnings);
+    let (t_truth, q_truth) = reference_q(&s.model, &dir.join("truth.mot"));
+    assert_eq!(t_truth.len(), s.result.q.len());
+    let mut worst: f64 = 0.0;
+    for (q, qt) in s.result.q.iter().zip(&q_truth) {
+        for (a, b) in q.iter().zip(qt) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    assert!(worst.to_degrees() < 1e-6, "exact markers: {}° from the assembled poses", worst.to_degrees());
+    for r in &s.result.reports {
+        assert!(r.constraint_violation_m <= 1e-10, "{r:?}");
+    }
+
+    let s = solve(&dir.join("setup_IK_noisy.xml"));
+    let (_, q_ref) = reference_q(&s.model, &dir.join("opensim46_ik_noisy.mot"));
+    let errors = sinew_io::storage::read(&dir.join("opensim46_ik_noisy_marker_errors.sto")).unwrap();
+    let humerus = s.model.body_index("humerus").unwrap();
+    let (mut ws_a, mut ws_b) = (sinew_model::Workspace::new(&s.model), sinew_model::Workspace::new(&s.model));
+    let (mut worst_girdle, mut worst_humerus, mut worst_violation): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for (k, (q, qr)) in s.result.q.iter().zip(&q_ref).enumerate() {
+        let r = &s.result.reports[k];
+        worst_violation = worst_violation.max(r.constraint_violation_m);
+        // OpenSim prints the total squared error to 8 decimals (m²).
+        assert!(r.total_squared_error_m2 <= errors.data[k][0] + 5e-9, "frame {k}: {} vs OpenSim {}", r.total_squared_error_m2, errors.data[k][0]);
+        for (c, coord) in s.model.coordinates.iter().enumerate() {
+            if coord.joint != s.model.joints.iter().position(|j| j.child == humerus).unwrap() {
+                worst_girdle = worst_girdle.max((q[c] - qr[c]).abs());
+            }
+        }
+        ws_a.forward_kinematics(&s.model, q).unwrap();
+        ws_b.forward_kinematics(&s.model, qr).unwrap();
+        worst_humerus = worst_humerus.max(ws_a.x_gb[humerus].rotation.angle_to(&ws_b.x_gb[humerus].rotation));
+    }
+    eprintln!(
+        "thoracoscapular, 2 mm noise: AC violation ≤ {worst_violation:.1e} m; thorax/clavicle/scapula within {:.2e}° of OpenSim, humerus orientation within {:.2e}°",
+        worst_girdle.to_degrees(),
+        worst_humerus.to_degrees()
+    );
+    assert!(worst_violation <= 1e-10);
+    assert!(worst_girdle.to_degrees() < 0.01, "{}", worst_girdle.to_degrees());
+    assert!(worst_humerus.to_degrees() < 0.05, "{}", worst_humerus.to_degrees());
+}

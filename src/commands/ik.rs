@@ -17,7 +17,8 @@
 //!
 //! plus Sinew's `<trial>_ik_solver_report.sto` beside the errors: per frame
 //! the iterations, flags (`converged`, `underdetermined`, `no_data`,
-//! `cold_start` as 1/0), the markers observed and the minimised objective.
+//! `cold_start` as 1/0), the markers observed, the minimised objective and
+//! the largest point-constraint violation (m; 0 without point constraints).
 //! Flagged frames are also warned about on stderr; the trial goes on.
 
 use std::path::{Path, PathBuf};
@@ -376,7 +377,7 @@ pub(crate) fn errors_table(result: &TrialResult) -> StorageTable {
 
 fn solver_table(result: &TrialResult) -> StorageTable {
     let labels =
-        ["iterations", "converged", "underdetermined", "no_data", "cold_start", "markers_observed", "objective"]
+        ["iterations", "converged", "underdetermined", "no_data", "cold_start", "markers_observed", "objective", "constraint_violation_m"]
             .map(String::from)
             .to_vec();
     let b = |v: bool| if v { 1.0 } else { 0.0 };
@@ -392,6 +393,7 @@ fn solver_table(result: &TrialResult) -> StorageTable {
                 b(r.cold_start),
                 r.n_markers_observed as f64,
                 r.objective,
+                r.constraint_violation_m,
             ]
         })
         .collect();

@@ -41,6 +41,14 @@
 //! (`c = q − q_default` for a lock, `c = q_d − s·f(q_i)` for a coupler), as
 //! Simbody's weighted system constraints.
 //!
+//! The model's point constraints (`PointConstraint`: two body points held
+//! together, e.g. the acromioclavicular joint of the ThoracoscapularShoulder
+//! model) add `c = p₁(q) − p₂(q)`: with a finite weight as the same
+//! penalty; with `constraint_weight = ∞` exactly, by an augmented
+//! Lagrangian (penalty `1e4 |c + ν/100|²` with multiplier updates until
+//! `|c| ≤ 1e-10 m`), reported per frame as
+//! [`FrameReport::constraint_violation_m`].
+//!
 //! The residual vector is `r = (√(wᵢ/W) (mᵢ − m̂ᵢ), √wⱼ (q_j − q̂_j), √cw c)`,
 //! so the goal is `½‖r‖²` and `∂r/∂x` comes from the analytic point
 //! Jacobians (see [`solver`]).

@@ -100,6 +100,14 @@ pub struct CoordinateGoal {
     pub target: Function,
 }
 
+/// √weight of a point constraint when OpenSim's `constraint_weight` is
+/// infinite (exact): a penalty of 1e4 per m² (against marker weights of
+/// order 1 per m²; stiffer penalties slow Levenberg–Marquardt down and stop
+/// it short), made exact by augmented-Lagrangian updates of a per-constraint
+/// shift (`IkSolver`) until the points coincide to 1e-10 m; the violation
+/// is reported per frame as `FrameReport::constraint_violation_m`.
+pub const EXACT_POINT_CONSTRAINT_SQRT_WEIGHT: f64 = 1e2;
+
 /// A soft constraint used when `constraint_weight` is finite: residual
 /// `√cw · c(q)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,6 +136,14 @@ pub struct IkProblem {
     pub penalties: Vec<Penalty>,
     /// √constraint_weight (0 when constraints are exact).
     pub sqrt_constraint_weight: f64,
+    /// √weight of the model's point constraints, one 3-row residual
+    /// `√w (p₁ − p₂)` each: `√constraint_weight`, or
+    /// [`EXACT_POINT_CONSTRAINT_SQRT_WEIGHT`] when constraints are exact.
+    pub sqrt_point_weight: f64,
+    /// Number of the model's point constraints (all are enforced).
+    pub n_point_constraints: usize,
+    /// Point constraints exact (augmented Lagrangian) rather than penalised.
+    pub exact_point_constraints: bool,
     pub options: IkOptions,
     /// Number of columns an observation row must have at least.
     pub n_observed_columns: usize,
@@ -169,14 +185,6 @@ impl IkProblem {
         }
         let exact = cw.is_infinite();
         let mut warnings = Vec::new();
-        if !model.point_constraints.is_empty() {
-            let names: Vec<&str> = model.point_constraints.iter().map(|c| c.name.as_str()).collect();
-            warnings.push(format!(
-                "the model's point constraints ({}) are not enforced by Sinew's IK (OpenSim enforces them)",
-                names.join(", ")
-            ));
-        }
-
         // Coordinate tasks first: a locked coordinate with a task is locked
         // hard even with a finite constraint weight (OpenSim's lockQ).
         let mut goals = Vec::new();
@@ -311,6 +319,19 @@ impl IkProblem {
         for g in &goals {
             touched[g.coordinate] = true;
         }
+        for pc in &model.point_constraints {
+            for b in [pc.body1, pc.body2] {
+                for &ji in &model.support[b] {
+                    let j = &model.joints[ji];
+                    for &k in &j.coordinates {
+                        touched[k] = true;
+                    }
+                    for k in j.axes.iter().filter_map(|a| a.coordinate) {
+                        touched[k] = true;
+                    }
+                }
+            }
+        }
         for pen in &penalties {
             match *pen {
                 Penalty::Lock { coord, .. } => touched[coord] = true,
@@ -381,6 +402,9 @@ impl IkProblem {
             coordinate_goals: goals,
             penalties,
             sqrt_constraint_weight: if exact { 0.0 } else { cw.sqrt() },
+            sqrt_point_weight: if exact { EXACT_POINT_CONSTRAINT_SQRT_WEIGHT } else { cw.sqrt() },
+            n_point_constraints: model.point_constraints.len(),
+            exact_point_constraints: exact,
             options,
             n_observed_columns,
             warnings,
@@ -393,9 +417,9 @@ impl IkProblem {
     }
 
     /// Number of residual rows: 3 per marker, one per coordinate goal and
-    /// penalty.
+    /// penalty, 3 per point constraint (last).
     pub fn n_residuals(&self) -> usize {
-        3 * self.markers.len() + self.coordinate_goals.len() + self.penalties.len()
+        3 * self.markers.len() + self.coordinate_goals.len() + self.penalties.len() + 3 * self.n_point_constraints
     }
 
     /// Write the full coordinate vector `q` (rad, m) for the unknowns `x`:

@@ -73,6 +73,9 @@ pub struct FrameReport {
     pub max_error_m: f64,
     /// Index into `problem.markers` of the marker with the largest error.
     pub worst_marker: Option<usize>,
+    /// Largest distance between the two points of a model point
+    /// constraint at the solution, m (0 without point constraints).
+    pub constraint_violation_m: f64,
 }
 
 impl FrameReport {
@@ -133,6 +136,9 @@ pub struct IkSolver<'a> {
     pos: Vec<Vector3<f64>>,
     pos_trial: Vec<Vector3<f64>>,
     positions: Vec<Vector3<f64>>,
+    /// Augmented-Lagrangian shift of each point-constraint residual
+    /// (`√w c + ν`), kept from frame to frame.
+    nu: Vec<Vector3<f64>>,
 }
 
 impl<'a> IkSolver<'a> {
@@ -182,6 +188,7 @@ impl<'a> IkSolver<'a> {
             pos: vec![Vector3::zeros(); nm],
             pos_trial: vec![Vector3::zeros(); nm],
             positions: vec![Vector3::zeros(); nm],
+            nu: vec![Vector3::zeros(); model.point_constraints.len()],
         }
     }
 
@@ -213,7 +220,7 @@ impl<'a> IkSolver<'a> {
     pub fn solve_frame(&mut self, time_s: f64, row: &[Vector3<f64>]) -> Result<FrameReport, IkError> {
         self.set_frame(time_s, row)?;
         let n = self.problem.n_vars();
-        let n_rows = 3 * self.n_obs + self.problem.coordinate_goals.len() + self.problem.penalties.len();
+        let n_rows = 3 * self.n_obs + self.problem.coordinate_goals.len() + self.problem.penalties.len() + 3 * self.problem.n_point_constraints;
         let mut report = FrameReport {
             time_s,
             iterations: 0,
@@ -228,6 +235,7 @@ impl<'a> IkSolver<'a> {
             rms_error_m: 0.0,
             max_error_m: 0.0,
             worst_marker: None,
+            constraint_violation_m: 0.0,
         };
         if report.no_data {
             // Keep the previous solution (or the default pose).
@@ -267,6 +275,9 @@ impl<'a> IkSolver<'a> {
             report.iterations += it;
             report.converged = ok;
             report.cold_start = true;
+        }
+        if !report.no_data && self.problem.exact_point_constraints && self.problem.n_point_constraints > 0 {
+            report.iterations += self.enforce_point_constraints()?;
         }
         if !self.ws_at_q {
             self.ws.forward_kinematics(self.model, &self.q)?;
@@ -410,6 +421,14 @@ impl<'a> IkSolver<'a> {
                     }
                 };
             row += 1;
+        }
+        let sp = p.sqrt_point_weight;
+        for (k, pc) in model.point_constraints.iter().enumerate() {
+            let d = (self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m)) * sp + self.nu[k];
+            r[row] = d.x;
+            r[row + 1] = d.y;
+            r[row + 2] = d.z;
+            row += 3;
         }
         Ok(0.5 * r.norm_squared())
     }
@@ -557,6 +576,48 @@ impl<'a> IkSolver<'a> {
                 }
             }
             row += 1;
+        }
+        // Point constraints: √w (p₁ − p₂), the difference of two point
+        // Jacobians (the marker formula with sign +1 on body 1, −1 on body 2).
+        let sp = p.sqrt_point_weight;
+        for pc in &model.point_constraints {
+            self.touched.clear();
+            for (body, local, sign) in [(pc.body1, &pc.point1_m, 1.0), (pc.body2, &pc.point2_m, -1.0)] {
+                let pos = self.ws.point_in_ground(body, local);
+                for &ji in &model.support[body] {
+                    let lever = pos - self.ws.o_m[ji];
+                    for col in &self.ws.columns[ji] {
+                        let v = self.d_var[col.coord];
+                        if v == NONE {
+                            continue;
+                        }
+                        let d = (col.w.cross(&lever) + col.v) * (sign * sp * self.d_fac[col.coord]);
+                        match self.slot[v] {
+                            NONE => {
+                                self.slot[v] = self.touched.len();
+                                self.touched.push((v, d));
+                            }
+                            k => self.touched[k].1 += d,
+                        }
+                    }
+                }
+            }
+            let e = Vector3::new(self.r[row], self.r[row + 1], self.r[row + 2]);
+            for (ka, &(va, da)) in self.touched.iter().enumerate() {
+                g[va] += da.dot(&e);
+                for &(vb, db) in &self.touched[ka..] {
+                    a[(va.max(vb), va.min(vb))] += da.dot(&db);
+                }
+                if dense {
+                    for k in 0..3 {
+                        self.jac[(row + k, va)] = da[k];
+                    }
+                }
+            }
+            for &(v, _) in &self.touched {
+                self.slot[v] = NONE;
+            }
+            row += 3;
         }
         for v in 0..n {
             for w in (v + 1)..n {
@@ -768,6 +829,35 @@ impl<'a> IkSolver<'a> {
         Ok((evals, ok))
     }
 
+    /// Exact point constraints by the augmented Lagrangian (Nocedal &
+    /// Wright 2006, §17.3): with the penalty residual `√w c + ν`, update
+    /// `ν ← ν + √w c` and minimise again from the current solution until
+    /// `|c| ≤ 1e-10 m` (at most 20 updates; usually one or two, as `ν` is
+    /// carried over from the previous frame). Returns the iterations used.
+    fn enforce_point_constraints(&mut self) -> Result<usize, IkError> {
+        let sp = self.problem.sqrt_point_weight;
+        let mut iterations = 0;
+        for _ in 0..20 {
+            if !self.ws_at_q {
+                self.ws.forward_kinematics(self.model, &self.q)?;
+                self.ws_at_q = true;
+            }
+            let mut worst: f64 = 0.0;
+            for (k, pc) in self.model.point_constraints.iter().enumerate() {
+                let c = self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m);
+                worst = worst.max(c.norm());
+                self.nu[k] += c * sp;
+            }
+            if worst <= 1e-10 {
+                break;
+            }
+            self.start()?;
+            let (it, _) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM)?;
+            iterations += it;
+        }
+        Ok(iterations)
+    }
+
     /// A cold start can land a rotational unknown whole turns away from its
     /// range (an elbow at 360° + 93°, a wrist at −360°): the same pose, but
     /// not the joint angle a reader expects, nor the one a muscle path with
@@ -831,6 +921,12 @@ impl<'a> IkSolver<'a> {
     /// Marker errors and objective at `q` (needs `ws` at `q`).
     fn fill_errors(&mut self, report: &mut FrameReport) {
         let p = self.problem;
+        report.constraint_violation_m = self
+            .model
+            .point_constraints
+            .iter()
+            .map(|pc| (self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m)).norm())
+            .fold(0.0, f64::max);
         let mut total = 0.0;
         let mut weighted = 0.0;
         let mut worst = (0.0, None);
