@@ -520,18 +520,7 @@ impl<'a> IkSolver<'a> {
                     }
                 }
             }
-            let e = Vector3::new(self.r[3 * i], self.r[3 * i + 1], self.r[3 * i + 2]);
-            for (ka, &(va, da)) in self.touched.iter().enumerate() {
-                g[va] += da.dot(&e);
-                for &(vb, db) in &self.touched[ka..] {
-                    a[(va.max(vb), va.min(vb))] += da.dot(&db);
-                }
-                if dense {
-                    for k in 0..3 {
-                        self.jac[(3 * i + k, va)] = da[k];
-                    }
-                }
-            }
+            add_block(&self.touched, 3 * i, &self.r, a, g, dense.then_some(&mut self.jac));
             for &(v, _) in &self.touched {
                 self.slot[v] = NONE;
             }
@@ -602,18 +591,7 @@ impl<'a> IkSolver<'a> {
                     }
                 }
             }
-            let e = Vector3::new(self.r[row], self.r[row + 1], self.r[row + 2]);
-            for (ka, &(va, da)) in self.touched.iter().enumerate() {
-                g[va] += da.dot(&e);
-                for &(vb, db) in &self.touched[ka..] {
-                    a[(va.max(vb), va.min(vb))] += da.dot(&db);
-                }
-                if dense {
-                    for k in 0..3 {
-                        self.jac[(row + k, va)] = da[k];
-                    }
-                }
-            }
+            add_block(&self.touched, row, &self.r, a, g, dense.then_some(&mut self.jac));
             for &(v, _) in &self.touched {
                 self.slot[v] = NONE;
             }
@@ -948,5 +926,25 @@ impl<'a> IkSolver<'a> {
         report.max_error_m = worst.0.sqrt();
         report.worst_marker = worst.1;
         report.objective = 2.0 * self.cost;
+    }
+}
+
+/// Add a 3-row residual block (rows `row..row+3` of `r`, Jacobian columns
+/// `touched` = (variable, ∂r/∂x over the 3 rows)) to the lower triangle of
+/// `A = JᵀJ` and to `g = Jᵀr`, and write its rows of `J` when asked.
+fn add_block(touched: &[(usize, Vector3<f64>)], row: usize, r: &DVector<f64>, a: &mut DMatrix<f64>, g: &mut DVector<f64>, jac: Option<&mut DMatrix<f64>>) {
+    let e = Vector3::new(r[row], r[row + 1], r[row + 2]);
+    for (ka, &(va, da)) in touched.iter().enumerate() {
+        g[va] += da.dot(&e);
+        for &(vb, db) in &touched[ka..] {
+            a[(va.max(vb), va.min(vb))] += da.dot(&db);
+        }
+    }
+    if let Some(j) = jac {
+        for &(va, da) in touched {
+            for k in 0..3 {
+                j[(row + k, va)] = da[k];
+            }
+        }
     }
 }
