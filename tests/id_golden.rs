@@ -563,3 +563,82 @@ fn coordinate_limit_force_is_applied_as_opensim_does() {
     let cols = compare("ankle spring excluded, unfiltered", &r, &storage::read(&data("id/spring/opensim46_ID_unfiltered_spring_excluded.sto")).unwrap());
     assert_rel_peak("ankle spring excluded", &cols, 1e-6);
 }
+
+/// Joints whose OpenSim generalised speeds are angular velocities
+/// (ScapulothoracicJoint, BallJoint, FreeJoint). Sinew reports generalised
+/// forces conjugate to those speeds, as OpenSim does, and:
+///
+/// * at rest (the shared static ThoracoscapularShoulderModel case, verbatim)
+///   it matches OpenSim's InverseDynamicsTool;
+/// * while such joints move, OpenSim's tool takes the coordinates' rates as
+///   the angular velocity (`u = q̇`), which is not the motion in the file.
+///   Sinew's default is the motion the coordinates describe, checked against
+///   OpenSim's own InverseDynamicsSolver given consistent speeds
+///   `u = N⁻¹ q̇` (all-joint-types model, exact sinusoids); with
+///   `opensim_ball_joint_rates` Sinew reproduces the tool (thoracoscapular
+///   movement unfiltered and 6 Hz, all-joint-types movement), and the two
+///   differ by several per cent of the columns' peaks.
+#[test]
+fn angular_velocity_speeds_match_opensim() {
+    let thor = model("models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim");
+    let run = |m: &Model, coords: &str, lowpass_hz: Option<f64>, t: [f64; 2], opensim_rates: bool| {
+        let table = storage::read(&data(coords)).unwrap();
+        let opts = tool::IdOptions {
+            prep: sinew_id::preprocess::PrepOptions { lowpass_hz, time_range_s: t, ..Default::default() },
+            forces_to_exclude: vec!["Muscles".into()],
+            opensim_ball_joint_rates: opensim_rates,
+            ..Default::default()
+        };
+        let r = tool::run(m, &table, None, &opts).unwrap();
+        assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        assert!(r.notes.iter().any(|n| n.contains("OpenSim's generalised speeds")), "{:?}", r.notes);
+        r
+    };
+    for rates in [false, true] {
+        let r = run(&thor, "id/ball_joints/ThorascapularShoulderModel_static.mot", None, [0.01, 0.06], rates);
+        let cols = compare("thoracoscapular, static (shared OpenSim 4.6 run)", &r, &storage::read(&data("id/ball_joints/ThorascapularShoulderModel_ID_output.sto")).unwrap());
+        assert_abs("thoracoscapular static", &cols, 1e-6);
+    }
+    for (coords, lp, t, reference, m) in [
+        ("ik/thoracoscapular/truth.mot", None, [0.0, 1.0], "id/ball_joints/opensim46_ID_thoracoscapular_unfiltered.sto", &thor),
+        ("ik/thoracoscapular/truth.mot", Some(6.0), [0.0, 1.0], "id/ball_joints/opensim46_ID_thoracoscapular_6Hz.sto", &thor),
+        ("id/ball_joints/all_joint_types_movement.mot", None, [0.0, 2.0], "id/ball_joints/opensim46_ID_all_joint_types_unfiltered.sto", &model("joints/all_joint_types.osim")),
+    ] {
+        let reference = storage::read(&data(reference)).unwrap();
+        let cols = compare(&format!("{coords}, OpenSim's rates"), &run(m, coords, lp, t, true), &reference);
+        assert_abs(coords, &cols, 1e-6);
+        let cols = compare(&format!("{coords}, consistent rates (default)"), &run(m, coords, lp, t, false), &reference);
+        let worst = cols.iter().map(|(_, e, p)| e / p.max(1e-9)).fold(0.0, f64::max);
+        eprintln!("{coords}: default vs OpenSim's tool: largest difference {:.1} % of a column's peak", 100.0 * worst);
+        assert!(worst > 0.01, "{coords}: the tool's convention should matter here ({worst})");
+    }
+    // Consistent speeds against OpenSim's solver, from the exact sinusoids.
+    let all = model("joints/all_joint_types.osim");
+    let refs = json("id/ball_joints/opensim46_consistent_speeds_all_joint_types.json");
+    let amps = nums(&refs["amplitudes"]);
+    let w = refs["omega"].as_f64().unwrap();
+    let joints = tool::angular_velocity_joints(&all);
+    assert_eq!(joints.len(), 2, "BallJoint and FreeJoint");
+    let mut id = InverseDynamics::new(&all);
+    let mut tau = vec![0.0; all.nq()];
+    let mut worst: f64 = 0.0;
+    for fr in refs["frames"].as_array().unwrap() {
+        let t = fr["time"].as_f64().unwrap();
+        let ph = |i: usize| w * t + 0.9 * i as f64;
+        let q: Vec<f64> = all.coordinates.iter().enumerate().map(|(i, c)| c.default_value + amps[i] * ph(i).sin()).collect();
+        let qd: Vec<f64> = (0..all.nq()).map(|i| amps[i] * w * ph(i).cos()).collect();
+        let qdd: Vec<f64> = (0..all.nq()).map(|i| -amps[i] * w * w * ph(i).sin()).collect();
+        id.set_state(&all, &q, &qd, &qdd).unwrap();
+        id.clear_loads();
+        id.solve(&all, &mut tau);
+        assert!(tool::to_opensim_speeds(&joints, &q, &mut tau));
+        for (i, c) in all.coordinates.iter().enumerate() {
+            let want = fr["tau"][c.name.as_str()].as_f64().unwrap();
+            worst = worst.max((tau[i] - want).abs());
+        }
+    }
+    eprintln!("all joint types, consistent speeds vs OpenSim's InverseDynamicsSolver: max |Δ| = {worst:.2e}");
+    // The reference's u̇ is a central difference (h = 1e-5 s) of u(t):
+    // truncation ~h²·u‴ ≈ 3e-9 rad/s² times inertias of order 10 kg·m².
+    assert!(worst < 1e-7, "{worst}");
+}

@@ -72,6 +72,9 @@ pub struct IdArgs {
     /// point in the body frame, m; repeatable).
     #[arg(long, allow_hyphen_values = true)]
     pub body_force: Vec<String>,
+    /// Reproduce OpenSim's InverseDynamicsTool for moving ball/free/ellipsoid/scapulothoracic joints (coordinate rates taken as angular velocities; not the motion in the file).
+    #[arg(long)]
+    pub opensim_ball_joint_rates: bool,
     /// Output generalised forces (.sto). Required without --setup;
     /// overrides the setup's results_directory/output_gen_force_file.
     #[arg(long)]
@@ -142,6 +145,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         };
         (LoadedSetup { model, coordinates, loads, options }, out)
     };
+    loaded.options.opensim_ball_joint_rates = a.opensim_ball_joint_rates;
     if let Some(t) = &a.time {
         if !(t[0] <= t[1]) {
             bail!("--time {} {}: start must not be after end", t[0], t[1]);

@@ -30,6 +30,13 @@ Outputs (all produced by OpenSim 4.6 through its Python bindings):
   the spring left on, as OpenSim's ID does; and
   ``spring/opensim46_ID_unfiltered_spring_excluded.sto`` with the spring
   excluded too (to show what the spring contributes).
+* ``ball_joints/``: inverse dynamics where OpenSim's generalised speeds are
+  angular velocities (BallJoint, FreeJoint, ScapulothoracicJoint): the
+  ThoracoscapularShoulderModel on ``tests/data/ik/thoracoscapular/truth.mot``
+  (``opensim46_ID_thoracoscapular_{unfiltered,6Hz}.sto``) and the
+  all-joint-types model on a 2 s sinusoidal movement of every coordinate
+  (``all_joint_types_movement.mot``, ``opensim46_ID_all_joint_types_unfiltered.sto``),
+  no gravity-free tricks: gravity on, muscles excluded.
 * ``dynamics_ref.json``: per model (muscles disabled), random states
   ``(q, u = q̇, u̇)`` and OpenSim's ``InverseDynamicsSolver.solve(state, u̇)``
   (gravity, no external loads) and ``SimbodyMatterSubsystem.calcM``, plus the
@@ -176,6 +183,96 @@ def spring_runs(out):
         print("wrote", p)
 
 
+def ball_joint_runs(out):
+    d = os.path.join(out, "ball_joints")
+    os.makedirs(d, exist_ok=True)
+    thor = rel("tests/data/models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim")
+    truth = rel("tests/data/ik/thoracoscapular/truth.mot")
+    for lp, tag in [(-1, "unfiltered"), (6, "6Hz")]:
+        t = run_id(setup_xml(thor, truth, lp, 0, 1, "id.sto"), None, "id.sto")
+        p = os.path.join(d, f"opensim46_ID_thoracoscapular_{tag}.sto")
+        write_sto(p, t)
+        print("wrote", p)
+    model_path = rel("tests/data/joints/all_joint_types.osim")
+    m = osim.Model(model_path)
+    st = m.initSystem()
+    cs = m.getCoordinateSet()
+    names = [cs.get(i).getName() for i in range(cs.getSize())]
+    mot = os.path.join(d, "all_joint_types_movement.mot")
+    rows = []
+    for k in range(201):
+        t = k / 100.0
+        row = [t]
+        for i, n in enumerate(names):
+            c = cs.get(n)
+            amp = 0.05 if c.getMotionType() == 2 else 0.4
+            row.append(c.getDefaultValue() + amp * math.sin(2 * math.pi * 0.7 * t + 0.9 * i))
+        rows.append(row)
+    with open(mot, "w") as f:
+        f.write(f"all_joint_types_movement\nversion=1\nnRows={len(rows)}\nnColumns={len(names) + 1}\ninDegrees=no\nendheader\n")
+        f.write("\t".join(["time"] + names) + "\n")
+        for r in rows:
+            f.write("\t".join(repr(v) for v in r) + "\n")
+    t = run_id(setup_xml(model_path, mot, -1, 0, 2, "id.sto"), None, "id.sto")
+    p = os.path.join(d, "opensim46_ID_all_joint_types_unfiltered.sto")
+    write_sto(p, t)
+    print("wrote", p)
+    # The same movement with consistent speeds: at a few times, q, qdot and
+    # qddot from the sinusoids (exact), u = N^-1 qdot, udot by central
+    # differences of u(t), then InverseDynamicsSolver.solve (gravity on,
+    # forces off) -- what the InverseDynamicsTool would give if it set
+    # u = N^-1 qdot.
+    fs = m.getForceSet()
+    for i in range(fs.getSize()):
+        fs.get(i).set_appliesForce(False)
+    st = m.initSystem()
+    matter = m.getMatterSubsystem()
+    nq, nu = st.getNQ(), st.getNU()
+    w = 2 * math.pi * 0.7
+    amps = [0.05 if cs.get(n).getMotionType() == 2 else 0.4 for n in names]
+    qix, uix = {}, {}
+    for n in names:
+        st.updQ().setToZero()
+        cs.get(n).setValue(st, 0.3, False)
+        qix[n] = [k for k in range(nq) if abs(st.getQ().get(k)) > 1e-12][0]
+        st.updU().setToZero()
+        cs.get(n).setSpeedValue(st, 1.0)
+        uix[n] = [k for k in range(nu) if abs(st.getU().get(k)) > 0.5][0]
+
+    def set_q(t):
+        for i, n in enumerate(names):
+            cs.get(n).setValue(st, cs.get(n).getDefaultValue() + amps[i] * math.sin(w * t + 0.9 * i), False)
+        m.realizePosition(st)
+
+    def u_of(t):
+        set_q(t)
+        qd = osim.Vector(nq, 0.0)
+        for i, n in enumerate(names):
+            qd.set(qix[n], amps[i] * w * math.cos(w * t + 0.9 * i))
+        u = osim.Vector(nu, 0.0)
+        matter.multiplyByNInv(st, False, qd, u)
+        return [u.get(k) for k in range(nu)]
+
+    frames = []
+    for t in [0.13, 0.57, 0.91, 1.42, 1.88]:
+        h = 1e-5
+        up, um = u_of(t + h), u_of(t - h)
+        u = u_of(t)
+        st.updU().setToZero()
+        for k in range(nu):
+            st.updU().set(k, u[k])
+        m.realizeVelocity(st)
+        ud = osim.Vector(nu, 0.0)
+        for k in range(nu):
+            ud.set(k, (up[k] - um[k]) / (2 * h))
+        tau = osim.InverseDynamicsSolver(m).solve(st, ud)
+        frames.append({"time": t, "tau": {n: tau.get(uix[n]) for n in names}})
+    p = os.path.join(d, "opensim46_consistent_speeds_all_joint_types.json")
+    with open(p, "w") as f:
+        json.dump({"note": "InverseDynamicsSolver with u = N^-1 qdot of the sinusoids of all_joint_types_movement.mot", "amplitudes": amps, "omega": w, "frames": frames}, f, indent=1)
+    print("wrote", p)
+
+
 def storage_table(s):
     """(times, labels, data[row][col]) of a Storage, full precision."""
     arr = osim.ArrayDouble()
@@ -318,7 +415,7 @@ def dynamics_ref(out):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=rel("tests/data/id"))
-    ap.add_argument("--only", choices=["id", "filter", "spline", "dynamics", "spring"], default=None)
+    ap.add_argument("--only", choices=["id", "filter", "spline", "dynamics", "spring", "ball"], default=None)
     args = ap.parse_args()
     osim.Logger.setLevelString("error")
     osim.Logger.removeFileSink()  # no opensim.log in the working directory
@@ -333,6 +430,8 @@ def main():
         id_runs(out)
     if args.only in (None, "spring"):
         spring_runs(out)
+    if args.only in (None, "ball"):
+        ball_joint_runs(out)
 
 
 if __name__ == "__main__":

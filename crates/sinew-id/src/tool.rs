@@ -32,6 +32,12 @@ pub struct IdOptions {
     pub loaded_grf_estimate: Option<LoadedGrfEstimate>,
     /// Constant external forces: `(body, force in ground N, point in body m)`.
     pub constant_forces: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+    /// Reproduce OpenSim's InverseDynamicsTool for ball-type joints (see
+    /// [`opensim_rates`]): it takes the coordinates' time derivatives as the
+    /// joints' angular velocity and acceleration, which is not the motion in
+    /// the coordinates file while such a joint moves. Off by default: Sinew
+    /// computes the motion the coordinates describe.
+    pub opensim_ball_joint_rates: bool,
 }
 
 /// Generalised forces of a trial.
@@ -79,23 +85,85 @@ pub fn label(model: &Model, coord: usize) -> String {
     format!("{}{suffix}", c.name)
 }
 
-/// Warnings about joints whose OpenSim generalised speeds are not `q̇`.
-fn joint_warnings(model: &Model) -> Vec<String> {
-    let mut w = Vec::new();
-    for j in &model.joints {
-        let ty = match &j.kind {
-            sinew_model::JointKind::Transform(t) => t.as_str(),
-            sinew_model::JointKind::Scapulothoracic(_) => "ScapulothoracicJoint",
-        };
-        if matches!(ty, "BallJoint" | "FreeJoint" | "ScapulothoracicJoint" | "EllipsoidJoint") {
-            w.push(format!(
-                "joint '{}' ({ty}): OpenSim's generalised speeds for this joint are angular velocities, not coordinate rates, \
-                 so its ID columns are not directly comparable; Sinew reports generalised forces conjugate to the coordinates",
-                j.name
-            ));
+/// Joints whose first three coordinates are body-fixed X-Y-Z rotations
+/// that Simbody drives with the angular velocity as generalised speeds
+/// (OpenSim `BallJoint`, `FreeJoint`, `EllipsoidJoint` and the ellipsoid
+/// part of `ScapulothoracicJoint`), by the indices of those coordinates.
+pub fn angular_velocity_joints(model: &Model) -> Vec<[usize; 3]> {
+    model
+        .joints
+        .iter()
+        .filter(|j| match &j.kind {
+            sinew_model::JointKind::Transform(t) => matches!(t.as_str(), "BallJoint" | "FreeJoint" | "EllipsoidJoint"),
+            sinew_model::JointKind::Scapulothoracic(_) => true,
+        })
+        .filter(|j| j.coordinates.len() >= 3)
+        .map(|j| [j.coordinates[0], j.coordinates[1], j.coordinates[2]])
+        .collect()
+}
+
+/// `A(q)` of [`to_opensim_speeds`] and its partial derivatives in `q₁`, `q₂`.
+fn euler_rate_matrices(q1: f64, q2: f64) -> [nalgebra::Matrix3<f64>; 3] {
+    let (s1, c1, s2, c2) = (q1.sin(), q1.cos(), q2.sin(), q2.cos());
+    [
+        nalgebra::Matrix3::new(1.0, 0.0, s2, 0.0, c1, -s1 * c2, 0.0, s1, c1 * c2),
+        nalgebra::Matrix3::new(0.0, 0.0, 0.0, 0.0, -s1, -c1 * c2, 0.0, c1, -s1 * c2),
+        nalgebra::Matrix3::new(0.0, 0.0, c2, 0.0, 0.0, s1 * s2, 0.0, 0.0, -c1 * s2),
+    ]
+}
+
+/// OpenSim's InverseDynamicsTool sets each coordinate's speed and
+/// acceleration to the time derivatives of its spline, `u = q̇_file`,
+/// `u̇ = q̈_file`, also where `u` is an angular velocity (ball-type joints,
+/// `u = A(q) q̇`). That is the motion with coordinate rates
+/// `q̇' = A⁻¹ u` and `q̈' = A⁻¹ (u̇ − Ȧ q̇')`, `Ȧ = ∂A/∂q₁ q̇'₁ + ∂A/∂q₂ q̇'₂`;
+/// this rewrites `qd`, `qdd` to it (in place), so that Sinew's dynamics
+/// reproduce OpenSim's numbers.
+pub fn opensim_rates(joints: &[[usize; 3]], q: &[f64], qd: &mut [f64], qdd: &mut [f64]) {
+    for &[a, b, c] in joints {
+        let [m, da, db] = euler_rate_matrices(q[a], q[b]);
+        let Some(inv) = m.try_inverse() else { continue };
+        let u = Vector3::new(qd[a], qd[b], qd[c]);
+        let ud = Vector3::new(qdd[a], qdd[b], qdd[c]);
+        let rates = inv * u;
+        let adot = da * rates.x + db * rates.y;
+        let acc = inv * (ud - adot * rates);
+        for (k, i) in [a, b, c].into_iter().enumerate() {
+            qd[i] = rates[k];
+            qdd[i] = acc[k];
         }
     }
-    w
+}
+
+/// OpenSim reports inverse dynamics in the space of Simbody's generalised
+/// speeds `u`. For the joints of [`angular_velocity_joints`] the rotational
+/// speeds are the angular velocity `ω_FM` in the parent frame, `u = A(q) q̇`
+/// with (body-fixed X-Y-Z angles `q₁, q₂, q₃`)
+///
+/// ```text
+/// A = [ 1    0      sin q₂        ]
+///     [ 0  cos q₁  −sin q₁ cos q₂ ]
+///     [ 0  sin q₁   cos q₁ cos q₂ ]
+/// ```
+///
+/// so equal power `τ_uᵀ u = τ_qᵀ q̇` gives `τ_u = A⁻ᵀ τ_q`. Applied to
+/// `tau` (all coordinates) in place; `false` where `A` is singular
+/// (`cos q₂ = 0`, gimbal lock), where `τ_q` is kept.
+pub fn to_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) -> bool {
+    let mut ok = true;
+    for &[a, b, c] in joints {
+        let (s1, c1, s2, c2) = (q[a].sin(), q[a].cos(), q[b].sin(), q[b].cos());
+        let at = nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, c1, s1, s2, -s1 * c2, c1 * c2);
+        match at.lu().solve(&Vector3::new(tau[a], tau[b], tau[c])) {
+            Some(x) if c2.abs() > 1e-12 => {
+                tau[a] = x.x;
+                tau[b] = x.y;
+                tau[c] = x.z;
+            }
+            _ => ok = false,
+        }
+    }
+    ok
 }
 
 /// Run inverse dynamics on `coords` (a coordinates table as read from a
@@ -106,7 +174,22 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     let mut notes = traj.notes.clone();
     notes.extend(plan.notes.iter().cloned());
     let mut warnings = plan.unsupported.clone();
-    warnings.extend(joint_warnings(model));
+    let ang_joints = angular_velocity_joints(model);
+    if !ang_joints.is_empty() {
+        let moving = traj.qd.iter().any(|r| ang_joints.iter().flatten().any(|&c| r[c].abs() > 1e-9));
+        if moving && !opts.opensim_ball_joint_rates {
+            notes.push(
+                "OpenSim's InverseDynamicsTool takes these coordinates' rates as angular velocities while they move, which is not the motion in the file; \
+                 Sinew computes the motion the coordinates describe, so its results differ from OpenSim's there (opensim_ball_joint_rates reproduces OpenSim)"
+                    .into(),
+            );
+        }
+        notes.push(format!(
+            "coordinates {}: generalised forces conjugate to OpenSim's generalised speeds (the angular velocity in the parent frame), as OpenSim reports them",
+            ang_joints.iter().flatten().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    let mut gimbal_frames = 0usize;
     if !traj.missing.is_empty() {
         notes.push(format!(
             "coordinates not in the coordinates file (held at their default values): {}",
@@ -143,7 +226,13 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     let up = if model.gravity.norm() > 0.0 { -model.gravity.normalize() } else { Vector3::y() };
     for f in 0..traj.times_s.len() {
         let t = traj.times_s[f];
-        id.set_state(model, &traj.q[f], &traj.qd[f], &traj.qdd[f])?;
+        if opts.opensim_ball_joint_rates && !ang_joints.is_empty() {
+            let (mut qd, mut qdd) = (traj.qd[f].clone(), traj.qdd[f].clone());
+            opensim_rates(&ang_joints, &traj.q[f], &mut qd, &mut qdd);
+            id.set_state(model, &traj.q[f], &qd, &qdd)?;
+        } else {
+            id.set_state(model, &traj.q[f], &traj.qd[f], &traj.qdd[f])?;
+        }
         id.clear_loads();
         if let Some(l) = loads {
             l.apply(t, &mut id);
@@ -171,7 +260,15 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         for l in &limits {
             tau_all[l.coord] -= l.force(traj.q[f][l.coord], traj.qd[f][l.coord]);
         }
+        if !to_opensim_speeds(&ang_joints, &traj.q[f], &mut tau_all) {
+            gimbal_frames += 1;
+        }
         out.push(order.iter().map(|&c| tau_all[c]).collect());
+    }
+    if gimbal_frames > 0 {
+        warnings.push(format!(
+            "{gimbal_frames} frame(s) at gimbal lock (cos q₂ = 0) of a ball-type joint: generalised forces there are conjugate to the coordinates"
+        ));
     }
     if opts.loaded_grf_estimate.is_some() {
         if loads.is_none() {
