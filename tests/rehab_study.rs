@@ -56,6 +56,16 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
             let worst = ik.data.iter().map(|r| r[j].abs()).fold(0.0, f64::max);
             assert!(worst <= 93.6, "{m}: {label} reaches {worst}°");
         }
+        // Table 8's measure per frame: RMS over time of the per-frame group
+        // RMS is the summary's group RMS (both are √(mean over muscles and
+        // frames of F²)).
+        let gf = sinew_io::storage::read(&out.join(m).join(format!("{m}_group_forces.sto"))).unwrap();
+        for (group, label) in [("upper arm", "upper_arm_rms_n"), ("forearm", "forearm_rms_n")] {
+            let j = gf.labels.iter().position(|l| l == label).unwrap();
+            let rms = (gf.data.iter().map(|r| r[j] * r[j]).sum::<f64>() / gf.n_rows() as f64).sqrt();
+            let want: f64 = r[col(&format!("so_group_rms_force_n_{group}"))].parse().unwrap();
+            assert!((rms - want).abs() <= 1e-9 * want, "{m} {group}: {rms} vs summary {want}");
+        }
         // ID and SO report the data's own frames (no padding row before t₀).
         let id = sinew_io::storage::read(&out.join(m).join(format!("{m}_id.sto"))).unwrap();
         assert_eq!(id.time_s, ik.time_s, "{m}");
@@ -84,6 +94,7 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
     assert!(paper.contains(", 0 not computed."), "{paper}");
     let fe_exo = format!("{:.1} mm", fe[col("mech_exo_frechet_mm")].parse::<f64>().unwrap());
     assert!(paper.contains(&format!("| §3.2 Fréchet distance, exoskeleton, flexion/extension | 2 mm (≤ 2 mm) | {fe_exo} |")), "{paper}");
+    assert!(paper.contains("## Table 8 time series beside this study's") && out.join("paper001_table8_flexion_extension.png").exists(), "{paper}");
     let tables = std::fs::read_to_string(out.join("paper001_tables.md")).unwrap();
     assert_eq!(tables, sinew_metrics::paper001::report());
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();

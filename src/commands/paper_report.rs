@@ -61,6 +61,67 @@ fn show(v: Option<f64>, decimals: usize, unit: &str) -> String {
     v.map(|x| format!("{x:.decimals$}{unit}")).unwrap_or_else(|| "—".into())
 }
 
+/// Table 8's time series beside this study's: per movement, the paper's
+/// upper-arm and forearm samples (every 0.25 s) and the study's group RMS at
+/// the same times (linear interpolation of `<trial>_group_forces.sto`),
+/// with the Pearson correlation of the two series and the ratio of their
+/// RMS. Writes `paper001_table8_<trial>.svg/.png`; returns Markdown.
+fn table8_series(study: &Study) -> anyhow::Result<String> {
+    let t8 = sinew_metrics::paper001::table8();
+    let times = t8.time_s.clone().unwrap_or_default();
+    let mut md = String::from("\n## Table 8 time series beside this study's\n\nGroup force at each time = RMS over the group's muscles (the study's `<movement>_group_forces.sto`), the paper's samples as printed. r = Pearson correlation of the two series over the paper's 21 sample times; ratio = RMS(study) / RMS(paper).\n\n| movement | group | r | ratio | paper at 0 / 2.5 / 5 s (N) | this study at 0 / 2.5 / 5 s (N) |\n|---|---|---|---|---|---|\n");
+    let mut any = false;
+    for (trial, label, col) in MOVEMENTS {
+        let path = study.output_root.join(trial).join(format!("{trial}_group_forces.sto"));
+        let Ok(table) = sinew_io::storage::read(&path) else { continue };
+        let mut fig = sinew_plot::Figure::new(format!("{label}: Table 8 (paper) vs this study"));
+        for (group, key, suffix) in [("upper arm", "upper_arm_rms_n", "upper"), ("forearm", "forearm_rms_n", "forearm")] {
+            let (Some(j), Some(k)) = (table.labels.iter().position(|l| l == key), t8.labels.iter().position(|l| *l == format!("{col}_{suffix}"))) else { continue };
+            let ours: Vec<f64> = times.iter().map(|&t| interp(&table.time_s, &table.data, j, t)).collect();
+            let paper: Vec<f64> = t8.rows.iter().map(|r| r[k]).collect();
+            let r = pearson(&paper, &ours);
+            let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+            let at = |v: &[f64]| [0.0, 2.5, 5.0].map(|t| times.iter().position(|x| (x - t).abs() < 1e-9).map(|i| format!("{:.1}", v[i])).unwrap_or_default()).join(" / ");
+            let _ = writeln!(md, "| {label} | {group} | {} | {:.2} | {} | {} |", r.map(|r| format!("{r:.3}")).unwrap_or_else(|| "—".into()), rms(&ours) / rms(&paper), at(&paper), at(&ours));
+            let mut panel = sinew_plot::Panel { title: group.into(), x_label: "time (s)".into(), y_label: "group RMS force (N)".into(), ..Default::default() };
+            panel.series.push(sinew_plot::Series::new("this study", table.time_s.clone(), table.data.iter().map(|row| row[j]).collect()));
+            let mut p = sinew_plot::Series::new("paper, Table 8", times.clone(), paper);
+            p.dashed = true;
+            panel.series.push(p);
+            fig.panels.push(panel);
+            any = true;
+        }
+        if !fig.panels.is_empty() {
+            fig.write_svg_png(&study.output_root.join(format!("paper001_table8_{trial}")))?;
+        }
+    }
+    if !any {
+        return Ok(String::new());
+    }
+    md.push_str("\nFigures: `paper001_table8_<movement>.png`.\n");
+    Ok(md)
+}
+
+fn interp(t: &[f64], rows: &[Vec<f64>], j: usize, x: f64) -> f64 {
+    if t.is_empty() {
+        return f64::NAN;
+    }
+    let i = t.partition_point(|v| *v < x).clamp(1, t.len().max(2) - 1).min(t.len() - 1);
+    if t.len() == 1 || x <= t[0] {
+        return rows[0][j];
+    }
+    let a = ((x - t[i - 1]) / (t[i] - t[i - 1])).clamp(0.0, 1.0);
+    rows[i - 1][j] + a * (rows[i][j] - rows[i - 1][j])
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let (va, vb): (f64, f64) = (a.iter().map(|x| (x - ma).powi(2)).sum(), b.iter().map(|y| (y - mb).powi(2)).sum());
+    (va > 0.0 && vb > 0.0).then(|| cov / (va * vb).sqrt())
+}
+
 /// The comparison rows (quantity, paper, study, verdict) and the report text.
 pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
     let l = Lookup { s: summary };
@@ -169,7 +230,8 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
 /// output folder; returns the second path.
 pub fn write(study: &Study, summary: &Summary) -> anyhow::Result<PathBuf> {
     sinew_io::write_atomic(&study.output_root.join("paper001_tables.md"), sinew_metrics::paper001::report().as_bytes())?;
-    let (_, md) = vs_study(summary);
+    let (_, mut md) = vs_study(summary);
+    md.push_str(&table8_series(study)?);
     let p = study.output_root.join("paper001_vs_study.md");
     sinew_io::write_atomic(&p, md.as_bytes())?;
     Ok(p)

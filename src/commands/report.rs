@@ -263,21 +263,33 @@ pub fn write_mechanisms(study: &Study, summary: &Summary) -> anyhow::Result<Opti
     Ok(Some(md))
 }
 
+/// Every Markdown table of `md` (runs of lines starting with `|`) as an
+/// HTML table; bold markers dropped.
 fn md_table_html(h: &mut String, md: &str) {
-    h.push_str("<table>");
-    for (i, line) in md.lines().filter(|l| l.starts_with('|')).enumerate() {
-        if i == 1 {
+    let lines: Vec<&str> = md.lines().collect();
+    let mut i = 0;
+    while i < lines.len() {
+        if !lines[i].starts_with('|') {
+            i += 1;
             continue;
         }
-        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
-        let tag = if i == 0 { "th" } else { "td" };
-        h.push_str("<tr>");
-        for c in cells {
-            let _ = write!(h, "<{tag}>{}</{tag}>", esc(c.trim_matches('*')));
+        h.push_str("<table>");
+        let mut k = 0;
+        while i < lines.len() && lines[i].starts_with('|') {
+            if k != 1 {
+                let cells: Vec<&str> = lines[i].trim_matches('|').split('|').map(str::trim).collect();
+                let tag = if k == 0 { "th" } else { "td" };
+                h.push_str("<tr>");
+                for c in cells {
+                    let _ = write!(h, "<{tag}>{}</{tag}>", esc(c.trim_matches('*')));
+                }
+                h.push_str("</tr>");
+            }
+            k += 1;
+            i += 1;
         }
-        h.push_str("</tr>");
+        h.push_str("</table>");
     }
-    h.push_str("</table>");
 }
 
 /// Write `report.html` for the study; returns its path.
@@ -337,9 +349,15 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
     }
     if study.spec.reports.iter().any(|r| r == "paper001") {
         crate::commands::paper_report::write(study, summary)?;
-        let (_, md) = crate::commands::paper_report::vs_study(summary);
+        let md = std::fs::read_to_string(study.output_root.join("paper001_vs_study.md")).unwrap_or_default();
         let _ = write!(h, "<h2>Seed paper 001: claims beside this study</h2><p><a href=\"paper001_vs_study.md\">paper001_vs_study.md</a>, the paper's tables recomputed: <a href=\"paper001_tables.md\">paper001_tables.md</a></p>");
         md_table_html(&mut h, &md);
+        for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
+            let f = format!("paper001_table8_{trial}.png");
+            if study.output_root.join(&f).exists() {
+                let _ = write!(h, "<p><img src=\"{f}\" alt=\"Table 8 vs this study: {trial}\"></p>");
+            }
+        }
     }
     let _ = write!(h, "<h2>Summary</h2><p><a href=\"summary.csv\">summary.csv</a></p><table><tr>");
     for c in &summary.header {

@@ -249,6 +249,9 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
                 result.summary.insert(format!("so_group_rms_force_n_{g}"), (vals.iter().map(|v| v * v).sum::<f64>() / vals.len() as f64).sqrt());
             }
         }
+        if let Some(t) = group_force_table(&r.names, &r.times_s, &r.forces, &job.muscle_groups) {
+            sinew_io::storage::write(&out.join(format!("{stem}_group_forces.sto")), &t)?;
+        }
         result.stages.push(rec);
     }
     // ---- mechanisms (seed paper 001) --------------------------------------
@@ -299,6 +302,39 @@ pub fn mechanism_options(m: &sinew_pipeline::study::MechanismSpec, prep: sinew_i
         hand_force_damping_m: m.hand_force_damping_m,
         ..Default::default()
     })
+}
+
+/// Per frame and muscle group: the RMS over the group's muscles of their
+/// forces (`<group>_rms_n`, the quantity of seed paper 001's Table 8 rows)
+/// and their sum (`<group>_sum_n`), N. `None` without groups that name a
+/// muscle of the result.
+pub fn group_force_table(names: &[String], times_s: &[f64], forces: &[Vec<f64>], groups: &BTreeMap<String, Vec<String>>) -> Option<StorageTable> {
+    let mut labels = Vec::new();
+    let mut cols: Vec<Vec<usize>> = Vec::new();
+    for (g, members) in groups {
+        let idx: Vec<usize> = members.iter().filter_map(|m| names.iter().position(|n| n == m)).collect();
+        if !idx.is_empty() {
+            let g = g.replace(' ', "_");
+            labels.push(format!("{g}_rms_n"));
+            labels.push(format!("{g}_sum_n"));
+            cols.push(idx);
+        }
+    }
+    if cols.is_empty() {
+        return None;
+    }
+    let data = forces
+        .iter()
+        .map(|row| {
+            cols.iter()
+                .flat_map(|idx| {
+                    let ss: f64 = idx.iter().map(|&i| row[i] * row[i]).sum();
+                    [(ss / idx.len() as f64).sqrt(), idx.iter().map(|&i| row[i]).sum()]
+                })
+                .collect()
+        })
+        .collect();
+    Some(StorageTable::new("muscle group forces", false, labels, times_s.to_vec(), data))
 }
 
 /// RMS over time of each column.
