@@ -483,3 +483,40 @@ fn thoracoscapular_point_constraint_is_enforced() {
     assert!(worst_girdle.to_degrees() < 0.01, "{}", worst_girdle.to_degrees());
     assert!(worst_humerus.to_degrees() < 0.05, "{}", worst_humerus.to_degrees());
 }
+
+/// `from_file` coordinate tasks: the targets come from OpenSim's
+/// interpolating quintic splines of the coordinate file, here a 20 Hz file
+/// (every third row of OpenSim's own IK result, knee offset by 8·sin 2πt
+/// degrees so the task pulls against the markers) for 60 Hz markers; the
+/// targets between its rows are the spline's. Against OpenSim run to
+/// accuracy 1e-8 (`tools/opensim_ref/ik_from_file_ref.py`): every rotational
+/// coordinate within 1e-4° at every frame (a natural cubic spline, as Sinew
+/// used before, was 0.21° off on the knee).
+#[test]
+fn from_file_coordinate_tasks_match_opensim() {
+    let dir = temp_dir("from_file_tasks_vs_opensim");
+    let src = root().join("tests/data/ik/from_file");
+    let text = std::fs::read_to_string(relocated_setup(&src.join("setup_IK.xml"), &dir)).unwrap();
+    let text = text.replace("targets.mot", &src.join("targets.mot").display().to_string()).replace("<output_motion_file> opensim46_ik.mot", "<output_motion_file> out/ik.mot");
+    let setup = dir.join("setup_IK.xml");
+    std::fs::write(&setup, text).unwrap();
+    let out = sinew(&["ik", "--setup", setup.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let ours = sinew_io::storage::read(&dir.join("out/ik.mot")).unwrap();
+    let theirs = sinew_io::storage::read(&src.join("opensim46_ik.mot")).unwrap();
+    assert_eq!(ours.labels, theirs.labels);
+    assert_eq!(ours.n_rows(), theirs.n_rows());
+    let mut worst = (0.0f64, String::new());
+    for (c, l) in ours.labels.iter().enumerate() {
+        if l.starts_with("pelvis_t") {
+            continue; // translations, m
+        }
+        let d = ours.data.iter().zip(&theirs.data).map(|(a, b)| (a[c] - b[c]).abs()).fold(0.0, f64::max);
+        if d > worst.0 {
+            worst = (d, l.clone());
+        }
+    }
+    eprintln!("from_file tasks: largest difference from OpenSim {:.2e}° ({})", worst.0, worst.1);
+    assert!(worst.0 < 1e-4, "{worst:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -29,7 +29,7 @@ use clap::Args;
 use sinew_ik::{CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerTask, TrialResult};
 use sinew_io::ik_setup::{IkSetup, IkTaskSet, IkValueType};
 use sinew_io::storage::StorageTable;
-use sinew_model::function::CubicSpline;
+use sinew_model::natural_spline::NaturalSplineSet;
 use sinew_model::{Function, Model, MotionType};
 
 #[derive(Args, Debug, Default)]
@@ -265,13 +265,10 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Convert the setup's tasks; `from_file` targets are natural cubic splines
-/// through the coordinate file's samples (rad, m).
-///
-/// OpenSim fits a quintic GCV smoothing spline (`GCVSplineSet(5, …)`)
-/// instead; at the file's own sample times the spline interpolates exactly
-/// while GCV smooths slightly, so results may differ a little for noisy
-/// coordinate data.
+/// Convert the setup's tasks; `from_file` targets are the interpolating
+/// quintic natural splines OpenSim's `GCVSplineSet(5, coordinates)` builds
+/// (zero error variance: no smoothing) through the coordinate file's
+/// samples (rad, m), the same splines as ID's (`sinew_model::natural_spline`).
 fn build_tasks(model: &Model, job: &IkJob) -> anyhow::Result<(Vec<MarkerTask>, Vec<CoordinateTask>)> {
     let marker_tasks = job
         .tasks
@@ -311,9 +308,9 @@ fn build_tasks(model: &Model, job: &IkJob) -> anyhow::Result<(Vec<MarkerTask>, V
                             .with_context(|| f.display().to_string());
                     }
                     let y: Vec<f64> = m.q.iter().map(|row| row[k]).collect();
-                    let spline = CubicSpline::natural(m.time_s.clone(), y)
+                    let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()])
                         .map_err(|e| anyhow::anyhow!("{}: column {}: {e}", f.display(), t.name))?;
-                    CoordinateTarget::Function(Function::Cubic(spline))
+                    CoordinateTarget::Function(Function::Gcv(Box::new(spline)))
                 }
             }
         };
