@@ -43,7 +43,7 @@ pub enum RehabError {
     NoBody(String),
     #[error("body '{0}' has no joint into it (no proximal joint centre)")]
     NoProximalJoint(String),
-    #[error("body '{0}' has no child joint to end an exoskeleton link at")]
+    #[error("body '{0}' has no child joint to end an exoskeleton link at (and is not the hand body)")]
     NoDistalJoint(String),
     #[error("only {matched} of {frames} ID frames line up with the coordinate rows")]
     Frames { matched: usize, frames: usize },

@@ -28,8 +28,10 @@ pub fn distal_centre(model: &Model, body: usize) -> Option<Vector3<f64>> {
     model.joints.iter().find(|j| j.parent == body).map(|j| j.x_parent_f.translation.vector)
 }
 
-/// One link per named body: `area_m2` cross-section, `density_kg_m3`.
-pub fn exoskeleton_links(model: &Model, bodies: &[String], area_m2: f64, density_kg_m3: f64) -> Result<Vec<Payload>, RehabError> {
+/// One link per named body: `area_m2` cross-section, `density_kg_m3`. A
+/// body with no child joint (a forearm that carries the hand, as in arm26)
+/// ends its link at `hand` = (body, point in it, m) when it is that body.
+pub fn exoskeleton_links(model: &Model, bodies: &[String], area_m2: f64, density_kg_m3: f64, hand: Option<(usize, Vector3<f64>)>) -> Result<Vec<Payload>, RehabError> {
     if !(area_m2 >= 0.0 && density_kg_m3 >= 0.0) {
         return Err(RehabError::Option(format!("link area {area_m2} m² and density {density_kg_m3} kg/m³ must be ≥ 0")));
     }
@@ -37,7 +39,11 @@ pub fn exoskeleton_links(model: &Model, bodies: &[String], area_m2: f64, density
     for name in bodies {
         let b = model.body_index(name).ok_or_else(|| RehabError::NoBody(name.clone()))?;
         let prox = proximal_centre(model, b).ok_or_else(|| RehabError::NoProximalJoint(name.clone()))?;
-        let dist = distal_centre(model, b).ok_or_else(|| RehabError::NoDistalJoint(name.clone()))?;
+        let dist = match (distal_centre(model, b), hand) {
+            (Some(d), _) => d,
+            (None, Some((hb, hp))) if hb == b => hp,
+            (None, _) => return Err(RehabError::NoDistalJoint(name.clone())),
+        };
         let len = (dist - prox).norm();
         let mass = density_kg_m3 * area_m2 * len;
         let it = mass * len * len / 12.0;

@@ -210,6 +210,27 @@ fn bad_options_are_errors_naming_the_problem() {
     assert!(e.to_string().contains("'paw'"), "{e}");
     let e = compare(&m, &table, &MechanismOptions { cuff_stiffness_n_per_m: Some(-3.0), ..opts() }).unwrap_err();
     assert!(e.to_string().contains("cuff stiffness"), "{e}");
-    let e = compare(&m, &table, &MechanismOptions { forearm_body: "hand".into(), ..opts() }).unwrap_err();
+    let e = compare(&m, &table, &MechanismOptions { forearm_body: "hand".into(), hand_body: "radius".into(), ..opts() }).unwrap_err();
     assert!(e.to_string().contains("'hand'"), "{e}");
+}
+
+/// arm26 carries the hand on its forearm body: the forearm link ends at the
+/// hand point; the shoulder centre is fixed to the (welded) base, so a fixed
+/// hinge stays aligned (0 mm), and the links add load at both joints.
+#[test]
+fn arm26_forearm_link_ends_at_the_hand() {
+    let m = sinew_io::osim::load(&root().join("tests/data/models/arm26/arm26.osim")).unwrap();
+    let table = sinew_io::storage::read(&root().join("tests/data/id/arm26/arm26_InverseKinematics_os46.mot")).unwrap();
+    let o = MechanismOptions { hand_body: "r_ulna_radius_hand".into(), upper_arm_body: "r_humerus".into(), forearm_body: "r_ulna_radius_hand".into(), ..opts() };
+    let c = compare(&m, &table, &o).unwrap();
+    let fore = m.body_index("r_ulna_radius_hand").unwrap();
+    let elbow = sinew_rehab::links::proximal_centre(&m, fore).unwrap();
+    let l = &c.links[1];
+    let len = (c.hand_point_m - elbow).norm();
+    assert!((l.mass_kg - 2700.0 * 1.445e-4 * len).abs() < 1e-12, "{l:?}");
+    assert!((l.com_m - (elbow + c.hand_point_m) * 0.5).norm() < 1e-15);
+    assert!(c.exoskeleton_fit.frechet_m < 1e-12);
+    for p in c.peaks() {
+        assert!(p.exoskeleton_nm > p.human_nm, "{p:?}");
+    }
 }
