@@ -10,12 +10,15 @@ OpenSim models (run once with OpenSim 4.6; the output JSON is committed):
 
 Bone poses are read with the glenohumeral, elbow and forearm coordinates at
 zero and the shoulder girdle at the model's default pose, and expressed in
-the thorax frame. Moving path points are frozen at that pose.
+the thorax frame. Moving path points are frozen at that pose. The wrap
+objects of the thorax, scapula and humerus (in their body frames) and each
+shoulder muscle's path wraps are read from the model file's XML.
 
 Usage: python extract_geometry.py THORACOSCAPULAR.osim ARM26.osim OUT.json
 """
 import json
 import sys
+import xml.etree.ElementTree as ET
 
 import opensim as osim
 
@@ -79,6 +82,27 @@ def main(ts_path, arm_path, out_path):
                 continue  # elbow-angle-dependent via points: left out
             pts.append([pp.getBodyName(), vec(pp.getLocation(sa))])
         out["arm26"]["muscles"][mu.getName()] = pts
+    root = ET.parse(ts_path).getroot()
+    out["wraps"] = {}
+    for b in root.iter("Body"):
+        objs = b.find("WrapObjectSet/objects")
+        if b.get("name") not in ("thorax", "scapula", "humerus") or objs is None:
+            continue
+        lst = []
+        for o in objs:
+            w = {"type": o.tag, "name": o.get("name")}
+            for k in ["active", "xyz_body_rotation", "translation", "quadrant", "dimensions", "radius", "length"]:
+                e = o.find(k)
+                if e is not None:
+                    w[k] = " ".join(e.text.split())
+            lst.append(w)
+        out["wraps"][b.get("name")] = lst
+    for mu in root.iter():
+        if mu.get("name") in out["muscles"] and mu.find("GeometryPath/PathWrapSet/objects") is not None:
+            out["muscles"][mu.get("name")]["wraps"] = [
+                [pw.find("wrap_object").text.strip(), pw.find("method").text.strip(), " ".join(pw.find("range").text.split())]
+                for pw in mu.find("GeometryPath/PathWrapSet/objects")
+            ]
     with open(out_path, "w") as f:
         json.dump(out, f, indent=1)
 

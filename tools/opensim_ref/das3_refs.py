@@ -153,7 +153,7 @@ SO_SETUP = """<?xml version="1.0" encoding="UTF-8"?>
                 <use_model_force_set>true</use_model_force_set>
                 <activation_exponent>2</activation_exponent>
                 <use_muscle_physiology>true</use_muscle_physiology>
-                <optimizer_convergence_criterion>0.0001</optimizer_convergence_criterion>
+                <optimizer_convergence_criterion>1e-08</optimizer_convergence_criterion>
             </StaticOptimization>
         </objects></AnalysisSet>
         <external_loads_file></external_loads_file>

@@ -75,6 +75,7 @@ MODELS = [
     ("tests/data/models/gait10dof18musc/subject01.osim", 5101),
     ("tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim", 5392),
     ("tests/data/models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim", 5401),
+    ("models/das3_simplified.osim", 5808),
 ]
 
 
@@ -353,6 +354,7 @@ def arm26_coupler(out_dir):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="tests/data/paths", help="output directory (default tests/data/paths)")
+    ap.add_argument("--only", default=None, help="only the model whose file name contains this")
     args = ap.parse_args()
     for path, _ in MODELS:
         if not os.path.isfile(path):
@@ -361,8 +363,10 @@ def main():
     osim.Logger.removeFileSink()
     osim.Logger.setLevelString("error")
     for path, seed in MODELS:
-        model_paths(path, seed, args.out)
-    arm26_coupler(args.out)
+        if args.only is None or args.only in path:
+            model_paths(path, seed, args.out)
+    if args.only is None:
+        arm26_coupler(args.out)
 
 
 if __name__ == "__main__":

@@ -557,3 +557,8 @@ fn arm26_coupler_matches_opensim() {
     println!("arm26 + coupler: max |ΔL| = {worst_len:.3e} m, max |Δr| (both coordinates) = {worst_ma:.3e} m");
     assert!(worst_len < TOL_UNWRAPPED && worst_ma < TOL_UNWRAPPED, "{worst_len:.3e} {worst_ma:.3e}");
 }
+
+#[test]
+fn das3_simplified_matches_opensim() {
+    check_against_opensim("models/das3_simplified.osim", "tests/data/paths/das3_simplified.json", "das3_simplified");
+}
