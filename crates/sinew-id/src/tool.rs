@@ -176,18 +176,18 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     let mut warnings = plan.unsupported.clone();
     let ang_joints = angular_velocity_joints(model);
     if !ang_joints.is_empty() {
-        let moving = traj.qd.iter().any(|r| ang_joints.iter().flatten().any(|&c| r[c].abs() > 1e-9));
-        if moving && !opts.opensim_ball_joint_rates {
-            notes.push(
-                "OpenSim's InverseDynamicsTool takes these coordinates' rates as angular velocities while they move, which is not the motion in the file; \
-                 Sinew computes the motion the coordinates describe, so its results differ from OpenSim's there (opensim_ball_joint_rates reproduces OpenSim)"
-                    .into(),
-            );
-        }
         notes.push(format!(
             "coordinates {}: generalised forces conjugate to OpenSim's generalised speeds (the angular velocity in the parent frame), as OpenSim reports them",
             ang_joints.iter().flatten().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
         ));
+        let moving = traj.qd.iter().any(|r| ang_joints.iter().flatten().any(|&c| r[c].abs() > 1e-9));
+        if moving && !opts.opensim_ball_joint_rates {
+            notes.push(
+                "OpenSim's InverseDynamicsTool takes those coordinates' rates as angular velocities while they move, which is not the motion in the file; \
+                 Sinew computes the motion the coordinates describe, so its results differ from OpenSim's there (opensim_ball_joint_rates reproduces OpenSim)"
+                    .into(),
+            );
+        }
     }
     let mut gimbal_frames = 0usize;
     if !traj.missing.is_empty() {
