@@ -13,10 +13,11 @@
 //!   hinge sits at a point fixed on the frame (set at donning), while the
 //!   human glenohumeral centre moves with the scapulohumeral rhythm: the
 //!   mechanism's end point is displaced from the hand by that excursion.
-//! * **End-effector** ([`end_effector`]): traction at the hand only. The hand
-//!   force `F` that best supplies `τ` is `argmin ‖Jᵀ F − τ‖²`; it loads the
-//!   joints with `Jᵀ F` and leaves `τ − Jᵀ F` to the passive joint
-//!   structures. A planar linkage (the paper's mobility count uses the planar
+//! * **End-effector** ([`end_effector`]): traction at the hand only (a glove
+//!   at the hand's centre of mass by default). The hand force `F` that best
+//!   supplies `τ` is the damped least-squares `argmin ‖Jᵀ F − τ‖² + λ²‖F‖²`
+//!   (λ = 1 cm); it loads the joints with `Jᵀ F` and leaves `τ − Jᵀ F` to
+//!   the passive joint structures. A planar linkage (the paper's mobility count uses the planar
 //!   Grübler formula) keeps its end in a working plane fitted to the hand
 //!   path, so the hand's out-of-plane motion is lost.
 //!
