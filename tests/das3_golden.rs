@@ -167,12 +167,10 @@ fn so_matches_opensim() {
     // (sinew-muscle path_golden, das3_simplified) and the activations to
     // 7e-5 RMS. The difference comes from the four two-wrap muscles: with
     // every muscle's second wrap removed (same setup, OpenSim to 1e-8) the
-    // costs agree to 3.5e-7. Most likely cause: OpenSim keeps each PathWrap's
-    // previous result between evaluations (`PathWrap::setPreviousWrap`;
-    // `WrapResult::singleWrap` is false with two wraps), so along a trial of
-    // close frames a two-wrap path can depend on the frames before it, while
-    // Sinew evaluates each frame on its own (at isolated poses the paths agree,
-    // above). The check is kept at 1e-3 so that anything larger fails.
+    // costs agree to 3.5e-7. It is not OpenSim's path-wrap history (an
+    // OpenSim run started at 1.7 s gives bit-identical activations there);
+    // the cause is not pinned down. The check is kept at 1e-3 so that
+    // anything larger fails.
     let mut worst_excess = f64::NEG_INFINITY;
     for (row, t) in act.time_s.iter().enumerate() {
         let f = r.times_s.iter().position(|x| (x - t).abs() < 1e-6).expect("frame");
