@@ -167,9 +167,11 @@ fn so_matches_opensim() {
     // (sinew-muscle path_golden, das3_simplified) and the activations to
     // 7e-5 RMS. The difference comes from the four two-wrap muscles: with
     // every muscle's second wrap removed (same setup, OpenSim to 1e-8) the
-    // costs agree to 3.5e-7. It is not OpenSim's path-wrap history (an
-    // OpenSim run started at 1.7 s gives bit-identical activations there);
-    // the cause is not pinned down. The check is kept at 1e-3 so that
+    // costs agree to 3.5e-7. It is not the path geometry (lengths, speeds
+    // and moment arms at this trial's own poses agree to 1.9e-15 m,
+    // sinew-muscle path_golden, das3 trial poses) nor OpenSim's path-wrap
+    // history (an OpenSim run started at 1.7 s gives bit-identical
+    // activations there); the cause is not pinned down. The check is kept at 1e-3 so that
     // anything larger fails.
     let mut worst_excess = f64::NEG_INFINITY;
     for (row, t) in act.time_s.iter().enumerate() {

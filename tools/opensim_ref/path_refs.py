@@ -142,7 +142,7 @@ def jlist(xs):
     return "[" + ", ".join(jnum(x) for x in xs) + "]"
 
 
-def model_paths(path, seed, out_dir):
+def model_paths(path, seed, out_dir, poses=None, tag=""):
     notes = []
     model, state = load(path, disable_constraints=True)
     n_cons = model.getConstraintSet().getSize()
@@ -208,8 +208,26 @@ def model_paths(path, seed, out_dir):
     defaults = [cs.get(i).getDefaultValue() for i in range(nq)]
     qs = [defaults] + [list(rng.uniform(lo, hi)) for _ in range(N_RANDOM)]
     qdots = [list(rng.uniform(-1.0, 1.0, nq)) for _ in qs]
+    if poses is not None:
+        # Poses of a movement (.mot), e.g. the frames an SO trial visits.
+        text = open(poses).read()
+        head, body = text.split("endheader", 1)
+        deg = "inDegrees=yes" in head
+        lines = [l for l in body.strip().split("\n") if l.strip()]
+        labels = [x.strip() for x in lines[0].split("\t")]
+        rows = [[float(x) for x in l.split("\t")] for l in lines[1:]]
+        qs = []
+        for r in rows[::10]:
+            q = []
+            for i in range(nq):
+                c = cs.get(i)
+                v = r[labels.index(names[i])] if names[i] in labels else defaults[i]
+                q.append(math.radians(v) if deg and names[i] in labels and c.getMotionType() == 1 else v)
+            qs.append(q)
+        qdots = [list(rng.uniform(-1.0, 1.0, nq)) for _ in qs]
+        notes.append("Poses: every 10th row of %s (not assembled)." % poses)
 
-    if assembler is not None:
+    if assembler is not None and poses is None:
         am, ast = assembler
         acs = am.getCoordinateSet()
         for si in range(1, len(qs)):
@@ -271,7 +289,7 @@ def model_paths(path, seed, out_dir):
     text = "\n".join(lines) + "\n"
     json.loads(text)
     stem = os.path.splitext(os.path.basename(path))[0]
-    out = os.path.join(out_dir, stem + ".json")
+    out = os.path.join(out_dir, stem + tag + ".json")
     with open(out, "w") as f:
         f.write(text)
     n_wrapped = sum(1 for s in samples for p in s["path"] if any(x.startswith("~") for x in p))
@@ -355,6 +373,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="tests/data/paths", help="output directory (default tests/data/paths)")
     ap.add_argument("--only", default=None, help="only the model whose file name contains this")
+    ap.add_argument("--poses", default=None, help="with --only: poses from this .mot (every 10th row) instead of random ones")
+    ap.add_argument("--tag", default="", help="suffix of the output file name (with --poses)")
     args = ap.parse_args()
     for path, _ in MODELS:
         if not os.path.isfile(path):
@@ -364,7 +384,7 @@ def main():
     osim.Logger.setLevelString("error")
     for path, seed in MODELS:
         if args.only is None or args.only in path:
-            model_paths(path, seed, args.out)
+            model_paths(path, seed, args.out, args.poses, args.tag)
     if args.only is None:
         arm26_coupler(args.out)
 

@@ -562,3 +562,10 @@ fn arm26_coupler_matches_opensim() {
 fn das3_simplified_matches_opensim() {
     check_against_opensim("models/das3_simplified.osim", "tests/data/paths/das3_simplified.json", "das3_simplified");
 }
+
+/// The same at the poses of the das3 SO trial (every 10th frame of
+/// `tests/data/das3/das3_movement.mot`).
+#[test]
+fn das3_simplified_trial_poses_match_opensim() {
+    check_against_opensim("models/das3_simplified.osim", "tests/data/paths/das3_simplified_movement.json", "das3_simplified (trial poses)");
+}
