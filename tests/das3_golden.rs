@@ -159,20 +159,11 @@ fn so_matches_opensim() {
     let wa = column_rms(&r.times_s, &r.names, &r.activations, &act);
     let wf = column_rms(&r.times_s, &r.names, &r.forces, &force);
     eprintln!("das3 SO: worst activation RMS {:.3e} ({}), worst force RMS {:.3e} N ({}), {} frames", wa.1, wa.0, wf.1, wf.0, r.times_s.len());
-    // Σ a² per frame against OpenSim's IPOPT run to 1e-8 (das3_refs.py).
-    // Since the model has wrapping surfaces (four muscles wrap over two
-    // objects each), the two costs differ by up to ~4.5e-4 relative, in
-    // both directions (Sinew higher around 1.8 s, lower around 0.8 s), while
-    // paths and moment arms at a pose agree to 1.3e-15 m
-    // (sinew-muscle path_golden, das3_simplified) and the activations to
-    // 7e-5 RMS. The difference comes from the four two-wrap muscles: with
-    // every muscle's second wrap removed (same setup, OpenSim to 1e-8) the
-    // costs agree to 3.5e-7. It is not the path geometry (lengths, speeds
-    // and moment arms at this trial's own poses agree to 1.9e-15 m,
-    // sinew-muscle path_golden, das3 trial poses) nor OpenSim's path-wrap
-    // history (an OpenSim run started at 1.7 s gives bit-identical
-    // activations there); the cause is not pinned down. The check is kept at 1e-3 so that
-    // anything larger fails.
+    // Σ a² per frame against OpenSim's IPOPT run to 1e-8 (das3_refs.py):
+    // Sinew's exact optimum must not cost more. This caught the fibre speed
+    // on the four muscles that wrap over two objects: OpenSim takes it from
+    // getLengtheningSpeed with the tangent points held; the exact path
+    // derivative had put the costs 4.4e-4 apart.
     let mut worst_excess = f64::NEG_INFINITY;
     for (row, t) in act.time_s.iter().enumerate() {
         let f = r.times_s.iter().position(|x| (x - t).abs() < 1e-6).expect("frame");
@@ -181,7 +172,7 @@ fn so_matches_opensim() {
         worst_excess = worst_excess.max((ours - theirs) / theirs);
     }
     eprintln!("das3 SO: largest relative excess of Sinew's cost over OpenSim's {worst_excess:.2e}");
-    assert!(worst_excess < 1e-3, "Sinew's SO cost exceeds OpenSim's by {worst_excess:e}");
+    assert!(worst_excess < 1e-5, "Sinew's SO cost exceeds OpenSim's by {worst_excess:e}");
     assert!(wa.1 <= 0.025, "activation RMS {} in {}", wa.1, wa.0);
     assert!(wf.1 <= 2.5, "force RMS {} in {}", wf.1, wf.0);
 }

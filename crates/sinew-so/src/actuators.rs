@@ -222,9 +222,12 @@ pub fn fill_matrix(
         match &mut e.actuator {
             Actuator::Muscle { path, model: m, work } => {
                 let l = path.update(ws, work);
-                // OpenSim: speed from the exact path derivative, forces (moment arms)
-                // with tangent points held (its computeMomentArm).
-                let v = path.lengthening_speed(model, ws, work, qd, MomentArmConvention::Exact, speed_scratch);
+                // OpenSim: the fibre speed from its getLengtheningSpeed and the
+                // forces from its computeMomentArm, both with the wrap tangent
+                // points held. (The exact path derivative differs on paths that
+                // wrap over two or more objects: on das3_simplified it moved
+                // Sinew's SO cost 4.4e-4 away from OpenSim's.)
+                let v = path.lengthening_speed(model, ws, work, qd, MomentArmConvention::OpenSim, speed_scratch);
                 path.moment_arms(model, ws, work, MomentArmConvention::OpenSim, col);
                 let f = m.so_force_per_activation(l, v);
                 if let Some(p) = passive.as_deref_mut() {
