@@ -642,3 +642,54 @@ fn angular_velocity_speeds_match_opensim() {
     // truncation ~h²·u‴ ≈ 3e-9 rad/s² times inertias of order 10 kg·m².
     assert!(worst < 1e-7, "{worst}");
 }
+
+/// `joints_to_report_body_forces`: OpenSim's equivalent body forces at five
+/// joints of the gait10dof18musc walk (pin-like, the planar custom pelvis
+/// joint, the lumbar joint), 6 Hz, vs OpenSim 4.6's
+/// `body_forces_at_joints.sto` (`tests/data/id/body_forces/`).
+#[test]
+fn body_forces_at_joints_match_opensim() {
+    let r = run_setup("id/body_forces/setup_ID.xml", &[]);
+    let ours = r.body_forces_storage().expect("joints were asked for");
+    let theirs = storage::read(&data("id/body_forces/opensim46_body_forces_at_joints.sto")).unwrap();
+    assert_eq!(ours.labels, theirs.labels);
+    assert_eq!(ours.n_rows(), theirs.n_rows());
+    let mut worst: f64 = 0.0;
+    for (a, b) in ours.data.iter().zip(&theirs.data) {
+        for (x, y) in a.iter().zip(b) {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    eprintln!("equivalent body forces at 5 joints vs OpenSim: max |Δ| = {worst:.2e} (N, N·m)");
+    assert!(worst < 1e-6, "{worst}");
+    // A joint that is not in the model is an error naming it and the joints.
+    let s = sinew_io::id_setup::read(&data("id/body_forces/setup_ID.xml")).unwrap();
+    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    loaded.options.joints_to_report_body_forces = vec!["knee".into()];
+    let e = loaded.run().unwrap_err().to_string();
+    assert!(e.contains("no joint 'knee'") && e.contains("knee_r"), "{e}");
+}
+
+/// The same on every joint type (pin, slider, universal, gimbal, ball, free,
+/// planar, custom) of the all-joint-types model while it moves; with
+/// OpenSim's rate convention for the ball and free joints, as its tool runs.
+#[test]
+fn body_forces_every_joint_type_match_opensim() {
+    let s = sinew_io::id_setup::read(&data("id/body_forces/setup_ID_all_joint_types.xml")).unwrap();
+    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    loaded.options.opensim_ball_joint_rates = true;
+    let r = loaded.run().unwrap();
+    let ours = r.body_forces_storage().unwrap();
+    let theirs = storage::read(&data("id/body_forces/opensim46_all_joint_types_body_forces.sto")).unwrap();
+    assert_eq!(ours.labels, theirs.labels);
+    let mut worst = (0.0f64, String::new());
+    for (a, b) in ours.data.iter().zip(&theirs.data) {
+        for (k, (x, y)) in a.iter().zip(b).enumerate() {
+            if (x - y).abs() > worst.0 {
+                worst = ((x - y).abs(), ours.labels[k].clone());
+            }
+        }
+    }
+    eprintln!("equivalent body forces, all joint types vs OpenSim: max |Δ| = {:.2e} ({})", worst.0, worst.1);
+    assert!(worst.0 < 1e-6, "{worst:?}");
+}

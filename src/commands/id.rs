@@ -72,6 +72,9 @@ pub struct IdArgs {
     /// point in the body frame, m; repeatable).
     #[arg(long, allow_hyphen_values = true)]
     pub body_force: Vec<String>,
+    /// Also write OpenSim's equivalent body forces at these joints (comma-separated names) as body_forces_at_joints.sto beside --out.
+    #[arg(long, value_delimiter = ',')]
+    pub joints_to_report_body_forces: Vec<String>,
     /// Reproduce OpenSim's InverseDynamicsTool for moving ball/free/ellipsoid/scapulothoracic joints (coordinate rates taken as angular velocities; not the motion in the file).
     #[arg(long)]
     pub opensim_ball_joint_rates: bool,
@@ -111,12 +114,6 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
     let payloads: Vec<Payload> = a.payload.iter().map(|s| Payload::parse(s)).collect::<Result<_, _>>()?;
     let (mut loaded, out) = if let Some(setup) = &a.setup {
         let s = sinew_io::id_setup::read(setup)?;
-        if !s.joints_to_report_body_forces.is_empty() {
-            eprintln!(
-                "warning: {}: joints_to_report_body_forces is not supported by Sinew; no body-forces file is written",
-                setup.display()
-            );
-        }
         let out = a.out.clone().unwrap_or_else(|| s.output_path());
         (tool::load_setup(&s, &payloads)?, out)
     } else {
@@ -146,6 +143,9 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         (LoadedSetup { model, coordinates, loads, options }, out)
     };
     loaded.options.opensim_ball_joint_rates = a.opensim_ball_joint_rates;
+    if !a.joints_to_report_body_forces.is_empty() {
+        loaded.options.joints_to_report_body_forces = a.joints_to_report_body_forces.clone();
+    }
     if let Some(t) = &a.time {
         if !(t[0] <= t[1]) {
             bail!("--time {} {}: start must not be after end", t[0], t[1]);
@@ -194,6 +194,16 @@ pub fn run(a: IdArgs) -> anyhow::Result<()> {
     let r = loaded.run()?;
     report(&r);
     sinew_io::storage::write(&out, &r.to_storage())?;
+    if let Some(t) = r.body_forces_storage() {
+        // Beside the generalised forces, under the setup's file name.
+        let name = match &a.setup {
+            Some(s) => sinew_io::id_setup::read(s)?.output_body_forces_file,
+            None => "body_forces_at_joints.sto".to_string(),
+        };
+        let p = out.parent().unwrap_or(Path::new(".")).join(name);
+        sinew_io::storage::write(&p, &t)?;
+        eprintln!("equivalent body forces at {} joint(s) -> {}", r.body_force_labels.len() / 6, p.display());
+    }
     eprintln!(
         "inverse dynamics: {} frames, {} coordinates in {:.3} s -> {}",
         r.times_s.len(),

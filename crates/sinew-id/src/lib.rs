@@ -13,6 +13,7 @@
 //! * [`tool`]: the whole InverseDynamicsTool run on a trial.
 //! * [`study`]: loaded-vs-unloaded curves, gait-cycle normalisation, peaks.
 
+pub mod body_forces;
 pub mod crba;
 pub mod external_loads;
 pub mod filter;

@@ -297,6 +297,8 @@ mod tests {
             warnings: vec![],
             external_forces: vec!["right".into()],
             external_vertical_n: fy.into_iter().map(|v| vec![v]).collect(),
+            body_force_labels: vec![],
+            body_forces: vec![],
         }
     }
 

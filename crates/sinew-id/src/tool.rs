@@ -38,6 +38,9 @@ pub struct IdOptions {
     /// the coordinates file while such a joint moves. Off by default: Sinew
     /// computes the motion the coordinates describe.
     pub opensim_ball_joint_rates: bool,
+    /// OpenSim `joints_to_report_body_forces`: joints whose equivalent body
+    /// forces ([`crate::body_forces`]) are reported.
+    pub joints_to_report_body_forces: Vec<String>,
 }
 
 /// Generalised forces of a trial.
@@ -59,6 +62,11 @@ pub struct IdResult {
     /// `[frame][force]`: component of each measured external force along
     /// `−g` (vertical, N), e.g. to find heel strikes.
     pub external_vertical_n: Vec<Vec<f64>>,
+    /// Column labels of the equivalent body forces (`<joint>_<child frame>_F{X,Y,Z}`,
+    /// `…_M{X,Y,Z}`, ground frame; empty unless joints were asked for).
+    pub body_force_labels: Vec<String>,
+    /// `[frame][column]`, N and N·m.
+    pub body_forces: Vec<Vec<f64>>,
 }
 
 /// Coordinates in Simbody's multibody tree order (module docs).
@@ -218,6 +226,32 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     }
     let order = tree_order(model);
     let labels: Vec<String> = order.iter().map(|&c| label(model, c)).collect();
+    // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
+    let mut bf_joints = Vec::new();
+    for name in &opts.joints_to_report_body_forces {
+        let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
+            IdError::Invalid(format!(
+                "joints_to_report_body_forces: no joint '{name}' in model '{}' (joints: {})",
+                model.name,
+                model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+            ))
+        })?;
+        bf_joints.push(j);
+    }
+    let mut body_force_labels = Vec::new();
+    for &j in &bf_joints {
+        let jt = &model.joints[j];
+        // OpenSim labels by the joint's child frame: `<body>_offset` in
+        // models upgraded from the 3.0 format and by convention in 4.0 ones
+        // (Sinew does not keep frame names, so a 4.0 model whose joint
+        // attaches to the body itself gets this label too).
+        let frame = format!("{}_offset", model.bodies[jt.child].name);
+        for k in ["FX", "FY", "FZ", "MX", "MY", "MZ"] {
+            body_force_labels.push(format!("{}_{frame}_{k}", jt.name));
+        }
+    }
+    let mut bf_ws = (!bf_joints.is_empty()).then(|| sinew_model::Workspace::new(model));
+    let mut body_forces = Vec::new();
     let mut id = InverseDynamics::new(model);
     let mut tau_all = vec![0.0; model.nq()];
     let mut out = Vec::with_capacity(traj.times_s.len());
@@ -263,6 +297,17 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         if !to_opensim_speeds(&ang_joints, &traj.q[f], &mut tau_all) {
             gimbal_frames += 1;
         }
+        if let Some(ws) = bf_ws.as_mut() {
+            ws.forward_kinematics(model, &traj.q[f])?;
+            let mut row = Vec::with_capacity(6 * bf_joints.len());
+            for &j in &bf_joints {
+                let jc = &model.joints[j].coordinates;
+                let a = ang_joints.iter().find(|aj| jc.len() >= 3 && aj[0] == jc[0]).map(|aj| euler_rate_matrices(traj.q[f][aj[0]], traj.q[f][aj[1]])[0]);
+                let (force, moment) = crate::body_forces::equivalent_body_force(model, ws, j, &tau_all, a.as_ref());
+                row.extend(force.iter().chain(moment.iter()).copied());
+            }
+            body_forces.push(row);
+        }
         out.push(order.iter().map(|&c| tau_all[c]).collect());
     }
     if gimbal_frames > 0 {
@@ -288,6 +333,8 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         warnings,
         external_forces: loads.map(|l| l.forces.iter().map(|f| f.name.clone()).collect()).unwrap_or_default(),
         external_vertical_n: vertical,
+        body_force_labels,
+        body_forces,
     })
 }
 
@@ -302,6 +349,14 @@ impl IdResult {
             self.times_s.clone(),
             self.tau.clone(),
         )
+    }
+
+    /// The equivalent body forces as OpenSim's `body_forces_at_joints.sto`
+    /// (`None` unless joints were asked for).
+    pub fn body_forces_storage(&self) -> Option<StorageTable> {
+        (!self.body_force_labels.is_empty()).then(|| {
+            StorageTable::new("Inverse Dynamics Body Forces at Specified Joints", false, self.body_force_labels.clone(), self.times_s.clone(), self.body_forces.clone())
+        })
     }
 
     /// Column index of a label.
@@ -344,6 +399,7 @@ pub fn load_setup(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payloa
     let options = IdOptions {
         prep: PrepOptions { lowpass_hz: setup.lowpass_hz(), time_range_s: setup.time_range_s, ..Default::default() },
         forces_to_exclude: setup.forces_to_exclude.clone(),
+        joints_to_report_body_forces: setup.joints_to_report_body_forces.clone(),
         ..Default::default()
     };
     Ok(LoadedSetup { model, coordinates, loads, options })

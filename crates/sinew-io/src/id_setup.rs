@@ -60,8 +60,10 @@ pub struct IdSetup {
     /// `lowpass_cutoff_frequency_for_coordinates` as written (Hz; < 0 = off).
     pub lowpass_cutoff_hz: f64,
     pub forces_to_exclude: Vec<String>,
-    /// `joints_to_report_body_forces` (read, not yet computed by Sinew).
+    /// `joints_to_report_body_forces`.
     pub joints_to_report_body_forces: Vec<String>,
+    /// `output_body_forces_file` (OpenSim's default `body_forces_at_joints.sto`).
+    pub output_body_forces_file: String,
 }
 
 impl IdSetup {
@@ -73,6 +75,11 @@ impl IdSetup {
     /// Where the generalised forces go.
     pub fn output_path(&self) -> PathBuf {
         self.results_directory.join(&self.output_gen_force_file)
+    }
+
+    /// Where the equivalent body forces at joints go.
+    pub fn body_forces_path(&self) -> PathBuf {
+        self.results_directory.join(&self.output_body_forces_file)
     }
 }
 
@@ -160,6 +167,10 @@ pub fn parse(text: &str, path: &Path) -> Result<IdSetup, IoError> {
         lowpass_cutoff_hz,
         forces_to_exclude: words("forces_to_exclude"),
         joints_to_report_body_forces: words("joints_to_report_body_forces"),
+        output_body_forces_file: match tool.child_text("output_body_forces_file") {
+            None | Some("") | Some("Unassigned") => "body_forces_at_joints.sto".to_string(),
+            Some(t) => t.to_string(),
+        },
     })
 }
 
