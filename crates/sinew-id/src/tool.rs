@@ -174,6 +174,18 @@ pub fn to_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) -> b
     ok
 }
 
+/// The inverse of [`to_opensim_speeds`]: generalised forces conjugate to
+/// the coordinates, `τ_q = Aᵀ τ_u`, in place.
+pub fn from_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) {
+    for &[a, b, c] in joints {
+        let m = euler_rate_matrices(q[a], q[b])[0];
+        let x = m.transpose() * Vector3::new(tau[a], tau[b], tau[c]);
+        tau[a] = x.x;
+        tau[b] = x.y;
+        tau[c] = x.z;
+    }
+}
+
 /// Run inverse dynamics on `coords` (a coordinates table as read from a
 /// `.mot`/`.sto` file) with optional external loads.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &IdOptions) -> Result<IdResult, IdError> {
@@ -409,5 +421,30 @@ impl LoadedSetup {
     /// Run the tool.
     pub fn run(&self) -> Result<IdResult, IdError> {
         run(&self.model, &self.coordinates, self.loads.as_ref(), &self.options)
+    }
+}
+
+#[cfg(test)]
+mod speed_tests {
+    use super::*;
+
+    /// `from_opensim_speeds` undoes `to_opensim_speeds`, and equal power
+    /// holds: τ_uᵀ (A q̇) = τ_qᵀ q̇.
+    #[test]
+    fn opensim_speed_conversion_round_trips_and_keeps_power() {
+        let joints = [[0usize, 1, 2]];
+        let q = [0.4, -0.7, 1.1];
+        let qd = nalgebra::Vector3::new(0.3, -1.2, 0.8);
+        let tau_q = [2.0, -3.0, 0.5];
+        let mut t = tau_q;
+        assert!(to_opensim_speeds(&joints, &q, &mut t));
+        let u = euler_rate_matrices(q[0], q[1])[0] * qd;
+        let p_u = t[0] * u.x + t[1] * u.y + t[2] * u.z;
+        let p_q = tau_q[0] * qd.x + tau_q[1] * qd.y + tau_q[2] * qd.z;
+        assert!((p_u - p_q).abs() < 1e-12, "{p_u} vs {p_q}");
+        from_opensim_speeds(&joints, &q, &mut t);
+        for (a, b) in t.iter().zip(&tau_q) {
+            assert!((a - b).abs() < 1e-12);
+        }
     }
 }

@@ -187,8 +187,25 @@ pub fn compare(model: &Model, coordinates: &StorageTable, opts: &MechanismOption
             r
         })
         .collect();
-    let (indep, human_nm) = fold_generalised_forces(model, &human.coordinates, &human.tau, &q);
-    let (_, exoskeleton_nm) = fold_generalised_forces(model, &exo.coordinates, &exo.tau, &q);
+    // ID reports ball-type joints in OpenSim's angular-velocity speeds; the
+    // folding and Jᵀ F below work with the coordinates.
+    let ang = tool::angular_velocity_joints(model);
+    let to_q = |r: &sinew_id::tool::IdResult| -> Vec<Vec<f64>> {
+        r.tau
+            .iter()
+            .zip(&q)
+            .map(|(row, qf)| {
+                let mut full = vec![0.0; model.nq()];
+                for (k, &c) in r.coordinates.iter().enumerate() {
+                    full[c] = row[k];
+                }
+                tool::from_opensim_speeds(&ang, qf, &mut full);
+                r.coordinates.iter().map(|&c| full[c]).collect()
+            })
+            .collect()
+    };
+    let (indep, human_nm) = fold_generalised_forces(model, &human.coordinates, &to_q(&human), &q);
+    let (_, exoskeleton_nm) = fold_generalised_forces(model, &exo.coordinates, &to_q(&exo), &q);
     let mut notes: Vec<String> = human.warnings.iter().chain(&human.notes).cloned().collect();
     notes.dedup();
 
