@@ -77,14 +77,18 @@ fn table8_series(study: &Study) -> anyhow::Result<String> {
         let mut fig = sinew_plot::Figure::new(format!("{label}: Table 8 (paper) vs this study"));
         for (group, key, suffix) in [("upper arm", "upper_arm_rms_n", "upper"), ("forearm", "forearm_rms_n", "forearm")] {
             let (Some(j), Some(k)) = (table.labels.iter().position(|l| l == key), t8.labels.iter().position(|l| *l == format!("{col}_{suffix}"))) else { continue };
-            let ours: Vec<f64> = times.iter().map(|&t| interp(&table.time_s, &table.data, j, t)).collect();
+            let column: Vec<f64> = table.data.iter().map(|row| row[j]).collect();
+            if column.len() < 2 {
+                continue;
+            }
+            let ours: Vec<f64> = times.iter().map(|&t| crate::commands::report::interp(&table.time_s, &column, t)).collect();
             let paper: Vec<f64> = t8.rows.iter().map(|r| r[k]).collect();
             let r = pearson(&paper, &ours);
             let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
             let at = |v: &[f64]| [0.0, 2.5, 5.0].map(|t| times.iter().position(|x| (x - t).abs() < 1e-9).map(|i| format!("{:.1}", v[i])).unwrap_or_default()).join(" / ");
             let _ = writeln!(md, "| {label} | {group} | {} | {:.2} | {} | {} |", r.map(|r| format!("{r:.3}")).unwrap_or_else(|| "—".into()), rms(&ours) / rms(&paper), at(&paper), at(&ours));
             let mut panel = sinew_plot::Panel { title: group.into(), x_label: "time (s)".into(), y_label: "group RMS force (N)".into(), ..Default::default() };
-            panel.series.push(sinew_plot::Series::new("this study", table.time_s.clone(), table.data.iter().map(|row| row[j]).collect()));
+            panel.series.push(sinew_plot::Series::new("this study", table.time_s.clone(), column));
             let mut p = sinew_plot::Series::new("paper, Table 8", times.clone(), paper);
             p.dashed = true;
             panel.series.push(p);
@@ -100,18 +104,6 @@ fn table8_series(study: &Study) -> anyhow::Result<String> {
     }
     md.push_str("\nFigures: `paper001_table8_<movement>.png`.\n");
     Ok(md)
-}
-
-fn interp(t: &[f64], rows: &[Vec<f64>], j: usize, x: f64) -> f64 {
-    if t.is_empty() {
-        return f64::NAN;
-    }
-    let i = t.partition_point(|v| *v < x).clamp(1, t.len().max(2) - 1).min(t.len() - 1);
-    if t.len() == 1 || x <= t[0] {
-        return rows[0][j];
-    }
-    let a = ((x - t[i - 1]) / (t[i] - t[i - 1])).clamp(0.0, 1.0);
-    rows[i - 1][j] + a * (rows[i][j] - rows[i - 1][j])
 }
 
 fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {

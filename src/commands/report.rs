@@ -82,7 +82,8 @@ pub fn heel_strikes(t: &[f64], fy: &[f64], threshold: f64) -> Vec<f64> {
     out
 }
 
-fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
+/// Linear interpolation of `y(t)` at `x` (t ascending, at least 2 samples).
+pub(crate) fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
     let i = t.partition_point(|v| *v < x).clamp(1, t.len() - 1);
     let a = (x - t[i - 1]) / (t[i] - t[i - 1]);
     y[i - 1] + a * (y[i] - y[i - 1])

@@ -160,10 +160,9 @@ pub fn opensim_rates(joints: &[[usize; 3]], q: &[f64], qd: &mut [f64], qdd: &mut
 pub fn to_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) -> bool {
     let mut ok = true;
     for &[a, b, c] in joints {
-        let (s1, c1, s2, c2) = (q[a].sin(), q[a].cos(), q[b].sin(), q[b].cos());
-        let at = nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, c1, s1, s2, -s1 * c2, c1 * c2);
+        let at = euler_rate_matrices(q[a], q[b])[0].transpose();
         match at.lu().solve(&Vector3::new(tau[a], tau[b], tau[c])) {
-            Some(x) if c2.abs() > 1e-12 => {
+            Some(x) if q[b].cos().abs() > 1e-12 => {
                 tau[a] = x.x;
                 tau[b] = x.y;
                 tau[c] = x.z;
@@ -190,6 +189,13 @@ pub fn from_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) {
 /// `.mot`/`.sto` file) with optional external loads.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &IdOptions) -> Result<IdResult, IdError> {
     let traj = preprocess::prepare(model, coords, &opts.prep)?;
+    run_prepared(model, &traj, loads, opts)
+}
+
+/// [`run`] on coordinates already prepared by [`preprocess::prepare`] (with
+/// `opts.prep`), e.g. to run several models on one trial without filtering
+/// and fitting splines again.
+pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, loads: Option<&ExternalLoads>, opts: &IdOptions) -> Result<IdResult, IdError> {
     let plan = forces::plan(model, &opts.forces_to_exclude);
     let mut notes = traj.notes.clone();
     notes.extend(plan.notes.iter().cloned());
@@ -270,12 +276,14 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     let mut no_support_frames = 0usize;
     let mut vertical = Vec::new();
     let up = if model.gravity.norm() > 0.0 { -model.gravity.normalize() } else { Vector3::y() };
+    let (mut qd_os, mut qdd_os) = (vec![0.0; model.nq()], vec![0.0; model.nq()]);
     for f in 0..traj.times_s.len() {
         let t = traj.times_s[f];
         if opts.opensim_ball_joint_rates && !ang_joints.is_empty() {
-            let (mut qd, mut qdd) = (traj.qd[f].clone(), traj.qdd[f].clone());
-            opensim_rates(&ang_joints, &traj.q[f], &mut qd, &mut qdd);
-            id.set_state(model, &traj.q[f], &qd, &qdd)?;
+            qd_os.copy_from_slice(&traj.qd[f]);
+            qdd_os.copy_from_slice(&traj.qdd[f]);
+            opensim_rates(&ang_joints, &traj.q[f], &mut qd_os, &mut qdd_os);
+            id.set_state(model, &traj.q[f], &qd_os, &qdd_os)?;
         } else {
             id.set_state(model, &traj.q[f], &traj.qd[f], &traj.qdd[f])?;
         }
@@ -337,7 +345,7 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         }
     }
     Ok(IdResult {
-        times_s: traj.times_s,
+        times_s: traj.times_s.clone(),
         coordinates: order,
         labels,
         tau: out,

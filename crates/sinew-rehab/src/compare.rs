@@ -168,12 +168,12 @@ pub fn compare(model: &Model, coordinates: &StorageTable, opts: &MechanismOption
     }
     let id_opts = IdOptions { prep: opts.prep.clone(), forces_to_exclude: vec!["Muscles".into()], ..Default::default() };
     let traj = prepare(model, coordinates, &id_opts.prep)?;
-    let human = tool::run(model, coordinates, None, &id_opts)?;
+    let human = tool::run_prepared(model, &traj, None, &id_opts)?;
     let links = exoskeleton_links(model, &[opts.upper_arm_body.clone(), opts.forearm_body.clone()], opts.link_area_m2, opts.link_density_kg_m3, Some((hand, hand_point)))?;
     // Massless links (density or area 0) are no load at all.
     let massive: Vec<Payload> = links.iter().filter(|l| l.mass_kg > 0.0).cloned().collect();
     let exo_model = if massive.is_empty() { model.clone() } else { apply_payloads(model, &massive)? };
-    let exo = tool::run(&exo_model, coordinates, None, &id_opts)?;
+    let exo = tool::run_prepared(&exo_model, &traj, None, &id_opts)?;
     let n = traj.times_s.len();
     if human.times_s.len() != n || exo.times_s.len() != n {
         return Err(RehabError::Frames { matched: human.times_s.len().min(exo.times_s.len()), frames: n });

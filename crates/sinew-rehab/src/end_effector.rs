@@ -22,16 +22,20 @@
 //! `pᵢ − ((pᵢ − p̄)·n) n`, so the out-of-plane motion of the hand is what the
 //! device cannot reproduce.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Matrix3xX, SymmetricEigen, Vector3};
 
 /// Damped least-squares hand force for a demand `tau` (one value per entry
 /// of `cols`, N·m) over columns `cols` of the folded hand Jacobian `jac`
 /// (3 × nq, m/rad), damping `lambda_m` (m). Returns `F` in ground, N.
 pub fn hand_force(jac: &Matrix3xX<f64>, cols: &[usize], tau: &[f64], lambda_m: f64) -> Vector3<f64> {
-    let j = DMatrix::from_fn(3, cols.len(), |r, c| jac[(r, cols[c])]);
-    let t = DVector::from_column_slice(tau);
-    let a: Matrix3<f64> = Matrix3::from_iterator((&j * j.transpose()).iter().copied()) + Matrix3::identity() * (lambda_m * lambda_m);
-    let b = Vector3::from_iterator((&j * t).iter().copied());
+    // J Jᵀ + λ² I and J τ̃ summed over the chosen columns.
+    let mut a = Matrix3::identity() * (lambda_m * lambda_m);
+    let mut b = Vector3::zeros();
+    for (&c, &t) in cols.iter().zip(tau) {
+        let jc = jac.column(c);
+        a += jc * jc.transpose();
+        b += jc * t;
+    }
     match a.try_inverse() {
         Some(inv) => inv * b,
         None => a.pseudo_inverse(1e-12).map(|p| p * b).unwrap_or_else(|_| Vector3::zeros()),
