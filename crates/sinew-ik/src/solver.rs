@@ -501,25 +501,8 @@ impl<'a> IkSolver<'a> {
             if s == 0.0 {
                 continue;
             }
-            let pos = self.pos[i];
             self.touched.clear();
-            for &ji in &model.support[mk.body] {
-                let lever = pos - self.ws.o_m[ji];
-                for col in &self.ws.columns[ji] {
-                    let v = self.d_var[col.coord];
-                    if v == NONE {
-                        continue;
-                    }
-                    let d = (col.w.cross(&lever) + col.v) * (s * self.d_fac[col.coord]);
-                    match self.slot[v] {
-                        NONE => {
-                            self.slot[v] = self.touched.len();
-                            self.touched.push((v, d));
-                        }
-                        k => self.touched[k].1 += d,
-                    }
-                }
-            }
+            touch_point(model, &self.ws, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, mk.body, &self.pos[i], s);
             add_block(&self.touched, 3 * i, &self.r, a, g, dense.then_some(&mut self.jac));
             for &(v, _) in &self.touched {
                 self.slot[v] = NONE;
@@ -573,23 +556,7 @@ impl<'a> IkSolver<'a> {
             self.touched.clear();
             for (body, local, sign) in [(pc.body1, &pc.point1_m, 1.0), (pc.body2, &pc.point2_m, -1.0)] {
                 let pos = self.ws.point_in_ground(body, local);
-                for &ji in &model.support[body] {
-                    let lever = pos - self.ws.o_m[ji];
-                    for col in &self.ws.columns[ji] {
-                        let v = self.d_var[col.coord];
-                        if v == NONE {
-                            continue;
-                        }
-                        let d = (col.w.cross(&lever) + col.v) * (sign * sp * self.d_fac[col.coord]);
-                        match self.slot[v] {
-                            NONE => {
-                                self.slot[v] = self.touched.len();
-                                self.touched.push((v, d));
-                            }
-                            k => self.touched[k].1 += d,
-                        }
-                    }
-                }
+                touch_point(model, &self.ws, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, body, &pos, sign * sp);
             }
             add_block(&self.touched, row, &self.r, a, g, dense.then_some(&mut self.jac));
             for &(v, _) in &self.touched {
@@ -926,6 +893,41 @@ impl<'a> IkSolver<'a> {
         report.max_error_m = worst.0.sqrt();
         report.worst_marker = worst.1;
         report.objective = 2.0 * self.cost;
+    }
+}
+
+/// Accumulate `scale · ∂p/∂x` of a point `pos` (ground) fixed on `body` into
+/// `touched` (variable, 3-vector), one entry per variable (`slot` maps a
+/// variable to its entry, `NONE` when absent): for each joint column
+/// `(ω, v)` supporting the body, `(ω × (p − o_M) + v) · ∂q/∂x`.
+#[allow(clippy::too_many_arguments)]
+fn touch_point(
+    model: &Model,
+    ws: &Workspace,
+    d_var: &[usize],
+    d_fac: &[f64],
+    slot: &mut [usize],
+    touched: &mut Vec<(usize, Vector3<f64>)>,
+    body: usize,
+    pos: &Vector3<f64>,
+    scale: f64,
+) {
+    for &ji in &model.support[body] {
+        let lever = pos - ws.o_m[ji];
+        for col in &ws.columns[ji] {
+            let v = d_var[col.coord];
+            if v == NONE {
+                continue;
+            }
+            let d = (col.w.cross(&lever) + col.v) * (scale * d_fac[col.coord]);
+            match slot[v] {
+                NONE => {
+                    slot[v] = touched.len();
+                    touched.push((v, d));
+                }
+                k => touched[k].1 += d,
+            }
+        }
     }
 }
 
