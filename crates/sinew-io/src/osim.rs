@@ -123,6 +123,26 @@ fn iso(translation: Vector3<f64>, xyz: Vector3<f64>) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::from(translation), UnitQuaternion::from_rotation_matrix(&body_fixed_xyz(&xyz)))
 }
 
+/// OpenSim `Function` class names, supported or not (an unsupported one held
+/// by a force is an error naming it, never a silently missing curve).
+fn is_function_tag(tag: &str) -> bool {
+    matches!(
+        tag,
+        "Constant"
+            | "LinearFunction"
+            | "PolynomialFunction"
+            | "SimmSpline"
+            | "NaturalCubicSpline"
+            | "GCVSpline"
+            | "PiecewiseLinearFunction"
+            | "PiecewiseConstantFunction"
+            | "MultiplierFunction"
+            | "StepFunction"
+            | "Sine"
+            | "ExpressionBasedFunction"
+    )
+}
+
 /// Last segment of a component path (`/jointset/knee_r/knee_angle_r` → `knee_angle_r`).
 fn last_segment(p: &str) -> &str {
     p.trim().trim_end_matches('/').rsplit('/').next().unwrap_or("")
@@ -863,6 +883,16 @@ impl Loader {
                 nested_scalars.insert(c.name.clone(), inner);
             }
         }
+        let mut functions = BTreeMap::new();
+        for c in &fe.children {
+            if is_function_tag(&c.name) && !c.name_attr().is_empty() {
+                functions.insert(c.name_attr().to_string(), self.function(c)?);
+            } else if let [inner] = c.children.as_slice() {
+                if is_function_tag(&inner.name) {
+                    functions.insert(c.name.clone(), self.function(inner)?);
+                }
+            }
+        }
         let applies_force = if fe.child("appliesForce").is_some() {
             self.child_bool(fe, "appliesForce", true)?
         } else {
@@ -909,6 +939,7 @@ impl Loader {
             texts,
             vectors,
             nested_scalars,
+            functions,
             path,
             wraps,
             coordinate,

@@ -223,6 +223,11 @@ pub struct ForceElement {
     /// `ActiveForceLengthCurve` → `min_norm_active_fiber_length`), one level
     /// deep, for curve parameters of Millard-type muscles.
     pub nested_scalars: BTreeMap<String, BTreeMap<String, f64>>,
+    /// Functions the element holds, by property name (e.g. the
+    /// `tendon_force_length_curve` SimmSpline of a Schutte muscle), whether
+    /// written as `<SimmSpline name="tendon_force_length_curve">` (4.0) or
+    /// as `<tendon_force_length_curve><NaturalCubicSpline>` (1.x, 2.x).
+    pub functions: BTreeMap<String, crate::Function>,
     pub path: Vec<PathPoint>,
     pub wraps: Vec<PathWrap>,
     /// For coordinate actuators and similar: the coordinate driven.

@@ -350,6 +350,7 @@ fn degroote2016_matches_opensim() {
         scalars: scalars.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
         texts: texts.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect(),
         nested_scalars: Default::default(),
+        functions: Default::default(),
         vectors: Default::default(),
         path: Vec::new(),
         wraps: Vec::new(),
@@ -416,9 +417,9 @@ fn degroote2016_matches_opensim() {
 fn bad_input_is_reported() {
     let mdl = model("tests/data/models/arm26/arm26.osim");
     let mut fe = force(&mdl, "BIClong").clone();
-    fe.type_name = "Schutte1993Muscle_Deprecated".into();
+    fe.type_name = "Delp1990Muscle_Deprecated".into();
     let e = Muscle::from_force_element(&fe).unwrap_err().to_string();
-    assert!(e.contains("BIClong") && e.contains("Schutte1993Muscle_Deprecated"), "{e}");
+    assert!(e.contains("BIClong") && e.contains("Delp1990Muscle_Deprecated"), "{e}");
     let mut fe = force(&mdl, "BIClong").clone();
     fe.scalars.insert("optimal_fiber_length".into(), -0.1);
     let e = Muscle::from_force_element(&fe).unwrap_err().to_string();

@@ -102,6 +102,7 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
             texts: [("coordinate".to_string(), c.name.clone())].into_iter().collect(),
             vectors: Default::default(),
             nested_scalars: Default::default(),
+            functions: Default::default(),
             path: Vec::new(),
             wraps: Vec::new(),
             coordinate: Some(i),

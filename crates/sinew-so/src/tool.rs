@@ -184,10 +184,20 @@ fn solve_frames(
     let mut scratch = Vec::new();
     let mut demand = vec![0.0; eq.len()];
     let mut out = Vec::with_capacity(frames.len());
+    let mut q = vec![0.0; nq];
+    let mut qdd = vec![0.0; nq];
     for &f in frames {
         let t = traj.times_s[f];
-        let (q, qd, qdd) = (&traj.q[f], &traj.qd[f], &traj.qdd[f]);
-        id.set_state(model, q, qd, qdd).map_err(|e| SoError::Model(e.to_string()))?;
+        let qd = &traj.qd[f];
+        // OpenSim's AnalyzeTool assembles every frame (`Model::assemble`):
+        // the dependent coordinates are set from their couplers, while the
+        // speeds stay those of the splines.
+        q.copy_from_slice(&traj.q[f]);
+        model.apply_couplers(&mut q);
+        qdd.copy_from_slice(&traj.qdd[f]);
+        constrained_accelerations(model, &q, qd, &mut qdd);
+        let q = &q[..];
+        id.set_state(model, q, qd, &qdd).map_err(|e| SoError::Model(e.to_string()))?;
         id.clear_loads();
         if let Some(l) = loads {
             l.apply(t, &mut id);
@@ -226,6 +236,39 @@ fn solve_frames(
         out.push((t, sol.x, forces, FrameDiagnostics { time_s: t, iterations: sol.iterations, unmet, failed }));
     }
     Ok(out)
+}
+
+/// The accelerations OpenSim's SO sees for constrained coordinates, in place.
+///
+/// OpenSim's `StaticOptimizationTarget::computeAcceleration` realises the
+/// model's forward dynamics with its constraints, so only the free
+/// coordinates' accelerations are the measured (splined) ones; Simbody's
+/// acceleration-level constraints fix the others from the state's `q, q̇`:
+///
+/// ```text
+///   coupler  q_d = s f(q_i):   q̈_d = s (f'(q_i) q̈_i + f''(q_i) q̇_i²)
+///   locked   q = q₀:           q̈ = 0
+/// ```
+///
+/// (the dependent coordinate's own spline acceleration, which the
+/// InverseDynamicsTool uses, differs wherever `f` is not linear). The
+/// generalised forces of the constrained system are then `Jᵀ τ` with
+/// `J = ∂q/∂q_free` ([`sinew_id::rnea::fold_couplers`]): the constraint
+/// forces `Gᵀλ` drop out of the projected equations, as they do from the
+/// free coordinates' accelerations in OpenSim. Couplers are applied in the
+/// model's order (a chain listed independent-first), as
+/// [`Model::apply_couplers`] does.
+pub fn constrained_accelerations(model: &Model, q: &[f64], qd: &[f64], qdd: &mut [f64]) {
+    for (k, c) in model.coordinates.iter().enumerate() {
+        if c.locked && !model.is_dependent(k) {
+            qdd[k] = 0.0;
+        }
+    }
+    for c in &model.couplers {
+        let i = c.independent;
+        let (_, d1, d2) = c.function.eval3(q[i]);
+        qdd[c.dependent] = c.scale_factor * (d1 * qdd[i] + d2 * qd[i] * qd[i]);
+    }
 }
 
 /// Fold generalised-force rows of dependent coordinates into their

@@ -7,6 +7,7 @@
 //! | `Thelen2003Muscle_Deprecated` | [`Thelen2003Deprecated`] | the pre-4.0 Thelen formulation (isometric equilibrium with compliant tendon) |
 //! | `Millard2012EquilibriumMuscle` | [`Millard2012`] | quintic Bézier curves (Millard et al. 2013), see [`curves`] |
 //! | `DeGrooteFregly2016Muscle` | [`DeGroote2016`] | smooth analytic curves (De Groote et al. 2016) |
+//! | `Schutte1993Muscle_Deprecated` (`Schutte1993Muscle`) | [`Schutte1993Deprecated`] | SimmSpline f_L, f_PE, f_T properties (Schutte 1993), the deprecated f_V |
 //!
 //! Every model is built from a [`sinew_model::ForceElement`] whose `scalars`
 //! carry the OpenSim property names (`max_isometric_force`,
@@ -36,8 +37,9 @@
 //! `Millard2012EquilibriumMuscle` takes the final `cos α` from the
 //! *normalised* fibre length (`sin α' = h / l̃_M`, h in metres);
 //! `DeGrooteFregly2016Muscle` leaves out `cos α`; and
-//! `Thelen2003Muscle_Deprecated` uses its compliant-tendon isometric force
-//! (active + passive) times its own f_V. [`Muscle::rigid_tendon`] gives the
+//! `Thelen2003Muscle_Deprecated` and `Schutte1993Muscle_Deprecated` use
+//! their compliant-tendon isometric force (active + passive) times their own
+//! f_V. [`Muscle::rigid_tendon`] gives the
 //! physically consistent rigid-tendon state for every model, with the
 //! passive fibre force along the tendon for a "passive included" mode.
 //!
@@ -51,6 +53,7 @@ pub mod curves;
 pub mod degroote2016;
 pub mod millard2012;
 pub mod pennation;
+pub mod schutte1993_deprecated;
 pub mod smooth_segmented;
 pub mod thelen2003;
 pub mod thelen2003_deprecated;
@@ -58,6 +61,7 @@ pub mod thelen2003_deprecated;
 pub use degroote2016::DeGroote2016;
 pub use millard2012::Millard2012;
 pub use pennation::FixedWidthPennation;
+pub use schutte1993_deprecated::Schutte1993Deprecated;
 pub use smooth_segmented::{CurvePoint, SmoothSegmentedFunction};
 pub use thelen2003::Thelen2003;
 pub use thelen2003_deprecated::Thelen2003Deprecated;
@@ -76,7 +80,8 @@ pub enum HillError {
     InvalidCurve(String),
     #[error(
         "force '{name}' of type {type_name} is not a supported Hill-type muscle (expected Thelen2003Muscle, \
-         Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle or DeGrooteFregly2016Muscle)"
+         Thelen2003Muscle_Deprecated, Millard2012EquilibriumMuscle, DeGrooteFregly2016Muscle or \
+         Schutte1993Muscle_Deprecated)"
     )]
     UnsupportedType { name: String, type_name: String },
 }
@@ -227,6 +232,7 @@ pub enum Muscle {
     /// Boxed: its four Bézier curves make it much larger than the others.
     Millard2012(Box<Millard2012>),
     DeGroote2016(DeGroote2016),
+    Schutte1993Deprecated(Schutte1993Deprecated),
 }
 
 /// Which model to build (OpenSim class name).
@@ -236,6 +242,7 @@ pub enum MuscleKind {
     Thelen2003Deprecated,
     Millard2012,
     DeGroote2016,
+    Schutte1993Deprecated,
 }
 
 impl MuscleKind {
@@ -246,6 +253,9 @@ impl MuscleKind {
             "Thelen2003Muscle_Deprecated" => Some(Self::Thelen2003Deprecated),
             "Millard2012EquilibriumMuscle" => Some(Self::Millard2012),
             "DeGrooteFregly2016Muscle" => Some(Self::DeGroote2016),
+            // OpenSim 4.6 renames the old type on reading
+            // (`Object::renameType` in RegisterTypes_osimActuators).
+            "Schutte1993Muscle_Deprecated" | "Schutte1993Muscle" => Some(Self::Schutte1993Deprecated),
             _ => None,
         }
     }
@@ -256,6 +266,7 @@ impl MuscleKind {
             Self::Thelen2003Deprecated => "Thelen2003Muscle_Deprecated",
             Self::Millard2012 => "Millard2012EquilibriumMuscle",
             Self::DeGroote2016 => "DeGrooteFregly2016Muscle",
+            Self::Schutte1993Deprecated => "Schutte1993Muscle_Deprecated",
         }
     }
 }
@@ -282,6 +293,7 @@ impl Muscle {
             MuscleKind::Thelen2003Deprecated => Self::Thelen2003Deprecated(Thelen2003Deprecated::from_force_element(fe)?),
             MuscleKind::Millard2012 => Self::Millard2012(Box::new(Millard2012::from_force_element(fe)?)),
             MuscleKind::DeGroote2016 => Self::DeGroote2016(DeGroote2016::from_force_element(fe)?),
+            MuscleKind::Schutte1993Deprecated => Self::Schutte1993Deprecated(Schutte1993Deprecated::from_force_element(fe)?),
         })
     }
 
@@ -291,6 +303,7 @@ impl Muscle {
             Self::Thelen2003Deprecated(_) => MuscleKind::Thelen2003Deprecated,
             Self::Millard2012(_) => MuscleKind::Millard2012,
             Self::DeGroote2016(_) => MuscleKind::DeGroote2016,
+            Self::Schutte1993Deprecated(_) => MuscleKind::Schutte1993Deprecated,
         }
     }
 
@@ -300,6 +313,7 @@ impl Muscle {
             Self::Thelen2003Deprecated(m) => &m.base,
             Self::Millard2012(m) => &m.base,
             Self::DeGroote2016(m) => &m.base,
+            Self::Schutte1993Deprecated(m) => &m.base,
         }
     }
 
@@ -316,6 +330,7 @@ impl Muscle {
             Self::Thelen2003Deprecated(m) => m.so_force_per_activation(l_mt_m, v_mt_mps),
             Self::Millard2012(m) => m.so_force_per_activation(l_mt_m, v_mt_mps),
             Self::DeGroote2016(m) => m.so_force_per_activation(l_mt_m, v_mt_mps),
+            Self::Schutte1993Deprecated(m) => m.so_force_per_activation(l_mt_m, v_mt_mps),
         }
     }
 
@@ -326,6 +341,7 @@ impl Muscle {
             Self::Thelen2003Deprecated(m) => m.rigid_tendon(l_mt_m, v_mt_mps),
             Self::Millard2012(m) => m.rigid_tendon(l_mt_m, v_mt_mps),
             Self::DeGroote2016(m) => m.rigid_tendon(l_mt_m, v_mt_mps),
+            Self::Schutte1993Deprecated(m) => m.rigid_tendon(l_mt_m, v_mt_mps),
         }
     }
 
@@ -373,6 +389,7 @@ pub(crate) fn test_element(type_name: &str, scalars: &[(&str, f64)]) -> ForceEle
         scalars: scalars.iter().map(|(k, v)| (k.to_string(), *v)).collect(),
         texts: Default::default(),
         nested_scalars: Default::default(),
+        functions: Default::default(),
         vectors: Default::default(),
         path: Vec::new(),
         wraps: Vec::new(),

@@ -49,10 +49,9 @@
 //! muscle of arm26, gait10dof18musc, gait2392 and the thoracoscapular
 //! shoulder at 21 poses each, wrapped paths included (`tests/path_golden.rs`).
 //!
-//! Wrap algorithms: [`wrap_cylinder`], [`wrap_ellipsoid`], [`wrap_sphere`].
-//! `WrapTorus` is not implemented (no shared model uses it); building a path
-//! that refers to one is an error. Moment arms and lengthening speed: see
-//! [`moment_arm`].
+//! Wrap algorithms: [`wrap_cylinder`], [`wrap_ellipsoid`], [`wrap_sphere`],
+//! [`wrap_torus`] (with OpenSim's MINPACK `lmdif` iterates for its closest
+//! point). Moment arms and lengthening speed: see [`moment_arm`].
 //!
 //! Units: metres, radians; moment arms in m/rad (m/m for translational
 //! coordinates), positive when the path shortens as the coordinate
@@ -64,6 +63,9 @@ pub mod wrap;
 pub mod wrap_cylinder;
 pub mod wrap_ellipsoid;
 pub mod wrap_sphere;
+pub mod wrap_torus;
+
+mod lmdif;
 
 pub use moment_arm::{
     MomentArmConvention, fold_couplers_row, qdot_from_opensim_speeds, to_opensim_coupled_moment_arms, to_opensim_speed_basis,
@@ -84,7 +86,7 @@ pub enum PathError {
     TooFewPoints { force: String, count: usize },
     #[error("force '{force}': path wrap {index} refers to wrap object '{wrap}', which the model does not define")]
     UnknownWrapObject { force: String, index: usize, wrap: String },
-    #[error("force '{force}': wrap object '{wrap}' has type {type_name}, which Sinew does not support (WrapCylinder, WrapEllipsoid, WrapSphere)")]
+    #[error("force '{force}': wrap object '{wrap}' has type {type_name}, which Sinew does not support (WrapCylinder, WrapEllipsoid, WrapSphere, WrapTorus)")]
     UnsupportedWrap { force: String, wrap: String, type_name: String },
     #[error("wrap object '{wrap}' ({type_name}): {msg}")]
     BadWrapObject { wrap: String, type_name: String, msg: String },
@@ -125,6 +127,7 @@ enum Surface {
     Cylinder { radius: f64, length: f64 },
     Ellipsoid { radii: Vector3<f64> },
     Sphere { radius: f64 },
+    Torus { inner_radius: f64, outer_radius: f64 },
 }
 
 /// A path wrap resolved against its wrap object.
@@ -473,6 +476,7 @@ impl MusclePath {
             Surface::Cylinder { radius, length } => wrap_cylinder::wrap_line(p1, p2, radius, length, spec.quadrant, single),
             Surface::Ellipsoid { radii } => wrap_ellipsoid::wrap_line(p1, p2, &radii, spec.quadrant, spec.method),
             Surface::Sphere { radius } => wrap_sphere::wrap_line(p1, p2, radius, spec.quadrant),
+            Surface::Torus { inner_radius, outer_radius } => wrap_torus::wrap_line(p1, p2, inner_radius, outer_radius, spec.quadrant, single),
         }
     }
 
@@ -677,6 +681,18 @@ fn surface_of(force: &ForceElement, wo: &sinew_model::WrapObject) -> Result<Surf
             Surface::Ellipsoid { radii: Vector3::new(d[0], d[1], d[2]) }
         }
         "WrapSphere" => Surface::Sphere { radius: dims(wo, "radius", 1)?[0] },
+        "WrapTorus" => {
+            let (inner_radius, outer_radius) = (dims(wo, "inner_radius", 1)?[0], dims(wo, "outer_radius", 1)?[0]);
+            if outer_radius <= inner_radius {
+                // OpenSim's WrapTorus::extendFinalizeFromProperties.
+                return Err(PathError::BadWrapObject {
+                    wrap: wo.name.clone(),
+                    type_name: wo.type_name.clone(),
+                    msg: format!("outer_radius {outer_radius} must exceed inner_radius {inner_radius}"),
+                });
+            }
+            Surface::Torus { inner_radius, outer_radius }
+        }
         other => return Err(PathError::UnsupportedWrap { force: force.name.clone(), wrap: wo.name.clone(), type_name: other.to_string() }),
     })
 }
