@@ -11,7 +11,7 @@
 //! Inputs and OpenSim's outputs in `tests/data/{leg39,wrist}/`, made by
 //! `tools/opensim_ref/coupled_models_refs.py`: a 1 s smooth movement, the
 //! model's markers at its poses plus 1 mm noise, OpenSim's IK run to
-//! accuracy 1e-10, its ID and SO (IPOPT to 1e-10) on OpenSim's IK output.
+//! accuracy 1e-10, its ID and SO (IPOPT to 1e-8) on OpenSim's IK output.
 //!
 //! Tolerances:
 //! * IK: each coordinate within 0.05° (rotational) / 0.05 mm (translational)
@@ -20,7 +20,10 @@
 //! * ID on OpenSim's IK output: 1e-6 N·m (OpenSim prints 8 decimals);
 //! * SO on OpenSim's IK output: OpenSim's regression tolerances (column
 //!   RMS ≤ 0.025 activation, ≤ 2.5 N force) and the much tighter figures
-//!   measured, asserted below with their reasons.
+//!   measured, asserted below with their reasons. Frames where OpenSim's
+//!   IPOPT reports failure (at most one per run here: a frame where three
+//!   Leg39 muscles are at full activation) are left out: OpenSim writes the
+//!   failed iterate there.
 
 use std::path::{Path, PathBuf};
 
@@ -107,11 +110,12 @@ struct SoAgreement {
     worst_cost_excess: f64,
 }
 
-fn column_rms(names: &[String], got: &[Vec<f64>], want: &StorageTable, skip: usize) -> (f64, String) {
+/// Worst column RMS over the frames `keep` (row indices).
+fn column_rms(names: &[String], got: &[Vec<f64>], want: &StorageTable, keep: &[usize]) -> (f64, String) {
     let mut worst = (0.0f64, String::new());
     for (i, n) in names.iter().enumerate() {
         let j = want.column(n).unwrap_or_else(|| panic!("{n} not in OpenSim's output"));
-        let ms = got.iter().zip(&want.data).skip(skip).map(|(a, b)| (a[i] - b[j]).powi(2)).sum::<f64>() / (got.len() - skip) as f64;
+        let ms = keep.iter().map(|&r| (got[r][i] - want.data[r][j]).powi(2)).sum::<f64>() / keep.len() as f64;
         if ms.sqrt() > worst.0 {
             worst = (ms.sqrt(), n.clone());
         }
@@ -132,18 +136,31 @@ fn so_case(case: &str, tag: &str) -> SoAgreement {
     for (a, b) in r.times_s.iter().zip(&act.time_s) {
         assert!((a - b).abs() < 1e-8);
     }
-    let worst_activation_rms = column_rms(&r.names, &r.activations, &act, 0);
-    let worst_force_rms_n = column_rms(&r.names, &r.forces, &force, 0);
+    // Frames where OpenSim's IPOPT gave up ("OPTIMIZATION FAILED"; OpenSim
+    // then writes the failed iterate), as logged by the reference script.
+    let failed: Vec<f64> =
+        std::fs::read_to_string(data(case, &format!("opensim46_SO{tag}_failed.txt"))).unwrap().lines().map(|l| l.trim().parse().unwrap()).collect();
+    let keep: Vec<usize> = (0..r.times_s.len()).filter(|&k| !failed.iter().any(|t| (t - r.times_s[k]).abs() < 1e-9)).collect();
+    assert!(keep.len() + failed.len() == r.times_s.len() && failed.len() <= 2, "{case}{tag}: OpenSim failed at {failed:?}");
+    let worst_activation_rms = column_rms(&r.names, &r.activations, &act, &keep);
+    let worst_force_rms_n = column_rms(&r.names, &r.forces, &force, &keep);
     let idx: Vec<usize> = r.names.iter().map(|n| act.column(n).unwrap()).collect();
+    let mut worst_force_abs_n = 0.0f64;
+    for &k in &keep {
+        for (i, n) in r.names.iter().enumerate() {
+            worst_force_abs_n = worst_force_abs_n.max((r.forces[k][i] - force.data[k][force.column(n).unwrap()]).abs());
+        }
+    }
     let mut worst_cost_excess = f64::NEG_INFINITY;
-    for (ours, theirs) in r.activations.iter().zip(&act.data) {
-        let a: f64 = ours.iter().map(|x| x * x).sum();
-        let b: f64 = idx.iter().map(|&j| theirs[j] * theirs[j]).sum();
+    for &k in &keep {
+        let a: f64 = r.activations[k].iter().map(|x| x * x).sum();
+        let b: f64 = idx.iter().map(|&j| act.data[k][j] * act.data[k][j]).sum();
         worst_cost_excess = worst_cost_excess.max((a - b) / b);
     }
     eprintln!(
-        "{case} SO{tag}: {} frames, {} actuators; worst activation RMS {:.2e} ({}), worst force RMS {:.2e} N ({}), worst cost excess {worst_cost_excess:+.2e}",
+        "{case} SO{tag}: {} frames ({} where OpenSim's IPOPT failed left out), {} actuators; worst activation RMS {:.2e} ({}), worst force RMS {:.2e} N ({}), max |ΔF| {worst_force_abs_n:.2e} N, worst cost excess {worst_cost_excess:+.2e}",
         r.times_s.len(),
+        failed.len(),
         r.names.len(),
         worst_activation_rms.0,
         worst_activation_rms.1,
@@ -181,7 +198,7 @@ fn leg39_id_matches_opensim() {
 /// ones assembled onto their couplers), and Sinew's SO is OpenSim's to its
 /// print precision. Before the coupler accelerations and the assembly were
 /// reproduced (spline accelerations and file values of the dependent
-/// coordinates), this case was 4.1 N and 0.10 activation RMS off (2.0 N
+/// coordinates), this case was 4.1 N and 0.08 activation RMS off (2.0 N
 /// with the filter).
 #[test]
 fn leg39_so_unfiltered_matches_opensim_tightly() {
@@ -215,6 +232,13 @@ fn wrist_structure() {
     assert_eq!(m.couplers.len(), 4);
     assert_eq!(muscles(&m, "Schutte1993Muscle_Deprecated"), 25);
     assert_eq!(m.markers.len(), 16);
+    // The public model as published: every muscle is an SO actuator (none
+    // left out), with its own curves.
+    let public = sinew_io::osim::load(&data("models/wrist", "wrist.osim")).unwrap();
+    let (acts, _, ignored) = sinew_so::actuators::build(&public, &[], false).unwrap();
+    assert!(ignored.is_empty(), "{ignored:?}");
+    assert_eq!(acts.len(), 25);
+    assert!(public.forces.iter().all(|f| f.functions.len() == 3), "every muscle has its three curves");
 }
 
 #[test]
@@ -237,4 +261,22 @@ fn wrist_so_matches_opensim() {
     assert!(a.worst_cost_excess <= 1e-6, "{}", a.worst_cost_excess);
     assert!(a.worst_activation_rms.0 <= 1e-5, "{:?}", a.worst_activation_rms);
     assert!(a.worst_force_rms_n.0 <= 1e-3, "{:?}", a.worst_force_rms_n);
+}
+
+#[test]
+fn wrist_so_unfiltered_matches_opensim() {
+    let a = so_case("wrist", "_unfiltered");
+    assert!(a.worst_cost_excess <= 1e-6, "{}", a.worst_cost_excess);
+    assert!(a.worst_activation_rms.0 <= 1e-5, "{:?}", a.worst_activation_rms);
+    assert!(a.worst_force_rms_n.0 <= 1e-3, "{:?}", a.worst_force_rms_n);
+}
+
+/// A `PathActuator` (tension = control × optimal force along its path)
+/// across the knee, added to Leg39's reserves in the force-set file.
+#[test]
+fn leg39_so_with_path_actuator_matches_opensim() {
+    let a = so_case("leg39", "_path_actuator");
+    assert!(a.worst_cost_excess <= 1e-6, "{}", a.worst_cost_excess);
+    assert!(a.worst_activation_rms.0 <= 1e-5, "{:?}", a.worst_activation_rms);
+    assert!(a.worst_force_rms_n.0 <= 2e-3, "{:?}", a.worst_force_rms_n);
 }

@@ -31,9 +31,17 @@ For each model, into ``tests/data/<case>/``:
 * ``reserves.xml``: CoordinateActuators (``RESERVES``) for the SO;
 * ``setup_SO.xml`` + ``opensim46_SO_{activation,force}.sto``: AnalyzeTool +
   StaticOptimization on ``opensim46_IK.mot`` (6 Hz low-pass, activation
-  exponent 2, muscle physiology on, IPOPT convergence 1e-10), with the
+  exponent 2, muscle physiology on, IPOPT convergence 1e-8), with the
   reserves; ``setup_SO_unfiltered.xml`` + ``opensim46_SO_unfiltered_*.sto``:
-  the same without the low-pass filter.
+  the same without the low-pass filter; Leg39 only:
+  ``setup_SO_path_actuator.xml`` + ``opensim46_SO_path_actuator_*.sto``,
+  unfiltered, with ``path_actuator.xml`` (the reserves plus a PathActuator
+  across the knee, ``PATH_ACTUATOR``). IPOPT fails at a few frames whatever
+  the tolerance ("OPTIMIZATION FAILED ... could not find a solution at
+  time = t"; OpenSim then writes the failed iterate): each SO run goes
+  through a subprocess whose log is parsed, and the times of those frames
+  are written to ``opensim46_SO*_failed.txt`` (one per line) for the test
+  to leave out.
 """
 
 import argparse
@@ -42,6 +50,8 @@ import os
 import random
 import re
 import shutil
+import subprocess
+import sys
 
 import opensim as osim
 
@@ -184,7 +194,7 @@ SO_SETUP = """<?xml version="1.0" encoding="UTF-8"?>
                 <use_model_force_set>true</use_model_force_set>
                 <activation_exponent>2</activation_exponent>
                 <use_muscle_physiology>true</use_muscle_physiology>
-                <optimizer_convergence_criterion>1e-10</optimizer_convergence_criterion>
+                <optimizer_convergence_criterion>1e-08</optimizer_convergence_criterion>
                 <optimizer_max_iterations>1000</optimizer_max_iterations>
             </StaticOptimization>
         </objects></AnalysisSet>
@@ -308,6 +318,47 @@ def write_reserves(path, reserves):
         f.write("        </objects>\n        <groups/>\n    </ForceSet>\n</OpenSimDocument>\n")
 
 
+# Leg39 only: a PathActuator across the knee (knee-extension assist), for
+# SO with a path actuator: (name, [(body, location)], optimal force).
+PATH_ACTUATOR = ("knee_assist", [("femur_r", (0.035, -0.3, 0.0)), ("tibia_r", (0.04, -0.06, 0.0))], 50.0)
+
+
+def write_path_actuator_set(path, reserves):
+    name, points, fopt = PATH_ACTUATOR
+    pts = "".join(f'                                <PathPoint name="{name}-P{k + 1}">\n'
+                  f"                                    <socket_parent_frame>/bodyset/{body}</socket_parent_frame>\n"
+                  f"                                    <location>{loc[0]!r} {loc[1]!r} {loc[2]!r}</location>\n"
+                  f"                                </PathPoint>\n" for k, (body, loc) in enumerate(points))
+    write_reserves(path, reserves)
+    with open(path) as f:
+        text = f.read()
+    actuator = (f'            <PathActuator name="{name}">\n'
+                f"                <min_control>-Inf</min_control>\n"
+                f"                <max_control>Inf</max_control>\n"
+                f'                <GeometryPath name="geometrypath">\n'
+                f"                    <PathPointSet>\n                        <objects>\n{pts}"
+                f"                        </objects>\n                    </PathPointSet>\n"
+                f"                </GeometryPath>\n"
+                f"                <optimal_force>{fopt:g}</optimal_force>\n"
+                f"            </PathActuator>\n")
+    text = text.replace("        </objects>\n        <groups/>", actuator + "        </objects>\n        <groups/>")
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def run_so_logging_failures(setup, failed_out):
+    """AnalyzeTool on `setup` in a subprocess (to read OpenSim's log), writing
+    the times of the frames where IPOPT failed to `failed_out`."""
+    code = ("import opensim as osim\nosim.Logger.setLevelString('warn')\n"
+            "osim.Logger.removeFileSink()\n"
+            f"osim.AnalyzeTool({setup!r}).run()\n")
+    log = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    times = re.findall(r"could not find a solution at time = ([0-9eE.+-]+)", log.stdout + log.stderr)
+    with open(failed_out, "w") as f:
+        f.write("".join(f"{t.rstrip('.')}\n" for t in times))
+    print(setup, "IPOPT failed at", times)
+
+
 def run_case(case):
     cfg = CASES[case]
     out = os.path.join(REPO, "tests", "data", case)
@@ -337,14 +388,21 @@ def run_case(case):
         f.write(SO_SETUP.format(**fill))
     with open(os.path.join(out, "setup_SO_unfiltered.xml"), "w") as f:
         f.write(SO_SETUP.format(**fill).replace(">6</lowpass", ">-1</lowpass").replace("of OpenSim's IK output", "of OpenSim's IK output, unfiltered,"))
+    so_tags = ["", "_unfiltered"]
+    if case == "leg39":
+        write_path_actuator_set(os.path.join(out, "path_actuator.xml"), cfg["reserves"])
+        with open(os.path.join(out, "setup_SO_path_actuator.xml"), "w") as f:
+            f.write(SO_SETUP.format(**fill).replace(">6</lowpass", ">-1</lowpass").replace("reserves.xml", "path_actuator.xml")
+                    .replace("of OpenSim's IK output", "of OpenSim's IK output, unfiltered, with a PathActuator,"))
+        so_tags.append("_path_actuator")
     cwd = os.getcwd()
     os.chdir(out)
     try:
         osim.InverseKinematicsTool("setup_IK.xml").run()
         osim.InverseDynamicsTool("setup_ID.xml").run()
         shutil.move(os.path.join("out", "opensim46_ID.sto"), "opensim46_ID.sto")
-        for tag in ["", "_unfiltered"]:
-            osim.AnalyzeTool(f"setup_SO{tag}.xml").run()
+        for tag in so_tags:
+            run_so_logging_failures(f"setup_SO{tag}.xml", f"opensim46_SO{tag}_failed.txt")
             shutil.move(os.path.join("out", f"{case}_StaticOptimization_activation.sto"), f"opensim46_SO{tag}_activation.sto")
             shutil.move(os.path.join("out", f"{case}_StaticOptimization_force.sto"), f"opensim46_SO{tag}_force.sto")
         shutil.rmtree("out")

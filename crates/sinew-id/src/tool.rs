@@ -9,6 +9,23 @@
 //! coordinates in declaration order), named `<coordinate>_moment` for
 //! rotational and `<coordinate>_force` for other coordinates, as OpenSim
 //! names them.
+//!
+//! # Coupler constraints
+//!
+//! OpenSim's `InverseDynamicsSolver` calls Simbody's
+//! `calcResidualForceIgnoringConstraints`: constraints play no part. Each
+//! coordinate, the dependent side of a `CoordinateCouplerConstraint`
+//! included, gets the accelerations of its own spline of the file's values
+//! (not `s (f' q̈_i + f'' q̇_i²)`) and its own column (e.g. Leg39's
+//! `tib_tx_r_force`, the WristModel's carpal `…_moment`s): the force each
+//! coordinate would need if it were free, with no constraint force and no
+//! folding into the independent coordinate. Sinew's ID reports the same
+//! (within 5e-9 N·m of OpenSim on Leg39 and the WristModel,
+//! `tests/coupled_models_golden.rs`); the torque a coupled joint actually
+//! needs about its independent coordinate is `τ_i + Σ s f'(q_i) τ_d`
+//! ([`crate::rnea::fold_couplers`]), which is what static optimisation
+//! balances (with the constraint's own accelerations, see
+//! `sinew_so::tool::constrained_accelerations`).
 
 use nalgebra::Vector3;
 use sinew_io::storage::StorageTable;

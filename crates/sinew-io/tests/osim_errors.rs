@@ -146,3 +146,39 @@ fn reserve_actuator_force_set() {
     let e = osim::parse_force_set(&bad, Path::new("reserves.xml"), &model).unwrap_err();
     assert!(e.to_string().contains("hip_flex_r"), "{e}");
 }
+
+/// Functions held by a force (Schutte muscle curves) are read in the 4.0
+/// layout (`<SimmSpline name="…_curve">`) and the 1.x/2.x one
+/// (`<…_curve><NaturalCubicSpline>`); an unknown function type is an error
+/// naming it.
+#[test]
+fn force_functions_in_both_layouts() {
+    let muscle = |curves: &str| {
+        SAMPLE.replace(
+            "<MarkerSet>",
+            &format!(
+                r#"<ForceSet><objects><Schutte1993Muscle_Deprecated name="m">
+                  <GeometryPath><PathPointSet><objects>
+                    <PathPoint name="a"><socket_parent_frame>/ground</socket_parent_frame><location>0.1 1.2 0</location></PathPoint>
+                    <PathPoint name="b"><socket_parent_frame>/bodyset/rod</socket_parent_frame><location>0.1 -0.5 0</location></PathPoint>
+                  </objects></PathPointSet></GeometryPath>
+                  {curves}
+                </Schutte1993Muscle_Deprecated></objects></ForceSet><MarkerSet>"#
+            ),
+        )
+    };
+    let m = load(&muscle(
+        r#"<SimmSpline name="active_force_length_curve"><x>0 1 2</x><y>0 1 0</y></SimmSpline>
+           <tendon_force_length_curve><NaturalCubicSpline name=""><x>0 0.1</x><y>0 1</y></NaturalCubicSpline></tendon_force_length_curve>"#,
+    ))
+    .unwrap();
+    let f = &m.forces[0].functions;
+    assert_eq!(f.len(), 2, "{:?}", f.keys());
+    assert_eq!(f["active_force_length_curve"].value(1.0), 1.0);
+    assert!((f["tendon_force_length_curve"].value(0.05) - 0.5).abs() < 1e-12);
+    expect_xml_error(
+        &muscle(r#"<StepFunction name="passive_force_length_curve"><start_time>0</start_time></StepFunction>"#),
+        "StepFunction",
+        "unsupported function type",
+    );
+}

@@ -453,3 +453,64 @@ fn all_shared_model_muscles_build() {
     }
     assert_eq!(n, 6 + 18 + 18 + 92 + 33);
 }
+
+/// Schutte1993Muscle_Deprecated against OpenSim 4.6 (`schutte1993.json`,
+/// `tools/opensim_ref/schutte_refs.py`): the WristModel's 25 muscles and a
+/// test model with default, partly default and pennated muscles.
+///
+/// * curves: each SimmSpline property (or OpenSim's default spline when the
+///   property is absent) on a grid through and beyond its knots, 1e-12
+///   (same spline in double precision);
+/// * static optimisation: `calcInextensibleTendonActiveFiberForce(s, 1)`
+///   from OpenSim's path length and speed, and the fibre length its
+///   isometric iteration stops at, 1e-12 relative: Sinew runs OpenSim's
+///   iteration step for step (its 0.01 N stopping rule included), so the two
+///   agree to rounding, far below that rule.
+#[test]
+fn schutte1993_matches_opensim() {
+    use sinew_muscle::hill::Schutte1993Deprecated;
+    let r = json("schutte1993.json");
+    let mut curves = MaxErr::default();
+    let (mut so, mut lm) = (MaxErr::default(), MaxErr::default());
+    let mut n = 0;
+    for (path, data) in r["models"].as_object().unwrap() {
+        let mdl = model(path);
+        for (name, cs) in data["curves"].as_object().unwrap() {
+            let m = Schutte1993Deprecated::from_force_element(force(&mdl, name)).unwrap();
+            for (cname, c) in cs.as_object().unwrap() {
+                let present = force(&mdl, name).functions.contains_key(cname);
+                assert_eq!(present, !c["is_default"].as_bool().unwrap(), "{name} {cname}: property present");
+                for (x, y) in floats(&c["x"]).iter().zip(floats(&c["y"])) {
+                    let ours = match cname.as_str() {
+                        "tendon_force_length_curve" => m.tendon_force_length.value(*x),
+                        "active_force_length_curve" => m.active_force_length.value(*x),
+                        // OpenSim's own default passive spline is only a
+                        // property value; the muscle uses the exponential
+                        // then (checked through the SO force below).
+                        _ => match &m.passive_force_length {
+                            Some(f) => f.value(*x),
+                            None => continue,
+                        },
+                    };
+                    curves.add(ours, y, 1.0, || format!("{name} {cname} x={x}"));
+                }
+            }
+        }
+        for (name, samples) in data["so"].as_object().unwrap() {
+            let fe = force(&mdl, name);
+            let mus = Muscle::from_force_element(fe).unwrap();
+            let Muscle::Schutte1993Deprecated(sm) = &mus else { panic!("{name}: not a Schutte muscle") };
+            let f0 = sm.base.max_isometric_force_n;
+            for s in rows(samples) {
+                let (l, v) = (s[0], s[1]);
+                so.add(mus.so_force_per_activation(l, v), s[2], f0, || format!("{name} L={l} V={v}"));
+                lm.add(sm.isometric_force(l, 1.0).fiber_length_m, s[3], sm.base.optimal_fiber_length_m, || format!("{name} L={l}"));
+                n += 1;
+            }
+        }
+    }
+    assert!(n >= 25 * 15 + 3 * 15, "{n} samples");
+    curves.check("Schutte1993 curves", 1e-12);
+    so.check("Schutte1993 SO force per activation (rel. to F0)", 1e-12);
+    lm.check("Schutte1993 isometric fibre length (rel. to l_opt)", 1e-12);
+}

@@ -510,7 +510,18 @@ fn bad_paths_are_reported() {
     let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
     w.type_name = "WrapTorus".into();
     let e = MusclePath::new(&m2, tri).unwrap_err();
-    assert!(matches!(&e, PathError::UnsupportedWrap { type_name, .. } if type_name == "WrapTorus"), "{e}");
+    assert!(e.to_string().contains("TRI") && e.to_string().contains("missing <inner_radius>"), "{e}");
+    let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
+    w.dimensions.insert("inner_radius".into(), vec![0.05]);
+    w.dimensions.insert("outer_radius".into(), vec![0.04]);
+    let e = MusclePath::new(&m2, tri).unwrap_err();
+    assert!(e.to_string().contains("outer_radius 0.04 must exceed inner_radius 0.05"), "{e}");
+
+    let mut m2 = model.clone();
+    let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
+    w.type_name = "WrapDoubleCylinderObst".into();
+    let e = MusclePath::new(&m2, tri).unwrap_err();
+    assert!(matches!(&e, PathError::UnsupportedWrap { type_name, .. } if type_name == "WrapDoubleCylinderObst"), "{e}");
 }
 
 /// arm26 with a `CoordinateCouplerConstraint` (r_elbow_flex = 0.4 s² +

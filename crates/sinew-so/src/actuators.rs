@@ -5,6 +5,7 @@
 //! |---|---|
 //! | muscle | `r_k · F(a=1)`, `r_k` OpenSim's moment arm, `F(a=1)` the muscle's force at full activation (rigid tendon, `sinew_muscle::hill`) |
 //! | `CoordinateActuator` | `optimal_force` on its coordinate |
+//! | `PathActuator` | `r_k · optimal_force` (tension along its path, OpenSim's moment arms) |
 //! | `PointActuator` | `Jₚᵀ d · optimal_force`, direction `d` in ground or the body, point in ground or the body |
 //! | `TorqueActuator` | `(J_ω,A − J_ω,B)ᵀ n · optimal_force`, axis `n` in ground or body A |
 //!
@@ -23,6 +24,7 @@ pub use sinew_id::passive::{smooth_step, CoordinateLimit};
 pub enum Actuator {
     Muscle { path: MusclePath, model: Muscle, work: PathWorkspace },
     Coordinate { coord: usize, optimal_force: f64 },
+    Path { path: MusclePath, work: PathWorkspace, optimal_force: f64 },
     Point { body: usize, point: Vector3<f64>, point_is_global: bool, direction: Vector3<f64>, force_is_global: bool, optimal_force: f64 },
     Torque { body_a: usize, body_b: usize, axis: Vector3<f64>, torque_is_global: bool, optimal_force: f64 },
 }
@@ -138,6 +140,10 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
                 let coord = f.coordinate.ok_or_else(|| SoError::Model(format!("CoordinateActuator '{}' names no coordinate", f.name)))?;
                 Actuator::Coordinate { coord, optimal_force }
             }
+            "PathActuator" => {
+                let path = MusclePath::new(model, f).map_err(|e| SoError::Model(e.to_string()))?;
+                Actuator::Path { path, work: PathWorkspace::new(), optimal_force }
+            }
             "PointActuator" => {
                 let body = match f.bodies.first() {
                     Some(b) => *b,
@@ -242,6 +248,14 @@ pub fn fill_matrix(
             }
             Actuator::Coordinate { coord, optimal_force } => {
                 col[*coord] = *optimal_force;
+                unit_force[i] = *optimal_force;
+            }
+            Actuator::Path { path, work, optimal_force } => {
+                // OpenSim's PathActuator: tension = control × optimal_force
+                // along the path, generalised force r_k × tension.
+                path.update(ws, work);
+                path.moment_arms(model, ws, work, MomentArmConvention::OpenSim, col);
+                col.iter_mut().for_each(|r| *r *= *optimal_force);
                 unit_force[i] = *optimal_force;
             }
             Actuator::Point { body, point, point_is_global, direction, force_is_global, optimal_force } => {

@@ -14,7 +14,7 @@
                 <use_model_force_set>true</use_model_force_set>
                 <activation_exponent>2</activation_exponent>
                 <use_muscle_physiology>true</use_muscle_physiology>
-                <optimizer_convergence_criterion>1e-10</optimizer_convergence_criterion>
+                <optimizer_convergence_criterion>1e-08</optimizer_convergence_criterion>
                 <optimizer_max_iterations>1000</optimizer_max_iterations>
             </StaticOptimization>
         </objects></AnalysisSet>

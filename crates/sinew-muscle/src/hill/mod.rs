@@ -232,7 +232,8 @@ pub enum Muscle {
     /// Boxed: its four Bézier curves make it much larger than the others.
     Millard2012(Box<Millard2012>),
     DeGroote2016(DeGroote2016),
-    Schutte1993Deprecated(Schutte1993Deprecated),
+    /// Boxed: its three spline curves make it much larger than the others.
+    Schutte1993Deprecated(Box<Schutte1993Deprecated>),
 }
 
 /// Which model to build (OpenSim class name).
@@ -293,7 +294,7 @@ impl Muscle {
             MuscleKind::Thelen2003Deprecated => Self::Thelen2003Deprecated(Thelen2003Deprecated::from_force_element(fe)?),
             MuscleKind::Millard2012 => Self::Millard2012(Box::new(Millard2012::from_force_element(fe)?)),
             MuscleKind::DeGroote2016 => Self::DeGroote2016(DeGroote2016::from_force_element(fe)?),
-            MuscleKind::Schutte1993Deprecated => Self::Schutte1993Deprecated(Schutte1993Deprecated::from_force_element(fe)?),
+            MuscleKind::Schutte1993Deprecated => Self::Schutte1993Deprecated(Box::new(Schutte1993Deprecated::from_force_element(fe)?)),
         })
     }
 

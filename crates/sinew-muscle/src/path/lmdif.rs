@@ -25,6 +25,10 @@
 //! Mathematics 630:105–116, Springer; B. S. Garbow, K. E. Hillstrom,
 //! J. J. Moré (1980) MINPACK-1, Argonne National Laboratory (public domain).
 
+// Index loops on purpose: the arithmetic must follow MINPACK's, element by
+// element and in order.
+#![allow(clippy::needless_range_loop)]
+
 const MACHEP: f64 = 1.2e-16;
 const DWARF: f64 = 1.0e-38;
 const RDWARF: f64 = 3.834e-20;

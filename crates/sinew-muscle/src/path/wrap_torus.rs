@@ -37,8 +37,8 @@
 
 use nalgebra::Vector3;
 
-use super::lmdif::{LmdifOptions, lmdif};
-use super::wrap::{Quadrant, WrapCode, WrapLine, dsign, unit_or_zero};
+use super::lmdif::{lmdif, LmdifOptions};
+use super::wrap::{dsign, unit_or_zero, Quadrant, WrapCode, WrapLine};
 use super::wrap_cylinder;
 
 /// Length of the cylinder OpenSim wraps over (`CYL_LENGTH`), m.
