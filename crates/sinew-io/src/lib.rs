@@ -3,6 +3,8 @@
 //! * [`trc`]: marker trajectories (`.trc`).
 //! * [`storage`]: OpenSim storage tables (`.mot`, `.sto`).
 //! * [`osim`]: OpenSim models (`.osim`) into a [`sinew_model::Model`].
+//! * [`mesh`]: display meshes (`.vtp`, `.stl`, `.obj`) and the meshes a
+//!   model attaches to its bodies.
 
 pub mod error;
 
@@ -19,5 +21,6 @@ pub mod external_loads;
 pub mod so_setup;
 pub mod markers;
 pub mod frame;
+pub mod mesh;
 #[cfg(feature = "c3d")]
 pub mod c3d;
