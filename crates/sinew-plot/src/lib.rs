@@ -58,24 +58,51 @@ pub struct Panel {
     pub hlines: Vec<(f64, String)>,
 }
 
-/// Panels stacked vertically under a title.
+/// Panels under a title, in rows of `columns` (one column: stacked).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Figure {
     pub title: String,
+    /// Row by row; a panel without series leaves its cell blank.
     pub panels: Vec<Panel>,
     /// Pixel size of each panel (width, height).
     pub panel_size: (u32, u32),
+    /// Panels per row (0 or 1: one column).
+    pub columns: usize,
+    /// Draw the series legend in the first panel only (small multiples
+    /// whose panels share their series).
+    pub legend_in_first_panel_only: bool,
 }
 
 impl Figure {
     pub fn new(title: impl Into<String>) -> Self {
-        Self { title: title.into(), panels: Vec::new(), panel_size: (900, 320) }
+        Self { title: title.into(), panels: Vec::new(), panel_size: (900, 320), columns: 1, legend_in_first_panel_only: false }
+    }
+
+    fn grid(&self) -> (usize, usize) {
+        let cols = self.columns.max(1);
+        (self.panels.len().max(1).div_ceil(cols), cols)
+    }
+
+    fn pixel_size(&self) -> (u32, u32) {
+        let (rows, cols) = self.grid();
+        (self.panel_size.0 * cols as u32, self.panel_size.1 * rows as u32 + 50)
+    }
+
+    /// The figure as an SVG document (e.g. to inline in an HTML page).
+    pub fn to_svg_string(&self) -> Result<String, PlotError> {
+        register_font();
+        let mut out = String::new();
+        {
+            let area = SVGBackend::with_string(&mut out, self.pixel_size()).into_drawing_area();
+            self.draw(area, Path::new("<inline svg>"))?;
+        }
+        Ok(out)
     }
 
     /// Write as SVG or PNG, chosen by the extension.
     pub fn write(&self, path: &Path) -> Result<(), PlotError> {
         register_font();
-        let (w, h) = (self.panel_size.0, self.panel_size.1 * self.panels.len().max(1) as u32 + 50);
+        let (w, h) = self.pixel_size();
         match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
             Some("svg") => self.draw(SVGBackend::new(path, (w, h)).into_drawing_area(), path),
             Some("png") => self.draw(BitMapBackend::new(path, (w, h)).into_drawing_area(), path),
@@ -99,9 +126,11 @@ impl Figure {
         let e = |err: &dyn std::fmt::Display| PlotError::Draw { path: path.to_path_buf(), msg: err.to_string() };
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let root = root.titled(&self.title, ("sans-serif", 24)).map_err(|x| e(&x))?;
-        let n = self.panels.len().max(1);
-        for (area, panel) in root.split_evenly((n, 1)).iter().zip(&self.panels) {
-            draw_panel(area, panel).map_err(|x| e(&x))?;
+        for (k, (area, panel)) in root.split_evenly(self.grid()).iter().zip(&self.panels).enumerate() {
+            if panel.series.is_empty() && panel.hlines.is_empty() {
+                continue;
+            }
+            draw_panel(area, panel, !self.legend_in_first_panel_only || k == 0).map_err(|x| e(&x))?;
         }
         root.present().map_err(|x| e(&x))?;
         Ok(())
@@ -121,7 +150,7 @@ fn range(vals: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, legend: bool) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
 where
     DB::ErrorType: 'static,
 {
@@ -168,7 +197,7 @@ where
             .label(l)
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
     }
-    if p.series.len() + p.hlines.len() > 1 || p.series.iter().any(|s| !s.label.is_empty()) {
+    if legend && (p.series.len() + p.hlines.len() > 1 || p.series.iter().any(|s| !s.label.is_empty())) {
         chart
             .configure_series_labels()
             .label_font(("sans-serif", 13))
@@ -202,6 +231,16 @@ mod tests {
         let bytes = std::fs::read(&png).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
         assert!(matches!(f.write(&dir.join("fig.jpg")), Err(PlotError::Format { .. })));
+        // Two columns: 3 panels in 2 rows, the blank fourth cell left out;
+        // the legend only in the first panel.
+        f.panels.push(Panel { title: "second".into(), ..f.panels[0].clone() });
+        f.panels.push(Panel { title: "third".into(), ..f.panels[0].clone() });
+        f.columns = 2;
+        f.legend_in_first_panel_only = true;
+        let inline = f.to_svg_string().unwrap();
+        assert!(inline.starts_with("<svg") && inline.contains(&format!("width=\"{}\"", 2 * f.panel_size.0)) && inline.contains(&format!("height=\"{}\"", 2 * f.panel_size.1 + 50)));
+        assert!(inline.contains("third"));
+        assert_eq!(inline.matches("40 N·m limit").count(), 1, "legend drawn once");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
