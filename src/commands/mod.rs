@@ -18,3 +18,4 @@ pub mod motion;
 pub mod c3d;
 pub mod mechanism;
 pub mod paper_report;
+pub mod viewer;

@@ -1,14 +1,11 @@
 //! Plots of each job's results and the study's HTML report.
 //!
 //! Per job (in its folder): joint angles (IK), joint moments (ID) and muscle
-//! forces (SO) against time, as SVG and PNG. Per study: for trials run under
-//! several load conditions, the joint moments of every condition overlaid,
-//! per gait cycle (mean ± SD over the cycles found from the right foot's
-//! vertical ground force crossing 20 N upwards) or, with fewer than one full
-//! cycle, against time; and `report.html` linking everything with the
-//! summary table.
+//! forces (SO) against time, as SVG and PNG. Per study: `report.html`, built
+//! by `sinew_viewer` from the jobs' files (read in `viewer.rs`): quality
+//! flags, the 3D view of every job, gait-cycle figures (also in
+//! `figures/`), and the jobs, peaks, group-RMS and summary tables.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -18,6 +15,7 @@ use sinew_pipeline::batch::{JobOutcome, Outcome};
 use sinew_pipeline::study::Study;
 use sinew_pipeline::summary::Summary;
 use sinew_plot::{Figure, Panel, Series};
+
 
 fn read_opt(p: &Path) -> Option<StorageTable> {
     p.exists().then(|| sinew_io::storage::read(p).ok()).flatten()
@@ -70,90 +68,11 @@ pub fn write_job_plots(model: &Model, dir: &Path, stem: &str) -> anyhow::Result<
     Ok(())
 }
 
-/// Times where `fy` rises through `threshold` (heel strikes).
-pub fn heel_strikes(t: &[f64], fy: &[f64], threshold: f64) -> Vec<f64> {
-    let mut out = Vec::new();
-    for i in 1..t.len() {
-        if fy[i - 1] < threshold && fy[i] >= threshold {
-            let a = (threshold - fy[i - 1]) / (fy[i] - fy[i - 1]);
-            out.push(t[i - 1] + a * (t[i] - t[i - 1]));
-        }
-    }
-    out
-}
-
 /// Linear interpolation of `y(t)` at `x` (t ascending, at least 2 samples).
 pub(crate) fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
     let i = t.partition_point(|v| *v < x).clamp(1, t.len() - 1);
     let a = (x - t[i - 1]) / (t[i] - t[i - 1]);
     y[i - 1] + a * (y[i] - y[i - 1])
-}
-
-/// Mean and SD over gait cycles of `y(t)` at 0..=100 % (101 points), and
-/// the number of cycles.
-pub fn cycle_mean_sd(t: &[f64], y: &[f64], strikes: &[f64]) -> Option<(Vec<f64>, Vec<f64>, usize)> {
-    let cycles: Vec<(f64, f64)> = strikes.windows(2).map(|w| (w[0], w[1])).filter(|(a, b)| *a >= t[0] && *b <= t[t.len() - 1]).collect();
-    if cycles.is_empty() {
-        return None;
-    }
-    let mut mean = vec![0.0; 101];
-    let mut sd = vec![0.0; 101];
-    for k in 0..=100 {
-        let vals: Vec<f64> = cycles.iter().map(|(a, b)| interp(t, y, a + (b - a) * k as f64 / 100.0)).collect();
-        let m = vals.iter().sum::<f64>() / vals.len() as f64;
-        mean[k] = m;
-        sd[k] = (vals.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / vals.len() as f64).sqrt();
-    }
-    Some((mean, sd, cycles.len()))
-}
-
-/// Loaded-vs-unloaded (or any conditions) overlay of one trial's moments.
-fn conditions_figure(study: &Study, trial: &str, jobs: &[&JobOutcome]) -> anyhow::Result<Option<PathBuf>> {
-    let wanted = ["hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment", "lumbar_extension_moment"];
-    let mut panels: BTreeMap<&str, Panel> = BTreeMap::new();
-    let mut normalised = false;
-    for o in jobs {
-        let Some(tau) = read_opt(&o.dir.join(format!("{}_id.sto", o.job.trial))) else { continue };
-        let strikes = o
-            .job
-            .grf
-            .as_ref()
-            .and_then(|g| sinew_io::storage::read(g).ok())
-            .and_then(|g| {
-                let j = g.labels.iter().position(|l| l.ends_with("force_vy"))?;
-                Some(heel_strikes(&g.time_s, &col(&g, j), 20.0))
-            })
-            .unwrap_or_default();
-        let cond = o.job.condition.clone().unwrap_or_else(|| "default".into());
-        for w in wanted {
-            let Some(j) = tau.column(w) else { continue };
-            let y = col(&tau, j);
-            let p = panels.entry(w).or_insert_with(|| Panel { title: w.trim_end_matches("_moment").replace('_', " "), y_label: "moment (N·m)".into(), ..Default::default() });
-            let mut s = match cycle_mean_sd(&tau.time_s, &y, &strikes) {
-                Some((m, sd, n)) => {
-                    normalised = true;
-                    let label = if n > 1 { format!("{cond} (mean ± SD, {n} cycles)") } else { format!("{cond} (1 cycle)") };
-                    let mut s = Series::new(label, (0..=100).map(f64::from).collect(), m);
-                    s.band = Some(sd);
-                    s
-                }
-                None => Series::new(cond.clone(), tau.time_s.clone(), y),
-            };
-            s.dashed = p.series.len() % 2 == 1;
-            p.series.push(s);
-        }
-    }
-    if panels.is_empty() {
-        return Ok(None);
-    }
-    let mut f = Figure::new(format!("{trial}: joint moments by condition"));
-    for (_, mut p) in panels {
-        p.x_label = if normalised { "gait cycle (%)".into() } else { "time (s)".into() };
-        f.panels.push(p);
-    }
-    let stem = study.output_root.join(format!("{trial}_conditions_moments"));
-    f.write_svg_png(&stem)?;
-    Ok(Some(stem.with_extension("png")))
 }
 
 fn esc(s: &str) -> String {
@@ -293,90 +212,104 @@ fn md_table_html(h: &mut String, md: &str) {
     }
 }
 
-/// Write `report.html` for the study; returns its path.
+/// Write `report.html` for the study (quality flags, the 3D view of every
+/// job, gait-cycle figures and sortable tables: `sinew_viewer::report`);
+/// returns its path.
 pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary) -> anyhow::Result<PathBuf> {
-    let mut by_trial: BTreeMap<&str, Vec<&JobOutcome>> = BTreeMap::new();
-    for o in outcomes {
-        by_trial.entry(o.job.trial.as_str()).or_default().push(o);
+    use sinew_viewer::tables::{Cell, SortableTable};
+    let root = &study.output_root;
+    let mut models = crate::commands::viewer::ModelCache::default();
+    let th = sinew_viewer::quality::QualityThresholds::default();
+    let mut jobs = Vec::new();
+    let mut notes = String::new();
+    for o in outcomes.iter().filter(|o| !matches!(o.outcome, Outcome::Failed(_))) {
+        match crate::commands::viewer::job_report(&o.job, &o.dir, &mut models, &th) {
+            Ok(j) => jobs.push(j),
+            Err(e) => {
+                let _ = write!(notes, "<li>{}: not shown: {}</li>", esc(&o.job.name), esc(&format!("{e:#}")));
+            }
+        }
     }
-    let mut h = String::new();
-    let _ = write!(
-        h,
-        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>Sinew study {}</title><style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}table{{border-collapse:collapse;font-size:13px}}td,th{{border:1px solid #ccc;padding:3px 6px}}img{{max-width:100%}}.failed{{color:#b00}}</style></head><body>",
-        esc(&study.spec.name)
-    );
-    let _ = write!(h, "<h1>Study “{}”</h1><p>Study file: <code>{}</code>. Sinew {}.</p>", esc(&study.spec.name), esc(&study.file.display().to_string()), env!("CARGO_PKG_VERSION"));
-    let _ = write!(h, "<h2>Jobs</h2><table><tr><th>job</th><th>status</th><th>time (s)</th><th>stages</th></tr>");
+    let mut sections = Vec::new();
+    // Jobs.
+    let mut t = SortableTable { id: "jobs".into(), header: ["job", "status", "time (s)", "stages", "plots"].map(String::from).to_vec(), rows: Vec::new() };
     for o in outcomes {
         let (status, secs, stages) = match &o.outcome {
             Outcome::Done(m) | Outcome::Skipped(m) => (
                 if matches!(o.outcome, Outcome::Skipped(_)) { "ok (resumed)".to_string() } else { "ok".to_string() },
-                format!("{:.3}", m.total_seconds),
+                Cell::number(m.total_seconds, 3),
                 m.stages.iter().map(|s| format!("{} {} frames {:.3} s", s.stage, s.frames, s.seconds)).collect::<Vec<_>>().join("; "),
             ),
-            Outcome::Failed(e) => (format!("<span class=\"failed\">failed: {}</span>", esc(e)), String::new(), String::new()),
+            Outcome::Failed(e) => (format!("failed: {e}"), Cell::default(), String::new()),
         };
-        let _ = write!(h, "<tr><td><a href=\"{0}/manifest.json\">{0}</a></td><td>{status}</td><td>{secs}</td><td>{1}</td></tr>", esc(&o.job.name), esc(&stages));
+        let plots: Vec<&str> = ["angles", "moments", "muscle_forces", "mechanism_torques", "mechanism_paths"].into_iter().filter(|k| o.dir.join(format!("{}_{k}.png", o.job.trial)).exists()).collect();
+        let plots = Cell::text(plots.join(", ")).link(format!("{}/", o.job.name));
+        t.rows.push(vec![Cell::text(&o.job.name).link(format!("{}/manifest.json", o.job.name)), Cell::text(status), secs, Cell::text(stages), plots]);
     }
-    h.push_str("</table>");
-    for (trial, jobs) in &by_trial {
-        let _ = write!(h, "<h2>Trial {}</h2>", esc(trial));
-        if jobs.len() > 1 {
-            if let Some(p) = conditions_figure(study, trial, jobs)? {
-                let name = p.file_name().unwrap_or_default().to_string_lossy().into_owned();
-                let _ = write!(h, "<h3>Conditions compared</h3><p><img src=\"{name}\" alt=\"{}\"></p>", esc(trial));
-            }
-        }
-        for o in jobs {
-            if matches!(o.outcome, Outcome::Failed(_)) {
-                continue;
-            }
-            let _ = write!(h, "<h3>{}</h3>", esc(&o.job.name));
-            for kind in ["angles", "moments", "muscle_forces", "mechanism_torques", "mechanism_paths"] {
-                let f = format!("{}_{kind}.png", o.job.trial);
-                if o.dir.join(&f).exists() {
-                    let _ = write!(h, "<p><img src=\"{}/{f}\" alt=\"{kind}\"></p>", esc(&o.job.name));
-                }
-            }
-        }
+    let mut html = t.to_html();
+    if !notes.is_empty() {
+        let _ = write!(html, "<ul>{notes}</ul>");
+    }
+    sections.push(sinew_viewer::Section { id: "jobs".into(), title: "Jobs".into(), html });
+    // Peak joint moments.
+    let peaks = sinew_viewer::report::peak_moments_table(&jobs);
+    if !peaks.rows.is_empty() {
+        sections.push(sinew_viewer::Section { id: "peaks".into(), title: "Peak joint moments".into(), html: peaks.to_html() });
     }
     if let Some(md) = write_group_rms(study, summary)? {
-        let _ = write!(h, "<h2>Muscle-group RMS forces, jobs ranked by engagement</h2><p><a href=\"group_rms.csv\">group_rms.csv</a></p>");
-        md_table_html(&mut h, &md);
+        let mut h = String::from("<p>Seed paper 001's Table 8 measure; <a href=\"group_rms.csv\">group_rms.csv</a>. Click a column to sort.</p>");
+        h.push_str(&md_sortable(&md, "group-rms").to_html());
+        sections.push(sinew_viewer::Section { id: "group-rms".into(), title: "Muscle-group RMS forces, jobs ranked by engagement".into(), html: h });
     }
     if let Some(md) = write_mechanisms(study, summary)? {
-        let _ = write!(h, "<h2>Exoskeleton vs end-effector</h2><p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms.csv\">mechanisms.csv</a></p>");
-        md_table_html(&mut h, &md);
+        let mut h = String::from("<p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms.csv\">mechanisms.csv</a></p>");
+        h.push_str(&md_sortable(&md, "mechanisms").to_html());
+        sections.push(sinew_viewer::Section { id: "mechanisms".into(), title: "Exoskeleton vs end-effector".into(), html: h });
     }
     if study.spec.reports.iter().any(|r| r == "paper001") {
         crate::commands::paper_report::write(study, summary)?;
-        let md = std::fs::read_to_string(study.output_root.join("paper001_vs_study.md")).unwrap_or_default();
-        let _ = write!(h, "<h2>Seed paper 001: claims beside this study</h2><p><a href=\"paper001_vs_study.md\">paper001_vs_study.md</a>, the paper's tables recomputed: <a href=\"paper001_tables.md\">paper001_tables.md</a></p>");
+        let md = std::fs::read_to_string(root.join("paper001_vs_study.md")).unwrap_or_default();
+        let mut h = String::from("<p><a href=\"paper001_vs_study.md\">paper001_vs_study.md</a>, the paper's tables recomputed: <a href=\"paper001_tables.md\">paper001_tables.md</a></p>");
         md_table_html(&mut h, &md);
         for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
             let f = format!("paper001_table8_{trial}.png");
-            if study.output_root.join(&f).exists() {
+            if root.join(&f).exists() {
                 let _ = write!(h, "<p><img src=\"{f}\" alt=\"Table 8 vs this study: {trial}\"></p>");
             }
         }
+        sections.push(sinew_viewer::Section { id: "paper001".into(), title: "Seed paper 001: claims beside this study".into(), html: h });
     }
-    let _ = write!(h, "<h2>Summary</h2><p><a href=\"summary.csv\">summary.csv</a></p><table><tr>");
-    for c in &summary.header {
-        let _ = write!(h, "<th>{}</th>", esc(c));
-    }
-    h.push_str("</tr>");
+    let mut t = SortableTable { id: "summary".into(), header: summary.header.clone(), rows: Vec::new() };
     for r in &summary.rows {
-        h.push_str("<tr>");
-        for v in r {
-            let shown = v.parse::<f64>().map(|x| format!("{x:.4}")).unwrap_or_else(|_| v.clone());
-            let _ = write!(h, "<td>{}</td>", esc(&shown));
-        }
-        h.push_str("</tr>");
+        t.rows.push(r.iter().map(|v| v.parse::<f64>().map(|x| Cell { text: format!("{x:.4}"), value: Some(x), href: None }).unwrap_or_else(|_| Cell::text(v))).collect());
     }
-    h.push_str("</table></body></html>\n");
-    let path = study.output_root.join("report.html");
-    sinew_io::write_atomic(&path, h.as_bytes())?;
+    sections.push(sinew_viewer::Section { id: "summary".into(), title: "Summary".into(), html: format!("<p><a href=\"summary.csv\">summary.csv</a></p>{}", t.to_html()) });
+    let report = sinew_viewer::report::StudyReport {
+        title: format!("Study “{}”", study.spec.name),
+        intro_html: format!("<p>Study file: <code>{}</code>. Sinew {}.</p>", esc(&study.file.display().to_string()), env!("CARGO_PKG_VERSION")),
+        jobs,
+        muscle_groups: study.spec.muscle_groups.iter().map(|(g, m)| (g.clone(), m.clone())).collect(),
+        sections,
+        max_embedded_bytes: 0,
+    };
+    let written = report.write(root)?;
+    for (p, html) in &written.views {
+        sinew_io::write_atomic(p, html.as_bytes())?;
+    }
+    let path = root.join("report.html");
+    sinew_io::write_atomic(&path, written.html.as_bytes())?;
     Ok(path)
+}
+
+/// A Markdown table (header, rule, rows) as a sortable table; numeric
+/// cells sort by value.
+fn md_sortable(md: &str, id: &str) -> sinew_viewer::tables::SortableTable {
+    use sinew_viewer::tables::Cell;
+    let cells = |l: &str| l.trim().trim_matches('|').split('|').map(|c| c.trim().trim_matches('*').to_string()).collect::<Vec<String>>();
+    let lines: Vec<&str> = md.lines().filter(|l| l.starts_with('|')).collect();
+    let header = lines.first().map(|l| cells(l)).unwrap_or_default();
+    let rows = lines.iter().skip(2).map(|l| cells(l).into_iter().map(|c| match c.parse::<f64>() { Ok(v) => Cell { text: c, value: Some(v), href: None }, Err(_) => Cell::text(c) }).collect()).collect();
+    sinew_viewer::tables::SortableTable { id: id.into(), header, rows }
 }
 
 #[cfg(test)]

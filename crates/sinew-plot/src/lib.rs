@@ -169,6 +169,11 @@ where
         .build_cartesian_2d(xr.clone(), yr)?;
     chart
         .configure_mesh()
+        // Tick labels sized to the panel (about one per 80 px across and
+        // 40 px up), with a faint grid line between ticks.
+        .x_labels((area.dim_in_pixel().0 / 80).clamp(3, 12) as usize)
+        .y_labels((area.dim_in_pixel().1 / 40).clamp(3, 12) as usize)
+        .max_light_lines(1)
         .x_desc(p.x_label.as_str())
         .y_desc(p.y_label.as_str())
         .label_style(("sans-serif", 13))

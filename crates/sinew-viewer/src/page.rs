@@ -1,0 +1,103 @@
+//! One self-contained HTML page: the view (canvas, controls, charts), the
+//! report's sections, the scenes as JSON and the page's own script and
+//! style, inlined (no network, opens from disk).
+
+use std::fmt::Write as _;
+
+use crate::encode::scene_json;
+use crate::scene::Scene;
+
+/// The page's script (WebGL renderer, charts, links, sortable tables).
+pub const SCRIPT: &str = include_str!("../assets/viewer.js");
+/// The page's style sheet.
+pub const STYLE: &str = include_str!("../assets/viewer.css");
+
+/// HTML-escape text.
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// A titled block of HTML.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Section {
+    /// Anchor (`id` attribute); may be empty.
+    pub id: String,
+    pub title: String,
+    pub html: String,
+}
+
+/// A whole page.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Page {
+    pub title: String,
+    /// Under the title (e.g. the study file and version).
+    pub intro_html: String,
+    /// Sections before the view (e.g. quality flags).
+    pub before: Vec<Section>,
+    /// The trials that can be viewed, the first shown at load.
+    pub scenes: Vec<Scene>,
+    /// Trials too large to embed, viewed on their own pages: (title, href).
+    pub linked_views: Vec<(String, String)>,
+    /// Sections after the view (figures, tables).
+    pub after: Vec<Section>,
+}
+
+fn section(h: &mut String, s: &Section) {
+    let id = if s.id.is_empty() { String::new() } else { format!(" id=\"{}\"", esc(&s.id)) };
+    let _ = write!(h, "<section{id}>");
+    if !s.title.is_empty() {
+        let _ = write!(h, "<h2>{}</h2>", esc(&s.title));
+    }
+    h.push_str(&s.html);
+    h.push_str("</section>\n");
+}
+
+impl Page {
+    /// The page as one HTML document.
+    pub fn render(&self) -> String {
+        let mut h = String::with_capacity(64 * 1024);
+        let _ = write!(h, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width,initial-scale=1\"><title>{}</title><style>{STYLE}</style></head><body>\n", esc(&self.title));
+        let _ = write!(h, "<header><h1>{}</h1>{}</header>\n", esc(&self.title), self.intro_html);
+        for s in &self.before {
+            section(&mut h, s);
+        }
+        if !self.scenes.is_empty() {
+            h.push_str("<section id=\"view\"><h2>3D view</h2>");
+            h.push_str(
+                "<div class=\"sw-controls\"><label>trial <select id=\"sw-scene\"></select></label>\
+                 <button id=\"sw-play\" type=\"button\">▶ play</button>\
+                 <input id=\"sw-slider\" type=\"range\" min=\"0\" max=\"0\" value=\"0\" step=\"1\" aria-label=\"frame\">\
+                 <span id=\"sw-frame\"></span>\
+                 <label>speed <select id=\"sw-speed\"><option value=\"0.25\">¼×</option><option value=\"0.5\">½×</option><option value=\"1\" selected>1×</option><option value=\"2\">2×</option></select></label></div>\
+                 <div class=\"sw-controls\"><label><input type=\"checkbox\" id=\"sw-show-bones\" checked> bodies</label>\
+                 <label><input type=\"checkbox\" id=\"sw-show-markers\" checked> markers</label>\
+                 <label><input type=\"checkbox\" id=\"sw-show-muscles\" checked> muscles</label>\
+                 <label><input type=\"checkbox\" id=\"sw-show-forces\" checked> ground reactions</label>\
+                 <label><input type=\"checkbox\" id=\"sw-follow\" checked> follow</label>\
+                 <button id=\"sw-reset\" type=\"button\">reset camera</button>\
+                 <span class=\"sw-key\"><b style=\"background:#338cff\"></b>experimental marker<b style=\"background:#f259a6\"></b>model marker (line: error)\
+                 <b style=\"background:#2e38d4\"></b>muscle inactive<b style=\"background:#fa0d14\"></b>fully active<b style=\"background:#1aa64d\"></b>ground reaction</span></div>",
+            );
+            h.push_str("<div id=\"sw-viewer\"><div class=\"sw-view\"><canvas id=\"sw-canvas\"></canvas><p class=\"muted\">Drag to orbit, shift-drag or right-drag to pan, wheel to zoom; click a chart to jump to its time.</p><p id=\"sw-notes\" class=\"muted\"></p></div><div class=\"sw-curves\" id=\"sw-curves\"></div></div>");
+            if !self.linked_views.is_empty() {
+                h.push_str("<p>More trials, each on its own page: ");
+                let links: Vec<String> = self.linked_views.iter().map(|(t, href)| format!("<a href=\"{}\">{}</a>", esc(href), esc(t))).collect();
+                h.push_str(&links.join(", "));
+                h.push_str("</p>");
+            }
+            h.push_str("</section>\n");
+        }
+        for s in &self.after {
+            section(&mut h, s);
+        }
+        let data = serde_json::Value::Array(self.scenes.iter().map(scene_json).collect()).to_string();
+        // `</` cannot appear inside a script element; `<\/` is the same JSON.
+        let _ = write!(h, "<script type=\"application/json\" id=\"sw-data\">{}</script>\n<script>{SCRIPT}</script>\n</body></html>\n", data.replace("</", "<\\/"));
+        h
+    }
+}
+
+/// A page with the view of one scene and nothing else.
+pub fn viewer_page(title: &str, scene: Scene) -> String {
+    Page { title: title.to_string(), scenes: vec![scene], ..Default::default() }.render()
+}
