@@ -264,7 +264,10 @@ fn differing_pixels(a: &[u8], b: &[u8]) -> usize {
 #[test]
 fn demo_report_works_in_a_real_browser() {
     let Some(exe) = find_chromium() else {
-        assert!(std::env::var("SINEW_REQUIRE_BROWSER").as_deref() != Ok("1"), "SINEW_REQUIRE_BROWSER=1 but no chromium found (set SINEW_CHROMIUM or install Debian's chromium package)");
+        assert!(
+            std::env::var("SINEW_REQUIRE_BROWSER").as_deref() != Ok("1"),
+            "SINEW_REQUIRE_BROWSER=1 but no chromium found (set SINEW_CHROMIUM or install Debian's chromium package)"
+        );
         eprintln!("note: no chromium found; the browser test did not run (set SINEW_REQUIRE_BROWSER=1 to make this a failure)");
         return;
     };

@@ -78,7 +78,11 @@ fn read_opt(p: &Path) -> Option<StorageTable> {
 }
 
 fn table(t: &StorageTable, cols: &[(usize, String)], scale: f64) -> Table {
-    Table { times_s: t.time_s.clone(), names: cols.iter().map(|(_, n)| n.clone()).collect(), rows: t.data.iter().map(|r| cols.iter().map(|(j, _)| r[*j] * scale).collect()).collect() }
+    Table {
+        times_s: t.time_s.clone(),
+        names: cols.iter().map(|(_, n)| n.clone()).collect(),
+        rows: t.data.iter().map(|r| cols.iter().map(|(j, _)| r[*j] * scale).collect()).collect(),
+    }
 }
 
 fn side(body: &str, name: &str) -> Option<bool> {
@@ -113,7 +117,12 @@ fn ground_reactions(job: &Job) -> (Vec<ForceFrames>, Vec<f64>, Vec<f64>) {
             continue;
         }
         let v = |r: &Vec<f64>, c: &[usize]| Vector3::new(r[c[0]], r[c[1]], r[c[2]]);
-        let ff = ForceFrames { name: f.name.clone(), times_s: data.time_s.clone(), force_n: data.data.iter().map(|r| v(r, &fc)).collect(), point_m: data.data.iter().map(|r| v(r, &pc)).collect() };
+        let ff = ForceFrames {
+            name: f.name.clone(),
+            times_s: data.time_s.clone(),
+            force_n: data.data.iter().map(|r| v(r, &fc)).collect(),
+            point_m: data.data.iter().map(|r| v(r, &pc)).collect(),
+        };
         let fy: Vec<f64> = ff.force_n.iter().map(|x| x.y).collect();
         match side(&f.applied_to_body, &f.name) {
             Some(true) => right = sinew_id::study::heel_strikes(&data.time_s, &fy, HEEL_STRIKE_N),
@@ -153,7 +162,8 @@ pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityTh
         r.angles_deg = Some(angles);
     }
     if let Some(t) = read_opt(&dir.join(format!("{stem}_id.sto"))) {
-        let cols: Vec<(usize, String)> = t.labels.iter().enumerate().filter_map(|(j, l)| l.strip_suffix("_moment").filter(|c| is_rot(c) && !is_root_coordinate(model, c)).map(|c| (j, c.to_string()))).collect();
+        let cols: Vec<(usize, String)> =
+            t.labels.iter().enumerate().filter_map(|(j, l)| l.strip_suffix("_moment").filter(|c| is_rot(c) && !is_root_coordinate(model, c)).map(|c| (j, c.to_string()))).collect();
         let moments = table(&t, &cols, 1.0);
         curves.push(CurveInput { title: "joint moments".into(), unit: "N·m".into(), table: moments.clone() });
         r.moments_nm = Some(moments);
@@ -192,13 +202,17 @@ pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityTh
         r.checks.push("SO demand".into());
         r.flags.extend(quality::unmet_demand(&job.name, &times, &unmet));
     }
-    if let Some(t) = read_opt(&dir.join(format!("{stem}_ik_marker_errors.sto"))) {
-        if let Some(j) = t.column("marker_error_RMS") {
-            let rms: Vec<f64> = t.data.iter().map(|row| row[j]).collect();
-            r.checks.push("marker RMS".into());
-            r.flags.extend(quality::marker_rms(&job.name, &t.time_s, &rms, th));
-            curves.push(CurveInput { title: "marker RMS error".into(), unit: "mm".into(), table: Table { times_s: t.time_s.clone(), names: vec!["RMS".into()], rows: rms.iter().map(|v| vec![v * 1e3]).collect() } });
-        }
+    if let Some(t) = read_opt(&dir.join(format!("{stem}_ik_marker_errors.sto")))
+        && let Some(j) = t.column("marker_error_RMS")
+    {
+        let rms: Vec<f64> = t.data.iter().map(|row| row[j]).collect();
+        r.checks.push("marker RMS".into());
+        r.flags.extend(quality::marker_rms(&job.name, &t.time_s, &rms, th));
+        curves.push(CurveInput {
+            title: "marker RMS error".into(),
+            unit: "mm".into(),
+            table: Table { times_s: t.time_s.clone(), names: vec!["RMS".into()], rows: rms.iter().map(|v| vec![v * 1e3]).collect() },
+        });
     }
     let (forces, right, left) = ground_reactions(job);
     r.strikes_right_s = right;
@@ -206,7 +220,8 @@ pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityTh
     // The scene.
     if let Some((t, p)) = &q_table {
         let motion = sinew_io::motion::motion_from_table(model, t, p)?;
-        let experimental_markers = job.markers.as_ref().and_then(|m| sinew_io::markers::read_any(m).ok()).map(|m| MarkerFrames { times_s: m.times_s, names: m.marker_names, positions_m: m.positions_m });
+        let experimental_markers =
+            job.markers.as_ref().and_then(|m| sinew_io::markers::read_any(m).ok()).map(|m| MarkerFrames { times_s: m.times_s, names: m.marker_names, positions_m: m.positions_m });
         let capture = Capture {
             id: job.name.clone(),
             title: match &job.condition {

@@ -169,14 +169,13 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     if let Some(k) = c.q.iter().position(|r| r.len() != model.nq()) {
         return Err(ViewerError::Input { what: c.id.clone(), msg: format!("coordinate row {k} has {} values; the model has {} coordinates", c.q[k].len(), model.nq()) });
     }
-    if c.times_s.windows(2).any(|w| !(w[1] > w[0])) {
+    if c.times_s.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
         return Err(ViewerError::Input { what: c.id.clone(), msg: "times must be finite and strictly increasing".into() });
     }
     let mut notes = Vec::new();
     // Bodies and their shapes.
     let skeleton = skeleton_shapes(model);
-    let mut bodies: Vec<BodyTrack> =
-        model.bodies.iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
+    let mut bodies: Vec<BodyTrack> = model.bodies.iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
     for (b, track) in bodies.iter_mut().enumerate() {
         let meshes: Vec<&BodyMesh> = c.meshes.iter().filter(|m| m.body == b).collect();
         if meshes.is_empty() {
@@ -207,7 +206,13 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
         })
         .collect();
     // Model markers.
-    let mut model_markers = PointTrack { label: "model markers".into(), names: model.markers.iter().map(|m| m.name.clone()).collect(), positions: Vec::with_capacity(n), color: [0.95, 0.35, 0.65], radius_m: 0.011 };
+    let mut model_markers = PointTrack {
+        label: "model markers".into(),
+        names: model.markers.iter().map(|m| m.name.clone()).collect(),
+        positions: Vec::with_capacity(n),
+        color: [0.95, 0.35, 0.65],
+        radius_m: 0.011,
+    };
     let mut kin = Workspace::new(model);
     let mut pw = PathWorkspace::new();
     let mut marker_buf = Vec::new();
@@ -232,7 +237,9 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
         let positions = c
             .times_s
             .iter()
-            .map(|&x| idx.iter().map(|k| k.map(|k| resample_vec(&em.times_s, &em.positions_m.iter().map(|r| r[k]).collect::<Vec<_>>(), x)).unwrap_or(Vector3::repeat(f64::NAN))).collect())
+            .map(|&x| {
+                idx.iter().map(|k| k.map(|k| resample_vec(&em.times_s, &em.positions_m.iter().map(|r| r[k]).collect::<Vec<_>>(), x)).unwrap_or(Vector3::repeat(f64::NAN))).collect()
+            })
             .collect();
         marker_sets.push(PointTrack { label: "experimental markers".into(), names: model_markers.names.clone(), positions, color: [0.2, 0.55, 1.0], radius_m: 0.014 });
         marker_error_lines = true;
@@ -250,7 +257,11 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     let curves = c
         .curves
         .iter()
-        .map(|ci| CurvePanel { title: ci.title.clone(), unit: ci.unit.clone(), series: ci.table.names.iter().enumerate().map(|(j, name)| (name.clone(), resample_table(&ci.table, &c.times_s, j))).collect() })
+        .map(|ci| CurvePanel {
+            title: ci.title.clone(),
+            unit: ci.unit.clone(),
+            series: ci.table.names.iter().enumerate().map(|(j, name)| (name.clone(), resample_table(&ci.table, &c.times_s, j))).collect(),
+        })
         .collect();
     let weight_n = model.total_mass_kg() * model.gravity.norm().max(1e-9);
     // Ground is fixed: no poses needed.

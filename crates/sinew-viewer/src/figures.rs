@@ -112,7 +112,15 @@ pub fn cycle_figure(title: &str, y_label: &str, sources: &[CycleSource], names: 
                 continue;
             };
             let (base, side) = side_of(&name);
-            let mut panel = Panel { title: match side { Side::Left => format!("{base} (left)"), Side::Right => format!("{base} (right)"), Side::Neither => base.clone() }, y_label: y_label.into(), ..Default::default() };
+            let mut panel = Panel {
+                title: match side {
+                    Side::Left => format!("{base} (left)"),
+                    Side::Right => format!("{base} (right)"),
+                    Side::Neither => base.clone(),
+                },
+                y_label: y_label.into(),
+                ..Default::default()
+            };
             let mut time_axis = false;
             for (ci, cond) in conditions.iter().enumerate() {
                 let mut curves = Vec::new();
@@ -125,7 +133,13 @@ pub fn cycle_figure(title: &str, y_label: &str, sources: &[CycleSource], names: 
                     let strikes = match side {
                         Side::Left => &s.strikes_left,
                         Side::Right => &s.strikes_right,
-                        Side::Neither => if s.strikes_right.len() >= 2 { &s.strikes_right } else { &s.strikes_left },
+                        Side::Neither => {
+                            if s.strikes_right.len() >= 2 {
+                                &s.strikes_right
+                            } else {
+                                &s.strikes_left
+                            }
+                        }
                     };
                     let cyc = cycles(&s.times_s, strikes);
                     if !cyc.is_empty() && !trials.contains(&s.trial) {
@@ -139,7 +153,11 @@ pub fn cycle_figure(title: &str, y_label: &str, sources: &[CycleSource], names: 
                 let mut series = if !curves.is_empty() {
                     let (m, sd) = mean_sd(&curves);
                     let n = curves.len();
-                    let label = if n > 1 { format!("{cond}: mean ± SD, {n} cycles{}", if trials.len() > 1 { format!(", {} trials", trials.len()) } else { String::new() }) } else { format!("{cond}: 1 cycle") };
+                    let label = if n > 1 {
+                        format!("{cond}: mean ± SD, {n} cycles{}", if trials.len() > 1 { format!(", {} trials", trials.len()) } else { String::new() })
+                    } else {
+                        format!("{cond}: 1 cycle")
+                    };
                     let mut s = Series::new(label, (0..=100).map(f64::from).collect(), m);
                     if n > 1 {
                         s.band = Some(sd);
@@ -207,8 +225,15 @@ mod tests {
         // y = t on [0, 2] with strikes at 0, 1, 2: each cycle is a ramp
         // offset by 1, so the mean is 1 + k/100 and the SD is 0.5.
         let t: Vec<f64> = (0..=200).map(|i| i as f64 / 100.0).collect();
-        let src = CycleSource { condition: "u".into(), trial: "a".into(), times_s: t.clone(), columns: vec![("x_r".into(), t.clone())], strikes_right: vec![0.0, 1.0, 2.0], ..Default::default() };
-        let fig = cycle_figure("f", "y", &[src.clone()], &["x_r".into()], &|_| 2.0).unwrap();
+        let src = CycleSource {
+            condition: "u".into(),
+            trial: "a".into(),
+            times_s: t.clone(),
+            columns: vec![("x_r".into(), t.clone())],
+            strikes_right: vec![0.0, 1.0, 2.0],
+            ..Default::default()
+        };
+        let fig = cycle_figure("f", "y", std::slice::from_ref(&src), &["x_r".into()], &|_| 2.0).unwrap();
         let s = &fig.panels[1].series[0];
         assert_eq!(fig.panels[0], Panel::default(), "left cell blank");
         assert!(s.label.contains("2 cycles"));

@@ -56,8 +56,12 @@ impl Page {
     /// The page as one HTML document.
     pub fn render(&self) -> String {
         let mut h = String::with_capacity(64 * 1024);
-        let _ = write!(h, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width,initial-scale=1\"><title>{}</title><style>{STYLE}</style></head><body>\n", esc(&self.title));
-        let _ = write!(h, "<header><h1>{}</h1>{}</header>\n", esc(&self.title), self.intro_html);
+        let _ = write!(
+            h,
+            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width,initial-scale=1\"><title>{}</title><style>{STYLE}</style></head><body>\n",
+            esc(&self.title)
+        );
+        let _ = writeln!(h, "<header><h1>{}</h1>{}</header>", esc(&self.title), self.intro_html);
         for s in &self.before {
             section(&mut h, s);
         }

@@ -80,7 +80,13 @@ pub fn unmet_demand(scene: &str, times_s: &[f64], unmet: &[String]) -> Option<Qu
     Some(QualityFlag {
         scene: scene.into(),
         kind: "unmet demand",
-        message: format!("static optimisation could not meet the joint moments in {} of {} frames (first at {:.3} s: {})", idx.len(), times_s.len(), times_s[first], unmet[first].trim()),
+        message: format!(
+            "static optimisation could not meet the joint moments in {} of {} frames (first at {:.3} s: {})",
+            idx.len(),
+            times_s.len(),
+            times_s[first],
+            unmet[first].trim()
+        ),
         frames: idx.len(),
         of_frames: times_s.len(),
         time_s: times_s[first],

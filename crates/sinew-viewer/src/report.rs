@@ -155,7 +155,12 @@ impl StudyReport {
                 }
                 v
             });
-            let _ = write!(html, "<p>Trials: {}. Conditions: {} (first solid, second dashed; bands: ± 1 SD over the gait cycles). Each side normalised to its own heel strikes (vertical ground force rising through 20 N).</p>", esc(&trials.join(", ")), esc(&conds.join(", ")));
+            let _ = write!(
+                html,
+                "<p>Trials: {}. Conditions: {} (first solid, second dashed; bands: ± 1 SD over the gait cycles). Each side normalised to its own heel strikes (vertical ground force rising through 20 N).</p>",
+                esc(&trials.join(", ")),
+                esc(&conds.join(", "))
+            );
             let mut figures: Vec<(String, sinew_plot::Figure)> = Vec::new();
             let pick = |f: fn(&JobReport) -> Option<&Table>| -> Vec<CycleSource> { jobs.iter().filter_map(|j| f(j).map(|t| source(j, t))).collect() };
             let angles = pick(|j| j.angles_deg.as_ref());
@@ -186,7 +191,14 @@ impl StudyReport {
                 let stem = fig_dir.join(format!("{}_{kind}", file_stem(g)));
                 let (svg, png) = f.write_svg_png(&stem)?;
                 let rel = |p: &Path| p.strip_prefix(dir).unwrap_or(p).to_string_lossy().replace('\\', "/");
-                let _ = write!(html, "<div class=\"fig\"><h3>{}</h3>{}<p class=\"muted\"><a href=\"{}\">SVG</a> · <a href=\"{}\">PNG</a></p></div>", esc(&f.title), f.to_svg_string()?, esc(&rel(&svg)), esc(&rel(&png)));
+                let _ = write!(
+                    html,
+                    "<div class=\"fig\"><h3>{}</h3>{}<p class=\"muted\"><a href=\"{}\">SVG</a> · <a href=\"{}\">PNG</a></p></div>",
+                    esc(&f.title),
+                    f.to_svg_string()?,
+                    esc(&rel(&svg)),
+                    esc(&rel(&png))
+                );
                 written.figures.push(svg);
                 written.figures.push(png);
             }
@@ -202,14 +214,25 @@ impl StudyReport {
 /// with the time of the peak linking to that frame in the view.
 pub fn peak_moments_table(jobs: &[JobReport]) -> crate::tables::SortableTable {
     use crate::tables::{Cell, SortableTable};
-    let mut t = SortableTable { id: "peak-moments".into(), header: ["job", "condition", "coordinate", "peak |moment| (N·m)", "peak (N·m/kg)", "at (s)"].map(String::from).to_vec(), rows: Vec::new() };
+    let mut t = SortableTable {
+        id: "peak-moments".into(),
+        header: ["job", "condition", "coordinate", "peak |moment| (N·m)", "peak (N·m/kg)", "at (s)"].map(String::from).to_vec(),
+        rows: Vec::new(),
+    };
     for j in jobs {
         let Some(m) = &j.moments_nm else { continue };
         for (k, name) in m.names.iter().enumerate() {
             let Some((time, v)) = m.times_s.iter().zip(&m.rows).map(|(t, r)| (*t, r[k].abs())).filter(|(_, v)| v.is_finite()).max_by(|a, b| a.1.total_cmp(&b.1)) else { continue };
             let at = Cell::number(time, 3);
             let at = if j.scene.is_some() { at.link(format!("#view={}&t={time:.4}", j.id)) } else { at };
-            t.rows.push(vec![Cell::text(&j.id), Cell::text(&j.condition), Cell::text(name), Cell::number(v, 1), Cell::number(if j.body_mass_kg > 0.0 { v / j.body_mass_kg } else { f64::NAN }, 3), at]);
+            t.rows.push(vec![
+                Cell::text(&j.id),
+                Cell::text(&j.condition),
+                Cell::text(name),
+                Cell::number(v, 1),
+                Cell::number(if j.body_mass_kg > 0.0 { v / j.body_mass_kg } else { f64::NAN }, 3),
+                at,
+            ]);
         }
     }
     t

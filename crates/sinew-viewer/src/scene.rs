@@ -39,10 +39,23 @@ pub struct BodyTrack {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
     /// A triangle mesh (already placed and scaled in the body frame).
-    Mesh { positions: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>, color: [f32; 3] },
-    Sphere { centre: Vector3<f64>, radius: f64, color: [f32; 3] },
+    Mesh {
+        positions: Vec<[f32; 3]>,
+        triangles: Vec<[u32; 3]>,
+        color: [f32; 3],
+    },
+    Sphere {
+        centre: Vector3<f64>,
+        radius: f64,
+        color: [f32; 3],
+    },
     /// A round bar from `a` to `b`.
-    Cylinder { a: Vector3<f64>, b: Vector3<f64>, radius: f64, color: [f32; 3] },
+    Cylinder {
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        radius: f64,
+        color: [f32; 3],
+    },
 }
 
 /// Named points per frame (markers); NaN where a point is missing.
