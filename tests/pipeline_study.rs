@@ -93,7 +93,7 @@ fn bad_trials_are_isolated_and_good_results_match_a_single_run() {
     assert!(out.contains("corrupt.trc:21: column 2 (Time)"), "corrupt trial reason: {out}");
     assert!(out.contains("do not overlap in time"), "time-range reason: {out}");
     let root_out = dir.join("out/s");
-    assert_eq!(files(&root_out), ["good", "report.html", "summary.csv", "summary.parquet"], "nothing of the failed jobs is left");
+    assert_eq!(files(&root_out), ["figures", "good", "report.html", "summary.csv", "summary.parquet"], "nothing of the failed jobs is left");
     let summary = std::fs::read_to_string(root_out.join("summary.csv")).unwrap();
     assert!(summary.lines().any(|l| l.starts_with("corrupt,") && l.contains("failed")), "{summary}");
 

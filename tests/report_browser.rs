@@ -338,12 +338,63 @@ fn demo_report_works_in_a_real_browser() {
     let t_frame = b.eval("window.sinew.frameTime()").as_f64().unwrap();
     assert!((t_frame - target[1].as_f64().unwrap()).abs() < 0.02, "link went to t = {t_frame}, wanted {}", target[1]);
 
-    // The whole page, for the record.
-    let full = b.eval("[document.documentElement.scrollWidth, Math.min(document.documentElement.scrollHeight, 5000)]");
-    assert!(full[0].as_f64().unwrap() <= 1400.0, "page wider than the window: {}", full[0]);
-    let (png_page, _, _, _) = b.screenshot((0.0, 0.0, full[0].as_f64().unwrap(), full[1].as_f64().unwrap()));
-    keep("report_page.png", &png_page);
+    // The page, for the record: the view with its charts, and the first
+    // gait-cycle figure; no horizontal overflow.
+    let width = b.eval("document.documentElement.scrollWidth").as_f64().unwrap();
+    assert!(width <= 1400.0, "page wider than the window: {width} px");
+    let view = b.page_rect("#view");
+    let (png_view, _, _, _) = b.screenshot(view);
+    keep("report_view.png", &png_view);
+    let fig = b.page_rect(".fig");
+    let (png_fig, _, _, _) = b.screenshot(fig);
+    keep("report_figure.png", &png_fig);
     b.settle();
     let errors = std::mem::take(&mut b.errors);
     assert!(errors.is_empty(), "console errors: {errors:#?}");
+}
+
+/// A model with a mesh file in `Geometry/` beside it: the report draws that
+/// body from the mesh (scaled by the model's `scale_factors`), the others
+/// from their joint frames, and says how many meshes were missing.
+#[test]
+fn report_draws_meshes_found_beside_the_model() {
+    let dir = std::env::temp_dir().join(format!("sinew-mesh-study-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("Geometry")).unwrap();
+    std::fs::copy(root().join("models/gait10dof18musc_subject01.osim"), dir.join("gait.osim")).unwrap();
+    // opensim-models' talus mesh (crates/sinew-io/tests/data/SOURCES.md).
+    let talus = root().join("crates/sinew-io/tests/data/mesh/talus.vtp");
+    std::fs::copy(&talus, dir.join("Geometry/talus.vtp")).unwrap();
+    let r = |p: &str| root().join(p).display().to_string();
+    let study = format!(
+        "name = \"m\"\noutput_dir = \"out\"\n[defaults]\nstages = [\"ik\"]\n[models.gait]\nfile = \"gait.osim\"\nik_tasks = \"{}\"\n[[trials]]\nname = \"walk\"\nmodel = \"gait\"\nmarkers = \"{}\"\ntime = [0.5, 0.6]\n",
+        r("motions/subject01_walk_Setup_IK.xml"),
+        r("motions/subject01_walk.trc")
+    );
+    std::fs::write(dir.join("m.toml"), study).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).arg("run").arg(dir.join("m.toml")).env("CI", "1").output().unwrap();
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(dir.join("out/m/report.html")).unwrap();
+    let start = html.find("id=\"sw-data\">").unwrap() + "id=\"sw-data\">".len();
+    let end = start + html[start..].find("</script>").unwrap();
+    let scenes: Value = serde_json::from_str(&html[start..end].replace("<\\/", "</")).unwrap();
+    let bodies = scenes[0]["bodies"].as_array().unwrap();
+    let talus_r = bodies.iter().find(|b| b["name"] == "talus_r").unwrap();
+    let shapes = talus_r["shapes"].as_array().unwrap();
+    assert_eq!(shapes.len(), 1);
+    assert_eq!(shapes[0]["k"], "mesh");
+    let p = base64::engine::general_purpose::STANDARD.decode(shapes[0]["p"].as_str().unwrap()).unwrap();
+    let p: Vec<f32> = p.chunks(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    let mesh = sinew_io::mesh::read(&talus).unwrap();
+    assert_eq!(p.len(), 3 * mesh.positions.len());
+    for (a, b) in p.chunks(3).zip(&mesh.positions) {
+        for k in 0..3 {
+            assert!((a[k] as f64 - 1.11398 * b[k] as f64).abs() < 1e-7, "vertex scaled by the model's 1.11398");
+        }
+    }
+    let femur = bodies.iter().find(|b| b["name"] == "femur_r").unwrap();
+    assert!(femur["shapes"].as_array().unwrap().iter().any(|s| s["k"] == "cyl"), "bodies without a mesh keep the skeleton");
+    let notes = scenes[0]["notes"].to_string();
+    assert!(notes.contains("18 of 19 mesh files not found"), "{notes}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

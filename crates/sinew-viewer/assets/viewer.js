@@ -241,7 +241,7 @@
     s.markers.forEach(function (m) { for (var k = 0; k < m.k; k++) add(m.P, 3 * k); });
     if (lo[0] > hi[0]) { lo = [-0.5, 0, -0.5]; hi = [0.5, 1.5, 0.5]; }
     var size = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 0.4);
-    st.dist = Math.max(0.8, 2.0 * size);
+    st.dist = Math.max(0.8, 1.7 * size);
     st.target = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2];
     st.pan = [0, 0, 0];
   }
@@ -265,7 +265,7 @@
 
   function render() {
     var s = st.scene;
-    if (!gl || !s) return;
+    if (!gl || !s || !s.n) return;
     var w = canvas.clientWidth, h = canvas.clientHeight, dpr = window.devicePixelRatio || 1;
     if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) { canvas.width = Math.round(w * dpr); canvas.height = Math.round(h * dpr); }
     gl.viewport(0, 0, canvas.width, canvas.height);
@@ -418,7 +418,7 @@
     return t - T[lo] < T[hi] - t ? lo : hi;
   }
   function setFrame(i) {
-    var s = st.scene; if (!s) return;
+    var s = st.scene; if (!s || !s.n) return;
     st.frame = Math.max(0, Math.min(s.n - 1, i | 0));
     st.time = s.times[st.frame];
     var sl = $("sw-slider"); if (sl && +sl.value !== st.frame) sl.value = st.frame;
