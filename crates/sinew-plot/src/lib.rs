@@ -126,11 +126,13 @@ impl Figure {
         let e = |err: &dyn std::fmt::Display| PlotError::Draw { path: path.to_path_buf(), msg: err.to_string() };
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let root = root.titled(&self.title, ("sans-serif", 24)).map_err(|x| e(&x))?;
-        for (k, (area, panel)) in root.split_evenly(self.grid()).iter().zip(&self.panels).enumerate() {
+        let mut legend_drawn = false;
+        for (area, panel) in root.split_evenly(self.grid()).iter().zip(&self.panels) {
             if panel.series.is_empty() && panel.hlines.is_empty() {
                 continue;
             }
-            draw_panel(area, panel, !self.legend_in_first_panel_only || k == 0).map_err(|x| e(&x))?;
+            draw_panel(area, panel, !self.legend_in_first_panel_only || !legend_drawn).map_err(|x| e(&x))?;
+            legend_drawn = true;
         }
         root.present().map_err(|x| e(&x))?;
         Ok(())
@@ -236,10 +238,11 @@ mod tests {
         let bytes = std::fs::read(&png).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
         assert!(matches!(f.write(&dir.join("fig.jpg")), Err(PlotError::Format { .. })));
-        // Two columns: 3 panels in 2 rows, the blank fourth cell left out;
-        // the legend only in the first panel.
-        f.panels.push(Panel { title: "second".into(), ..f.panels[0].clone() });
-        f.panels.push(Panel { title: "third".into(), ..f.panels[0].clone() });
+        // Two columns: a blank first cell, then 3 panels; the legend only in
+        // the first panel drawn.
+        f.panels.insert(0, Panel::default());
+        f.panels.push(Panel { title: "second".into(), ..f.panels[1].clone() });
+        f.panels.push(Panel { title: "third".into(), ..f.panels[1].clone() });
         f.columns = 2;
         f.legend_in_first_panel_only = true;
         let inline = f.to_svg_string().unwrap();

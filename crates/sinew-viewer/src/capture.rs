@@ -118,8 +118,13 @@ fn resample_vec(t: &[f64], v: &[Vector3<f64>], x: f64) -> Vector3<f64> {
     Vector3::new(sample(t, |i| v[i].x, x), sample(t, |i| v[i].y, x), sample(t, |i| v[i].z, x))
 }
 
-/// The skeleton shapes of each body (see the module docs).
-pub fn skeleton_shapes(model: &Model) -> Vec<Vec<Shape>> {
+/// The skeleton shapes of each body (see the module docs). A child joint's
+/// centre is placed in its parent where it lies at the model's default pose
+/// (joints with coordinate-driven translations, such as a knee whose centre
+/// slides with flexion, move it slightly in other poses).
+pub fn skeleton_shapes(model: &Model) -> Result<Vec<Vec<Shape>>, ViewerError> {
+    let mut kin = Workspace::new(model);
+    kin.forward_kinematics(model, &model.default_q())?;
     let nb = model.bodies.len();
     let mut shapes: Vec<Vec<Shape>> = vec![Vec::new(); nb];
     let own_centre = |b: usize| model.parent_joint.get(b).copied().flatten().map(|j| model.joints[j].x_child_m.translation.vector).unwrap_or_else(Vector3::zeros);
@@ -127,13 +132,13 @@ pub fn skeleton_shapes(model: &Model) -> Vec<Vec<Shape>> {
     // 35 kg trunk).
     let bar = |b: usize| (0.0125 + 0.00065 * model.bodies[b].mass_kg).clamp(0.008, 0.04);
     let mut has_child = vec![false; nb];
-    for j in &model.joints {
+    for (k, j) in model.joints.iter().enumerate() {
         let c = j.x_child_m.translation.vector;
         shapes[j.child].push(Shape::Sphere { centre: c, radius: 0.022, color: JOINT });
         if model.parent_joint.get(j.parent).copied().flatten().is_some() {
             has_child[j.parent] = true;
             let a = own_centre(j.parent);
-            let b = j.x_parent_f.translation.vector;
+            let b = kin.x_gb[j.parent].inverse_transform_point(&nalgebra::Point3::from(kin.o_m[k])).coords;
             if (b - a).norm() > 1e-3 {
                 shapes[j.parent].push(Shape::Cylinder { a, b, radius: bar(j.parent), color: BONE });
             }
@@ -157,7 +162,7 @@ pub fn skeleton_shapes(model: &Model) -> Vec<Vec<Shape>> {
             shapes[b].push(Shape::Cylinder { a, b: e, radius: bar(b), color: BONE });
         }
     }
-    shapes
+    Ok(shapes)
 }
 
 /// Build the scene of one trial.
@@ -174,7 +179,7 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     }
     let mut notes = Vec::new();
     // Bodies and their shapes.
-    let skeleton = skeleton_shapes(model);
+    let skeleton = skeleton_shapes(model)?;
     let mut bodies: Vec<BodyTrack> = model.bodies.iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
     for (b, track) in bodies.iter_mut().enumerate() {
         let meshes: Vec<&BodyMesh> = c.meshes.iter().filter(|m| m.body == b).collect();

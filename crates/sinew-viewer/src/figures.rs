@@ -62,10 +62,12 @@ pub fn rows_left_right(names: &[String]) -> Vec<[Option<String>; 2]> {
             }
         }
     }
-    // Paired rows first, then the unsided ones (pelvis, lumbar).
-    let (mut paired, single): (Vec<_>, Vec<_>) = rows.into_iter().map(|(_, c)| c).partition(|c| c[1].is_some());
-    paired.extend(single);
-    paired
+    // Rows with a right side first, then the others (pelvis, lumbar) two
+    // to a row.
+    let (mut out, single): (Vec<_>, Vec<_>) = rows.into_iter().map(|(_, c)| c).partition(|c| c[1].is_some());
+    let single: Vec<Option<String>> = single.into_iter().map(|[l, _]| l).collect();
+    out.extend(single.chunks(2).map(|c| [c[0].clone(), c.get(1).cloned().flatten()]));
+    out
 }
 
 /// Gait cycles `(start, end)` among `strikes` that lie within the data.
@@ -218,6 +220,8 @@ mod tests {
         let s = |x: &str| Some(x.to_string());
         assert_eq!(rows, vec![[s("hip_flexion_l"), s("hip_flexion_r")], [s("knee_angle_l"), s("knee_angle_r")], [s("lumbar_extension"), None]], "unsided rows last");
         assert_eq!(side_of("glut_max_l"), ("glut max".into(), Side::Left));
+        let two: Vec<String> = ["pelvis_tilt", "ankle_angle_r", "lumbar_extension"].iter().map(|s| s.to_string()).collect();
+        assert_eq!(rows_left_right(&two), vec![[None, s("ankle_angle_r")], [s("pelvis_tilt"), s("lumbar_extension")]], "unsided names share a row");
     }
 
     #[test]

@@ -237,3 +237,46 @@ pub fn peak_moments_table(jobs: &[JobReport]) -> crate::tables::SortableTable {
     }
     t
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    fn job(id: &str, condition: &str, frames: usize) -> JobReport {
+        let t: Vec<f64> = (0..frames).map(|i| i as f64 * 0.01).collect();
+        let moments = Table { times_s: t.clone(), names: vec!["knee_angle_r".into()], rows: t.iter().map(|x| vec![-40.0 * (6.0 * x).sin()]).collect() };
+        JobReport {
+            id: id.into(),
+            trial: "walk".into(),
+            condition: condition.into(),
+            group: "gait".into(),
+            body_mass_kg: 80.0,
+            scene: Some(Scene { id: id.into(), title: id.into(), times_s: t, ..Default::default() }),
+            moments_nm: Some(moments),
+            strikes_right_s: vec![0.1, 1.1, 2.1],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn scenes_over_budget_get_their_own_page_and_figures_are_written() {
+        let dir = std::env::temp_dir().join(format!("sinew-viewer-report-{}", std::process::id()));
+        let report = StudyReport { title: "s".into(), jobs: vec![job("a", "unloaded", 250), job("b", "loaded", 250)], max_embedded_bytes: 10, ..Default::default() };
+        let w = report.write(&dir).unwrap();
+        assert_eq!(w.views.len(), 1, "the first scene is always embedded, the second is over budget");
+        assert!(w.views[0].0.ends_with("views/b.html") && w.views[0].1.contains("id=\"sw-data\""));
+        assert!(w.html.contains("href=\"views/b.html\""));
+        // Moments: N·m/kg and N·m figures, each SVG + PNG.
+        assert_eq!(w.figures.len(), 4);
+        assert!(w.figures.iter().all(|p| p.exists()));
+        assert!(w.html.contains("knee angle (right)") && w.html.contains("unloaded: mean ± SD, 2 cycles") && w.html.contains("moment (N·m/kg)"));
+        // Peaks: 40 N·m = 0.5 N·m/kg, linked to its frame.
+        let peaks = peak_moments_table(&[job("a", "unloaded", 250)]);
+        assert_eq!(peaks.rows.len(), 1);
+        let r = &peaks.rows[0];
+        assert!((r[3].value.unwrap() - 40.0).abs() < 0.05 && (r[4].value.unwrap() - 0.5).abs() < 1e-3);
+        assert_eq!(r[5].href.as_deref(), Some(format!("#view=a&t={:.4}", r[5].value.unwrap()).as_str()));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
