@@ -9,9 +9,7 @@ use serde_json::Value;
 use sinew_io::c3d;
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/data/c3d")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/c3d").join(name)
 }
 
 fn reference() -> Value {
@@ -31,12 +29,7 @@ fn markers_match_ezc3d() {
     let r = reference();
     let t = c3d::read(&data("Qualisys.c3d")).unwrap();
     let m = &t.markers;
-    let labels: Vec<String> = r["marker_labels"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap().trim().to_string())
-        .collect();
+    let labels: Vec<String> = r["marker_labels"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().trim().to_string()).collect();
     assert_eq!(m.marker_names, labels);
     assert_eq!(m.n_frames(), r["n_frames"].as_u64().unwrap() as usize);
     assert_eq!(t.point_rate_hz, f(&r["point_rate_hz"]));
@@ -46,16 +39,8 @@ fn markers_match_ezc3d() {
     assert!((m.times_s[0] - first0 as f64 / 200.0).abs() < 1e-12);
     assert!((m.times_s[339] - (first0 + 339) as f64 / 200.0).abs() < 1e-12);
     assert_eq!(r["point_units"], "mm");
-    let gaps = m
-        .positions_m
-        .iter()
-        .flatten()
-        .filter(|p| p.x.is_nan())
-        .count();
-    assert_eq!(
-        gaps,
-        r["n_invalid_point_samples"].as_u64().unwrap() as usize
-    );
+    let gaps = m.positions_m.iter().flatten().filter(|p| p.x.is_nan()).count();
+    assert_eq!(gaps, r["n_invalid_point_samples"].as_u64().unwrap() as usize);
 
     // Sampled frames, every coordinate: metres vs ezc3d's millimetres.
     // 1e-9 relative: both read the same f32 and widen it to f64; Sinew then
@@ -80,25 +65,10 @@ fn markers_match_ezc3d() {
     // Sums over all frames (every frame checked, not only the sampled ones).
     for (j, sums) in r["point_sums"].as_array().unwrap().iter().enumerate() {
         for a in 0..3 {
-            let s: f64 = m
-                .positions_m
-                .iter()
-                .map(|row| row[j][a])
-                .filter(|v| !v.is_nan())
-                .sum::<f64>()
-                * 1e3;
+            let s: f64 = m.positions_m.iter().map(|row| row[j][a]).filter(|v| !v.is_nan()).sum::<f64>() * 1e3;
             let e = f(&sums[a]);
-            let scale: f64 = m
-                .positions_m
-                .iter()
-                .map(|row| row[j][a].abs())
-                .filter(|v| !v.is_nan())
-                .sum::<f64>()
-                * 1e3;
-            assert!(
-                (s - e).abs() <= 1e-9 * scale.max(1.0),
-                "marker {j} axis {a}: sum {s} vs ezc3d {e}"
-            );
+            let scale: f64 = m.positions_m.iter().map(|row| row[j][a].abs()).filter(|v| !v.is_nan()).sum::<f64>() * 1e3;
+            assert!((s - e).abs() <= 1e-9 * scale.max(1.0), "marker {j} axis {a}: sum {s} vs ezc3d {e}");
         }
     }
 }
@@ -108,17 +78,9 @@ fn analog_and_force_plates_match_ezc3d() {
     let r = reference();
     let t = c3d::read(&data("Qualisys.c3d")).unwrap();
     assert_eq!(t.analog.rate_hz, f(&r["analog_rate_hz"]));
-    assert_eq!(
-        t.analog.data.len(),
-        r["n_analog_samples"].as_u64().unwrap() as usize
-    );
+    assert_eq!(t.analog.data.len(), r["n_analog_samples"].as_u64().unwrap() as usize);
     assert!((t.analog.times_s[10] - (t.markers.times_s[0] + 10.0 / 2000.0)).abs() < 1e-12);
-    let samples: Vec<usize> = r["analog_samples"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_u64().unwrap() as usize)
-        .collect();
+    let samples: Vec<usize> = r["analog_samples"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
 
     // Analog channels: same f32 samples times OFFSET/SCALE/GEN_SCALE, both
     // in double precision: 1e-12 relative (observed: exact).
@@ -133,11 +95,7 @@ fn analog_and_force_plates_match_ezc3d() {
     for (ch, e) in r["analog_sums"].as_array().unwrap().iter().enumerate() {
         let s: f64 = t.analog.data.iter().map(|row| row[ch]).sum();
         let scale: f64 = t.analog.data.iter().map(|row| row[ch].abs()).sum();
-        assert!(
-            (s - f(e)).abs() <= 1e-12 * scale.max(1.0),
-            "channel {ch}: sum {s} vs {}",
-            f(e)
-        );
+        assert!((s - f(e)).abs() <= 1e-12 * scale.max(1.0), "channel {ch}: sum {s} vs {}", f(e));
     }
 
     assert_eq!(t.plates.len(), r["platform"].as_array().unwrap().len());
@@ -145,12 +103,7 @@ fn analog_and_force_plates_match_ezc3d() {
     assert_eq!(grf.labels.len(), 18);
     assert_eq!(grf.time_s.len(), t.analog.data.len());
     let (mut worst_f, mut worst_cop, mut worst_tz, mut n_loaded) = (0.0f64, 0.0f64, 0.0f64, 0usize);
-    for (pi, (plate, rp)) in t
-        .plates
-        .iter()
-        .zip(r["platform"].as_array().unwrap())
-        .enumerate()
-    {
+    for (pi, (plate, rp)) in t.plates.iter().zip(r["platform"].as_array().unwrap()).enumerate() {
         assert_eq!(rp["unit_moment"], "Nmm");
         for a in 0..4 {
             for x in 0..3 {
@@ -158,11 +111,7 @@ fn analog_and_force_plates_match_ezc3d() {
             }
         }
         let col = |name: &str| grf.column(&format!("{}_{name}", pi + 1)).unwrap();
-        let (vx, px, tz) = (
-            col("ground_force_vx"),
-            col("ground_force_px"),
-            col("ground_torque_z"),
-        );
+        let (vx, px, tz) = (col("ground_force_vx"), col("ground_force_px"), col("ground_torque_z"));
         for (n, &i) in samples.iter().enumerate() {
             let row = &grf.data[i];
             // Forces: R·F from the same channel values and the same f32
@@ -193,9 +142,7 @@ fn analog_and_force_plates_match_ezc3d() {
             worst_tz = worst_tz.max((row[tz] - e).abs());
         }
     }
-    eprintln!(
-        "analog rel {worst_an:e}; force {worst_f:e} N; cop {worst_cop:e} m; Tz {worst_tz:e} N·m over {n_loaded} loaded samples"
-    );
+    eprintln!("analog rel {worst_an:e}; force {worst_f:e} N; cop {worst_cop:e} m; Tz {worst_tz:e} N·m over {n_loaded} loaded samples");
     // 225 of the 680 sampled plate-samples are loaded (|Fz| >= 20 N).
     assert!(n_loaded > 200, "only {n_loaded} loaded samples compared");
     assert!(worst_f < 1e-9, "force {worst_f:e} N");
@@ -218,12 +165,7 @@ fn read_any_and_trc_round_trip() {
     let back = sinew_io::markers::read_any(&trc).unwrap();
     assert_eq!(back.marker_names, direct.marker_names);
     assert_eq!(back.frame_numbers, direct.frame_numbers);
-    for (a, b) in back
-        .positions_m
-        .iter()
-        .flatten()
-        .zip(direct.positions_m.iter().flatten())
-    {
+    for (a, b) in back.positions_m.iter().flatten().zip(direct.positions_m.iter().flatten()) {
         assert!((a - b).norm() <= 1e-12, "{a} vs {b}");
     }
     for (a, b) in back.times_s.iter().zip(&direct.times_s) {
