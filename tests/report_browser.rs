@@ -351,6 +351,8 @@ fn demo_report_works_in_a_real_browser() {
     b.settle();
     let errors = std::mem::take(&mut b.errors);
     assert!(errors.is_empty(), "console errors: {errors:#?}");
+    drop(b);
+    let _ = std::fs::remove_dir_all(report.parent().and_then(Path::parent).unwrap());
 }
 
 /// A model with a mesh file in `Geometry/` beside it: the report draws that

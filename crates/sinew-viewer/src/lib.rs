@@ -27,8 +27,8 @@
 //! instanced by matrix; meshes uploaded once per scene; grid and error lines
 //! as `LINES`) instead of inlining three.js or a similar library: a scene
 //! here is rigid bodies, spheres and bars, which needs no scene graph,
-//! loaders or materials; the page stays small (the script is ~25 kB against
-//! ~600 kB for three.js) so a study with many trials opens quickly from
+//! loaders or materials; the page stays small (the script is ~28 kB against
+//! ~650 kB for a minified three.js) so a study with many trials opens quickly from
 //! disk; and the project ships no code fetched from elsewhere, so there is
 //! no third-party licence or update to carry. WebGL 1 runs in every current
 //! browser and in headless Chromium's software renderer, which the browser
