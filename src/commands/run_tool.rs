@@ -53,8 +53,7 @@ pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
 /// The element name of the tool in an OpenSim setup document: the first
 /// element inside `OpenSimDocument`, or the root element itself.
 pub fn tool_element_name(path: &Path) -> anyhow::Result<String> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| sinew_io::IoError::Read { path: path.to_path_buf(), source })?;
+    let text = sinew_io::files::read_input_string(path)?;
     let root = sinew_io::xml::parse_document(&text, path)?;
     if root.name == "OpenSimDocument" {
         match root.children.first() {

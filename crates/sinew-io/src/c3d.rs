@@ -146,17 +146,119 @@ fn invalid(path: &Path, msg: impl Into<String>) -> IoError {
 
 /// Read a C3D file: markers (metres), analog channels and force-plate
 /// geometry.
+///
+/// The header is checked before the file is handed to `c3dio` (which
+/// indexes slices directly and sizes its tables from the header): pointers
+/// that lie outside the file, a last frame before the first, and a data
+/// section shorter than the header's frames (a file truncated mid-data,
+/// named by the frame it ends in) are errors. Any panic left in the parser
+/// is caught, silently, and reported as an error naming the file.
 pub fn read(path: &Path) -> Result<C3dTrial, IoError> {
-    let bytes = std::fs::read(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    // c3dio indexes slices directly; a truncated or corrupt file must give an
-    // error, not bring the batch down.
-    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(&bytes));
-    let c3d = match parsed {
-        Ok(Ok(c)) => c,
-        Ok(Err(e)) => return Err(invalid(path, format!("not a readable C3D file: {e}"))),
-        Err(_) => return Err(invalid(path, "not a readable C3D file (the C3D parser failed on its contents; truncated or corrupt?)")),
+    let bytes = crate::files::read_input(path)?;
+    check_header(&bytes, path)?;
+    let c3d = match quietly(|| c3dio::C3d::from_bytes(&bytes)) {
+        Some(Ok(c)) => c,
+        Some(Err(e)) => return Err(invalid(path, format!("not a readable C3D file: {e}"))),
+        None => return Err(invalid(path, "not a readable C3D file (the C3D parser failed on its contents; truncated or corrupt?)")),
     };
     convert(&c3d, path)
+}
+
+static PANICS_CAUGHT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+thread_local! {
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// How many panics of the C3D parser [`read`] has caught in this process
+/// (each one was reported as an error).
+pub fn panics_caught() -> usize {
+    PANICS_CAUGHT.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Run `f`, catching a panic without printing it (the default hook would
+/// print a message and backtrace for an error that is reported anyway).
+/// Other threads' panics are printed as before.
+fn quietly<T>(f: impl FnOnce() -> T) -> Option<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(|q| q.get()) {
+                previous(info);
+            }
+        }));
+    });
+    QUIET.with(|q| q.set(true));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    QUIET.with(|q| q.set(false));
+    match r {
+        Ok(v) => Some(v),
+        Err(_) => {
+            PANICS_CAUGHT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            None
+        }
+    }
+}
+
+/// The header words that size the file, checked against its length.
+fn check_header(bytes: &[u8], path: &Path) -> Result<(), IoError> {
+    let bad = |m: String| invalid(path, format!("corrupt C3D header: {m}"));
+    if bytes.len() < 512 {
+        return Err(bad(format!("the file has {} bytes, less than the 512-byte header", bytes.len())));
+    }
+    let p = bytes[0] as usize;
+    if p < 2 {
+        return Err(bad(format!("the parameter section pointer (byte 1) is {p}; expected block 2 or later")));
+    }
+    if bytes.len() < 512 * p {
+        return Err(bad(format!("the parameter section (block {p}) starts beyond the end of the {}-byte file", bytes.len())));
+    }
+    let proc = bytes[512 * (p - 1) + 3];
+    let big_endian = match proc {
+        0x54 | 0x55 => false,
+        0x56 => true,
+        other => return Err(bad(format!("processor type {other} in the parameter section; expected 84 (Intel), 85 (DEC) or 86 (MIPS)"))),
+    };
+    let word = |i: usize| -> usize {
+        let b = [bytes[2 * i], bytes[2 * i + 1]];
+        (if big_endian { u16::from_be_bytes(b) } else { u16::from_le_bytes(b) }) as usize
+    };
+    let (n_points, analog_per_frame, first, last, data_block) = (word(1), word(2), word(3), word(4), word(8));
+    if data_block <= p {
+        return Err(bad(format!("the data section starts at block {data_block}, not after the parameter section (block {p})")));
+    }
+    if bytes.len() < 512 * data_block {
+        return Err(bad(format!("the data section (block {data_block}) starts beyond the end of the {}-byte file", bytes.len())));
+    }
+    if last < first {
+        return Err(bad(format!("last frame {last} is before first frame {first}")));
+    }
+    // POINT:SCALE sign: negative (or zero) = float data.
+    let si = match proc {
+        0x54 => 15,
+        0x55 => 13,
+        _ => 12,
+    };
+    let zero = (12..16).all(|k| bytes[k] & if k == si { 0x7f } else { 0xff } == 0);
+    let float = zero || bytes[si] & 0x80 != 0;
+    let w = if float { 4 } else { 2 };
+    let bytes_per_frame = (n_points * 4 + analog_per_frame) * w;
+    let frames = last - first + 1;
+    let data_len = bytes.len() - 512 * (data_block - 1);
+    if bytes_per_frame > 0 && data_len < frames * bytes_per_frame {
+        let complete = data_len / bytes_per_frame;
+        return Err(invalid(
+            path,
+            format!(
+                "the file is truncated: its data end inside frame {} ({} of {frames}); the header declares {n_points} points and {analog_per_frame} analog samples per frame ({bytes_per_frame} bytes a frame, {} bytes of data) but the file holds {data_len}",
+                first + complete,
+                complete + 1,
+                frames * bytes_per_frame
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn length_unit(units: &str, path: &Path) -> Result<LengthUnit, IoError> {

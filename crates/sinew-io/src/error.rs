@@ -19,28 +19,11 @@ pub enum IoError {
     /// A whole-file problem (e.g. a model that is not a tree).
     #[error("{}: {msg}", path.display())]
     Invalid { path: PathBuf, msg: String },
+    /// A file Sinew refuses to read or write: not a regular file, too large,
+    /// or an output that would replace an input.
+    #[error("{}: {msg}", path.display())]
+    Refused { path: PathBuf, msg: String },
     /// A setting given on the command line or in a study (not a file).
     #[error("{what}: {msg}")]
     Setting { what: String, msg: String },
-}
-
-/// Write `bytes` to `path` whole or not at all: write a temporary file in the
-/// same directory, flush it, then rename it over `path`.
-pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), IoError> {
-    use std::io::Write;
-    let err = |source| IoError::Write { path: path.to_path_buf(), source };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    std::fs::create_dir_all(dir).map_err(err)?;
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{file_name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(err)
 }

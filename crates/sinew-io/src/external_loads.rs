@@ -81,7 +81,7 @@ pub struct ExternalLoadsSpec {
 
 /// Read an ExternalLoads XML file.
 pub fn read(path: &Path) -> Result<ExternalLoadsSpec, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let text = crate::files::read_input_string(path)?;
     parse(&text, path)
 }
 

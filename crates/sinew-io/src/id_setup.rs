@@ -85,7 +85,7 @@ impl IdSetup {
 
 /// Read an ID setup file.
 pub fn read(path: &Path) -> Result<IdSetup, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let text = crate::files::read_input_string(path)?;
     parse(&text, path)
 }
 

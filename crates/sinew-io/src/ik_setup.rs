@@ -317,7 +317,7 @@ fn base_dir(path: &Path) -> PathBuf {
 }
 
 fn read_text(path: &Path) -> Result<String, IoError> {
-    std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })
+    crate::files::read_input_string(path)
 }
 
 #[cfg(test)]

@@ -6,7 +6,9 @@
 
 pub mod error;
 
-pub use error::{write_atomic, IoError};
+pub use error::IoError;
+pub use files::write_atomic;
+pub mod files;
 pub mod xml;
 pub mod osim;
 mod text;

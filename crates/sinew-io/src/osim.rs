@@ -68,7 +68,7 @@ use crate::IoError;
 
 /// Read and interpret an `.osim` file.
 pub fn load(path: &Path) -> Result<Model, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let text = crate::files::read_input_string(path)?;
     parse(&text, path)
 }
 
@@ -76,7 +76,7 @@ pub fn load(path: &Path) -> Result<Model, IoError> {
 /// reserve actuators) against `model`, whose bodies and coordinates its
 /// elements refer to.
 pub fn load_force_set(path: &Path, model: &Model) -> Result<Vec<ForceElement>, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let text = crate::files::read_input_string(path)?;
     parse_force_set(&text, path, model)
 }
 
@@ -156,9 +156,17 @@ impl Loader {
     fn numbers(&self, el: &Element) -> R<Vec<f64>> {
         el.text
             .split_whitespace()
-            .map(|t| t.parse::<f64>().map_err(|_| self.err(el, format!("expected numbers, found '{t}'"))))
+            .map(|t| match t.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                Ok(_) => Err(self.err(el, format!("expected finite numbers, found '{t}'"))),
+                Err(_) => Err(self.err(el, format!("expected numbers, found '{t}'"))),
+            })
             .collect()
     }
+
+    /// Lengths (`location`, `translation`, `mass_center`, ...) beyond this
+    /// are a corrupt file, not a body segment.
+    const MAX_LENGTH_M: f64 = 1e3;
 
     fn child_numbers(&self, el: &Element, name: &str) -> R<Option<Vec<f64>>> {
         el.child(name).map(|c| self.numbers(c)).transpose()
@@ -188,6 +196,10 @@ impl Loader {
                 }
                 if v.len() != 3 {
                     return Err(self.err(c, format!("expected 3 numbers, found {}", v.len())));
+                }
+                let is_length = name == "mass_center" || name.contains("location") || name.contains("translation");
+                if is_length && v.iter().any(|x| x.abs() > Self::MAX_LENGTH_M) {
+                    return Err(self.err(c, format!("{v:?} m is beyond {} m: not a plausible position (a unit or corrupt value?)", Self::MAX_LENGTH_M)));
                 }
                 Ok(Vector3::new(v[0], v[1], v[2]))
             }
@@ -516,6 +528,15 @@ impl Loader {
         let mass_kg = self.child_f64(be, "mass", 0.0)?;
         if !(mass_kg >= 0.0) {
             return Err(self.err(be, format!("mass must be non-negative, found {mass_kg}")));
+        }
+        // Finite is checked by `numbers`; beyond these a value is corrupt.
+        const MAX_MASS_KG: f64 = 1e6;
+        const MAX_INERTIA_KG_M2: f64 = 1e6;
+        if mass_kg > MAX_MASS_KG {
+            return Err(self.err(be.child("mass").unwrap_or(be), format!("mass {mass_kg} kg is beyond {MAX_MASS_KG} kg: not a plausible body")));
+        }
+        if inertia.iter().any(|v| v.abs() > MAX_INERTIA_KG_M2) {
+            return Err(self.err(be.child("inertia").unwrap_or(be), format!("inertia {inertia:?} kg·m² is beyond {MAX_INERTIA_KG_M2} kg·m²: not a plausible body")));
         }
         Ok(Body {
             name: be.name_attr().to_string(),

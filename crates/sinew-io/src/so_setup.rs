@@ -70,7 +70,7 @@ impl SoSetup {
 }
 
 pub fn read(path: &Path) -> Result<SoSetup, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+    let text = crate::files::read_input_string(path)?;
     parse(&text, path)
 }
 

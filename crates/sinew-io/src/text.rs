@@ -106,14 +106,7 @@ pub(crate) fn parse_err(path: &Path, line: usize, msg: impl Into<String>) -> IoE
 /// Read a whole file as text (invalid UTF-8 is replaced, which can only
 /// affect labels, never numbers).
 pub(crate) fn read_text(path: &Path) -> Result<String, IoError> {
-    let bytes = std::fs::read(path).map_err(|source| IoError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    Ok(match String::from_utf8(bytes) {
-        Ok(s) => s,
-        Err(e) => String::from_utf8_lossy(e.as_bytes()).into_owned(),
-    })
+    crate::files::read_input_lossy(path)
 }
 
 /// Shorten a cell for an error message.

@@ -190,6 +190,33 @@ pub fn read(path: &Path) -> Result<MarkerTable, IoError> {
     parse(&read_text(path)?, path)
 }
 
+/// How strictly a `.trc` file is read.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TrcOptions {
+    /// Accept data rows with fewer cells than the header's markers (the
+    /// missing coordinates become gaps), fewer rows than `NumFrames`, and a
+    /// `NumMarkers` that disagrees with the marker names, as warnings.
+    /// Off by default: these are the marks of a truncated or hand-edited
+    /// file, and reading on would shift or drop data silently.
+    pub allow_ragged: bool,
+}
+
+/// [`read`] with options.
+pub fn read_with(path: &Path, options: &TrcOptions) -> Result<MarkerTable, IoError> {
+    parse_with(&read_text(path)?, path, options)
+}
+
+/// [`parse`] with options.
+pub fn parse_with(text: &str, path: &Path, options: &TrcOptions) -> Result<MarkerTable, IoError> {
+    let (t, ragged) = parse_lenient(text, path)?;
+    match ragged {
+        Some((line, msg)) if !options.allow_ragged => {
+            Err(parse_err(path, line, format!("{msg}; the file looks truncated or edited (set allow_ragged to read it anyway)")))
+        }
+        _ => Ok(t),
+    }
+}
+
 const KEYS: [&str; 8] = [
     "DataRate",
     "CameraRate",
@@ -202,7 +229,16 @@ const KEYS: [&str; 8] = [
 ];
 
 /// Parse the text of a `.trc` file. `path` is used only in error messages.
+/// Ragged files are errors (see [`TrcOptions::allow_ragged`]).
 pub fn parse(text: &str, path: &Path) -> Result<MarkerTable, IoError> {
+    parse_with(text, path, &TrcOptions::default())
+}
+
+/// The table, and the first sign of a ragged file (line, what).
+type Ragged = Option<(usize, String)>;
+
+fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoError> {
+    let mut ragged: Ragged = None;
     let lines = numbered_lines(text);
     let mut warnings = Vec::new();
     let header_line = |i: usize, what: &str| -> Result<&str, IoError> {
@@ -400,9 +436,9 @@ pub fn parse(text: &str, path: &Path) -> Result<MarkerTable, IoError> {
     }
     let n = marker_names.len();
     if n != num_markers {
-        warnings.push(format!(
-            "header NumMarkers = {num_markers} but line 4 names {n} markers; using the names"
-        ));
+        let msg = format!("header NumMarkers = {num_markers} but line 4 names {n} markers");
+        ragged.get_or_insert((3, msg.clone()));
+        warnings.push(format!("{msg}; using the names"));
     }
 
     // Line 5: X1 Y1 Z1 ... (checked, not needed).
@@ -535,10 +571,13 @@ pub fn parse(text: &str, path: &Path) -> Result<MarkerTable, IoError> {
         positions_m.push(row);
     }
     if short_rows > 0 {
-        warnings.push(format!(
-            "{short_rows} data rows (first: line {first_short}) have fewer than {n_cols} columns; \
-             the missing coordinates are gaps"
-        ));
+        let msg = format!("{short_rows} data rows (first: line {first_short}) have fewer than {n_cols} columns");
+        ragged.get_or_insert((first_short, msg.clone()));
+        warnings.push(format!("{msg}; the missing coordinates are gaps"));
+    }
+    if positions_m.len() < num_frames {
+        let last = lines.last().map(|(l, _)| *l).unwrap_or(1);
+        ragged.get_or_insert((last, format!("header NumFrames = {num_frames} but the file ends after {} data rows", positions_m.len())));
     }
     if positions_m.len() != num_frames {
         warnings.push(format!(
@@ -556,7 +595,7 @@ pub fn parse(text: &str, path: &Path) -> Result<MarkerTable, IoError> {
         ));
     }
 
-    Ok(MarkerTable {
+    let table = MarkerTable {
         header: TrcHeader {
             path_file_type,
             data_rate_hz,
@@ -573,7 +612,8 @@ pub fn parse(text: &str, path: &Path) -> Result<MarkerTable, IoError> {
         times_s,
         positions_m,
         warnings,
-    })
+    };
+    Ok((table, ragged))
 }
 
 /// A whole number, written either as an integer (`151`) or as a float with

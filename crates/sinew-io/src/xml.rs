@@ -100,7 +100,16 @@ fn resolve_entity(name: &str) -> Option<String> {
     }
 }
 
+/// Deepest element nesting accepted (the document root is depth 1).
+/// OpenSim models nest about 15 deep; a limit keeps the tree (and every
+/// recursive walk over it, dropping it included) far from the stack limit
+/// of any thread, so a hostile file is an error, not a stack overflow.
+pub const MAX_DEPTH: usize = 256;
+
 /// Parse a whole document and return its root element.
+///
+/// Elements nested deeper than [`MAX_DEPTH`] are an error at the line of
+/// the element that crosses the limit.
 pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
     let mut reader = Reader::from_str(text);
     reader.config_mut().trim_text(false);
@@ -126,9 +135,15 @@ pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
             Err(e) => return Err(xml_err(line_at(reader.error_position() as usize), format!("malformed XML: {e}"))),
             Ok(Event::Eof) => break,
             Ok(Event::Start(e)) => {
+                if stack.len() > MAX_DEPTH {
+                    return Err(too_deep(&e, l, path));
+                }
                 stack.push(start_element(&e, l, path)?);
             }
             Ok(Event::Empty(e)) => {
+                if stack.len() > MAX_DEPTH {
+                    return Err(too_deep(&e, l, path));
+                }
                 let el = start_element(&e, l, path)?;
                 stack.last_mut().expect("document root").children.push(el);
             }
@@ -165,6 +180,11 @@ pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
         .into_iter()
         .next()
         .ok_or_else(|| xml_err(1, "no root element".into()))
+}
+
+fn too_deep(e: &quick_xml::events::BytesStart<'_>, line: usize, path: &Path) -> IoError {
+    let name = e.name().as_ref().to_string();
+    IoError::Parse { path: path.to_path_buf(), line, msg: format!("<{name}> is nested more than {MAX_DEPTH} elements deep; OpenSim files nest far less (a corrupt or hostile file?)") }
 }
 
 fn start_element(e: &quick_xml::events::BytesStart<'_>, line: usize, path: &Path) -> Result<Element, IoError> {

@@ -172,7 +172,7 @@ fn gaps_survive_a_round_trip_and_load_as_empty_cells() {
 }
 
 #[test]
-fn short_rows_nan_cells_and_frame_count_mismatch_are_tolerated() {
+fn short_rows_and_frame_count_mismatch_are_errors_unless_allowed() {
     let mut lines: Vec<String> = text("arm26_elbow_flex.trc").lines().map(String::from).collect();
     // Row of frame 1 (line 7): drop the last marker's columns and trailing tab.
     let cells: Vec<&str> = lines[6].split('\t').collect();
@@ -185,7 +185,11 @@ fn short_rows_nan_cells_and_frame_count_mismatch_are_tolerated() {
     lines[7] = c2.join("\t");
     // Declare 200 frames.
     lines[2] = lines[2].replacen("121", "200", 1);
-    let t = trc::parse(&lines.join("\n"), Path::new("x.trc")).unwrap();
+    match trc::parse(&lines.join("\n"), Path::new("x.trc")) {
+        Err(IoError::Parse { line: 7, msg, .. }) => assert!(msg.contains("fewer than") && msg.contains("allow_ragged"), "{msg}"),
+        other => panic!("a short row must be an error by default, got {other:?}"),
+    }
+    let t = trc::parse_with(&lines.join("\n"), Path::new("x.trc"), &trc::TrcOptions { allow_ragged: true }).unwrap();
     assert_eq!(t.n_frames(), 121);
     assert_eq!(t.header.num_frames, 200);
     assert!(t.positions_m[0][2].iter().all(|c| c.is_nan()));

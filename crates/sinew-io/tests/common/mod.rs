@@ -35,3 +35,9 @@ pub fn naive_cells(line: &str) -> Vec<String> {
         .map(|c| c.trim().to_string())
         .collect()
 }
+
+/// A file of the corrupt-input corpus, `crates/sinew-io/tests/corrupt/`
+/// (see its README.md).
+pub fn corrupt(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corrupt").join(name)
+}

@@ -1,0 +1,235 @@
+//! Reading and writing files safely: inputs must be regular files below a
+//! size limit; outputs are written whole or not at all, never onto a
+//! device, FIFO or directory, never replacing a symlink (the link's target
+//! is written), and never onto one of the command's own inputs.
+//!
+//! The input size limit is [`DEFAULT_MAX_INPUT_BYTES`] (1 GiB, far above any
+//! model, motion, ground-reaction or C3D file of a lab trial), overridable
+//! with the environment variable `SINEW_MAX_INPUT_BYTES` (bytes, or with a
+//! `K`, `M`, `G` suffix: `4G`) or [`set_max_input_bytes`].
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
+use crate::IoError;
+
+/// Default largest input file, bytes (1 GiB).
+pub const DEFAULT_MAX_INPUT_BYTES: u64 = 1 << 30;
+
+/// 0 = not set yet (read from the environment on first use).
+static MAX_INPUT: AtomicU64 = AtomicU64::new(0);
+
+/// `1000`, `64K`, `512M`, `2G` (powers of 1024; case-insensitive).
+pub fn parse_byte_size(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (num, mult) = match s.chars().last()?.to_ascii_uppercase() {
+        'K' => (&s[..s.len() - 1], 1u64 << 10),
+        'M' => (&s[..s.len() - 1], 1 << 20),
+        'G' => (&s[..s.len() - 1], 1 << 30),
+        'T' => (&s[..s.len() - 1], 1 << 40),
+        _ => (s, 1),
+    };
+    num.trim().parse::<u64>().ok()?.checked_mul(mult).filter(|v| *v > 0)
+}
+
+/// The input size limit in force, bytes.
+pub fn max_input_bytes() -> u64 {
+    let v = MAX_INPUT.load(Ordering::Relaxed);
+    if v != 0 {
+        return v;
+    }
+    let v = std::env::var("SINEW_MAX_INPUT_BYTES").ok().and_then(|s| parse_byte_size(&s)).unwrap_or(DEFAULT_MAX_INPUT_BYTES);
+    MAX_INPUT.store(v, Ordering::Relaxed);
+    v
+}
+
+/// Set the input size limit for this process, bytes.
+pub fn set_max_input_bytes(limit: u64) {
+    MAX_INPUT.store(limit.max(1), Ordering::Relaxed);
+}
+
+fn kind_of(ft: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if ft.is_dir() {
+        "a directory"
+    } else if ft.is_fifo() {
+        "a FIFO (named pipe)"
+    } else if ft.is_char_device() {
+        "a character device"
+    } else if ft.is_block_device() {
+        "a block device"
+    } else if ft.is_socket() {
+        "a socket"
+    } else if ft.is_symlink() {
+        "a symbolic link"
+    } else {
+        "a regular file"
+    }
+}
+
+fn refused(path: &Path, msg: String) -> IoError {
+    IoError::Refused { path: path.to_path_buf(), msg }
+}
+
+/// Read a whole input file of at most `limit` bytes. Refuses, before
+/// opening it, anything but a regular file (following symlinks): a device
+/// such as `/dev/zero` would never end, a FIFO would block.
+pub fn read_input_limited(path: &Path, limit: u64) -> Result<Vec<u8>, IoError> {
+    let read_err = |source| IoError::Read { path: path.to_path_buf(), source };
+    let meta = std::fs::metadata(path).map_err(read_err)?;
+    if !meta.is_file() {
+        return Err(refused(path, format!("not a regular file ({}): expected a data file", kind_of(&meta.file_type()))));
+    }
+    let too_big = |n: u64| refused(path, format!("the file has {n} bytes, more than the input limit of {limit} bytes; set SINEW_MAX_INPUT_BYTES (e.g. 4G) to read larger files"));
+    if meta.len() > limit {
+        return Err(too_big(meta.len()));
+    }
+    let f = std::fs::File::open(path).map_err(read_err)?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    f.take(limit + 1).read_to_end(&mut bytes).map_err(read_err)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_big(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// [`read_input_limited`] with the limit in force ([`max_input_bytes`]).
+pub fn read_input(path: &Path) -> Result<Vec<u8>, IoError> {
+    read_input_limited(path, max_input_bytes())
+}
+
+/// An input file as UTF-8 text (an error naming the file otherwise).
+pub fn read_input_string(path: &Path) -> Result<String, IoError> {
+    String::from_utf8(read_input(path)?).map_err(|e| IoError::Read { path: path.to_path_buf(), source: std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {}", e.utf8_error())) })
+}
+
+/// An input file as text, invalid UTF-8 replaced (it can only affect labels).
+pub fn read_input_lossy(path: &Path) -> Result<String, IoError> {
+    let bytes = read_input(path)?;
+    Ok(match String::from_utf8(bytes) {
+        Ok(s) => s,
+        Err(e) => String::from_utf8_lossy(e.as_bytes()).into_owned(),
+    })
+}
+
+/// Where writing `path` really lands: the final target of a chain of
+/// symlinks (which need not exist yet), so that the link itself is kept.
+pub fn resolve_output(path: &Path) -> Result<PathBuf, IoError> {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let t = std::fs::read_link(&p).map_err(|source| IoError::Write { path: path.to_path_buf(), source })?;
+                p = if t.is_absolute() { t } else { p.parent().unwrap_or(Path::new("")).join(t) };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(refused(path, "too many levels of symbolic links".into()))
+}
+
+/// Refuse to write `path` when it exists and is not a regular file
+/// (device, FIFO, directory, socket). Returns the real target.
+pub fn check_writable_target(path: &Path) -> Result<PathBuf, IoError> {
+    let target = resolve_output(path)?;
+    if let Ok(m) = std::fs::symlink_metadata(&target) {
+        if !m.is_file() {
+            let via = if target != path { format!(" (the target of the symbolic link, {})", target.display()) } else { String::new() };
+            return Err(refused(path, format!("is {}{via}: refusing to replace it with an output file", kind_of(&m.file_type()))));
+        }
+    }
+    Ok(target)
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+/// Refuse an output path that is one of the command's inputs (the same
+/// file, however spelled or linked). `inputs`: (what it is, path).
+pub fn check_output_distinct(output: &Path, inputs: &[(&str, &Path)]) -> Result<(), IoError> {
+    for (what, p) in inputs {
+        if same_file(output, p) {
+            return Err(refused(output, format!("the output would overwrite the {what} ({}), an input of the same command: choose another output name", p.display())));
+        }
+    }
+    Ok(())
+}
+
+static TMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
+
+/// A temporary name beside `target`, unique in this process.
+pub fn temp_path_beside(target: &Path, suffix: &str) -> PathBuf {
+    let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let file_name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    dir.join(format!(".{file_name}.tmp{}-{n}{suffix}", std::process::id()))
+}
+
+/// Produce a file by `make` (which writes the temporary path it is given)
+/// and move it onto `path` only when complete: `path` is checked with
+/// [`check_writable_target`] first, symlinks are written through, and on
+/// any error (a full disk included) the temporary file is removed and
+/// `path` is left as it was. `suffix` is appended to the temporary name
+/// (e.g. `.png` when `make` picks the format by extension).
+pub fn write_via_temp<E>(path: &Path, suffix: &str, make: impl FnOnce(&Path) -> Result<(), E>, wrap: impl Fn(E) -> IoError) -> Result<(), IoError> {
+    let target = check_writable_target(path)?;
+    let err = |source| IoError::Write { path: path.to_path_buf(), source };
+    let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(err)?;
+    let tmp = temp_path_beside(&target, suffix);
+    let result = make(&tmp).map_err(&wrap).and_then(|()| {
+        let f = std::fs::File::open(&tmp).map_err(err)?;
+        f.sync_all().map_err(err)?;
+        std::fs::rename(&tmp, &target).map_err(err)
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Write `bytes` to `path` whole or not at all (temporary file in the same
+/// folder, flushed, then renamed over `path`); see [`write_via_temp`].
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    let p = path.to_path_buf();
+    write_via_temp(
+        path,
+        "",
+        |tmp| -> std::io::Result<()> {
+            let mut f = std::fs::File::create_new(tmp)?;
+            f.write_all(bytes)?;
+            f.sync_all()
+        },
+        move |source| IoError::Write { path: p.clone(), source },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_writes_leave_nothing_and_keep_the_old_file() {
+        let d = std::env::temp_dir().join(format!("sinew-files-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let p = d.join("a.txt");
+        std::fs::write(&p, "old").unwrap();
+        let r = write_via_temp(&p, "", |tmp| -> std::io::Result<()> {
+            std::fs::write(tmp, "half")?;
+            Err(std::io::Error::other("No space left on device"))
+        }, |source| IoError::Write { path: p.clone(), source });
+        assert!(r.unwrap_err().to_string().contains("No space left"));
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1, "no temporary file left");
+        write_atomic(&p, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
