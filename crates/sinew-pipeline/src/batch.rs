@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::manifest::{hash_file, is_current, read_manifest, settings_of, Manifest, StageRecord, MANIFEST_FILE};
+use crate::manifest::{hash_file, is_current, outputs_intact, read_manifest, settings_of, Manifest, StageRecord, MANIFEST_FILE};
 use crate::study::Job;
 use crate::PipelineError;
 
@@ -54,10 +54,34 @@ pub struct JobOutcome {
     pub outcome: Outcome,
 }
 
+/// Most worker threads a batch runs with; more only thrash two-core nodes
+/// and, at 100 000, exhaust the process's threads and memory.
+pub const MAX_THREADS: usize = 256;
+
+/// Stack of each worker thread. Parsers do not recurse without bound (XML
+/// is limited to `sinew_io::xml::MAX_DEPTH` levels), but a worker that ran
+/// out of stack would abort the whole process, so workers get far more
+/// than they need.
+pub const WORKER_STACK_BYTES: usize = 64 << 20;
+
+/// The worker count for a request: `None` = one per core; capped at
+/// [`MAX_THREADS`] and at the number of jobs. Returns the count and, when
+/// the request was lowered, a note saying so.
+pub fn worker_threads(requested: Option<usize>, jobs: usize) -> (usize, Option<String>) {
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let want = requested.unwrap_or(cores).max(1);
+    let n = want.min(MAX_THREADS).min(jobs.max(1));
+    let note = match requested {
+        Some(r) if r > MAX_THREADS => Some(format!("--threads {r} is more than the maximum of {MAX_THREADS}; using {n}")),
+        _ => None,
+    };
+    (n, note)
+}
+
 /// Options for [`run_jobs`].
 #[derive(Default)]
 pub struct BatchOptions<'a> {
-    /// Worker threads (None = rayon's default, one per core).
+    /// Worker threads (None = one per core), see [`worker_threads`].
     pub threads: Option<usize>,
     pub resume: bool,
     /// Called after each job (from worker threads).
@@ -67,11 +91,14 @@ pub struct BatchOptions<'a> {
 /// Run `jobs` under `output_root`, in parallel. Results come back in the
 /// order of `jobs`, whatever the thread count.
 pub fn run_jobs(output_root: &Path, jobs: &[Job], runner: &dyn JobRunner, opts: &BatchOptions) -> Result<Vec<JobOutcome>, PipelineError> {
-    std::fs::create_dir_all(output_root).map_err(|e| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() })?;
+    let out_err = |e: std::io::Error| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() };
+    std::fs::create_dir_all(output_root).map_err(out_err)?;
+    // Job folders are made only directly inside the (canonical) output folder.
+    let root = std::fs::canonicalize(output_root).map_err(out_err)?;
     let work = || -> Vec<JobOutcome> {
         jobs.par_iter()
             .map(|job| {
-                let o = run_one(output_root, job, runner, opts.resume);
+                let o = run_one(&root, job, runner, opts.resume);
                 if let Some(f) = opts.on_done {
                     f(&o);
                 }
@@ -79,21 +106,36 @@ pub fn run_jobs(output_root: &Path, jobs: &[Job], runner: &dyn JobRunner, opts: 
             })
             .collect()
     };
-    match opts.threads {
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build().map_err(|e| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() })?;
-            Ok(pool.install(work))
-        }
-        None => Ok(work()),
+    let (n, _) = worker_threads(opts.threads, jobs.len());
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(n).stack_size(WORKER_STACK_BYTES).build().map_err(|e| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() })?;
+    Ok(pool.install(work))
+}
+
+/// The folder of `job` under the canonical `root`, or why it may not be made.
+fn job_dir(root: &Path, job: &Job) -> Result<PathBuf, String> {
+    crate::study::check_name("job", &job.name)?;
+    let dir = root.join(&job.name);
+    if dir.parent() != Some(root) {
+        return Err(format!("job folder {} would lie outside the study's output folder {}", dir.display(), root.display()));
     }
+    Ok(dir)
+}
+
+/// Non-finite summary numbers (a NaN peak, an infinite RMS): never "ok".
+fn non_finite(summary: &BTreeMap<String, f64>) -> Option<String> {
+    let bad: Vec<String> = summary.iter().filter(|(_, v)| !v.is_finite()).map(|(k, v)| format!("{k} = {v}")).collect();
+    (!bad.is_empty()).then(|| format!("non-finite result(s): {}", bad.join(", ")))
 }
 
 fn run_one(output_root: &Path, job: &Job, runner: &dyn JobRunner, resume: bool) -> JobOutcome {
-    let dir = output_root.join(&job.name);
+    let dir = match job_dir(output_root, job) {
+        Ok(d) => d,
+        Err(e) => return JobOutcome { job: job.clone(), dir: output_root.to_path_buf(), outcome: Outcome::Failed(e) },
+    };
     let done = |outcome| JobOutcome { job: job.clone(), dir: dir.clone(), outcome };
     if resume {
         if let Some(m) = read_manifest(&dir) {
-            if is_current(&m, job) {
+            if is_current(&m, job) && outputs_intact(&m, &dir) {
                 return done(Outcome::Skipped(Box::new(m)));
             }
         }
@@ -117,6 +159,9 @@ fn run_one(output_root: &Path, job: &Job, runner: &dyn JobRunner, resume: bool) 
         // Hash inputs first: a missing input is this job's error, early.
         let inputs = job.inputs().iter().map(|p| hash_file(p).map_err(|e| e.to_string())).collect::<Result<Vec<_>, _>>()?;
         let r = runner.run(job, &tmp)?;
+        if let Some(e) = non_finite(&r.summary) {
+            return Err(e);
+        }
         let mut outputs = Vec::new();
         let mut files: Vec<PathBuf> = std::fs::read_dir(&tmp).map_err(|e| e.to_string())?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
         files.sort();

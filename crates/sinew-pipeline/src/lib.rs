@@ -5,6 +5,7 @@
 pub mod batch;
 pub mod check;
 pub mod gaps;
+pub mod lock;
 pub mod manifest;
 pub mod preflight;
 pub mod study;
@@ -23,4 +24,7 @@ pub enum PipelineError {
     Input { file: PathBuf, msg: String },
     #[error("{}: {msg}", file.display())]
     Output { file: PathBuf, msg: String },
+    /// The study's output folder is in use by another run.
+    #[error("{}: {msg}", file.display())]
+    Locked { file: PathBuf, msg: String },
 }

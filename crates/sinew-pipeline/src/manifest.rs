@@ -98,3 +98,14 @@ pub fn is_current(m: &Manifest, job: &Job) -> bool {
     }
     inputs.iter().zip(&m.inputs).all(|(p, h)| hash_file(p).map(|x| x.sha256 == h.sha256).unwrap_or(false))
 }
+
+/// True when every output file the manifest lists is still in `dir` with
+/// the recorded size and SHA-256 (a changed or deleted result means the
+/// job must run again).
+pub fn outputs_intact(m: &Manifest, dir: &Path) -> bool {
+    !m.outputs.is_empty()
+        && m.outputs.iter().all(|h| {
+            let p = dir.join(&h.path);
+            p.parent() == Some(dir) && hash_file(&p).map(|x| x.sha256 == h.sha256 && x.bytes == h.bytes).unwrap_or(false)
+        })
+}

@@ -310,8 +310,9 @@ impl Study {
         let spec: StudySpec = toml::from_str(text).map_err(|e| err(e.to_string()))?;
         let base = file.parent().unwrap_or(Path::new("")).to_path_buf();
         let rel = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { base.join(p) };
-        if spec.name.trim().is_empty() || spec.name.contains(['/', '\\']) {
-            return Err(err(format!("study name '{}' must be a plain, non-empty folder name", spec.name)));
+        check_name("study", &spec.name).map_err(err)?;
+        for c in spec.conditions.keys() {
+            check_name("condition", c).map_err(err)?;
         }
         if let Some(m) = &spec.mechanism {
             m.validate().map_err(err)?;
@@ -325,8 +326,9 @@ impl Study {
         let mut jobs = Vec::new();
         let mut seen = std::collections::BTreeSet::new();
         for t in &spec.trials {
-            if t.name.trim().is_empty() || t.name.contains(['/', '\\']) {
-                return Err(err(format!("trial name '{}' must be a plain, non-empty folder name", t.name)));
+            check_name("trial", &t.name).map_err(err)?;
+            for c in &t.conditions {
+                check_name("condition", c).map_err(err)?;
             }
             let m = spec.models.get(&t.model).ok_or_else(|| {
                 err(format!("trial '{}' uses model '{}', which [models] does not define (defined: {:?})", t.name, t.model, spec.models.keys().collect::<Vec<_>>()))
@@ -371,6 +373,32 @@ impl Study {
             }
         }
         Ok(Self { spec, file: file.to_path_buf(), output_root, jobs })
+    }
+}
+
+/// A study, trial or condition name becomes a folder or file name: it must
+/// be one plain path component that cannot escape the study's output folder
+/// or be taken for an option: not empty, not `.` or `..`, without `/`, `\`,
+/// NUL or other control characters, not starting with `-`.
+pub fn check_name(kind: &str, name: &str) -> Result<(), String> {
+    let why = if name.trim().is_empty() {
+        Some("is empty")
+    } else if name == "." || name == ".." {
+        Some("is a relative folder reference")
+    } else if name.contains(['/', '\\']) {
+        Some("contains a path separator")
+    } else if name.chars().any(|c| c.is_control()) {
+        Some("contains a NUL or control character")
+    } else if name.starts_with('-') {
+        Some("starts with '-' (it would be taken for an option)")
+    } else if name.starts_with(".partial-") {
+        Some("starts with '.partial-' (the prefix of unfinished job folders)")
+    } else {
+        None
+    };
+    match why {
+        Some(w) => Err(format!("{kind} name {name:?} {w}; use a plain folder name such as \"walk_01\"")),
+        None => Ok(()),
     }
 }
 
@@ -425,6 +453,23 @@ markers = "r.trc"
         assert!(e.to_string().contains("model 'arm'"), "{e}");
         let e = Study::parse(&STUDY.replace("mass_kg", "mass"), Path::new("s.toml")).unwrap_err();
         assert!(e.to_string().contains("s.toml"), "{e}");
+    }
+
+    #[test]
+    fn names_that_could_escape_the_output_folder_are_rejected() {
+        for bad in [".", "..", "a/b", "a\\b", "x\0y", "-rf", "", " ", ".partial-x"] {
+            let q = format!("\"{}\"", bad.replace('\\', "\\\\").replace('\0', "\\u0000"));
+            let t = STUDY.replace("name = \"run\"", &format!("name = {q}"));
+            let e = Study::parse(&t, Path::new("s.toml")).unwrap_err().to_string();
+            assert!(e.contains("trial name"), "{bad:?}: {e}");
+            let t = STUDY.replace("[conditions.pack]", &format!("[conditions.{q}]")).replace("\"pack\"]", &format!("{q}]"));
+            let e = Study::parse(&t, Path::new("s.toml")).unwrap_err().to_string();
+            assert!(e.contains("condition name"), "{bad:?}: {e}");
+            let t = STUDY.replace("name = \"t\"", &format!("name = {q}"));
+            let e = Study::parse(&t, Path::new("s.toml")).unwrap_err().to_string();
+            assert!(e.contains("study name"), "{bad:?}: {e}");
+        }
+        assert!(Study::parse(&STUDY.replace("name = \"run\"", "name = \"run.2-b\""), Path::new("s.toml")).is_ok());
     }
 
     #[test]
