@@ -87,8 +87,15 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(f) = e.downcast_ref::<commands::Failure>() {
+                if !f.printed {
+                    eprintln!("error: {f}");
+                }
+                return std::process::ExitCode::from(f.code);
+            }
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            let locked = e.chain().any(|c| matches!(c.downcast_ref::<sinew_pipeline::PipelineError>(), Some(sinew_pipeline::PipelineError::Locked { .. })));
+            std::process::ExitCode::from(if locked { commands::exit::LOCKED } else { commands::exit::ERROR })
         }
     }
 }

@@ -26,6 +26,7 @@ pub struct FkArgs {
 
 pub fn run(a: FkArgs) -> anyhow::Result<()> {
     let model = sinew_io::osim::load(&a.model).with_context(|| format!("loading {}", a.model.display()))?;
+    sinew_io::files::check_output_distinct(&a.out, &[("model", a.model.as_path()), ("coordinates", a.coordinates.as_path())])?;
     let table = sinew_io::storage::read(&a.coordinates)?;
     let motion = sinew_io::motion::motion_from_table(&model, &table, &a.coordinates)?;
     if !motion.missing.is_empty() {

@@ -82,6 +82,10 @@ pub struct IdArgs {
     /// overrides the setup's results_directory/output_gen_force_file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Run even when the input checks (degrees vs radians, ground reactions
+    /// vs body weight, COP units, GRF time range) find errors.
+    #[arg(long)]
+    pub skip_check: bool,
 }
 
 /// Parse `BODY:FX,FY,FZ[:PX,PY,PZ]`.
@@ -115,7 +119,21 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
     let (mut loaded, out) = if let Some(setup) = &a.setup {
         let s = sinew_io::id_setup::read(setup)?;
         let out = a.out.clone().unwrap_or_else(|| s.output_path());
-        (tool::load_setup(&s, &payloads)?, out)
+        let mut inputs: Vec<(&str, &Path)> = vec![("setup file", setup.as_path())];
+        for (what, p) in [("model_file", &s.model_file), ("coordinates_file", &s.coordinates_file), ("external_loads_file", &s.external_loads_file)] {
+            if let Some(p) = p {
+                inputs.push((what, p.as_path()));
+            }
+        }
+        sinew_io::files::check_output_distinct(&out, &inputs)?;
+        let loaded = tool::load_setup(&s, &payloads)?;
+        if let Some(c) = &s.coordinates_file {
+            let tool_dir = s.path.parent().unwrap_or(Path::new("."));
+            let el = s.external_loads_file.as_deref().map(|p| (p, tool_dir));
+            let t = (s.time_range_s[0].is_finite() || s.time_range_s[1].is_finite()).then_some(s.time_range_s);
+            super::study::check_stage_inputs(&loaded.model, c, el, a.time.as_ref().map(|t| [t[0], t[1]]).or(t), a.skip_check)?;
+        }
+        (loaded, out)
     } else {
         let (Some(model_path), Some(coords)) = (&a.model, &a.coordinates) else {
             bail!("give --setup SETUP_ID.xml, or --model M.osim --coordinates Q.mot --out TAU.sto");
@@ -123,7 +141,13 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         let Some(out) = a.out.clone() else {
             bail!("--out TAU.sto is required without --setup");
         };
+        let mut inputs: Vec<(&str, &Path)> = vec![("model", model_path.as_path()), ("coordinates", coords.as_path())];
+        if let Some(p) = &a.external_loads {
+            inputs.push(("external loads", p.as_path()));
+        }
+        sinew_io::files::check_output_distinct(&out, &inputs)?;
         let base = sinew_io::osim::load(model_path)?;
+        super::study::check_stage_inputs(&base, coords, a.external_loads.as_deref().map(|p| (p, Path::new("."))), a.time.as_ref().map(|t| [t[0], t[1]]), a.skip_check)?;
         let model = if payloads.is_empty() { base } else { sinew_id::payload::apply_payloads(&base, &payloads)? };
         let coordinates = sinew_io::storage::read(coords)?;
         let loads = match &a.external_loads {
@@ -193,7 +217,9 @@ pub fn run(a: IdArgs) -> anyhow::Result<()> {
     }
     let r = loaded.run()?;
     report(&r);
-    sinew_io::storage::write(&out, &r.to_storage())?;
+    let tau = r.to_storage();
+    sinew_pipeline::finite::check_table("ID", &tau).map_err(anyhow::Error::msg)?;
+    sinew_io::storage::write(&out, &tau)?;
     if let Some(t) = r.body_forces_storage() {
         // Beside the generalised forces, under the setup's file name.
         let name = match &a.setup {

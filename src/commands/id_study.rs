@@ -135,10 +135,10 @@ pub fn run(a: IdStudyArgs) -> anyhow::Result<()> {
     for (c, cy) in cmp.conditions.iter().zip(&cmp.cycles) {
         let _ = writeln!(notes, "gait cycle [{c}]: heel strikes at {:.4} s and {:.4} s", cy[0], cy[1]);
     }
-    std::fs::write(a.out_dir.join("curves.csv"), cmp.curves_csv())?;
+    sinew_io::write_atomic(&a.out_dir.join("curves.csv"), cmp.curves_csv().as_bytes())?;
     let peaks = cmp.peaks();
-    std::fs::write(a.out_dir.join("peaks.csv"), study::peaks_csv(&peaks, &cmp.x_label))?;
-    std::fs::write(a.out_dir.join("notes.txt"), &notes)?;
+    sinew_io::write_atomic(&a.out_dir.join("peaks.csv"), study::peaks_csv(&peaks, &cmp.x_label).as_bytes())?;
+    sinew_io::write_atomic(&a.out_dir.join("notes.txt"), notes.as_bytes())?;
 
     let mut fig = sinew_plot::Figure::new("Inverse dynamics: unloaded vs loaded");
     for (j, col) in cmp.columns.iter().enumerate() {

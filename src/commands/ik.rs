@@ -78,6 +78,10 @@ pub struct IkArgs {
     /// Print only warnings and errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Read a .trc with short rows, fewer rows than NumFrames or a NumMarkers
+    /// that disagrees with its names (by default an error: a truncated file).
+    #[arg(long)]
+    pub allow_ragged_trc: bool,
 }
 
 /// Everything one IK run needs, from a setup or from flags.
@@ -94,6 +98,9 @@ struct IkJob {
     report_errors: bool,
     report_marker_locations: bool,
     quiet: bool,
+    allow_ragged_trc: bool,
+    /// The setup file, when there is one (an input the outputs may not replace).
+    setup_file: Option<PathBuf>,
 }
 
 pub fn run(a: IkArgs) -> anyhow::Result<()> {
@@ -139,6 +146,8 @@ fn job_from_setup(s: IkSetup, a: &IkArgs) -> anyhow::Result<IkJob> {
         report_errors: s.report_errors && !a.no_errors,
         report_marker_locations: s.report_marker_locations || a.marker_locations,
         quiet: a.quiet,
+        allow_ragged_trc: a.allow_ragged_trc,
+        setup_file: Some(s.path.clone()),
     })
 }
 
@@ -172,6 +181,8 @@ fn job_from_flags(a: &IkArgs) -> anyhow::Result<IkJob> {
         report_errors: !a.no_errors,
         report_marker_locations: a.marker_locations,
         quiet: a.quiet,
+        allow_ragged_trc: a.allow_ragged_trc,
+        setup_file: None,
     })
 }
 
@@ -190,9 +201,29 @@ fn time_range(a: &IkArgs) -> Option<[f64; 2]> {
 
 fn run_job(job: IkJob) -> anyhow::Result<()> {
     let t_start = Instant::now();
+    // No output may replace an input of the run.
+    let mut inputs: Vec<(&str, &Path)> = vec![("model_file", job.model_file.as_path()), ("marker_file", job.marker_file.as_path())];
+    if let Some(c) = &job.coordinate_file {
+        inputs.push(("coordinate_file", c.as_path()));
+    }
+    if let Some(s) = &job.setup_file {
+        inputs.push(("setup file", s.as_path()));
+    }
+    let mut outputs: Vec<PathBuf> = job.output_motion_file.iter().cloned().collect();
+    if job.report_errors {
+        outputs.push(job.results_directory.join(format!("{}_ik_marker_errors.sto", job.trial_name)));
+        outputs.push(job.results_directory.join(format!("{}_ik_solver_report.sto", job.trial_name)));
+    }
+    if job.report_marker_locations {
+        outputs.push(job.results_directory.join(format!("{}_ik_model_marker_locations.sto", job.trial_name)));
+    }
+    for o in &outputs {
+        sinew_io::files::check_output_distinct(o, &inputs)?;
+        sinew_io::files::check_writable_target(o)?;
+    }
     let model =
         sinew_io::osim::load(&job.model_file).with_context(|| format!("loading model {}", job.model_file.display()))?;
-    let markers = sinew_io::trc::read(&job.marker_file)?;
+    let markers = sinew_io::trc::read_with(&job.marker_file, &sinew_io::trc::TrcOptions { allow_ragged: job.allow_ragged_trc })?;
     for w in &markers.warnings {
         eprintln!("warning: {}: {w}", job.marker_file.display());
     }
@@ -217,8 +248,10 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
 
     warn_flagged(&problem, &result);
     let mut written = Vec::new();
+    let q_table = coordinates_table(&model, &result);
+    sinew_pipeline::finite::check_table("IK", &q_table).map_err(anyhow::Error::msg)?;
     if let Some(out) = &job.output_motion_file {
-        sinew_io::storage::write(out, &coordinates_table(&model, &result))?;
+        sinew_io::storage::write(out, &q_table)?;
         written.push(out.clone());
     }
     if job.report_errors {

@@ -66,7 +66,7 @@ fn show(v: Option<f64>, decimals: usize, unit: &str) -> String {
 /// the same times (linear interpolation of `<trial>_group_forces.sto`),
 /// with the Pearson correlation of the two series and the ratio of their
 /// RMS. Writes `paper001_table8_<trial>.svg/.png`; returns Markdown.
-fn table8_series(study: &Study) -> anyhow::Result<String> {
+fn table8_series(study: &Study, tag: &str) -> anyhow::Result<String> {
     let t8 = sinew_metrics::paper001::table8();
     let times = t8.time_s.clone().unwrap_or_default();
     let mut md = String::from("\n## Table 8 time series beside this study's\n\nGroup force at each time = RMS over the group's muscles (the study's `<movement>_group_forces.sto`), the paper's samples as printed. r = Pearson correlation of the two series over the paper's 21 sample times; ratio = RMS(study) / RMS(paper).\n\n| movement | group | r | ratio | paper at 0 / 2.5 / 5 s (N) | this study at 0 / 2.5 / 5 s (N) |\n|---|---|---|---|---|---|\n");
@@ -96,7 +96,7 @@ fn table8_series(study: &Study) -> anyhow::Result<String> {
             any = true;
         }
         if !fig.panels.is_empty() {
-            fig.write_svg_png(&study.output_root.join(format!("paper001_table8_{trial}")))?;
+            fig.write_svg_png(&study.output_root.join(format!("paper001_table8_{trial}{tag}")))?;
         }
     }
     if !any {
@@ -220,11 +220,11 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
 
 /// Write `paper001_tables.md` and `paper001_vs_study.md` into the study's
 /// output folder; returns the second path.
-pub fn write(study: &Study, summary: &Summary) -> anyhow::Result<PathBuf> {
-    sinew_io::write_atomic(&study.output_root.join("paper001_tables.md"), sinew_metrics::paper001::report().as_bytes())?;
+pub fn write(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<PathBuf> {
+    sinew_io::write_atomic(&study.output_root.join(format!("paper001_tables{tag}.md")), sinew_metrics::paper001::report().as_bytes())?;
     let (_, mut md) = vs_study(summary);
-    md.push_str(&table8_series(study)?);
-    let p = study.output_root.join("paper001_vs_study.md");
+    md.push_str(&table8_series(study, tag)?);
+    let p = study.output_root.join(format!("paper001_vs_study{tag}.md"));
     sinew_io::write_atomic(&p, md.as_bytes())?;
     Ok(p)
 }

@@ -108,7 +108,7 @@ pub fn cycle_mean_sd(t: &[f64], y: &[f64], strikes: &[f64]) -> Option<(Vec<f64>,
 }
 
 /// Loaded-vs-unloaded (or any conditions) overlay of one trial's moments.
-fn conditions_figure(study: &Study, trial: &str, jobs: &[&JobOutcome]) -> anyhow::Result<Option<PathBuf>> {
+fn conditions_figure(study: &Study, trial: &str, jobs: &[&JobOutcome], tag: &str) -> anyhow::Result<Option<PathBuf>> {
     let wanted = ["hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment", "lumbar_extension_moment"];
     let mut panels: BTreeMap<&str, Panel> = BTreeMap::new();
     let mut normalised = false;
@@ -151,7 +151,7 @@ fn conditions_figure(study: &Study, trial: &str, jobs: &[&JobOutcome]) -> anyhow
         p.x_label = if normalised { "gait cycle (%)".into() } else { "time (s)".into() };
         f.panels.push(p);
     }
-    let stem = study.output_root.join(format!("{trial}_conditions_moments"));
+    let stem = study.output_root.join(format!("{trial}_conditions_moments{tag}"));
     f.write_svg_png(&stem)?;
     Ok(Some(stem.with_extension("png")))
 }
@@ -164,7 +164,7 @@ fn esc(s: &str) -> String {
 /// muscle force of each group per job, jobs ranked by the sum over groups
 /// (most muscle engagement first), as `group_rms.csv` and `group_rms.md`.
 /// Returns the Markdown table, or `None` when no job has group RMS values.
-pub fn write_group_rms(study: &Study, summary: &Summary) -> anyhow::Result<Option<String>> {
+pub fn write_group_rms(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<Option<String>> {
     const P: &str = "so_group_rms_force_n_";
     let cols: Vec<(usize, String)> = summary.header.iter().enumerate().filter_map(|(j, h)| h.strip_prefix(P).map(|g| (j, g.to_string()))).collect();
     if cols.is_empty() {
@@ -192,15 +192,15 @@ pub fn write_group_rms(study: &Study, summary: &Summary) -> anyhow::Result<Optio
         csv.push_str(&format!("{},{job},{}\n", k + 1, cells.join(",")));
         md.push_str(&format!("| {} | {job} | {} |\n", k + 1, cells.join(" | ")));
     }
-    sinew_io::write_atomic(&study.output_root.join("group_rms.csv"), csv.as_bytes())?;
-    sinew_io::write_atomic(&study.output_root.join("group_rms.md"), md.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("group_rms{tag}.csv")), csv.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("group_rms{tag}.md")), md.as_bytes())?;
     Ok(Some(md))
 }
 
 /// The mechanism comparison of every job that ran the `mechanism` stage
 /// (seed paper 001, sections 3.2–3.4), as `mechanisms.csv` and
 /// `mechanisms.md`. Returns the Markdown table, or `None` without such jobs.
-pub fn write_mechanisms(study: &Study, summary: &Summary) -> anyhow::Result<Option<String>> {
+pub fn write_mechanisms(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<Option<String>> {
     let col = |name: &str| summary.header.iter().position(|h| h == name);
     let Some(fx) = col("mech_exo_frechet_mm") else { return Ok(None) };
     let get = |r: &[String], name: &str| col(name).and_then(|j| r[j].parse::<f64>().ok());
@@ -259,8 +259,8 @@ pub fn write_mechanisms(study: &Study, summary: &Summary) -> anyhow::Result<Opti
     if !any {
         return Ok(None);
     }
-    sinew_io::write_atomic(&study.output_root.join("mechanisms.csv"), csv.as_bytes())?;
-    sinew_io::write_atomic(&study.output_root.join("mechanisms.md"), md.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("mechanisms{tag}.csv")), csv.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("mechanisms{tag}.md")), md.as_bytes())?;
     Ok(Some(md))
 }
 
@@ -293,8 +293,10 @@ fn md_table_html(h: &mut String, md: &str) {
     }
 }
 
-/// Write `report.html` for the study; returns its path.
-pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary) -> anyhow::Result<PathBuf> {
+/// Write `report.html` for the study (`report<tag>.html`, and every other
+/// study-level file with the same suffix: a shard writes `_shard_K_of_N`);
+/// returns its path.
+pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary, tag: &str) -> anyhow::Result<PathBuf> {
     let mut by_trial: BTreeMap<&str, Vec<&JobOutcome>> = BTreeMap::new();
     for o in outcomes {
         by_trial.entry(o.job.trial.as_str()).or_default().push(o);
@@ -322,7 +324,7 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
     for (trial, jobs) in &by_trial {
         let _ = write!(h, "<h2>Trial {}</h2>", esc(trial));
         if jobs.len() > 1 {
-            if let Some(p) = conditions_figure(study, trial, jobs)? {
+            if let Some(p) = conditions_figure(study, trial, jobs, tag)? {
                 let name = p.file_name().unwrap_or_default().to_string_lossy().into_owned();
                 let _ = write!(h, "<h3>Conditions compared</h3><p><img src=\"{name}\" alt=\"{}\"></p>", esc(trial));
             }
@@ -340,27 +342,27 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
             }
         }
     }
-    if let Some(md) = write_group_rms(study, summary)? {
-        let _ = write!(h, "<h2>Muscle-group RMS forces, jobs ranked by engagement</h2><p><a href=\"group_rms.csv\">group_rms.csv</a></p>");
+    if let Some(md) = write_group_rms(study, summary, tag)? {
+        let _ = write!(h, "<h2>Muscle-group RMS forces, jobs ranked by engagement</h2><p><a href=\"group_rms{tag}.csv\">group_rms{tag}.csv</a></p>");
         md_table_html(&mut h, &md);
     }
-    if let Some(md) = write_mechanisms(study, summary)? {
-        let _ = write!(h, "<h2>Exoskeleton vs end-effector</h2><p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms.csv\">mechanisms.csv</a></p>");
+    if let Some(md) = write_mechanisms(study, summary, tag)? {
+        let _ = write!(h, "<h2>Exoskeleton vs end-effector</h2><p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms{tag}.csv\">mechanisms{tag}.csv</a></p>");
         md_table_html(&mut h, &md);
     }
     if study.spec.reports.iter().any(|r| r == "paper001") {
-        crate::commands::paper_report::write(study, summary)?;
-        let md = std::fs::read_to_string(study.output_root.join("paper001_vs_study.md")).unwrap_or_default();
-        let _ = write!(h, "<h2>Seed paper 001: claims beside this study</h2><p><a href=\"paper001_vs_study.md\">paper001_vs_study.md</a>, the paper's tables recomputed: <a href=\"paper001_tables.md\">paper001_tables.md</a></p>");
+        let vs = crate::commands::paper_report::write(study, summary, tag)?;
+        let md = std::fs::read_to_string(&vs).unwrap_or_default();
+        let _ = write!(h, "<h2>Seed paper 001: claims beside this study</h2><p><a href=\"paper001_vs_study{tag}.md\">paper001_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"paper001_tables{tag}.md\">paper001_tables{tag}.md</a></p>");
         md_table_html(&mut h, &md);
         for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
-            let f = format!("paper001_table8_{trial}.png");
+            let f = format!("paper001_table8_{trial}{tag}.png");
             if study.output_root.join(&f).exists() {
                 let _ = write!(h, "<p><img src=\"{f}\" alt=\"Table 8 vs this study: {trial}\"></p>");
             }
         }
     }
-    let _ = write!(h, "<h2>Summary</h2><p><a href=\"summary.csv\">summary.csv</a></p><table><tr>");
+    let _ = write!(h, "<h2>Summary</h2><p><a href=\"summary{tag}.csv\">summary{tag}.csv</a></p><table><tr>");
     for c in &summary.header {
         let _ = write!(h, "<th>{}</th>", esc(c));
     }
@@ -374,7 +376,7 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
         h.push_str("</tr>");
     }
     h.push_str("</table></body></html>\n");
-    let path = study.output_root.join("report.html");
+    let path = study.output_root.join(format!("report{tag}.html"));
     sinew_io::write_atomic(&path, h.as_bytes())?;
     Ok(path)
 }
@@ -399,7 +401,7 @@ mod tests {
                 h(&["fast", "fast", "", "ok", "1", "", "20", "2"]),
             ],
         };
-        let md = write_group_rms(&study, &summary).unwrap().unwrap();
+        let md = write_group_rms(&study, &summary, "").unwrap().unwrap();
         let lines: Vec<&str> = md.lines().collect();
         assert_eq!(lines[2], "| 1 | fast | 20.00 | 2.00 |");
         assert_eq!(lines[3], "| 2 | slow | 10.00 | 1.00 |");

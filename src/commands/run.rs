@@ -45,6 +45,12 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         }
         None => (study.jobs.clone(), None),
     };
+    // One output folder, one run (held until this function returns).
+    let _lock = sinew_pipeline::lock::lock_output(&study.output_root, shard)?;
+    let (threads, note) = sinew_pipeline::batch::worker_threads(a.threads, jobs.len());
+    if let Some(n) = note {
+        eprintln!("note: {n}");
+    }
     println!("study '{}': {} job(s){} → {}", study.spec.name, jobs.len(), shard.map(|(k, n)| format!(" (shard {k}/{n})")).unwrap_or_default(), study.output_root.display());
     if !a.skip_check {
         let errors = super::study::report_checks(&jobs);
@@ -79,21 +85,27 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         }
     };
     let runner = |job: &Job, out: &Path| run_job(job, out).map_err(|e| format!("{e:#}"));
-    let outcomes = run_jobs(&study.output_root, &jobs, &runner, &BatchOptions { threads: a.threads, resume: a.resume, on_done: Some(&report) })?;
+    let outcomes = run_jobs(&study.output_root, &jobs, &runner, &BatchOptions { threads: Some(threads), resume: a.resume, on_done: Some(&report) })?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     let summary = Summary::from_outcomes(&outcomes);
-    let name = match shard {
-        Some((k, n)) => format!("summary_shard_{k}_of_{n}.csv"),
-        None => "summary.csv".into(),
-    };
-    let summary_path = study.output_root.join(&name);
+    let tag = shard_tag(shard);
+    let summary_path = study.output_root.join(format!("summary{tag}.csv"));
     sinew_io::write_atomic(&summary_path, summary.to_csv().as_bytes())?;
     sinew_pipeline::summary_parquet::write_parquet(&summary, &summary_path.with_extension("parquet"))?;
+    if let Some((k, n)) = shard {
+        let study_file = std::fs::canonicalize(&study.file).unwrap_or_else(|_| study.file.clone());
+        sinew_pipeline::summary::ShardInfo { study_file, shard: k, of: n, jobs: jobs.iter().map(|j| j.name.clone()).collect() }.write(&study.output_root)?;
+    }
     let failed: Vec<&JobOutcome> = outcomes.iter().filter(|o| matches!(o.outcome, Outcome::Failed(_))).collect();
-    let report_path = crate::commands::report::write_study_report(&study, &outcomes, &summary)?;
-    println!(
+    let report_path = crate::commands::report::write_study_report(&study, &outcomes, &summary, &tag)?;
+    for f in &failed {
+        if let Outcome::Failed(e) = &f.outcome {
+            println!("  FAILED {}: {e}", f.job.name);
+        }
+    }
+    let line = format!(
         "{} job(s) ok, {} failed in {:.2} s; summary {}; report {}",
         outcomes.len() - failed.len(),
         failed.len(),
@@ -101,12 +113,19 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         summary_path.display(),
         report_path.display()
     );
-    for f in &failed {
-        if let Outcome::Failed(e) = &f.outcome {
-            println!("  {}: {e}", f.job.name);
-        }
+    if failed.is_empty() {
+        println!("{line}");
+        Ok(())
+    } else {
+        println!("{line}; exit code {}: {} of {} job(s) FAILED", super::exit::JOBS_FAILED, failed.len(), outcomes.len());
+        Err(super::Failure { code: super::exit::JOBS_FAILED, message: format!("{} of {} job(s) failed", failed.len(), outcomes.len()), printed: true }.into())
     }
-    Ok(())
+}
+
+/// `_shard_K_of_N` for shard runs, "" otherwise: the suffix of every
+/// study-level file a shard writes.
+pub fn shard_tag(shard: Option<(usize, usize)>) -> String {
+    shard.map(|(k, n)| format!("_shard_{k}_of_{n}")).unwrap_or_default()
 }
 
 fn payloads(job: &Job) -> Vec<Payload> {
@@ -146,7 +165,7 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
     let coords: StorageTable = if job.stages.contains(&Stage::Ik) && job.markers.is_some() {
         let t = Instant::now();
         let mp = job.markers.as_ref().expect("checked");
-        let mut markers = sinew_io::markers::read_any(mp)?;
+        let mut markers = sinew_io::markers::read_any_with(mp, &sinew_io::trc::TrcOptions { allow_ragged: job.allow_ragged_trc })?;
         let mut rec = StageRecord { stage: "ik".into(), ..Default::default() };
         rec.warnings.extend(markers.warnings.iter().cloned());
         if job.fill_gaps_frames > 0 {
@@ -164,6 +183,7 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         let range = sinew_ik::frame_range(&markers.times_s, t0, t1).with_context(|| mp.display().to_string())?;
         let r = sinew_ik::solve_trial(&base, &problem, &markers.times_s, &markers.positions_m, range, false)?;
         let table = super::ik::coordinates_table(&base, &r);
+        sinew_pipeline::finite::check_table("IK", &table).map_err(anyhow::Error::msg)?;
         sinew_io::storage::write(&out.join(format!("{stem}_ik.mot")), &table)?;
         sinew_io::storage::write(&out.join(format!("{stem}_ik_marker_errors.sto")), &super::ik::errors_table(&r))?;
         let n = r.reports.len();
@@ -201,12 +221,14 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         let est = if job.estimate_loaded_grf && !pl.is_empty() { Some(LoadedGrfEstimate::new(&loaded_model, &pl)?) } else { None };
         let opts = sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, ..Default::default() };
         let r = sinew_id::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;
-        sinew_io::storage::write(&out.join(format!("{stem}_id.sto")), &r.to_storage())?;
+        let tau = r.to_storage();
+        sinew_pipeline::finite::check_table("ID", &tau).map_err(anyhow::Error::msg)?;
+        sinew_io::storage::write(&out.join(format!("{stem}_id.sto")), &tau)?;
         let mut rec = StageRecord { stage: "id".into(), frames: r.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
         rec.warnings.extend(r.warnings.iter().cloned());
         rec.warnings.extend(r.notes.iter().cloned());
         for (j, l) in r.labels.iter().enumerate() {
-            let peak = r.tau.iter().map(|row| row[j].abs()).fold(0.0, f64::max);
+            let peak = sinew_pipeline::finite::peak_abs(r.tau.iter().map(|row| row[j]));
             result.summary.insert(format!("id_peak_abs_{l}"), peak);
         }
         result.stages.push(rec);
@@ -228,6 +250,8 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
             ..Default::default()
         };
         let r = sinew_so::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;
+        sinew_pipeline::finite::check_table("SO activations", &r.activation_table()).map_err(anyhow::Error::msg)?;
+        sinew_pipeline::finite::check_table("SO forces", &r.force_table()).map_err(anyhow::Error::msg)?;
         super::so::write_outputs(&r, out, stem)?;
         let mut rec = StageRecord { stage: "so".into(), frames: r.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
         rec.warnings.extend(r.notes.iter().cloned());

@@ -41,6 +41,7 @@ pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
             include_passive: false,
             volume_weighted: false,
             moment_matching: None,
+            skip_check: false,
         }),
         other => bail!(
             "{}: <{other}> is not a tool `sinew run-tool` can run (supported: {})",

@@ -57,12 +57,21 @@ pub struct SoArgs {
     /// Name prefix of the output files (default: the setup's name, else the coordinates file stem).
     #[arg(long)]
     pub name: Option<String>,
+    /// Run even when the input checks (degrees vs radians, ground reactions
+    /// vs body weight, COP units, GRF time range) find errors.
+    #[arg(long)]
+    pub skip_check: bool,
 }
 
 pub fn run(a: SoArgs) -> anyhow::Result<()> {
     let (loaded, name, out_dir) = if let Some(s) = &a.setup {
         let setup = sinew_io::so_setup::read(s)?;
         let mut l = sinew_so::setup::load(&setup, a.deprecated_thelen)?;
+        if let Some(c) = &setup.coordinates_file {
+            let tool_dir = setup.path.parent().unwrap_or(std::path::Path::new("."));
+            let t = (setup.time_range_s[0].is_finite() || setup.time_range_s[1].is_finite()).then_some(setup.time_range_s);
+            super::study::check_stage_inputs(&l.model, c, setup.external_loads_file.as_deref().map(|p| (p, tool_dir)), a.time.as_ref().map(|t| [t[0], t[1]]).or(t), a.skip_check)?;
+        }
         if let Some(t) = &a.time {
             l.options.prep.time_range_s = [t[0], t[1]];
         }
@@ -71,6 +80,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         let mp = a.model.as_ref().context("give --setup, or --model and --coordinates")?;
         let cp = a.coordinates.as_ref().context("--coordinates is required with --model")?;
         let model = sinew_io::osim::load(mp)?;
+        super::study::check_stage_inputs(&model, cp, a.external_loads.as_deref().map(|p| (p, p.parent().unwrap_or(std::path::Path::new(".")))), a.time.as_ref().map(|t| [t[0], t[1]]), a.skip_check)?;
         let coordinates = sinew_io::storage::read(cp)?;
         let mut extra = Vec::new();
         for f in &a.actuators {
@@ -101,7 +111,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         println!("auto reserves: {} CoordinateActuator(s), optimal force {f}", r.len());
         loaded.options.extra_forces.extend(r);
     }
-    loaded.options.threads = a.threads;
+    loaded.options.threads = a.threads.map(|n| n.clamp(1, sinew_pipeline::batch::MAX_THREADS));
     loaded.options.include_passive_fiber_force = a.include_passive;
     loaded.options.volume_weighted = a.volume_weighted;
     loaded.options.qp.moment_matching_weight = a.moment_matching;
@@ -113,6 +123,8 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let r = loaded.run()?;
     let secs = t0.elapsed().as_secs_f64();
+    sinew_pipeline::finite::check_table("SO activations", &r.activation_table()).map_err(anyhow::Error::msg)?;
+    sinew_pipeline::finite::check_table("SO forces", &r.force_table()).map_err(anyhow::Error::msg)?;
     write_outputs(&r, &out_dir, &name)?;
     eprintln!(
         "static optimisation: {} frames, {} actuators in {:.3} s ({:.0} frames/s); wrote {}/{name}_StaticOptimization_{{activation,force}}.sto",

@@ -10,10 +10,15 @@ use crate::IoError;
 /// gaps). The extension is compared case-insensitively; any other extension
 /// is read as `.trc`, as before this helper existed.
 pub fn read_any(path: &Path) -> Result<MarkerTable, IoError> {
+    read_any_with(path, &crate::trc::TrcOptions::default())
+}
+
+/// [`read_any`] with the options of the `.trc` reader.
+pub fn read_any_with(path: &Path, trc: &crate::trc::TrcOptions) -> Result<MarkerTable, IoError> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
         Some("c3d") => read_c3d(path),
-        _ => crate::trc::read(path),
+        _ => crate::trc::read_with(path, trc),
     }
 }
 

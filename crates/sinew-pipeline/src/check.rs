@@ -295,9 +295,17 @@ pub fn check_filter(cutoff_hz: f64, rate_hz: f64, file: &Path) -> Vec<Finding> {
     }
 }
 
-/// Mean total vertical ground force against body weight. The vertical axis is
-/// the one gravity points along; force columns are those whose label ends in
+/// Ground reactions against body weight. The vertical axis is the one
+/// gravity points along; force columns are those whose label ends in
 /// `force_v<axis>` (OpenSim's `ground_force_vy`, `1_ground_force_vy`, …).
+///
+/// * The peak total vertical ground force beyond 10× body weight or below
+///   0.2× (with ground-force columns, i.e. labels containing `ground`) is an
+///   error: forces in the wrong unit (×10, ×0.1, N vs kN) or the wrong
+///   model, and ID on them is meaningless (walking peaks near 1.2×, running
+///   3×, landing from a jump 5×).
+/// * A mean over the trial outside 0.5–2× is a warning (plates missed part
+///   of the trial, or the model mass is off).
 pub fn check_grf_weight(model: &Model, grf: &StorageTable, file: &Path) -> Vec<Finding> {
     let g = model.gravity;
     let axis = (0..3).max_by(|a, b| g[*a].abs().partial_cmp(&g[*b].abs()).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(1);
@@ -310,13 +318,86 @@ pub fn check_grf_weight(model: &Model, grf: &StorageTable, file: &Path) -> Vec<F
     if weight <= 0.0 || grf.n_rows() == 0 {
         return vec![];
     }
-    let mean: f64 = grf.data.iter().map(|r| cols.iter().map(|&j| r[j]).filter(|v| v.is_finite()).sum::<f64>()).sum::<f64>() / grf.n_rows() as f64;
+    let totals: Vec<f64> = grf.data.iter().map(|r| cols.iter().map(|&j| r[j]).filter(|v| v.is_finite()).sum::<f64>()).collect();
+    let mean: f64 = totals.iter().sum::<f64>() / grf.n_rows() as f64;
+    let peak = totals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let ground = cols.iter().all(|&j| grf.labels[j].contains("ground"));
     let ratio = mean.abs() / weight;
+    let peak_ratio = peak / weight;
+    if ground && !(0.2..=10.0).contains(&peak_ratio) {
+        let hint = if peak_ratio > 10.0 { "too large: forces in the wrong unit (×10, N·10, or kN read as N?) or a model far too light" } else { "too small: forces in the wrong unit (×0.1, kN?), plates not loaded, or a model far too heavy" };
+        return vec![finding(
+            Severity::Error,
+            file,
+            format!("peak total vertical ground force {peak:.0} N is {peak_ratio:.2}× the model's weight {weight:.0} N (mean {mean:.0} N, {ratio:.2}×): {hint}; ID on these forces would be meaningless"),
+        )];
+    }
     if !(0.5..=2.0).contains(&ratio) {
         vec![finding(
             Severity::Warning,
             file,
-            format!("mean total vertical ground force {mean:.0} N is {ratio:.2}× the model's weight {weight:.0} N: check force units (N vs kN), plate assignment, or the model mass"),
+            format!("mean total vertical ground force {mean:.0} N is {ratio:.2}× the model's weight {weight:.0} N (peak {peak_ratio:.2}×): check force units (N vs kN), plate assignment, or the model mass"),
+        )]
+    } else {
+        vec![]
+    }
+}
+
+/// Centre-of-pressure columns (`…force_p{x,y,z}`, or the point identifiers
+/// of an ExternalLoads file) in millimetres: values beyond 20 m cannot be a
+/// point on a lab's floor.
+pub fn check_cop_units(grf: &StorageTable, point_prefixes: &[String], file: &Path) -> Vec<Finding> {
+    const MAX_M: f64 = 20.0;
+    let is_point = |l: &str| {
+        if point_prefixes.is_empty() {
+            ["force_px", "force_py", "force_pz"].iter().any(|s| l.ends_with(s))
+        } else {
+            point_prefixes.iter().any(|p| !p.is_empty() && l.starts_with(p.as_str()))
+        }
+    };
+    let cols: Vec<usize> = grf.labels.iter().enumerate().filter(|(_, l)| is_point(l)).map(|(j, _)| j).collect();
+    let max = cols.iter().flat_map(|&j| grf.data.iter().map(move |r| r[j].abs())).filter(|v| v.is_finite()).fold(0.0f64, f64::max);
+    if max > MAX_M {
+        let names: Vec<&str> = cols.iter().map(|&j| grf.labels[j].as_str()).collect();
+        vec![finding(
+            Severity::Error,
+            file,
+            format!("centre-of-pressure columns ({}) reach {max:.1}: beyond {MAX_M} m, so they look like millimetres; OpenSim expects metres (divide by 1000)", names.join(", ")),
+        )]
+    } else {
+        vec![]
+    }
+}
+
+/// The ground reactions must cover the analysed time: the requested range
+/// (within the motion), or the whole motion. `motion`: (file, t0, t1).
+/// Outside its data a ground reaction is extrapolated, and ID there is
+/// meaningless. One GRF sample period of slack.
+pub fn check_grf_covers(grf_file: &Path, grf: &StorageTable, motion: (&Path, f64, f64), requested: Option<[f64; 2]>) -> Vec<Finding> {
+    let (Some(&g0), Some(&g1)) = (grf.time_s.first(), grf.time_s.last()) else { return vec![] };
+    let (mfile, m0, m1) = motion;
+    let (a, b) = match requested {
+        Some([t0, t1]) => (t0.max(m0), t1.min(m1)),
+        None => (m0, m1),
+    };
+    let dt = if grf.time_s.len() > 1 { (g1 - g0) / (grf.time_s.len() - 1) as f64 } else { 0.0 };
+    let tol = dt + 1e-9;
+    if a < g0 - tol || b > g1 + tol {
+        let mut parts = Vec::new();
+        if a < g0 - tol {
+            parts.push(format!("[{a:.3}, {:.3}] s", g0.min(b)));
+        }
+        if b > g1 + tol {
+            parts.push(format!("[{:.3}, {b:.3}] s", g1.max(a)));
+        }
+        vec![finding(
+            Severity::Error,
+            grf_file,
+            format!(
+                "the ground reactions cover [{g0:.3}, {g1:.3}] s but the motion ({}) is analysed over [{a:.3}, {b:.3}] s: {} without ground reaction data (ID would use extrapolated forces); check the time columns or set time = [t0, t1] inside the GRF range",
+                mfile.display(),
+                parts.join(" and ")
+            ),
         )]
     } else {
         vec![]

@@ -4,6 +4,7 @@
 
 pub mod batch;
 pub mod check;
+pub mod finite;
 pub mod gaps;
 pub mod lock;
 pub mod manifest;

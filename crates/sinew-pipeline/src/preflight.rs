@@ -3,7 +3,7 @@
 //! itself a finding (an error naming the file), so one call reports every
 //! problem of a study at once.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::check::*;
 use crate::study::{Job, Stage};
@@ -21,11 +21,18 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     };
     let mut ranges = Vec::new();
     let mut marker_rate = None;
+    // The time span of the motion the stages run on: the markers with IK,
+    // else the coordinates.
+    let mut motion_range: Option<(PathBuf, f64, f64)> = None;
+    let trc_options = sinew_io::trc::TrcOptions { allow_ragged: job.allow_ragged_trc };
     if let Some(p) = &job.markers {
-        match sinew_io::markers::read_any(p) {
+        match sinew_io::markers::read_any_with(p, &trc_options) {
             Ok(t) => {
                 if let (Some(a), Some(b)) = (t.times_s.first(), t.times_s.last()) {
                     ranges.push((p.clone(), *a, *b));
+                    if job.stages.contains(&Stage::Ik) {
+                        motion_range = Some((p.clone(), *a, *b));
+                    }
                 }
                 marker_rate = Some(t.header.data_rate_hz);
                 if let Some(m) = &model {
@@ -40,6 +47,9 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             Ok(t) => {
                 if let (Some(a), Some(b)) = (t.time_s.first(), t.time_s.last()) {
                     ranges.push((p.clone(), *a, *b));
+                    if motion_range.is_none() {
+                        motion_range = Some((p.clone(), *a, *b));
+                    }
                 }
                 if marker_rate.is_none() && t.time_s.len() > 1 {
                     marker_rate = Some((t.time_s.len() - 1) as f64 / (t.time_s[t.time_s.len() - 1] - t.time_s[0]));
@@ -51,7 +61,39 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             Err(e) => out.push(err(p, format!("cannot read the coordinates: {e}"))),
         }
     }
-    if let Some(p) = &job.grf {
+    // Ground reactions: the study's `grf` file wins over the ExternalLoads
+    // file's own <datafile> (as in `sinew run`); without `grf` the
+    // <datafile> is read and checked.
+    let spec = match &job.external_loads {
+        Some(p) => match sinew_io::external_loads::read(p) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                out.push(err(p, format!("cannot read the external loads: {e}")));
+                None
+            }
+        },
+        None => None,
+    };
+    let grf_file: Option<PathBuf> = match (&job.grf, &spec) {
+        (Some(g), Some(s)) => {
+            if let Some(d) = s.datafile_path(job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
+                if !same_path(&d, g) {
+                    out.push(Finding { severity: Severity::Info, file: g.clone(), message: format!("grf = {} is used; the ExternalLoads file's <datafile> {} is ignored (the study's grf wins)", g.display(), d.display()) });
+                }
+            }
+            Some(g.clone())
+        }
+        (Some(g), None) => Some(g.clone()),
+        (None, Some(s)) => match s.datafile_path(job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
+            Some(d) => Some(d),
+            None => {
+                out.push(err(&s.path, "the ExternalLoads file names no <datafile> and the trial gives no grf file".into()));
+                None
+            }
+        },
+        (None, None) => None,
+    };
+    if let Some(p) = &grf_file {
         match sinew_io::storage::read(p) {
             Ok(t) => {
                 if let (Some(a), Some(b)) = (t.time_s.first(), t.time_s.last()) {
@@ -59,6 +101,11 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
                 }
                 if let Some(m) = &model {
                     out.extend(check_grf_weight(m, &t, p));
+                }
+                let points: Vec<String> = spec.iter().flat_map(|s| s.forces.iter().filter_map(|f| f.point_identifier.clone())).collect();
+                out.extend(check_cop_units(&t, &points, p));
+                if let Some(&(ref mf, m0, m1)) = motion_range.as_ref() {
+                    out.extend(check_grf_covers(p, &t, (mf.as_path(), m0, m1), job.time));
                 }
             }
             Err(e) => out.push(err(p, format!("cannot read the ground reactions: {e}"))),
@@ -69,11 +116,6 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             file: job.markers.clone().or(job.coordinates.clone()).unwrap_or_default(),
             message: "no ground reaction file: ID and SO run without external loads (for a model with a free-floating base, its residuals then carry the body weight)".into(),
         });
-    }
-    if let Some(p) = &job.external_loads {
-        if !p.exists() {
-            out.push(err(p, "the external loads file does not exist".into()));
-        }
     }
     for p in [&job.model.ik_tasks, &job.model.actuators].into_iter().flatten() {
         if !p.exists() {
@@ -93,6 +135,54 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     if let (Some(rate), true) = (marker_rate, job.lowpass_hz > 0.0) {
         let f = job.markers.clone().or(job.coordinates.clone()).unwrap_or_default();
         out.extend(check_filter(job.lowpass_hz, rate, &f));
+    }
+    out.sort_by(|a, b| b.severity.cmp(&a.severity));
+    out
+}
+
+fn same_path(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// The checks of a single-stage command (`sinew id`, `sinew so`) on the
+/// files it was given: degrees vs radians of the coordinates, and the
+/// ground reactions against body weight, in metres and covering the motion.
+/// `external_loads`: the ExternalLoads file and the folder its datafile
+/// resolves against.
+pub fn check_stage_inputs(model: &sinew_model::Model, coordinates: &Path, external_loads: Option<(&Path, &Path)>, time: Option<[f64; 2]>) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let err = |file: &Path, msg: String| Finding { severity: Severity::Error, file: file.to_path_buf(), message: msg };
+    let mut motion = None;
+    match sinew_io::storage::read(coordinates) {
+        Ok(t) => {
+            out.extend(check_coordinate_units(model, &t, coordinates));
+            if let (Some(a), Some(b)) = (t.time_s.first(), t.time_s.last()) {
+                motion = Some((*a, *b));
+            }
+        }
+        Err(e) => out.push(err(coordinates, format!("cannot read the coordinates: {e}"))),
+    }
+    if let Some((el, tool_dir)) = external_loads {
+        match sinew_io::external_loads::read(el) {
+            Ok(spec) => match spec.datafile_path(tool_dir) {
+                Some(d) => match sinew_io::storage::read(&d) {
+                    Ok(t) => {
+                        out.extend(check_grf_weight(model, &t, &d));
+                        let points: Vec<String> = spec.forces.iter().filter_map(|f| f.point_identifier.clone()).collect();
+                        out.extend(check_cop_units(&t, &points, &d));
+                        if let Some((a, b)) = motion {
+                            out.extend(check_grf_covers(&d, &t, (coordinates, a, b), time.filter(|r| r[0].is_finite() || r[1].is_finite())));
+                        }
+                    }
+                    Err(e) => out.push(err(&d, format!("cannot read the ground reactions: {e}"))),
+                },
+                None => out.push(err(el, "the ExternalLoads file names no <datafile>".into())),
+            },
+            Err(e) => out.push(err(el, format!("cannot read the external loads: {e}"))),
+        }
     }
     out.sort_by(|a, b| b.severity.cmp(&a.severity));
     out

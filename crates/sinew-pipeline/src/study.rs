@@ -215,6 +215,11 @@ pub struct Defaults {
     /// Fill marker gaps up to this many frames before IK (0 = never).
     #[serde(default)]
     pub fill_gaps_frames: usize,
+    /// Read `.trc` files with short rows, fewer rows than `NumFrames` or a
+    /// `NumMarkers` that disagrees with the names (as warnings; by default
+    /// these are errors: the marks of a truncated file).
+    #[serde(default)]
+    pub allow_ragged_trc: bool,
 }
 
 fn default_stages() -> Vec<Stage> {
@@ -223,7 +228,7 @@ fn default_stages() -> Vec<Stage> {
 
 impl Default for Defaults {
     fn default() -> Self {
-        Self { stages: default_stages(), lowpass_hz: 0.0, time: None, fill_gaps_frames: 0 }
+        Self { stages: default_stages(), lowpass_hz: 0.0, time: None, fill_gaps_frames: 0, allow_ragged_trc: false }
     }
 }
 
@@ -270,6 +275,8 @@ pub struct Job {
     pub lowpass_hz: f64,
     pub time: Option<[f64; 2]>,
     pub fill_gaps_frames: usize,
+    /// See [`Defaults::allow_ragged_trc`].
+    pub allow_ragged_trc: bool,
     pub muscle_groups: BTreeMap<String, Vec<String>>,
     /// Settings of the `mechanism` stage (defaults when the study has no
     /// `[mechanism]` table).
@@ -367,6 +374,7 @@ impl Study {
                     lowpass_hz: spec.defaults.lowpass_hz,
                     time: t.time.or(spec.defaults.time),
                     fill_gaps_frames: spec.defaults.fill_gaps_frames,
+                    allow_ragged_trc: spec.defaults.allow_ragged_trc,
                     muscle_groups: spec.muscle_groups.clone(),
                     mechanism: spec.mechanism.clone().unwrap_or_default(),
                 });

@@ -150,3 +150,87 @@ mod tests {
         assert_eq!(m.rows[1][6], "50");
     }
 }
+
+/// What a shard run records beside its summary (`shard_K_of_N.json`), so
+/// `sinew merge` can check the set is complete and rebuild the study-level
+/// report from the study file.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ShardInfo {
+    /// The study file, absolute.
+    pub study_file: std::path::PathBuf,
+    pub shard: usize,
+    pub of: usize,
+    /// The jobs of this shard, in study order.
+    pub jobs: Vec<String>,
+}
+
+impl ShardInfo {
+    pub fn file_name(k: usize, n: usize) -> String {
+        format!("shard_{k}_of_{n}.json")
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<(), PipelineError> {
+        let p = dir.join(Self::file_name(self.shard, self.of));
+        let text = serde_json::to_string_pretty(self).map_err(|e| PipelineError::Output { file: p.clone(), msg: e.to_string() })?;
+        sinew_io::write_atomic(&p, text.as_bytes()).map_err(|e| PipelineError::Output { file: p, msg: e.to_string() })
+    }
+
+    pub fn read(path: &Path) -> Result<Self, PipelineError> {
+        let text = std::fs::read_to_string(path).map_err(|e| PipelineError::Input { file: path.to_path_buf(), msg: format!("cannot read: {e}") })?;
+        serde_json::from_str(&text).map_err(|e| PipelineError::Input { file: path.to_path_buf(), msg: format!("not a shard record: {e}") })
+    }
+}
+
+/// `summary_shard_K_of_N.csv` → (K, N).
+pub fn shard_of_file_name(path: &Path) -> Option<(usize, usize)> {
+    let name = path.file_name()?.to_str()?;
+    let rest = name.strip_prefix("summary_shard_")?.strip_suffix(".csv")?;
+    let (k, n) = rest.split_once("_of_")?;
+    crate::study::parse_shard(&format!("{k}/{n}"))
+}
+
+/// Check that `files` are the shard summaries of one complete set (every
+/// K of one N exactly once). Returns N. An incomplete set is an error
+/// naming the missing shards.
+pub fn check_shard_set(files: &[std::path::PathBuf]) -> Result<usize, PipelineError> {
+    let first = files.first().ok_or_else(|| PipelineError::Input { file: ".".into(), msg: "no shard summaries given".into() })?;
+    let mut n_all = None;
+    let mut seen = BTreeSet::new();
+    for f in files {
+        let (k, n) = shard_of_file_name(f).ok_or_else(|| PipelineError::Input { file: f.clone(), msg: "not a shard summary: expected a file named summary_shard_K_of_N.csv (as `sinew run --shard K/N` writes)".into() })?;
+        match n_all {
+            None => n_all = Some(n),
+            Some(m) if m != n => return Err(PipelineError::Input { file: f.clone(), msg: format!("shard {k} of {n} mixed with shards of {m}: give the summaries of one sharded run") }),
+            _ => {}
+        }
+        if !seen.insert(k) {
+            return Err(PipelineError::Input { file: f.clone(), msg: format!("shard {k} of {n} is given twice") });
+        }
+    }
+    let n = n_all.unwrap_or(1);
+    let missing: Vec<String> = (1..=n).filter(|k| !seen.contains(k)).map(|k| k.to_string()).collect();
+    if !missing.is_empty() {
+        return Err(PipelineError::Input {
+            file: first.parent().unwrap_or(Path::new(".")).to_path_buf(),
+            msg: format!("incomplete set of shards: shard(s) {} of {n} missing ({} of {n} given); run them, or merge only a complete set", missing.join(", "), seen.len()),
+        });
+    }
+    Ok(n)
+}
+
+#[cfg(test)]
+mod shard_tests {
+    use super::*;
+
+    #[test]
+    fn incomplete_shard_sets_are_refused_naming_the_missing_shards() {
+        let f = |k: usize| std::path::PathBuf::from(format!("out/summary_shard_{k}_of_4.csv"));
+        assert_eq!(check_shard_set(&[f(1), f(2), f(3), f(4)]).unwrap(), 4);
+        let e = check_shard_set(&[f(1), f(3)]).unwrap_err().to_string();
+        assert!(e.contains("shard(s) 2, 4 of 4 missing"), "{e}");
+        assert!(check_shard_set(&[f(1), f(1), f(2), f(3), f(4)]).unwrap_err().to_string().contains("twice"));
+        assert!(check_shard_set(&[std::path::PathBuf::from("summary.csv")]).is_err());
+        let g = std::path::PathBuf::from("out/summary_shard_1_of_2.csv");
+        assert!(check_shard_set(&[f(1), g]).unwrap_err().to_string().contains("mixed"));
+    }
+}

@@ -72,15 +72,68 @@ impl Figure {
         Self { title: title.into(), panels: Vec::new(), panel_size: (900, 320) }
     }
 
-    /// Write as SVG or PNG, chosen by the extension.
+    /// Write as SVG or PNG, chosen by the extension, whole or not at all:
+    /// drawn into a temporary file beside `path` and renamed over it only
+    /// when complete (a full disk leaves the old file, or none, never a
+    /// truncated picture). An existing `path` that is not a regular file
+    /// (a device, FIFO or directory) is refused; a symlink's target is written.
     pub fn write(&self, path: &Path) -> Result<(), PlotError> {
         register_font();
         let (w, h) = (self.panel_size.0, self.panel_size.1 * self.panels.len().max(1) as u32 + 50);
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-            Some("svg") => self.draw(SVGBackend::new(path, (w, h)).into_drawing_area(), path),
-            Some("png") => self.draw(BitMapBackend::new(path, (w, h)).into_drawing_area(), path),
-            _ => Err(PlotError::Format { path: path.to_path_buf() }),
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("svg" | "png")) {
+            return Err(PlotError::Format { path: path.to_path_buf() });
         }
+        let io = |e: std::io::Error| PlotError::Draw { path: path.to_path_buf(), msg: e.to_string() };
+        let mut target = path.to_path_buf();
+        for _ in 0..40 {
+            match std::fs::symlink_metadata(&target) {
+                Ok(m) if m.file_type().is_symlink() => {
+                    let t = std::fs::read_link(&target).map_err(io)?;
+                    target = if t.is_absolute() { t } else { target.parent().unwrap_or(Path::new("")).join(t) };
+                }
+                Ok(m) if !m.is_file() => return Err(PlotError::Draw { path: path.to_path_buf(), msg: "exists and is not a regular file (a device, FIFO or directory): refusing to replace it".into() }),
+                _ => break,
+            }
+        }
+        let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = dir.join(format!(".{name}.tmp{}-{n}.{}", std::process::id(), ext.as_deref().unwrap_or("svg")));
+        // Drawn in memory, then written with every write error checked
+        // (plotters' own file targets flush on drop and lose such errors).
+        let bytes = match ext.as_deref() {
+            Some("svg") => {
+                let mut svg = String::new();
+                self.draw(SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(), path)?;
+                svg.into_bytes()
+            }
+            _ => {
+                let mut rgb = vec![0u8; (w * h * 3) as usize];
+                self.draw(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(), path)?;
+                let mut png_bytes = Vec::new();
+                let mut enc = png::Encoder::new(&mut png_bytes, w, h);
+                enc.set_color(png::ColorType::Rgb);
+                enc.set_depth(png::BitDepth::Eight);
+                let e = |x: png::EncodingError| PlotError::Draw { path: path.to_path_buf(), msg: x.to_string() };
+                let mut wr = enc.write_header().map_err(e)?;
+                wr.write_image_data(&rgb).map_err(e)?;
+                wr.finish().map_err(e)?;
+                png_bytes
+            }
+        };
+        let result = (|| -> Result<(), PlotError> {
+            use std::io::Write;
+            let mut f = std::fs::File::create_new(&tmp).map_err(io)?;
+            f.write_all(&bytes).map_err(io)?;
+            f.sync_all().map_err(io)?;
+            std::fs::rename(&tmp, &target).map_err(io)
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result
     }
 
     /// Write `<stem>.svg` and `<stem>.png`.
