@@ -18,9 +18,10 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-fn sinew(args: &[&str]) -> (bool, String) {
+/// (exit code, stdout + stderr).
+fn sinew(args: &[&str]) -> (i32, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_sinew")).args(args).env("CI", "1").output().unwrap();
-    (o.status.success(), format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)))
+    (o.status.code().unwrap_or(-1), format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)))
 }
 
 /// A study with a good arm26 trial, a corrupt TRC and a gait trial whose
@@ -87,21 +88,21 @@ fn files(dir: &Path) -> Vec<String> {
 fn bad_trials_are_isolated_and_good_results_match_a_single_run() {
     let dir = scratch("iso");
     let study = make_study(&dir, &["good", "corrupt", "late"]);
-    let (ok, out) = sinew(&["run", study.to_str().unwrap(), "--threads", "2"]);
-    assert!(ok, "{out}");
+    let (code, out) = sinew(&["run", study.to_str().unwrap(), "--threads", "2"]);
+    assert_eq!(code, 3, "failed jobs give exit code 3: {out}");
     assert!(out.contains("1 job(s) ok, 2 failed"), "{out}");
     assert!(out.contains("corrupt.trc:21: column 2 (Time)"), "corrupt trial reason: {out}");
     assert!(out.contains("do not overlap in time"), "time-range reason: {out}");
     let root_out = dir.join("out/s");
-    assert_eq!(files(&root_out), ["good", "report.html", "summary.csv", "summary.parquet"], "nothing of the failed jobs is left");
+    assert_eq!(files(&root_out), [".sinew.lock", "good", "report.html", "summary.csv", "summary.parquet"], "nothing of the failed jobs is left");
     let summary = std::fs::read_to_string(root_out.join("summary.csv")).unwrap();
     assert!(summary.lines().any(|l| l.starts_with("corrupt,") && l.contains("failed")), "{summary}");
 
     // The good trial alone gives byte-identical result files.
     let alone = scratch("alone");
     let study2 = make_study(&alone, &["good"]);
-    let (ok, out2) = sinew(&["run", study2.to_str().unwrap(), "--threads", "1"]);
-    assert!(ok, "{out2}");
+    let (code, out2) = sinew(&["run", study2.to_str().unwrap(), "--threads", "1"]);
+    assert_eq!(code, 0, "{out2}");
     for f in ["good_ik.mot", "good_id.sto", "good_StaticOptimization_activation.sto", "good_StaticOptimization_force.sto"] {
         let a = std::fs::read(root_out.join("good").join(f)).unwrap();
         let b = std::fs::read(alone.join("out/s/good").join(f)).unwrap();
@@ -124,15 +125,15 @@ fn shards_and_merge() {
     let dir = scratch("shard");
     let study = make_study(&dir, &["good", "corrupt", "late"]);
     for k in 1..=2 {
-        let (ok, out) = sinew(&["run", study.to_str().unwrap(), "--shard", &format!("{k}/2"), "--skip-check"]);
-        assert!(ok, "{out}");
+        let (code, out) = sinew(&["run", study.to_str().unwrap(), "--shard", &format!("{k}/2"), "--skip-check"]);
+        assert!(code == 0 || code == 3, "{out}");
     }
     let base = dir.join("out/s");
     let a = base.join("summary_shard_1_of_2.csv");
     let b = base.join("summary_shard_2_of_2.csv");
     let merged = base.join("summary.csv");
-    let (ok, out) = sinew(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
-    assert!(ok, "{out}");
+    let (code, out) = sinew(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", merged.to_str().unwrap()]);
+    assert_eq!(code, 3, "the merged study has failed jobs: {out}");
     assert!(out.contains("3 jobs (2 failed)"), "{out}");
     let text = std::fs::read_to_string(&merged).unwrap();
     let jobs: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
