@@ -358,3 +358,82 @@ proptest! {
         }
     }
 }
+
+// ------------------------------------------------------ XML depth and C3D
+
+/// Nested elements, some written as `<e/>`, some with text, to `depth`.
+fn nested_xml(depth: usize, empty_leaf: bool, text: &str) -> String {
+    let mut s = String::from("<?xml version=\"1.0\"?>\n");
+    for k in 0..depth {
+        s.push_str(&format!("<e{}>", k % 7));
+    }
+    if empty_leaf {
+        s.push_str("<leaf/>");
+    }
+    s.push_str(text);
+    for k in (0..depth).rev() {
+        s.push_str(&format!("</e{}>", k % 7));
+    }
+    s
+}
+
+fn qualisys() -> &'static [u8] {
+    static BYTES: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    BYTES.get_or_init(|| std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/c3d/Qualisys.c3d")).unwrap())
+}
+
+proptest! {
+    #![proptest_config(config(300))]
+
+    /// Any nesting depth: a tree when within the limit, else a `Parse`
+    /// error at a line of the file, never a stack overflow (run on a 2 MiB
+    /// stack, a worker's default).
+    #[test]
+    fn xml_depth_is_limited(depth in 1usize..3000, empty_leaf in any::<bool>(), text in "[a-z0-9 ]{0,8}") {
+        let doc = nested_xml(depth, empty_leaf, &text);
+        let r = std::thread::Builder::new().stack_size(2 << 20).spawn(move || {
+            sinew_io::xml::parse_document(&doc, Path::new("d.xml")).map(|_| ()).map_err(|e| e.to_string())
+        }).unwrap().join().expect("no panic, no overflow");
+        let deepest = depth + usize::from(empty_leaf);
+        if deepest <= sinew_io::xml::MAX_DEPTH {
+            prop_assert!(r.is_ok(), "depth {deepest}: {r:?}");
+        } else {
+            let e = r.unwrap_err();
+            prop_assert!(e.starts_with("d.xml:2:") && e.contains("nested"), "{e}");
+        }
+    }
+
+    /// Any values in the header words that size a C3D file (parameter and
+    /// data pointers, point and analog counts, first and last frame, scale)
+    /// and the processor byte: an error or a table, never a panic (not even
+    /// a caught one) and never an allocation beyond the file's size.
+    #[test]
+    fn c3d_header_words_never_panic(
+        edits in prop::collection::vec((prop::sample::select(vec![0usize, 2, 4, 6, 8, 12, 14, 16, 18, 20, 22, 1024 + 3]), any::<u16>()), 1..6),
+        cut in prop::option::of(0usize..1_300_000),
+    ) {
+        let mut b = qualisys().to_vec();
+        for (at, v) in &edits {
+            if *at == 1024 + 3 {
+                b[*at] = (*v % 256) as u8;
+            } else if *at == 0 {
+                b[0] = (*v % 256) as u8;
+            } else {
+                b[*at..*at + 2].copy_from_slice(&v.to_le_bytes());
+            }
+        }
+        if let Some(c) = cut {
+            b.truncate(c);
+        }
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("sinew-c3d-fuzz");
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join(format!("h{}-{:?}.c3d", std::process::id(), std::thread::current().id()));
+        std::fs::write(&f, &b).unwrap();
+        let before = sinew_io::c3d::panics_caught();
+        let r = sinew_io::c3d::read(&f);
+        prop_assert_eq!(sinew_io::c3d::panics_caught(), before, "the parser panicked on {:?} (cut {:?}): {:?}", edits, cut, r.as_ref().err().map(|e| e.to_string()));
+        if let Err(e) = r {
+            prop_assert!(e.to_string().contains(".c3d"), "{}", e);
+        }
+    }
+}

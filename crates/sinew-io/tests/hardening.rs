@@ -95,6 +95,37 @@ fn deep_xml_file_from_the_corpus_is_refused() {
     assert!(e.contains("deep_nesting.osim:") && e.contains("nested"), "{e}");
 }
 
+#[test]
+fn every_corrupt_corpus_file_is_refused_with_an_error() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corrupt");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let ext = path.extension().map(|x| x.to_string_lossy().into_owned()).unwrap_or_default();
+        if ext == "md" {
+            continue;
+        }
+        let p2 = path.clone();
+        let r: Result<(), String> = on_small_stack(move || {
+            let p = p2.as_path();
+            let e = |x: IoError| x.to_string();
+            match ext.as_str() {
+                "osim" => sinew_io::osim::load(p).map(|_| ()).map_err(e),
+                "trc" => sinew_io::trc::read(p).map(|_| ()).map_err(e),
+                "c3d" => sinew_io::markers::read_any(p).map(|_| ()).map_err(e),
+                "xml" if name.contains("setup_ik") => sinew_io::ik_setup::read(p).map(|_| ()).map_err(e),
+                "xml" => sinew_io::external_loads::read(p).map(|_| ()).map_err(e),
+                other => panic!("no reader for .{other} in the corpus"),
+            }
+        });
+        let msg = r.expect_err(&format!("{} must be refused", path.display()));
+        assert!(msg.contains(path.file_name().unwrap().to_str().unwrap()), "the error names the file: {msg}");
+        n += 1;
+    }
+    assert!(n >= 13, "corpus files checked: {n}");
+}
+
 // ------------------------------------------------------------ reading files
 
 #[test]

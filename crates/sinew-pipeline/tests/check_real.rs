@@ -67,5 +67,29 @@ fn grf_against_body_weight() {
         }
     }
     let f = check_grf_weight(&model, &kn, &p);
-    assert!(f.iter().any(|x| x.message.contains("N vs kN")), "{f:#?}");
+    assert!(f.iter().any(|x| x.severity == Severity::Error && x.message.contains("kN")), "{f:#?}");
+    // Forces ×10 and ×0.1 of the real ones are errors (ID on them is meaningless).
+    for (scale, word) in [(10.0, "too large"), (0.1, "too small")] {
+        let mut g = grf.clone();
+        for r in &mut g.data {
+            for (j, v) in r.iter_mut().enumerate() {
+                if g.labels[j].contains("force_v") {
+                    *v *= scale;
+                }
+            }
+        }
+        let f = check_grf_weight(&model, &g, &p);
+        assert!(f.iter().any(|x| x.severity == Severity::Error && x.message.contains(word)), "×{scale}: {f:#?}");
+    }
+    // Centre of pressure in millimetres.
+    assert!(check_cop_units(&grf, &[], &p).is_empty());
+    let mut mm = grf.clone();
+    for r in &mut mm.data {
+        for (j, v) in r.iter_mut().enumerate() {
+            if grf.labels[j].contains("force_p") {
+                *v *= 1000.0;
+            }
+        }
+    }
+    assert_eq!(check_cop_units(&mm, &[], &p)[0].severity, Severity::Error);
 }
