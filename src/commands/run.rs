@@ -283,6 +283,15 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         let t = Instant::now();
         let opts = mechanism_options(&job.mechanism, prep.clone())?;
         let c = sinew_rehab::compare(&base, &coords, &opts).context("mechanism comparison")?;
+        let series = [("human", &c.human_nm), ("exoskeleton", &c.exoskeleton_nm), ("end-effector", &c.end_effector_nm)];
+        for (what, rows) in series {
+            if let Some((i, _)) = rows.iter().enumerate().find(|(_, r)| r.iter().any(|v| !v.is_finite())) {
+                anyhow::bail!("mechanism: non-finite {what} torque at t = {} s", c.times_s.get(i).copied().unwrap_or(f64::NAN));
+            }
+        }
+        if let Some(i) = c.hand_force_n.iter().position(|f| !f.iter().all(|v| v.is_finite())) {
+            anyhow::bail!("mechanism: non-finite hand force at t = {} s", c.times_s.get(i).copied().unwrap_or(f64::NAN));
+        }
         super::mechanism::write_outputs(&c, out, stem)?;
         let mut rec = StageRecord { stage: "mechanism".into(), frames: c.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
         rec.warnings.extend(c.notes.iter().cloned());

@@ -65,12 +65,13 @@ pub const MAX_THREADS: usize = 256;
 pub const WORKER_STACK_BYTES: usize = 64 << 20;
 
 /// The worker count for a request: `None` = one per core; capped at
-/// [`MAX_THREADS`] and at the number of jobs. Returns the count and, when
-/// the request was lowered, a note saying so.
-pub fn worker_threads(requested: Option<usize>, jobs: usize) -> (usize, Option<String>) {
+/// [`MAX_THREADS`] (not at the number of jobs: a job's own parallel stages,
+/// SO's frames, use the same pool). Returns the count and, when the request
+/// was lowered, a note saying so.
+pub fn worker_threads(requested: Option<usize>, _jobs: usize) -> (usize, Option<String>) {
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let want = requested.unwrap_or(cores).max(1);
-    let n = want.min(MAX_THREADS).min(jobs.max(1));
+    let n = want.min(MAX_THREADS);
     let note = match requested {
         Some(r) if r > MAX_THREADS => Some(format!("--threads {r} is more than the maximum of {MAX_THREADS}; using {n}")),
         _ => None,

@@ -22,20 +22,38 @@ pub struct OutputLock {
 }
 
 fn open(path: &Path) -> Result<File, PipelineError> {
-    OpenOptions::new().create(true).truncate(false).read(true).write(true).open(path).map_err(|e| PipelineError::Output { file: path.to_path_buf(), msg: format!("cannot open the lock file: {e}") })
+    OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .read(true)
+        .write(true)
+        .open(path)
+        .map_err(|e| PipelineError::Output {
+            file: path.to_path_buf(),
+            msg: format!("cannot open the lock file: {e}"),
+        })
 }
 
 fn busy(path: &Path, root: &Path) -> PipelineError {
     PipelineError::Locked {
         file: path.to_path_buf(),
-        msg: format!("another `sinew run` is writing into {} (it holds this lock); wait for it to finish, or give this run another output_dir", root.display()),
+        msg: format!(
+            "another `sinew run` is writing into {} (it holds this lock); wait for it to finish, or give this run another output_dir",
+            root.display()
+        ),
     }
 }
 
 /// Lock `output_root` for a run of the whole study (`shard` None) or of
 /// shard `(k, n)`.
-pub fn lock_output(output_root: &Path, shard: Option<(usize, usize)>) -> Result<OutputLock, PipelineError> {
-    std::fs::create_dir_all(output_root).map_err(|e| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() })?;
+pub fn lock_output(
+    output_root: &Path,
+    shard: Option<(usize, usize)>,
+) -> Result<OutputLock, PipelineError> {
+    std::fs::create_dir_all(output_root).map_err(|e| PipelineError::Output {
+        file: output_root.to_path_buf(),
+        msg: e.to_string(),
+    })?;
     let main = output_root.join(".sinew.lock");
     let f = open(&main)?;
     let r = match shard {
@@ -45,7 +63,12 @@ pub fn lock_output(output_root: &Path, shard: Option<(usize, usize)>) -> Result<
     match r {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => return Err(busy(&main, output_root)),
-        Err(TryLockError::Error(e)) => return Err(PipelineError::Output { file: main, msg: format!("cannot lock: {e}") }),
+        Err(TryLockError::Error(e)) => {
+            return Err(PipelineError::Output {
+                file: main,
+                msg: format!("cannot lock: {e}"),
+            });
+        }
     }
     let mut files = vec![f];
     let mut paths = vec![main];
@@ -55,12 +78,20 @@ pub fn lock_output(output_root: &Path, shard: Option<(usize, usize)>) -> Result<
         match g.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => return Err(busy(&p, output_root)),
-            Err(TryLockError::Error(e)) => return Err(PipelineError::Output { file: p, msg: format!("cannot lock: {e}") }),
+            Err(TryLockError::Error(e)) => {
+                return Err(PipelineError::Output {
+                    file: p,
+                    msg: format!("cannot lock: {e}"),
+                });
+            }
         }
         files.push(g);
         paths.push(p);
     }
-    Ok(OutputLock { _files: files, paths })
+    Ok(OutputLock {
+        _files: files,
+        paths,
+    })
 }
 
 #[cfg(test)]
@@ -73,13 +104,26 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         let a = lock_output(&d, None).unwrap();
         let e = lock_output(&d, None).unwrap_err();
-        assert!(matches!(e, PipelineError::Locked { .. }) && e.to_string().contains("another `sinew run`"), "{e}");
-        assert!(lock_output(&d, Some((1, 2))).is_err(), "a shard waits for a whole run");
+        assert!(
+            matches!(e, PipelineError::Locked { .. })
+                && e.to_string().contains("another `sinew run`"),
+            "{e}"
+        );
+        assert!(
+            lock_output(&d, Some((1, 2))).is_err(),
+            "a shard waits for a whole run"
+        );
         drop(a);
         let s1 = lock_output(&d, Some((1, 2))).unwrap();
         let s2 = lock_output(&d, Some((2, 2))).unwrap();
-        assert!(lock_output(&d, Some((1, 2))).is_err(), "the same shard twice");
-        assert!(lock_output(&d, None).is_err(), "a whole run waits for the shards");
+        assert!(
+            lock_output(&d, Some((1, 2))).is_err(),
+            "the same shard twice"
+        );
+        assert!(
+            lock_output(&d, None).is_err(),
+            "a whole run waits for the shards"
+        );
         drop((s1, s2));
         assert!(lock_output(&d, None).is_ok());
         let _ = std::fs::remove_dir_all(&d);

@@ -39,5 +39,7 @@ pub fn naive_cells(line: &str) -> Vec<String> {
 /// A file of the corrupt-input corpus, `crates/sinew-io/tests/corrupt/`
 /// (see its README.md).
 pub fn corrupt(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corrupt").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/corrupt")
+        .join(name)
 }
