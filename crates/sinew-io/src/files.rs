@@ -174,8 +174,10 @@ pub fn resolve_output(path: &Path) -> Result<PathBuf, IoError> {
 /// (device, FIFO, directory, socket). Returns the real target.
 pub fn check_writable_target(path: &Path) -> Result<PathBuf, IoError> {
     let target = resolve_output(path)?;
-    if let Ok(m) = std::fs::symlink_metadata(&target) {
-        if !m.is_file() {
+    if let Ok(m) = std::fs::symlink_metadata(&target)
+        && !m.is_file()
+    {
+        {
             let via = if target != path {
                 format!(" (the target of the symbolic link, {})", target.display())
             } else {

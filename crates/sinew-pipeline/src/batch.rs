@@ -134,12 +134,12 @@ fn run_one(output_root: &Path, job: &Job, runner: &dyn JobRunner, resume: bool) 
         Err(e) => return JobOutcome { job: job.clone(), dir: output_root.to_path_buf(), outcome: Outcome::Failed(e) },
     };
     let done = |outcome| JobOutcome { job: job.clone(), dir: dir.clone(), outcome };
-    if resume {
-        if let Some(m) = read_manifest(&dir) {
-            if is_current(&m, job) && outputs_intact(&m, &dir) {
-                return done(Outcome::Skipped(Box::new(m)));
-            }
-        }
+    if resume
+        && let Some(m) = read_manifest(&dir)
+        && is_current(&m, job)
+        && outputs_intact(&m, &dir)
+    {
+        return done(Outcome::Skipped(Box::new(m)));
     }
     // Leftovers of this job from a killed run (this job belongs to this
     // process's shard, so no other process owns them).

@@ -184,6 +184,6 @@ pub fn check_stage_inputs(model: &sinew_model::Model, coordinates: &Path, extern
             Err(e) => out.push(err(el, format!("cannot read the external loads: {e}"))),
         }
     }
-    out.sort_by(|a, b| b.severity.cmp(&a.severity));
+    out.sort_by_key(|f| std::cmp::Reverse(f.severity));
     out
 }
