@@ -105,6 +105,19 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         (LoadedSo { model, coordinates, loads, options }, name, a.out_dir.clone().unwrap_or_else(|| PathBuf::from(".")))
     };
     let mut loaded = loaded;
+    // No output may replace an input of the run.
+    let mut inputs: Vec<(&str, &std::path::Path)> = Vec::new();
+    for (what, p) in [("setup file", &a.setup), ("model", &a.model), ("coordinates", &a.coordinates), ("external loads", &a.external_loads)] {
+        if let Some(p) = p {
+            inputs.push((what, p.as_path()));
+        }
+    }
+    for f in &a.actuators {
+        inputs.push(("actuators", f.as_path()));
+    }
+    for kind in ["activation", "force"] {
+        sinew_io::files::check_output_distinct(&out_dir.join(format!("{name}_StaticOptimization_{kind}.sto")), &inputs)?;
+    }
     if let Some(f) = a.auto_reserves {
         let existing: Vec<sinew_model::ForceElement> = loaded.model.forces.iter().chain(&loaded.options.extra_forces).cloned().collect();
         let r = sinew_so::actuators::reserve_actuators(&loaded.model, &existing, f)?;
