@@ -58,6 +58,9 @@ enum Command {
     /// C3D motion-capture files: convert markers and force plates to .trc, GRF .mot and ExternalLoads.
     #[command(subcommand)]
     C3d(commands::c3d::C3dCmd),
+    /// Internal: one job of `sinew run` in its own process (job as JSON on stdin).
+    #[command(hide = true)]
+    JobWorker(commands::run::JobWorkerArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -83,6 +86,7 @@ fn main() -> std::process::ExitCode {
         Command::IdStudy(a) => commands::id_study::run(a),
         Command::Exo(c) => commands::exo::run(c),
         Command::C3d(c) => commands::c3d::run(c),
+        Command::JobWorker(a) => commands::run::job_worker(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

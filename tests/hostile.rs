@@ -264,6 +264,9 @@ fn deep_xml_fails_its_job_not_the_batch() {
             root().join(ARM_TRC).display()
         ),
     );
+    // Both in worker processes (the default) and on threads of one process.
+    let r = sinew(&["run", p(&s), "--skip-check", "--threads", "2", "--in-process"]);
+    assert_eq!(r.code, 3, "{}", r.text);
     let r = sinew(&["run", p(&s), "--skip-check", "--threads", "2"]);
     assert_eq!(r.code, 3, "{}", r.text);
     let out = d.join("out/s");

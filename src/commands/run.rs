@@ -34,6 +34,26 @@ pub struct RunArgs {
     /// Run even when the pre-flight check finds errors (the jobs concerned will fail).
     #[arg(long)]
     pub skip_check: bool,
+    /// Run jobs on threads of this process instead of one worker process per
+    /// job (saves ~25 ms a job; a job that aborts the process then ends the run).
+    #[arg(long)]
+    pub in_process: bool,
+}
+
+#[derive(Args)]
+pub struct JobWorkerArgs {
+    /// The job's private output folder.
+    pub out_dir: PathBuf,
+}
+
+/// `sinew job-worker OUT_DIR`: the worker process of one job (see
+/// `sinew_pipeline::batch::ChildCommand`).
+pub fn job_worker(a: JobWorkerArgs) -> anyhow::Result<()> {
+    let runner = |job: &Job, out: &Path| run_job(job, out).map_err(|e| format!("{e:#}"));
+    match sinew_pipeline::batch::serve_child_job(&a.out_dir, &runner) {
+        0 => Ok(()),
+        code => Err(super::Failure { code: code as u8, message: "job failed".into(), printed: true }.into()),
+    }
 }
 
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
@@ -85,7 +105,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         }
     };
     let runner = |job: &Job, out: &Path| run_job(job, out).map_err(|e| format!("{e:#}"));
-    let outcomes = run_jobs(&study.output_root, &jobs, &runner, &BatchOptions { threads: Some(threads), resume: a.resume, on_done: Some(&report) })?;
+    // Each job in its own process (this binary's `job-worker`), so that
+    // nothing a job does can end the run.
+    let isolate = if a.in_process { None } else { Some(sinew_pipeline::batch::ChildCommand { program: std::env::current_exe().context("locating the sinew binary for worker processes")?, args: vec!["job-worker".into()] }) };
+    let outcomes = run_jobs(&study.output_root, &jobs, &runner, &BatchOptions { threads: Some(threads), resume: a.resume, isolate, on_done: Some(&report) })?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -389,5 +412,5 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<()> {
     if !study.exists() {
         anyhow::bail!("studies/demo.toml not found: run `sinew demo` from the root of the Sinew repository");
     }
-    run(RunArgs { study, resume: false, shard: None, threads: a.threads, skip_check: false })
+    run(RunArgs { study, resume: false, shard: None, threads: a.threads, skip_check: false, in_process: false })
 }

@@ -258,7 +258,7 @@ pub struct StudySpec {
 }
 
 /// One unit of work: a trial under one condition, with every path resolved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Job {
     pub name: String,
     pub trial: String,
