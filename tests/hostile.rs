@@ -580,18 +580,6 @@ fn batches_tell_the_truth() {
     assert!(r.text.contains("good ok in"), "{}", r.text);
     let r = sinew(&["run", p(&s), "--resume", "--skip-check"]);
     assert!(r.text.contains("good up to date (resumed)"), "{}", r.text);
-    // One folder, one run: a held lock refuses a second run.
-    let lock = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(d.join("out/s/.sinew.lock"))
-        .unwrap();
-    lock.try_lock().unwrap();
-    let r = sinew(&["run", p(&s)]);
-    assert_eq!(r.code, 4, "{}", r.text);
-    assert!(r.text.contains("another `sinew run`"), "{}", r.text);
-    drop(lock);
     // Shards: shard-named study files; merge refuses a missing shard and
     // rebuilds the report from a complete set.
     let s3 = study(
@@ -625,6 +613,19 @@ fn batches_tell_the_truth() {
             "report covers job {j}"
         );
     }
+    // One folder, one run: a held lock refuses a second run. (Last: a test
+    // thread that forks meanwhile may hold the lock a moment longer.)
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(d.join("out/s/.sinew.lock"))
+        .unwrap();
+    lock.try_lock().unwrap();
+    let r = sinew(&["run", p(&s)]);
+    assert_eq!(r.code, 4, "{}", r.text);
+    assert!(r.text.contains("another `sinew run`"), "{}", r.text);
+    drop(lock);
     let _ = std::fs::remove_dir_all(&d);
 }
 

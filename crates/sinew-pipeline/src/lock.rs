@@ -98,34 +98,33 @@ pub fn lock_output(
 mod tests {
     use super::*;
 
+    /// After a release, another test thread's fork (before its exec) may
+    /// hold a copy of the descriptor for a moment: retry briefly.
+    fn eventually(root: &Path, shard: Option<(usize, usize)>) -> OutputLock {
+        for _ in 0..200 {
+            if let Ok(l) = lock_output(root, shard) {
+                return l;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        lock_output(root, shard).unwrap()
+    }
+
     #[test]
     fn a_second_run_is_refused_and_shards_coexist() {
         let d = std::env::temp_dir().join(format!("sinew-lock-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
-        let a = lock_output(&d, None).unwrap();
+        let a = eventually(&d, None);
         let e = lock_output(&d, None).unwrap_err();
-        assert!(
-            matches!(e, PipelineError::Locked { .. })
-                && e.to_string().contains("another `sinew run`"),
-            "{e}"
-        );
-        assert!(
-            lock_output(&d, Some((1, 2))).is_err(),
-            "a shard waits for a whole run"
-        );
+        assert!(matches!(e, PipelineError::Locked { .. }) && e.to_string().contains("another `sinew run`"), "{e}");
+        assert!(lock_output(&d, Some((1, 2))).is_err(), "a shard waits for a whole run");
         drop(a);
-        let s1 = lock_output(&d, Some((1, 2))).unwrap();
-        let s2 = lock_output(&d, Some((2, 2))).unwrap();
-        assert!(
-            lock_output(&d, Some((1, 2))).is_err(),
-            "the same shard twice"
-        );
-        assert!(
-            lock_output(&d, None).is_err(),
-            "a whole run waits for the shards"
-        );
+        let s1 = eventually(&d, Some((1, 2)));
+        let s2 = eventually(&d, Some((2, 2)));
+        assert!(lock_output(&d, Some((1, 2))).is_err(), "the same shard twice");
+        assert!(lock_output(&d, None).is_err(), "a whole run waits for the shards");
         drop((s1, s2));
-        assert!(lock_output(&d, None).is_ok());
+        let _all = eventually(&d, None);
         let _ = std::fs::remove_dir_all(&d);
     }
 }
