@@ -58,6 +58,9 @@ enum Command {
     /// C3D motion-capture files: convert markers and force plates to .trc, GRF .mot and ExternalLoads.
     #[command(subcommand)]
     C3d(commands::c3d::C3dCmd),
+    /// Internal: one job of `sinew run` in its own process (job as JSON on stdin).
+    #[command(hide = true)]
+    JobWorker(commands::run::JobWorkerArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -83,12 +86,20 @@ fn main() -> std::process::ExitCode {
         Command::IdStudy(a) => commands::id_study::run(a),
         Command::Exo(c) => commands::exo::run(c),
         Command::C3d(c) => commands::c3d::run(c),
+        Command::JobWorker(a) => commands::run::job_worker(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(f) = e.downcast_ref::<commands::Failure>() {
+                if !f.printed {
+                    eprintln!("error: {f}");
+                }
+                return std::process::ExitCode::from(f.code);
+            }
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            let locked = e.chain().any(|c| matches!(c.downcast_ref::<sinew_pipeline::PipelineError>(), Some(sinew_pipeline::PipelineError::Locked { .. })));
+            std::process::ExitCode::from(if locked { commands::exit::LOCKED } else { commands::exit::ERROR })
         }
     }
 }

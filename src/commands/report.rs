@@ -83,7 +83,7 @@ fn esc(s: &str) -> String {
 /// muscle force of each group per job, jobs ranked by the sum over groups
 /// (most muscle engagement first), as `group_rms.csv` and `group_rms.md`.
 /// Returns the Markdown table, or `None` when no job has group RMS values.
-pub fn write_group_rms(study: &Study, summary: &Summary) -> anyhow::Result<Option<String>> {
+pub fn write_group_rms(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<Option<String>> {
     const P: &str = "so_group_rms_force_n_";
     let cols: Vec<(usize, String)> = summary.header.iter().enumerate().filter_map(|(j, h)| h.strip_prefix(P).map(|g| (j, g.to_string()))).collect();
     if cols.is_empty() {
@@ -111,15 +111,15 @@ pub fn write_group_rms(study: &Study, summary: &Summary) -> anyhow::Result<Optio
         csv.push_str(&format!("{},{job},{}\n", k + 1, cells.join(",")));
         md.push_str(&format!("| {} | {job} | {} |\n", k + 1, cells.join(" | ")));
     }
-    sinew_io::write_atomic(&study.output_root.join("group_rms.csv"), csv.as_bytes())?;
-    sinew_io::write_atomic(&study.output_root.join("group_rms.md"), md.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("group_rms{tag}.csv")), csv.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("group_rms{tag}.md")), md.as_bytes())?;
     Ok(Some(md))
 }
 
 /// The mechanism comparison of every job that ran the `mechanism` stage
 /// (seed paper 001, sections 3.2–3.4), as `mechanisms.csv` and
 /// `mechanisms.md`. Returns the Markdown table, or `None` without such jobs.
-pub fn write_mechanisms(study: &Study, summary: &Summary) -> anyhow::Result<Option<String>> {
+pub fn write_mechanisms(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<Option<String>> {
     let col = |name: &str| summary.header.iter().position(|h| h == name);
     let Some(fx) = col("mech_exo_frechet_mm") else { return Ok(None) };
     let get = |r: &[String], name: &str| col(name).and_then(|j| r[j].parse::<f64>().ok());
@@ -178,8 +178,8 @@ pub fn write_mechanisms(study: &Study, summary: &Summary) -> anyhow::Result<Opti
     if !any {
         return Ok(None);
     }
-    sinew_io::write_atomic(&study.output_root.join("mechanisms.csv"), csv.as_bytes())?;
-    sinew_io::write_atomic(&study.output_root.join("mechanisms.md"), md.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("mechanisms{tag}.csv")), csv.as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("mechanisms{tag}.md")), md.as_bytes())?;
     Ok(Some(md))
 }
 
@@ -214,8 +214,9 @@ fn md_table_html(h: &mut String, md: &str) {
 
 /// Write `report.html` for the study (quality flags, the 3D view of every
 /// job, gait-cycle figures and sortable tables: `sinew_viewer::report`);
-/// returns its path.
-pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary) -> anyhow::Result<PathBuf> {
+/// returns its path. Every study-level file carries `tag` before its
+/// extension (a shard writes `report_shard_K_of_N.html`, …).
+pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary, tag: &str) -> anyhow::Result<PathBuf> {
     use sinew_viewer::tables::{Cell, SortableTable};
     let root = &study.output_root;
     let mut models = crate::commands::viewer::ModelCache::default();
@@ -256,23 +257,23 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
     if !peaks.rows.is_empty() {
         sections.push(sinew_viewer::Section { id: "peaks".into(), title: "Peak joint moments".into(), html: peaks.to_html() });
     }
-    if let Some(md) = write_group_rms(study, summary)? {
-        let mut h = String::from("<p>Seed paper 001's Table 8 measure; <a href=\"group_rms.csv\">group_rms.csv</a>. Click a column to sort.</p>");
+    if let Some(md) = write_group_rms(study, summary, tag)? {
+        let mut h = format!("<p>Seed paper 001's Table 8 measure; <a href=\"group_rms{tag}.csv\">group_rms{tag}.csv</a>. Click a column to sort.</p>");
         h.push_str(&md_sortable(&md, "group-rms").to_html());
         sections.push(sinew_viewer::Section { id: "group-rms".into(), title: "Muscle-group RMS forces, jobs ranked by engagement".into(), html: h });
     }
-    if let Some(md) = write_mechanisms(study, summary)? {
-        let mut h = String::from("<p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms.csv\">mechanisms.csv</a></p>");
+    if let Some(md) = write_mechanisms(study, summary, tag)? {
+        let mut h = format!("<p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms{tag}.csv\">mechanisms{tag}.csv</a></p>");
         h.push_str(&md_sortable(&md, "mechanisms").to_html());
         sections.push(sinew_viewer::Section { id: "mechanisms".into(), title: "Exoskeleton vs end-effector".into(), html: h });
     }
     if study.spec.reports.iter().any(|r| r == "paper001") {
-        crate::commands::paper_report::write(study, summary)?;
-        let md = std::fs::read_to_string(root.join("paper001_vs_study.md")).unwrap_or_default();
-        let mut h = String::from("<p><a href=\"paper001_vs_study.md\">paper001_vs_study.md</a>, the paper's tables recomputed: <a href=\"paper001_tables.md\">paper001_tables.md</a></p>");
+        let vs = crate::commands::paper_report::write(study, summary, tag)?;
+        let md = std::fs::read_to_string(&vs).unwrap_or_default();
+        let mut h = format!("<p><a href=\"paper001_vs_study{tag}.md\">paper001_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"paper001_tables{tag}.md\">paper001_tables{tag}.md</a></p>");
         md_table_html(&mut h, &md);
         for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
-            let f = format!("paper001_table8_{trial}.png");
+            let f = format!("paper001_table8_{trial}{tag}.png");
             if root.join(&f).exists() {
                 let _ = write!(h, "<p><img src=\"{f}\" alt=\"Table 8 vs this study: {trial}\"></p>");
             }
@@ -283,7 +284,7 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
     for r in &summary.rows {
         t.rows.push(r.iter().map(|v| v.parse::<f64>().map(|x| Cell { text: format!("{x:.4}"), value: Some(x), href: None }).unwrap_or_else(|_| Cell::text(v))).collect());
     }
-    sections.push(sinew_viewer::Section { id: "summary".into(), title: "Summary".into(), html: format!("<p><a href=\"summary.csv\">summary.csv</a></p>{}", t.to_html()) });
+    sections.push(sinew_viewer::Section { id: "summary".into(), title: "Summary".into(), html: format!("<p><a href=\"summary{tag}.csv\">summary{tag}.csv</a></p>{}", t.to_html()) });
     let report = sinew_viewer::report::StudyReport {
         title: format!("Study “{}”", study.spec.name),
         intro_html: format!("<p>Study file: <code>{}</code>. Sinew {}.</p>", esc(&study.file.display().to_string()), env!("CARGO_PKG_VERSION")),
@@ -296,7 +297,7 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
     for (p, html) in &written.views {
         sinew_io::write_atomic(p, html.as_bytes())?;
     }
-    let path = root.join("report.html");
+    let path = root.join(format!("report{tag}.html"));
     sinew_io::write_atomic(&path, written.html.as_bytes())?;
     Ok(path)
 }
@@ -332,7 +333,7 @@ mod tests {
                 h(&["fast", "fast", "", "ok", "1", "", "20", "2"]),
             ],
         };
-        let md = write_group_rms(&study, &summary).unwrap().unwrap();
+        let md = write_group_rms(&study, &summary, "").unwrap().unwrap();
         let lines: Vec<&str> = md.lines().collect();
         assert_eq!(lines[2], "| 1 | fast | 20.00 | 2.00 |");
         assert_eq!(lines[3], "| 2 | slow | 10.00 | 1.00 |");
