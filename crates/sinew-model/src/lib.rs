@@ -6,6 +6,7 @@
 //! files; `sinew-dh` from Denavit–Hartenberg chains.
 
 pub mod builder;
+pub mod expression;
 pub mod fk;
 pub mod function;
 pub mod jacobian;

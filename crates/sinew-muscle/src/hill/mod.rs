@@ -49,10 +49,12 @@
 
 pub mod curves;
 pub mod degroote2016;
+pub mod fiber_state;
 pub mod millard2012;
 pub mod pennation;
 pub mod smooth_segmented;
 pub mod thelen2003;
+pub mod thelen2003_compliant;
 pub mod thelen2003_deprecated;
 
 pub use degroote2016::DeGroote2016;

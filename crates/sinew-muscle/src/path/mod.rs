@@ -58,6 +58,7 @@
 //! coordinates), positive when the path shortens as the coordinate
 //! increases (OpenSim's `computeMomentArm` sign).
 
+pub mod forces;
 pub mod moment_arm;
 pub mod points;
 pub mod wrap;

@@ -1,0 +1,46 @@
+//! Fibre and tendon state of a muscle with its elastic tendon, for the
+//! muscle models that have one in Sinew (analyses such as OpenSim's
+//! `MuscleAnalysis` and the forward-dynamics accelerations of its
+//! `AnalyzeTool` need them; static optimisation does not).
+//!
+//! | OpenSim type | state from (a, l_M) | equilibrium |
+//! |---|---|---|
+//! | `Thelen2003Muscle` | [`super::thelen2003_compliant`] | OpenSim's `initMuscleState` |
+//! | others | not yet: [`FiberStateError::Unsupported`] | |
+
+pub use super::thelen2003_compliant::{Equilibrium, FiberState};
+use super::Muscle;
+
+/// Why a fibre state is not available.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FiberStateError {
+    #[error("muscle '{muscle}' ({type_name}): Sinew does not compute the elastic-tendon fibre state of this muscle type (supported: Thelen2003Muscle)")]
+    Unsupported { muscle: String, type_name: String },
+}
+
+impl Muscle {
+    /// Fibre and tendon quantities at activation `activation`, fibre length
+    /// `fiber_length_m`, path length `l_mt_m` and lengthening speed
+    /// `v_mt_mps`, as OpenSim computes them from the muscle's states.
+    pub fn fiber_state(&self, activation: f64, fiber_length_m: f64, l_mt_m: f64, v_mt_mps: f64) -> Result<FiberState, FiberStateError> {
+        match self {
+            Muscle::Thelen2003(m) => Ok(m.compliant_state(activation, fiber_length_m, l_mt_m, v_mt_mps)),
+            #[allow(unreachable_patterns)]
+            other => Err(self.unsupported(other)),
+        }
+    }
+
+    /// The fibre length at which fibre and tendon balance (OpenSim's
+    /// `computeInitialFiberEquilibrium`).
+    pub fn equilibrium(&self, activation: f64, l_mt_m: f64, v_mt_mps: f64) -> Result<Equilibrium, FiberStateError> {
+        match self {
+            Muscle::Thelen2003(m) => Ok(m.equilibrium_fiber_length(activation, l_mt_m, v_mt_mps)),
+            #[allow(unreachable_patterns)]
+            other => Err(self.unsupported(other)),
+        }
+    }
+
+    fn unsupported(&self, other: &Muscle) -> FiberStateError {
+        FiberStateError::Unsupported { muscle: self.name().to_string(), type_name: other.kind().type_name().to_string() }
+    }
+}
