@@ -13,12 +13,14 @@
 //! * actuators other than muscles (`CoordinateActuator`, `PointActuator`,
 //!   `TorqueActuator`, …): zero, because ID runs without controls (OpenSim's
 //!   default controls are zero) — reported as a note;
-//! * `CoordinateLimitForce`: applied ([`crate::passive`]); ID reports the
-//!   generalised forces the actuators must add to it, as OpenSim does;
-//! * muscles that were not excluded, and other passive force elements
-//!   (springs, ligaments, bushings, contact, …): Sinew cannot compute them;
-//!   each is reported as a warning, and the generalised forces then differ
-//!   from OpenSim's by those elements' contributions.
+//! * passive force elements (`CoordinateLimitForce`, springs, bushings,
+//!   ligaments, path springs: [`crate::force_elements`]): applied; ID
+//!   reports the generalised forces the actuators must add to them, as
+//!   OpenSim does;
+//! * muscles that were not excluded: Sinew does not compute their state
+//!   in ID; each is reported as a warning;
+//! * any other force that applies force (contact, …): refused by name
+//!   ([`ForcePlan::refused`]), since the result would lack it.
 
 use sinew_model::{ForceElement, Model};
 
@@ -45,6 +47,12 @@ pub struct ForcePlan {
     pub unsupported: Vec<String>,
     /// Active `CoordinateLimitForce`s, by index into `model.forces`.
     pub coordinate_limits: Vec<usize>,
+    /// Every active passive element ([`crate::force_elements::PASSIVE_TYPES`],
+    /// coordinate limits included), by index into `model.forces`.
+    pub passive: Vec<usize>,
+    /// Active forces Sinew cannot compute (name and type), which make a run
+    /// an error.
+    pub refused: Vec<String>,
 }
 
 /// Apply OpenSim's exclusion rules (see module docs).
@@ -91,13 +99,13 @@ pub fn plan(model: &Model, forces_to_exclude: &[String]) -> ForcePlan {
             ));
         } else if is_actuator(f) {
             zero_actuators.push(f.name.clone());
-        } else if f.type_name == "CoordinateLimitForce" {
-            out.coordinate_limits.push(i);
+        } else if crate::force_elements::is_passive(&f.type_name) {
+            if f.type_name == "CoordinateLimitForce" {
+                out.coordinate_limits.push(i);
+            }
+            out.passive.push(i);
         } else {
-            out.unsupported.push(format!(
-                "force '{}' ({}) applies force but Sinew cannot compute it; its contribution is missing from the generalised forces",
-                f.name, f.type_name
-            ));
+            out.refused.push(format!("'{}' ({})", f.name, f.type_name));
         }
     }
     if !zero_actuators.is_empty() {

@@ -10,6 +10,8 @@
 //! * [`external_loads`]: OpenSim `ExternalLoads` evaluated in time.
 //! * [`payload`]: rigid loads welded to bodies, and the loaded-GRF estimate.
 //! * [`forces`]: which model forces OpenSim's `forces_to_exclude` leaves on.
+//! * [`force_elements`]: the passive force elements (springs, bushings,
+//!   ligaments, …) applied as OpenSim applies them.
 //! * [`tool`]: the whole InverseDynamicsTool run on a trial.
 //! * [`study`]: loaded-vs-unloaded curves, gait-cycle normalisation, peaks.
 
@@ -17,6 +19,7 @@ pub mod body_forces;
 pub mod crba;
 pub mod external_loads;
 pub mod filter;
+pub mod force_elements;
 pub mod forces;
 pub mod passive;
 pub mod payload;

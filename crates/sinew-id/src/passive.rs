@@ -69,5 +69,25 @@ impl CoordinateLimit {
         let low = if self.k_low != 0.0 { kl / self.k_low } else { 0.0 };
         f_up + f_low - self.damping * (up + low) * qd
     }
+
+    /// Elastic energy stored at `q`, J (OpenSim's
+    /// `CoordinateLimitForce::computePotentialEnergy`: the integral of the
+    /// smooth-stepped stiffness times the penetration).
+    pub fn potential_energy(&self, q: f64) -> f64 {
+        let (k, delta) = if q > self.q_up {
+            (self.k_up, q - self.q_up)
+        } else if q < self.q_low {
+            (self.k_low, self.q_low - q)
+        } else {
+            return 0.0;
+        };
+        let trans = self.transition;
+        if delta >= trans {
+            k * ((-2.0 / 14.0) * trans * trans + 0.5 * delta * delta)
+        } else {
+            let x = delta / trans;
+            k * x * x * x * (2.0 - 2.5 * x + (6.0 / 7.0) * x * x) * (delta * delta)
+        }
+    }
 }
 

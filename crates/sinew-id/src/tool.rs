@@ -234,14 +234,24 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
             ));
         }
     }
-    let limits: Vec<crate::passive::CoordinateLimit> =
-        plan.coordinate_limits.iter().map(|&i| crate::passive::CoordinateLimit::from_force_element(model, &model.forces[i])).collect::<Result<_, _>>()?;
-    if !limits.is_empty() {
+    if !plan.refused.is_empty() {
+        return Err(IdError::Forces(format!(
+            "model '{}' applies force(s) Sinew cannot compute: {} (exclude them with forces_to_exclude, or remove them from the model)",
+            model.name,
+            plan.refused.join(", ")
+        )));
+    }
+    let mut passive = crate::force_elements::PassiveForces::new(model, &plan.passive)?;
+    if !passive.is_empty() {
         notes.push(format!(
-            "applied passive force(s): {} (CoordinateLimitForce); the generalised forces are what the actuators add to them",
-            limits.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+            "applied passive force(s): {}; the generalised forces are what the actuators add to them",
+            plan.passive.iter().map(|&i| format!("{} ({})", model.forces[i].name, model.forces[i].type_name)).collect::<Vec<_>>().join(", ")
         ));
     }
+    let mut passive_ws = passive.needs_kinematics().then(|| sinew_model::Workspace::new(model));
+    // Coordinate-only elements never read the poses.
+    let empty_kin = sinew_model::Workspace::new(model);
+    let mut passive_tau = vec![0.0; model.nq()];
     let order = tree_order(model);
     let labels: Vec<String> = order.iter().map(|&c| label(model, c)).collect();
     // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
@@ -311,8 +321,24 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
             id.add_force_at_body_point(*b, local, force);
         }
         id.solve(model, &mut tau_all);
-        for l in &limits {
-            tau_all[l.coord] -= l.force(traj.q[f][l.coord], traj.qd[f][l.coord]);
+        if !passive.is_empty() {
+            // The passive elements see the motion ID solves for (OpenSim's
+            // rates for ball-type joints when asked).
+            let qd_now: &[f64] = if opts.opensim_ball_joint_rates && !ang_joints.is_empty() { &qd_os } else { &traj.qd[f] };
+            let kin = match passive_ws.as_mut() {
+                Some(ws) => {
+                    ws.forward_kinematics(model, &traj.q[f])?;
+                    &*ws
+                }
+                None => &empty_kin,
+            };
+            passive_tau.iter_mut().for_each(|v| *v = 0.0);
+            let state = crate::force_elements::ElementState { kin, motion: &id.motion, q: &traj.q[f], qd: qd_now };
+            let mut sink = crate::force_elements::GeneralizedForceSink { model, kin, tau: &mut passive_tau };
+            passive.apply(model, &state, &mut sink);
+            for (t, p) in tau_all.iter_mut().zip(&passive_tau) {
+                *t -= p;
+            }
         }
         if !to_opensim_speeds(&ang_joints, &traj.q[f], &mut tau_all) {
             gimbal_frames += 1;

@@ -832,8 +832,14 @@ impl Loader {
                 continue;
             }
             if t.contains(char::is_whitespace) {
-                if let Ok(v) = t.split_whitespace().map(str::parse::<f64>).collect::<Result<Vec<f64>, _>>() {
-                    vectors.insert(c.name.clone(), v);
+                match t.split_whitespace().map(str::parse::<f64>).collect::<Result<Vec<f64>, _>>() {
+                    Ok(v) => {
+                        vectors.insert(c.name.clone(), v);
+                    }
+                    // Text with blanks, e.g. an expression `-20*q - 0.8*qdot`.
+                    Err(_) => {
+                        texts.insert(c.name.clone(), t.to_string());
+                    }
                 }
                 continue;
             }
@@ -893,11 +899,28 @@ impl Loader {
             Some(c) if !c.is_empty() => Some(self.coord_ref(fe, c, coords)?),
             _ => None,
         };
+        // Offset frames a force carries itself (a 4.0 BushingForce's
+        // `<frames>`), for its sockets.
+        let mut own_frames = HashMap::new();
+        self.offset_frames_in(fe.child("frames"), &mut own_frames)?;
         let mut bodies = Vec::new();
-        for key in ["body", "socket_body", "body_1", "body_2", "socket_frame1", "socket_frame2", "body1", "body2"] {
+        for key in ["body", "socket_body", "body_1", "body_2", "socket_frame1", "socket_frame2", "body1", "body2", "socket_body1", "socket_body2"] {
             if let Some(t) = fe.child_text(key) {
                 if !t.is_empty() {
-                    bodies.push(self.resolve_frame(fe, t, &HashMap::new(), 0)?.0);
+                    bodies.push(self.resolve_frame(fe, t, &own_frames, 0)?.0);
+                }
+            }
+        }
+        let frames = self.two_frame_sockets(fe, &own_frames)?;
+        // Function-valued properties: `<SimmSpline name="force_length_curve">`
+        // (4.0) or `<force_length_curve><SimmSpline>…` (older files).
+        let mut functions = BTreeMap::new();
+        for c in &fe.children {
+            if FUNCTION_TYPES.contains(&c.name.as_str()) && !c.name_attr().is_empty() {
+                functions.insert(c.name_attr().to_string(), self.function(c)?);
+            } else if let [f] = c.children.as_slice() {
+                if FUNCTION_TYPES.contains(&f.name.as_str()) {
+                    functions.insert(c.name.clone(), self.function(f)?);
                 }
             }
         }
@@ -913,6 +936,35 @@ impl Loader {
             wraps,
             coordinate,
             bodies,
+            frames,
+            functions,
         })
     }
+
+    /// The two frames of a two-frame force, each as (body, pose in body):
+    /// 4.0 `socket_frame1`/`socket_frame2` (offset frames of the force's own
+    /// `<frames>` or of the model), or the 3.x `body_1`, `location_body_1`,
+    /// `orientation_body_1` (and `_2`), which OpenSim 4.6 upgrades into
+    /// offset frames with those poses.
+    fn two_frame_sockets(&self, fe: &Element, own: &HashMap<String, FrameDef>) -> R<Vec<(BodyIndex, Isometry3<f64>)>> {
+        let mut out = Vec::new();
+        if let (Some(a), Some(b)) = (fe.child_text("socket_frame1"), fe.child_text("socket_frame2")) {
+            for t in [a, b] {
+                out.push(self.resolve_frame(fe, t, own, 0)?);
+            }
+        } else if let (Some(a), Some(b)) = (fe.child_text("body_1"), fe.child_text("body_2")) {
+            for (k, t) in [(1, a), (2, b)] {
+                let (body, x) = self.resolve_frame(fe, t, own, 0)?;
+                let loc = self.child_vec3(fe, &format!("location_body_{k}"), Vector3::zeros())?;
+                let ori = self.child_vec3(fe, &format!("orientation_body_{k}"), Vector3::zeros())?;
+                out.push((body, x * iso(loc, ori)));
+            }
+        }
+        Ok(out)
+    }
 }
+
+/// Element names [`Loader::function`] reads, to recognise properties that
+/// hold a function.
+const FUNCTION_TYPES: &[&str] =
+    &["Constant", "LinearFunction", "PolynomialFunction", "SimmSpline", "NaturalCubicSpline", "PiecewiseLinearFunction", "MultiplierFunction", "GCVSpline"];

@@ -12,6 +12,7 @@ pub mod function;
 pub mod jacobian;
 pub mod model;
 pub mod natural_spline;
+pub mod rotation;
 pub mod scapulothoracic;
 pub mod velocity;
 

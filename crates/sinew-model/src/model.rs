@@ -206,7 +206,7 @@ pub struct PathWrap {
 /// Scalar properties are kept by their OpenSim names (e.g.
 /// `max_isometric_force`, `optimal_fiber_length`) for the muscle models to
 /// interpret; geometry is resolved into bodies and coordinates.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ForceElement {
     pub name: String,
     /// OpenSim type name (`Thelen2003Muscle`, `CoordinateActuator`, …).
@@ -229,6 +229,13 @@ pub struct ForceElement {
     pub coordinate: Option<CoordIndex>,
     /// For point actuators, bushings, springs: bodies referenced.
     pub bodies: Vec<BodyIndex>,
+    /// For two-frame forces (`BushingForce`, `ExpressionBasedBushingForce`):
+    /// `frame1`, `frame2`, each as its body and the frame's pose in that
+    /// body.
+    pub frames: Vec<(BodyIndex, Isometry3<f64>)>,
+    /// Functions held by properties, by property name (a `Ligament`'s
+    /// `force_length_curve`).
+    pub functions: BTreeMap<String, Function>,
 }
 
 /// The model. Immutable after construction; all per-evaluation state lives

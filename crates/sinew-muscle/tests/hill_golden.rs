@@ -354,7 +354,7 @@ fn degroote2016_matches_opensim() {
         path: Vec::new(),
         wraps: Vec::new(),
         coordinate: None,
-        bodies: Vec::new(),
+        ..Default::default()
     };
     for c in r["curves"].as_array().unwrap() {
         let p = &c["params"];

@@ -105,7 +105,7 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
             path: Vec::new(),
             wraps: Vec::new(),
             coordinate: Some(i),
-            bodies: Vec::new(),
+            ..Default::default()
         })
         .collect())
 }

@@ -379,6 +379,6 @@ pub(crate) fn test_element(type_name: &str, scalars: &[(&str, f64)]) -> ForceEle
         path: Vec::new(),
         wraps: Vec::new(),
         coordinate: None,
-        bodies: Vec::new(),
+        ..Default::default()
     }
 }
