@@ -84,6 +84,21 @@ pub struct AppliedForce {
     torque_col: Option<usize>,
 }
 
+impl AppliedForce {
+    /// Does the force have force columns (OpenSim `appliesForce`)?
+    pub fn applies_force(&self) -> bool {
+        self.force_col.is_some()
+    }
+    /// Does it have torque columns?
+    pub fn applies_torque(&self) -> bool {
+        self.torque_col.is_some()
+    }
+    /// Does it name a point (else it acts at the body origin)?
+    pub fn specifies_point(&self) -> bool {
+        self.point_col.is_some()
+    }
+}
+
 /// External loads of one data file, interpolated in time.
 #[derive(Debug, Clone)]
 pub struct ExternalLoads {

@@ -69,6 +69,10 @@ pub struct CoordinateTrajectory {
     pub missing: Vec<usize>,
     /// Informational notes (resampling, cut-off lowered, …).
     pub notes: Vec<String>,
+    /// Row index of the first frame in the prepared (padded, resampled)
+    /// table: frame `f` is row `first_row + f` (OpenSim's analyses count
+    /// `step_interval` in these rows).
+    pub first_row: usize,
 }
 
 /// OpenSim's `Storage::findIndex(t)`: the last row whose time is `≤ t`
@@ -230,6 +234,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         qdd: Vec::with_capacity(nf),
         missing,
         notes,
+        first_row: i0,
     };
     for &t in &time[i0..=i1] {
         let mut q = defaults.clone();

@@ -148,6 +148,14 @@ impl InverseDynamics {
         }
     }
 
+    /// After [`InverseDynamics::solve`]: the wrench the joint above `body`
+    /// transmits from its parent into `body`'s subtree, `F = Σ m (a_c − g) −
+    /// F_ext` over the subtree (ground axes, N) and its moment about the
+    /// ground origin (N·m) — the joint's reaction on its child.
+    pub fn subtree_wrench(&self, body: usize) -> (Vector3<f64>, Vector3<f64>) {
+        (self.f[body], self.n[body])
+    }
+
     /// `τ = ID(q, q̇, q̈)` with the current gravity and no external loads.
     pub fn rnea(&mut self, model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) -> Result<(), ModelError> {
         self.set_state(model, q, qd, qdd)?;

@@ -17,6 +17,7 @@ pub mod ik_setup;
 pub mod id_setup;
 pub mod external_loads;
 pub mod so_setup;
+pub mod analyze_setup;
 pub mod markers;
 pub mod frame;
 #[cfg(feature = "c3d")]

@@ -9,7 +9,9 @@
 //! | `TorqueActuator` | `(J_ω,A − J_ω,B)ᵀ n · optimal_force`, axis `n` in ground or body A |
 //!
 //! Passive elements that are not actuators but apply force in OpenSim's SO
-//! (here `CoordinateLimitForce`) are subtracted from the demand.
+//! (`CoordinateLimitForce`, springs, bushings, ligaments, path springs:
+//! [`sinew_id::force_elements`]) are subtracted from the demand. Any other
+//! force that applies force is refused by name.
 
 use nalgebra::{DMatrix, Vector3};
 use sinew_model::{ForceElement, Model, Workspace};
@@ -17,6 +19,7 @@ use sinew_muscle::hill::{Muscle, MuscleKind};
 use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 
 use crate::SoError;
+pub use sinew_id::force_elements::PassiveForces;
 pub use sinew_id::passive::{smooth_step, CoordinateLimit};
 
 /// One actuator of the problem.
@@ -111,11 +114,12 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
 }
 
 /// Build the actuators from the model's forces (those applying force) and
-/// extra force elements (reserves), in that order, as OpenSim lists them.
+/// extra force elements (reserves), in that order, as OpenSim lists them;
+/// also returns the passive elements (applied, not optimised) and notes.
 /// `deprecated_thelen`: treat `Thelen2003Muscle` as `Thelen2003Muscle_Deprecated`.
-pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> Result<(Vec<ActuatorEntry>, Vec<CoordinateLimit>, Vec<String>), SoError> {
+pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> Result<(Vec<ActuatorEntry>, PassiveForces, Vec<String>), SoError> {
     let mut acts = Vec::new();
-    let mut limits = Vec::new();
+    let mut passive = Vec::new();
     let mut ignored = Vec::new();
     for f in model.forces.iter().chain(extra) {
         if !f.applies_force {
@@ -156,18 +160,21 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
                 let body_b = body_by_text(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(0);
                 Actuator::Torque { body_a, body_b, axis: vec3(f, "axis", Vector3::x()), torque_is_global: flag(f, "torque_is_global", true), optimal_force }
             }
-            "CoordinateLimitForce" => {
-                limits.push(CoordinateLimit::from_force_element(model, f).map_err(|e| SoError::Model(e.to_string()))?);
+            t if sinew_id::force_elements::is_passive(t) => {
+                passive.push(f);
                 continue;
             }
             other => {
-                ignored.push(format!("force '{}' ({other}) is not modelled by Sinew's static optimisation and is left out", f.name));
-                continue;
+                return Err(SoError::Model(format!(
+                    "force '{}' is a {other}, which Sinew's static optimisation cannot compute (remove it from the model, or set appliesForce false)",
+                    f.name
+                )));
             }
         };
         push_unique(&mut acts, &mut ignored, ActuatorEntry { name: f.name.clone(), lower, upper, actuator });
     }
-    Ok((acts, limits, ignored))
+    let passive = PassiveForces::from_elements(model, passive).map_err(|e| SoError::Model(e.to_string()))?;
+    Ok((acts, passive, ignored))
 }
 
 /// Add an actuator; one with the name of an earlier one (a force-set file

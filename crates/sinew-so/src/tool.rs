@@ -14,11 +14,12 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::preprocess::{self, PrepOptions};
+use sinew_id::force_elements::{ElementState, GeneralizedForceSink};
 use sinew_id::InverseDynamics;
 use sinew_io::storage::StorageTable;
 use sinew_model::{ForceElement, Model, Workspace};
 
-use crate::actuators::{self, ActuatorEntry, CoordinateLimit};
+use crate::actuators::{self, ActuatorEntry, PassiveForces};
 use crate::qp::{SoOptions, SoSolver, SoStatus};
 use crate::SoError;
 
@@ -123,8 +124,8 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     // number of threads.
     let chunks: Vec<&[usize]> = frames.chunks(CHUNK_FRAMES).collect();
     let solve = |chunk: &&[usize]| -> Result<Vec<(f64, Vec<f64>, Vec<f64>, FrameDiagnostics)>, SoError> {
-        let (mut acts, limits, _) = actuators::build(model_for_forces, &opts.extra_forces, opts.deprecated_thelen)?;
-        solve_frames(model, &traj, chunk, loads, opts, &mut acts, &limits)
+        let (mut acts, mut passive, _) = actuators::build(model_for_forces, &opts.extra_forces, opts.deprecated_thelen)?;
+        solve_frames(model, &traj, chunk, loads, opts, &mut acts, &mut passive)
     };
     let parts: Vec<Result<Vec<_>, SoError>> = match opts.threads {
         Some(1) => chunks.iter().map(solve).collect(),
@@ -158,7 +159,7 @@ fn solve_frames(
     loads: Option<&ExternalLoads>,
     opts: &SoToolOptions,
     acts: &mut [ActuatorEntry],
-    limits: &[CoordinateLimit],
+    passive: &mut PassiveForces,
 ) -> Result<Vec<FrameOut>, SoError> {
     // Equalities: every coordinate that is free (not locked, not dependent).
     let eq: Vec<usize> = (0..model.nq()).filter(|&k| !model.coordinates[k].locked && !model.is_dependent(k)).collect();
@@ -172,7 +173,8 @@ fn solve_frames(
         let w = vols.iter().map(|v| v.map(|v| (v / mean).max(1e-6)).unwrap_or(1.0)).collect();
         solver = solver.with_weights(w)?;
     }
-    let mut passive = vec![0.0; model.nq()];
+    let mut passive_fibre = vec![0.0; model.nq()];
+    let mut passive_tau = vec![0.0; model.nq()];
     let nq = model.nq();
     let n = acts.len();
     let mut ws = Workspace::new(model);
@@ -193,18 +195,24 @@ fn solve_frames(
             l.apply(t, &mut id);
         }
         id.solve(model, &mut tau);
-        sinew_id::rnea::fold_couplers(model, q, &mut tau);
-        for lim in limits {
-            tau[lim.coord] -= lim.force(q[lim.coord], qd[lim.coord]);
-        }
         ws.forward_kinematics(model, q).map_err(|e| SoError::Model(e.to_string()))?;
-        passive.iter_mut().for_each(|v| *v = 0.0);
-        let pass = if opts.include_passive_fiber_force { Some(&mut passive[..]) } else { None };
+        if !passive.is_empty() {
+            // The passive elements' generalised forces are known forces.
+            passive_tau.iter_mut().for_each(|v| *v = 0.0);
+            let state = ElementState { kin: &ws, motion: &id.motion, q, qd };
+            passive.apply(model, &state, &mut GeneralizedForceSink { model, kin: &ws, tau: &mut passive_tau });
+            for (t, p) in tau.iter_mut().zip(&passive_tau) {
+                *t -= p;
+            }
+        }
+        sinew_id::rnea::fold_couplers(model, q, &mut tau);
+        passive_fibre.iter_mut().for_each(|v| *v = 0.0);
+        let pass = if opts.include_passive_fiber_force { Some(&mut passive_fibre[..]) } else { None };
         actuators::fill_matrix(model, &ws, q, qd, acts, &mut a_full, &mut unit, &mut scratch, pass);
         if opts.include_passive_fiber_force {
-            sinew_id::rnea::fold_couplers(model, q, &mut passive);
+            sinew_id::rnea::fold_couplers(model, q, &mut passive_fibre);
             for k in 0..nq {
-                tau[k] -= passive[k];
+                tau[k] -= passive_fibre[k];
             }
         }
         fold_matrix_couplers(model, q, &mut a_full);

@@ -169,6 +169,18 @@ impl PassiveForces {
         out
     }
 
+    /// The labels of each element separately.
+    pub fn record_labels_per_element(&self, model: &Model) -> Vec<Vec<String>> {
+        self.elements
+            .iter()
+            .map(|e| {
+                let mut v = Vec::new();
+                record_labels(model, e, &mut v);
+                v
+            })
+            .collect()
+    }
+
     /// OpenSim's `getRecordValues` of every element at `state`, appended to
     /// `out`.
     pub fn record(&mut self, model: &Model, state: &ElementState, out: &mut Vec<f64>) {

@@ -1,0 +1,1 @@
+//! The design envelope of joint torques (to be written).

@@ -1,0 +1,481 @@
+//! OpenSim 4.6's `AnalyzeTool` on a trial, in memory.
+//!
+//! Frames are the rows of the prepared coordinates (OpenSim's states
+//! storage) from the last row at or before the start time to the last row at
+//! or before the end time ([`sinew_id::preprocess`]). Each analysis records
+//! at the first and the last frame and at every frame whose row index in
+//! that storage is a multiple of its `step_interval` (OpenSim's
+//! `Analysis::proceed`). At each frame (see the crate docs for the state):
+//!
+//! * the muscles' own state gives their forces for the `ForceReporter`,
+//!   `MuscleAnalysis` and the accelerations of the kinematic analyses;
+//! * each `JointReaction` with a forces table overrides every actuator
+//!   whose name is a column of the table (`Storage::getDataAtTime`: linear
+//!   interpolation in time) and takes the accelerations of those forces.
+//!   As in OpenSim, the table must name every actuator of the model, else
+//!   the muscles' own forces are used (with a note).
+//!
+//! Muscles whose equilibrium fails keep their default fibre length (OpenSim
+//! warns and goes on); the frames are listed in the notes.
+
+use nalgebra::Vector3;
+use sinew_id::external_loads::ExternalLoads;
+use sinew_id::force_elements::ElementState;
+use sinew_id::preprocess::{self, PrepOptions};
+use sinew_id::InverseDynamics;
+use sinew_io::storage::StorageTable;
+use sinew_model::{ForceElement, Model, Workspace};
+use sinew_muscle::hill::fiber_state::Equilibrium;
+
+use crate::body_kinematics::BodyKinematicsSpec;
+use crate::force_reporter::ForceReporterSpec;
+use crate::forward_dynamics::ForwardDynamics;
+use crate::joint_reaction::{self, ReactionRequest};
+use crate::kinematics::KinematicsSpec;
+use crate::model_forces::{ActuatorKind, ForcesWorkspace, LoadBuffer, ModelForces};
+use crate::muscle_analysis::MuscleAnalysisSpec;
+use crate::point_kinematics::PointKinematicsSpec;
+use crate::{Accelerations, AnalyzeError};
+
+/// Settings every analysis has.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Common {
+    /// The analysis's name (part of the output names).
+    pub name: String,
+    pub on: bool,
+    /// Record every n-th storage row (and the first and last).
+    pub step_interval: usize,
+    pub in_degrees: bool,
+}
+
+impl Default for Common {
+    fn default() -> Self {
+        Self { name: String::new(), on: true, step_interval: 1, in_degrees: true }
+    }
+}
+
+/// One analysis to run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Analysis {
+    /// `(joint, apply on "child"/"parent", express in)` per reaction; a
+    /// forces table (e.g. static optimisation's `_force.sto`) overrides the
+    /// actuators.
+    JointReaction { common: Common, forces: Option<StorageTable>, reactions: Vec<(String, String, String)> },
+    MuscleAnalysis { common: Common, muscles: Vec<String>, coordinates: Vec<String>, compute_moments: bool },
+    BodyKinematics { common: Common, bodies: Vec<String>, local_frame: bool },
+    PointKinematics { common: Common, body: String, point_m: Vector3<f64>, relative_to: String, point_name: String },
+    Kinematics { common: Common, coordinates: Vec<String> },
+    ForceReporter { common: Common },
+}
+
+impl Analysis {
+    pub fn common(&self) -> &Common {
+        match self {
+            Analysis::JointReaction { common, .. }
+            | Analysis::MuscleAnalysis { common, .. }
+            | Analysis::BodyKinematics { common, .. }
+            | Analysis::PointKinematics { common, .. }
+            | Analysis::Kinematics { common, .. }
+            | Analysis::ForceReporter { common } => common,
+        }
+    }
+
+    /// OpenSim's class name.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Analysis::JointReaction { .. } => "JointReaction",
+            Analysis::MuscleAnalysis { .. } => "MuscleAnalysis",
+            Analysis::BodyKinematics { .. } => "BodyKinematics",
+            Analysis::PointKinematics { .. } => "PointKinematics",
+            Analysis::Kinematics { .. } => "Kinematics",
+            Analysis::ForceReporter { .. } => "ForceReporter",
+        }
+    }
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalyzeOptions {
+    /// The tool's name: outputs are `<name>_<analysis>_<what>`.
+    pub name: String,
+    /// Filter and time range (OpenSim `lowpass_cutoff_frequency_for_coordinates`,
+    /// `initial_time`, `final_time`).
+    pub prep: PrepOptions,
+    /// OpenSim `solve_for_equilibrium_for_auxiliary_states`: fibre lengths
+    /// at equilibrium (else `default_fiber_length`).
+    pub solve_for_equilibrium: bool,
+    pub accelerations: Accelerations,
+    /// Force-set files' elements, appended to the model's.
+    pub extra_forces: Vec<ForceElement>,
+    pub replace_force_set: bool,
+}
+
+impl Default for AnalyzeOptions {
+    fn default() -> Self {
+        Self {
+            name: "analyze".into(),
+            prep: PrepOptions::default(),
+            solve_for_equilibrium: true,
+            accelerations: Accelerations::ForwardDynamics,
+            extra_forces: Vec::new(),
+            replace_force_set: false,
+        }
+    }
+}
+
+/// One output table, named as OpenSim names its file (without `.sto`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    /// `<tool>_<analysis>_<what>`, e.g. `subject01_JointReaction_ReactionLoads`.
+    pub name: String,
+    /// Which analysis produced it (index into the request).
+    pub analysis: usize,
+    pub table: StorageTable,
+}
+
+/// The outputs of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalyzeResult {
+    pub outputs: Vec<Output>,
+    /// Frames evaluated.
+    pub frames: usize,
+    pub notes: Vec<String>,
+}
+
+impl AnalyzeResult {
+    /// The output called `name` (`<tool>_<analysis>_<what>`).
+    pub fn output(&self, name: &str) -> Option<&StorageTable> {
+        self.outputs.iter().find(|o| o.name == name).map(|o| &o.table)
+    }
+}
+
+/// A forces table resolved against the actuators.
+struct Overrides {
+    /// Per actuator: the table column, if any.
+    columns: Vec<Option<usize>>,
+    table: StorageTable,
+}
+
+impl Overrides {
+    /// `Storage::getDataAtTime`: linear interpolation, constant beyond the ends.
+    fn at(&self, t: f64, out: &mut [Option<f64>]) {
+        let ts = &self.table.time_s;
+        let n = ts.len();
+        let (i, w) = if t <= ts[0] || n == 1 {
+            (0, 0.0)
+        } else if t >= ts[n - 1] {
+            (n - 2, 1.0)
+        } else {
+            let k = ts.partition_point(|&x| x <= t).saturating_sub(1).min(n - 2);
+            (k, (t - ts[k]) / (ts[k + 1] - ts[k]))
+        };
+        for (o, c) in out.iter_mut().zip(&self.columns) {
+            *o = c.map(|c| {
+                let a = self.table.data[i][c];
+                if n == 1 {
+                    a
+                } else {
+                    let b = self.table.data[i + 1][c];
+                    if w == 0.0 { a } else if w == 1.0 { b } else { a + (b - a) * w }
+                }
+            });
+        }
+    }
+}
+
+/// Resolved analyses.
+enum Spec {
+    Reaction { reqs: Vec<ReactionRequest>, overrides: Option<Overrides> },
+    Muscles(MuscleAnalysisSpec),
+    Bodies(BodyKinematicsSpec),
+    Point(PointKinematicsSpec),
+    Kinematics(KinematicsSpec),
+    Forces(ForceReporterSpec),
+}
+
+/// Rows recorded per analysis: one table per output.
+struct Recorded {
+    times: Vec<f64>,
+    tables: Vec<Vec<Vec<f64>>>,
+}
+
+/// Run the analyses on `coords` (a coordinates table as read) with optional
+/// external loads.
+pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, analyses: &[Analysis], opts: &AnalyzeOptions) -> Result<AnalyzeResult, AnalyzeError> {
+    let prep = PrepOptions { accelerations_from_speed_spline: false, ..opts.prep.clone() };
+    let traj = preprocess::prepare(model, coords, &prep)?;
+    let mut forces = ModelForces::new(model, &opts.extra_forces, opts.replace_force_set)?;
+    let mut notes = traj.notes.clone();
+    if !traj.missing.is_empty() {
+        notes.push(format!(
+            "coordinates not in the coordinates file (held at their default values): {}",
+            traj.missing.iter().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    if !model.point_constraints.is_empty() {
+        return Err(AnalyzeError::Unsupported(format!("model '{}' has {} point constraint(s); Sinew's forward dynamics enforces coupler constraints and locks only", model.name, model.point_constraints.len())));
+    }
+    if let Some(l) = loads {
+        notes.extend(l.warnings.iter().cloned());
+    }
+    let acc_note = match opts.accelerations {
+        Accelerations::ForwardDynamics => "accelerations (JointReaction, _acc and dudt outputs): forward dynamics of the applied forces at each state, as OpenSim's AnalyzeTool",
+        Accelerations::Motion => "accelerations (JointReaction, _acc and dudt outputs): the second derivative of the coordinates' spline (not OpenSim's forward dynamics)",
+    };
+    notes.push(acc_note.into());
+
+    // Resolve the analyses.
+    let mut specs = Vec::new();
+    for a in analyses {
+        let c = a.common();
+        if c.step_interval == 0 {
+            return Err(AnalyzeError::Invalid(format!("{} '{}': step_interval must be ≥ 1", a.type_name(), c.name)));
+        }
+        let spec = match a {
+            Analysis::JointReaction { forces: table, reactions, .. } => {
+                let mut reqs = Vec::new();
+                for (j, on, fr) in reactions {
+                    reqs.push(ReactionRequest::resolve(model, j, on, fr)?);
+                }
+                let overrides = match table {
+                    None => None,
+                    Some(t) => {
+                        if t.n_rows() == 0 {
+                            return Err(AnalyzeError::Invalid(format!("JointReaction '{}': the forces table '{}' has no rows", c.name, t.name)));
+                        }
+                        let columns: Vec<Option<usize>> = forces.actuators.iter().map(|a| t.column(&a.name)).collect();
+                        let missing: Vec<&str> = forces.actuators.iter().zip(&columns).filter(|(_, c)| c.is_none()).map(|(a, _)| a.name.as_str()).collect();
+                        if missing.is_empty() {
+                            let extra = t.labels.len() - columns.len();
+                            if extra > 0 {
+                                notes.push(format!("JointReaction '{}': the forces table has {extra} column(s) that are not actuators of the model (ignored, as OpenSim does)", c.name));
+                            }
+                            Some(Overrides { columns, table: t.clone() })
+                        } else {
+                            notes.push(format!(
+                                "JointReaction '{}': the forces table lacks actuator(s) {}; actuator forces come from the states instead, as OpenSim does",
+                                c.name,
+                                missing.join(", ")
+                            ));
+                            None
+                        }
+                    }
+                };
+                Spec::Reaction { reqs, overrides }
+            }
+            Analysis::MuscleAnalysis { muscles, coordinates, compute_moments, .. } => Spec::Muscles(MuscleAnalysisSpec::resolve(model, &forces, muscles, coordinates, *compute_moments)?),
+            Analysis::BodyKinematics { bodies, local_frame, .. } => Spec::Bodies(BodyKinematicsSpec::resolve(model, bodies, *local_frame, c.in_degrees)?),
+            Analysis::PointKinematics { body, point_m, relative_to, point_name, .. } => Spec::Point(PointKinematicsSpec::resolve(model, body, *point_m, relative_to, point_name)?),
+            Analysis::Kinematics { coordinates, .. } => Spec::Kinematics(KinematicsSpec::resolve(model, coordinates, c.in_degrees)?),
+            Analysis::ForceReporter { .. } => Spec::Forces(ForceReporterSpec::new(model, &forces, loads)),
+        };
+        specs.push(spec);
+    }
+    let needs_state_acc = analyses.iter().zip(&specs).any(|(a, s)| {
+        a.common().on && matches!(s, Spec::Bodies(_) | Spec::Point(_) | Spec::Kinematics(_) | Spec::Reaction { overrides: None, .. })
+    });
+    let n_tables = |s: &Spec| match s {
+        Spec::Reaction { .. } | Spec::Forces(_) => 1,
+        Spec::Muscles(m) => 2 * m.coordinates.len() + crate::muscle_analysis::QUANTITIES.len(),
+        Spec::Bodies(_) | Spec::Point(_) | Spec::Kinematics(_) => 3,
+    };
+    let mut rec: Vec<Recorded> = specs.iter().map(|s| Recorded { times: Vec::new(), tables: vec![Vec::new(); n_tables(s)] }).collect();
+
+    let nq = model.nq();
+    let mut kin = Workspace::new(model);
+    let mut id = InverseDynamics::new(model);
+    let mut fd = ForwardDynamics::new(model);
+    let mut fw = ForcesWorkspace::new(model, &forces);
+    let mut buffer = LoadBuffer::new(nq);
+    let mut qdd = vec![0.0; nq];
+    let mut tau = vec![0.0; nq];
+    let mut over = vec![None; forces.actuators.len()];
+    let mut r_scratch = vec![0.0; nq];
+    let mut values = Vec::new();
+    let n_act = forces.actuators.len();
+    let activations: Vec<f64> = forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_activation, .. } = a.kind { default_activation } else { 0.0 }).collect();
+    let defaults: Vec<f64> = forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_fiber_length_m, .. } = a.kind { default_fiber_length_m } else { 0.0 }).collect();
+    let mut fiber = defaults.clone();
+    let mut failed: Vec<(f64, String)> = Vec::new();
+    let mut lower_bound = 0usize;
+    let nf = traj.times_s.len();
+    let mut evaluated = 0;
+
+    for f in 0..nf {
+        let t = traj.times_s[f];
+        let row = traj.first_row + f;
+        let records: Vec<bool> = analyses.iter().map(|a| {
+            let c = a.common();
+            c.on && (f == 0 || f == nf - 1 || row % c.step_interval == 0)
+        }).collect();
+        if !records.iter().any(|&r| r) {
+            continue;
+        }
+        evaluated += 1;
+        let mut q = traj.q[f].clone();
+        model.apply_couplers(&mut q);
+        let u = &traj.qd[f];
+        kin.forward_kinematics(model, &q)?;
+        fw.update_paths(model, &forces, &kin, u);
+        // Muscle states.
+        fiber.copy_from_slice(&defaults);
+        if opts.solve_for_equilibrium {
+            for i in 0..n_act {
+                if let ActuatorKind::Muscle { muscle, .. } = &forces.actuators[i].kind {
+                    match muscle.equilibrium(activations[i], fw.lengths_m[i], fw.speeds_mps[i])? {
+                        Equilibrium::Converged { fiber_length_m, .. } => fiber[i] = fiber_length_m,
+                        Equilibrium::AtLowerBound { fiber_length_m, .. } => {
+                            fiber[i] = fiber_length_m;
+                            lower_bound += 1;
+                        }
+                        Equilibrium::Failed { .. } => failed.push((t, forces.actuators[i].name.clone())),
+                    }
+                }
+            }
+        }
+        // Joint reactions with overridden actuators.
+        for (k, (a, s)) in analyses.iter().zip(&specs).enumerate() {
+            let Spec::Reaction { reqs, overrides: Some(ov) } = s else { continue };
+            if !records[k] {
+                continue;
+            }
+            ov.at(t, &mut over);
+            fw.set_actuation(&forces, &activations, &fiber, Some(&over))?;
+            solve_state(model, &mut forces, &mut fw, &kin, &mut id, &mut fd, &mut buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, &mut qdd, &mut tau)?;
+            let rowv: Vec<f64> = reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect();
+            rec[k].times.push(t);
+            rec[k].tables[0].push(rowv);
+            let _ = a;
+        }
+        // The muscles' own state.
+        fw.set_actuation(&forces, &activations, &fiber, None)?;
+        if needs_state_acc {
+            solve_state(model, &mut forces, &mut fw, &kin, &mut id, &mut fd, &mut buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, &mut qdd, &mut tau)?;
+        } else {
+            id.set_state(model, &q, u, &traj.qdd[f])?;
+        }
+        for (k, s) in specs.iter().enumerate() {
+            if !records[k] {
+                continue;
+            }
+            let rows: Vec<Vec<f64>> = match s {
+                Spec::Reaction { overrides: Some(_), .. } => continue,
+                Spec::Reaction { reqs, overrides: None } => vec![reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect()],
+                Spec::Muscles(m) => m.record(model, &forces, &fw, &kin, &mut r_scratch),
+                Spec::Bodies(b) => b.record(model, &id.motion).to_vec(),
+                Spec::Point(p) => p.record(&id.motion).to_vec(),
+                Spec::Kinematics(kspec) => kspec.record(model, &q, u, &qdd).to_vec(),
+                Spec::Forces(fr) => {
+                    let state = ElementState { kin: &kin, motion: &id.motion, q: &q, qd: u };
+                    vec![fr.record(model, &mut forces, &fw, &state, loads, &id, t, &mut values)]
+                }
+            };
+            rec[k].times.push(t);
+            for (tab, r) in rec[k].tables.iter_mut().zip(rows) {
+                tab.push(r);
+            }
+        }
+    }
+    if !failed.is_empty() {
+        notes.push(format!(
+            "{} muscle equilibrium solve(s) failed (default fibre length kept, as OpenSim does); first: {} at t = {} s",
+            failed.len(),
+            failed[0].1,
+            failed[0].0
+        ));
+    }
+    if lower_bound > 0 {
+        notes.push(format!("{lower_bound} muscle state(s) at the minimum fibre length (OpenSim warns likewise)"));
+    }
+
+    // Tables.
+    let mut outputs = Vec::new();
+    for (k, (a, s)) in analyses.iter().zip(&specs).enumerate() {
+        let c = a.common();
+        if !c.on {
+            continue;
+        }
+        let base = format!("{}_{}", opts.name, c.name);
+        let r = &rec[k];
+        let mut push = |what: &str, title: &str, deg: bool, labels: Vec<String>, idx: usize, header: &[&str]| {
+            let mut table = StorageTable::new(title, deg, labels, r.times.clone(), r.tables[idx].clone());
+            table.header_lines = header.iter().map(|s| s.to_string()).collect();
+            outputs.push(Output { name: format!("{base}_{what}"), analysis: k, table });
+        };
+        const SI: &str = "Units are S.I. units (second, meters, Newtons, ...)";
+        match s {
+            Spec::Reaction { reqs, .. } => {
+                let labels = reqs.iter().flat_map(|r| r.labels()).collect();
+                push("ReactionLoads", "Joint Reaction Loads", false, labels, 0, &["", "This file contains the reaction forces and moments", "applied to the specified body of a joint pair and expressed  in the specified reference frame.", "", SI]);
+            }
+            Spec::Muscles(m) => {
+                let labels = m.labels(&forces);
+                for (i, out) in m.outputs(model).iter().enumerate() {
+                    push(out, out, false, labels.clone(), i, &["", "This analysis gathers basic information about muscles during a simulation (e.g., forces, tendon lengths, moment arms, etc).", SI]);
+                }
+            }
+            Spec::Bodies(b) => {
+                let labels = b.labels(model);
+                let local = if b.local_frame { "_bodyLocal" } else { "_global" };
+                let head = ["", "This file contains the kinematics (positions and orientations,", "velocities and angular velocities, or accelerations and angular accelerations)", "of the centers of mass of the body segments in the model.", "", "Body segment orientations are described using body-fixed X-Y-Z Euler angles."];
+                push("pos_global", "Positions", c.in_degrees, labels.clone(), 0, &head);
+                push(&format!("vel{local}"), "Velocities", c.in_degrees, labels.clone(), 1, &head);
+                push(&format!("acc{local}"), "Accelerations", c.in_degrees, labels, 2, &head);
+            }
+            Spec::Point(p) => {
+                let labels = p.labels();
+                push(&format!("{}_pos", p.point_name), "PointPosition", false, labels.clone(), 0, &["No description."]);
+                push(&format!("{}_vel", p.point_name), "PointVelocity", false, labels.clone(), 1, &["No description."]);
+                push(&format!("{}_acc", p.point_name), "PointAcceleration", false, labels, 2, &["No description."]);
+            }
+            Spec::Kinematics(ks) => {
+                let labels = ks.labels(model);
+                push("q", "Coordinates", c.in_degrees, labels.clone(), 0, &["", SI]);
+                push("u", "Speeds", c.in_degrees, labels.clone(), 1, &["", SI]);
+                push("dudt", "Accelerations", c.in_degrees, labels, 2, &["", SI]);
+            }
+            Spec::Forces(fr) => {
+                push("forces", "ModelForces", false, fr.labels.clone(), 0, &["", "This file contains the forces exerted on a model during a simulation.", "", SI]);
+            }
+        }
+    }
+    Ok(AnalyzeResult { outputs, frames: evaluated, notes })
+}
+
+/// Apply the model's loads (actuation set in `fw`), the external loads and
+/// gravity at `(q, u)`, get the accelerations, and leave `id` solved with
+/// them (for the joint reactions and body kinematics).
+#[allow(clippy::too_many_arguments)]
+fn solve_state(
+    model: &Model,
+    forces: &mut ModelForces,
+    fw: &mut ForcesWorkspace,
+    kin: &Workspace,
+    id: &mut InverseDynamics,
+    fd: &mut ForwardDynamics,
+    buffer: &mut LoadBuffer,
+    loads: Option<&ExternalLoads>,
+    q: &[f64],
+    u: &[f64],
+    motion_qdd: &[f64],
+    acc: Accelerations,
+    t: f64,
+    qdd: &mut [f64],
+    tau: &mut [f64],
+) -> Result<(), AnalyzeError> {
+    id.set_state(model, q, u, &vec![0.0; q.len()])?;
+    id.clear_loads();
+    if let Some(l) = loads {
+        l.apply(t, id);
+    }
+    buffer.clear();
+    fw.apply(model, forces, kin, &id.motion, q, u, buffer);
+    buffer.apply_to(id);
+    match acc {
+        Accelerations::ForwardDynamics => fd.accelerations(model, id, q, u, &buffer.mobility, qdd, t)?,
+        Accelerations::Motion => qdd.copy_from_slice(motion_qdd),
+    }
+    id.set_state(model, q, u, qdd)?;
+    id.solve(model, tau);
+    Ok(())
+}
