@@ -32,6 +32,18 @@ fn run_setup(setup: &str) -> AnalyzeResult {
     l.run().unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Max |ours − theirs| per column whose label passes `pick`, worst first,
+/// with the column's peak |value|.
+fn compare_peak(case: &str, ours: &StorageTable, theirs: &StorageTable, pick: impl Fn(&str) -> bool) -> Vec<(String, f64, f64)> {
+    let mut out = Vec::new();
+    for (l, e) in compare(case, ours, theirs, &pick) {
+        let c = theirs.column(&l).unwrap();
+        let peak = theirs.data.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+        out.push((l, e, peak));
+    }
+    out
+}
+
 /// Max |ours − theirs| per column whose label passes `pick`, worst first.
 fn compare(case: &str, ours: &StorageTable, theirs: &StorageTable, pick: impl Fn(&str) -> bool) -> Vec<(String, f64)> {
     assert_eq!(ours.n_rows(), theirs.n_rows(), "{case}: rows");
@@ -69,4 +81,79 @@ fn gait2392_joint_reaction_from_opensim_so_forces() {
     report("gait2392 JointReaction forces (N)", &f, 1e-6);
     report("gait2392 JointReaction moments (N·m)", &m, 1e-6);
     report("gait2392 JointReaction points (m)", &p, 1e-12);
+}
+
+fn reference(dir: &str, name: &str) -> StorageTable {
+    sinew_io::storage::read(&data(&format!("{dir}/{name}.sto"))).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A tolerance: absolute, or relative to the column's peak |value| (at least 1).
+#[derive(Clone, Copy, Debug)]
+enum Tol {
+    Abs(f64),
+    RelPeak(f64),
+}
+
+/// Every output of a run against OpenSim's file of the same name, with a
+/// tolerance per output name.
+fn check_outputs(case: &str, r: &AnalyzeResult, dir: &str, tol: impl Fn(&str) -> Tol) {
+    for o in &r.outputs {
+        let theirs = reference(dir, &o.name);
+        assert_eq!(o.table.labels, theirs.labels, "{case} {}: labels", o.name);
+        assert_eq!(o.table.in_degrees, theirs.in_degrees, "{case} {}: inDegrees", o.name);
+        let cols = compare_peak(case, &o.table, &theirs, |_| true);
+        let t = tol(&o.name);
+        let (mut worst, mut what) = (0.0f64, String::new());
+        for (l, e, peak) in &cols {
+            let rel = match t {
+                Tol::Abs(x) => e / x,
+                Tol::RelPeak(x) => e / (x * peak.max(1.0)),
+            };
+            if rel > worst {
+                worst = rel;
+                what = format!("{l}: {e:.3e} (peak {peak:.3e})");
+            }
+        }
+        eprintln!("{case:10} {:58} {t:?}: worst {what}", o.name);
+        assert!(worst <= 1.0, "{case} {}: {what} beyond {t:?}", o.name);
+    }
+}
+
+/// The brief's tolerances by output: path lengths and moment arms 1e-12 m,
+/// fibre and tendon quantities 1e-8, positions 1e-12, velocities 1e-8;
+/// accelerations (forward dynamics, up to 4e5 deg/s² for the light toes)
+/// 1e-11 of the column's peak.
+fn tolerance(name: &str) -> Tol {
+    let what = name.split_once("MuscleAnalysis_").map(|(_, w)| w);
+    match what {
+        Some(w) if w == "Length" || w.starts_with("MomentArm_") => Tol::Abs(1e-12),
+        Some(w) if w.starts_with("Moment_") || w.contains("Force") || w.contains("Power") => Tol::Abs(1e-8),
+        Some(_) => Tol::Abs(1e-8),
+        None if name.ends_with("_pos_global") || name.ends_with("_pos") || name.ends_with("Kinematics_q") => Tol::Abs(1e-12),
+        None if name.contains("_acc") || name.ends_with("_dudt") => Tol::RelPeak(1e-11),
+        None => Tol::Abs(1e-8),
+    }
+}
+
+#[test]
+fn gait2392_analyses_match_opensim() {
+    let r = run_setup("gait2392/analyses/setup.xml");
+    let names: Vec<&str> = r.outputs.iter().map(|o| o.name.as_str()).collect();
+    for want in std::fs::read_dir(data("gait2392/analyses/opensim-4.6")).unwrap() {
+        let f = want.unwrap().file_name().to_string_lossy().trim_end_matches(".sto").to_string();
+        assert!(names.contains(&f.as_str()), "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})");
+    }
+    check_outputs("gait2392", &r, "gait2392/analyses/opensim-4.6", tolerance);
+}
+
+/// ForceReporter and JointReaction (no forces file: the passive elements'
+/// loads, forward-dynamics accelerations) on the chain with every passive
+/// force element (`tests/data/force_elements/`).
+#[test]
+fn force_elements_reporter_and_reactions_match_opensim() {
+    let setup = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/force_elements/all_elements_Setup_Analyze.xml");
+    let s = sinew_io::analyze_setup::read(&setup).unwrap();
+    let r = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
+    let dir = "../force_elements";
+    check_outputs("elements", &r, dir, |n| if n.contains("Reaction") { Tol::RelPeak(1e-10) } else { Tol::RelPeak(1e-11) });
 }
