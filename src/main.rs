@@ -20,6 +20,8 @@ enum Command {
     Fk(commands::fk::FkArgs),
     /// Static optimisation (muscle activations and forces).
     So(commands::so::SoArgs),
+    /// OpenSim's analyses: joint reactions, muscle analysis, body and point kinematics, force reporter (AnalyzeTool setup or flags).
+    Analyze(commands::analyze::AnalyzeArgs),
     /// Run the bundled demo study (gait walk unloaded and with a 20 kg backpack, arm26) into outputs/demo/.
     Demo(commands::run::DemoArgs),
     /// Run a study: every trial and load condition through IK → ID → SO, in parallel.
@@ -46,7 +48,7 @@ enum Command {
     CheckRom(commands::dh::CheckRomArgs),
     /// Inverse kinematics: coordinates from marker trajectories (OpenSim IK setup or flags).
     Ik(commands::ik::IkArgs),
-    /// Run an OpenSim tool setup file (InverseKinematicsTool, ...).
+    /// Run an OpenSim tool setup file (InverseKinematicsTool, InverseDynamicsTool, AnalyzeTool).
     RunTool(commands::run_tool::RunToolArgs),
     /// Inverse dynamics: generalised forces from coordinates and external loads (OpenSim ID setup or flags).
     Id(commands::id::IdArgs),
@@ -68,6 +70,7 @@ fn main() -> std::process::ExitCode {
         Command::Motion(a) => commands::motion::run(a),
         Command::Mechanism(a) => commands::mechanism::run(a),
         Command::So(a) => commands::so::run(a),
+        Command::Analyze(a) => commands::analyze::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::Demo(a) => commands::run::demo(a),
         Command::Rms(a) => commands::rms::run(a),

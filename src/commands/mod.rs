@@ -1,5 +1,6 @@
 //! One module per subcommand; each has an `Args`/subcommand type and `run`.
 
+pub mod analyze;
 pub mod dh;
 pub mod fk;
 pub mod metrics;

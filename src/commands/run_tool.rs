@@ -17,37 +17,67 @@ pub struct RunToolArgs {
 }
 
 /// The tools `run-tool` knows, for messages.
-const SUPPORTED: &[&str] = &["InverseKinematicsTool", "InverseDynamicsTool", "AnalyzeTool (StaticOptimization)"];
+const SUPPORTED: &[&str] = &[
+    "InverseKinematicsTool",
+    "InverseDynamicsTool",
+    "AnalyzeTool (StaticOptimization, JointReaction, MuscleAnalysis, BodyKinematics, PointKinematics, Kinematics, ForceReporter)",
+];
 
 pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
     let tool = tool_element_name(&a.setup)?;
     match tool.as_str() {
         "InverseKinematicsTool" => super::ik::run_setup(&a.setup),
         "InverseDynamicsTool" => super::id::run_setup(&a.setup),
-        "AnalyzeTool" => super::so::run(super::so::SoArgs {
-            setup: Some(a.setup.clone()),
-            model: None,
-            coordinates: None,
-            external_loads: None,
-            actuators: Vec::new(),
-            auto_reserves: None,
-            lowpass_hz: None,
-            time: None,
-            exponent: 2.0,
-            deprecated_thelen: false,
-            out_dir: None,
-            name: None,
-            threads: None,
-            include_passive: false,
-            volume_weighted: false,
-            moment_matching: None,
-        }),
+        "AnalyzeTool" => run_analyze_tool(&a.setup),
         other => bail!(
             "{}: <{other}> is not a tool `sinew run-tool` can run (supported: {})",
             a.setup.display(),
             SUPPORTED.join(", ")
         ),
     }
+}
+
+/// An AnalyzeTool setup: static optimisation if the set has one, then the
+/// other analyses (an analysis Sinew does not implement fails the setup,
+/// naming it, before anything runs).
+fn run_analyze_tool(setup: &Path) -> anyhow::Result<()> {
+    let s = sinew_io::analyze_setup::read(setup)?;
+    for n in &s.skipped {
+        eprintln!("note: {n} is off and not run");
+    }
+    let so = s.has_static_optimization();
+    let others = s.other_analyses().count() > 0;
+    if !so && !others {
+        bail!("{}: the AnalyzeTool has no enabled analysis", setup.display());
+    }
+    if so {
+        run_so(setup)?;
+    }
+    if others {
+        super::analyze::run_setup(setup)?;
+    }
+    Ok(())
+}
+
+fn run_so(setup: &Path) -> anyhow::Result<()> {
+    super::so::run(super::so::SoArgs {
+        setup: Some(setup.to_path_buf()),
+        model: None,
+        coordinates: None,
+        external_loads: None,
+        actuators: Vec::new(),
+        auto_reserves: None,
+        lowpass_hz: None,
+        time: None,
+        exponent: 2.0,
+        deprecated_thelen: false,
+        out_dir: None,
+        name: None,
+        threads: None,
+        include_passive: false,
+        volume_weighted: false,
+        moment_matching: None,
+    })
 }
 
 /// The element name of the tool in an OpenSim setup document: the first
