@@ -87,11 +87,22 @@ fn reference(dir: &str, name: &str) -> StorageTable {
     sinew_io::storage::read(&data(&format!("{dir}/{name}.sto"))).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// A tolerance: absolute, or relative to the column's peak |value| (at least 1).
+/// A tolerance: `|error| ≤ max(abs, rel · peak)` with the column's peak |value|.
 #[derive(Clone, Copy, Debug)]
-enum Tol {
-    Abs(f64),
-    RelPeak(f64),
+struct Tol {
+    abs: f64,
+    rel: f64,
+}
+
+#[allow(non_snake_case)]
+fn Abs(abs: f64) -> Tol {
+    Tol { abs, rel: 0.0 }
+}
+
+/// Relative to the column's peak (at least `rel` absolute).
+#[allow(non_snake_case)]
+fn RelPeak(rel: f64) -> Tol {
+    Tol { abs: rel, rel }
 }
 
 /// Every output of a run against OpenSim's file of the same name, with a
@@ -105,10 +116,7 @@ fn check_outputs(case: &str, r: &AnalyzeResult, dir: &str, tol: impl Fn(&str) ->
         let t = tol(&o.name);
         let (mut worst, mut what) = (0.0f64, String::new());
         for (l, e, peak) in &cols {
-            let rel = match t {
-                Tol::Abs(x) => e / x,
-                Tol::RelPeak(x) => e / (x * peak.max(1.0)),
-            };
+            let rel = e / t.abs.max(t.rel * peak);
             if rel > worst {
                 worst = rel;
                 what = format!("{l}: {e:.3e} (peak {peak:.3e})");
@@ -122,16 +130,19 @@ fn check_outputs(case: &str, r: &AnalyzeResult, dir: &str, tol: impl Fn(&str) ->
 /// The brief's tolerances by output: path lengths and moment arms 1e-12 m,
 /// fibre and tendon quantities 1e-8, positions 1e-12, velocities 1e-8;
 /// accelerations (forward dynamics, up to 4e5 deg/s² for the light toes)
-/// 1e-11 of the column's peak.
+/// 1e-11 of the column's peak. Fibre and tendon powers reach 2.5e5 W where
+/// a fibre is clamped at its minimum length (arm26 at 0.6917 s): 1e-8 W or
+/// 1e-13 of the peak, their rounding.
 fn tolerance(name: &str) -> Tol {
     let what = name.split_once("MuscleAnalysis_").map(|(_, w)| w);
     match what {
-        Some(w) if w == "Length" || w.starts_with("MomentArm_") => Tol::Abs(1e-12),
-        Some(w) if w.starts_with("Moment_") || w.contains("Force") || w.contains("Power") => Tol::Abs(1e-8),
-        Some(_) => Tol::Abs(1e-8),
-        None if name.ends_with("_pos_global") || name.ends_with("_pos") || name.ends_with("Kinematics_q") => Tol::Abs(1e-12),
-        None if name.contains("_acc") || name.ends_with("_dudt") => Tol::RelPeak(1e-11),
-        None => Tol::Abs(1e-8),
+        Some(w) if w == "Length" || w.starts_with("MomentArm_") => Abs(1e-12),
+        Some(w) if w.contains("Power") => Tol { abs: 1e-8, rel: 1e-13 },
+        Some(w) if w.starts_with("Moment_") || w.contains("Force") => Abs(1e-8),
+        Some(_) => Abs(1e-8),
+        None if name.ends_with("_pos_global") || name.ends_with("_pos") || name.ends_with("Kinematics_q") => Abs(1e-12),
+        None if name.contains("_acc") || name.ends_with("_dudt") => RelPeak(1e-11),
+        None => Abs(1e-8),
     }
 }
 
@@ -155,5 +166,24 @@ fn force_elements_reporter_and_reactions_match_opensim() {
     let s = sinew_io::analyze_setup::read(&setup).unwrap();
     let r = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
     let dir = "../force_elements";
-    check_outputs("elements", &r, dir, |n| if n.contains("Reaction") { Tol::RelPeak(1e-10) } else { Tol::RelPeak(1e-11) });
+    check_outputs("elements", &r, dir, |n| if n.contains("Reaction") { RelPeak(1e-10) } else { RelPeak(1e-11) });
+}
+
+/// arm26 (`tools/opensim_ref/analyses_refs.py`): 6 Hz filter, every analysis,
+/// JointReaction from OpenSim's SO forces (every 2nd row) and from the
+/// muscles' own states; one muscle's equilibrium fails at 0.6917 s in both.
+#[test]
+fn arm26_analyses_match_opensim() {
+    let r = run_setup("arm26/setup.xml");
+    let names: Vec<&str> = r.outputs.iter().map(|o| o.name.as_str()).collect();
+    for want in std::fs::read_dir(data("arm26/opensim-4.6")).unwrap() {
+        let f = want.unwrap().file_name().to_string_lossy().to_string();
+        if let Some(f) = f.strip_suffix(".sto") {
+            assert!(names.contains(&f), "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})");
+        }
+    }
+    for n in &r.notes {
+        eprintln!("note: {n}");
+    }
+    check_outputs("arm26", &r, "arm26/opensim-4.6", |n| if n.contains("JointReaction") { Abs(1e-6) } else { tolerance(n) });
 }

@@ -38,7 +38,7 @@ pub enum ActuatorKind {
         muscle: Box<Muscle>,
         /// `default_activation` [0.05].
         default_activation: f64,
-        /// `default_fiber_length` [the optimal fibre length], m.
+        /// `default_fiber_length` [0.1], m.
         default_fiber_length_m: f64,
     },
     Coordinate { coord: usize },
@@ -123,7 +123,9 @@ impl ModelForces {
             let kind = if sinew_muscle::hill::is_supported_muscle(t) {
                 let muscle = Muscle::from_force_element(f)?;
                 let path = MusclePath::new(model, f)?;
-                let dfl = scalar(f, "default_fiber_length", muscle.base().optimal_fiber_length_m);
+                // OpenSim constructs the property with the optimal fibre length
+                // at construction time, i.e. the class default 0.1 m.
+                let dfl = scalar(f, "default_fiber_length", 0.1);
                 ActuatorKind::Muscle { path, muscle: Box::new(muscle), default_activation: scalar(f, "default_activation", 0.05), default_fiber_length_m: dfl }
             } else {
                 match t {
