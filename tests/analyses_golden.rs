@@ -187,3 +187,23 @@ fn arm26_analyses_match_opensim() {
     }
     check_outputs("arm26", &r, "arm26/opensim-4.6", |n| if n.contains("JointReaction") { Abs(1e-6) } else { tolerance(n) });
 }
+
+/// gait10dof18musc (`tools/opensim_ref/analyses_refs.py`): 18
+/// Millard2012EquilibriumMuscle (damped, elastic tendon), reserves, GRF,
+/// 6 Hz; JointReaction from OpenSim's SO forces, MuscleAnalysis every 3rd
+/// row, ForceReporter with the external loads.
+#[test]
+fn gait10dof18musc_analyses_match_opensim() {
+    let r = run_setup("gait10dof18musc/setup.xml");
+    let names: Vec<&str> = r.outputs.iter().map(|o| o.name.as_str()).collect();
+    for want in std::fs::read_dir(data("gait10dof18musc/opensim-4.6")).unwrap() {
+        let f = want.unwrap().file_name().to_string_lossy().to_string();
+        if let Some(f) = f.strip_suffix(".sto") {
+            assert!(names.contains(&f), "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})");
+        }
+    }
+    for n in &r.notes {
+        eprintln!("note: {n}");
+    }
+    check_outputs("gait10dof", &r, "gait10dof18musc/opensim-4.6", |n| if n.contains("JointReaction") { Abs(1e-6) } else { tolerance(n) });
+}

@@ -231,9 +231,13 @@ impl ForcesWorkspace {
             self.fibers[i] = None;
             self.actuation[i] = match (&a.kind, over) {
                 (ActuatorKind::Muscle { muscle, .. }, None) => {
-                    let s = muscle.fiber_state(activations[i], fiber_lengths[i], self.lengths_m[i], self.speeds_mps[i])?;
-                    self.fibers[i] = Some(s);
-                    s.tendon_force_n
+                    match muscle.fiber_state(activations[i], fiber_lengths[i], self.lengths_m[i], self.speeds_mps[i])? {
+                        Some(s) => {
+                            self.fibers[i] = Some(s);
+                            s.tendon_force_n
+                        }
+                        None => f64::NAN,
+                    }
                 }
                 (_, Some(v)) => v,
                 (_, None) => 0.0,

@@ -51,6 +51,7 @@ pub mod curves;
 pub mod degroote2016;
 pub mod fiber_state;
 pub mod millard2012;
+pub mod millard2012_compliant;
 pub mod pennation;
 pub mod smooth_segmented;
 pub mod thelen2003;
