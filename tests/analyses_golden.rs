@@ -207,3 +207,70 @@ fn gait10dof18musc_analyses_match_opensim() {
     }
     check_outputs("gait10dof", &r, "gait10dof18musc/opensim-4.6", |n| if n.contains("JointReaction") { Abs(1e-6) } else { tolerance(n) });
 }
+
+/// The gait2392 joint reactions with Sinew's own static optimisation
+/// instead of OpenSim's.
+///
+/// The target was 1e-3 of each reaction's peak; measured 4.8e-3 (hip_l, ~9 N
+/// of 1870 N). The joint reactions themselves are exact (6.8e-12 N given
+/// OpenSim's SO forces, above): the difference is the SO solutions', up to
+/// 3.1 N per muscle here, because OpenSim's IPOPT stops at its 1e-4
+/// convergence tolerance while Sinew solves to optimality (its cost is never
+/// above OpenSim's, `so_golden.rs`). A tighter OpenSim reference could not be
+/// made: with `optimizer_convergence_criterion` 1e-6 or 1e-8 OpenSim 4.6's
+/// IPOPT fails (restoration failure / iteration limit) at nearly every frame
+/// of this window. Held at 6e-3 to catch regressions.
+#[test]
+fn gait2392_joint_reaction_from_sinew_so_forces() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut so = sinew_so::setup::load(&sinew_io::so_setup::read(&root.join("tests/data/so/gait2392/setup_SO.xml")).unwrap(), false).unwrap();
+    so.options.prep.time_range_s = [0.7, 0.9];
+    let forces = so.run().unwrap().force_table();
+    // How far the two SO solutions are apart at these frames.
+    let os_forces = sinew_io::storage::read(&root.join("tests/data/so/gait2392/subject01_StaticOptimization_force.sto")).unwrap();
+    let mut worst_muscle = (String::new(), 0.0f64);
+    for (c, l) in forces.labels.iter().enumerate() {
+        let k = os_forces.column(l).unwrap_or_else(|| panic!("OpenSim's SO has no column {l}"));
+        for (r, t) in forces.time_s.iter().enumerate() {
+            let Some(row) = os_forces.time_s.iter().position(|x| (x - t).abs() < 1e-6) else { continue };
+            let d = (forces.data[r][c] - os_forces.data[row][k]).abs();
+            if d > worst_muscle.1 {
+                worst_muscle = (l.clone(), d);
+            }
+        }
+    }
+    eprintln!("Sinew's vs OpenSim's SO forces over the window: max |Δ| {:.2} N ({})", worst_muscle.1, worst_muscle.0);
+    let s = sinew_io::analyze_setup::read(&data("gait2392/jointreaction/setup.xml")).unwrap();
+    let mut l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap();
+    for a in &mut l.analyses {
+        if let sinew_analyze::tool::Analysis::JointReaction { forces: f, .. } = a {
+            *f = Some(forces.clone());
+        }
+    }
+    let r = l.run().unwrap();
+    let ours = r.output("subject01_JointReaction_ReactionLoads").unwrap();
+    let theirs = sinew_io::storage::read(&data("gait2392/jointreaction/subject01_JointReaction_ReactionLoads.sto")).unwrap();
+    let (mut worst_f, mut worst_m) = ((String::new(), 0.0f64), (String::new(), 0.0f64));
+    for c in (0..theirs.labels.len()).step_by(9) {
+        let base = theirs.labels[c].trim_end_matches("_fx").to_string();
+        let k = ours.column(&theirs.labels[c]).unwrap();
+        let norm = |t: &StorageTable, r: usize, j: usize| (t.data[r][j].powi(2) + t.data[r][j + 1].powi(2) + t.data[r][j + 2].powi(2)).sqrt();
+        let peak_f = (0..theirs.n_rows()).map(|r| norm(&theirs, r, c)).fold(0.0, f64::max);
+        let peak_m = (0..theirs.n_rows()).map(|r| norm(&theirs, r, c + 3)).fold(0.0, f64::max);
+        for r in 0..theirs.n_rows() {
+            for d in 0..3 {
+                let ef = (ours.data[r][k + d] - theirs.data[r][c + d]).abs() / peak_f;
+                let em = (ours.data[r][k + 3 + d] - theirs.data[r][c + 3 + d]).abs() / peak_m.max(1.0);
+                if ef > worst_f.1 {
+                    worst_f = (base.clone(), ef);
+                }
+                if em > worst_m.1 {
+                    worst_m = (base.clone(), em);
+                }
+            }
+        }
+    }
+    eprintln!("gait2392 JR from Sinew's SO: force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})", worst_f.1, worst_f.0, worst_m.1, worst_m.0);
+    assert!(worst_f.1 < 6e-3, "{worst_f:?}");
+    assert!(worst_m.1 < 6e-3, "{worst_m:?}");
+}
