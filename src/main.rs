@@ -22,6 +22,8 @@ enum Command {
     So(commands::so::SoArgs),
     /// OpenSim's analyses: joint reactions, muscle analysis, body and point kinematics, force reporter (AnalyzeTool setup or flags).
     Analyze(commands::analyze::AnalyzeArgs),
+    /// Design envelope of the joint drives: peak/RMS torque, speed, power, work per cycle, torque–speed envelope (CSV, Markdown, SVG/PNG).
+    Envelope(commands::envelope::EnvelopeArgs),
     /// Run the bundled demo study (gait walk unloaded and with a 20 kg backpack, arm26) into outputs/demo/.
     Demo(commands::run::DemoArgs),
     /// Run a study: every trial and load condition through IK → ID → SO, in parallel.
@@ -71,6 +73,7 @@ fn main() -> std::process::ExitCode {
         Command::Mechanism(a) => commands::mechanism::run(a),
         Command::So(a) => commands::so::run(a),
         Command::Analyze(a) => commands::analyze::run(a),
+        Command::Envelope(a) => commands::envelope::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::Demo(a) => commands::run::demo(a),
         Command::Rms(a) => commands::rms::run(a),

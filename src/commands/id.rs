@@ -82,6 +82,18 @@ pub struct IdArgs {
     /// overrides the setup's results_directory/output_gen_force_file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write the design envelope (peak/RMS torque, speed, power, work, torque–speed envelope) into this folder.
+    #[arg(long)]
+    pub envelope: Option<PathBuf>,
+    /// Envelope: only these coordinates (comma-separated).
+    #[arg(long, value_delimiter = ',', requires = "envelope")]
+    pub envelope_only: Vec<String>,
+    /// Envelope: work per cycle between heel strikes of this external force.
+    #[arg(long, requires = "envelope")]
+    pub envelope_cycles_from_grf: Option<String>,
+    /// Envelope: joint reactions (JointReaction output) for the bearing loads.
+    #[arg(long, requires = "envelope")]
+    pub envelope_reactions: Option<PathBuf>,
 }
 
 /// Parse `BODY:FX,FY,FZ[:PX,PY,PZ]`.
@@ -203,6 +215,17 @@ pub fn run(a: IdArgs) -> anyhow::Result<()> {
         let p = out.parent().unwrap_or(Path::new(".")).join(name);
         sinew_io::storage::write(&p, &t)?;
         eprintln!("equivalent body forces at {} joint(s) -> {}", r.body_force_labels.len() / 6, p.display());
+    }
+    if let Some(dir) = &a.envelope {
+        let cycles = match &a.envelope_cycles_from_grf {
+            Some(f) => super::envelope::cycles_from_grf(&r, f)?,
+            None => Vec::new(),
+        };
+        let series = super::envelope::id_series(&loaded.model, &loaded.coordinates, &loaded.options.prep, &r, &a.envelope_only)?;
+        let name = a.setup.as_ref().or(a.coordinates.as_ref()).and_then(|p| p.file_stem()).map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "id".into());
+        let jr = a.envelope_reactions.as_ref().map(|p| sinew_io::storage::read(p)).transpose()?;
+        let envs = super::envelope::write(&loaded.model, dir, &[(name, series, jr)], &cycles)?;
+        eprintln!("design envelope: {} coordinate(s) -> {}/envelope.{{csv,md}}", envs.len(), dir.display());
     }
     eprintln!(
         "inverse dynamics: {} frames, {} coordinates in {:.3} s -> {}",

@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod dh;
+pub mod envelope;
 pub mod fk;
 pub mod metrics;
 pub mod model;
