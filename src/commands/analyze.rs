@@ -218,12 +218,25 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
     Ok((loaded, out))
 }
 
-/// Write every output as `<dir>/<name>.sto`.
+/// Write every output as `<dir>/<name>.sto` (each whole or not at all;
+/// several at once, since each waits for its data to reach the disk).
 pub fn write_outputs(r: &AnalyzeResult, dir: &std::path::Path) -> anyhow::Result<()> {
-    for o in &r.outputs {
-        sinew_io::storage::write(&dir.join(format!("{}.sto", o.name)), &o.table)?;
-    }
-    Ok(())
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<anyhow::Result<()>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..8.min(r.outputs.len()))
+            .map(|_| {
+                s.spawn(|| -> anyhow::Result<()> {
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(o) = r.outputs.get(i) else { return Ok(()) };
+                        sinew_io::storage::write(&dir.join(format!("{}.sto", o.name)), &o.table)?;
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().map(|w| w.join().unwrap_or_else(|_| Err(anyhow::anyhow!("an output writer panicked")))).collect()
+    });
+    results.into_iter().collect()
 }
 
 pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
@@ -237,7 +250,7 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         eprintln!("note: {n}");
     }
     eprintln!(
-        "analyses: {} ({}) on {} frames in {:.3} s ({:.0} frames/s; {:.3} s with loading); wrote {} file(s) to {}",
+        "analyses: {} ({}) on {} frames in {:.5} s ({:.0} frames/s; {:.4} s with loading); wrote {} file(s) to {}",
         loaded.analyses.len(),
         loaded.analyses.iter().map(|x| format!("{} '{}'", x.type_name(), x.common().name)).collect::<Vec<_>>().join(", "),
         r.frames,
