@@ -14,12 +14,14 @@
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
-use sinew_id::force_elements::{ElementState, GeneralizedForceSink, PassiveForces};
 use sinew_id::InverseDynamics;
+use sinew_id::force_elements::{ElementState, GeneralizedForceSink, PassiveForces};
 use sinew_model::{Model, Workspace};
 
 fn data(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/force_elements").join(p)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/force_elements")
+        .join(p)
 }
 
 fn model(name: &str) -> Model {
@@ -31,7 +33,11 @@ fn states() -> Value {
 }
 
 fn nums(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 const TYPES: &[&str] = &[
@@ -46,28 +52,57 @@ const TYPES: &[&str] = &[
 
 /// τ = ID(q, u, u̇) − (generalised force of the passive elements), as
 /// OpenSim's `InverseDynamicsSolver`.
-fn sinew_id_at(m: &Model, passive: &mut PassiveForces, q: &[f64], u: &[f64], ud: &[f64]) -> Vec<f64> {
+fn sinew_id_at(
+    m: &Model,
+    passive: &mut PassiveForces,
+    q: &[f64],
+    u: &[f64],
+    ud: &[f64],
+) -> Vec<f64> {
     let mut id = InverseDynamics::new(m);
     let mut tau = vec![0.0; m.nq()];
     id.rnea(m, q, u, ud, &mut tau).unwrap();
     let mut kin = Workspace::new(m);
     kin.forward_kinematics(m, q).unwrap();
     let mut generalized = vec![0.0; m.nq()];
-    let state = ElementState { kin: &kin, motion: &id.motion, q, qd: u };
-    passive.apply(m, &state, &mut GeneralizedForceSink { model: m, kin: &kin, tau: &mut generalized });
+    let state = ElementState {
+        kin: &kin,
+        motion: &id.motion,
+        q,
+        qd: u,
+    };
+    passive.apply(
+        m,
+        &state,
+        &mut GeneralizedForceSink {
+            model: m,
+            kin: &kin,
+            tau: &mut generalized,
+        },
+    );
     tau.iter().zip(&generalized).map(|(t, g)| t - g).collect()
 }
 
 #[test]
 fn each_element_matches_opensim_inverse_dynamics_solver() {
     let r = states();
-    let names: Vec<String> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
+    let names: Vec<String> = r["coordinates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
     for ty in TYPES.iter().copied().chain(["none", "all_elements"]) {
         let m = model(ty);
         let ours: Vec<&str> = m.coordinates.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(ours, names, "{ty}: coordinate order");
         let plan = sinew_id::forces::plan(&m, &[]);
-        assert!(plan.refused.is_empty() && plan.unsupported.is_empty(), "{ty}: {:?} {:?}", plan.refused, plan.unsupported);
+        assert!(
+            plan.refused.is_empty() && plan.unsupported.is_empty(),
+            "{ty}: {:?} {:?}",
+            plan.refused,
+            plan.unsupported
+        );
         let mut passive = PassiveForces::new(&m, &plan.passive).unwrap();
         let mut worst = 0.0f64;
         for (k, s) in r["states"].as_array().unwrap().iter().enumerate() {
@@ -100,11 +135,26 @@ fn record_values_match_opensim() {
         let mut kin = Workspace::new(&m);
         kin.forward_kinematics(&m, &q).unwrap();
         let mut vals = Vec::new();
-        passive.record(&m, &ElementState { kin: &kin, motion: &id.motion, q: &q, qd: &u }, &mut vals);
+        passive.record(
+            &m,
+            &ElementState {
+                kin: &kin,
+                motion: &id.motion,
+                q: &q,
+                qd: &u,
+            },
+            &mut vals,
+        );
         let want = &r["records"][k];
-        assert_eq!(labels.len(), want.as_object().unwrap().len(), "labels {labels:?}");
+        assert_eq!(
+            labels.len(),
+            want.as_object().unwrap().len(),
+            "labels {labels:?}"
+        );
         for (l, v) in labels.iter().zip(&vals) {
-            let w = want[l.as_str()].as_f64().unwrap_or_else(|| panic!("no label {l}"));
+            let w = want[l.as_str()]
+                .as_f64()
+                .unwrap_or_else(|| panic!("no label {l}"));
             let e = (v - w).abs() / w.abs().max(1.0);
             if e > worst.1 {
                 worst = (l.clone(), e);
@@ -121,12 +171,15 @@ fn inverse_dynamics_tool_matches_opensim() {
     let coords = sinew_io::storage::read(&data("motion.mot")).unwrap();
     for ty in TYPES.iter().copied().chain(["none", "all_elements"]) {
         let m = model(ty);
-        let res = sinew_id::tool::run(&m, &coords, None, &Default::default()).unwrap_or_else(|e| panic!("{ty}: {e}"));
+        let res = sinew_id::tool::run(&m, &coords, None, &Default::default())
+            .unwrap_or_else(|e| panic!("{ty}: {e}"));
         let want = sinew_io::storage::read(&data(&format!("{ty}_ID.sto"))).unwrap();
         assert_eq!(res.times_s.len(), want.n_rows());
         let mut worst = 0.0f64;
         for (ci, l) in res.labels.iter().enumerate() {
-            let wc = want.column(l).unwrap_or_else(|| panic!("{ty}: no column {l}"));
+            let wc = want
+                .column(l)
+                .unwrap_or_else(|| panic!("{ty}: no column {l}"));
             for (f, row) in res.tau.iter().enumerate() {
                 worst = worst.max((row[ci] - want.data[f][wc]).abs());
             }
@@ -142,6 +195,11 @@ fn inverse_dynamics_tool_matches_opensim() {
 fn contact_forces_are_refused_by_name() {
     let m = model("contact");
     let coords = sinew_io::storage::read(&data("motion.mot")).unwrap();
-    let e = sinew_id::tool::run(&m, &coords, None, &Default::default()).unwrap_err().to_string();
-    assert!(e.contains("heel_contact") && e.contains("HuntCrossleyForce"), "{e}");
+    let e = sinew_id::tool::run(&m, &coords, None, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("heel_contact") && e.contains("HuntCrossleyForce"),
+        "{e}"
+    );
 }

@@ -10,9 +10,9 @@
 //!
 //! Constraint forces (`include_constraint_forces`) are not reported.
 
+use sinew_id::InverseDynamics;
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::force_elements::ElementState;
-use sinew_id::InverseDynamics;
 use sinew_model::Model;
 
 use crate::model_forces::{ForcesWorkspace, ModelForces};
@@ -61,7 +61,17 @@ impl ForceReporterSpec {
 
     /// One row at the state (actuation set in `fw`, kinematics in `id`).
     #[allow(clippy::too_many_arguments)]
-    pub fn record(&self, model: &Model, forces: &mut ModelForces, fw: &ForcesWorkspace, state: &ElementState, loads: Option<&ExternalLoads>, id: &InverseDynamics, t: f64, values: &mut Vec<f64>) -> Vec<f64> {
+    pub fn record(
+        &self,
+        model: &Model,
+        forces: &mut ModelForces,
+        fw: &ForcesWorkspace,
+        state: &ElementState,
+        loads: Option<&ExternalLoads>,
+        id: &InverseDynamics,
+        t: f64,
+        values: &mut Vec<f64>,
+    ) -> Vec<f64> {
         values.clear();
         forces.passive.record(model, state, values);
         let mut row = Vec::with_capacity(self.labels.len());

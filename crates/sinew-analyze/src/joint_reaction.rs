@@ -39,8 +39,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 use sinew_id::InverseDynamics;
-use sinew_model::velocity::MotionWorkspace;
 use sinew_model::Model;
+use sinew_model::velocity::MotionWorkspace;
 
 use crate::AnalyzeError;
 
@@ -68,19 +68,33 @@ impl ReactionRequest {
     /// and `express_in_frame` (`ground`, `child`, `parent`, or a body name)
     /// entry. Lists shorter than `joint_names` repeat their first entry, as
     /// OpenSim does; an empty list means `child` / `ground`.
-    pub fn resolve(model: &Model, joint: &str, on: &str, frame: &str) -> Result<Self, AnalyzeError> {
+    pub fn resolve(
+        model: &Model,
+        joint: &str,
+        on: &str,
+        frame: &str,
+    ) -> Result<Self, AnalyzeError> {
         let ji = model.joint_index(joint).ok_or_else(|| {
             AnalyzeError::Invalid(format!(
                 "JointReaction: '{joint}' is not a joint of model '{}' (joints: {})",
                 model.name,
-                model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+                model
+                    .joints
+                    .iter()
+                    .map(|j| j.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ))
         })?;
         let j = &model.joints[ji];
         let on_child = match on.to_ascii_lowercase().as_str() {
             "child" | "" => true,
             "parent" => false,
-            other => return Err(AnalyzeError::Invalid(format!("JointReaction: apply_on_bodies entry '{other}' for joint '{joint}' must be 'child' or 'parent'"))),
+            other => {
+                return Err(AnalyzeError::Invalid(format!(
+                    "JointReaction: apply_on_bodies entry '{other}' for joint '{joint}' must be 'child' or 'parent'"
+                )));
+            }
         };
         let ground = &model.bodies[0].name;
         let express_in = match model.body_index(frame) {
@@ -94,7 +108,7 @@ impl ReactionRequest {
                     return Err(AnalyzeError::Invalid(format!(
                         "JointReaction: express_in_frame '{frame}' for joint '{joint}' is not a body of model '{}' nor 'ground', 'child' or 'parent' (offset frames are not supported)",
                         model.name
-                    )))
+                    )));
                 }
             },
         };
@@ -103,12 +117,18 @@ impl ReactionRequest {
             ExpressIn::Ground => ground.clone(),
             ExpressIn::Body(b) => model.bodies[b].name.clone(),
         };
-        Ok(Self { joint: ji, on_child, express_in, label: format!("{joint}_on_{}_in_{frame_name}", model.bodies[on_body].name) })
+        Ok(Self {
+            joint: ji,
+            on_child,
+            express_in,
+            label: format!("{joint}_on_{}_in_{frame_name}", model.bodies[on_body].name),
+        })
     }
 
     /// The nine column labels (`_fx … _mz`, `_px … _pz`).
     pub fn labels(&self) -> [String; 9] {
-        ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"].map(|s| format!("{}_{s}", self.label))
+        ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"]
+            .map(|s| format!("{}_{s}", self.label))
     }
 }
 
@@ -130,6 +150,10 @@ pub fn reaction(model: &Model, id: &InverseDynamics, req: &ReactionRequest) -> [
         ExpressIn::Ground => (Matrix3::identity(), Vector3::zeros()),
         ExpressIn::Body(b) => (mw.rot[b], mw.pos[b]),
     };
-    let (fe, me, pe) = (r.transpose() * force, r.transpose() * moment, r.transpose() * (point - o));
+    let (fe, me, pe) = (
+        r.transpose() * force,
+        r.transpose() * moment,
+        r.transpose() * (point - o),
+    );
     [fe.x, fe.y, fe.z, me.x, me.y, me.z, pe.x, pe.y, pe.z]
 }

@@ -20,12 +20,12 @@
 //! controls in an analysis, so their actuation is zero unless overridden.
 
 use nalgebra::Vector3;
-use sinew_id::force_elements::{ElementState, ForceSink, PassiveForces};
 use sinew_id::InverseDynamics;
+use sinew_id::force_elements::{ElementState, ForceSink, PassiveForces};
 use sinew_model::velocity::MotionWorkspace;
 use sinew_model::{ForceElement, Model, Workspace};
-use sinew_muscle::hill::fiber_state::FiberState;
 use sinew_muscle::hill::Muscle;
+use sinew_muscle::hill::fiber_state::FiberState;
 use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 
 use crate::AnalyzeError;
@@ -41,9 +41,22 @@ pub enum ActuatorKind {
         /// `default_fiber_length` [0.1], m.
         default_fiber_length_m: f64,
     },
-    Coordinate { coord: usize },
-    Point { body: usize, point: Vector3<f64>, point_is_global: bool, direction: Vector3<f64>, force_is_global: bool },
-    Torque { body_a: usize, body_b: usize, axis: Vector3<f64>, torque_is_global: bool },
+    Coordinate {
+        coord: usize,
+    },
+    Point {
+        body: usize,
+        point: Vector3<f64>,
+        point_is_global: bool,
+        direction: Vector3<f64>,
+        force_is_global: bool,
+    },
+    Torque {
+        body_a: usize,
+        body_b: usize,
+        axis: Vector3<f64>,
+        torque_is_global: bool,
+    },
 }
 
 /// A named actuator.
@@ -78,24 +91,42 @@ fn scalar(f: &ForceElement, key: &str, default: f64) -> f64 {
 }
 
 fn flag(f: &ForceElement, key: &str, default: bool) -> bool {
-    f.texts.get(key).map(|t| t.eq_ignore_ascii_case("true")).unwrap_or(default)
+    f.texts
+        .get(key)
+        .map(|t| t.eq_ignore_ascii_case("true"))
+        .unwrap_or(default)
 }
 
 fn vec3(f: &ForceElement, key: &str, default: Vector3<f64>) -> Vector3<f64> {
-    f.vectors.get(key).filter(|v| v.len() == 3).map(|v| Vector3::new(v[0], v[1], v[2])).unwrap_or(default)
+    f.vectors
+        .get(key)
+        .filter(|v| v.len() == 3)
+        .map(|v| Vector3::new(v[0], v[1], v[2]))
+        .unwrap_or(default)
 }
 
-fn body_named(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<usize>, AnalyzeError> {
+fn body_named(
+    model: &Model,
+    f: &ForceElement,
+    keys: &[&str],
+) -> Result<Option<usize>, AnalyzeError> {
     for k in keys {
         if let Some(t) = f.texts.get(*k) {
-            let name = t.trim().trim_end_matches('/').rsplit('/').next().unwrap_or("");
+            let name = t
+                .trim()
+                .trim_end_matches('/')
+                .rsplit('/')
+                .next()
+                .unwrap_or("");
             if name.is_empty() {
                 continue;
             }
-            return model
-                .body_index(name)
-                .map(Some)
-                .ok_or_else(|| AnalyzeError::Invalid(format!("{} '{}': body '{name}' is not in model '{}'", f.type_name, f.name, model.name)));
+            return model.body_index(name).map(Some).ok_or_else(|| {
+                AnalyzeError::Invalid(format!(
+                    "{} '{}': body '{name}' is not in model '{}'",
+                    f.type_name, f.name, model.name
+                ))
+            });
         }
     }
     Ok(None)
@@ -110,8 +141,16 @@ impl ModelForces {
     /// Build from the model's forces that apply force (unless
     /// `replace_force_set`) followed by `extra` (force-set files). A force
     /// Sinew cannot compute is an error naming it.
-    pub fn new(model: &Model, extra: &[ForceElement], replace_force_set: bool) -> Result<Self, AnalyzeError> {
-        let own: &[ForceElement] = if replace_force_set { &[] } else { &model.forces };
+    pub fn new(
+        model: &Model,
+        extra: &[ForceElement],
+        replace_force_set: bool,
+    ) -> Result<Self, AnalyzeError> {
+        let own: &[ForceElement] = if replace_force_set {
+            &[]
+        } else {
+            &model.forces
+        };
         let mut actuators: Vec<Actuator> = Vec::new();
         let mut passive = Vec::new();
         let mut order = Vec::new();
@@ -126,16 +165,33 @@ impl ModelForces {
                 // OpenSim constructs the property with the optimal fibre length
                 // at construction time, i.e. the class default 0.1 m.
                 let dfl = scalar(f, "default_fiber_length", 0.1);
-                ActuatorKind::Muscle { path, muscle: Box::new(muscle), default_activation: scalar(f, "default_activation", 0.05), default_fiber_length_m: dfl }
+                ActuatorKind::Muscle {
+                    path,
+                    muscle: Box::new(muscle),
+                    default_activation: scalar(f, "default_activation", 0.05),
+                    default_fiber_length_m: dfl,
+                }
             } else {
                 match t {
                     "CoordinateActuator" => ActuatorKind::Coordinate {
-                        coord: f.coordinate.ok_or_else(|| AnalyzeError::Invalid(format!("CoordinateActuator '{}' names no coordinate", f.name)))?,
+                        coord: f.coordinate.ok_or_else(|| {
+                            AnalyzeError::Invalid(format!(
+                                "CoordinateActuator '{}' names no coordinate",
+                                f.name
+                            ))
+                        })?,
                     },
                     "PointActuator" => {
                         let body = match f.bodies.first() {
                             Some(b) => *b,
-                            None => body_named(model, f, &["body", "socket_body"])?.ok_or_else(|| AnalyzeError::Invalid(format!("PointActuator '{}' names no body", f.name)))?,
+                            None => body_named(model, f, &["body", "socket_body"])?.ok_or_else(
+                                || {
+                                    AnalyzeError::Invalid(format!(
+                                        "PointActuator '{}' names no body",
+                                        f.name
+                                    ))
+                                },
+                            )?,
                         };
                         ActuatorKind::Point {
                             body,
@@ -146,7 +202,14 @@ impl ModelForces {
                         }
                     }
                     "TorqueActuator" => ActuatorKind::Torque {
-                        body_a: body_named(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(|| AnalyzeError::Invalid(format!("TorqueActuator '{}' names no bodyA", f.name)))?,
+                        body_a: body_named(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(
+                            || {
+                                AnalyzeError::Invalid(format!(
+                                    "TorqueActuator '{}' names no bodyA",
+                                    f.name
+                                ))
+                            },
+                        )?,
                         body_b: body_named(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(0),
                         axis: unit(vec3(f, "axis", Vector3::x())),
                         torque_is_global: flag(f, "torque_is_global", true),
@@ -160,11 +223,15 @@ impl ModelForces {
                         return Err(AnalyzeError::Unsupported(format!(
                             "force '{}' is a {other}, which Sinew's analyses cannot compute (remove it from the model, or set appliesForce false)",
                             f.name
-                        )))
+                        )));
                     }
                 }
             };
-            let a = Actuator { name: f.name.clone(), type_name: f.type_name.clone(), kind };
+            let a = Actuator {
+                name: f.name.clone(),
+                type_name: f.type_name.clone(),
+                kind,
+            };
             match actuators.iter().position(|x| x.name == a.name) {
                 Some(i) => actuators[i] = a,
                 None => {
@@ -174,12 +241,20 @@ impl ModelForces {
             }
         }
         let passive = PassiveForces::from_elements(model, passive)?;
-        Ok(Self { actuators, passive, order })
+        Ok(Self {
+            actuators,
+            passive,
+            order,
+        })
     }
 
     /// Indices of the muscles in [`ModelForces::actuators`].
     pub fn muscles(&self) -> impl Iterator<Item = usize> + '_ {
-        self.actuators.iter().enumerate().filter(|(_, a)| a.is_muscle()).map(|(i, _)| i)
+        self.actuators
+            .iter()
+            .enumerate()
+            .filter(|(_, a)| a.is_muscle())
+            .map(|(i, _)| i)
     }
 }
 
@@ -213,11 +288,24 @@ impl ForcesWorkspace {
     }
 
     /// Evaluate every muscle path at the pose in `kin` with rates `qd`.
-    pub fn update_paths(&mut self, model: &Model, forces: &ModelForces, kin: &Workspace, qd: &[f64]) {
+    pub fn update_paths(
+        &mut self,
+        model: &Model,
+        forces: &ModelForces,
+        kin: &Workspace,
+        qd: &[f64],
+    ) {
         for (i, a) in forces.actuators.iter().enumerate() {
             if let ActuatorKind::Muscle { path, .. } = &a.kind {
                 self.lengths_m[i] = path.update(kin, &mut self.paths[i]);
-                self.speeds_mps[i] = path.lengthening_speed(model, kin, &self.paths[i], qd, MomentArmConvention::OpenSim, &mut self.scratch);
+                self.speeds_mps[i] = path.lengthening_speed(
+                    model,
+                    kin,
+                    &self.paths[i],
+                    qd,
+                    MomentArmConvention::OpenSim,
+                    &mut self.scratch,
+                );
             }
         }
     }
@@ -225,13 +313,24 @@ impl ForcesWorkspace {
     /// Set every actuation: `overrides[i]` where given, else a muscle's
     /// tendon force at activation `activations[i]` and fibre length
     /// `fiber_lengths[i]` (after [`ForcesWorkspace::update_paths`]), else 0.
-    pub fn set_actuation(&mut self, forces: &ModelForces, activations: &[f64], fiber_lengths: &[f64], overrides: Option<&[Option<f64>]>) -> Result<(), AnalyzeError> {
+    pub fn set_actuation(
+        &mut self,
+        forces: &ModelForces,
+        activations: &[f64],
+        fiber_lengths: &[f64],
+        overrides: Option<&[Option<f64>]>,
+    ) -> Result<(), AnalyzeError> {
         for (i, a) in forces.actuators.iter().enumerate() {
             let over = overrides.and_then(|o| o[i]);
             self.fibers[i] = None;
             self.actuation[i] = match (&a.kind, over) {
                 (ActuatorKind::Muscle { muscle, .. }, None) => {
-                    match muscle.fiber_state(activations[i], fiber_lengths[i], self.lengths_m[i], self.speeds_mps[i])? {
+                    match muscle.fiber_state(
+                        activations[i],
+                        fiber_lengths[i],
+                        self.lengths_m[i],
+                        self.speeds_mps[i],
+                    )? {
                         Some(s) => {
                             self.fibers[i] = Some(s);
                             s.tendon_force_n
@@ -247,13 +346,30 @@ impl ForcesWorkspace {
     }
 
     /// Apply the actuators (at their actuation) and the passive elements.
-    pub fn apply(&mut self, model: &Model, forces: &mut ModelForces, kin: &Workspace, motion: &MotionWorkspace, q: &[f64], qd: &[f64], sink: &mut dyn ForceSink) {
+    #[allow(clippy::too_many_arguments)]
+    pub fn apply(
+        &mut self,
+        model: &Model,
+        forces: &mut ModelForces,
+        kin: &Workspace,
+        motion: &MotionWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        sink: &mut dyn ForceSink,
+    ) {
         for (i, a) in forces.actuators.iter().enumerate() {
             let act = self.actuation[i];
             match &a.kind {
                 ActuatorKind::Muscle { path, .. } => {
                     self.scratch.iter_mut().for_each(|v| *v = 0.0);
-                    path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(b, &p, &f), &mut self.scratch);
+                    path.equivalent_forces(
+                        model,
+                        kin,
+                        &self.paths[i],
+                        act,
+                        |b, p, f| sink.point_force(b, &p, &f),
+                        &mut self.scratch,
+                    );
                     for (k, g) in self.scratch.iter().enumerate() {
                         if *g != 0.0 {
                             sink.generalized(k, *g);
@@ -261,14 +377,37 @@ impl ForcesWorkspace {
                     }
                 }
                 ActuatorKind::Coordinate { coord } => sink.generalized(*coord, act),
-                ActuatorKind::Point { body, point, point_is_global, direction, force_is_global } => {
+                ActuatorKind::Point {
+                    body,
+                    point,
+                    point_is_global,
+                    direction,
+                    force_is_global,
+                } => {
                     let x = &kin.x_gb[*body];
-                    let p = if *point_is_global { *point } else { x.transform_point(&(*point).into()).coords };
-                    let d = if *force_is_global { *direction } else { x.rotation * direction };
+                    let p = if *point_is_global {
+                        *point
+                    } else {
+                        x.transform_point(&(*point).into()).coords
+                    };
+                    let d = if *force_is_global {
+                        *direction
+                    } else {
+                        x.rotation * direction
+                    };
                     sink.point_force(*body, &p, &(d * act));
                 }
-                ActuatorKind::Torque { body_a, body_b, axis, torque_is_global } => {
-                    let n = if *torque_is_global { *axis } else { kin.x_gb[*body_a].rotation * axis };
+                ActuatorKind::Torque {
+                    body_a,
+                    body_b,
+                    axis,
+                    torque_is_global,
+                } => {
+                    let n = if *torque_is_global {
+                        *axis
+                    } else {
+                        kin.x_gb[*body_a].rotation * axis
+                    };
                     sink.torque(*body_a, &(n * act));
                     sink.torque(*body_b, &(-n * act));
                 }
@@ -292,7 +431,11 @@ pub struct LoadBuffer {
 
 impl LoadBuffer {
     pub fn new(nq: usize) -> Self {
-        Self { point_forces: Vec::new(), torques: Vec::new(), mobility: vec![0.0; nq] }
+        Self {
+            point_forces: Vec::new(),
+            torques: Vec::new(),
+            mobility: vec![0.0; nq],
+        }
     }
 
     pub fn clear(&mut self) {

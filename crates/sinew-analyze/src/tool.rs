@@ -19,10 +19,10 @@
 //! warns and goes on); the frames are listed in the notes.
 
 use nalgebra::Vector3;
+use sinew_id::InverseDynamics;
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::force_elements::ElementState;
 use sinew_id::preprocess::{self, PrepOptions};
-use sinew_id::InverseDynamics;
 use sinew_io::storage::StorageTable;
 use sinew_model::{ForceElement, Model, Workspace};
 use sinew_muscle::hill::fiber_state::Equilibrium;
@@ -50,7 +50,12 @@ pub struct Common {
 
 impl Default for Common {
     fn default() -> Self {
-        Self { name: String::new(), on: true, step_interval: 1, in_degrees: true }
+        Self {
+            name: String::new(),
+            on: true,
+            step_interval: 1,
+            in_degrees: true,
+        }
     }
 }
 
@@ -60,12 +65,36 @@ pub enum Analysis {
     /// `(joint, apply on "child"/"parent", express in)` per reaction; a
     /// forces table (e.g. static optimisation's `_force.sto`) overrides the
     /// actuators.
-    JointReaction { common: Common, forces: Option<StorageTable>, reactions: Vec<(String, String, String)> },
-    MuscleAnalysis { common: Common, muscles: Vec<String>, coordinates: Vec<String>, compute_moments: bool },
-    BodyKinematics { common: Common, bodies: Vec<String>, local_frame: bool },
-    PointKinematics { common: Common, body: String, point_m: Vector3<f64>, relative_to: String, point_name: String },
-    Kinematics { common: Common, coordinates: Vec<String> },
-    ForceReporter { common: Common },
+    JointReaction {
+        common: Common,
+        forces: Option<StorageTable>,
+        reactions: Vec<(String, String, String)>,
+    },
+    MuscleAnalysis {
+        common: Common,
+        muscles: Vec<String>,
+        coordinates: Vec<String>,
+        compute_moments: bool,
+    },
+    BodyKinematics {
+        common: Common,
+        bodies: Vec<String>,
+        local_frame: bool,
+    },
+    PointKinematics {
+        common: Common,
+        body: String,
+        point_m: Vector3<f64>,
+        relative_to: String,
+        point_name: String,
+    },
+    Kinematics {
+        common: Common,
+        coordinates: Vec<String>,
+    },
+    ForceReporter {
+        common: Common,
+    },
 }
 
 impl Analysis {
@@ -145,7 +174,10 @@ pub struct AnalyzeResult {
 impl AnalyzeResult {
     /// The output called `name` (`<tool>_<analysis>_<what>`).
     pub fn output(&self, name: &str) -> Option<&StorageTable> {
-        self.outputs.iter().find(|o| o.name == name).map(|o| &o.table)
+        self.outputs
+            .iter()
+            .find(|o| o.name == name)
+            .map(|o| &o.table)
     }
 }
 
@@ -176,7 +208,13 @@ impl Overrides {
                     a
                 } else {
                     let b = self.table.data[i + 1][c];
-                    if w == 0.0 { a } else if w == 1.0 { b } else { a + (b - a) * w }
+                    if w == 0.0 {
+                        a
+                    } else if w == 1.0 {
+                        b
+                    } else {
+                        a + (b - a) * w
+                    }
                 }
             });
         }
@@ -185,7 +223,10 @@ impl Overrides {
 
 /// Resolved analyses.
 enum Spec {
-    Reaction { reqs: Vec<ReactionRequest>, overrides: Option<Overrides> },
+    Reaction {
+        reqs: Vec<ReactionRequest>,
+        overrides: Option<Overrides>,
+    },
     Muscles(MuscleAnalysisSpec),
     Bodies(BodyKinematicsSpec),
     Point(PointKinematicsSpec),
@@ -201,26 +242,47 @@ struct Recorded {
 
 /// Run the analyses on `coords` (a coordinates table as read) with optional
 /// external loads.
-pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, analyses: &[Analysis], opts: &AnalyzeOptions) -> Result<AnalyzeResult, AnalyzeError> {
-    let prep = PrepOptions { accelerations_from_speed_spline: false, ..opts.prep.clone() };
+pub fn run(
+    model: &Model,
+    coords: &StorageTable,
+    loads: Option<&ExternalLoads>,
+    analyses: &[Analysis],
+    opts: &AnalyzeOptions,
+) -> Result<AnalyzeResult, AnalyzeError> {
+    let prep = PrepOptions {
+        accelerations_from_speed_spline: false,
+        ..opts.prep.clone()
+    };
     let traj = preprocess::prepare(model, coords, &prep)?;
     let mut forces = ModelForces::new(model, &opts.extra_forces, opts.replace_force_set)?;
     let mut notes = traj.notes.clone();
     if !traj.missing.is_empty() {
         notes.push(format!(
             "coordinates not in the coordinates file (held at their default values): {}",
-            traj.missing.iter().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+            traj.missing
+                .iter()
+                .map(|&c| model.coordinates[c].name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     if !model.point_constraints.is_empty() {
-        return Err(AnalyzeError::Unsupported(format!("model '{}' has {} point constraint(s); Sinew's forward dynamics enforces coupler constraints and locks only", model.name, model.point_constraints.len())));
+        return Err(AnalyzeError::Unsupported(format!(
+            "model '{}' has {} point constraint(s); Sinew's forward dynamics enforces coupler constraints and locks only",
+            model.name,
+            model.point_constraints.len()
+        )));
     }
     if let Some(l) = loads {
         notes.extend(l.warnings.iter().cloned());
     }
     let acc_note = match opts.accelerations {
-        Accelerations::ForwardDynamics => "accelerations (JointReaction, _acc and dudt outputs): forward dynamics of the applied forces at each state, as OpenSim's AnalyzeTool",
-        Accelerations::Motion => "accelerations (JointReaction, _acc and dudt outputs): the second derivative of the coordinates' spline (not OpenSim's forward dynamics)",
+        Accelerations::ForwardDynamics => {
+            "accelerations (JointReaction, _acc and dudt outputs): forward dynamics of the applied forces at each state, as OpenSim's AnalyzeTool"
+        }
+        Accelerations::Motion => {
+            "accelerations (JointReaction, _acc and dudt outputs): the second derivative of the coordinates' spline (not OpenSim's forward dynamics)"
+        }
     };
     notes.push(acc_note.into());
 
@@ -229,10 +291,18 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     for a in analyses {
         let c = a.common();
         if c.step_interval == 0 {
-            return Err(AnalyzeError::Invalid(format!("{} '{}': step_interval must be ≥ 1", a.type_name(), c.name)));
+            return Err(AnalyzeError::Invalid(format!(
+                "{} '{}': step_interval must be ≥ 1",
+                a.type_name(),
+                c.name
+            )));
         }
         let spec = match a {
-            Analysis::JointReaction { forces: table, reactions, .. } => {
+            Analysis::JointReaction {
+                forces: table,
+                reactions,
+                ..
+            } => {
                 let mut reqs = Vec::new();
                 for (j, on, fr) in reactions {
                     reqs.push(ReactionRequest::resolve(model, j, on, fr)?);
@@ -241,16 +311,29 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
                     None => None,
                     Some(t) => {
                         if t.n_rows() == 0 {
-                            return Err(AnalyzeError::Invalid(format!("JointReaction '{}': the forces table '{}' has no rows", c.name, t.name)));
+                            return Err(AnalyzeError::Invalid(format!(
+                                "JointReaction '{}': the forces table '{}' has no rows",
+                                c.name, t.name
+                            )));
                         }
-                        let columns: Vec<Option<usize>> = forces.actuators.iter().map(|a| t.column(&a.name)).collect();
-                        let missing: Vec<&str> = forces.actuators.iter().zip(&columns).filter(|(_, c)| c.is_none()).map(|(a, _)| a.name.as_str()).collect();
+                        let columns: Vec<Option<usize>> =
+                            forces.actuators.iter().map(|a| t.column(&a.name)).collect();
+                        let missing: Vec<&str> = forces
+                            .actuators
+                            .iter()
+                            .zip(&columns)
+                            .filter(|(_, c)| c.is_none())
+                            .map(|(a, _)| a.name.as_str())
+                            .collect();
                         if missing.is_empty() {
                             let extra = t.labels.len() - columns.len();
                             if extra > 0 {
                                 notes.push(format!("JointReaction '{}': the forces table has {extra} column(s) that are not actuators of the model (ignored, as OpenSim does)", c.name));
                             }
-                            Some(Overrides { columns, table: t.clone() })
+                            Some(Overrides {
+                                columns,
+                                table: t.clone(),
+                            })
                         } else {
                             notes.push(format!(
                                 "JointReaction '{}': the forces table lacks actuator(s) {}; actuator forces come from the states instead, as OpenSim does",
@@ -263,23 +346,75 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
                 };
                 Spec::Reaction { reqs, overrides }
             }
-            Analysis::MuscleAnalysis { muscles, coordinates, compute_moments, .. } => Spec::Muscles(MuscleAnalysisSpec::resolve(model, &forces, muscles, coordinates, *compute_moments)?),
-            Analysis::BodyKinematics { bodies, local_frame, .. } => Spec::Bodies(BodyKinematicsSpec::resolve(model, bodies, *local_frame, c.in_degrees)?),
-            Analysis::PointKinematics { body, point_m, relative_to, point_name, .. } => Spec::Point(PointKinematicsSpec::resolve(model, body, *point_m, relative_to, point_name)?),
-            Analysis::Kinematics { coordinates, .. } => Spec::Kinematics(KinematicsSpec::resolve(model, coordinates, c.in_degrees)?),
-            Analysis::ForceReporter { .. } => Spec::Forces(ForceReporterSpec::new(model, &forces, loads)),
+            Analysis::MuscleAnalysis {
+                muscles,
+                coordinates,
+                compute_moments,
+                ..
+            } => Spec::Muscles(MuscleAnalysisSpec::resolve(
+                model,
+                &forces,
+                muscles,
+                coordinates,
+                *compute_moments,
+            )?),
+            Analysis::BodyKinematics {
+                bodies,
+                local_frame,
+                ..
+            } => Spec::Bodies(BodyKinematicsSpec::resolve(
+                model,
+                bodies,
+                *local_frame,
+                c.in_degrees,
+            )?),
+            Analysis::PointKinematics {
+                body,
+                point_m,
+                relative_to,
+                point_name,
+                ..
+            } => Spec::Point(PointKinematicsSpec::resolve(
+                model,
+                body,
+                *point_m,
+                relative_to,
+                point_name,
+            )?),
+            Analysis::Kinematics { coordinates, .. } => {
+                Spec::Kinematics(KinematicsSpec::resolve(model, coordinates, c.in_degrees)?)
+            }
+            Analysis::ForceReporter { .. } => {
+                Spec::Forces(ForceReporterSpec::new(model, &forces, loads))
+            }
         };
         specs.push(spec);
     }
     let needs_state_acc = analyses.iter().zip(&specs).any(|(a, s)| {
-        a.common().on && matches!(s, Spec::Bodies(_) | Spec::Point(_) | Spec::Kinematics(_) | Spec::Reaction { overrides: None, .. })
+        a.common().on
+            && matches!(
+                s,
+                Spec::Bodies(_)
+                    | Spec::Point(_)
+                    | Spec::Kinematics(_)
+                    | Spec::Reaction {
+                        overrides: None,
+                        ..
+                    }
+            )
     });
     let n_tables = |s: &Spec| match s {
         Spec::Reaction { .. } | Spec::Forces(_) => 1,
         Spec::Muscles(m) => 2 * m.coordinates.len() + crate::muscle_analysis::QUANTITIES.len(),
         Spec::Bodies(_) | Spec::Point(_) | Spec::Kinematics(_) => 3,
     };
-    let mut rec: Vec<Recorded> = specs.iter().map(|s| Recorded { times: Vec::new(), tables: vec![Vec::new(); n_tables(s)] }).collect();
+    let mut rec: Vec<Recorded> = specs
+        .iter()
+        .map(|s| Recorded {
+            times: Vec::new(),
+            tables: vec![Vec::new(); n_tables(s)],
+        })
+        .collect();
 
     let nq = model.nq();
     let mut kin = Workspace::new(model);
@@ -293,8 +428,35 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     let mut r_scratch = vec![0.0; nq];
     let mut values = Vec::new();
     let n_act = forces.actuators.len();
-    let activations: Vec<f64> = forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_activation, .. } = a.kind { default_activation } else { 0.0 }).collect();
-    let defaults: Vec<f64> = forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_fiber_length_m, .. } = a.kind { default_fiber_length_m } else { 0.0 }).collect();
+    let activations: Vec<f64> = forces
+        .actuators
+        .iter()
+        .map(|a| {
+            if let ActuatorKind::Muscle {
+                default_activation, ..
+            } = a.kind
+            {
+                default_activation
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let defaults: Vec<f64> = forces
+        .actuators
+        .iter()
+        .map(|a| {
+            if let ActuatorKind::Muscle {
+                default_fiber_length_m,
+                ..
+            } = a.kind
+            {
+                default_fiber_length_m
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let mut fiber = defaults.clone();
     let mut failed: Vec<(f64, String)> = Vec::new();
     let mut lower_bound = 0usize;
@@ -304,10 +466,13 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     for f in 0..nf {
         let t = traj.times_s[f];
         let row = traj.first_row + f;
-        let records: Vec<bool> = analyses.iter().map(|a| {
-            let c = a.common();
-            c.on && (f == 0 || f == nf - 1 || row % c.step_interval == 0)
-        }).collect();
+        let records: Vec<bool> = analyses
+            .iter()
+            .map(|a| {
+                let c = a.common();
+                c.on && (f == 0 || f == nf - 1 || row % c.step_interval == 0)
+            })
+            .collect();
         if !records.iter().any(|&r| r) {
             continue;
         }
@@ -328,21 +493,48 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
                             fiber[i] = fiber_length_m;
                             lower_bound += 1;
                         }
-                        Equilibrium::Failed { .. } => failed.push((t, forces.actuators[i].name.clone())),
+                        Equilibrium::Failed { .. } => {
+                            failed.push((t, forces.actuators[i].name.clone()))
+                        }
                     }
                 }
             }
         }
         // Joint reactions with overridden actuators.
         for (k, (a, s)) in analyses.iter().zip(&specs).enumerate() {
-            let Spec::Reaction { reqs, overrides: Some(ov) } = s else { continue };
+            let Spec::Reaction {
+                reqs,
+                overrides: Some(ov),
+            } = s
+            else {
+                continue;
+            };
             if !records[k] {
                 continue;
             }
             ov.at(t, &mut over);
             fw.set_actuation(&forces, &activations, &fiber, Some(&over))?;
-            solve_state(model, &mut forces, &mut fw, &kin, &mut id, &mut fd, &mut buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, &mut qdd, &mut tau)?;
-            let rowv: Vec<f64> = reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect();
+            solve_state(
+                model,
+                &mut forces,
+                &mut fw,
+                &kin,
+                &mut id,
+                &mut fd,
+                &mut buffer,
+                loads,
+                &q,
+                u,
+                &traj.qdd[f],
+                opts.accelerations,
+                t,
+                &mut qdd,
+                &mut tau,
+            )?;
+            let rowv: Vec<f64> = reqs
+                .iter()
+                .flat_map(|r| joint_reaction::reaction(model, &id, r))
+                .collect();
             rec[k].times.push(t);
             rec[k].tables[0].push(rowv);
             let _ = a;
@@ -350,7 +542,23 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         // The muscles' own state.
         fw.set_actuation(&forces, &activations, &fiber, None)?;
         if needs_state_acc {
-            solve_state(model, &mut forces, &mut fw, &kin, &mut id, &mut fd, &mut buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, &mut qdd, &mut tau)?;
+            solve_state(
+                model,
+                &mut forces,
+                &mut fw,
+                &kin,
+                &mut id,
+                &mut fd,
+                &mut buffer,
+                loads,
+                &q,
+                u,
+                &traj.qdd[f],
+                opts.accelerations,
+                t,
+                &mut qdd,
+                &mut tau,
+            )?;
         } else {
             id.set_state(model, &q, u, &traj.qdd[f])?;
         }
@@ -359,14 +567,28 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
                 continue;
             }
             let rows: Vec<Vec<f64>> = match s {
-                Spec::Reaction { overrides: Some(_), .. } => continue,
-                Spec::Reaction { reqs, overrides: None } => vec![reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect()],
+                Spec::Reaction {
+                    overrides: Some(_), ..
+                } => continue,
+                Spec::Reaction {
+                    reqs,
+                    overrides: None,
+                } => vec![
+                    reqs.iter()
+                        .flat_map(|r| joint_reaction::reaction(model, &id, r))
+                        .collect(),
+                ],
                 Spec::Muscles(m) => m.record(model, &forces, &fw, &kin, &mut r_scratch),
                 Spec::Bodies(b) => b.record(model, &id.motion).to_vec(),
                 Spec::Point(p) => p.record(&id.motion).to_vec(),
                 Spec::Kinematics(kspec) => kspec.record(model, &q, u, &qdd).to_vec(),
                 Spec::Forces(fr) => {
-                    let state = ElementState { kin: &kin, motion: &id.motion, q: &q, qd: u };
+                    let state = ElementState {
+                        kin: &kin,
+                        motion: &id.motion,
+                        q: &q,
+                        qd: u,
+                    };
                     vec![fr.record(model, &mut forces, &fw, &state, loads, &id, t, &mut values)]
                 }
             };
@@ -385,7 +607,9 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         ));
     }
     if lower_bound > 0 {
-        notes.push(format!("{lower_bound} muscle state(s) at the minimum fibre length (OpenSim warns likewise)"));
+        notes.push(format!(
+            "{lower_bound} muscle state(s) at the minimum fibre length (OpenSim warns likewise)"
+        ));
     }
 
     // Tables.
@@ -397,49 +621,159 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         }
         let base = format!("{}_{}", opts.name, c.name);
         let r = &rec[k];
-        let mut push = |what: &str, title: &str, deg: bool, labels: Vec<String>, idx: usize, header: &[&str]| {
-            let mut table = StorageTable::new(title, deg, labels, r.times.clone(), r.tables[idx].clone());
+        let mut push = |what: &str,
+                        title: &str,
+                        deg: bool,
+                        labels: Vec<String>,
+                        idx: usize,
+                        header: &[&str]| {
+            let mut table =
+                StorageTable::new(title, deg, labels, r.times.clone(), r.tables[idx].clone());
             table.header_lines = header.iter().map(|s| s.to_string()).collect();
-            outputs.push(Output { name: format!("{base}_{what}"), analysis: k, table });
+            outputs.push(Output {
+                name: format!("{base}_{what}"),
+                analysis: k,
+                table,
+            });
         };
         const SI: &str = "Units are S.I. units (second, meters, Newtons, ...)";
         match s {
             Spec::Reaction { reqs, .. } => {
                 let labels = reqs.iter().flat_map(|r| r.labels()).collect();
-                push("ReactionLoads", "Joint Reaction Loads", false, labels, 0, &["", "This file contains the reaction forces and moments", "applied to the specified body of a joint pair and expressed  in the specified reference frame.", "", SI]);
+                push(
+                    "ReactionLoads",
+                    "Joint Reaction Loads",
+                    false,
+                    labels,
+                    0,
+                    &[
+                        "",
+                        "This file contains the reaction forces and moments",
+                        "applied to the specified body of a joint pair and expressed  in the specified reference frame.",
+                        "",
+                        SI,
+                    ],
+                );
             }
             Spec::Muscles(m) => {
                 let labels = m.labels(&forces);
                 for (i, out) in m.outputs(model).iter().enumerate() {
-                    push(out, out, false, labels.clone(), i, &["", "This analysis gathers basic information about muscles during a simulation (e.g., forces, tendon lengths, moment arms, etc).", SI]);
+                    push(
+                        out,
+                        out,
+                        false,
+                        labels.clone(),
+                        i,
+                        &[
+                            "",
+                            "This analysis gathers basic information about muscles during a simulation (e.g., forces, tendon lengths, moment arms, etc).",
+                            SI,
+                        ],
+                    );
                 }
             }
             Spec::Bodies(b) => {
                 let labels = b.labels(model);
-                let local = if b.local_frame { "_bodyLocal" } else { "_global" };
-                let head = ["", "This file contains the kinematics (positions and orientations,", "velocities and angular velocities, or accelerations and angular accelerations)", "of the centers of mass of the body segments in the model.", "", "Body segment orientations are described using body-fixed X-Y-Z Euler angles."];
-                push("pos_global", "Positions", c.in_degrees, labels.clone(), 0, &head);
-                push(&format!("vel{local}"), "Velocities", c.in_degrees, labels.clone(), 1, &head);
-                push(&format!("acc{local}"), "Accelerations", c.in_degrees, labels, 2, &head);
+                let local = if b.local_frame {
+                    "_bodyLocal"
+                } else {
+                    "_global"
+                };
+                let head = [
+                    "",
+                    "This file contains the kinematics (positions and orientations,",
+                    "velocities and angular velocities, or accelerations and angular accelerations)",
+                    "of the centers of mass of the body segments in the model.",
+                    "",
+                    "Body segment orientations are described using body-fixed X-Y-Z Euler angles.",
+                ];
+                push(
+                    "pos_global",
+                    "Positions",
+                    c.in_degrees,
+                    labels.clone(),
+                    0,
+                    &head,
+                );
+                push(
+                    &format!("vel{local}"),
+                    "Velocities",
+                    c.in_degrees,
+                    labels.clone(),
+                    1,
+                    &head,
+                );
+                push(
+                    &format!("acc{local}"),
+                    "Accelerations",
+                    c.in_degrees,
+                    labels,
+                    2,
+                    &head,
+                );
             }
             Spec::Point(p) => {
                 let labels = p.labels();
-                push(&format!("{}_pos", p.point_name), "PointPosition", false, labels.clone(), 0, &["No description."]);
-                push(&format!("{}_vel", p.point_name), "PointVelocity", false, labels.clone(), 1, &["No description."]);
-                push(&format!("{}_acc", p.point_name), "PointAcceleration", false, labels, 2, &["No description."]);
+                push(
+                    &format!("{}_pos", p.point_name),
+                    "PointPosition",
+                    false,
+                    labels.clone(),
+                    0,
+                    &["No description."],
+                );
+                push(
+                    &format!("{}_vel", p.point_name),
+                    "PointVelocity",
+                    false,
+                    labels.clone(),
+                    1,
+                    &["No description."],
+                );
+                push(
+                    &format!("{}_acc", p.point_name),
+                    "PointAcceleration",
+                    false,
+                    labels,
+                    2,
+                    &["No description."],
+                );
             }
             Spec::Kinematics(ks) => {
                 let labels = ks.labels(model);
-                push("q", "Coordinates", c.in_degrees, labels.clone(), 0, &["", SI]);
+                push(
+                    "q",
+                    "Coordinates",
+                    c.in_degrees,
+                    labels.clone(),
+                    0,
+                    &["", SI],
+                );
                 push("u", "Speeds", c.in_degrees, labels.clone(), 1, &["", SI]);
                 push("dudt", "Accelerations", c.in_degrees, labels, 2, &["", SI]);
             }
             Spec::Forces(fr) => {
-                push("forces", "ModelForces", false, fr.labels.clone(), 0, &["", "This file contains the forces exerted on a model during a simulation.", "", SI]);
+                push(
+                    "forces",
+                    "ModelForces",
+                    false,
+                    fr.labels.clone(),
+                    0,
+                    &[
+                        "",
+                        "This file contains the forces exerted on a model during a simulation.",
+                        "",
+                        SI,
+                    ],
+                );
             }
         }
     }
-    Ok(AnalyzeResult { outputs, frames: evaluated, notes })
+    Ok(AnalyzeResult {
+        outputs,
+        frames: evaluated,
+        notes,
+    })
 }
 
 /// Apply the model's loads (actuation set in `fw`), the external loads and
@@ -472,7 +806,9 @@ fn solve_state(
     fw.apply(model, forces, kin, &id.motion, q, u, buffer);
     buffer.apply_to(id);
     match acc {
-        Accelerations::ForwardDynamics => fd.accelerations(model, id, q, u, &buffer.mobility, qdd, t)?,
+        Accelerations::ForwardDynamics => {
+            fd.accelerations(model, id, q, u, &buffer.mobility, qdd, t)?
+        }
         Accelerations::Motion => qdd.copy_from_slice(motion_qdd),
     }
     id.set_state(model, q, u, qdd)?;

@@ -905,10 +905,8 @@ impl Loader {
         self.offset_frames_in(fe.child("frames"), &mut own_frames)?;
         let mut bodies = Vec::new();
         for key in ["body", "socket_body", "body_1", "body_2", "socket_frame1", "socket_frame2", "body1", "body2", "socket_body1", "socket_body2"] {
-            if let Some(t) = fe.child_text(key) {
-                if !t.is_empty() {
-                    bodies.push(self.resolve_frame(fe, t, &own_frames, 0)?.0);
-                }
+            if let Some(t) = fe.child_text(key).filter(|t| !t.is_empty()) {
+                bodies.push(self.resolve_frame(fe, t, &own_frames, 0)?.0);
             }
         }
         let frames = self.two_frame_sockets(fe, &own_frames)?;
@@ -918,10 +916,10 @@ impl Loader {
         for c in &fe.children {
             if FUNCTION_TYPES.contains(&c.name.as_str()) && !c.name_attr().is_empty() {
                 functions.insert(c.name_attr().to_string(), self.function(c)?);
-            } else if let [f] = c.children.as_slice() {
-                if FUNCTION_TYPES.contains(&f.name.as_str()) {
-                    functions.insert(c.name.clone(), self.function(f)?);
-                }
+            } else if let [f] = c.children.as_slice()
+                && FUNCTION_TYPES.contains(&f.name.as_str())
+            {
+                functions.insert(c.name.clone(), self.function(f)?);
             }
         }
         Ok(ForceElement {

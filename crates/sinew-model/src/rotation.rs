@@ -35,7 +35,17 @@ pub fn body_xyz_rate_matrix(theta: &Vector3<f64>) -> Matrix3<f64> {
     let (s2, c2) = theta.z.sin_cos();
     let ooc1 = 1.0 / c1;
     let (s2oc1, c2oc1) = (s2 * ooc1, c2 * ooc1);
-    Matrix3::new(c2oc1, -s2oc1, 0.0, s2, c2, 0.0, -s1 * c2oc1, s1 * s2oc1, 1.0)
+    Matrix3::new(
+        c2oc1,
+        -s2oc1,
+        0.0,
+        s2,
+        c2,
+        0.0,
+        -s1 * c2oc1,
+        s1 * s2oc1,
+        1.0,
+    )
 }
 
 #[cfg(test)]
@@ -44,12 +54,19 @@ mod tests {
     use nalgebra::Rotation3;
 
     fn xyz(a: &Vector3<f64>) -> Matrix3<f64> {
-        (Rotation3::from_axis_angle(&Vector3::x_axis(), a.x) * Rotation3::from_axis_angle(&Vector3::y_axis(), a.y) * Rotation3::from_axis_angle(&Vector3::z_axis(), a.z)).into_inner()
+        (Rotation3::from_axis_angle(&Vector3::x_axis(), a.x)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), a.y)
+            * Rotation3::from_axis_angle(&Vector3::z_axis(), a.z))
+        .into_inner()
     }
 
     #[test]
     fn angles_round_trip_and_rates_invert_the_angular_velocity() {
-        for a in [Vector3::new(0.3, -0.7, 2.1), Vector3::new(-2.9, 1.2, -0.4), Vector3::new(0.0, 0.0, 0.0)] {
+        for a in [
+            Vector3::new(0.3, -0.7, 2.1),
+            Vector3::new(-2.9, 1.2, -0.4),
+            Vector3::new(0.0, 0.0, 0.0),
+        ] {
             let got = body_fixed_xyz_angles(&xyz(&a));
             assert!((got - a).norm() < 1e-14, "{a:?} -> {got:?}");
             // ω_M for unit rates, from finite differences of R: ω̃ = Rᵀ Ṙ.

@@ -50,17 +50,21 @@ impl MusclePath {
             let cur = pw.path[i];
             let body = self.entry_body(cur);
             let mut force = Vector3::zeros();
-            if let Some((pb, pd)) = previous {
-                if pb != body {
-                    force -= pd * tension_n;
-                }
+            if let Some((pb, pd)) = previous
+                && pb != body
+            {
+                force -= pd * tension_n;
             }
             let next = (i + 1 < n).then(|| pw.path[i + 1]);
             match next {
                 Some(nx) if self.entry_body(nx) != body => {
                     let d = self.seen_ground_ro(pw, nx) - self.seen_ground_ro(pw, cur);
                     let dist = d.norm();
-                    let dir = if dist < SIGNIFICANT_REAL { Vector3::repeat(f64::NAN) } else { d / dist };
+                    let dir = if dist < SIGNIFICANT_REAL {
+                        Vector3::repeat(f64::NAN)
+                    } else {
+                        d / dist
+                    };
                     let seg = dir * tension_n;
                     force += seg;
                     self.moving_point_work(kin, cur, &seg, mobility);
@@ -79,8 +83,12 @@ impl MusclePath {
     fn moving_point_work(&self, kin: &Workspace, e: Entry, f: &Vector3<f64>, mobility: &mut [f64]) {
         let Entry::Point(i) = e else { return };
         let p = &self.points[i];
-        let Kind::Moving { components } = &p.kind else { return };
-        let Some((x_coord, ..)) = &components[0] else { return };
+        let Kind::Moving { components } = &p.kind else {
+            return;
+        };
+        let Some((x_coord, ..)) = &components[0] else {
+            return;
+        };
         let rot = kin.x_gb[p.body].rotation;
         let mut dpdq = Vector3::zeros();
         p.for_each_local_derivative(&kin.q, DerivativeRule::OpenSim, |_, d| dpdq += d);
@@ -93,7 +101,7 @@ const SIGNIFICANT_REAL: f64 = 1.8189894035458617e-14;
 
 #[cfg(test)]
 mod tests {
-    use super::super::moment_arm::{add_point_force, MomentArmConvention};
+    use super::super::moment_arm::{MomentArmConvention, add_point_force};
     use super::*;
 
     /// The generalised forces of a path's point forces plus its moving
@@ -120,12 +128,25 @@ mod tests {
                 path.moment_arms(&model, &kin, &pw, MomentArmConvention::OpenSim, &mut r);
                 tau.iter_mut().for_each(|v| *v = 0.0);
                 let mut forces = Vec::new();
-                path.equivalent_forces(&model, &kin, &pw, 250.0, |b, p, f| forces.push((b, p, f)), &mut tau);
+                path.equivalent_forces(
+                    &model,
+                    &kin,
+                    &pw,
+                    250.0,
+                    |b, p, f| forces.push((b, p, f)),
+                    &mut tau,
+                );
                 for (b, p, f) in forces {
                     add_point_force(&model, &kin, b, &p, &f, &mut tau);
                 }
                 for k in 0..nq {
-                    assert!((tau[k] - 250.0 * r[k]).abs() < 1e-10, "{file} {}: {} vs {}", path.name(), tau[k], 250.0 * r[k]);
+                    assert!(
+                        (tau[k] - 250.0 * r[k]).abs() < 1e-10,
+                        "{file} {}: {} vs {}",
+                        path.name(),
+                        tau[k],
+                        250.0 * r[k]
+                    );
                 }
             }
         }
