@@ -98,7 +98,7 @@ mod tests {
             ("viscosity".into(), 1.5),
         ]);
         let s = SpringGeneralized::from_force_element(&f).unwrap();
-        assert_eq!(s.force(0.5, -2.0), -40.0 * 0.15 + 3.0);
+        assert!((s.force(0.5, -2.0) - (-40.0 * 0.15 + 3.0)).abs() < 1e-13);
         let mut e = ForceElement {
             name: "e".into(),
             type_name: "ExpressionBasedCoordinateForce".into(),
