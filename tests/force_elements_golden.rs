@@ -203,3 +203,50 @@ fn contact_forces_are_refused_by_name() {
         "{e}"
     );
 }
+
+/// Static optimisation with passive elements (arm26 + a SpringGeneralizedForce,
+/// an ExpressionBasedCoordinateForce and a PathSpring) against OpenSim 4.6's:
+/// within OpenSim's regression tolerances (activation RMS 0.025, force RMS
+/// 2.5 N, as `so_golden.rs`), while the elements move the solution well beyond
+/// them (the same trial without elements, OpenSim's own output).
+#[test]
+fn static_optimization_applies_the_elements() {
+    let s = sinew_io::so_setup::read(&data("setup_SO_arm26_elements.xml")).unwrap();
+    let r = sinew_so::setup::load(&s, false)
+        .unwrap()
+        .run()
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.troubled().next().is_none(), "frames with unmet demand");
+    let want =
+        sinew_io::storage::read(&data("arm26_elements_StaticOptimization_activation.sto")).unwrap();
+    let want_f =
+        sinew_io::storage::read(&data("arm26_elements_StaticOptimization_force.sto")).unwrap();
+    let without = sinew_io::storage::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/so/arm26/opensim46_activation.sto"),
+    )
+    .unwrap();
+    let rms = |ours: &[Vec<f64>], k: usize, t: &sinew_io::storage::StorageTable, label: &str| {
+        let c = t.column(label).unwrap();
+        let mut sum = 0.0;
+        let mut n = 0;
+        for (f, time) in r.times_s.iter().enumerate() {
+            if let Some(row) = t.time_s.iter().position(|x| (x - time).abs() < 1e-6) {
+                sum += (ours[f][k] - t.data[row][c]).powi(2);
+                n += 1;
+            }
+        }
+        assert!(n + 2 >= t.n_rows(), "frames did not line up");
+        (sum / n as f64).sqrt()
+    };
+    let (mut worst_a, mut worst_f, mut effect) = (0.0f64, 0.0f64, 0.0f64);
+    for (k, name) in r.names.iter().enumerate() {
+        worst_a = worst_a.max(rms(&r.activations, k, &want, name));
+        worst_f = worst_f.max(rms(&r.forces, k, &want_f, name));
+        effect = effect.max(rms(&r.activations, k, &without, name));
+    }
+    eprintln!(
+        "arm26 + passive elements SO: activation RMS {worst_a:.2e}, force RMS {worst_f:.3} N; vs the model without them {effect:.3}"
+    );
+    assert!(worst_a <= 0.025 && worst_f <= 2.5, "{worst_a} {worst_f}");
+    assert!(effect > 4.0 * 0.025, "the elements should matter: {effect}");
+}

@@ -49,6 +49,14 @@ OpenSim outputs:
   every force's ``getRecordValues`` on ``all_elements``. The ID tool files
   above carry 8 decimals only; these are the 1e-8 N·m checks.
 
+* ``arm26_elements.osim`` (arm26 with a SpringGeneralizedForce on
+  ``r_elbow_flex``, an ExpressionBasedCoordinateForce on ``r_shoulder_elev``
+  and a PathSpring from the humerus to the forearm), ``setup_SO_arm26_elements.xml``
+  (the arm26 SO case of ``tests/data/so/arm26/setup_SO.xml`` on it) and OpenSim
+  4.6's static optimisation on it,
+  ``arm26_elements_StaticOptimization_{activation,force}.sto``: the passive
+  elements in SO.
+
 Floats are written with 17 significant digits.
 """
 
@@ -366,6 +374,73 @@ def mobility_order(m, st):
     return out
 
 
+SO_SETUP = """<?xml version="1.0" encoding="UTF-8"?>
+<OpenSimDocument Version="30000">
+	<AnalyzeTool name="arm26_elements">
+		<model_file> arm26_elements.osim </model_file>
+		<replace_force_set> false </replace_force_set>
+		<force_set_files>  </force_set_files>
+		<results_directory> @OUT@ </results_directory>
+		<initial_time> 0 </initial_time>
+		<final_time> 1 </final_time>
+		<AnalysisSet><objects>
+			<StaticOptimization name="StaticOptimization">
+				<step_interval>1</step_interval>
+				<use_model_force_set>true</use_model_force_set>
+				<activation_exponent>2</activation_exponent>
+				<use_muscle_physiology>true</use_muscle_physiology>
+				<optimizer_convergence_criterion>0.0001</optimizer_convergence_criterion>
+			</StaticOptimization>
+		</objects></AnalysisSet>
+		<external_loads_file>  </external_loads_file>
+		<coordinates_file> ../id/arm26/arm26_InverseKinematics_os46.mot </coordinates_file>
+		<lowpass_cutoff_frequency_for_coordinates> 6 </lowpass_cutoff_frequency_for_coordinates>
+	</AnalyzeTool>
+</OpenSimDocument>
+"""
+
+
+def so_case(out):
+    m = osim.Model(os.path.join(REPO, "tests", "data", "models", "arm26", "arm26.osim"))
+    f = osim.SpringGeneralizedForce("r_elbow_flex")
+    f.setName("elbow_spring")
+    f.setStiffness(5.0)
+    f.setRestLength(1.0)
+    f.setViscosity(0.2)
+    m.addForce(f)
+    e = osim.ExpressionBasedCoordinateForce("r_shoulder_elev", "-3*q - 0.1*qdot")
+    e.setName("shoulder_expression")
+    m.addForce(e)
+    ps = osim.PathSpring()
+    ps.setName("arm_path_spring")
+    ps.setRestingLength(0.2)
+    ps.setStiffness(300.0)
+    ps.setDissipation(0.05)
+    path = ps.updGeometryPath()
+    path.appendNewPathPoint("p0", m.getBodySet().get("r_humerus"), osim.Vec3(0.01, -0.1, 0.01))
+    path.appendNewPathPoint("p1", m.getBodySet().get("r_ulna_radius_hand"), osim.Vec3(0.02, -0.1, 0.0))
+    m.addForce(ps)
+    m.finalizeConnections()
+    m.printToXML(os.path.join(out, "arm26_elements.osim"))
+    with open(os.path.join(out, "setup_SO_arm26_elements.xml"), "w") as fh:
+        fh.write(SO_SETUP.replace("@OUT@", "out"))
+    with tempfile.TemporaryDirectory() as tmp:
+        sp = os.path.join(out, f".so_{os.getpid()}.xml")
+        with open(sp, "w") as fh:
+            fh.write(SO_SETUP.replace("@OUT@", tmp))
+        cwd = os.getcwd()
+        os.chdir(out)
+        try:
+            ok = osim.AnalyzeTool(os.path.basename(sp)).run()
+        finally:
+            os.chdir(cwd)
+            os.remove(sp)
+        if not ok:
+            raise RuntimeError("SO failed")
+        for kind in ["activation", "force"]:
+            shutil.copy(os.path.join(tmp, f"arm26_elements_StaticOptimization_{kind}.sto"), os.path.join(out, f"arm26_elements_StaticOptimization_{kind}.sto"))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=OUT)
@@ -398,6 +473,7 @@ def main():
     run_analyses(p, motion, out)
     contact_model().printToXML(os.path.join(out, "contact.osim"))
     solver_states(out, ["none"] + [n for n, _ in ELEMENTS])
+    so_case(out)
     print("wrote", out)
 
 

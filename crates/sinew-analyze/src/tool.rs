@@ -276,6 +276,14 @@ pub fn run(
     if let Some(l) = loads {
         notes.extend(l.warnings.iter().cloned());
     }
+    let ang = sinew_id::tool::angular_velocity_joints(model);
+    if traj.qd.iter().any(|r| ang.iter().flatten().any(|&c| r[c].abs() > 1e-9)) {
+        notes.push(format!(
+            "coordinates {} belong to ball-type joints whose OpenSim speeds are angular velocities: OpenSim's AnalyzeTool takes their rates from the file as angular velocities, \
+             Sinew uses the motion the coordinates describe, so velocities and accelerations of those joints' bodies differ from OpenSim's while they move",
+            ang.iter().flatten().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+        ));
+    }
     let acc_note = match opts.accelerations {
         Accelerations::ForwardDynamics => {
             "accelerations (JointReaction, _acc and dudt outputs): forward dynamics of the applied forces at each state, as OpenSim's AnalyzeTool"
