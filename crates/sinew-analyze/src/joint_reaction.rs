@@ -28,14 +28,18 @@
 //!
 //! # How it differs from ID's `joints_to_report_body_forces`
 //!
-//! The inverse-dynamics body forces ([`sinew_id::body_forces`]) are the
-//! wrench the *motion* requires at a joint with no muscles: with muscles
-//! excluded, every muscle's load is carried by the joint's residual
-//! moment, and the joint force lacks the muscles' compression. The joint
-//! reaction here includes the muscles' forces along their paths (from a
-//! static-optimisation `forces_file` or the muscles' states), so its force
-//! is the bearing load, typically 2–4 body weights at the knee in gait
-//! against under one for the ID body force.
+//! The inverse-dynamics "equivalent body forces" ([`sinew_id::body_forces`])
+//! are the spatial force at the joint that produces the joint's *generalised
+//! forces* through its motion subspace: a pin-like joint's net moment, with
+//! (almost) no force, because ID's generalised forces carry no information
+//! about the force the joint holds across its constrained directions. The
+//! joint reaction here is the whole load transmitted between the bodies,
+//! with gravity, the ground reactions and every muscle's pull along its path
+//! (from a static-optimisation `forces_file` or the muscles' states): the
+//! load the joint's bearing carries. On the gait2392 walking case
+//! (0.7–0.9 s) the knee's ID body force peaks at 5e-13 N and the hip's at 0,
+//! while the joint reactions with OpenSim's SO forces reach 2131 N and
+//! 1890 N (3.0 and 2.7 body weights).
 
 use nalgebra::{Matrix3, Vector3};
 use sinew_id::InverseDynamics;
