@@ -254,6 +254,21 @@ pub fn run(
         ..opts.prep.clone()
     };
     let traj = preprocess::prepare(model, coords, &prep)?;
+    run_prepared(model, &traj, loads, analyses, opts)
+}
+
+/// [`run`] on coordinates already prepared by [`preprocess::prepare`] (with
+/// `accelerations_from_speed_spline` false: the motion's accelerations are
+/// the coordinate spline's second derivative), e.g. by a study that also
+/// runs inverse dynamics and static optimisation on them. `traj.first_row`
+/// aligns the analyses' `step_interval` with OpenSim's storage rows.
+pub fn run_prepared(
+    model: &Model,
+    traj: &preprocess::CoordinateTrajectory,
+    loads: Option<&ExternalLoads>,
+    analyses: &[Analysis],
+    opts: &AnalyzeOptions,
+) -> Result<AnalyzeResult, AnalyzeError> {
     let mut forces = ModelForces::new(model, &opts.extra_forces, opts.replace_force_set)?;
     let mut notes = traj.notes.clone();
     if !traj.missing.is_empty() {
@@ -277,7 +292,11 @@ pub fn run(
         notes.extend(l.warnings.iter().cloned());
     }
     let ang = sinew_id::tool::angular_velocity_joints(model);
-    if traj.qd.iter().any(|r| ang.iter().flatten().any(|&c| r[c].abs() > 1e-9)) {
+    if traj
+        .qd
+        .iter()
+        .any(|r| ang.iter().flatten().any(|&c| r[c].abs() > 1e-9))
+    {
         notes.push(format!(
             "coordinates {} belong to ball-type joints whose OpenSim speeds are angular velocities: OpenSim's AnalyzeTool takes their rates from the file as angular velocities, \
              Sinew uses the motion the coordinates describe, so velocities and accelerations of those joints' bodies differ from OpenSim's while they move",
