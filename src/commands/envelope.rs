@@ -10,7 +10,8 @@
 //!
 //! Each condition runs inverse dynamics (as `sinew id` with muscles
 //! excluded); the speeds are the coordinates' spline derivatives at the same
-//! frames. Writes `envelope.csv`, `envelope.md`, `operating_points.csv` and
+//! frames, and the torques are the generalised forces conjugate to them (for
+//! ball-type joints, not OpenSim's angular-velocity basis the ID output uses). Writes `envelope.csv`, `envelope.md`, `operating_points.csv` and
 //! `torque_speed_<coordinate>.{svg,png}`. `sinew id --envelope DIR` does the
 //! same for one run.
 
@@ -121,10 +122,23 @@ pub fn id_series(
         cols.retain(|&k| only.contains(&model.coordinates[r.coordinates[k]].name));
     }
     let coords_idx: Vec<usize> = cols.iter().map(|&k| r.coordinates[k]).collect();
+    // ID reports ball-type joints conjugate to OpenSim's angular-velocity
+    // speeds; the envelope pairs torques with coordinate rates, so take the
+    // generalised forces conjugate to the coordinates (same power).
+    let ang = sinew_id::tool::angular_velocity_joints(model);
+    let mut full = vec![0.0; model.nq()];
     let tau: Vec<Vec<f64>> = r
         .tau
         .iter()
-        .map(|row| cols.iter().map(|&k| row[k]).collect())
+        .enumerate()
+        .map(|(f, row)| {
+            full.iter_mut().for_each(|v| *v = 0.0);
+            for (k, &c) in r.coordinates.iter().enumerate() {
+                full[c] = row[k];
+            }
+            sinew_id::tool::from_opensim_speeds(&ang, &traj.q[f], &mut full);
+            coords_idx.iter().map(|&c| full[c]).collect()
+        })
         .collect();
     Ok(envelope::series(
         model,
