@@ -1,6 +1,8 @@
 //! One module per subcommand; each has an `Args`/subcommand type and `run`.
 
+pub mod analyze;
 pub mod dh;
+pub mod envelope;
 pub mod fk;
 pub mod metrics;
 pub mod model;

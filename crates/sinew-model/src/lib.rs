@@ -6,11 +6,13 @@
 //! files; `sinew-dh` from Denavit–Hartenberg chains.
 
 pub mod builder;
+pub mod expression;
 pub mod fk;
 pub mod function;
 pub mod jacobian;
 pub mod model;
 pub mod natural_spline;
+pub mod rotation;
 pub mod scapulothoracic;
 pub mod velocity;
 

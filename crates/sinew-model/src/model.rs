@@ -206,7 +206,7 @@ pub struct PathWrap {
 /// Scalar properties are kept by their OpenSim names (e.g.
 /// `max_isometric_force`, `optimal_fiber_length`) for the muscle models to
 /// interpret; geometry is resolved into bodies and coordinates.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ForceElement {
     pub name: String,
     /// OpenSim type name (`Thelen2003Muscle`, `CoordinateActuator`, …).
@@ -224,7 +224,8 @@ pub struct ForceElement {
     /// deep, for curve parameters of Millard-type muscles.
     pub nested_scalars: BTreeMap<String, BTreeMap<String, f64>>,
     /// Functions the element holds, by property name (e.g. the
-    /// `tendon_force_length_curve` SimmSpline of a Schutte muscle), whether
+    /// `tendon_force_length_curve` SimmSpline of a Schutte muscle, a
+    /// `Ligament`'s `force_length_curve`), whether
     /// written as `<SimmSpline name="tendon_force_length_curve">` (4.0) or
     /// as `<tendon_force_length_curve><NaturalCubicSpline>` (1.x, 2.x).
     pub functions: BTreeMap<String, crate::Function>,
@@ -234,6 +235,10 @@ pub struct ForceElement {
     pub coordinate: Option<CoordIndex>,
     /// For point actuators, bushings, springs: bodies referenced.
     pub bodies: Vec<BodyIndex>,
+    /// For two-frame forces (`BushingForce`, `ExpressionBasedBushingForce`):
+    /// `frame1`, `frame2`, each as its body and the frame's pose in that
+    /// body.
+    pub frames: Vec<(BodyIndex, Isometry3<f64>)>,
 }
 
 /// The model. Immutable after construction; all per-evaluation state lives

@@ -51,11 +51,14 @@
 
 pub mod curves;
 pub mod degroote2016;
+pub mod fiber_state;
 pub mod millard2012;
+pub mod millard2012_compliant;
 pub mod pennation;
 pub mod schutte1993_deprecated;
 pub mod smooth_segmented;
 pub mod thelen2003;
+pub mod thelen2003_compliant;
 pub mod thelen2003_deprecated;
 
 pub use degroote2016::DeGroote2016;
@@ -395,6 +398,6 @@ pub(crate) fn test_element(type_name: &str, scalars: &[(&str, f64)]) -> ForceEle
         path: Vec::new(),
         wraps: Vec::new(),
         coordinate: None,
-        bodies: Vec::new(),
+        ..Default::default()
     }
 }
