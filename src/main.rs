@@ -46,7 +46,9 @@ enum Command {
     CheckRom(commands::dh::CheckRomArgs),
     /// Inverse kinematics: coordinates from marker trajectories (OpenSim IK setup or flags).
     Ik(commands::ik::IkArgs),
-    /// Run an OpenSim tool setup file (InverseKinematicsTool, ...).
+    /// Subject-specific model: OpenSim's ScaleTool (measurements, manual scales, marker placer).
+    Scale(commands::scale::ScaleArgs),
+    /// Run an OpenSim tool setup file (InverseKinematicsTool, ScaleTool, ...).
     RunTool(commands::run_tool::RunToolArgs),
     /// Inverse dynamics: generalised forces from coordinates and external loads (OpenSim ID setup or flags).
     Id(commands::id::IdArgs),
@@ -78,6 +80,7 @@ fn main() -> std::process::ExitCode {
         Command::Trajectory(a) => commands::dh::run_trajectory(a),
         Command::CheckRom(a) => commands::dh::run_check_rom(a),
         Command::Ik(a) => commands::ik::run(a),
+        Command::Scale(a) => commands::scale::run(a),
         Command::RunTool(a) => commands::run_tool::run(a),
         Command::Id(a) => commands::id::run(a),
         Command::IdStudy(a) => commands::id_study::run(a),

@@ -11,6 +11,7 @@ pub mod so;
 pub mod study;
 pub mod ik;
 pub mod run_tool;
+pub mod scale;
 pub mod id;
 pub mod id_study;
 pub mod exo;

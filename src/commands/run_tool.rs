@@ -17,13 +17,14 @@ pub struct RunToolArgs {
 }
 
 /// The tools `run-tool` knows, for messages.
-const SUPPORTED: &[&str] = &["InverseKinematicsTool", "InverseDynamicsTool", "AnalyzeTool (StaticOptimization)"];
+const SUPPORTED: &[&str] = &["InverseKinematicsTool", "InverseDynamicsTool", "AnalyzeTool (StaticOptimization)", "ScaleTool"];
 
 pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
     let tool = tool_element_name(&a.setup)?;
     match tool.as_str() {
         "InverseKinematicsTool" => super::ik::run_setup(&a.setup),
         "InverseDynamicsTool" => super::id::run_setup(&a.setup),
+        "ScaleTool" => super::scale::run_setup(&a.setup),
         "AnalyzeTool" => super::so::run(super::so::SoArgs {
             setup: Some(a.setup.clone()),
             model: None,

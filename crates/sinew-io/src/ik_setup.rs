@@ -209,7 +209,8 @@ fn find_tool<'a>(root: &'a Element, name: &str) -> Option<&'a Element> {
     None
 }
 
-fn parse_task_set_element(ts: &Element, path: &Path) -> Result<IkTaskSet, IoError> {
+/// The tasks of an `IKTaskSet` element (`path` names the file in messages).
+pub fn parse_task_set_element(ts: &Element, path: &Path) -> Result<IkTaskSet, IoError> {
     let mut out = IkTaskSet::default();
     for t in ts.objects() {
         let name = t.attr("name").unwrap_or("").trim().to_string();

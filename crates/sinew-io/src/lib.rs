@@ -17,6 +17,8 @@ pub mod ik_setup;
 pub mod id_setup;
 pub mod external_loads;
 pub mod so_setup;
+pub mod scale_setup;
+pub mod osim_write;
 pub mod markers;
 pub mod frame;
 #[cfg(feature = "c3d")]

@@ -91,6 +91,12 @@ pub fn parse_force_set(text: &str, path: &Path, model: &Model) -> Result<Vec<For
     set.objects().map(|fe| l.force(fe, &model.coordinates)).collect()
 }
 
+/// Interpret one function element (`<SimmSpline>`, `<LinearFunction>`, …)
+/// as the loader does; `path` is used in messages only.
+pub fn parse_function(el: &Element, path: &Path) -> Result<Function, IoError> {
+    Loader::new(path).function(el)
+}
+
 /// Interpret `.osim` text; `path` is used in messages only.
 pub fn parse(text: &str, path: &Path) -> Result<Model, IoError> {
     let root = parse_document(text, path)?;

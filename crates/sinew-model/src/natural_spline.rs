@@ -354,6 +354,11 @@ impl NaturalSplineSet {
         self.coefs.len()
     }
 
+    /// The half order `m` (degree `2m − 1`).
+    pub fn half_order(&self) -> usize {
+        self.m
+    }
+
     /// The abscissae (knots) of the fit.
     pub fn x(&self) -> &[f64] {
         &self.x
