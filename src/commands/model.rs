@@ -1,4 +1,4 @@
-//! `sinew model info MODEL.osim`.
+//! `sinew model info MODEL.osim`, `sinew model write MODEL.osim --out OUT.osim [--payload …]`.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -12,6 +12,19 @@ pub enum ModelCmd {
     /// Bodies, joints, coordinates (ranges and units), markers, muscles and
     /// actuators, with counts first.
     Info { model: PathBuf },
+    /// Write the model as an OpenSim 4.x .osim (its own document edited in
+    /// place, so OpenSim opens it with its geometry), with payloads merged
+    /// into their bodies: what `sinew id --payload` computes on.
+    Write {
+        model: PathBuf,
+        /// Output model (.osim); never the input.
+        #[arg(long)]
+        out: PathBuf,
+        /// Rigid payload welded to a body: BODY:MASS_KG:X,Y,Z[:IXX,IYY,IZZ]
+        /// (m, kg, kg·m²), as `sinew id --payload`.
+        #[arg(long)]
+        payload: Vec<String>,
+    },
 }
 
 pub fn run(cmd: ModelCmd) -> anyhow::Result<()> {
@@ -19,6 +32,17 @@ pub fn run(cmd: ModelCmd) -> anyhow::Result<()> {
         ModelCmd::Info { model } => {
             let m = sinew_io::osim::load(&model).with_context(|| format!("loading {}", model.display()))?;
             print!("{}", info_text(&m));
+            Ok(())
+        }
+        ModelCmd::Write { model, out, payload } => {
+            let src = sinew_io::osim_write::SourceDocument::read(&model).with_context(|| format!("loading {}", model.display()))?;
+            let payloads = payload.iter().map(|p| sinew_id::payload::Payload::parse(p)).collect::<Result<Vec<_>, _>>()?;
+            let m = sinew_id::payload::apply_payloads(&src.model, &payloads)?;
+            let notes = sinew_io::osim_write::write(&out, &m, Some(&src), &sinew_io::osim_write::WriteOptions::default())?;
+            for n in notes {
+                eprintln!("note: {n}");
+            }
+            println!("wrote {} ({} payload(s), total mass {:.4} kg)", out.display(), payloads.len(), m.total_mass_kg());
             Ok(())
         }
     }

@@ -62,7 +62,7 @@ pub struct ScaleArgs {
     #[arg(long = "static", requires = "model")]
     pub static_trial: Option<PathBuf>,
     /// Subject mass, kg (overrides the setup's mass).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub mass_kg: Option<f64>,
     /// MeasurementSet file (or a ScaleTool setup holding one), without --setup.
     #[arg(long)]

@@ -10,15 +10,28 @@ use sinew_pipeline::summary::Summary;
 
 #[derive(Args)]
 pub struct CheckArgs {
-    /// Study file (TOML).
+    /// Study file (TOML), or an OpenSim ScaleTool setup (.xml) for the
+    /// scaling pre-flight checks (as `sinew scale --setup … --check`).
     pub study: PathBuf,
     /// Only the jobs of shard K of N.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
+    /// Scale setups: treat missing measurement markers and unknown bodies as
+    /// OpenSim does (warnings).
+    #[arg(long)]
+    pub lenient: bool,
 }
 
 /// Print every finding; fail when any is an error.
 pub fn check(a: CheckArgs) -> anyhow::Result<()> {
+    if a.study.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml")) {
+        return super::scale::run(super::scale::ScaleArgs {
+            setup: Some(a.study.clone()),
+            check: true,
+            lenient: a.lenient,
+            ..Default::default()
+        });
+    }
     let study = Study::load(&a.study)?;
     let jobs = match &a.shard {
         Some(s) => {
