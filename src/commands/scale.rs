@@ -620,14 +620,8 @@ fn run_check(job: &Job, with_markers: &Model, input: ScaleToolInput, a: &ScaleAr
         match sinew_scale::tool::run(input, &job.options) {
             Ok(out) => {
                 if let Some((f, s)) = &out.scaled {
+                    // (What a lenient run skipped, check_inputs reported already.)
                     findings.extend(checks::check_factors(f, &limits));
-                    for w in &f.warnings {
-                        findings.push(Finding {
-                            severity: Severity::Warning,
-                            origin: String::new(),
-                            message: w.clone(),
-                        });
-                    }
                     if !a.grf.is_empty() {
                         let mass = s.model.total_mass_kg();
                         let g = s.model.gravity;
