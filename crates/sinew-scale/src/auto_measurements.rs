@@ -1,10 +1,12 @@
 //! Measurements for the common case without a measurement set.
 //!
-//! For every body that carries at least two model markers that the static
-//! trial also has, one measurement named after the body: all pairs of those
-//! markers at least `min_distance_m` apart on the model, scaling the body
-//! uniformly (X Y Z). A body without such pairs takes the factor of its
-//! nearest ancestor that has them (added to that measurement's body
+//! For every body, one measurement named after the body that scales it
+//! uniformly (X Y Z), from the model markers the static trial also has:
+//! all pairs of markers on the body at least `min_distance_m` apart on the
+//! model; if there are none, all pairs of a marker on the body's parent with
+//! one on the body (a segment length across the joint, like OpenSim's
+//! ASIS–knee thigh measurement). A body without such pairs takes the factor
+//! of its nearest ancestor that has them (added to that measurement's body
 //! scales), e.g. a marker-less talus scales with the tibia; a body with no
 //! such ancestor keeps factor 1 and is named in the returned notes.
 //!
@@ -35,11 +37,25 @@ pub fn auto_measurements(
     let mut out: Vec<Measurement> = Vec::new();
     for b in 1..nb {
         let ms = &per_body[b];
+        let far = |i: usize, j: usize| (p[i] - p[j]).norm() >= min_distance_m;
+        let name = |i: usize| model.markers[i].name.clone();
         let mut pairs = Vec::new();
         for (k, &i) in ms.iter().enumerate() {
             for &j in &ms[k + 1..] {
-                if (p[i] - p[j]).norm() >= min_distance_m {
-                    pairs.push([model.markers[i].name.clone(), model.markers[j].name.clone()]);
+                if far(i, j) {
+                    pairs.push([name(i), name(j)]);
+                }
+            }
+        }
+        if pairs.is_empty() {
+            if let Some(j) = model.parent_joint[b] {
+                let parent = model.joints[j].parent;
+                for &i in &per_body[parent] {
+                    for &k in ms {
+                        if far(i, k) {
+                            pairs.push([name(i), name(k)]);
+                        }
+                    }
                 }
             }
         }
