@@ -436,9 +436,16 @@ fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> 
     // Render every output, then write them (nothing is written on error).
     let files = render(&job, &inputs, &out)?;
     let t_rendered = Instant::now();
-    for (path, bytes) in &files {
+    for (path, _) in &files {
         refuse_inputs(path, &job)?;
-        sinew_io::write_atomic(path, bytes)?;
+    }
+    // Each file whole or not at all; their flushes to disk overlap.
+    let results: Vec<Result<(), sinew_io::IoError>> = std::thread::scope(|s| {
+        let handles: Vec<_> = files.iter().map(|(p, b)| s.spawn(move || sinew_io::write_atomic(p, b))).collect();
+        handles.into_iter().map(|h| h.join().expect("writer thread")).collect()
+    });
+    for ((path, _), r) in files.iter().zip(results) {
+        r?;
         println!("wrote {}", path.display());
     }
     if files.is_empty() {

@@ -103,6 +103,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Model, IoError> {
     Loader::new(path).load(&root)
 }
 
+/// [`parse`] on a document already read into an element tree.
+pub fn parse_element(root: &Element, path: &Path) -> Result<Model, IoError> {
+    Loader::new(path).load(root)
+}
+
 struct FrameDef {
     parent_path: String,
     x: Isometry3<f64>,

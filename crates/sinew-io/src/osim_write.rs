@@ -50,7 +50,7 @@ use sinew_model::*;
 
 use crate::IoError;
 use crate::osim::parse_function;
-use crate::scale_setup::{escape, fmt_number};
+use crate::scale_setup::fmt_number;
 use crate::text::read_text;
 use crate::xml::{Element, parse_document};
 
@@ -72,7 +72,7 @@ impl SourceDocument {
 
     pub fn parse(text: &str, path: &Path) -> Result<Self, IoError> {
         let root = parse_document(text, path)?;
-        let model = crate::osim::parse(text, path)?;
+        let model = crate::osim::parse_element(&root, path)?;
         let version = root.attr("Version").and_then(|v| v.trim().parse().ok()).unwrap_or(40000);
         Ok(Self { path: path.to_path_buf(), root, model, version })
     }
@@ -237,9 +237,27 @@ fn orientation_text(r: &nalgebra::UnitQuaternion<f64>) -> String {
 }
 
 fn serialize(root: &Element) -> String {
-    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n");
+    let mut s = String::with_capacity(1 << 20);
+    s.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n");
     write_element(&mut s, root, 0);
     s
+}
+
+/// Append `t` XML-escaped (text and attribute values).
+fn push_escaped(out: &mut String, t: &str) {
+    if !t.contains(['&', '<', '>', '"']) {
+        out.push_str(t);
+        return;
+    }
+    for c in t.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            c => out.push(c),
+        }
+    }
 }
 
 fn write_element(out: &mut String, e: &Element, depth: usize) {
@@ -252,7 +270,7 @@ fn write_element(out: &mut String, e: &Element, depth: usize) {
         out.push(' ');
         out.push_str(k);
         out.push_str("=\"");
-        out.push_str(&escape(v));
+        push_escaped(out, v);
         out.push('"');
     }
     if e.children.is_empty() {
@@ -260,7 +278,7 @@ fn write_element(out: &mut String, e: &Element, depth: usize) {
             out.push_str(" />\n");
         } else {
             out.push('>');
-            out.push_str(&escape(&e.text));
+            push_escaped(out, &e.text);
             out.push_str("</");
             out.push_str(&e.name);
             out.push_str(">\n");
@@ -272,7 +290,7 @@ fn write_element(out: &mut String, e: &Element, depth: usize) {
         for _ in 0..=depth {
             out.push('\t');
         }
-        out.push_str(&escape(e.text.trim()));
+        push_escaped(out, e.text.trim());
         out.push('\n');
     }
     for c in &e.children {

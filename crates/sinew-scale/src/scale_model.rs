@@ -379,3 +379,136 @@ fn check_finite(m: &Model) -> Result<(), ScaleError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use std::path::Path;
+
+    /// A pendulum on a slider with a constant joint offset along X, a
+    /// marker, a wrap sphere, a coupler on a translation and a muscle.
+    const MODEL: &str = r#"<OpenSimDocument Version="40000"><Model name="m">
+      <Ground name="ground"/>
+      <BodySet><objects>
+        <Body name="a"><mass>2</mass><mass_center>0.1 0.2 0.3</mass_center><inertia>0.1 0.2 0.3 0 0 0</inertia>
+          <WrapObjectSet><objects><WrapSphere name="ball"><translation>0.1 0 0</translation><radius>0.05</radius></WrapSphere></objects></WrapObjectSet>
+        </Body>
+        <Body name="b"><mass>1</mass><mass_center>0 -0.5 0</mass_center><inertia>0.01 0.01 0.01 0 0 0</inertia></Body>
+      </objects></BodySet>
+      <JointSet><objects>
+        <CustomJoint name="j1"><socket_parent_frame>g</socket_parent_frame><socket_child_frame>a0</socket_child_frame>
+          <coordinates><Coordinate name="x"><range>-1 1</range></Coordinate><Coordinate name="y"><range>-1 1</range></Coordinate></coordinates>
+          <frames><PhysicalOffsetFrame name="g"><socket_parent>/ground</socket_parent><translation>0 1 0</translation></PhysicalOffsetFrame>
+                  <PhysicalOffsetFrame name="a0"><socket_parent>/bodyset/a</socket_parent><translation>0.1 0.1 0.1</translation></PhysicalOffsetFrame></frames>
+          <SpatialTransform>
+            <TransformAxis name="translation1"><coordinates>x</coordinates><axis>1 0 0</axis><LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+            <TransformAxis name="translation2"><coordinates>y</coordinates><axis>0 1 0</axis><LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+          </SpatialTransform></CustomJoint>
+        <CustomJoint name="j2"><socket_parent_frame>a1</socket_parent_frame><socket_child_frame>b0</socket_child_frame>
+          <coordinates><Coordinate name="t"><range>-3 3</range><default_value>0.2</default_value></Coordinate></coordinates>
+          <frames><PhysicalOffsetFrame name="a1"><socket_parent>/bodyset/a</socket_parent><translation>0 -0.2 0.4</translation></PhysicalOffsetFrame>
+                  <PhysicalOffsetFrame name="b0"><socket_parent>/bodyset/b</socket_parent><translation>0 0.1 0</translation></PhysicalOffsetFrame></frames>
+          <SpatialTransform>
+            <TransformAxis name="rotation1"><coordinates>t</coordinates><axis>0 0 1</axis><LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+            <TransformAxis name="translation1"><coordinates></coordinates><axis>1 0 0</axis><Constant name="function"><value>0.05</value></Constant></TransformAxis>
+            <TransformAxis name="translation2"><coordinates>t</coordinates><axis>0 1 0</axis><LinearFunction name="function"><coefficients>0.5 0</coefficients></LinearFunction></TransformAxis>
+          </SpatialTransform></CustomJoint>
+      </objects></JointSet>
+      <ConstraintSet><objects><CoordinateCouplerConstraint name="c"><independent_coordinate_names>x</independent_coordinate_names>
+        <dependent_coordinate_name>y</dependent_coordinate_name><coupled_coordinates_function><LinearFunction><coefficients>0.5 0</coefficients></LinearFunction></coupled_coordinates_function>
+        <scale_factor>1</scale_factor></CoordinateCouplerConstraint></objects></ConstraintSet>
+      <ForceSet><objects><Thelen2003Muscle name="mu"><optimal_fiber_length>0.1</optimal_fiber_length><tendon_slack_length>0.2</tendon_slack_length>
+        <GeometryPath><PathPointSet><objects>
+          <PathPoint name="p1"><socket_parent_frame>/bodyset/a</socket_parent_frame><location>0 0.3 0</location></PathPoint>
+          <PathPoint name="p2"><socket_parent_frame>/bodyset/b</socket_parent_frame><location>0 -0.4 0</location></PathPoint>
+        </objects></PathPointSet></GeometryPath></Thelen2003Muscle></objects></ForceSet>
+      <MarkerSet><objects><Marker name="m1"><socket_parent_frame>/bodyset/b</socket_parent_frame><location>0.1 -0.9 0.2</location></Marker></objects></MarkerSet>
+    </Model></OpenSimDocument>"#;
+
+    fn close(a: Vector3<f64>, b: Vector3<f64>) {
+        assert!((a - b).norm() < 1e-15, "{a:?} vs {b:?}");
+    }
+
+    fn model() -> Model {
+        sinew_io::osim::parse(MODEL, Path::new("t.osim")).unwrap()
+    }
+
+    fn set(m: &Model, a: [f64; 3], b: [f64; 3]) -> ScaleSet {
+        let mut s = ScaleSet::unity(m);
+        s.factors[m.body_index("a").unwrap()] = Vector3::from(a);
+        s.factors[m.body_index("b").unwrap()] = Vector3::from(b);
+        s
+    }
+
+    #[test]
+    fn components_scale_as_opensim_defines() {
+        let m = model();
+        let out = scale_model(&m, &set(&m, [2.0, 3.0, 4.0], [1.5, 1.5, 1.5]), &ScaleModelOptions::default()).unwrap();
+        let s = &out.model;
+        let (a, b) = (s.body_index("a").unwrap(), s.body_index("b").unwrap());
+        close(s.bodies[a].mass_center_m, Vector3::new(0.2, 0.6, 1.2));
+        // Masses scale with volume when the distribution is not preserved.
+        assert!((s.bodies[a].mass_kg - 2.0 * 24.0).abs() < 1e-12);
+        assert!((s.bodies[b].mass_kg - 1.5f64.powi(3)).abs() < 1e-12);
+        let j2 = &s.joints[s.joint_index("j2").unwrap()];
+        close(j2.x_parent_f.translation.vector, Vector3::new(0.0, -0.6, 1.6));
+        close(j2.x_child_m.translation.vector, Vector3::new(0.0, 0.15, 0.0));
+        // The constant translation is multiplied by |axis|·s_parent = 2; the
+        // linear one of slope 0.5 (not a degree of freedom) by 3.
+        let consts: Vec<&Function> =
+            j2.axes.iter().filter(|x| x.kind == AxisKind::Translation).map(|x| &x.function).collect();
+        assert_eq!(consts[0], &Function::Multiplier { scale: 2.0, inner: Box::new(Function::Constant(0.05)) });
+        assert_eq!(
+            consts[1],
+            &Function::Multiplier { scale: 3.0, inner: Box::new(Function::Linear { slope: 0.5, intercept: 0.0 }) }
+        );
+        // Slope-1 linear axes (degrees of freedom) are not scaled.
+        let j1 = &s.joints[s.joint_index("j1").unwrap()];
+        assert!(j1.axes.iter().all(|x| matches!(x.function, Function::Linear { slope, .. } if slope == 1.0)));
+        // The coupler's dependent coordinate is translational: scale_factor
+        // times the factor of its joint's parent (ground: 1).
+        assert_eq!(s.couplers[0].scale_factor, 1.0);
+        close(s.markers[0].location_m, Vector3::new(0.15, -1.35, 0.3));
+        let w = &s.wrap_objects[0];
+        close(w.x_body_wrap.translation.vector, Vector3::new(0.2, 0.0, 0.0));
+        assert!((w.dimensions["radius"][0] - 0.05 * 3.0).abs() < 1e-15);
+        // Path lengths at the default pose before and after, and the muscle
+        // lengths rescaled by their ratio.
+        let r = &out.rescaled[0];
+        let k = r.length_after_m / r.length_before_m;
+        assert!((s.forces[0].scalars["optimal_fiber_length"] - 0.1 * k).abs() < 1e-15);
+        assert!((s.forces[0].scalars["tendon_slack_length"] - 0.2 * k).abs() < 1e-15);
+        assert!(k > 1.0);
+    }
+
+    #[test]
+    fn subject_mass_and_preserved_distribution() {
+        let m = model();
+        let opts = ScaleModelOptions { preserve_mass_distribution: true, subject_mass_kg: Some(6.0) };
+        let out = scale_model(&m, &set(&m, [1.1, 1.1, 1.1], [1.2, 1.2, 1.2]), &opts).unwrap();
+        assert!((out.model.total_mass_kg() - 6.0).abs() < 1e-12);
+        assert_eq!(out.mass_factor, Some(2.0));
+        let a = out.model.body_index("a").unwrap();
+        assert!((out.model.bodies[a].mass_kg - 4.0).abs() < 1e-12);
+        // Inertia: (length factor)² then the mass factor.
+        assert!((out.model.bodies[a].inertia_com[(0, 0)] - 0.1 * 1.21 * 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn non_uniform_coupler_and_bad_factors_are_errors() {
+        let m = model();
+        // The coupler's joint hangs from ground; make ground non-uniform.
+        let mut s = ScaleSet::unity(&m);
+        s.factors[0] = Vector3::new(1.0, 2.0, 1.0);
+        assert!(matches!(
+            scale_model(&m, &s, &ScaleModelOptions::default()),
+            Err(ScaleError::NonUniformCoupler { .. })
+        ));
+        s.factors[0] = Vector3::new(1.0, 1.0, 1.0);
+        s.factors[1] = Vector3::new(1.0, f64::NAN, 1.0);
+        assert!(matches!(scale_model(&m, &s, &ScaleModelOptions::default()), Err(ScaleError::BadFactor { .. })));
+        let opts = ScaleModelOptions { subject_mass_kg: Some(-1.0), ..Default::default() };
+        assert!(matches!(scale_model(&m, &ScaleSet::unity(&m), &opts), Err(ScaleError::BadMass(_))));
+    }
+}
