@@ -359,3 +359,64 @@ fn model_write_with_payload() {
     assert!(!o.status.success() && text(&o).contains("refusing to write a model over the file it was read from"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn marker_placer_coordinate_file_marker_file_and_movement_limit() {
+    let task = r#"<IKMarkerTask name="r_radius_styloid"><apply>true</apply><weight>1</weight></IKMarkerTask>"#;
+    let dir = scratch(
+        "arm26",
+        "coords",
+        &[
+            (
+                task,
+                &format!(
+                    "{task}<IKCoordinateTask name=\"r_elbow_flex\"><apply>true</apply><weight>1e6</weight><value_type>from_file</value_type></IKCoordinateTask>"
+                ),
+            ),
+            (
+                "<output_motion_file>",
+                "<coordinate_file>../coords.mot</coordinate_file><output_marker_file>placed_markers.xml</output_marker_file><output_motion_file>",
+            ),
+            ("<max_marker_movement>-1</max_marker_movement>", "<max_marker_movement>0.001</max_marker_movement>"),
+        ],
+    );
+    std::fs::copy(root().join("tests/data/formats/arm26_InverseKinematics.mot"), dir.join("coords.mot")).unwrap();
+    let o = sinew(&["scale", "--setup", "run/setup.xml"], &dir);
+    let t = text(&o);
+    assert!(o.status.success(), "{t}");
+    // max_marker_movement (in the trial's mm) only warns, as in OpenSim.
+    assert!(
+        t.contains("warning: marker 'r_acromion' moves 1.166 mm") && t.contains("max_marker_movement 0.001 mm"),
+        "{t}"
+    );
+    // The elbow follows the coordinate file's value at t0 (degrees in the file).
+    let model = sinew_io::osim::load(&dir.join("run/arm26_placed.osim")).unwrap();
+    let table = sinew_io::storage::read(&dir.join("coords.mot")).unwrap();
+    let motion = sinew_io::motion::motion_from_table(&model, &table, &dir.join("coords.mot")).unwrap();
+    let k = model.coordinate_index("r_elbow_flex").unwrap();
+    let pose = sinew_io::storage::read(&dir.join("run/arm26_static_output.mot")).unwrap();
+    let col = pose.column("/jointset/r_elbow/r_elbow_flex/value").unwrap();
+    assert_eq!(motion.time_s[0], 0.0);
+    let d = (pose.data[0][col] - motion.q[0][k]).abs().to_degrees();
+    assert!(d < 1e-3, "static elbow {} vs file {} rad ({d} deg)", pose.data[0][col], motion.q[0][k]);
+    // The output marker set holds the placed markers.
+    let ms = sinew_io::scale_setup::read_marker_set(&dir.join("run/placed_markers.xml")).unwrap();
+    assert_eq!(ms.len(), model.markers.len());
+    for m in &ms {
+        let mk = &model.markers[model.marker_index(&m.name).unwrap()];
+        assert_eq!((m.location_m, m.body.as_str()), (mk.location_m, model.bodies[mk.body].name.as_str()));
+    }
+    // A from_file task without a coordinate file is an error, nothing written.
+    let dir2 = scratch(
+        "arm26",
+        "coords2",
+        &[(
+            task,
+            &format!(
+                "{task}<IKCoordinateTask name=\"r_elbow_flex\"><weight>1</weight><value_type>from_file</value_type></IKCoordinateTask>"
+            ),
+        )],
+    );
+    fails_writing_nothing(&dir2, &["scale", "--setup", "run/setup.xml"], &["from_file", "no <coordinate_file>"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -210,10 +210,10 @@ fn job_from_setup(s: ScaleSetup, a: &ScaleArgs) -> anyhow::Result<Job> {
             bail!("{}: measurements are used but no <marker_file> (static trial) is given", m.origin);
         }
     }
-    if let Some(p) = placer {
-        if p.marker_file.is_none() {
-            bail!("{}: the marker placer applies but no <marker_file> (static trial) is given", p.origin);
-        }
+    if let Some(p) = placer
+        && p.marker_file.is_none()
+    {
+        bail!("{}: the marker placer applies but no <marker_file> (static trial) is given", p.origin);
     }
     let time = a.time.as_ref().map(|t| [t[0], t[1]]);
     let mut options = ScaleToolOptions {
@@ -475,10 +475,10 @@ fn refuse_inputs(path: &Path, job: &Job) -> anyhow::Result<()> {
         job.placer_coordinate_file.as_ref(),
     ];
     for i in inputs.into_iter().flatten() {
-        if let (Ok(a), Ok(b)) = (std::fs::canonicalize(path), std::fs::canonicalize(i)) {
-            if a == b {
-                bail!("{}: refusing to write an output over an input", path.display());
-            }
+        if let (Ok(a), Ok(b)) = (std::fs::canonicalize(path), std::fs::canonicalize(i))
+            && a == b
+        {
+            bail!("{}: refusing to write an output over an input", path.display());
         }
     }
     Ok(())
@@ -572,10 +572,10 @@ fn render(job: &Job, inputs: &Inputs, out: &ScaleToolOutput) -> anyhow::Result<V
                 .collect();
             files.push((p.clone(), sinew_io::scale_setup::marker_set_text("markerset", &markers).into_bytes()));
         }
-    } else if job.out_scaled.is_none() {
-        if let (Some(p), Some((_, s))) = (&job.out_placed, &out.scaled) {
-            files.push((p.clone(), model_text(&s.model, scale)?));
-        }
+    } else if job.out_scaled.is_none()
+        && let (Some(p), Some((_, s))) = (&job.out_placed, &out.scaled)
+    {
+        files.push((p.clone(), model_text(&s.model, scale)?));
     }
     Ok(files)
 }

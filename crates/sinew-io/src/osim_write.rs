@@ -412,12 +412,13 @@ fn updated_function(el: &Element, old: &Function, new: &Function) -> Element {
                 vec![with(node("function"), vec![inner_el]), leaf("scale", fmt_number(*scale))],
             );
         }
-        if let Function::Multiplier { inner: old_inner, .. } = old {
-            if old_inner == inner && el.name == "MultiplierFunction" {
-                let mut e = el.clone();
-                set_child_text(&mut e, "scale", fmt_number(*scale));
-                return e;
-            }
+        if let Function::Multiplier { inner: old_inner, .. } = old
+            && old_inner == inner
+            && el.name == "MultiplierFunction"
+        {
+            let mut e = el.clone();
+            set_child_text(&mut e, "scale", fmt_number(*scale));
+            return e;
         }
     }
     function_element(new, &name)
@@ -607,13 +608,12 @@ impl Editor<'_> {
             let o = orig.joints.iter().find(|o| o.name == j.name).expect("checked by structure_mismatch");
             // Geometry attached to the joint's offset frames scales with the
             // frame's base body.
-            if let Some(gs) = opts.geometry_scale {
-                if let Some(fr) = child_mut(je, "frames") {
-                    for f in fr.children.iter_mut().filter(|c| c.name == "PhysicalOffsetFrame") {
-                        let base = frame_base_body(f, model);
-                        if let Some(b) = base {
-                            scale_geometry(f, &gs[b]);
-                        }
+            if let Some(gs) = opts.geometry_scale
+                && let Some(fr) = child_mut(je, "frames")
+            {
+                for f in fr.children.iter_mut().filter(|c| c.name == "PhysicalOffsetFrame") {
+                    if let Some(b) = frame_base_body(f, model) {
+                        scale_geometry(f, &gs[b]);
                     }
                 }
             }
@@ -684,20 +684,17 @@ impl Editor<'_> {
         let body_name = self.model.bodies[body].name.clone();
         let target = je.child_text(socket).unwrap_or("").to_string();
         let fname = last_segment(&target).to_string();
-        if let Some(fr) = child_mut(je, "frames") {
-            if let Some(f) = fr.children.iter_mut().find(|c| c.name == "PhysicalOffsetFrame" && c.name_attr() == fname)
-            {
-                let direct = f.child_text("socket_parent").map(|p| last_segment(p) == body_name).unwrap_or(false);
-                if direct {
-                    if new.translation != old.translation {
-                        set_child_text(f, "translation", v3(&new.translation.vector));
-                    }
-                    if new.rotation != old.rotation {
-                        set_child_text(f, "orientation", orientation_text(&new.rotation));
-                    }
-                    return Ok(());
-                }
+        if let Some(fr) = child_mut(je, "frames")
+            && let Some(f) = fr.children.iter_mut().find(|c| c.name == "PhysicalOffsetFrame" && c.name_attr() == fname)
+            && f.child_text("socket_parent").is_some_and(|p| last_segment(p) == body_name)
+        {
+            if new.translation != old.translation {
+                set_child_text(f, "translation", v3(&new.translation.vector));
             }
+            if new.rotation != old.rotation {
+                set_child_text(f, "orientation", orientation_text(&new.rotation));
+            }
+            return Ok(());
         }
         let jname = je.name_attr().to_string();
         let mut name = format!("{jname}_{side}_offset");
@@ -880,14 +877,14 @@ impl Editor<'_> {
                 if c.scale_factor != o.scale_factor {
                     set_child_text(ce, "scale_factor", fmt_number(c.scale_factor));
                 }
-                if c.function != o.function {
-                    if let Some(h) = child_mut(ce, "coupled_coordinates_function") {
-                        let new_el = match h.children.first() {
-                            Some(fe) => updated_function(fe, &o.function, &c.function),
-                            None => function_element(&c.function, "function"),
-                        };
-                        h.children = vec![new_el];
-                    }
+                if c.function != o.function
+                    && let Some(h) = child_mut(ce, "coupled_coordinates_function")
+                {
+                    let new_el = match h.children.first() {
+                        Some(fe) => updated_function(fe, &o.function, &c.function),
+                        None => function_element(&c.function, "function"),
+                    };
+                    h.children = vec![new_el];
                 }
                 if c.dependent != o.dependent || c.independent != o.independent {
                     set_child_text(ce, "dependent_coordinate_name", model.coordinates[c.dependent].name.clone());
@@ -975,10 +972,8 @@ impl Editor<'_> {
         let (model, orig) = (self.model, self.orig);
         let path = self.path.to_path_buf();
         let Some(fs) = child_mut(m_el, "ForceSet") else { return Ok(()) };
-        let mut i = 0usize;
-        for fe in objects_mut(fs) {
+        for (i, fe) in objects_mut(fs).enumerate() {
             let (Some(f), Some(o)) = (model.forces.get(i), orig.forces.get(i)) else { break };
-            i += 1;
             if f.name != fe.name_attr() {
                 return Err(IoError::Invalid {
                     path,
@@ -1065,10 +1060,9 @@ impl Editor<'_> {
                                 PathPointKind::Conditional { range, .. },
                                 PathPointKind::Conditional { range: orange, .. },
                             ) = (&p.kind, &op.kind)
+                                && range != orange
                             {
-                                if range != orange {
-                                    set_child_text(pe, "range", list(range));
-                                }
+                                set_child_text(pe, "range", list(range));
                             }
                         }
                     }

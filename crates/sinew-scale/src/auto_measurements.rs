@@ -47,14 +47,14 @@ pub fn auto_measurements(
                 }
             }
         }
-        if pairs.is_empty() {
-            if let Some(j) = model.parent_joint[b] {
-                let parent = model.joints[j].parent;
-                for &i in &per_body[parent] {
-                    for &k in ms {
-                        if far(i, k) {
-                            pairs.push([name(i), name(k)]);
-                        }
+        if pairs.is_empty()
+            && let Some(j) = model.parent_joint[b]
+        {
+            let parent = model.joints[j].parent;
+            for &i in &per_body[parent] {
+                for &k in ms {
+                    if far(i, k) {
+                        pairs.push([name(i), name(k)]);
                     }
                 }
             }

@@ -223,7 +223,7 @@ pub fn check_factors(factors: &ScaleFactors, limits: &CheckLimits) -> Vec<Findin
                         .collect();
                     format!(" (measurement '{}': {})", m.name, pairs.join(", "))
                 })
-                .last()
+                .next_back()
                 .unwrap_or_default();
             out.push(finding(
                 Severity::Warning,
@@ -250,7 +250,7 @@ pub fn check_subject_mass(
     let mut out = Vec::new();
     for (origin, f) in trials {
         let peak = f.iter().copied().filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
-        if !(peak > 0.0) {
+        if peak.is_nan() || peak <= 0.0 {
             out.push(finding(
                 Severity::Warning,
                 origin,

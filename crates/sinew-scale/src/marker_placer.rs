@@ -119,18 +119,18 @@ pub fn place_markers(
     let targets = average_rows(data, t0, t1, "MarkerPlacer", origin)?;
     let frames = find_frame_range(data, t0, t1, "MarkerPlacer", origin)?;
     let averaged = average_frames(data, frames);
-    if let Some(limit) = opts.max_marker_movement_m {
-        if limit > 0.0 {
-            for (name, (p, extent)) in data.names.iter().zip(&averaged) {
-                if p.x.is_nan() {
-                    warnings.push(format!("marker '{name}' has no data in the averaged frames; it is not moved"));
-                } else if *extent > limit {
-                    warnings.push(format!(
-                        "marker '{name}' moves {:.1} mm in the averaged frames (max_marker_movement {:.1} mm)",
-                        extent * 1e3,
-                        limit * 1e3
-                    ));
-                }
+    if let Some(limit) = opts.max_marker_movement_m
+        && limit > 0.0
+    {
+        for (name, (p, extent)) in data.names.iter().zip(&averaged) {
+            if p.x.is_nan() {
+                warnings.push(format!("marker '{name}' has no data in the averaged frames; it is not moved"));
+            } else if *extent > limit {
+                warnings.push(format!(
+                    "marker '{name}' moves {:.3} mm in the averaged frames (max_marker_movement {:.3} mm)",
+                    extent * 1e3,
+                    limit * 1e3
+                ));
             }
         }
     }

@@ -128,7 +128,7 @@ pub fn measure(
             }
         }
         let model_m = (markers_default[model_idx[0]] - markers_default[model_idx[1]]).norm();
-        if !(model_m > 0.0) {
+        if model_m.is_nan() || model_m <= 0.0 {
             return Err(ScaleError::ZeroModelDistance {
                 origin: m.origin.clone(),
                 measurement: m.name.clone(),

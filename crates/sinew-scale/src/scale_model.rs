@@ -64,7 +64,7 @@ use crate::inertia::scale_inertial_properties;
 use crate::scale_set::ScaleSet;
 
 /// Options of [`scale_model`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ScaleModelOptions {
     /// `preserve_mass_distribution`: keep the masses while scaling lengths
     /// (they then take the subject mass as a whole). OpenSim's default false.
@@ -72,12 +72,6 @@ pub struct ScaleModelOptions {
     /// Subject mass, kg: every mass scaled so the total is this. `None`:
     /// masses as step 3 leaves them (OpenSim's `mass` −1).
     pub subject_mass_kg: Option<f64>,
-}
-
-impl Default for ScaleModelOptions {
-    fn default() -> Self {
-        Self { preserve_mass_distribution: false, subject_mass_kg: None }
-    }
 }
 
 /// A property rescaled by a path's length ratio.
@@ -200,10 +194,10 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
             }
         }
     }
-    if let Some(mass) = opts.subject_mass_kg {
-        if !(mass.is_finite() && mass > 0.0) {
-            return Err(ScaleError::BadMass(mass));
-        }
+    if let Some(mass) = opts.subject_mass_kg
+        && !(mass.is_finite() && mass > 0.0)
+    {
+        return Err(ScaleError::BadMass(mass));
     }
     let s = &scale_set.factors;
     let before = default_pose_lengths(model)?;
@@ -310,7 +304,7 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
     // 4. Subject mass.
     let mut mass_factor = None;
     if let Some(target) = opts.subject_mass_kg {
-        if !(mass_before_subject_kg > 0.0) {
+        if mass_before_subject_kg.is_nan() || mass_before_subject_kg <= 0.0 {
             return Err(ScaleError::NoModelMass(mass_before_subject_kg));
         }
         let k = target / mass_before_subject_kg;
@@ -327,7 +321,7 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
     let mut rescaled = Vec::new();
     for (i, f) in m.forces.iter_mut().enumerate() {
         let (Some(l0), Some(l1)) = (before[i], after[i]) else { continue };
-        if !(l0 > 0.0) {
+        if l0.is_nan() || l0 <= 0.0 {
             continue;
         }
         let ratio = l1 / l0;

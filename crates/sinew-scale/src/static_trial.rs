@@ -52,7 +52,7 @@ impl<'a> MarkerFrames<'a> {
                 names.len()
             )));
         }
-        if let Some(w) = times_s.windows(2).position(|w| !(w[1] > w[0])) {
+        if let Some(w) = times_s.windows(2).position(|w| w[1].is_nan() || w[0].is_nan() || w[1] <= w[0]) {
             return Err(ScaleError::BadTrial(format!(
                 "times are not increasing at frame {} ({} s after {} s)",
                 w + 1,
@@ -110,7 +110,7 @@ pub fn average_rows(
 ) -> Result<Vec<Vector3<f64>>, ScaleError> {
     let (first, last) = (data.first_time_s(), data.last_time_s());
     let empty = || ScaleError::EmptyTimeRange { origin: origin.into(), what: what.into(), t0, t1, first, last };
-    if !(t1 > t0) {
+    if t0.is_nan() || t1.is_nan() || t1 <= t0 {
         return Err(empty());
     }
     let mut sum = vec![Vector3::zeros(); data.names.len()];
