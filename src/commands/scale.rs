@@ -362,11 +362,10 @@ struct Inputs {
     placer_trial: Option<MarkerTable>,
 }
 
-fn load(job: &mut Job) -> anyhow::Result<Inputs> {
-    let source = SourceDocument::read(&job.model_file)
-        .with_context(|| format!("loading the generic model {}", job.model_file.display()))?;
-    let marker_set = match &job.marker_set_file {
-        Some(f) => sinew_io::scale_setup::read_marker_set(f)?
+/// Read the model, marker set and trials (each file in its own thread).
+fn load(job: &Job) -> anyhow::Result<Inputs> {
+    let marker_set = |f: &Path| -> anyhow::Result<Vec<MarkerSpec>> {
+        Ok(sinew_io::scale_setup::read_marker_set(f)?
             .into_iter()
             .map(|m| MarkerSpec {
                 name: m.name,
@@ -375,20 +374,32 @@ fn load(job: &mut Job) -> anyhow::Result<Inputs> {
                 fixed: m.fixed,
                 origin: m.origin,
             })
-            .collect(),
-        None => Vec::new(),
+            .collect())
     };
-    let scaler_trial = job.scaler_trial.as_deref().map(read_trial).transpose()?;
-    let placer_trial = match (&job.placer_trial, &job.scaler_trial) {
+    let placer_path = match (&job.placer_trial, &job.scaler_trial) {
         (Some(p), Some(s)) if p == s => None,
-        (Some(p), _) => Some(read_trial(p)?),
-        _ => None,
+        (p, _) => p.clone(),
     };
-    Ok(Inputs { source, marker_set, scaler_trial, placer_trial })
+    std::thread::scope(|sc| {
+        let source = sc.spawn(|| {
+            SourceDocument::read(&job.model_file)
+                .with_context(|| format!("loading the generic model {}", job.model_file.display()))
+        });
+        let ms = sc.spawn(|| job.marker_set_file.as_deref().map(marker_set).transpose());
+        let st = sc.spawn(|| job.scaler_trial.as_deref().map(read_trial).transpose());
+        let pt = placer_path.as_deref().map(read_trial).transpose();
+        let join = |e| anyhow::anyhow!("reader thread panicked: {e:?}");
+        Ok(Inputs {
+            source: source.join().map_err(join)??,
+            marker_set: ms.join().map_err(join)??.unwrap_or_default(),
+            scaler_trial: st.join().map_err(join)??,
+            placer_trial: pt?,
+        })
+    })
 }
 
 fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> {
-    let inputs = load(&mut job)?;
+    let inputs = load(&job)?;
     let t_loaded = Instant::now();
     let generic = &inputs.source.model;
     let scaler_table = inputs.scaler_trial.as_ref();
@@ -548,17 +559,25 @@ fn render(job: &Job, inputs: &Inputs, out: &ScaleToolOutput) -> anyhow::Result<V
         Ok(w.text.into_bytes())
     };
     let scale = out.scaled.as_ref().map(|(f, _)| f.scale_set.factors.as_slice());
-    if let (Some(p), Some((_, s))) = (&job.out_scaled, &out.scaled) {
-        files.push((p.clone(), model_text(&s.model, scale)?));
-    }
+    // The placed model's text is made in a second thread.
+    let placed_text = std::thread::scope(|sc| -> anyhow::Result<Option<Vec<u8>>> {
+        let h = match (&out.placed, &job.out_placed) {
+            (Some(placed), Some(_)) => Some(sc.spawn(|| model_text(&placed.model, scale))),
+            _ => None,
+        };
+        if let (Some(p), Some((_, s))) = (&job.out_scaled, &out.scaled) {
+            files.push((p.clone(), model_text(&s.model, scale)?));
+        }
+        h.map(|h| h.join().map_err(|e| anyhow::anyhow!("writer thread panicked: {e:?}"))?).transpose()
+    })?;
     if let (Some(p), Some((f, _))) = (&job.out_scale_file, &out.scaled) {
         let scales: Vec<(String, Vector3<f64>)> =
             f.scale_set.bodies.iter().cloned().zip(f.scale_set.factors.iter().copied()).collect();
         files.push((p.clone(), sinew_io::scale_setup::scale_set_text(&scales).into_bytes()));
     }
     if let Some(placed) = &out.placed {
-        if let Some(p) = &job.out_placed {
-            files.push((p.clone(), model_text(&placed.model, scale)?));
+        if let (Some(p), Some(text)) = (&job.out_placed, placed_text) {
+            files.push((p.clone(), text));
         }
         if let Some(p) = &job.out_motion {
             files.push((p.clone(), static_pose_text(&placed.model, placed.time_s, &placed.q).into_bytes()));

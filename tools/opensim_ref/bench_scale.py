@@ -17,7 +17,8 @@ processes, alternating OpenSim and Sinew:
   names bodies the model lacks, which OpenSim ignores); the in-process time is the `total` of
   `--timing` (loading, scaling, placing, writing: what `run()` covers), the whole process likewise.
 
-Prints medians and the ratios OpenSim / Sinew.
+Prints medians (and minima) and the ratios OpenSim / Sinew. The machine is shared: run when it is quiet, or
+with more repeats.
 """
 
 import argparse
@@ -82,11 +83,15 @@ def main():
                 s_wall.append(wall)
                 s_run.append(float(re.search(r"total (\S+) ms", out).group(1)) / 1e3)
             m = statistics.median
-            rows.append((placer, m(o_run), m(s_run), m(o_wall), m(s_wall)))
+            rows.append((placer, m(o_run), m(s_run), m(o_wall), m(s_wall), min(o_run), min(s_run), min(o_wall), min(s_wall)))
     print(f"case {a.case}, {a.repeats} fresh processes each, medians")
     print("| marker placer | OpenSim tool.run() | Sinew in-process | ratio | OpenSim process | Sinew process | ratio |")
     print("|---|---|---|---|---|---|---|")
-    for placer, orun, srun, owall, swall in rows:
+    for placer, orun, srun, owall, swall, *mins in rows:
+        print(f"| {'yes' if placer else 'no'} | {orun:.3f} s | {srun * 1e3:.1f} ms | {orun / srun:.0f}x | "
+              f"{owall:.3f} s | {swall * 1e3:.1f} ms | {owall / swall:.0f}x |")
+    print("minima:")
+    for placer, *_, orun, srun, owall, swall in rows:
         print(f"| {'yes' if placer else 'no'} | {orun:.3f} s | {srun * 1e3:.1f} ms | {orun / srun:.0f}x | "
               f"{owall:.3f} s | {swall * 1e3:.1f} ms | {owall / swall:.0f}x |")
 
