@@ -24,6 +24,11 @@ on its own model of the file (`examples/model_numbers.rs`; the writer's round tr
 the model Sinew computed on). Tolerances: 1e-9 m for positions and muscle lengths, 1e-9 for rotation
 entries, 1e-9 relative to the largest |tau| of the sample for inverse dynamics. Prints the largest
 differences per file and exits non-zero if any exceeds them.
+
+It also compares the documents Sinew writes for the scale cases with OpenSim's own outputs for the same
+setups, element by element (numbers to 1e-12 relative): it prints what differs (on gait2392: only the
+`MultiplierFunction`s OpenSim wraps around constant-zero joint translations, which Sinew's model does not
+keep, and the `name="path"` OpenSim adds to each `GeometryPath`).
 """
 
 import argparse
@@ -34,6 +39,9 @@ import shutil
 import subprocess
 import sys
 import tempfile
+
+import xml.etree.ElementTree as ET
+from collections import Counter
 
 import numpy as np
 import opensim as osim
@@ -156,6 +164,38 @@ def opensim_numbers(path, st):
     return [b.getName() for b in m.getBodySet()], out, fixed
 
 
+def document_differences(ours, theirs):
+    """Element-by-element differences of two .osim documents, counted by kind and element."""
+    diffs = []
+
+    def nums(t):
+        try:
+            return [float(x) for x in t.split()]
+        except ValueError:
+            return None
+
+    def walk(a, b, where):
+        if a.tag != b.tag or a.get("name") != b.get("name"):
+            diffs.append(("element", f"{a.tag} name={a.get('name')} vs {b.tag} name={b.get('name')}"))
+            return
+        if len(a) == 0 and len(b) == 0:
+            ta, tb = (a.text or "").strip(), (b.text or "").strip()
+            na, nb = nums(ta), nums(tb)
+            if na is not None and nb is not None and len(na) == len(nb):
+                if any(abs(x - y) > 1e-12 * max(1.0, abs(y)) for x, y in zip(na, nb)):
+                    diffs.append(("value", where))
+            elif ta != tb:
+                diffs.append(("text", where))
+            return
+        if len(a) != len(b):
+            diffs.append(("children", where))
+        for x, y in zip(a, b):
+            walk(x, y, x.tag)
+
+    walk(ET.parse(ours).getroot(), ET.parse(theirs).getroot(), "")
+    return Counter(diffs)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--sinew", default=os.path.join(ROOT, "target/release/sinew"))
@@ -190,6 +230,11 @@ def main():
             print(f"{'ok  ' if ok else 'FAIL'} {os.path.relpath(path, tmp)}: loads in OpenSim {osim.GetVersion()}; "
                   f"FK {wp:.1e} m / {wr:.1e}, {id_note}, {len(ours['muscles'])} muscle lengths {wl:.1e} m"
                   + (f" (minimum_activation raised to 0.01 in memory on {fixed} muscles, as for the source file)" if fixed else ""))
+        for case, f in [("gait2392", "subject01_scaledOnly.osim"), ("arm26", "arm26_scaledOnly.osim")]:
+            c = document_differences(os.path.join(tmp, case, "run", f),
+                                     os.path.join(ROOT, "tests/data/scale", case, "opensim-4.6", f))
+            print(f"{case}/{f} vs OpenSim's: {sum(c.values())} differing elements" +
+                  "".join(f"\n    {n} x {k}: {w}" for (k, w), n in c.most_common()))
     sys.exit(1 if failed else 0)
 
 
