@@ -441,7 +441,7 @@ fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> 
     if a.check {
         return run_check(&job, &with_markers, input, a);
     }
-    let out = sinew_scale::tool::run(input, &job.options).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let out = sinew_scale::tool::run(input, &job.options).map_err(with_hint)?;
     let t_run = Instant::now();
     report(&out, &notes);
     // Render every output, then write them (nothing is written on error).
@@ -474,6 +474,22 @@ fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> 
         );
     }
     Ok(())
+}
+
+/// The library's error, with the flag that makes Sinew skip what OpenSim
+/// skips silently.
+fn with_hint(e: sinew_scale::ScaleError) -> anyhow::Error {
+    use sinew_scale::ScaleError as E;
+    match e {
+        E::UnknownBody { .. }
+        | E::UnknownManualBody { .. }
+        | E::MarkerNotInModel { .. }
+        | E::MarkerNotInTrial { .. }
+        | E::MarkerGap { .. } => {
+            anyhow::anyhow!("{e}\n(`--lenient` does as OpenSim: skips or ignores it with a warning)")
+        }
+        e => anyhow::anyhow!("{e}"),
+    }
 }
 
 /// Never write over an input.
