@@ -21,6 +21,7 @@ const SUPPORTED: &[&str] = &[
     "InverseKinematicsTool",
     "InverseDynamicsTool",
     "AnalyzeTool (StaticOptimization, JointReaction, MuscleAnalysis, BodyKinematics, PointKinematics, Kinematics, ForceReporter)",
+    "ScaleTool",
 ];
 
 pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
@@ -28,6 +29,7 @@ pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
     match tool.as_str() {
         "InverseKinematicsTool" => super::ik::run_setup(&a.setup),
         "InverseDynamicsTool" => super::id::run_setup(&a.setup),
+        "ScaleTool" => super::scale::run_setup(&a.setup),
         "AnalyzeTool" => run_analyze_tool(&a.setup),
         other => bail!(
             "{}: <{other}> is not a tool `sinew run-tool` can run (supported: {})",

@@ -22,6 +22,8 @@ pub mod id_setup;
 pub mod external_loads;
 pub mod so_setup;
 pub mod analyze_setup;
+pub mod scale_setup;
+pub mod osim_write;
 pub mod markers;
 pub mod frame;
 pub mod mesh;
