@@ -82,6 +82,10 @@ pub struct IdArgs {
     /// overrides the setup's results_directory/output_gen_force_file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in the output header.
+    #[arg(long)]
+    pub allow_unsupported: bool,
 }
 
 /// Parse `BODY:FX,FY,FZ[:PX,PY,PZ]`.
@@ -115,7 +119,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
     let (mut loaded, out) = if let Some(setup) = &a.setup {
         let s = sinew_io::id_setup::read(setup)?;
         let out = a.out.clone().unwrap_or_else(|| s.output_path());
-        (tool::load_setup(&s, &payloads)?, out)
+        (tool::load_setup_with(&s, &payloads, a.allow_unsupported)?, out)
     } else {
         let (Some(model_path), Some(coords)) = (&a.model, &a.coordinates) else {
             bail!("give --setup SETUP_ID.xml, or --model M.osim --coordinates Q.mot --out TAU.sto");
@@ -123,7 +127,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         let Some(out) = a.out.clone() else {
             bail!("--out TAU.sto is required without --setup");
         };
-        let base = sinew_io::osim::load(model_path)?;
+        let base = sinew_io::osim::load_with(model_path, &sinew_io::osim::LoadOptions { allow_unsupported: a.allow_unsupported })?;
         let model = if payloads.is_empty() { base } else { sinew_id::payload::apply_payloads(&base, &payloads)? };
         let coordinates = sinew_io::storage::read(coords)?;
         let loads = match &a.external_loads {
@@ -138,6 +142,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         let options = IdOptions {
             prep: PrepOptions { lowpass_hz: a.lowpass_hz, ..Default::default() },
             forces_to_exclude: exclude,
+            allow_unsupported: a.allow_unsupported,
             ..Default::default()
         };
         (LoadedSetup { model, coordinates, loads, options }, out)
@@ -214,7 +219,3 @@ pub fn run(a: IdArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `sinew run-tool` entry point for an `InverseDynamicsTool` setup.
-pub fn run_setup(setup: &Path) -> anyhow::Result<()> {
-    run(IdArgs { setup: Some(setup.to_path_buf()), ..Default::default() })
-}

@@ -21,7 +21,7 @@
 //! the largest point-constraint violation (m; 0 without point constraints).
 //! Flagged frames are also warned about on stderr; the trial goes on.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
@@ -78,6 +78,10 @@ pub struct IkArgs {
     /// Print only warnings and errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in the output header.
+    #[arg(long)]
+    pub allow_unsupported: bool,
 }
 
 /// Everything one IK run needs, from a setup or from flags.
@@ -94,6 +98,7 @@ struct IkJob {
     report_errors: bool,
     report_marker_locations: bool,
     quiet: bool,
+    allow_unsupported: bool,
 }
 
 pub fn run(a: IkArgs) -> anyhow::Result<()> {
@@ -104,14 +109,6 @@ pub fn run(a: IkArgs) -> anyhow::Result<()> {
         }
         None => job_from_flags(&a)?,
     };
-    run_job(job)
-}
-
-/// Run an IK setup file as OpenSim's `InverseKinematicsTool` would (used by
-/// `sinew run-tool`).
-pub fn run_setup(setup: &Path) -> anyhow::Result<()> {
-    let s = sinew_io::ik_setup::read(setup)?;
-    let job = job_from_setup(s, &IkArgs::default())?;
     run_job(job)
 }
 
@@ -139,6 +136,7 @@ fn job_from_setup(s: IkSetup, a: &IkArgs) -> anyhow::Result<IkJob> {
         report_errors: s.report_errors && !a.no_errors,
         report_marker_locations: s.report_marker_locations || a.marker_locations,
         quiet: a.quiet,
+        allow_unsupported: a.allow_unsupported,
     })
 }
 
@@ -172,6 +170,7 @@ fn job_from_flags(a: &IkArgs) -> anyhow::Result<IkJob> {
         report_errors: !a.no_errors,
         report_marker_locations: a.marker_locations,
         quiet: a.quiet,
+        allow_unsupported: a.allow_unsupported,
     })
 }
 
@@ -190,8 +189,11 @@ fn time_range(a: &IkArgs) -> Option<[f64; 2]> {
 
 fn run_job(job: IkJob) -> anyhow::Result<()> {
     let t_start = Instant::now();
-    let model =
-        sinew_io::osim::load(&job.model_file).with_context(|| format!("loading model {}", job.model_file.display()))?;
+    let model = sinew_io::osim::load_with(&job.model_file, &sinew_io::osim::LoadOptions { allow_unsupported: job.allow_unsupported })
+        .with_context(|| format!("loading model {}", job.model_file.display()))?;
+    for d in &model.dropped {
+        eprintln!("warning: left out of the model (unsupported elements allowed): {d}");
+    }
     let markers = sinew_io::trc::read(&job.marker_file)?;
     for w in &markers.warnings {
         eprintln!("warning: {}: {w}", job.marker_file.display());
@@ -363,6 +365,7 @@ pub(crate) fn coordinates_table(model: &Model, result: &TrialResult) -> StorageT
         "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).".into(),
         String::new(),
     ];
+    t.header_lines.extend(model.dropped.iter().map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")));
     t
 }
 

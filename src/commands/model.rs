@@ -17,8 +17,11 @@ pub enum ModelCmd {
 pub fn run(cmd: ModelCmd) -> anyhow::Result<()> {
     match cmd {
         ModelCmd::Info { model } => {
-            let m = sinew_io::osim::load(&model).with_context(|| format!("loading {}", model.display()))?;
+            // Load everything there is, then say what the stages refuse.
+            let m = sinew_io::osim::load_with(&model, &sinew_io::osim::LoadOptions { allow_unsupported: true })
+                .with_context(|| format!("loading {}", model.display()))?;
             print!("{}", info_text(&m));
+            print!("{}", unsupported_text(&m));
             Ok(())
         }
     }
@@ -62,9 +65,12 @@ pub fn info_text(m: &Model) -> String {
     }
     let _ = writeln!(s, "\ncoordinates:");
     for c in &m.coordinates {
+        // Units as OpenSim converts them in files: degrees for rotational
+        // coordinates only; coupled ones are read and written as they are.
         let (unit, k) = match c.motion_type {
             MotionType::Translational => ("m", 1.0),
-            _ => ("deg", 180.0 / std::f64::consts::PI),
+            MotionType::Rotational => ("deg", 180.0 / std::f64::consts::PI),
+            MotionType::Coupled => ("-", 1.0),
         };
         let mut flags = Vec::new();
         if c.locked {
@@ -74,7 +80,7 @@ pub fn info_text(m: &Model) -> String {
             flags.push("clamped");
         }
         if m.is_dependent(m.coordinate_index(&c.name).unwrap_or(usize::MAX)) {
-            flags.push("coupled");
+            flags.push("dependent");
         }
         let _ = writeln!(
             s,
@@ -121,6 +127,24 @@ pub fn info_text(m: &Model) -> String {
             let _ = write!(extra, " ({} path points, {} wraps)", f.path.len(), f.wraps.len());
         }
         let _ = writeln!(s, "  {:<22} {:<30}{}{}", f.name, f.type_name, extra, if f.applies_force { "" } else { " [disabled]" });
+    }
+    s
+}
+
+/// The elements each stage would refuse (run them with
+/// `--allow-unsupported` to leave them out).
+fn unsupported_text(m: &Model) -> String {
+    let mut s = String::new();
+    let id = sinew_id::forces::plan(m, &["Muscles".to_string()]).unsupported;
+    let so = sinew_so::actuators::unsupported_forces(m, &[]);
+    if m.dropped.is_empty() && id.is_empty() && so.is_empty() {
+        return s;
+    }
+    let _ = writeln!(s, "\nelements Sinew cannot simulate faithfully (refused unless --allow-unsupported):");
+    for (stage, list) in [("all stages", &m.dropped), ("ID (Muscles excluded)", &id), ("SO", &so)] {
+        for u in list.iter() {
+            let _ = writeln!(s, "  {stage:<22} {u}");
+        }
     }
     s
 }

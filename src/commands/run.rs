@@ -138,7 +138,9 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         anyhow::bail!("pre-flight check failed: {}", errors.join("; "));
     }
     let mut result = JobResult::default();
-    let base = sinew_io::osim::load(&job.model.file)?;
+    let allow_unsupported = job.model.allow_unsupported;
+    let base = sinew_io::osim::load_with(&job.model.file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
+    result.unsupported_dropped.extend(base.dropped.iter().map(|d| format!("model: {d}")));
     let pl = payloads(job);
     let loaded_model = if pl.is_empty() { base.clone() } else { sinew_id::payload::apply_payloads(&base, &pl)? };
     let stem = &job.trial;
@@ -199,8 +201,11 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
     if job.stages.contains(&Stage::Id) {
         let t = Instant::now();
         let est = if job.estimate_loaded_grf && !pl.is_empty() { Some(LoadedGrfEstimate::new(&loaded_model, &pl)?) } else { None };
-        let opts = sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, ..Default::default() };
+        let opts = sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, allow_unsupported, ..Default::default() };
         let r = sinew_id::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;
+        if allow_unsupported {
+            result.unsupported_dropped.extend(sinew_id::forces::plan(&loaded_model, &opts.forces_to_exclude).unsupported.iter().map(|u| format!("id: {u}")));
+        }
         sinew_io::storage::write(&out.join(format!("{stem}_id.sto")), &r.to_storage())?;
         let mut rec = StageRecord { stage: "id".into(), frames: r.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
         rec.warnings.extend(r.warnings.iter().cloned());
@@ -222,9 +227,13 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
             let existing: Vec<sinew_model::ForceElement> = loaded_model.forces.iter().chain(&extra).cloned().collect();
             extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
         }
+        if allow_unsupported {
+            result.unsupported_dropped.extend(sinew_so::actuators::unsupported_forces(&loaded_model, &extra).iter().map(|u| format!("so: {u}")));
+        }
         let opts = sinew_so::tool::SoToolOptions {
             prep: sinew_id::preprocess::PrepOptions { accelerations_from_speed_spline: true, ..prep.clone() },
             extra_forces: extra,
+            allow_unsupported,
             ..Default::default()
         };
         let r = sinew_so::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;

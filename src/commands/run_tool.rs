@@ -14,6 +14,10 @@ use clap::Args;
 pub struct RunToolArgs {
     /// OpenSim tool setup file (.xml).
     pub setup: PathBuf,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in the output headers.
+    #[arg(long)]
+    pub allow_unsupported: bool,
 }
 
 /// The tools `run-tool` knows, for messages.
@@ -22,8 +26,8 @@ const SUPPORTED: &[&str] = &["InverseKinematicsTool", "InverseDynamicsTool", "An
 pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
     let tool = tool_element_name(&a.setup)?;
     match tool.as_str() {
-        "InverseKinematicsTool" => super::ik::run_setup(&a.setup),
-        "InverseDynamicsTool" => super::id::run_setup(&a.setup),
+        "InverseKinematicsTool" => super::ik::run(super::ik::IkArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() }),
+        "InverseDynamicsTool" => super::id::run(super::id::IdArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() }),
         "AnalyzeTool" => super::so::run(super::so::SoArgs {
             setup: Some(a.setup.clone()),
             model: None,
@@ -41,6 +45,7 @@ pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
             include_passive: false,
             volume_weighted: false,
             moment_matching: None,
+            allow_unsupported: a.allow_unsupported,
         }),
         other => bail!(
             "{}: <{other}> is not a tool `sinew run-tool` can run (supported: {})",

@@ -57,12 +57,16 @@ pub struct SoArgs {
     /// Name prefix of the output files (default: the setup's name, else the coordinates file stem).
     #[arg(long)]
     pub name: Option<String>,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in the output headers.
+    #[arg(long)]
+    pub allow_unsupported: bool,
 }
 
 pub fn run(a: SoArgs) -> anyhow::Result<()> {
     let (loaded, name, out_dir) = if let Some(s) = &a.setup {
         let setup = sinew_io::so_setup::read(s)?;
-        let mut l = sinew_so::setup::load(&setup, a.deprecated_thelen)?;
+        let mut l = sinew_so::setup::load_with(&setup, a.deprecated_thelen, a.allow_unsupported)?;
         if let Some(t) = &a.time {
             l.options.prep.time_range_s = [t[0], t[1]];
         }
@@ -70,7 +74,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
     } else {
         let mp = a.model.as_ref().context("give --setup, or --model and --coordinates")?;
         let cp = a.coordinates.as_ref().context("--coordinates is required with --model")?;
-        let model = sinew_io::osim::load(mp)?;
+        let model = sinew_io::osim::load_with(mp, &sinew_io::osim::LoadOptions { allow_unsupported: a.allow_unsupported })?;
         let coordinates = sinew_io::storage::read(cp)?;
         let mut extra = Vec::new();
         for f in &a.actuators {
@@ -89,6 +93,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
             qp: SoOptions { exponent: a.exponent, ..Default::default() },
             extra_forces: extra,
             deprecated_thelen: a.deprecated_thelen,
+            allow_unsupported: a.allow_unsupported,
             ..Default::default()
         };
         let name = a.name.clone().unwrap_or_else(|| cp.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "so".into()));

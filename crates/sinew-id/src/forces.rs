@@ -15,12 +15,15 @@
 //!   default controls are zero) — reported as a note;
 //! * `CoordinateLimitForce`: applied ([`crate::passive`]); ID reports the
 //!   generalised forces the actuators must add to it, as OpenSim does;
-//! * muscles that were not excluded, and other passive force elements
-//!   (springs, ligaments, bushings, contact, …): Sinew cannot compute them;
-//!   each is reported as a warning, and the generalised forces then differ
-//!   from OpenSim's by those elements' contributions.
+//! * muscles that were not excluded, and other force elements (springs,
+//!   ligaments, bushings, contact, expression-based forces, …): Sinew
+//!   cannot compute them, so the generalised forces would differ from
+//!   OpenSim's by their contributions. Each is listed in
+//!   [`ForcePlan::unsupported`] (type, name, file line), and the tool
+//!   refuses to run unless unsupported elements are allowed
+//!   ([`crate::tool::IdOptions::allow_unsupported`]).
 
-use sinew_model::{ForceElement, Model};
+use sinew_model::{ForceElement, Model, Unsupported};
 
 /// Muscles: OpenSim `Muscle` subclasses (all carry `Muscle` in the name).
 pub fn is_muscle(f: &ForceElement) -> bool {
@@ -42,7 +45,7 @@ pub struct ForcePlan {
     /// Informational notes (zero actuators, names not found).
     pub notes: Vec<String>,
     /// Forces left on that Sinew cannot compute.
-    pub unsupported: Vec<String>,
+    pub unsupported: Vec<Unsupported>,
     /// Active `CoordinateLimitForce`s, by index into `model.forces`.
     pub coordinate_limits: Vec<usize>,
 }
@@ -85,19 +88,16 @@ pub fn plan(model: &Model, forces_to_exclude: &[String]) -> ForcePlan {
         }
         out.active.push(i);
         if is_muscle(f) {
-            out.unsupported.push(format!(
-                "muscle '{}' ({}) is not excluded; Sinew does not compute muscle forces in ID (add 'Muscles' to forces_to_exclude)",
-                f.name, f.type_name
+            out.unsupported.push(Unsupported::force(
+                f,
+                "muscle not excluded from inverse dynamics; Sinew does not compute muscle forces there (add 'Muscles' to forces_to_exclude)",
             ));
         } else if is_actuator(f) {
             zero_actuators.push(f.name.clone());
         } else if f.type_name == "CoordinateLimitForce" {
             out.coordinate_limits.push(i);
         } else {
-            out.unsupported.push(format!(
-                "force '{}' ({}) applies force but Sinew cannot compute it; its contribution is missing from the generalised forces",
-                f.name, f.type_name
-            ));
+            out.unsupported.push(Unsupported::force(f, "force element not modelled by Sinew's inverse dynamics; its contribution would be missing"));
         }
     }
     if !zero_actuators.is_empty() {

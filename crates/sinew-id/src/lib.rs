@@ -49,4 +49,8 @@ pub enum IdError {
     Forces(String),
     #[error("{0}")]
     Invalid(String),
+    /// Force elements left on that Sinew cannot compute (refused unless
+    /// allowed, [`tool::IdOptions::allow_unsupported`]).
+    #[error("{} element(s) of model '{model}' Sinew cannot simulate faithfully in inverse dynamics: {}; exclude them (forces_to_exclude) or allow unsupported elements (--allow-unsupported, or allow_unsupported = true in a study's model) to run without them", elements.len(), elements.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Unsupported { model: String, elements: Vec<sinew_model::Unsupported> },
 }

@@ -41,6 +41,11 @@ pub struct IdOptions {
     /// OpenSim `joints_to_report_body_forces`: joints whose equivalent body
     /// forces ([`crate::body_forces`]) are reported.
     pub joints_to_report_body_forces: Vec<String>,
+    /// Run although force elements Sinew cannot compute are left on
+    /// ([`forces::ForcePlan::unsupported`]); they are left out and listed
+    /// in [`IdResult::warnings`] and the output header. Off by default: the
+    /// run is refused ([`IdError::Unsupported`]).
+    pub allow_unsupported: bool,
 }
 
 /// Generalised forces of a trial.
@@ -197,9 +202,13 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
 /// and fitting splines again.
 pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, loads: Option<&ExternalLoads>, opts: &IdOptions) -> Result<IdResult, IdError> {
     let plan = forces::plan(model, &opts.forces_to_exclude);
+    if !plan.unsupported.is_empty() && !opts.allow_unsupported {
+        return Err(IdError::Unsupported { model: model.name.clone(), elements: plan.unsupported });
+    }
     let mut notes = traj.notes.clone();
     notes.extend(plan.notes.iter().cloned());
-    let mut warnings = plan.unsupported.clone();
+    let mut warnings: Vec<String> = model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")).collect();
+    warnings.extend(plan.unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
     let ang_joints = angular_velocity_joints(model);
     if !ang_joints.is_empty() {
         notes.push(format!(
@@ -362,13 +371,16 @@ impl IdResult {
     /// The result as OpenSim writes it (`Inverse Dynamics Generalized
     /// Forces`, `inDegrees=no`).
     pub fn to_storage(&self) -> StorageTable {
-        StorageTable::new(
+        let mut t = StorageTable::new(
             "Inverse Dynamics Generalized Forces",
             false,
             self.labels.clone(),
             self.times_s.clone(),
             self.tau.clone(),
-        )
+        );
+        // What was left out is recorded with the numbers it affects.
+        t.header_lines.extend(self.warnings.iter().filter(|w| w.starts_with("left out")).map(|w| format!("sinew: {w}")));
+        t
     }
 
     /// The equivalent body forces as OpenSim's `body_forces_at_joints.sto`
@@ -398,13 +410,20 @@ pub struct LoadedSetup {
 /// resolved by [`sinew_io::id_setup`]); `payloads` are merged into the model
 /// first (they are not part of OpenSim's setup).
 pub fn load_setup(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payload::Payload]) -> Result<LoadedSetup, IdError> {
+    load_setup_with(setup, payloads, false)
+}
+
+/// [`load_setup`]; `allow_unsupported` leaves out model elements Sinew
+/// cannot simulate (recorded in the warnings and the output header)
+/// instead of refusing the run.
+pub fn load_setup_with(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payload::Payload], allow_unsupported: bool) -> Result<LoadedSetup, IdError> {
     let model_file = setup.model_file.as_ref().ok_or_else(|| {
         IdError::Invalid(format!("{}: <model_file> is not set", setup.path.display()))
     })?;
     let coords_file = setup.coordinates_file.as_ref().ok_or_else(|| {
         IdError::Invalid(format!("{}: <coordinates_file> is not set", setup.path.display()))
     })?;
-    let base = sinew_io::osim::load(model_file)?;
+    let base = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
     let model = if payloads.is_empty() { base } else { crate::payload::apply_payloads(&base, payloads)? };
     let coordinates = sinew_io::storage::read(coords_file)?;
     let loads = match &setup.external_loads_file {
@@ -420,6 +439,7 @@ pub fn load_setup(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payloa
         prep: PrepOptions { lowpass_hz: setup.lowpass_hz(), time_range_s: setup.time_range_s, ..Default::default() },
         forces_to_exclude: setup.forces_to_exclude.clone(),
         joints_to_report_body_forces: setup.joints_to_report_body_forces.clone(),
+        allow_unsupported,
         ..Default::default()
     };
     Ok(LoadedSetup { model, coordinates, loads, options })

@@ -19,6 +19,10 @@ pub enum IoError {
     /// A whole-file problem (e.g. a model that is not a tree).
     #[error("{}: {msg}", path.display())]
     Invalid { path: PathBuf, msg: String },
+    /// Model elements Sinew cannot simulate faithfully (each names its type,
+    /// name and line); refused unless unsupported elements are allowed.
+    #[error("{}: {} element(s) Sinew cannot simulate faithfully: {}; allow unsupported elements (--allow-unsupported, or allow_unsupported = true in a study's model) to run without them", path.display(), elements.len(), elements.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Unsupported { path: PathBuf, elements: Vec<sinew_model::Unsupported> },
     /// A setting given on the command line or in a study (not a file).
     #[error("{what}: {msg}")]
     Setting { what: String, msg: String },

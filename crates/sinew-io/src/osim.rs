@@ -45,12 +45,18 @@
 //! `CustomJoint` = its `SpatialTransform`; `WeldJoint` = none. Frame
 //! orientations are body-fixed X-Y-Z angles, as OpenSim writes them.
 //!
-//! Coordinate motion types follow OpenSim 4.6's `CustomJoint` rule: the
-//! first axis that a coordinate drives through a `LinearFunction` of slope 1
-//! makes it rotational (a rotation axis) or translational (a translation
-//! axis); a coordinate that drives axes only through other functions is
-//! `Coupled`. For the other joint types the motion type follows the axis.
-//! (Checked against OpenSim 4.6's reported motion types in the FK tests.)
+//! Coordinate motion types follow OpenSim 4.6's `CustomJoint` rule
+//! (`CustomJoint::constructCoordinates`): going through the axes in the
+//! order rotation1 … translation3, an axis the coordinate drives through a
+//! `LinearFunction` of slope +1 or −1 makes it rotational (a rotation axis)
+//! or translational (a translation axis), the last such axis winning; a
+//! coordinate that drives axes only through other functions (splines,
+//! `MultiplierFunction`s, other slopes) is `Coupled`, and OpenSim converts
+//! no units for it. A `CustomJoint`'s coordinates are reordered to their
+//! order of appearance in its `SpatialTransform`, as OpenSim 4.6 does. For
+//! the other joint types the motion type follows the axis. (Checked against
+//! OpenSim 4.6's reported motion types in the FK tests and the model matrix,
+//! `tools/opensim_ref/model_matrix.md`.)
 //!
 //! Everything that changes the mechanics and that Sinew does not model is an
 //! error naming the element and its line. Display-only content (geometry,
@@ -66,10 +72,31 @@ use sinew_model::*;
 use crate::xml::{parse_document, Element};
 use crate::IoError;
 
-/// Read and interpret an `.osim` file.
+/// How to treat model elements Sinew cannot simulate faithfully.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Leave such elements out (recorded in [`Model::dropped`]) instead of
+    /// refusing the model ([`IoError::Unsupported`]).
+    pub allow_unsupported: bool,
+}
+
+/// Read and interpret an `.osim` file, refusing elements Sinew cannot
+/// simulate faithfully (see [`load_with`]).
 pub fn load(path: &Path) -> Result<Model, IoError> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// Read and interpret an `.osim` file. Elements that change the model's
+/// kinematics or dynamics and that Sinew does not model — constraints other
+/// than coordinate couplers (one independent coordinate) and point
+/// constraints, prescribed coordinates, force or other components in the
+/// model's `<components>` — are an [`IoError::Unsupported`] naming each by
+/// type, name and line, unless `opts.allow_unsupported`, which leaves them
+/// out and lists them in [`Model::dropped`]. (Force elements are read
+/// whatever their type; each stage decides which it can compute.)
+pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<Model, IoError> {
     let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
-    parse(&text, path)
+    parse_with(&text, path, opts)
 }
 
 /// Read an OpenSim force-set file (`<OpenSimDocument><ForceSet>`, e.g.
@@ -93,9 +120,22 @@ pub fn parse_force_set(text: &str, path: &Path, model: &Model) -> Result<Vec<For
 
 /// Interpret `.osim` text; `path` is used in messages only.
 pub fn parse(text: &str, path: &Path) -> Result<Model, IoError> {
-    let root = parse_document(text, path)?;
-    Loader::new(path).load(&root)
+    parse_with(text, path, &LoadOptions::default())
 }
+
+/// [`load_with`] on text.
+pub fn parse_with(text: &str, path: &Path, opts: &LoadOptions) -> Result<Model, IoError> {
+    let root = parse_document(text, path)?;
+    let mut l = Loader::new(path);
+    l.allow_unsupported = opts.allow_unsupported;
+    l.load(&root)
+}
+
+/// Components that may sit in a model's `<components>` without changing its
+/// mechanics: frames and display geometry.
+const PASSIVE_COMPONENTS: &[&str] = &[
+    "PhysicalOffsetFrame", "OffsetFrame", "Station", "FrameGeometry", "Mesh", "Brick", "Sphere", "Cylinder", "Ellipsoid", "Cone", "Torus", "Arrow", "Line", "LineGeometry",
+];
 
 struct FrameDef {
     parent_path: String,
@@ -104,6 +144,9 @@ struct FrameDef {
 
 struct Loader {
     path: PathBuf,
+    allow_unsupported: bool,
+    /// Elements found that Sinew cannot simulate (refused or dropped at the end).
+    unsupported: Vec<Unsupported>,
     version: i64,
     body_names: Vec<String>,
     /// Offset frames by name, global (for paths outside joints).
@@ -144,9 +187,48 @@ fn parse_bool(s: &str) -> Option<bool> {
     }
 }
 
+/// The coordinates a `SpatialTransform` uses, in order of appearance
+/// (rotation1 … translation3), as OpenSim's
+/// `SpatialTransform::getCoordinateNames`.
+fn transform_coordinate_names(st: &Element) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in ["rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"] {
+        if let Some(ae) = st.children.iter().find(|c| c.name == "TransformAxis" && c.name_attr() == n) {
+            for cn in ae.child_text("coordinates").unwrap_or("").split_whitespace() {
+                if !out.iter().any(|o| o == cn) {
+                    out.push(cn.to_string());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// OpenSim 4.6's motion-type rule for a coordinate of a `CustomJoint`
+/// (`CustomJoint::constructCoordinates`), one transform axis at a time in
+/// the order rotation1 … translation3: an axis whose function is a
+/// `LinearFunction` of slope +1 or −1 makes the coordinate rotational
+/// (`axis_index` 0–2) or translational (3–5), overriding what earlier axes
+/// decided; any other function (a spline, a `MultiplierFunction` even of a
+/// linear function, a slope of 2) makes it coupled unless an axis already
+/// made it rotational or translational. `so_far` is the result of the
+/// earlier axes.
+fn axis_motion_type(axis_index: usize, function: &Function, so_far: Option<MotionType>) -> MotionType {
+    match function {
+        Function::Linear { slope, .. } if *slope == 1.0 || *slope == -1.0 => {
+            if axis_index < 3 {
+                MotionType::Rotational
+            } else {
+                MotionType::Translational
+            }
+        }
+        _ => so_far.unwrap_or(MotionType::Coupled),
+    }
+}
+
 impl Loader {
     fn new(path: &Path) -> Self {
-        Self { path: path.to_path_buf(), version: 40000, body_names: Vec::new(), frames: HashMap::new() }
+        Self { path: path.to_path_buf(), allow_unsupported: false, unsupported: Vec::new(), version: 40000, body_names: Vec::new(), frames: HashMap::new() }
     }
 
     fn err(&self, el: &Element, msg: impl Into<String>) -> IoError {
@@ -366,6 +448,13 @@ impl Loader {
             self.offset_frames_in(g.child("components"), &mut frames)?;
         }
         self.offset_frames_in(m.child("components"), &mut frames)?;
+        if let Some(cs) = m.child("components") {
+            for c in &cs.children {
+                if !PASSIVE_COMPONENTS.contains(&c.name.as_str()) {
+                    self.refuse(c, "component in the model's <components> is not read by Sinew (only frames and geometry are)");
+                }
+            }
+        }
         if let Some(js) = m.child("JointSet") {
             for je in js.objects() {
                 self.offset_frames_in(je.child("frames"), &mut frames)?;
@@ -401,6 +490,11 @@ impl Loader {
                 coord_elems.push(ce);
             }
             b.joints.push(joint);
+        }
+        for ce in &coord_elems {
+            if self.child_bool(ce, "prescribed", false)? && ce.child("prescribed_function").is_some_and(|f| !f.children.is_empty()) {
+                self.refuse(ce, "prescribed coordinate (motion given as a function of time) is not modelled by Sinew");
+            }
         }
         let coord_index = |name: &str| b.coordinates.iter().position(|c| c.name == name);
 
@@ -451,18 +545,17 @@ impl Loader {
                     b.point_constraints.push(PointConstraint { name: ce.name_attr().to_string(), body1, point1_m, body2, point2_m });
                     continue;
                 }
-                if ce.name != "CoordinateCouplerConstraint" {
-                    if !enforced {
-                        continue;
-                    }
-                    return Err(self.err(ce, format!("unsupported constraint type '{}' (Sinew supports CoordinateCouplerConstraint)", ce.name)));
-                }
                 if !enforced {
+                    continue;
+                }
+                if ce.name != "CoordinateCouplerConstraint" {
+                    self.refuse(ce, "constraint type not modelled by Sinew (it supports CoordinateCouplerConstraint and PointConstraint); without it the motion is not the model's");
                     continue;
                 }
                 let ind_names: Vec<&str> = ce.child_text("independent_coordinate_names").unwrap_or("").split_whitespace().collect();
                 if ind_names.len() != 1 {
-                    return Err(self.err(ce, format!("coupler constraints with {} independent coordinates are not supported (need exactly 1)", ind_names.len())));
+                    self.refuse(ce, format!("coupler with {} independent coordinates (Sinew supports exactly 1)", ind_names.len()));
+                    continue;
                 }
                 let dep_name = ce.child_text("dependent_coordinate_name").unwrap_or("");
                 let independent = coord_index(ind_names[0]).ok_or_else(|| self.err(ce, format!("independent coordinate '{}' does not exist", ind_names[0])))?;
@@ -500,7 +593,18 @@ impl Loader {
         }
         b.forces = forces;
 
+        if !self.unsupported.is_empty() {
+            if !self.allow_unsupported {
+                return Err(IoError::Unsupported { path: self.path.clone(), elements: std::mem::take(&mut self.unsupported) });
+            }
+            b.dropped = std::mem::take(&mut self.unsupported);
+        }
         b.build().map_err(|e| IoError::Invalid { path: self.path.clone(), msg: e.to_string() })
+    }
+
+    /// Record an element Sinew cannot simulate (see [`load_with`]).
+    fn refuse(&mut self, el: &Element, reason: impl Into<String>) {
+        self.unsupported.push(Unsupported { element_type: el.name.clone(), name: el.name_attr().to_string(), line: Some(el.line), reason: reason.into() });
     }
 
     fn body(&self, be: &Element) -> R<Body> {
@@ -595,6 +699,17 @@ impl Loader {
         } else {
             je.child("coordinates").map(|s| s.children_named("Coordinate").collect()).unwrap_or_default()
         };
+        let mut coord_list = coord_list;
+        if ty == "CustomJoint" {
+            // OpenSim 4.6 reorders a CustomJoint's coordinates to their order
+            // of appearance in the SpatialTransform
+            // (`CustomJoint::constructCoordinates`); declared coordinates no
+            // axis uses keep their relative order after those.
+            let used = je.child("SpatialTransform").map(transform_coordinate_names).unwrap_or_default();
+            let mut reordered: Vec<&Element> = used.iter().filter_map(|n| coord_list.iter().find(|c| c.name_attr() == n).copied()).collect();
+            reordered.extend(coord_list.iter().filter(|c| !used.iter().any(|n| n == c.name_attr())).copied());
+            coord_list = reordered;
+        }
         let declared: Vec<String> = coord_list.iter().map(|c| c.name_attr().to_string()).collect();
         let gidx = |k: usize| first_coord + k;
 
@@ -690,7 +805,7 @@ impl Loader {
         let st = je.child("SpatialTransform").ok_or_else(|| self.err(je, "CustomJoint without <SpatialTransform>"))?;
         let names = ["rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"];
         let mut axes = Vec::new();
-        let mut linear_use: Vec<(String, bool)> = Vec::new();
+        let mut motion: Vec<Option<MotionType>> = vec![None; declared.len()];
         for (i, n) in names.iter().enumerate() {
             let Some(ae) = st.children.iter().find(|c| c.name == "TransformAxis" && c.name_attr() == *n) else {
                 continue;
@@ -721,10 +836,9 @@ impl Loader {
                     .transpose()?,
             };
             let function = function.unwrap_or(if coordinate.is_some() { Function::Linear { slope: 1.0, intercept: 0.0 } } else { Function::Constant(0.0) });
-            if let (Some(cn), Function::Linear { slope, .. }) = (coord_names.first(), &function) {
-                if *slope == 1.0 && !linear_use.iter().any(|(n, _)| n == cn) {
-                    linear_use.push((cn.to_string(), i < 3));
-                }
+            if let Some(c) = coordinate {
+                let k = c - first_coord;
+                motion[k] = Some(axis_motion_type(i, &function, motion[k]));
             }
             axes.push(TransformAxis {
                 kind: if i < 3 { AxisKind::Rotation } else { AxisKind::Translation },
@@ -733,15 +847,9 @@ impl Loader {
                 function,
             });
         }
-        // OpenSim's CustomJoint::constructCoordinates rule (see module docs).
-        let motion = declared
-            .iter()
-            .map(|d| match linear_use.iter().find(|(n, _)| n == d) {
-                Some((_, true)) => MotionType::Rotational,
-                Some((_, false)) => MotionType::Translational,
-                None => MotionType::Coupled,
-            })
-            .collect();
+        // A declared coordinate that drives no axis moves nothing; OpenSim
+        // leaves its motion type undefined and converts no units for it.
+        let motion = motion.into_iter().map(|m| m.unwrap_or(MotionType::Coupled)).collect();
         Ok((JointKind::Transform("CustomJoint".into()), axes, motion))
     }
 
@@ -913,6 +1021,7 @@ impl Loader {
             wraps,
             coordinate,
             bodies,
+            source_line: Some(fe.line),
         })
     }
 }

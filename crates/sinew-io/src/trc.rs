@@ -17,7 +17,10 @@
 //! 2	0.008333333	-12.96064763	839.59935237	169.5993524
 //! ```
 //!
-//! * Line 1 is kept verbatim ([`TrcHeader::path_file_type`]).
+//! * Line 1 is kept verbatim ([`TrcHeader::path_file_type`]); its words may
+//!   be separated by blanks or tabs (`PathFileType  4\t(X/Y/Z)`), as OpenSim
+//!   reads it. The other lines are tab-separated, each cell trimmed of
+//!   blanks (`  100.0\t\t  100.0`); a line without tabs is split at blanks.
 //! * Lines 2 and 3 are key/value pairs; `Units` is `mm`, `cm` or `m`
 //!   (case-insensitive). Positions are converted to metres on reading:
 //!   `p_m = p_file / k` with `k` = 1000, 100 or 1 ([`LengthUnit::per_metre`]).
@@ -224,7 +227,9 @@ pub fn parse(text: &str, path: &Path) -> Result<MarkerTable, IoError> {
 
     // Line 1: PathFileType.
     let l1 = header_line(0, "the 'PathFileType 4 (X/Y/Z) <file>' line")?;
-    let first = non_empty(l1);
+    // OpenSim splits this line at blanks as well as tabs
+    // (`TRCFileAdapter::_headerDelimiters`), e.g. `PathFileType  4\t(X/Y/Z)`.
+    let first: Vec<String> = l1.split_whitespace().map(str::to_string).collect();
     if !first
         .first()
         .is_some_and(|t| t.eq_ignore_ascii_case("PathFileType"))
@@ -763,6 +768,34 @@ mod tests {
         assert!(t.warnings.is_empty(), "{:?}", t.warnings);
         assert_eq!(t.marker_index("B"), Some(1));
         assert_eq!(t.marker_index("C"), None);
+    }
+
+    /// The layout of the Rajagopal 2016 walking trial
+    /// (opensim-models `Pipelines/Rajagopal/ExpData/motion_capture_walk.trc`):
+    /// blanks inside line 1, values padded with blanks and separated by
+    /// double tabs. OpenSim 4.6 reads it; so must Sinew, to the same numbers.
+    #[test]
+    fn blank_separated_header_and_padded_cells_read_as_opensim() {
+        let text = "PathFileType  4\t(X/Y/Z) C:\\Inversekin\\Files\\\n\
+            DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n\
+            \x20 100.0\t\t  100.0\t\t      2\t\t      2\t\t mm\t  100.0\t      1\t      2\n\
+            Frame#\tTime\tA\t\t\tB\t\t\t\n\
+            \t\tX1\tY1\tZ1\tX2\tY2\tZ2\n\
+            \n\
+            1\t 0.000\t 1.5\t 2\t 3\t 4\t 5\t 6\n\
+            2\t 0.010\t 7\t 8\t 9\t 10\t 11\t 12\n";
+        let t = parse(text, p()).unwrap();
+        assert_eq!(t.header.data_rate_hz, 100.0);
+        assert_eq!(t.header.num_frames, 2);
+        assert_eq!(t.header.units, LengthUnit::Millimetres);
+        assert_eq!(t.marker_names, ["A", "B"]);
+        assert_eq!(t.times_s, [0.0, 0.01]);
+        assert_eq!(t.positions_m[0][0], Vector3::new(0.0015, 0.002, 0.003));
+        assert_eq!(t.positions_m[1][1], Vector3::new(0.010, 0.011, 0.012));
+        assert!(t.warnings.is_empty(), "{:?}", t.warnings);
+        // Still refused: a first word other than PathFileType.
+        let err = parse(&text.replacen("PathFileType", "PathType", 1), p()).unwrap_err().to_string();
+        assert!(err.contains("sample.trc:1") && err.contains("'PathType'"), "{err}");
     }
 
     #[test]

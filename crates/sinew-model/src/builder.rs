@@ -20,6 +20,8 @@ pub struct ModelBuilder {
     pub point_constraints: Vec<PointConstraint>,
     pub forces: Vec<ForceElement>,
     pub wrap_objects: Vec<WrapObject>,
+    /// Elements left out of the model (see [`Model::dropped`]).
+    pub dropped: Vec<Unsupported>,
 }
 
 impl ModelBuilder {
@@ -42,6 +44,7 @@ impl ModelBuilder {
             point_constraints: Vec::new(),
             forces: Vec::new(),
             wrap_objects: Vec::new(),
+            dropped: Vec::new(),
         }
     }
 
@@ -120,13 +123,21 @@ impl ModelBuilder {
         for (new, &old) in order.iter().enumerate() {
             new_index[old] = new;
         }
-        // Axes that never move (no coordinate, constant zero) are identities:
-        // drop them so forward kinematics does not evaluate them every frame.
+        // Translation axes that never move (no coordinate, constant zero)
+        // are identities: drop them so forward kinematics does not evaluate
+        // them every frame. Rotation axes are kept even then: their position
+        // (rotation1, 2, 3) matters to Simbody's acceleration terms of
+        // function-based joints, which `velocity` reproduces.
         let mut joints: Vec<Option<Joint>> = self
             .joints
             .into_iter()
             .map(|mut j| {
-                j.axes.retain(|a| !(a.coordinate.is_none() && a.function.value(0.0) == 0.0 && matches!(a.function, crate::Function::Constant(_) | crate::Function::Multiplier { .. })));
+                j.axes.retain(|a| {
+                    !(a.kind == AxisKind::Translation
+                        && a.coordinate.is_none()
+                        && a.function.value(0.0) == 0.0
+                        && matches!(a.function, crate::Function::Constant(_) | crate::Function::Multiplier { .. }))
+                });
                 Some(j)
             })
             .collect();
@@ -174,6 +185,7 @@ impl ModelBuilder {
             point_constraints: self.point_constraints,
             forces: self.forces,
             wrap_objects: self.wrap_objects,
+            dropped: self.dropped,
             parent_joint,
             support,
         })

@@ -78,6 +78,9 @@ impl Workspace {
                     for axis in &joint.axes {
                         let x = axis.coordinate.map_or(0.0, |c| q[c]);
                         let (f, df, _) = axis.function.eval3(x);
+                        if axis.coordinate.is_none() && f == 0.0 {
+                            continue; // a constant identity (kept for its position)
+                        }
                         match axis.kind {
                             AxisKind::Rotation => {
                                 if let Some(c) = axis.coordinate {

@@ -45,8 +45,9 @@ pub enum MotionType {
     Rotational,
     /// Metres.
     Translational,
-    /// Declared `coupled` by OpenSim (driven through a function); treated
-    /// like a rotational coordinate for unit conversion, as OpenSim does.
+    /// Declared `coupled` by OpenSim (drives its joint only through
+    /// functions other than `±q`): no unit conversion in files, as OpenSim
+    /// converts degrees for rotational coordinates only.
     Coupled,
 }
 
@@ -229,6 +230,40 @@ pub struct ForceElement {
     pub coordinate: Option<CoordIndex>,
     /// For point actuators, bushings, springs: bodies referenced.
     pub bodies: Vec<BodyIndex>,
+    /// 1-based line of the element in the model file it was read from.
+    pub source_line: Option<usize>,
+}
+
+/// A model element Sinew cannot simulate faithfully (a muscle type, a
+/// force, a constraint, a wrap object, …). A stage that meets one refuses
+/// to run unless the user allows it explicitly; then the element is left
+/// out and recorded in the outputs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unsupported {
+    /// OpenSim type name (`ExpressionBasedCoordinateForce`, `WeldConstraint`, …).
+    pub element_type: String,
+    pub name: String,
+    /// 1-based line of the element in the model file, when read from one.
+    pub line: Option<usize>,
+    /// What Sinew cannot do with it.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Unsupported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} '{}'", self.element_type, self.name)?;
+        if let Some(l) = self.line {
+            write!(f, " (line {l})")?;
+        }
+        write!(f, ": {}", self.reason)
+    }
+}
+
+impl Unsupported {
+    /// The element of a force, with its file line.
+    pub fn force(f: &ForceElement, reason: impl Into<String>) -> Self {
+        Self { element_type: f.type_name.clone(), name: f.name.clone(), line: f.source_line, reason: reason.into() }
+    }
 }
 
 /// The model. Immutable after construction; all per-evaluation state lives
@@ -254,6 +289,9 @@ pub struct Model {
     pub support: Vec<Vec<usize>>,
     /// `x_child_m⁻¹` of each joint (pose of the child body in `M`), cached.
     pub x_m_child: Vec<nalgebra::Isometry3<f64>>,
+    /// Elements of the model file left out because the user allowed
+    /// unsupported elements (empty otherwise: the loader refuses them).
+    pub dropped: Vec<Unsupported>,
 }
 
 impl Model {

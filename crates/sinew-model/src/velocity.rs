@@ -61,8 +61,11 @@ use crate::{scapulothoracic, ModelError};
 enum RotStep {
     /// A constant rotation (an axis with no coordinate), already evaluated.
     Fixed(Matrix3<f64>),
-    /// Rotation about `axis` by `function(q[coord])` of joint axis `axis_index`.
-    Var { axis: Unit<Vector3<f64>>, dir: AxisDir, coord: usize, axis_index: usize },
+    /// Rotation about `axis` by `function(q[coord])` of joint axis
+    /// `axis_index`; `slot` is its place among the joint's rotation axes
+    /// (0, 1, 2 = rotation1, 2, 3) and `mobility` the place of `coord` among
+    /// the joint's coordinates.
+    Var { axis: Unit<Vector3<f64>>, dir: AxisDir, coord: usize, axis_index: usize, slot: usize, mobility: usize },
 }
 
 /// Coordinate axes get a cheaper `R ← R·R_axis(θ)` (two columns mixed).
@@ -131,6 +134,19 @@ struct JointPlan {
     /// `r_pf` / `r_mb` are exactly the identity (skip the products).
     pf_identity: bool,
     mb_identity: bool,
+    /// Use Simbody's function-based acceleration term (see
+    /// [`simbody_function_based`]) instead of the exact one: a `CustomJoint`
+    /// where the two differ.
+    simbody_hdot: bool,
+    /// Number of the joint's coordinates (Simbody's mobilities).
+    n_mobilities: usize,
+}
+
+/// Whether Simbody's acceleration term of a `CustomJoint` (OpenSim's
+/// function-based mobiliser) differs from the exact one: when some rotation
+/// `slot` `k` is driven by a coordinate other than the joint's `k`-th.
+fn simbody_differs(rot: &[RotStep]) -> bool {
+    rot.iter().any(|r| matches!(r, RotStep::Var { slot, mobility, .. } if slot != mobility))
 }
 
 /// Per-worker state of the second-order kinematics. All vectors are in
@@ -155,6 +171,11 @@ pub struct MotionWorkspace {
     /// Motion-subspace columns of each joint in ground (per unit `q̇ₖ`:
     /// angular velocity of `M`, velocity of `M`'s origin).
     pub columns: Vec<Vec<JointColumn>>,
+    /// Exact accelerations for every joint (the second derivative of the
+    /// poses). Off by default: `CustomJoint`s where one coordinate drives
+    /// several rotations get Simbody's term instead, as OpenSim computes them
+    /// ([`simbody_function_based`]).
+    pub exact_function_based: bool,
 }
 
 impl MotionWorkspace {
@@ -167,7 +188,12 @@ impl MotionWorkspace {
                 let mut rot: Vec<RotStep> = Vec::new();
                 let mut trans_const = Vector3::zeros();
                 let mut trans = Vec::new();
+                let mut slot = 0usize;
                 for (ai, axis) in j.axes.iter().enumerate() {
+                    let this_slot = slot;
+                    if axis.kind == AxisKind::Rotation {
+                        slot += 1;
+                    }
                     match (axis.kind, axis.coordinate) {
                         (AxisKind::Rotation, None) => {
                             let f = axis.function.value(0.0);
@@ -185,6 +211,8 @@ impl MotionWorkspace {
                             dir: AxisDir::of(&axis.axis.into_inner()),
                             coord: c,
                             axis_index: ai,
+                            slot: this_slot,
+                            mobility: j.coordinates.iter().position(|&k| k == c).unwrap_or(usize::MAX),
                         }),
                         (AxisKind::Translation, None) => trans_const += axis.axis.into_inner() * axis.function.value(0.0),
                         (AxisKind::Translation, Some(c)) => {
@@ -195,7 +223,10 @@ impl MotionWorkspace {
                 let x_mb = j.x_child_m.inverse();
                 let r_pf = j.x_parent_f.rotation.to_rotation_matrix().into_inner();
                 let r_mb = x_mb.rotation.to_rotation_matrix().into_inner();
+                let simbody_hdot = matches!(&j.kind, JointKind::Transform(t) if t == "CustomJoint") && simbody_differs(&rot);
                 JointPlan {
+                    simbody_hdot,
+                    n_mobilities: j.coordinates.len(),
                     rot,
                     trans_const,
                     trans,
@@ -220,6 +251,7 @@ impl MotionWorkspace {
             a: vec![Vector3::zeros(); nb],
             o_m: vec![Vector3::zeros(); nj],
             columns: model.joints.iter().map(|j| Vec::with_capacity(j.coordinates.len().max(1))).collect(),
+            exact_function_based: false,
         }
     }
 
@@ -287,12 +319,15 @@ impl MotionWorkspace {
             let mut a_fm = Vector3::zeros();
             let cols = &mut self.columns[ji];
             cols.clear();
+            let simbody_hdot = plan.simbody_hdot && !self.exact_function_based;
             match &joint.kind {
                 JointKind::Transform(_) => {
+                    // Per rotation slot: (axis in F, ḟ, mobility), for Simbody's term.
+                    let mut slots: [Option<(Vector3<f64>, f64, usize)>; 3] = [None; 3];
                     for step in &plan.rot {
                         match step {
                             RotStep::Fixed(r) => r_fm *= r,
-                            RotStep::Var { axis, dir, coord, axis_index } => {
+                            RotStep::Var { axis, dir, coord, axis_index, slot, mobility } => {
                                 let (f, f1, f2) = joint.axes[*axis_index].function.eval3(q[*coord]);
                                 let e = r_fm * axis.into_inner();
                                 if f1 != 0.0 {
@@ -302,12 +337,22 @@ impl MotionWorkspace {
                                     let (u, ud) = (qd[*coord], qdd[*coord]);
                                     let fd = f1 * u;
                                     let fdd = f2 * u * u + f1 * ud;
-                                    al_fm += e * fdd + w_fm.cross(&e) * fd;
+                                    if simbody_hdot {
+                                        al_fm += e * fdd;
+                                        if let Some(s) = slots.get_mut(*slot) {
+                                            *s = Some((e, fd, *mobility));
+                                        }
+                                    } else {
+                                        al_fm += e * fdd + w_fm.cross(&e) * fd;
+                                    }
                                     w_fm += e * fd;
                                 }
                                 post_rotate(&mut r_fm, *dir, axis, f);
                             }
                         }
+                    }
+                    if MOTION && simbody_hdot {
+                        al_fm += simbody_function_based(&slots, plan.n_mobilities);
                     }
                     for t in &plan.trans {
                         let (g, g1, g2) = joint.axes[t.axis_index].function.eval3(q[t.coord]);
@@ -386,6 +431,43 @@ impl MotionWorkspace {
             }
         }
     }
+}
+
+/// The velocity-product part of a function-based joint's angular
+/// acceleration as Simbody computes it (`MobilizedBody::FunctionBasedImpl::
+/// buildHdot`, the mobiliser behind OpenSim's `CustomJoint`).
+///
+/// With `W = [e₁ e₂ e₃]` the rotation axes in `F` and `ḟₖ` their rates,
+/// `α_FM = Ẇ ḟ + W f̈`; the exact `Ẇ` has columns `0`, `ω₁⁻ × e₂`,
+/// `ω₂⁻ × e₃` with `ωₖ⁻ = Σ_{i≤k} eᵢ ḟᵢ` (the angular velocity of the
+/// earlier rotations, module docs). Simbody uses instead the angular
+/// velocity of *mobility* 0 alone for column 2, and that of every mobility
+/// but the third (all of them when the joint has fewer than three) for
+/// column 3 — the same as the exact term when rotation `k` is driven by
+/// the joint's `k`-th coordinate, but not when one coordinate drives
+/// several rotations, as in the knees of the Rajagopal 2016 family
+/// (`walker_knee`: `knee_angle` drives rotation1 linearly and rotation2,
+/// rotation3 through splines). There Simbody's body accelerations differ
+/// from the second derivative of the positions by a velocity-squared term
+/// (~5·10⁻⁵ rad/s² per (rad/s)² on the Rajagopal tibia), and OpenSim's ID
+/// and SO include it. Sinew reproduces it for such joints so that its
+/// generalised forces are OpenSim's (`MotionWorkspace` applies it to
+/// `CustomJoint`s only; Simbody's other mobilisers are exact).
+///
+/// `slots[k]` = `(eₖ, ḟₖ, mobility)` of rotation `k` when it is driven by
+/// a coordinate (`mobility` = the coordinate's place in the joint).
+fn simbody_function_based(slots: &[Option<(Vector3<f64>, f64, usize)>; 3], n_mobilities: usize) -> Vector3<f64> {
+    let w_of = |keep: &dyn Fn(usize) -> bool| -> Vector3<f64> {
+        slots.iter().flatten().filter(|(_, _, m)| keep(*m)).map(|(e, fd, _)| e * *fd).sum()
+    };
+    let mut out = Vector3::zeros();
+    if let Some((e, fd, _)) = slots[1] {
+        out += w_of(&|m| m == 0).cross(&e) * fd;
+    }
+    if let Some((e, fd, _)) = slots[2] {
+        out += w_of(&|m| n_mobilities <= 2 || m != 2).cross(&e) * fd;
+    }
+    out
 }
 
 fn push_col(cols: &mut Vec<JointColumn>, coord: usize, w: Vector3<f64>, v: Vector3<f64>) {
@@ -663,6 +745,72 @@ mod tests {
             assert!((v_fd - mw.v[2]).amax() < 1e-7);
             assert!((a_fd - mw.a[2]).amax() < 1e-6, "{a_fd} vs {}", mw.a[2]);
             assert!((al_fd - mw.alpha[2]).amax() < 1e-6, "{al_fd} vs {}", mw.alpha[2]);
+        }
+    }
+
+    /// A `CustomJoint` like the Rajagopal `walker_knee`: one coordinate
+    /// drives rotation1 (linearly), rotation2 and rotation3 (through other
+    /// functions). With `exact_function_based` the accelerations are the
+    /// derivatives of the velocities; by default they carry Simbody's term,
+    /// which differs from the exact one by `(e₃ × e₂) ḟ₂ ḟ₃` (in `F`) for a
+    /// single-coordinate joint (see `simbody_function_based`).
+    #[test]
+    fn one_coordinate_driving_several_rotations_exact_and_as_simbody() {
+        let mut b = ModelBuilder::new("knee");
+        b.add_body(Body { name: "shank".into(), mass_kg: 3.0, mass_center_m: Vector3::new(0.0, -0.2, 0.01), inertia_com: Matrix3::identity() * 0.05 })
+            .unwrap();
+        b.coordinates = vec![Coordinate {
+            name: "knee".into(),
+            motion_type: MotionType::Rotational,
+            default_value: 0.0,
+            range: [0.0, 2.0],
+            clamped: false,
+            locked: false,
+            joint: 0,
+        }];
+        let spline = Function::Cubic(CubicSpline::simm(vec![0.0, 0.5, 1.0, 1.5, 2.0], vec![0.0, 0.11, 0.18, 0.2, 0.19]).unwrap());
+        let rot = |axis: Vector3<f64>, f: Function| TransformAxis { kind: AxisKind::Rotation, axis: Unit::new_normalize(axis), coordinate: Some(0), function: f };
+        let f2 = Function::Linear { slope: 0.03, intercept: 0.0 };
+        b.joints = vec![Joint {
+            name: "walker_knee".into(),
+            kind: JointKind::Transform("CustomJoint".into()),
+            parent: 0,
+            child: 1,
+            x_parent_f: Isometry3::translation(0.0, 1.0, 0.0),
+            x_child_m: Isometry3::identity(),
+            axes: vec![rot(Vector3::x(), Function::Linear { slope: 1.0, intercept: 0.0 }), rot(Vector3::z(), f2.clone()), rot(Vector3::y(), spline.clone())],
+            coordinates: vec![0],
+        }];
+        let m = b.build().unwrap();
+        let traj = |t: f64| (vec![0.8 + 0.5 * (3.0 * t).sin()], vec![1.5 * (3.0 * t).cos()], vec![-4.5 * (3.0 * t).sin()]);
+        let (mut exact, mut mp, mut mm, mut simbody) = (MotionWorkspace::new(&m), MotionWorkspace::new(&m), MotionWorkspace::new(&m), MotionWorkspace::new(&m));
+        for w in [&mut exact, &mut mp, &mut mm] {
+            w.exact_function_based = true;
+        }
+        let h = 1e-6;
+        for t in [0.2, 1.1, 2.0] {
+            let (q, qd, qdd) = traj(t);
+            exact.update(&m, &q, &qd, &qdd).unwrap();
+            simbody.update(&m, &q, &qd, &qdd).unwrap();
+            let (a, b2, c) = traj(t + h);
+            mp.update(&m, &a, &b2, &c).unwrap();
+            let (a, b2, c) = traj(t - h);
+            mm.update(&m, &a, &b2, &c).unwrap();
+            let al_fd = (mp.w[1] - mm.w[1]) / (2.0 * h);
+            assert!((al_fd - exact.alpha[1]).amax() < 1e-7, "{al_fd} vs {}", exact.alpha[1]);
+            let a_fd = (mp.v[1] - mm.v[1]) / (2.0 * h);
+            assert!((a_fd - exact.a[1]).amax() < 1e-7);
+            // Velocities do not depend on the convention.
+            assert_eq!(exact.w[1], simbody.w[1]);
+            // Simbody's term: (e₃ × e₂) ḟ₂ ḟ₃ more, e₂ = R_x(q) z, e₃ = R_x(q) R_z(f₂) y.
+            let r1 = Rotation3::from_axis_angle(&Vector3::x_axis(), q[0]).into_inner();
+            let e2 = r1 * Vector3::z();
+            let e3 = r1 * Rotation3::from_axis_angle(&Vector3::z_axis(), f2.value(q[0])).into_inner() * Vector3::y();
+            let (fd2, fd3) = (f2.deriv(q[0]) * qd[0], spline.deriv(q[0]) * qd[0]);
+            let expected = e3.cross(&e2) * (fd2 * fd3);
+            let got = simbody.alpha[1] - exact.alpha[1];
+            assert!((got - expected).amax() < 1e-15, "{got} vs {expected}");
+            assert!(expected.norm() > 1e-4, "the case exercises the term: {expected} at t = {t}");
         }
     }
 

@@ -355,6 +355,7 @@ fn degroote2016_matches_opensim() {
         wraps: Vec::new(),
         coordinate: None,
         bodies: Vec::new(),
+        source_line: None,
     };
     for c in r["curves"].as_array().unwrap() {
         let p = &c["params"];

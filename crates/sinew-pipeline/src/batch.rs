@@ -22,6 +22,9 @@ use crate::PipelineError;
 pub struct JobResult {
     pub stages: Vec<StageRecord>,
     pub summary: BTreeMap<String, f64>,
+    /// Model elements Sinew cannot simulate that were left out because the
+    /// study allowed it (`allow_unsupported`), one line each.
+    pub unsupported_dropped: Vec<String>,
 }
 
 /// Runs one job's stages, writing its files into `out_dir` (a fresh,
@@ -137,6 +140,7 @@ fn run_one(output_root: &Path, job: &Job, runner: &dyn JobRunner, resume: bool) 
             outputs,
             stages: r.stages,
             summary: r.summary,
+            unsupported_dropped: r.unsupported_dropped,
             total_seconds: t0.elapsed().as_secs_f64(),
             finished_unix_s: std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0),
         };

@@ -45,6 +45,11 @@ pub struct Manifest {
     pub stages: Vec<StageRecord>,
     /// Numbers for the study summary (peak moments, RMS forces, …).
     pub summary: BTreeMap<String, f64>,
+    /// Model elements Sinew cannot simulate that were left out because the
+    /// study's model allows it (`allow_unsupported = true`); each also
+    /// appears in the headers of the output files it affects.
+    #[serde(default)]
+    pub unsupported_dropped: Vec<String>,
     pub total_seconds: f64,
     /// Seconds since the Unix epoch when the job finished.
     pub finished_unix_s: u64,

@@ -12,7 +12,8 @@ use crate::study::{Job, Stage};
 pub fn check_job(job: &Job) -> Vec<Finding> {
     let mut out = Vec::new();
     let err = |file: &PathBuf, msg: String| Finding { severity: Severity::Error, file: file.clone(), message: msg };
-    let model = match sinew_io::osim::load(&job.model.file) {
+    let opts = sinew_io::osim::LoadOptions { allow_unsupported: job.model.allow_unsupported };
+    let model = match sinew_io::osim::load_with(&job.model.file, &opts) {
         Ok(m) => Some(m),
         Err(e) => {
             out.push(err(&job.model.file, format!("cannot load the model: {e}")));

@@ -16,6 +16,7 @@
 //! ik_tasks = "gait_ik_tasks.xml"        # optional IKTaskSet
 //! actuators = "gait_reserves.xml"       # optional SO reserves
 //! # auto_reserves = 1.0                 # or: a 1 N·m reserve on every free coordinate
+//! # allow_unsupported = true            # run without elements Sinew cannot simulate (recorded)
 //!
 //! [conditions.unloaded]
 //! [conditions.backpack20]
@@ -81,6 +82,11 @@ pub struct ModelSpec {
     /// `actuators` file).
     #[serde(default)]
     pub auto_reserves: Option<f64>,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in every output
+    /// header and in the job's manifest (`unsupported_dropped`).
+    #[serde(default)]
+    pub allow_unsupported: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -331,7 +337,7 @@ impl Study {
             let m = spec.models.get(&t.model).ok_or_else(|| {
                 err(format!("trial '{}' uses model '{}', which [models] does not define (defined: {:?})", t.name, t.model, spec.models.keys().collect::<Vec<_>>()))
             })?;
-            let model = ModelSpec { file: rel(&m.file), ik_tasks: m.ik_tasks.as_deref().map(rel), actuators: m.actuators.as_deref().map(rel), auto_reserves: m.auto_reserves };
+            let model = ModelSpec { file: rel(&m.file), ik_tasks: m.ik_tasks.as_deref().map(rel), actuators: m.actuators.as_deref().map(rel), auto_reserves: m.auto_reserves, allow_unsupported: m.allow_unsupported };
             let conds: Vec<Option<String>> = if t.conditions.is_empty() { vec![None] } else { t.conditions.iter().cloned().map(Some).collect() };
             for c in conds {
                 let cond = match &c {

@@ -106,8 +106,30 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
             wraps: Vec::new(),
             coordinate: Some(i),
             bodies: Vec::new(),
+            source_line: None,
         })
         .collect())
+}
+
+/// The forces applying force (model and `extra`) that [`build`] leaves out
+/// because Sinew's static optimisation does not model them: muscle types
+/// without a Hill model here and force elements other than the actuators
+/// and passive forces of the module table.
+pub fn unsupported_forces(model: &Model, extra: &[ForceElement]) -> Vec<sinew_model::Unsupported> {
+    model
+        .forces
+        .iter()
+        .chain(extra)
+        .filter(|f| f.applies_force)
+        .filter(|f| {
+            !sinew_muscle::hill::is_supported_muscle(&f.type_name)
+                && !matches!(f.type_name.as_str(), "CoordinateActuator" | "PointActuator" | "TorqueActuator" | "CoordinateLimitForce")
+        })
+        .map(|f| {
+            let what = if f.type_name.contains("Muscle") { "muscle model" } else { "force element" };
+            sinew_model::Unsupported::force(f, format!("{what} not modelled by Sinew's static optimisation; without it the muscle forces would not be OpenSim's"))
+        })
+        .collect()
 }
 
 /// Build the actuators from the model's forces (those applying force) and

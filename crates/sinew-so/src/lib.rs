@@ -40,4 +40,8 @@ pub enum SoError {
     Setup(String),
     #[error("{0}")]
     Model(String),
+    /// Forces Sinew's SO cannot model (refused unless allowed,
+    /// [`tool::SoToolOptions::allow_unsupported`]).
+    #[error("{} element(s) of model '{model}' Sinew cannot simulate faithfully in static optimisation: {}; allow unsupported elements (--allow-unsupported, or allow_unsupported = true in a study's model) to run without them", elements.len(), elements.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Unsupported { model: String, elements: Vec<sinew_model::Unsupported> },
 }

@@ -29,9 +29,16 @@ fn io(e: impl std::fmt::Display) -> SoError {
 /// `testStaticOptimization` do; OpenSim 4.6 can only run its 3.0-format
 /// arm26 test model (`minimum_activation` 0) that way.
 pub fn load(setup: &SoSetup, deprecated_thelen: bool) -> Result<LoadedSo, SoError> {
+    load_with(setup, deprecated_thelen, false)
+}
+
+/// [`load`]; `allow_unsupported` leaves out model elements Sinew cannot
+/// simulate (recorded in the notes and output headers) instead of refusing
+/// the run.
+pub fn load_with(setup: &SoSetup, deprecated_thelen: bool, allow_unsupported: bool) -> Result<LoadedSo, SoError> {
     let mf = setup.model_file.as_ref().ok_or_else(|| SoError::Model(format!("{}: <model_file> is not set", setup.path.display())))?;
     let cf = setup.coordinates_file.as_ref().ok_or_else(|| SoError::Model(format!("{}: <coordinates_file> is not set", setup.path.display())))?;
-    let model = sinew_io::osim::load(mf).map_err(io)?;
+    let model = sinew_io::osim::load_with(mf, &sinew_io::osim::LoadOptions { allow_unsupported }).map_err(io)?;
     let coordinates = sinew_io::storage::read(cf).map_err(io)?;
     let mut extra = Vec::new();
     for f in &setup.force_set_files {
@@ -62,6 +69,7 @@ pub fn load(setup: &SoSetup, deprecated_thelen: bool) -> Result<LoadedSo, SoErro
         threads: None,
         include_passive_fiber_force: false,
         volume_weighted: false,
+        allow_unsupported,
     };
     Ok(LoadedSo { model, coordinates, loads, options })
 }

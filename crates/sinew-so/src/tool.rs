@@ -44,11 +44,16 @@ pub struct SoToolOptions {
     /// Not in OpenSim: weight each muscle's activation cost by its volume
     /// (`F₀ l_opt`, normalised to the mean muscle), reserves weight 1.
     pub volume_weighted: bool,
+    /// Run although forces Sinew's SO cannot model apply force
+    /// ([`actuators::unsupported_forces`]); they are left out and listed in
+    /// the notes and the output headers. Off by default: the run is refused
+    /// ([`SoError::Unsupported`]).
+    pub allow_unsupported: bool,
 }
 
 impl Default for SoToolOptions {
     fn default() -> Self {
-        Self { prep: PrepOptions::default(), qp: SoOptions::default(), extra_forces: Vec::new(), replace_force_set: false, deprecated_thelen: false, step_interval: 1, threads: None, include_passive_fiber_force: false, volume_weighted: false }
+        Self { prep: PrepOptions::default(), qp: SoOptions::default(), extra_forces: Vec::new(), replace_force_set: false, deprecated_thelen: false, step_interval: 1, threads: None, include_passive_fiber_force: false, volume_weighted: false, allow_unsupported: false }
     }
 }
 
@@ -80,6 +85,8 @@ impl SoResult {
     fn table(&self, name: &str, data: &[Vec<f64>]) -> StorageTable {
         let mut t = StorageTable::new(name, false, self.names.clone(), self.times_s.clone(), data.to_vec());
         t.header_lines.push("Units are S.I. units (second, meters, Newtons, ...)".into());
+        // What was left out is recorded with the numbers it affects.
+        t.header_lines.extend(self.notes.iter().filter(|n| n.starts_with("left out")).map(|n| format!("sinew: {n}")));
         t
     }
     /// `<name>_StaticOptimization_activation.sto` as OpenSim writes it.
@@ -108,9 +115,15 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     } else {
         model
     };
+    let unsupported = actuators::unsupported_forces(model_for_forces, &opts.extra_forces);
+    if !unsupported.is_empty() && !opts.allow_unsupported {
+        return Err(SoError::Unsupported { model: model.name.clone(), elements: unsupported });
+    }
     let (acts, _, ignored) = actuators::build(model_for_forces, &opts.extra_forces, opts.deprecated_thelen)?;
     let mut notes = traj.notes.clone();
-    notes.extend(ignored);
+    notes.extend(model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")));
+    notes.extend(unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
+    notes.extend(ignored.into_iter().filter(|n| !n.contains("is not modelled by Sinew's static optimisation")));
     if !model.point_constraints.is_empty() {
         notes.push(format!("{} point constraint(s) are not enforced by Sinew's static optimisation", model.point_constraints.len()));
     }

@@ -378,5 +378,6 @@ pub(crate) fn test_element(type_name: &str, scalars: &[(&str, f64)]) -> ForceEle
         wraps: Vec::new(),
         coordinate: None,
         bodies: Vec::new(),
+        source_line: None,
     }
 }
