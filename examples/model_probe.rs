@@ -84,6 +84,7 @@ fn probe(model: &Model, req: &Value, dropped: &[String]) -> Value {
     let mut out = json!({
         "load_error": null,
         "dropped": dropped,
+        "unsupported_constraints": model.unsupported_constraints.iter().map(|u| u.to_string()).collect::<Vec<_>>(),
         "coordinates": coords,
         "bodies": model.bodies.iter().skip(1).map(|b| b.name.clone()).collect::<Vec<_>>(),
         "markers": model.markers.iter().map(|m| m.name.clone()).collect::<Vec<_>>(),

@@ -181,6 +181,7 @@ fn override_options(o: &mut IkOptions, a: &IkArgs) {
     if let Some(cw) = a.constraint_weight {
         o.constraint_weight = cw;
     }
+    o.allow_unsupported = a.allow_unsupported;
 }
 
 fn time_range(a: &IkArgs) -> Option<[f64; 2]> {
@@ -365,7 +366,9 @@ pub(crate) fn coordinates_table(model: &Model, result: &TrialResult) -> StorageT
         "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).".into(),
         String::new(),
     ];
-    t.header_lines.extend(model.dropped.iter().map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")));
+    t.header_lines.extend(
+        model.dropped.iter().chain(&model.unsupported_constraints).map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")),
+    );
     t
 }
 

@@ -137,11 +137,11 @@ fn unsupported_text(m: &Model) -> String {
     let mut s = String::new();
     let id = sinew_id::forces::plan(m, &["Muscles".to_string()]).unsupported;
     let so = sinew_so::actuators::unsupported_forces(m, &[]);
-    if m.dropped.is_empty() && id.is_empty() && so.is_empty() {
+    if m.dropped.is_empty() && m.unsupported_constraints.is_empty() && id.is_empty() && so.is_empty() {
         return s;
     }
     let _ = writeln!(s, "\nelements Sinew cannot simulate faithfully (refused unless --allow-unsupported):");
-    for (stage, list) in [("all stages", &m.dropped), ("ID (Muscles excluded)", &id), ("SO", &so)] {
+    for (stage, list) in [("all stages", &m.dropped), ("IK and SO (ID ignores)", &m.unsupported_constraints), ("ID (Muscles excluded)", &id), ("SO", &so)] {
         for u in list.iter() {
             let _ = writeln!(s, "  {stage:<22} {u}");
         }

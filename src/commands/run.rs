@@ -160,7 +160,9 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
             Some(p) => sinew_io::ik_setup::read_task_set(p)?.marker_tasks.iter().map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight }).collect(),
             None => base.markers.iter().map(|m| MarkerTask { name: m.name.clone(), apply: true, weight: 1.0 }).collect(),
         };
-        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &[], IkOptions::default()).with_context(|| format!("setting up IK for {}", mp.display()))?;
+        let ik_opts = IkOptions { allow_unsupported, ..IkOptions::default() };
+        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &[], ik_opts).with_context(|| format!("setting up IK for {}", mp.display()))?;
+        result.unsupported_dropped.extend(base.unsupported_constraints.iter().map(|u| format!("ik: {u}")));
         rec.warnings.extend(problem.warnings.iter().cloned());
         let [t0, t1] = time_range(job);
         let range = sinew_ik::frame_range(&markers.times_s, t0, t1).with_context(|| mp.display().to_string())?;
@@ -228,6 +230,7 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
             extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
         }
         if allow_unsupported {
+            result.unsupported_dropped.extend(loaded_model.unsupported_constraints.iter().map(|u| format!("so: {u}")));
             result.unsupported_dropped.extend(sinew_so::actuators::unsupported_forces(&loaded_model, &extra).iter().map(|u| format!("so: {u}")));
         }
         let opts = sinew_so::tool::SoToolOptions {

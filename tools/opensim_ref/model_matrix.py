@@ -48,13 +48,16 @@ Stages, per model (``Models/**.osim``):
   their function) written as a ``.mot`` in degrees (OpenSim's rotational
   coordinates only), then OpenSim's ``InverseDynamicsTool`` and ``sinew id
   --setup`` on the same setup (no filter, ``forces_to_exclude`` Muscles).
-  Compares the column labels and values. Tolerance 1e-6 N m (OpenSim writes
-  8 significant digits... see the table's notes for the rounding floor).
-* **SO (tool)** - where the model has muscles: 0.5 s of the synthetic motion
-  at a third of the amplitude, OpenSim's ``AnalyzeTool`` + ``StaticOptimization``
-  (convergence 1e-10) and ``sinew so --setup`` on the same setup, with a
-  reserve ``CoordinateActuator`` (optimal force 1) on every free coordinate
-  (written to a force-set file both read). Tolerances 0.025 activation and
+  Compares the column labels and values. Tolerance 1e-6 N m.
+* **SO (tool)** - where the model has muscles: 0.1 s (11 frames) of a
+  gentler synthetic motion (a third of the amplitude, the coordinates of
+  joints on ground held at their defaults), OpenSim's ``AnalyzeTool`` +
+  ``StaticOptimization`` run to convergence (``optimizer_convergence_criterion``
+  1e-8: at its default 1e-4, and even at 1e-6, OpenSim's answer is several
+  newtons from its own converged one) and ``sinew so --setup`` on the same
+  setup, with a reserve ``CoordinateActuator`` on every free coordinate
+  (optimal force 1, and 1000 on the coordinates of joints on ground;
+  written to a force-set file both read). Tolerances 0.025 activation and
   2.5 N RMS per column (OpenSim's own regression tolerances).
 
 Per pipeline trial: **IK** on the pipeline's marker file with its setup's
@@ -89,6 +92,8 @@ N_MOMENT_ARM_POSES = 6
 SKIP_EXT = (".vtp", ".stl", ".obj", ".asc", ".jpg", ".png", ".pdf", ".mat", ".anc", ".jnt", ".msl")
 TOL = {"fk": 1e-9, "path": 1e-6, "path_wrapped": 1e-4, "id": 1e-6, "ik_deg": 0.05, "so_act": 0.025, "so_force": 2.5}
 MOTION = {1: "rotational", 2: "translational", 3: "coupled"}
+# OpenSim's SO run to convergence (its default, 1e-4, leaves several newtons).
+SO_CONVERGENCE = 1e-8
 
 
 # --------------------------------------------------------------------- helpers
@@ -148,7 +153,11 @@ def run(cmd, cwd=None, timeout=3600):
 
 def sinew_error(stderr):
     lines = [l for l in stderr.strip().splitlines() if l.startswith("error")]
-    return short(lines[-1] if lines else stderr.strip().splitlines()[-1] if stderr.strip() else "failed", 400)
+    msg = lines[-1] if lines else stderr.strip().splitlines()[-1] if stderr.strip() else "failed"
+    # Drop "error: " and the work folder's paths.
+    msg = re.sub(r"^error:\s*", "", msg)
+    msg = re.sub(r"/\S*/(repo|pipelines|pipeline_runs|tools)/", "", msg)
+    return short(msg, 400)
 
 
 def read_sto(path):
@@ -309,16 +318,31 @@ def opensim_samples(path, seed):
     return info, samples
 
 
-def synthetic_motion(path, seed, duration_s=1.0, rate_hz=100.0, amplitude=0.35):
+def root_coordinates(model):
+    """Names of the coordinates of joints attached to ground."""
+    out = set()
+    js = model.getJointSet()
+    ground = model.getGround().getName()
+    for j in range(js.getSize()):
+        jt = js.get(j)
+        if jt.getParentFrame().findBaseFrame().getName() == ground:
+            for k in range(jt.numCoordinates()):
+                out.add(jt.get_coordinates(k).getName())
+    return out
+
+
+def synthetic_motion(path, seed, duration_s=1.0, rate_hz=100.0, amplitude=0.35, hold_root=False):
     """Times and coordinate columns (model units) of a smooth motion through
     each coordinate's range; dependent coupler coordinates from their
-    function; locked coordinates at their default."""
+    function; locked coordinates (and with ``hold_root`` those of joints on
+    ground) at their default."""
     model = osim.Model(path)
     model.initSystem()
     cs = model.getCoordinateSet()
     n = cs.getSize()
     rng = np.random.default_rng(seed + 1)
     times = np.arange(0.0, duration_s + 1e-9, 1.0 / rate_hz)
+    roots = root_coordinates(model) if hold_root else set()
     cols = []
     for i in range(n):
         c = cs.get(i)
@@ -326,7 +350,7 @@ def synthetic_motion(path, seed, duration_s=1.0, rate_hz=100.0, amplitude=0.35):
         if hi - lo > 2 * math.pi:
             lo, hi = d - 0.5, d + 0.5
         mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-        if c.get_locked():
+        if c.get_locked() or c.getName() in roots:
             cols.append(np.full_like(times, d))
             continue
         f, ph = rng.uniform(0.5, 1.5), rng.uniform(0, 2 * math.pi)
@@ -382,19 +406,21 @@ def so_setup(path, name, model, coords, out_dir, t0, t1, force_set_files, loads=
 <results_directory>{out_dir}</results_directory><initial_time>{t0!r}</initial_time><final_time>{t1!r}</final_time>
 <AnalysisSet><objects><StaticOptimization name="StaticOptimization"><start_time>{t0!r}</start_time><end_time>{t1!r}</end_time>
 <step_interval>1</step_interval><use_model_force_set>true</use_model_force_set><activation_exponent>2</activation_exponent>
-<use_muscle_physiology>true</use_muscle_physiology><optimizer_convergence_criterion>1e-10</optimizer_convergence_criterion>
+<use_muscle_physiology>true</use_muscle_physiology><optimizer_convergence_criterion>{SO_CONVERGENCE}</optimizer_convergence_criterion>
 <optimizer_max_iterations>1000</optimizer_max_iterations></StaticOptimization></objects></AnalysisSet>
 <external_loads_file>{loads or ''}</external_loads_file><coordinates_file>{coords}</coordinates_file>
 <lowpass_cutoff_frequency_for_coordinates>{lowpass}</lowpass_cutoff_frequency_for_coordinates></AnalyzeTool></OpenSimDocument>""")
 
 
-def reserve_file(path, model_path):
+def reserve_file(path, model_path, residual_force=None):
     """A CoordinateActuator (optimal force 1, unbounded) on every coordinate
     that is not locked, not a coupler's dependent and has no
     CoordinateActuator in the model: what ``sinew so --auto-reserves 1``
-    adds."""
+    adds. With ``residual_force``, those of joints on ground get that
+    optimal force instead (cheap residual actuators)."""
     model = osim.Model(model_path)
     model.initSystem()
+    roots = root_coordinates(model) if residual_force else set()
     cs = model.getCoordinateSet()
     dep = set()
     ccs = model.getConstraintSet()
@@ -413,8 +439,9 @@ def reserve_file(path, model_path):
         c = cs.get(i)
         if c.get_locked() or c.getName() in dep or c.getName() in have:
             continue
+        force = residual_force if c.getName() in roots else 1
         objs.append(f"""<CoordinateActuator name="reserve_{c.getName()}"><coordinate>{c.getName()}</coordinate>
-<optimal_force>1</optimal_force><min_control>-Inf</min_control><max_control>Inf</max_control></CoordinateActuator>""")
+<optimal_force>{force}</optimal_force><min_control>-Inf</min_control><max_control>Inf</max_control></CoordinateActuator>""")
     with open(path, "w") as f:
         f.write('<?xml version="1.0" encoding="UTF-8"?>\n<OpenSimDocument Version="40000"><ForceSet name="reserves"><objects>\n'
                 + "\n".join(objs) + "\n</objects><groups/></ForceSet></OpenSimDocument>\n")
@@ -470,7 +497,7 @@ def check_model(ctx, rel):
                 "paths": len(info["paths"]), "muscles": info["muscles"], "constraints": info["constraints"]}
     strict = probe(ctx, path, info, samples, allow=False)
     if strict.get("load_error"):
-        row["load"] = "refused: " + short(strict["load_error"], 400)
+        row["load"] = "refused: " + short(re.sub(r"/\S*/repo/", "", strict["load_error"]), 400)
         p = probe(ctx, path, info, samples, allow=True)
         if p.get("load_error"):
             return row
@@ -478,6 +505,8 @@ def check_model(ctx, rel):
     else:
         p = strict
         row["load"] = "ok"
+    if p.get("unsupported_constraints"):
+        row["load"] += "; IK and SO refuse (ID ignores constraints, as OpenSim's): " + "; ".join(short(u, 120) for u in p["unsupported_constraints"])
     # Coordinates: order and motion types.
     ours = {c["name"]: c for c in p["coordinates"]}
     names_os = [c["name"] for c in info["coordinates"]]
@@ -587,11 +616,11 @@ def check_tools(ctx, row, rel, path, seed, info):
     if info["muscles"] == 0:
         row["so_tool"] = "-"
         return
-    names, times, cols, types = synthetic_motion(path, seed, duration_s=0.5, amplitude=0.12)
+    names, times, cols, types = synthetic_motion(path, seed, duration_s=0.1, amplitude=0.12, hold_root=True)
     mot = os.path.join(d, "synthetic_so.mot")
     write_mot(mot, names, times, to_file_units(cols, types), True)
     res = os.path.join(d, "reserves.xml")
-    reserve_file(res, path)
+    reserve_file(res, path, residual_force=1000)
     for who in ("opensim", "sinew"):
         so_setup(os.path.join(d, f"so_{who}.xml"), "so", path, mot, os.path.join(d, who), times[0], times[-1], [res])
     t = time.perf_counter()

@@ -207,6 +207,12 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     }
     let mut notes = traj.notes.clone();
     notes.extend(plan.notes.iter().cloned());
+    if !model.unsupported_constraints.is_empty() {
+        notes.push(format!(
+            "constraints ignored, as OpenSim's InverseDynamicsTool ignores every constraint: {}",
+            model.unsupported_constraints.iter().map(|u| format!("{} '{}'", u.element_type, u.name)).collect::<Vec<_>>().join(", ")
+        ));
+    }
     let mut warnings: Vec<String> = model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")).collect();
     warnings.extend(plan.unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
     let ang_joints = angular_velocity_joints(model);

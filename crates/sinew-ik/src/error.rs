@@ -6,6 +6,10 @@
 #[derive(Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum IkError {
+    /// Constraints of the model Sinew does not model (refused unless
+    /// [`crate::IkOptions::allow_unsupported`]).
+    #[error("{} constraint(s) of model '{model}' Sinew cannot simulate faithfully in IK: {}; allow unsupported elements (--allow-unsupported, or allow_unsupported = true in a study's model) to solve without them", elements.len(), elements.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Unsupported { model: String, elements: Vec<sinew_model::Unsupported> },
     /// A coordinate task names a coordinate the model does not have.
     #[error("IK coordinate task '{task}': the model has no coordinate of that name")]
     UnknownCoordinate { task: String },

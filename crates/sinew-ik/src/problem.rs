@@ -57,11 +57,15 @@ pub struct IkOptions {
     /// Iteration limit of each attempt of a cold start (the first frame, or
     /// a frame whose warm start failed).
     pub max_iterations_cold: usize,
+    /// Solve although the model has constraints Sinew does not model
+    /// ([`Model::unsupported_constraints`]); they are left out and listed in
+    /// [`IkProblem::warnings`]. Off by default: [`IkError::Unsupported`].
+    pub allow_unsupported: bool,
 }
 
 impl Default for IkOptions {
     fn default() -> Self {
-        Self { accuracy: 1e-5, constraint_weight: f64::INFINITY, max_iterations: 100, max_iterations_cold: 1000 }
+        Self { accuracy: 1e-5, constraint_weight: f64::INFINITY, max_iterations: 100, max_iterations_cold: 1000, allow_unsupported: false }
     }
 }
 
@@ -184,7 +188,11 @@ impl IkProblem {
             return Err(IkError::BadConstraintWeight(cw));
         }
         let exact = cw.is_infinite();
-        let mut warnings = Vec::new();
+        if !model.unsupported_constraints.is_empty() && !options.allow_unsupported {
+            return Err(IkError::Unsupported { model: model.name.clone(), elements: model.unsupported_constraints.clone() });
+        }
+        let mut warnings: Vec<String> =
+            model.unsupported_constraints.iter().map(|u| format!("left out (unsupported elements allowed): {u}")).collect();
         // Coordinate tasks first: a locked coordinate with a task is locked
         // hard even with a finite constraint weight (OpenSim's lockQ).
         let mut goals = Vec::new();

@@ -87,13 +87,15 @@ pub fn load(path: &Path) -> Result<Model, IoError> {
 }
 
 /// Read and interpret an `.osim` file. Elements that change the model's
-/// kinematics or dynamics and that Sinew does not model — constraints other
-/// than coordinate couplers (one independent coordinate) and point
-/// constraints, prescribed coordinates, force or other components in the
-/// model's `<components>` — are an [`IoError::Unsupported`] naming each by
-/// type, name and line, unless `opts.allow_unsupported`, which leaves them
-/// out and lists them in [`Model::dropped`]. (Force elements are read
-/// whatever their type; each stage decides which it can compute.)
+/// kinematics or dynamics in every stage and that Sinew does not model —
+/// prescribed coordinates, force or other components in the model's
+/// `<components>` — are an [`IoError::Unsupported`] naming each by type,
+/// name and line, unless `opts.allow_unsupported`, which leaves them out and
+/// lists them in [`Model::dropped`]. Enforced constraints other than
+/// coordinate couplers (one independent coordinate) and point constraints
+/// are listed in [`Model::unsupported_constraints`]: ID ignores them as
+/// OpenSim's does, IK and SO refuse them. Force elements are read whatever
+/// their type; each stage decides which it can compute.
 pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<Model, IoError> {
     let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
     parse_with(&text, path, opts)
@@ -202,6 +204,11 @@ fn transform_coordinate_names(st: &Element) -> Vec<String> {
         }
     }
     out
+}
+
+/// An element of the file Sinew does not model, with its line.
+fn unsupported_at(el: &Element, reason: impl Into<String>) -> Unsupported {
+    Unsupported { element_type: el.name.clone(), name: el.name_attr().to_string(), line: Some(el.line), reason: reason.into() }
 }
 
 /// OpenSim 4.6's motion-type rule for a coordinate of a `CustomJoint`
@@ -549,12 +556,12 @@ impl Loader {
                     continue;
                 }
                 if ce.name != "CoordinateCouplerConstraint" {
-                    self.refuse(ce, "constraint type not modelled by Sinew (it supports CoordinateCouplerConstraint and PointConstraint); without it the motion is not the model's");
+                    b.unsupported_constraints.push(unsupported_at(ce, "constraint type not modelled by Sinew (it models CoordinateCouplerConstraint and PointConstraint)"));
                     continue;
                 }
                 let ind_names: Vec<&str> = ce.child_text("independent_coordinate_names").unwrap_or("").split_whitespace().collect();
                 if ind_names.len() != 1 {
-                    self.refuse(ce, format!("coupler with {} independent coordinates (Sinew supports exactly 1)", ind_names.len()));
+                    b.unsupported_constraints.push(unsupported_at(ce, format!("coupler with {} independent coordinates (Sinew models exactly 1)", ind_names.len())));
                     continue;
                 }
                 let dep_name = ce.child_text("dependent_coordinate_name").unwrap_or("");
@@ -604,7 +611,7 @@ impl Loader {
 
     /// Record an element Sinew cannot simulate (see [`load_with`]).
     fn refuse(&mut self, el: &Element, reason: impl Into<String>) {
-        self.unsupported.push(Unsupported { element_type: el.name.clone(), name: el.name_attr().to_string(), line: Some(el.line), reason: reason.into() });
+        self.unsupported.push(unsupported_at(el, reason));
     }
 
     fn body(&self, be: &Element) -> R<Body> {

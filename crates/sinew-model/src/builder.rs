@@ -22,6 +22,8 @@ pub struct ModelBuilder {
     pub wrap_objects: Vec<WrapObject>,
     /// Elements left out of the model (see [`Model::dropped`]).
     pub dropped: Vec<Unsupported>,
+    /// See [`Model::unsupported_constraints`].
+    pub unsupported_constraints: Vec<Unsupported>,
 }
 
 impl ModelBuilder {
@@ -45,6 +47,7 @@ impl ModelBuilder {
             forces: Vec::new(),
             wrap_objects: Vec::new(),
             dropped: Vec::new(),
+            unsupported_constraints: Vec::new(),
         }
     }
 
@@ -186,6 +189,7 @@ impl ModelBuilder {
             forces: self.forces,
             wrap_objects: self.wrap_objects,
             dropped: self.dropped,
+            unsupported_constraints: self.unsupported_constraints,
             parent_joint,
             support,
         })

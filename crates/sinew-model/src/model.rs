@@ -292,6 +292,11 @@ pub struct Model {
     /// Elements of the model file left out because the user allowed
     /// unsupported elements (empty otherwise: the loader refuses them).
     pub dropped: Vec<Unsupported>,
+    /// Enforced constraints of the model file that Sinew does not model
+    /// (neither a coupler nor a point constraint). Inverse dynamics ignores
+    /// them as OpenSim's does (it ignores every constraint); IK and SO
+    /// refuse to run unless unsupported elements are allowed.
+    pub unsupported_constraints: Vec<Unsupported>,
 }
 
 impl Model {

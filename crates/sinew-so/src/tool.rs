@@ -115,7 +115,8 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     } else {
         model
     };
-    let unsupported = actuators::unsupported_forces(model_for_forces, &opts.extra_forces);
+    let mut unsupported = model.unsupported_constraints.clone();
+    unsupported.extend(actuators::unsupported_forces(model_for_forces, &opts.extra_forces));
     if !unsupported.is_empty() && !opts.allow_unsupported {
         return Err(SoError::Unsupported { model: model.name.clone(), elements: unsupported });
     }
