@@ -136,7 +136,7 @@ pub fn info_text(m: &Model) -> String {
 fn unsupported_text(m: &Model) -> String {
     let mut s = String::new();
     let id = sinew_id::forces::plan(m, &["Muscles".to_string()]).unsupported;
-    let so = sinew_so::actuators::unsupported_forces(m, &[]);
+    let so: Vec<_> = sinew_so::tool::unsupported_elements(m, m, &[]).into_iter().filter(|u| !m.unsupported_constraints.contains(u)).collect();
     if m.dropped.is_empty() && m.unsupported_constraints.is_empty() && id.is_empty() && so.is_empty() {
         return s;
     }

@@ -230,8 +230,7 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
             extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
         }
         if allow_unsupported {
-            result.unsupported_dropped.extend(loaded_model.unsupported_constraints.iter().map(|u| format!("so: {u}")));
-            result.unsupported_dropped.extend(sinew_so::actuators::unsupported_forces(&loaded_model, &extra).iter().map(|u| format!("so: {u}")));
+            result.unsupported_dropped.extend(sinew_so::tool::unsupported_elements(&loaded_model, &loaded_model, &extra).iter().map(|u| format!("so: {u}")));
         }
         let opts = sinew_so::tool::SoToolOptions {
             prep: sinew_id::preprocess::PrepOptions { accelerations_from_speed_spline: true, ..prep.clone() },

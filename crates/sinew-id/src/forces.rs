@@ -4,9 +4,12 @@
 //! * Keywords (any case): `All` excludes every force of the model's
 //!   ForceSet; `Actuators` every actuator (muscles included); `Muscles`
 //!   every muscle.
-//! * Any other word names a force (case-sensitive). Force *groups* of the
-//!   ForceSet are not read by Sinew's model loader, so a group name is
-//!   reported as not found (OpenSim would disable its members).
+//! * Any other word names a ForceSet group (case-sensitive), whose members
+//!   are excluded. Only when the ForceSet has no groups at all is the word
+//!   taken as a force's name — OpenSim 4.6's rule
+//!   (`DynamicsTool::disableModelForces`): in a model with groups (most
+//!   public gait models have muscle groups) a single force cannot be
+//!   excluded by name, and the word is reported as not found.
 //!
 //! What remains, and how Sinew treats it:
 //!
@@ -71,12 +74,22 @@ pub fn plan(model: &Model, forces_to_exclude: &[String]) -> ForcePlan {
                     }
                 }
             }
-            _ => match model.forces.iter().position(|f| &f.name == word) {
-                Some(i) => on[i] = false,
+            _ if !model.force_groups.is_empty() => match model.force_groups.iter().find(|(g, _)| g == word) {
+                Some((_, members)) => {
+                    for (i, f) in model.forces.iter().enumerate() {
+                        if members.contains(&f.name) {
+                            on[i] = false;
+                        }
+                    }
+                }
                 None => notes.push(format!(
-                    "forces_to_exclude: no force named '{word}' in model '{}' (force groups are not read by Sinew)",
+                    "forces_to_exclude: no force group named '{word}' in model '{}' (its ForceSet has groups, so OpenSim looks up group names only)",
                     model.name
                 )),
+            },
+            _ => match model.forces.iter().position(|f| &f.name == word) {
+                Some(i) => on[i] = false,
+                None => notes.push(format!("forces_to_exclude: no force named '{word}' in model '{}'", model.name)),
             },
         }
     }
@@ -108,4 +121,58 @@ pub fn plan(model: &Model, forces_to_exclude: &[String]) -> ForcePlan {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pendulum with a muscle-less force set: two coordinate limit
+    /// forces and a spring, optionally grouped.
+    fn model(groups: &str) -> Model {
+        let text = format!(
+            r#"<OpenSimDocument Version="40000"><Model name="m"><Ground name="ground"/>
+  <BodySet><objects><Body name="b"><mass>1</mass><inertia>1 1 1 0 0 0</inertia></Body></objects></BodySet>
+  <JointSet><objects><PinJoint name="j"><socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame>
+    <coordinates><Coordinate name="q"/></coordinates></PinJoint></objects></JointSet>
+  <ForceSet><objects>
+    <CoordinateLimitForce name="lim1"><coordinate>q</coordinate></CoordinateLimitForce>
+    <CoordinateLimitForce name="lim2"><coordinate>q</coordinate></CoordinateLimitForce>
+    <ExpressionBasedCoordinateForce name="spring"><coordinate>q</coordinate><expression>-q</expression></ExpressionBasedCoordinateForce>
+  </objects>{groups}</ForceSet>
+</Model></OpenSimDocument>"#
+        );
+        sinew_io::osim::parse(&text, std::path::Path::new("m.osim")).unwrap()
+    }
+
+    fn names(m: &Model, idx: &[usize]) -> Vec<String> {
+        idx.iter().map(|&i| m.forces[i].name.clone()).collect()
+    }
+
+    #[test]
+    fn names_exclude_forces_when_the_force_set_has_no_groups() {
+        let m = model("");
+        let p = plan(&m, &["lim2".into(), "spring".into()]);
+        assert_eq!(names(&m, &p.active), ["lim1"]);
+        assert!(p.unsupported.is_empty());
+        let p = plan(&m, &["lim2".into()]);
+        let u: Vec<&str> = p.unsupported.iter().map(|u| u.name.as_str()).collect();
+        assert_eq!(u, ["spring"], "the expression-based force is refused, named");
+        assert!(p.unsupported[0].to_string().starts_with("ExpressionBasedCoordinateForce 'spring' (line "), "{}", p.unsupported[0]);
+    }
+
+    /// OpenSim 4.6 (`DynamicsTool::disableModelForces`) looks up group
+    /// names only once the ForceSet has any group.
+    #[test]
+    fn with_groups_only_group_names_exclude() {
+        let m = model(r#"<groups><ObjectGroup name="passive"><members> lim1 spring</members></ObjectGroup></groups>"#);
+        assert_eq!(m.force_groups, vec![("passive".to_string(), vec!["lim1".to_string(), "spring".to_string()])]);
+        let p = plan(&m, &["passive".into()]);
+        assert_eq!(names(&m, &p.active), ["lim2"]);
+        let p = plan(&m, &["spring".into()]);
+        assert_eq!(names(&m, &p.active), ["lim1", "lim2", "spring"], "a force name does nothing then");
+        assert!(p.notes.iter().any(|n| n.contains("no force group named 'spring'")), "{:?}", p.notes);
+        let p = plan(&m, &["all".into()]);
+        assert!(p.active.is_empty());
+    }
 }

@@ -549,7 +549,7 @@ impl Loader {
                     };
                     let (body1, point1_m) = side("1")?;
                     let (body2, point2_m) = side("2")?;
-                    b.point_constraints.push(PointConstraint { name: ce.name_attr().to_string(), body1, point1_m, body2, point2_m });
+                    b.point_constraints.push(PointConstraint { name: ce.name_attr().to_string(), body1, point1_m, body2, point2_m, source_line: Some(ce.line) });
                     continue;
                 }
                 if !enforced {
@@ -596,6 +596,12 @@ impl Loader {
         if let Some(fs) = m.child("ForceSet") {
             for fe in fs.objects() {
                 forces.push(self.force(fe, &b.coordinates)?);
+            }
+            if let Some(gs) = fs.child("groups") {
+                for g in gs.children_named("ObjectGroup") {
+                    let members = g.child_text("members").unwrap_or("").split_whitespace().map(str::to_string).collect();
+                    b.force_groups.push((g.name_attr().to_string(), members));
+                }
             }
         }
         b.forces = forces;

@@ -24,6 +24,8 @@ pub struct ModelBuilder {
     pub dropped: Vec<Unsupported>,
     /// See [`Model::unsupported_constraints`].
     pub unsupported_constraints: Vec<Unsupported>,
+    /// See [`Model::force_groups`].
+    pub force_groups: Vec<(String, Vec<String>)>,
 }
 
 impl ModelBuilder {
@@ -48,6 +50,7 @@ impl ModelBuilder {
             wrap_objects: Vec::new(),
             dropped: Vec::new(),
             unsupported_constraints: Vec::new(),
+            force_groups: Vec::new(),
         }
     }
 
@@ -190,6 +193,7 @@ impl ModelBuilder {
             wrap_objects: self.wrap_objects,
             dropped: self.dropped,
             unsupported_constraints: self.unsupported_constraints,
+            force_groups: self.force_groups,
             parent_joint,
             support,
         })

@@ -153,6 +153,8 @@ pub struct PointConstraint {
     pub point1_m: Vector3<f64>,
     pub body2: BodyIndex,
     pub point2_m: Vector3<f64>,
+    /// 1-based line of the element in the model file it was read from.
+    pub source_line: Option<usize>,
 }
 
 /// A point of a muscle or ligament path, in its body's frame.
@@ -292,6 +294,10 @@ pub struct Model {
     /// Elements of the model file left out because the user allowed
     /// unsupported elements (empty otherwise: the loader refuses them).
     pub dropped: Vec<Unsupported>,
+    /// The ForceSet's groups (OpenSim `ObjectGroup`s): name and member
+    /// force names, as in the file (a tool's `forces_to_exclude` may name
+    /// them).
+    pub force_groups: Vec<(String, Vec<String>)>,
     /// Enforced constraints of the model file that Sinew does not model
     /// (neither a coupler nor a point constraint). Inverse dynamics ignores
     /// them as OpenSim's does (it ignores every constraint); IK and SO

@@ -103,6 +103,22 @@ impl SoResult {
     }
 }
 
+/// The elements of `model` (forces from `forces_of`, plus `extra`) that
+/// Sinew's static optimisation cannot simulate faithfully: constraints it
+/// does not model (point constraints included, which OpenSim's SO holds)
+/// and the forces of [`actuators::unsupported_forces`].
+pub fn unsupported_elements(model: &Model, forces_of: &Model, extra: &[ForceElement]) -> Vec<sinew_model::Unsupported> {
+    let mut out = model.unsupported_constraints.clone();
+    out.extend(model.point_constraints.iter().map(|c| sinew_model::Unsupported {
+        element_type: "PointConstraint".into(),
+        name: c.name.clone(),
+        line: c.source_line,
+        reason: "not enforced by Sinew's static optimisation (OpenSim's SO holds it)".into(),
+    }));
+    out.extend(actuators::unsupported_forces(forces_of, extra));
+    out
+}
+
 /// Run static optimisation over a coordinates table.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &SoToolOptions) -> Result<SoResult, SoError> {
     let traj = preprocess::prepare(model, coords, &opts.prep).map_err(|e| SoError::Model(e.to_string()))?;
@@ -115,8 +131,7 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     } else {
         model
     };
-    let mut unsupported = model.unsupported_constraints.clone();
-    unsupported.extend(actuators::unsupported_forces(model_for_forces, &opts.extra_forces));
+    let unsupported = unsupported_elements(model, model_for_forces, &opts.extra_forces);
     if !unsupported.is_empty() && !opts.allow_unsupported {
         return Err(SoError::Unsupported { model: model.name.clone(), elements: unsupported });
     }
@@ -125,9 +140,6 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     notes.extend(model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")));
     notes.extend(unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
     notes.extend(ignored.into_iter().filter(|n| !n.contains("is not modelled by Sinew's static optimisation")));
-    if !model.point_constraints.is_empty() {
-        notes.push(format!("{} point constraint(s) are not enforced by Sinew's static optimisation", model.point_constraints.len()));
-    }
     let names: Vec<String> = acts.iter().map(|a| a.name.clone()).collect();
     drop(acts);
     let step = opts.step_interval.max(1);
