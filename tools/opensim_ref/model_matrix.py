@@ -720,7 +720,13 @@ def check_pipeline(ctx, pipe, trial, ik_rel, window, loads_rel, reserves_rel):
         return row
     markers = os.path.normpath(os.path.join(ik_dir, setup_value(text, "marker_file")))
     tr = setup_value(text, "time_range")
-    t0, t1 = [float(x) for x in tr.split()] if tr else (-1e300, 1e300)
+    if tr and len(tr.split()) == 2:
+        t0, t1 = [float(x) for x in tr.split()]
+    else:
+        # No time range: the whole marker file.
+        rows = [l.split("\t") for l in open(markers).read().splitlines()[5:] if l.strip()]
+        times = [float(r[1]) for r in rows if len(r) > 1]
+        t0, t1 = times[0], times[-1]
     if window:
         t0, t1 = max(t0, window[0]), min(t1, window[1])
     row["window"] = [t0, t1]
