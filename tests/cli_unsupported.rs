@@ -95,7 +95,7 @@ fn ik_and_so_refuse_an_unmodelled_constraint_id_ignores_it() {
     assert_eq!(model.unsupported_constraints.len(), 1);
     // IK: refused, named.
     let names: Vec<String> = model.markers.iter().map(|k| k.name.clone()).collect();
-    let e = sinew_ik::IkProblem::new(&model, &names, &[], &[], sinew_ik::IkOptions::default()).err().expect("refused");
+    let Err(e) = sinew_ik::IkProblem::new(&model, &names, &[], &[], sinew_ik::IkOptions::default()) else { panic!("IK should refuse") };
     assert!(e.to_string().contains(&format!("WeldConstraint 'glue' (line {lc})")), "{e}");
     let allowed = sinew_ik::IkProblem::new(&model, &names, &[], &[], sinew_ik::IkOptions { allow_unsupported: true, ..Default::default() }).unwrap();
     assert!(allowed.warnings.iter().any(|w| w.contains("WeldConstraint 'glue'")), "{:?}", allowed.warnings);

@@ -64,9 +64,13 @@ Per pipeline trial: **IK** on the pipeline's marker file with its setup's
 tasks (OpenSim run to convergence, accuracy 1e-9; Sinew the same setup);
 **ID** on OpenSim's IK output with the pipeline's external loads (6 Hz
 filter, Muscles excluded); **SO** on the same, with the pipeline's reserves
-(or automatic ones as above). The Rajagopal pipeline's model is made as its
-scripts make it: OpenSim's ScaleTool on ``Models/Rajagopal/Rajagopal2016.osim``
-(``scale_setup_walk_scaleOnly.xml``, then ``scale_setup_walk.xml``).
+(or automatic ones as above). The window is the setup's time range cut to
+at most about a second (``PIPELINES``). The Rajagopal pipeline's model is
+made as its scripts make it: OpenSim's ScaleTool on
+``Models/Rajagopal/Rajagopal2016.osim`` (``scale_setup_walk_scaleOnly.xml``,
+then ``scale_setup_walk.xml``); a setup naming a scaled model the repository
+only has among the pipeline's reference outputs (Gait2392, Hamner) uses
+that one.
 
 Nothing here edits Sinew's inputs; OpenSim's log goes to the work folder.
 """
@@ -157,7 +161,7 @@ def sinew_error(stderr):
     # Drop "error: " and the work folder's paths.
     msg = re.sub(r"^error:\s*", "", msg)
     msg = re.sub(r"/\S*/(repo|pipelines|pipeline_runs|tools)/", "", msg)
-    return short(msg, 400)
+    return short(msg, 100000)
 
 
 def read_sto(path):
@@ -403,6 +407,7 @@ def so_setup(path, name, model, coords, out_dir, t0, t1, force_set_files, loads=
         f.write(f"""<?xml version="1.0" encoding="UTF-8"?>
 <OpenSimDocument Version="40000"><AnalyzeTool name="{name}">
 <model_file>{model}</model_file><replace_force_set>false</replace_force_set><force_set_files>{' '.join(force_set_files)}</force_set_files>
+<solve_for_equilibrium_for_auxiliary_states>false</solve_for_equilibrium_for_auxiliary_states>
 <results_directory>{out_dir}</results_directory><initial_time>{t0!r}</initial_time><final_time>{t1!r}</final_time>
 <AnalysisSet><objects><StaticOptimization name="StaticOptimization"><start_time>{t0!r}</start_time><end_time>{t1!r}</end_time>
 <step_interval>1</step_interval><use_model_force_set>true</use_model_force_set><activation_exponent>2</activation_exponent>
@@ -712,8 +717,14 @@ def check_pipeline(ctx, pipe, trial, ik_rel, window, loads_rel, reserves_rel):
             return row
     else:
         model = os.path.normpath(os.path.join(ik_dir, model_rel))
-        if not os.path.exists(model) and pipe == "Hamner":
-            model = os.path.join(d, "outputReference", "subject02_registered.osim")
+        # A scaled model the pipeline's Scale step writes: take the one its
+        # reference outputs hold (Hamner's setup names subject01_registered,
+        # its reference folder holds subject02_registered).
+        for ref in ("OutputReference", "outputReference"):
+            for name in (os.path.basename(model_rel), "subject02_registered.osim"):
+                cand = os.path.join(d, ref, name)
+                if not os.path.exists(model) and os.path.exists(cand):
+                    model = cand
     row["model"] = os.path.relpath(model, d)
     if not os.path.exists(model):
         row["ik"] = "model %s not in the repository" % model_rel
@@ -811,8 +822,8 @@ def check_pipeline(ctx, pipe, trial, ik_rel, window, loads_rel, reserves_rel):
         row["so_reserves"] = reserves_rel
     else:
         res = os.path.join(out, "reserves.xml")
-        reserve_file(res, model)
-        row["so_reserves"] = "automatic (1 N·m)"
+        reserve_file(res, model, residual_force=1000)
+        row["so_reserves"] = "automatic (1 N·m; 1000 on joints to ground)"
     for who in ("opensim", "sinew"):
         so_setup(os.path.join(out, "so_%s.xml" % who), "so", model, os_ik, os.path.join(out, who), t0, t1, [res], loads=loads, lowpass=6)
     t = time.perf_counter()
@@ -837,6 +848,23 @@ def check_pipeline(ctx, pipe, trial, ik_rel, window, loads_rel, reserves_rel):
 
 # ------------------------------------------------------------------ report
 
+def compact(cell):
+    """A refusal as the list of elements it names (type 'name' (line N))."""
+    cell = str(cell)
+    items = re.findall(r"(\w+) '([^']+)' \(line (\d+)\)", cell)
+    if not items or not (cell.startswith("refused") or "refuse" in cell):
+        return cell
+    head = cell.split(":", 1)[0] if cell.startswith("refused") else cell.split(":", 1)[0].split(";")[-1].strip()
+    stage = ""
+    m = re.search(r"in (inverse dynamics|static optimisation|IK)", cell)
+    if m:
+        stage = {"inverse dynamics": "ID", "static optimisation": "SO", "IK": "IK"}[m.group(1)] + " "
+    shown = ["%s '%s' (line %s)" % it for it in items[:4]]
+    more = " and %d more" % (len(items) - 4) if len(items) > 4 else ""
+    prefix = cell.split(";")[0] + "; " if not cell.startswith("refused") else ""
+    return "%s%s%s: %s%s" % (prefix, head, (" (" + stage.strip() + ")") if stage and cell.startswith("refused") else "", ", ".join(shown), more)
+
+
 def markdown(models, pipelines, commit, when):
     L = []
     L.append("# Model matrix: opensim-org/opensim-models against OpenSim 4.6")
@@ -856,7 +884,7 @@ def markdown(models, pipelines, commit, when):
         load = r.get("load", "-")
         if r.get("load_allowed"):
             load += "<br>" + r["load_allowed"]
-        L.append("| %s | %s |" % (esc(r["model"]), " | ".join(esc(x) for x in [load, r.get("coordinates", "-"), r.get("fk", "-"), r.get("paths", "-"), r.get("id_bodies", "-"), r.get("id_tool", "-"), r.get("so_tool", "-")])))
+        L.append("| %s | %s |" % (esc(r["model"]), " | ".join(esc(compact(x)) for x in [load, r.get("coordinates", "-"), r.get("fk", "-"), r.get("paths", "-"), r.get("id_bodies", "-"), r.get("id_tool", "-"), r.get("so_tool", "-")])))
     L.append("")
     L.append("## Pipelines (`Pipelines/`)")
     L.append("")
@@ -867,7 +895,7 @@ def markdown(models, pipelines, commit, when):
         if r.get("so_reserves") and so != "-":
             so += " (reserves: %s)" % r["so_reserves"]
         w = r.get("window")
-        L.append("| %s | %s | %s | %s | %s | %s |" % (esc(r["pipeline"]), esc(r.get("model", "-")), "%g–%g" % tuple(w) if w else "-", esc(r.get("ik", "-")), esc(r.get("id", "-")), esc(so)))
+        L.append("| %s | %s | %s | %s | %s | %s |" % (esc(r["pipeline"]), esc(r.get("model", "-")), "%g–%g" % tuple(w) if w else "-", esc(compact(r.get("ik", "-"))), esc(compact(r.get("id", "-"))), esc(compact(so))))
     L.append("")
     return "\n".join(L)
 
@@ -883,6 +911,7 @@ def main():
     ap.add_argument("--only", default=None, help="only models/pipelines whose path contains this")
     ap.add_argument("--no-models", action="store_true")
     ap.add_argument("--no-pipelines", action="store_true")
+    ap.add_argument("--reuse", default=None, help="results JSON of an earlier run (--json): rows not run now are taken from it")
     a = ap.parse_args()
     for exe in (a.sinew, a.probe):
         if not os.path.exists(exe):
@@ -916,6 +945,14 @@ def main():
                 r = {"pipeline": "%s %s" % spec[:2], "ik": "matrix script error: " + short(e)}
             pipelines.append(r)
             print("%-30s %.0f s  %s" % (r["pipeline"], time.perf_counter() - t, r), flush=True)
+    if a.reuse:
+        old = json.load(open(a.reuse))
+        done_m = {r["model"] for r in models}
+        models = sorted(models + [r for r in old.get("models", []) if r["model"] not in done_m], key=lambda r: r["model"])
+        done_p = {r["pipeline"] for r in pipelines}
+        order = ["%s %s" % spec[:2] for spec in PIPELINES]
+        pipelines = sorted(pipelines + [r for r in old.get("pipelines", []) if r["pipeline"] not in done_p],
+                           key=lambda r: order.index(r["pipeline"]) if r["pipeline"] in order else len(order))
     text = markdown(models, pipelines, commit, time.strftime("%Y-%m-%d"))
     with open(a.out, "w") as f:
         f.write(text)
