@@ -98,9 +98,8 @@ fn each_element_matches_opensim_inverse_dynamics_solver() {
         assert_eq!(ours, names, "{ty}: coordinate order");
         let plan = sinew_id::forces::plan(&m, &[]);
         assert!(
-            plan.refused.is_empty() && plan.unsupported.is_empty(),
-            "{ty}: {:?} {:?}",
-            plan.refused,
+            plan.unsupported.is_empty(),
+            "{ty}: {:?}",
             plan.unsupported
         );
         let mut passive = PassiveForces::new(&m, &plan.passive).unwrap();

@@ -98,6 +98,10 @@ pub struct IdArgs {
     /// Envelope: joint reactions (JointReaction output) for the bearing loads.
     #[arg(long, requires = "envelope")]
     pub envelope_reactions: Option<PathBuf>,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in the output header.
+    #[arg(long)]
+    pub allow_unsupported: bool,
 }
 
 /// Parse `BODY:FX,FY,FZ[:PX,PY,PZ]`.
@@ -138,7 +142,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
             }
         }
         sinew_io::files::check_output_distinct(&out, &inputs)?;
-        let loaded = tool::load_setup(&s, &payloads)?;
+        let loaded = tool::load_setup_with(&s, &payloads, a.allow_unsupported)?;
         if let Some(c) = &s.coordinates_file {
             let tool_dir = s.path.parent().unwrap_or(Path::new("."));
             let el = s.external_loads_file.as_deref().map(|p| (p, tool_dir));
@@ -158,7 +162,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
             inputs.push(("external loads", p.as_path()));
         }
         sinew_io::files::check_output_distinct(&out, &inputs)?;
-        let base = sinew_io::osim::load(model_path)?;
+        let base = sinew_io::osim::load_with(model_path, &sinew_io::osim::LoadOptions { allow_unsupported: a.allow_unsupported })?;
         super::study::check_stage_inputs(&base, coords, a.external_loads.as_deref().map(|p| (p, Path::new("."))), a.time.as_ref().map(|t| [t[0], t[1]]), a.skip_check)?;
         let model = if payloads.is_empty() { base } else { sinew_id::payload::apply_payloads(&base, &payloads)? };
         let coordinates = sinew_io::storage::read(coords)?;
@@ -174,6 +178,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         let options = IdOptions {
             prep: PrepOptions { lowpass_hz: a.lowpass_hz, ..Default::default() },
             forces_to_exclude: exclude,
+            allow_unsupported: a.allow_unsupported,
             ..Default::default()
         };
         (LoadedSetup { model, coordinates, loads, options }, out)
@@ -263,7 +268,3 @@ pub fn run(a: IdArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `sinew run-tool` entry point for an `InverseDynamicsTool` setup.
-pub fn run_setup(setup: &Path) -> anyhow::Result<()> {
-    run(IdArgs { setup: Some(setup.to_path_buf()), ..Default::default() })
-}

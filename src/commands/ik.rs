@@ -82,6 +82,10 @@ pub struct IkArgs {
     /// that disagrees with its names (by default an error: a truncated file).
     #[arg(long)]
     pub allow_ragged_trc: bool,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in the output header.
+    #[arg(long)]
+    pub allow_unsupported: bool,
 }
 
 /// Everything one IK run needs, from a setup or from flags.
@@ -101,6 +105,7 @@ struct IkJob {
     allow_ragged_trc: bool,
     /// The setup file, when there is one (an input the outputs may not replace).
     setup_file: Option<PathBuf>,
+    allow_unsupported: bool,
 }
 
 pub fn run(a: IkArgs) -> anyhow::Result<()> {
@@ -111,14 +116,6 @@ pub fn run(a: IkArgs) -> anyhow::Result<()> {
         }
         None => job_from_flags(&a)?,
     };
-    run_job(job)
-}
-
-/// Run an IK setup file as OpenSim's `InverseKinematicsTool` would (used by
-/// `sinew run-tool`).
-pub fn run_setup(setup: &Path) -> anyhow::Result<()> {
-    let s = sinew_io::ik_setup::read(setup)?;
-    let job = job_from_setup(s, &IkArgs::default())?;
     run_job(job)
 }
 
@@ -148,6 +145,7 @@ fn job_from_setup(s: IkSetup, a: &IkArgs) -> anyhow::Result<IkJob> {
         quiet: a.quiet,
         allow_ragged_trc: a.allow_ragged_trc,
         setup_file: Some(s.path.clone()),
+        allow_unsupported: a.allow_unsupported,
     })
 }
 
@@ -183,6 +181,7 @@ fn job_from_flags(a: &IkArgs) -> anyhow::Result<IkJob> {
         quiet: a.quiet,
         allow_ragged_trc: a.allow_ragged_trc,
         setup_file: None,
+        allow_unsupported: a.allow_unsupported,
     })
 }
 
@@ -193,6 +192,7 @@ fn override_options(o: &mut IkOptions, a: &IkArgs) {
     if let Some(cw) = a.constraint_weight {
         o.constraint_weight = cw;
     }
+    o.allow_unsupported = a.allow_unsupported;
 }
 
 fn time_range(a: &IkArgs) -> Option<[f64; 2]> {
@@ -221,8 +221,11 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
         sinew_io::files::check_output_distinct(o, &inputs)?;
         sinew_io::files::check_writable_target(o)?;
     }
-    let model =
-        sinew_io::osim::load(&job.model_file).with_context(|| format!("loading model {}", job.model_file.display()))?;
+    let model = sinew_io::osim::load_with(&job.model_file, &sinew_io::osim::LoadOptions { allow_unsupported: job.allow_unsupported })
+        .with_context(|| format!("loading model {}", job.model_file.display()))?;
+    for d in &model.dropped {
+        eprintln!("warning: left out of the model (unsupported elements allowed): {d}");
+    }
     let markers = sinew_io::trc::read_with(&job.marker_file, &sinew_io::trc::TrcOptions { allow_ragged: job.allow_ragged_trc })?;
     for w in &markers.warnings {
         eprintln!("warning: {}: {w}", job.marker_file.display());
@@ -396,6 +399,9 @@ pub(crate) fn coordinates_table(model: &Model, result: &TrialResult) -> StorageT
         "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).".into(),
         String::new(),
     ];
+    t.header_lines.extend(
+        model.dropped.iter().chain(&model.unsupported_constraints).map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")),
+    );
     t
 }
 

@@ -30,8 +30,11 @@ pub enum ModelCmd {
 pub fn run(cmd: ModelCmd) -> anyhow::Result<()> {
     match cmd {
         ModelCmd::Info { model } => {
-            let m = sinew_io::osim::load(&model).with_context(|| format!("loading {}", model.display()))?;
+            // Load everything there is, then say what the stages refuse.
+            let m = sinew_io::osim::load_with(&model, &sinew_io::osim::LoadOptions { allow_unsupported: true })
+                .with_context(|| format!("loading {}", model.display()))?;
             print!("{}", info_text(&m));
+            print!("{}", unsupported_text(&m));
             Ok(())
         }
         ModelCmd::Write { model, out, payload } => {
@@ -86,9 +89,12 @@ pub fn info_text(m: &Model) -> String {
     }
     let _ = writeln!(s, "\ncoordinates:");
     for c in &m.coordinates {
+        // Units as OpenSim converts them in files: degrees for rotational
+        // coordinates only; coupled ones are read and written as they are.
         let (unit, k) = match c.motion_type {
             MotionType::Translational => ("m", 1.0),
-            _ => ("deg", 180.0 / std::f64::consts::PI),
+            MotionType::Rotational => ("deg", 180.0 / std::f64::consts::PI),
+            MotionType::Coupled => ("-", 1.0),
         };
         let mut flags = Vec::new();
         if c.locked {
@@ -98,7 +104,7 @@ pub fn info_text(m: &Model) -> String {
             flags.push("clamped");
         }
         if m.is_dependent(m.coordinate_index(&c.name).unwrap_or(usize::MAX)) {
-            flags.push("coupled");
+            flags.push("dependent");
         }
         let _ = writeln!(
             s,
@@ -145,6 +151,24 @@ pub fn info_text(m: &Model) -> String {
             let _ = write!(extra, " ({} path points, {} wraps)", f.path.len(), f.wraps.len());
         }
         let _ = writeln!(s, "  {:<22} {:<30}{}{}", f.name, f.type_name, extra, if f.applies_force { "" } else { " [disabled]" });
+    }
+    s
+}
+
+/// The elements each stage would refuse (run them with
+/// `--allow-unsupported` to leave them out).
+fn unsupported_text(m: &Model) -> String {
+    let mut s = String::new();
+    let id = sinew_id::forces::plan(m, &["Muscles".to_string()]).unsupported;
+    let so: Vec<_> = sinew_so::tool::unsupported_elements(m, m, &[]).into_iter().filter(|u| !m.unsupported_constraints.contains(u)).collect();
+    if m.dropped.is_empty() && m.unsupported_constraints.is_empty() && id.is_empty() && so.is_empty() {
+        return s;
+    }
+    let _ = writeln!(s, "\nelements Sinew cannot simulate faithfully (refused unless --allow-unsupported):");
+    for (stage, list) in [("all stages", &m.dropped), ("IK and SO (ID ignores)", &m.unsupported_constraints), ("ID (Muscles excluded)", &id), ("SO", &so)] {
+        for u in list.iter() {
+            let _ = writeln!(s, "  {stage:<22} {u}");
+        }
     }
     s
 }

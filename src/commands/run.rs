@@ -180,7 +180,9 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         anyhow::bail!("pre-flight check failed: {}", errors.join("; "));
     }
     let mut result = JobResult::default();
-    let base = sinew_io::osim::load(&job.model.file)?;
+    let allow_unsupported = job.model.allow_unsupported;
+    let base = sinew_io::osim::load_with(&job.model.file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
+    result.unsupported_dropped.extend(base.dropped.iter().map(|d| format!("model: {d}")));
     let pl = payloads(job);
     let loaded_model = if pl.is_empty() { base.clone() } else { sinew_id::payload::apply_payloads(&base, &pl)? };
     let stem = &job.trial;
@@ -200,7 +202,9 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
             Some(p) => sinew_io::ik_setup::read_task_set(p)?.marker_tasks.iter().map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight }).collect(),
             None => base.markers.iter().map(|m| MarkerTask { name: m.name.clone(), apply: true, weight: 1.0 }).collect(),
         };
-        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &[], IkOptions::default()).with_context(|| format!("setting up IK for {}", mp.display()))?;
+        let ik_opts = IkOptions { allow_unsupported, ..IkOptions::default() };
+        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &[], ik_opts).with_context(|| format!("setting up IK for {}", mp.display()))?;
+        result.unsupported_dropped.extend(base.unsupported_constraints.iter().map(|u| format!("ik: {u}")));
         rec.warnings.extend(problem.warnings.iter().cloned());
         let [t0, t1] = time_range(job);
         let range = sinew_ik::frame_range(&markers.times_s, t0, t1).with_context(|| mp.display().to_string())?;
@@ -242,8 +246,11 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
     if job.stages.contains(&Stage::Id) {
         let t = Instant::now();
         let est = if job.estimate_loaded_grf && !pl.is_empty() { Some(LoadedGrfEstimate::new(&loaded_model, &pl)?) } else { None };
-        let opts = sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, ..Default::default() };
+        let opts = sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, allow_unsupported, ..Default::default() };
         let r = sinew_id::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;
+        if allow_unsupported {
+            result.unsupported_dropped.extend(sinew_id::forces::plan(&loaded_model, &opts.forces_to_exclude).unsupported.iter().map(|u| format!("id: {u}")));
+        }
         let tau = r.to_storage();
         sinew_pipeline::finite::check_table("ID", &tau).map_err(anyhow::Error::msg)?;
         sinew_io::storage::write(&out.join(format!("{stem}_id.sto")), &tau)?;
@@ -267,9 +274,13 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
             let existing: Vec<sinew_model::ForceElement> = loaded_model.forces.iter().chain(&extra).cloned().collect();
             extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
         }
+        if allow_unsupported {
+            result.unsupported_dropped.extend(sinew_so::tool::unsupported_elements(&loaded_model, &loaded_model, &extra).iter().map(|u| format!("so: {u}")));
+        }
         let opts = sinew_so::tool::SoToolOptions {
             prep: sinew_id::preprocess::PrepOptions { accelerations_from_speed_spline: true, ..prep.clone() },
             extra_forces: extra,
+            allow_unsupported,
             ..Default::default()
         };
         let r = sinew_so::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;

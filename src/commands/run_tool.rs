@@ -3,7 +3,7 @@
 //! `opensim-cmd run-tool` does.
 //!
 //! To support another tool, add one arm to the `match` in [`run`] that calls
-//! that command's `run_setup`.
+//! that command's entry point.
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +14,10 @@ use clap::Args;
 pub struct RunToolArgs {
     /// OpenSim tool setup file (.xml).
     pub setup: PathBuf,
+    /// Run although the model has elements Sinew cannot simulate faithfully
+    /// (refused by default); they are left out and listed in the output headers.
+    #[arg(long)]
+    pub allow_unsupported: bool,
 }
 
 /// The tools `run-tool` knows, for messages.
@@ -27,10 +31,10 @@ const SUPPORTED: &[&str] = &[
 pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
     let tool = tool_element_name(&a.setup)?;
     match tool.as_str() {
-        "InverseKinematicsTool" => super::ik::run_setup(&a.setup),
-        "InverseDynamicsTool" => super::id::run_setup(&a.setup),
+        "InverseKinematicsTool" => super::ik::run(super::ik::IkArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() }),
+        "InverseDynamicsTool" => super::id::run(super::id::IdArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() }),
         "ScaleTool" => super::scale::run_setup(&a.setup),
-        "AnalyzeTool" => run_analyze_tool(&a.setup),
+        "AnalyzeTool" => run_analyze_tool(&a.setup, a.allow_unsupported),
         other => bail!(
             "{}: <{other}> is not a tool `sinew run-tool` can run (supported: {})",
             a.setup.display(),
@@ -42,7 +46,7 @@ pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
 /// An AnalyzeTool setup: static optimisation if the set has one, then the
 /// other analyses (an analysis Sinew does not implement fails the setup,
 /// naming it, before anything runs).
-fn run_analyze_tool(setup: &Path) -> anyhow::Result<()> {
+fn run_analyze_tool(setup: &Path, allow_unsupported: bool) -> anyhow::Result<()> {
     let s = sinew_io::analyze_setup::read(setup)?;
     for n in &s.skipped {
         eprintln!("note: {n} is off and not run");
@@ -53,7 +57,7 @@ fn run_analyze_tool(setup: &Path) -> anyhow::Result<()> {
         bail!("{}: the AnalyzeTool has no enabled analysis", setup.display());
     }
     if so {
-        run_so(setup)?;
+        run_so(setup, allow_unsupported)?;
     }
     if others {
         super::analyze::run_setup(setup)?;
@@ -61,7 +65,7 @@ fn run_analyze_tool(setup: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn run_so(setup: &Path) -> anyhow::Result<()> {
+fn run_so(setup: &Path, allow_unsupported: bool) -> anyhow::Result<()> {
     super::so::run(super::so::SoArgs {
         setup: Some(setup.to_path_buf()),
         model: None,
@@ -80,6 +84,7 @@ fn run_so(setup: &Path) -> anyhow::Result<()> {
         volume_weighted: false,
         moment_matching: None,
         skip_check: false,
+        allow_unsupported,
     })
 }
 

@@ -45,12 +45,18 @@
 //! `CustomJoint` = its `SpatialTransform`; `WeldJoint` = none. Frame
 //! orientations are body-fixed X-Y-Z angles, as OpenSim writes them.
 //!
-//! Coordinate motion types follow OpenSim 4.6's `CustomJoint` rule: the
-//! first axis that a coordinate drives through a `LinearFunction` of slope 1
-//! makes it rotational (a rotation axis) or translational (a translation
-//! axis); a coordinate that drives axes only through other functions is
-//! `Coupled`. For the other joint types the motion type follows the axis.
-//! (Checked against OpenSim 4.6's reported motion types in the FK tests.)
+//! Coordinate motion types follow OpenSim 4.6's `CustomJoint` rule
+//! (`CustomJoint::constructCoordinates`): going through the axes in the
+//! order rotation1 … translation3, an axis the coordinate drives through a
+//! `LinearFunction` of slope +1 or −1 makes it rotational (a rotation axis)
+//! or translational (a translation axis), the last such axis winning; a
+//! coordinate that drives axes only through other functions (splines,
+//! `MultiplierFunction`s, other slopes) is `Coupled`, and OpenSim converts
+//! no units for it. A `CustomJoint`'s coordinates are reordered to their
+//! order of appearance in its `SpatialTransform`, as OpenSim 4.6 does. For
+//! the other joint types the motion type follows the axis. (Checked against
+//! OpenSim 4.6's reported motion types in the FK tests and the model matrix,
+//! `tools/opensim_ref/model_matrix.md`.)
 //!
 //! Everything that changes the mechanics and that Sinew does not model is an
 //! error naming the element and its line. Display-only content (geometry,
@@ -66,10 +72,33 @@ use sinew_model::*;
 use crate::xml::{parse_document, Element};
 use crate::IoError;
 
-/// Read and interpret an `.osim` file.
+/// How to treat model elements Sinew cannot simulate faithfully.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Leave such elements out (recorded in [`Model::dropped`]) instead of
+    /// refusing the model ([`IoError::Unsupported`]).
+    pub allow_unsupported: bool,
+}
+
+/// Read and interpret an `.osim` file, refusing elements Sinew cannot
+/// simulate faithfully (see [`load_with`]).
 pub fn load(path: &Path) -> Result<Model, IoError> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// Read and interpret an `.osim` file. Elements that change the model's
+/// kinematics or dynamics in every stage and that Sinew does not model —
+/// prescribed coordinates, force or other components in the model's
+/// `<components>` — are an [`IoError::Unsupported`] naming each by type,
+/// name and line, unless `opts.allow_unsupported`, which leaves them out and
+/// lists them in [`Model::dropped`]. Enforced constraints other than
+/// coordinate couplers (one independent coordinate) and point constraints
+/// are listed in [`Model::unsupported_constraints`]: ID ignores them as
+/// OpenSim's does, IK and SO refuse them. Force elements are read whatever
+/// their type; each stage decides which it can compute.
+pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<Model, IoError> {
     let text = crate::files::read_input_string(path)?;
-    parse(&text, path)
+    parse_with(&text, path, opts)
 }
 
 /// Read an OpenSim force-set file (`<OpenSimDocument><ForceSet>`, e.g.
@@ -99,14 +128,27 @@ pub fn parse_function(el: &Element, path: &Path) -> Result<Function, IoError> {
 
 /// Interpret `.osim` text; `path` is used in messages only.
 pub fn parse(text: &str, path: &Path) -> Result<Model, IoError> {
-    let root = parse_document(text, path)?;
-    Loader::new(path).load(&root)
+    parse_with(text, path, &LoadOptions::default())
 }
 
 /// [`parse`] on a document already read into an element tree.
 pub fn parse_element(root: &Element, path: &Path) -> Result<Model, IoError> {
     Loader::new(path).load(root)
 }
+
+/// [`load_with`] on text.
+pub fn parse_with(text: &str, path: &Path, opts: &LoadOptions) -> Result<Model, IoError> {
+    let root = parse_document(text, path)?;
+    let mut l = Loader::new(path);
+    l.allow_unsupported = opts.allow_unsupported;
+    l.load(&root)
+}
+
+/// Components that may sit in a model's `<components>` without changing its
+/// mechanics: frames and display geometry.
+const PASSIVE_COMPONENTS: &[&str] = &[
+    "PhysicalOffsetFrame", "OffsetFrame", "Station", "FrameGeometry", "Mesh", "Brick", "Sphere", "Cylinder", "Ellipsoid", "Cone", "Torus", "Arrow", "Line", "LineGeometry",
+];
 
 struct FrameDef {
     parent_path: String,
@@ -115,6 +157,9 @@ struct FrameDef {
 
 struct Loader {
     path: PathBuf,
+    allow_unsupported: bool,
+    /// Elements found that Sinew cannot simulate (refused or dropped at the end).
+    unsupported: Vec<Unsupported>,
     version: i64,
     body_names: Vec<String>,
     /// Offset frames by name, global (for paths outside joints).
@@ -175,9 +220,53 @@ fn parse_bool(s: &str) -> Option<bool> {
     }
 }
 
+/// The coordinates a `SpatialTransform` uses, in order of appearance
+/// (rotation1 … translation3), as OpenSim's
+/// `SpatialTransform::getCoordinateNames`.
+fn transform_coordinate_names(st: &Element) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in ["rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"] {
+        if let Some(ae) = st.children.iter().find(|c| c.name == "TransformAxis" && c.name_attr() == n) {
+            for cn in ae.child_text("coordinates").unwrap_or("").split_whitespace() {
+                if !out.iter().any(|o| o == cn) {
+                    out.push(cn.to_string());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// An element of the file Sinew does not model, with its line.
+fn unsupported_at(el: &Element, reason: impl Into<String>) -> Unsupported {
+    Unsupported { element_type: el.name.clone(), name: el.name_attr().to_string(), line: Some(el.line), reason: reason.into() }
+}
+
+/// OpenSim 4.6's motion-type rule for a coordinate of a `CustomJoint`
+/// (`CustomJoint::constructCoordinates`), one transform axis at a time in
+/// the order rotation1 … translation3: an axis whose function is a
+/// `LinearFunction` of slope +1 or −1 makes the coordinate rotational
+/// (`axis_index` 0–2) or translational (3–5), overriding what earlier axes
+/// decided; any other function (a spline, a `MultiplierFunction` even of a
+/// linear function, a slope of 2) makes it coupled unless an axis already
+/// made it rotational or translational. `so_far` is the result of the
+/// earlier axes.
+fn axis_motion_type(axis_index: usize, function: &Function, so_far: Option<MotionType>) -> MotionType {
+    match function {
+        Function::Linear { slope, .. } if *slope == 1.0 || *slope == -1.0 => {
+            if axis_index < 3 {
+                MotionType::Rotational
+            } else {
+                MotionType::Translational
+            }
+        }
+        _ => so_far.unwrap_or(MotionType::Coupled),
+    }
+}
+
 impl Loader {
     fn new(path: &Path) -> Self {
-        Self { path: path.to_path_buf(), version: 40000, body_names: Vec::new(), frames: HashMap::new() }
+        Self { path: path.to_path_buf(), allow_unsupported: false, unsupported: Vec::new(), version: 40000, body_names: Vec::new(), frames: HashMap::new() }
     }
 
     fn err(&self, el: &Element, msg: impl Into<String>) -> IoError {
@@ -409,6 +498,13 @@ impl Loader {
             self.offset_frames_in(g.child("components"), &mut frames)?;
         }
         self.offset_frames_in(m.child("components"), &mut frames)?;
+        if let Some(cs) = m.child("components") {
+            for c in &cs.children {
+                if !PASSIVE_COMPONENTS.contains(&c.name.as_str()) {
+                    self.refuse(c, "component in the model's <components> is not read by Sinew (only frames and geometry are)");
+                }
+            }
+        }
         if let Some(js) = m.child("JointSet") {
             for je in js.objects() {
                 self.offset_frames_in(je.child("frames"), &mut frames)?;
@@ -444,6 +540,11 @@ impl Loader {
                 coord_elems.push(ce);
             }
             b.joints.push(joint);
+        }
+        for ce in &coord_elems {
+            if self.child_bool(ce, "prescribed", false)? && ce.child("prescribed_function").is_some_and(|f| !f.children.is_empty()) {
+                self.refuse(ce, "prescribed coordinate (motion given as a function of time) is not modelled by Sinew");
+            }
         }
         let coord_index = |name: &str| b.coordinates.iter().position(|c| c.name == name);
 
@@ -491,21 +592,20 @@ impl Loader {
                     };
                     let (body1, point1_m) = side("1")?;
                     let (body2, point2_m) = side("2")?;
-                    b.point_constraints.push(PointConstraint { name: ce.name_attr().to_string(), body1, point1_m, body2, point2_m });
+                    b.point_constraints.push(PointConstraint { name: ce.name_attr().to_string(), body1, point1_m, body2, point2_m, source_line: sinew_model::SourceLine(Some(ce.line)) });
                     continue;
-                }
-                if ce.name != "CoordinateCouplerConstraint" {
-                    if !enforced {
-                        continue;
-                    }
-                    return Err(self.err(ce, format!("unsupported constraint type '{}' (Sinew supports CoordinateCouplerConstraint)", ce.name)));
                 }
                 if !enforced {
                     continue;
                 }
+                if ce.name != "CoordinateCouplerConstraint" {
+                    b.unsupported_constraints.push(unsupported_at(ce, "constraint type not modelled by Sinew (it models CoordinateCouplerConstraint and PointConstraint)"));
+                    continue;
+                }
                 let ind_names: Vec<&str> = ce.child_text("independent_coordinate_names").unwrap_or("").split_whitespace().collect();
                 if ind_names.len() != 1 {
-                    return Err(self.err(ce, format!("coupler constraints with {} independent coordinates are not supported (need exactly 1)", ind_names.len())));
+                    b.unsupported_constraints.push(unsupported_at(ce, format!("coupler with {} independent coordinates (Sinew models exactly 1)", ind_names.len())));
+                    continue;
                 }
                 let dep_name = ce.child_text("dependent_coordinate_name").unwrap_or("");
                 let independent = coord_index(ind_names[0]).ok_or_else(|| self.err(ce, format!("independent coordinate '{}' does not exist", ind_names[0])))?;
@@ -540,10 +640,27 @@ impl Loader {
             for fe in fs.objects() {
                 forces.push(self.force(fe, &b.coordinates)?);
             }
+            if let Some(gs) = fs.child("groups") {
+                for g in gs.children_named("ObjectGroup") {
+                    let members = g.child_text("members").unwrap_or("").split_whitespace().map(str::to_string).collect();
+                    b.force_groups.push((g.name_attr().to_string(), members));
+                }
+            }
         }
         b.forces = forces;
 
+        if !self.unsupported.is_empty() {
+            if !self.allow_unsupported {
+                return Err(IoError::Unsupported { path: self.path.clone(), elements: std::mem::take(&mut self.unsupported) });
+            }
+            b.dropped = std::mem::take(&mut self.unsupported);
+        }
         b.build().map_err(|e| IoError::Invalid { path: self.path.clone(), msg: e.to_string() })
+    }
+
+    /// Record an element Sinew cannot simulate (see [`load_with`]).
+    fn refuse(&mut self, el: &Element, reason: impl Into<String>) {
+        self.unsupported.push(unsupported_at(el, reason));
     }
 
     fn body(&self, be: &Element) -> R<Body> {
@@ -647,6 +764,17 @@ impl Loader {
         } else {
             je.child("coordinates").map(|s| s.children_named("Coordinate").collect()).unwrap_or_default()
         };
+        let mut coord_list = coord_list;
+        if ty == "CustomJoint" {
+            // OpenSim 4.6 reorders a CustomJoint's coordinates to their order
+            // of appearance in the SpatialTransform
+            // (`CustomJoint::constructCoordinates`); declared coordinates no
+            // axis uses keep their relative order after those.
+            let used = je.child("SpatialTransform").map(transform_coordinate_names).unwrap_or_default();
+            let mut reordered: Vec<&Element> = used.iter().filter_map(|n| coord_list.iter().find(|c| c.name_attr() == n).copied()).collect();
+            reordered.extend(coord_list.iter().filter(|c| !used.iter().any(|n| n == c.name_attr())).copied());
+            coord_list = reordered;
+        }
         let declared: Vec<String> = coord_list.iter().map(|c| c.name_attr().to_string()).collect();
         let gidx = |k: usize| first_coord + k;
 
@@ -742,7 +870,7 @@ impl Loader {
         let st = je.child("SpatialTransform").ok_or_else(|| self.err(je, "CustomJoint without <SpatialTransform>"))?;
         let names = ["rotation1", "rotation2", "rotation3", "translation1", "translation2", "translation3"];
         let mut axes = Vec::new();
-        let mut linear_use: Vec<(String, bool)> = Vec::new();
+        let mut motion: Vec<Option<MotionType>> = vec![None; declared.len()];
         for (i, n) in names.iter().enumerate() {
             let Some(ae) = st.children.iter().find(|c| c.name == "TransformAxis" && c.name_attr() == *n) else {
                 continue;
@@ -773,10 +901,9 @@ impl Loader {
                     .transpose()?,
             };
             let function = function.unwrap_or(if coordinate.is_some() { Function::Linear { slope: 1.0, intercept: 0.0 } } else { Function::Constant(0.0) });
-            if let (Some(cn), Function::Linear { slope, .. }) = (coord_names.first(), &function) {
-                if *slope == 1.0 && !linear_use.iter().any(|(n, _)| n == cn) {
-                    linear_use.push((cn.to_string(), i < 3));
-                }
+            if let Some(c) = coordinate {
+                let k = c - first_coord;
+                motion[k] = Some(axis_motion_type(i, &function, motion[k]));
             }
             axes.push(TransformAxis {
                 kind: if i < 3 { AxisKind::Rotation } else { AxisKind::Translation },
@@ -785,15 +912,9 @@ impl Loader {
                 function,
             });
         }
-        // OpenSim's CustomJoint::constructCoordinates rule (see module docs).
-        let motion = declared
-            .iter()
-            .map(|d| match linear_use.iter().find(|(n, _)| n == d) {
-                Some((_, true)) => MotionType::Rotational,
-                Some((_, false)) => MotionType::Translational,
-                None => MotionType::Coupled,
-            })
-            .collect();
+        // A declared coordinate that drives no axis moves nothing; OpenSim
+        // leaves its motion type undefined and converts no units for it.
+        let motion = motion.into_iter().map(|m| m.unwrap_or(MotionType::Coupled)).collect();
         Ok((JointKind::Transform("CustomJoint".into()), axes, motion))
     }
 
@@ -986,6 +1107,7 @@ impl Loader {
             coordinate,
             bodies,
             frames,
+            source_line: sinew_model::SourceLine(Some(fe.line)),
         })
     }
 

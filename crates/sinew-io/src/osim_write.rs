@@ -779,8 +779,12 @@ impl Editor<'_> {
             } else {
                 Function::Constant(0.0)
             });
-            let dropped =
-                !has_coord && f.value(0.0) == 0.0 && matches!(f, Function::Constant(_) | Function::Multiplier { .. });
+            // The builder drops identity translation axes only (rotation
+            // axes keep their place for the function-based joint terms).
+            let dropped = n.starts_with("translation")
+                && !has_coord
+                && f.value(0.0) == 0.0
+                && matches!(f, Function::Constant(_) | Function::Multiplier { .. });
             if dropped {
                 continue;
             }
@@ -1228,7 +1232,16 @@ fn generate(model: &Model, opts: &WriteOptions) -> Element {
     }
     let forces: Vec<Element> = model.forces.iter().map(|f| force_element(model, f, &body_path)).collect();
     if !forces.is_empty() {
-        m.children.push(set_of("ForceSet", "forceset", forces));
+        let mut set = set_of("ForceSet", "forceset", forces);
+        // The ForceSet's groups: `forces_to_exclude` looks names up in them.
+        if let Some(groups) = child_mut(&mut set, "groups") {
+            groups.children = model
+                .force_groups
+                .iter()
+                .map(|(g, members)| with(named("ObjectGroup", g), vec![leaf("members", members.join(" "))]))
+                .collect();
+        }
+        m.children.push(set);
     }
     let markers: Vec<Element> = model
         .markers

@@ -20,6 +20,12 @@ pub struct ModelBuilder {
     pub point_constraints: Vec<PointConstraint>,
     pub forces: Vec<ForceElement>,
     pub wrap_objects: Vec<WrapObject>,
+    /// Elements left out of the model (see [`Model::dropped`]).
+    pub dropped: Vec<Unsupported>,
+    /// See [`Model::unsupported_constraints`].
+    pub unsupported_constraints: Vec<Unsupported>,
+    /// See [`Model::force_groups`].
+    pub force_groups: Vec<(String, Vec<String>)>,
 }
 
 impl ModelBuilder {
@@ -42,6 +48,9 @@ impl ModelBuilder {
             point_constraints: Vec::new(),
             forces: Vec::new(),
             wrap_objects: Vec::new(),
+            dropped: Vec::new(),
+            unsupported_constraints: Vec::new(),
+            force_groups: Vec::new(),
         }
     }
 
@@ -120,13 +129,21 @@ impl ModelBuilder {
         for (new, &old) in order.iter().enumerate() {
             new_index[old] = new;
         }
-        // Axes that never move (no coordinate, constant zero) are identities:
-        // drop them so forward kinematics does not evaluate them every frame.
+        // Translation axes that never move (no coordinate, constant zero)
+        // are identities: drop them so forward kinematics does not evaluate
+        // them every frame. Rotation axes are kept even then: their position
+        // (rotation1, 2, 3) matters to Simbody's acceleration terms of
+        // function-based joints, which `velocity` reproduces.
         let mut joints: Vec<Option<Joint>> = self
             .joints
             .into_iter()
             .map(|mut j| {
-                j.axes.retain(|a| !(a.coordinate.is_none() && a.function.value(0.0) == 0.0 && matches!(a.function, crate::Function::Constant(_) | crate::Function::Multiplier { .. })));
+                j.axes.retain(|a| {
+                    !(a.kind == AxisKind::Translation
+                        && a.coordinate.is_none()
+                        && a.function.value(0.0) == 0.0
+                        && matches!(a.function, crate::Function::Constant(_) | crate::Function::Multiplier { .. }))
+                });
                 Some(j)
             })
             .collect();
@@ -174,6 +191,9 @@ impl ModelBuilder {
             point_constraints: self.point_constraints,
             forces: self.forces,
             wrap_objects: self.wrap_objects,
+            dropped: self.dropped,
+            unsupported_constraints: self.unsupported_constraints,
+            force_groups: self.force_groups,
             parent_joint,
             support,
         })

@@ -45,8 +45,9 @@ pub enum MotionType {
     Rotational,
     /// Metres.
     Translational,
-    /// Declared `coupled` by OpenSim (driven through a function); treated
-    /// like a rotational coordinate for unit conversion, as OpenSim does.
+    /// Declared `coupled` by OpenSim (drives its joint only through
+    /// functions other than `±q`): no unit conversion in files, as OpenSim
+    /// converts degrees for rotational coordinates only.
     Coupled,
 }
 
@@ -152,6 +153,8 @@ pub struct PointConstraint {
     pub point1_m: Vector3<f64>,
     pub body2: BodyIndex,
     pub point2_m: Vector3<f64>,
+    /// 1-based line of the element in the model file it was read from.
+    pub source_line: SourceLine,
 }
 
 /// A point of a muscle or ligament path, in its body's frame.
@@ -239,6 +242,53 @@ pub struct ForceElement {
     /// `frame1`, `frame2`, each as its body and the frame's pose in that
     /// body.
     pub frames: Vec<(BodyIndex, Isometry3<f64>)>,
+    /// 1-based line of the element in the model file it was read from.
+    pub source_line: SourceLine,
+}
+
+/// Where an element was read from: its 1-based line in the model file, for
+/// messages. Provenance only, so it takes no part in comparisons: a model
+/// written and read back equals the one it was written from although its
+/// elements sit on other lines.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SourceLine(pub Option<usize>);
+
+impl PartialEq for SourceLine {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// A model element Sinew cannot simulate faithfully (a muscle type, a
+/// force, a constraint, a wrap object, …). A stage that meets one refuses
+/// to run unless the user allows it explicitly; then the element is left
+/// out and recorded in the outputs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unsupported {
+    /// OpenSim type name (`ExpressionBasedCoordinateForce`, `WeldConstraint`, …).
+    pub element_type: String,
+    pub name: String,
+    /// 1-based line of the element in the model file, when read from one.
+    pub line: Option<usize>,
+    /// What Sinew cannot do with it.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Unsupported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} '{}'", self.element_type, self.name)?;
+        if let Some(l) = self.line {
+            write!(f, " (line {l})")?;
+        }
+        write!(f, ": {}", self.reason)
+    }
+}
+
+impl Unsupported {
+    /// The element of a force, with its file line.
+    pub fn force(f: &ForceElement, reason: impl Into<String>) -> Self {
+        Self { element_type: f.type_name.clone(), name: f.name.clone(), line: f.source_line.0, reason: reason.into() }
+    }
 }
 
 /// The model. Immutable after construction; all per-evaluation state lives
@@ -264,6 +314,18 @@ pub struct Model {
     pub support: Vec<Vec<usize>>,
     /// `x_child_m⁻¹` of each joint (pose of the child body in `M`), cached.
     pub x_m_child: Vec<nalgebra::Isometry3<f64>>,
+    /// Elements of the model file left out because the user allowed
+    /// unsupported elements (empty otherwise: the loader refuses them).
+    pub dropped: Vec<Unsupported>,
+    /// The ForceSet's groups (OpenSim `ObjectGroup`s): name and member
+    /// force names, as in the file (a tool's `forces_to_exclude` may name
+    /// them).
+    pub force_groups: Vec<(String, Vec<String>)>,
+    /// Enforced constraints of the model file that Sinew does not model
+    /// (neither a coupler nor a point constraint). Inverse dynamics ignores
+    /// them as OpenSim's does (it ignores every constraint); IK and SO
+    /// refuse to run unless unsupported elements are allowed.
+    pub unsupported_constraints: Vec<Unsupported>,
 }
 
 impl Model {

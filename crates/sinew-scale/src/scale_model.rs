@@ -129,6 +129,9 @@ pub fn rebuild(m: Model) -> Result<Model, ScaleError> {
         point_constraints,
         forces,
         wrap_objects,
+        dropped,
+        unsupported_constraints,
+        force_groups,
         ..
     } = m;
     Ok(ModelBuilder {
@@ -142,6 +145,9 @@ pub fn rebuild(m: Model) -> Result<Model, ScaleError> {
         point_constraints,
         forces,
         wrap_objects,
+        dropped,
+        unsupported_constraints,
+        force_groups,
     }
     .build()?)
 }

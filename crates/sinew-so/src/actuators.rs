@@ -116,6 +116,28 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
         .collect())
 }
 
+/// The forces applying force (model and `extra`) that [`build`] leaves out
+/// because Sinew's static optimisation does not model them: muscle types
+/// without a Hill model here and force elements other than the actuators
+/// and passive forces of the module table.
+pub fn unsupported_forces(model: &Model, extra: &[ForceElement]) -> Vec<sinew_model::Unsupported> {
+    model
+        .forces
+        .iter()
+        .chain(extra)
+        .filter(|f| f.applies_force)
+        .filter(|f| {
+            !sinew_muscle::hill::is_supported_muscle(&f.type_name)
+                && !matches!(f.type_name.as_str(), "CoordinateActuator" | "PointActuator" | "TorqueActuator" | "PathActuator")
+                && !sinew_id::force_elements::is_passive(&f.type_name)
+        })
+        .map(|f| {
+            let what = if f.type_name.contains("Muscle") { "muscle model" } else { "force element" };
+            sinew_model::Unsupported::force(f, format!("{what} not modelled by Sinew's static optimisation; without it the muscle forces would not be OpenSim's"))
+        })
+        .collect()
+}
+
 /// Build the actuators from the model's forces (those applying force) and
 /// extra force elements (reserves), in that order, as OpenSim lists them;
 /// also returns the passive elements (applied, not optimised) and notes.
@@ -171,12 +193,10 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
                 passive.push(f);
                 continue;
             }
-            other => {
-                return Err(SoError::Model(format!(
-                    "force '{}' is a {other}, which Sinew's static optimisation cannot compute (remove it from the model, or set appliesForce false)",
-                    f.name
-                )));
-            }
+            // Any other element is one of [`unsupported_forces`]: the tool
+            // refuses it before building unless it was allowed to leave it
+            // out (and records it then).
+            _ => continue,
         };
         push_unique(&mut acts, &mut ignored, ActuatorEntry { name: f.name.clone(), lower, upper, actuator });
     }

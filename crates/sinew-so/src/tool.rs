@@ -45,11 +45,16 @@ pub struct SoToolOptions {
     /// Not in OpenSim: weight each muscle's activation cost by its volume
     /// (`F₀ l_opt`, normalised to the mean muscle), reserves weight 1.
     pub volume_weighted: bool,
+    /// Run although forces Sinew's SO cannot model apply force
+    /// ([`actuators::unsupported_forces`]); they are left out and listed in
+    /// the notes and the output headers. Off by default: the run is refused
+    /// ([`SoError::Unsupported`]).
+    pub allow_unsupported: bool,
 }
 
 impl Default for SoToolOptions {
     fn default() -> Self {
-        Self { prep: PrepOptions::default(), qp: SoOptions::default(), extra_forces: Vec::new(), replace_force_set: false, deprecated_thelen: false, step_interval: 1, threads: None, include_passive_fiber_force: false, volume_weighted: false }
+        Self { prep: PrepOptions::default(), qp: SoOptions::default(), extra_forces: Vec::new(), replace_force_set: false, deprecated_thelen: false, step_interval: 1, threads: None, include_passive_fiber_force: false, volume_weighted: false, allow_unsupported: false }
     }
 }
 
@@ -81,6 +86,8 @@ impl SoResult {
     fn table(&self, name: &str, data: &[Vec<f64>]) -> StorageTable {
         let mut t = StorageTable::new(name, false, self.names.clone(), self.times_s.clone(), data.to_vec());
         t.header_lines.push("Units are S.I. units (second, meters, Newtons, ...)".into());
+        // What was left out is recorded with the numbers it affects.
+        t.header_lines.extend(self.notes.iter().filter(|n| n.starts_with("left out")).map(|n| format!("sinew: {n}")));
         t
     }
     /// `<name>_StaticOptimization_activation.sto` as OpenSim writes it.
@@ -97,6 +104,22 @@ impl SoResult {
     }
 }
 
+/// The elements of `model` (forces from `forces_of`, plus `extra`) that
+/// Sinew's static optimisation cannot simulate faithfully: constraints it
+/// does not model (point constraints included, which OpenSim's SO holds)
+/// and the forces of [`actuators::unsupported_forces`].
+pub fn unsupported_elements(model: &Model, forces_of: &Model, extra: &[ForceElement]) -> Vec<sinew_model::Unsupported> {
+    let mut out = model.unsupported_constraints.clone();
+    out.extend(model.point_constraints.iter().map(|c| sinew_model::Unsupported {
+        element_type: "PointConstraint".into(),
+        name: c.name.clone(),
+        line: c.source_line.0,
+        reason: "not enforced by Sinew's static optimisation (OpenSim's SO holds it)".into(),
+    }));
+    out.extend(actuators::unsupported_forces(forces_of, extra));
+    out
+}
+
 /// Run static optimisation over a coordinates table.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &SoToolOptions) -> Result<SoResult, SoError> {
     let traj = preprocess::prepare(model, coords, &opts.prep).map_err(|e| SoError::Model(e.to_string()))?;
@@ -109,12 +132,15 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     } else {
         model
     };
+    let unsupported = unsupported_elements(model, model_for_forces, &opts.extra_forces);
+    if !unsupported.is_empty() && !opts.allow_unsupported {
+        return Err(SoError::Unsupported { model: model.name.clone(), elements: unsupported });
+    }
     let (acts, _, ignored) = actuators::build(model_for_forces, &opts.extra_forces, opts.deprecated_thelen)?;
     let mut notes = traj.notes.clone();
-    notes.extend(ignored);
-    if !model.point_constraints.is_empty() {
-        notes.push(format!("{} point constraint(s) are not enforced by Sinew's static optimisation", model.point_constraints.len()));
-    }
+    notes.extend(model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")));
+    notes.extend(unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
+    notes.extend(ignored.into_iter().filter(|n| !n.contains("is not modelled by Sinew's static optimisation")));
     let names: Vec<String> = acts.iter().map(|a| a.name.clone()).collect();
     drop(acts);
     let step = opts.step_interval.max(1);
