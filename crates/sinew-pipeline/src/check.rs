@@ -345,9 +345,16 @@ pub fn check_grf_weight(model: &Model, grf: &StorageTable, file: &Path) -> Vec<F
 
 /// Centre-of-pressure columns (`…force_p{x,y,z}`, or the point identifiers
 /// of an ExternalLoads file) in millimetres: values beyond 20 m cannot be a
-/// point on a lab's floor.
+/// point on a lab's floor. Only rows where the point's force is applied
+/// count: an unloaded plate's centre of pressure is undefined, and exported
+/// files carry whatever the software left there (opensim-models' Rajagopal
+/// walking trial has −502.7 in rows of zero force). The force of a point
+/// column `<prefix>p<axis>` is `<prefix>v{x,y,z}` (OpenSim's naming); where
+/// those columns do not exist, every row counts.
 pub fn check_cop_units(grf: &StorageTable, point_prefixes: &[String], file: &Path) -> Vec<Finding> {
     const MAX_M: f64 = 20.0;
+    /// Below this force magnitude a centre of pressure is not checked.
+    const LOADED_N: f64 = 10.0;
     let is_point = |l: &str| {
         if point_prefixes.is_empty() {
             ["force_px", "force_py", "force_pz"].iter().any(|s| l.ends_with(s))
@@ -356,7 +363,25 @@ pub fn check_cop_units(grf: &StorageTable, point_prefixes: &[String], file: &Pat
         }
     };
     let cols: Vec<usize> = grf.labels.iter().enumerate().filter(|(_, l)| is_point(l)).map(|(j, _)| j).collect();
-    let max = cols.iter().flat_map(|&j| grf.data.iter().map(move |r| r[j].abs())).filter(|v| v.is_finite()).fold(0.0f64, f64::max);
+    let force_cols = |j: usize| -> Option<[usize; 3]> {
+        let l = &grf.labels[j];
+        let stem = l.get(..l.len().checked_sub(2)?)?;
+        let mut out = [0; 3];
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            out[k] = grf.labels.iter().position(|c| c.len() == l.len() && c.starts_with(stem) && c.ends_with(&format!("v{axis}")))?;
+        }
+        Some(out)
+    };
+    let mut max = 0.0f64;
+    for &j in &cols {
+        let f = force_cols(j);
+        for r in &grf.data {
+            let loaded = f.is_none_or(|[a, b, c]| (r[a] * r[a] + r[b] * r[b] + r[c] * r[c]).sqrt() > LOADED_N);
+            if loaded && r[j].is_finite() {
+                max = max.max(r[j].abs());
+            }
+        }
+    }
     if max > MAX_M {
         let names: Vec<&str> = cols.iter().map(|&j| grf.labels[j].as_str()).collect();
         vec![finding(

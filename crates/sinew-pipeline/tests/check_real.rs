@@ -92,4 +92,18 @@ fn grf_against_body_weight() {
         }
     }
     assert_eq!(check_cop_units(&mm, &[], &p)[0].severity, Severity::Error);
+    // An unloaded plate's centre of pressure is undefined: whatever a file
+    // holds there (opensim-models' Rajagopal trial has -502.7 in rows of
+    // zero force) is not a unit error, while the same value under load is.
+    let mut unloaded = grf.clone();
+    let col = |name: &str| grf.labels.iter().position(|l| l.ends_with(name)).unwrap();
+    let (px, vy) = (col("force_px"), col("force_vy"));
+    let stem = &grf.labels[px][..grf.labels[px].len() - 2];
+    assert!(grf.labels[vy].starts_with(stem), "the first plate's columns: {stem}");
+    let (zero, _) = unloaded.data.iter().enumerate().find(|(_, r)| r[vy].abs() < 1.0).expect("a frame with the first plate unloaded");
+    unloaded.data[zero][px] = -502.7;
+    assert!(check_cop_units(&unloaded, &[], &p).is_empty(), "undefined centre of pressure flagged");
+    let (loaded, _) = unloaded.data.iter().enumerate().find(|(_, r)| r[vy] > 100.0).expect("a loaded frame");
+    unloaded.data[loaded][px] = -502.7;
+    assert_eq!(check_cop_units(&unloaded, &[], &p)[0].severity, Severity::Error);
 }
