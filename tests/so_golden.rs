@@ -109,11 +109,29 @@ fn gait10dof18musc_ankle_spring() {
         "tests/data/so/spring/walk_subject01_ankle_spring_StaticOptimization_activation.sto",
         "tests/data/so/spring/walk_subject01_ankle_spring_StaticOptimization_force.sto",
         0.025,
-        // Loosened from 2.5 N: the cost of both solutions agrees to 1e-6 at
-        // every frame (checked above), but the optimum is flat in the small
-        // activations of tib_ant_l (0.01–0.02), where OpenSim's IPOPT
-        // (tolerance 1e-4) stops up to 0.005 activation (~7 N) away.
+        // Loosened from 2.5 N: opensim-core's reference was solved to IPOPT's
+        // 1e-4 and OpenSim 4.6 itself, run to 1e-8 on the same frames, lies
+        // 4.9 N RMS (tib_ant_l) from it; Sinew lies 4.92 N from it and 1.11 N
+        // from the converged run (next test). The cost of both solutions
+        // agrees to 1e-6 at every frame (checked above): the optimum is flat
+        // in the small activations of tib_ant_l (0.01–0.02).
         5.0,
+    );
+}
+
+/// The ankle-spring case against OpenSim 4.6 run to a convergence
+/// criterion of 1e-8 (`tools/opensim_ref/so_spring_ref.py`): the spring is
+/// engaged (up to 218 N·m) and Sinew is within OpenSim's regression
+/// tolerances, measured 1.11 N RMS (bifemsh_l) and 2.4e-3 activation RMS.
+#[test]
+fn gait10dof18musc_ankle_spring_converged() {
+    check_case(
+        "tests/data/so/spring/setup_SO.xml",
+        false,
+        "tests/data/so/spring/opensim46_tol1e-8_StaticOptimization_activation.sto",
+        "tests/data/so/spring/opensim46_tol1e-8_StaticOptimization_force.sto",
+        0.025,
+        2.5,
     );
 }
 
