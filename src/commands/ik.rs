@@ -30,7 +30,7 @@ use sinew_ik::{CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerTas
 use sinew_io::ik_setup::{IkSetup, IkTaskSet, IkValueType};
 use sinew_io::storage::StorageTable;
 use sinew_model::natural_spline::NaturalSplineSet;
-use sinew_model::{Function, Model, MotionType};
+use sinew_model::{Function, Model};
 
 #[derive(Args, Debug, Default)]
 pub struct IkArgs {
@@ -251,7 +251,7 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
 
     warn_flagged(&problem, &result);
     let mut written = Vec::new();
-    let q_table = coordinates_table(&model, &result);
+    let q_table = sinew_pipeline::outputs::ik_coordinates_table(&model, &result);
     sinew_pipeline::finite::check_table("IK", &q_table).map_err(anyhow::Error::msg)?;
     if let Some(out) = &job.output_motion_file {
         sinew_io::storage::write(out, &q_table)?;
@@ -259,7 +259,7 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     }
     if job.report_errors {
         let p = job.results_directory.join(format!("{}_ik_marker_errors.sto", job.trial_name));
-        sinew_io::storage::write(&p, &errors_table(&result))?;
+        sinew_io::storage::write(&p, &sinew_pipeline::outputs::ik_marker_errors_table(&result))?;
         written.push(p);
         let p = job.results_directory.join(format!("{}_ik_solver_report.sto", job.trial_name));
         sinew_io::storage::write(&p, &solver_table(&result))?;
@@ -380,37 +380,6 @@ fn warn_flagged(problem: &IkProblem, result: &TrialResult) {
 
 /// OpenSim's `Kinematics` position storage: every coordinate, rotational in
 /// degrees.
-pub(crate) fn coordinates_table(model: &Model, result: &TrialResult) -> StorageTable {
-    let labels = model.coordinates.iter().map(|c| c.name.clone()).collect();
-    let data = result
-        .q
-        .iter()
-        .map(|q| {
-            q.iter()
-                .zip(&model.coordinates)
-                .map(|(v, c)| if c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v })
-                .collect()
-        })
-        .collect();
-    let mut t = StorageTable::new("Coordinates", true, labels, result.times_s.clone(), data);
-    t.header_lines = vec![
-        String::new(),
-        "Units are S.I. units (second, meters, Newtons, ...)".into(),
-        "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).".into(),
-        String::new(),
-    ];
-    t.header_lines.extend(
-        model.dropped.iter().chain(&model.unsupported_constraints).map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")),
-    );
-    t
-}
-
-pub(crate) fn errors_table(result: &TrialResult) -> StorageTable {
-    let labels = ["total_squared_error", "marker_error_RMS", "marker_error_max"].map(String::from).to_vec();
-    let data = result.reports.iter().map(|r| vec![r.total_squared_error_m2, r.rms_error_m, r.max_error_m]).collect();
-    StorageTable::new("Model Marker Errors from IK", false, labels, result.times_s.clone(), data)
-}
-
 fn solver_table(result: &TrialResult) -> StorageTable {
     let labels =
         ["iterations", "converged", "underdetermined", "no_data", "cold_start", "markers_observed", "objective", "constraint_violation_m"]

@@ -1,4 +1,4 @@
-//! `sinew mechanism`: seed paper 001's exoskeleton vs end-effector
+//! `sinew mechanism`: the exoskeleton vs end-effector
 //! comparison on one movement of an arm model (the model is in
 //! `sinew_rehab`; this command reads the files and writes the results).
 //! `sinew run` does the same per job when a study lists the `mechanism`
@@ -12,15 +12,13 @@
 //! Writes `<stem>_mechanisms.csv` (per frame), `<stem>_mechanisms.md`,
 //! `<stem>_mechanism_torques.svg/.png` and `<stem>_mechanism_paths.svg/.png`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use clap::Args;
 use nalgebra::Vector3;
 use sinew_id::preprocess::PrepOptions;
-use sinew_plot::{Figure, Panel, Series};
-use sinew_rehab::exoskeleton::ShoulderCentre;
-use sinew_rehab::{MechanismComparison, MechanismOptions};
+use sinew_rehab::MechanismOptions;
 
 #[derive(Args)]
 pub struct MechanismArgs {
@@ -65,54 +63,11 @@ pub struct MechanismArgs {
     pub out: PathBuf,
 }
 
-pub fn parse_shoulder(s: &str) -> anyhow::Result<ShoulderCentre> {
-    Ok(match s {
-        "start" => ShoulderCentre::Start,
-        "mean" => ShoulderCentre::Mean,
-        "follow" => ShoulderCentre::Follow,
-        other => bail!("exoskeleton shoulder '{other}': expected start, mean or follow"),
-    })
-}
-
 fn vec3(v: &[f64], what: &str) -> anyhow::Result<Vector3<f64>> {
     if v.len() != 3 {
         bail!("{what} needs x,y,z, got {} value(s)", v.len());
     }
     Ok(Vector3::new(v[0], v[1], v[2]))
-}
-
-/// Write the comparison's CSV, Markdown and figures into `out` as
-/// `<stem>_mechanisms.*`; returns the Markdown.
-pub fn write_outputs(c: &MechanismComparison, out: &Path, stem: &str) -> anyhow::Result<String> {
-    std::fs::create_dir_all(out)?;
-    sinew_io::write_atomic(&out.join(format!("{stem}_mechanisms.csv")), c.to_csv().as_bytes())?;
-    let md = c.to_markdown(stem);
-    sinew_io::write_atomic(&out.join(format!("{stem}_mechanisms.md")), md.as_bytes())?;
-    let t = &c.times_s;
-    let col = |rows: &[Vec<f64>], k: usize| rows.iter().map(|r| r[k]).collect::<Vec<_>>();
-    let mut fig = Figure::new(format!("{stem}: joint torques of the two mechanisms (passive arm)"));
-    for (title, rows) in [("exoskeleton joint torques", &c.exoskeleton_nm), ("end-effector: joint loads Jᵀ F of the hand force", &c.end_effector_nm)] {
-        let mut p = Panel { title: title.into(), x_label: "time (s)".into(), y_label: "torque (N·m)".into(), ..Default::default() };
-        for (k, name) in c.coordinates.iter().enumerate() {
-            p.series.push(Series::new(name.clone(), t.clone(), col(rows, k)));
-        }
-        p.hlines = vec![(c.threshold_nm, format!("+{} N·m", c.threshold_nm)), (-c.threshold_nm, format!("−{} N·m", c.threshold_nm))];
-        fig.panels.push(p);
-    }
-    fig.write_svg_png(&out.join(format!("{stem}_mechanism_torques")))?;
-    let mut fig = Figure::new(format!("{stem}: end point of each mechanism vs the human hand (ground frame)"));
-    for (axis, name) in ["x", "y", "z"].iter().enumerate() {
-        let mut p = Panel { title: format!("{name} of the end point"), x_label: "time (s)".into(), y_label: "position (mm)".into(), ..Default::default() };
-        for (label, pts, dashed) in [("human hand", &c.hand_m, false), ("exoskeleton end", &c.exoskeleton_end_m, true), ("end-effector end", &c.end_effector_end_m, true)] {
-            let mut s = Series::new(label, t.clone(), pts.iter().map(|p| 1e3 * p[axis]).collect());
-            s.dashed = dashed;
-            p.series.push(s);
-        }
-        fig.panels.push(p);
-    }
-    fig.panel_size = (900, 260);
-    fig.write_svg_png(&out.join(format!("{stem}_mechanism_paths")))?;
-    Ok(md)
 }
 
 pub fn run(a: MechanismArgs) -> anyhow::Result<()> {
@@ -129,7 +84,7 @@ pub fn run(a: MechanismArgs) -> anyhow::Result<()> {
         forearm_body: a.link_bodies[1].clone(),
         link_area_m2: a.link_area_m2,
         prep: PrepOptions { lowpass_hz: (a.lowpass_hz > 0.0).then_some(a.lowpass_hz), ..Default::default() },
-        exo_shoulder: parse_shoulder(&a.exo_shoulder)?,
+        exo_shoulder: sinew_rehab::study_stage::parse_shoulder(&a.exo_shoulder)?,
         exo_shoulder_offset_m: vec3(&a.exo_shoulder_offset, "--exo-shoulder-offset")?,
         cuff_stiffness_n_per_m: a.cuff_stiffness,
         end_effector_planar: !a.spatial_end_effector,
@@ -137,7 +92,7 @@ pub fn run(a: MechanismArgs) -> anyhow::Result<()> {
     };
     let c = sinew_rehab::compare(&model, &table, &opts).with_context(|| format!("mechanism comparison on {}", a.coordinates.display()))?;
     let stem = a.coordinates.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "motion".into());
-    let md = write_outputs(&c, &a.out, &stem)?;
+    let md = sinew_rehab::study_stage::write_outputs(&c, &a.out, &stem)?;
     print!("{md}");
     Ok(())
 }

@@ -6,7 +6,6 @@ pub mod envelope;
 pub mod fk;
 pub mod metrics;
 pub mod model;
-pub mod report;
 pub mod rms;
 pub mod run;
 pub mod so;
@@ -20,8 +19,6 @@ pub mod exo;
 pub mod motion;
 pub mod c3d;
 pub mod mechanism;
-pub mod paper_report;
-pub mod viewer;
 
 /// Exit codes of `sinew` (README, "Exit codes").
 #[allow(dead_code)] // OK and USAGE document codes main() returns implicitly

@@ -7,7 +7,7 @@ use clap::Args;
 use sinew_id::preprocess::PrepOptions;
 use sinew_so::qp::SoOptions;
 use sinew_so::setup::LoadedSo;
-use sinew_so::tool::{SoResult, SoToolOptions};
+use sinew_so::tool::SoToolOptions;
 
 #[derive(Args)]
 pub struct SoArgs {
@@ -143,7 +143,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
     let secs = t0.elapsed().as_secs_f64();
     sinew_pipeline::finite::check_table("SO activations", &r.activation_table()).map_err(anyhow::Error::msg)?;
     sinew_pipeline::finite::check_table("SO forces", &r.force_table()).map_err(anyhow::Error::msg)?;
-    write_outputs(&r, &out_dir, &name)?;
+    sinew_pipeline::outputs::write_so_outputs(&r, &out_dir, &name)?;
     eprintln!(
         "static optimisation: {} frames, {} actuators in {:.3} s ({:.0} frames/s); wrote {}/{name}_StaticOptimization_{{activation,force}}.sto",
         r.times_s.len(),
@@ -169,20 +169,5 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
             }
         }
     }
-    Ok(())
-}
-
-/// Write `<name>_StaticOptimization_activation.sto`, `_force.sto` and the
-/// per-frame diagnostics (`_diagnostics.csv`: iterations and unmet demand).
-pub fn write_outputs(r: &SoResult, dir: &std::path::Path, name: &str) -> anyhow::Result<()> {
-    sinew_io::storage::write(&dir.join(format!("{name}_StaticOptimization_activation.sto")), &r.activation_table())?;
-    sinew_io::storage::write(&dir.join(format!("{name}_StaticOptimization_force.sto")), &r.force_table())?;
-    let mut csv = String::from("time,iterations,status,unmet\n");
-    for f in &r.frames {
-        let status = if f.failed.is_some() { "failed" } else if f.unmet.is_empty() { "ok" } else { "unmet" };
-        let unmet = f.unmet.iter().map(|(c, v)| format!("{c}={v:.6}")).collect::<Vec<_>>().join(";");
-        csv.push_str(&format!("{},{},{status},{unmet}\n", f.time_s, f.iterations));
-    }
-    sinew_io::write_atomic(&dir.join(format!("{name}_StaticOptimization_diagnostics.csv")), csv.as_bytes())?;
     Ok(())
 }

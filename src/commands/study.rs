@@ -126,7 +126,7 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
     let report = match &study {
         Some(study) => {
             let outcomes = outcomes_from_summary(study, &m);
-            let p = crate::commands::report::write_study_report(study, &outcomes, &m, "")?;
+            let p = sinew_pipeline::report::write_study_report(study, &outcomes, &m, "", &super::run::registry())?;
             format!("; report {}", p.display())
         }
         None => "; no study file recorded beside the summaries (give --study) so no report".into(),

@@ -187,6 +187,8 @@ pub struct BatchOptions<'a> {
     /// Run each job in its own worker process (crash-proof); `None` runs
     /// jobs on the worker threads of this process.
     pub isolate: Option<ChildCommand>,
+    /// Called before each job starts (from worker threads).
+    pub on_start: Option<&'a (dyn Fn(&Job) + Sync)>,
     /// Called after each job (from worker threads).
     pub on_done: Option<&'a (dyn Fn(&JobOutcome) + Sync)>,
 }
@@ -203,6 +205,9 @@ pub fn run_jobs(output_root: &Path, jobs: &[Job], runner: &dyn JobRunner, opts: 
     let work = || -> Vec<JobOutcome> {
         jobs.par_iter()
             .map(|job| {
+                if let Some(f) = opts.on_start {
+                    f(job);
+                }
                 let o = run_one(&root, job, runner, opts.resume, opts.isolate.as_ref().map(|c| (c, child_threads)));
                 if let Some(f) = opts.on_done {
                     f(&o);

@@ -1,14 +1,22 @@
-//! Studies of many trials: the study file ([`study`]), pre-flight
-//! [`check`]s, batch runs with isolation and resume ([`batch`]), run
-//! [`manifest`]s and the study [`summary`].
+//! Studies of many trials as a library call: the study file ([`study`]),
+//! pre-flight [`check`]s, the stage runner ([`runner`]: IK → ID → SO per job
+//! and [`run_study`] over a whole study), batch runs with isolation and
+//! resume ([`batch`]), run [`manifest`]s, the study [`summary`], per-job
+//! plots and the HTML [`report`]. Stages and reports of particular studies
+//! plug in through [`extension`] without this crate depending on them.
 
 pub mod batch;
 pub mod check;
+pub mod extension;
 pub mod finite;
 pub mod gaps;
+pub mod job_view;
 pub mod lock;
 pub mod manifest;
+pub mod outputs;
 pub mod preflight;
+pub mod report;
+pub mod runner;
 pub mod study;
 pub mod summary;
 #[cfg(feature = "parquet")]
@@ -16,8 +24,13 @@ pub mod summary_parquet;
 
 use std::path::PathBuf;
 
-/// Errors of the pipeline layer; each names the file concerned.
+pub use extension::{JobContext, Registry, ReportContext, ReportExtension, StageExtension};
+pub use runner::{run_job, run_study, serve_job_worker, Isolation, JobEvent, Progress, RunOptions, StudyResult};
+
+/// Errors of the pipeline layer; each names the file, job or stage
+/// concerned, and wraps the error of the layer below.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PipelineError {
     #[error("{}: {msg}", file.display())]
     Study { file: PathBuf, msg: String },
@@ -28,4 +41,67 @@ pub enum PipelineError {
     /// The study's output folder is in use by another run.
     #[error("{}: {msg}", file.display())]
     Locked { file: PathBuf, msg: String },
+    /// A file could not be read, parsed or written.
+    #[error(transparent)]
+    Io(#[from] sinew_io::IoError),
+    #[error(transparent)]
+    Model(#[from] sinew_model::ModelError),
+    #[error(transparent)]
+    Ik(#[from] sinew_ik::IkError),
+    #[error(transparent)]
+    Id(#[from] sinew_id::IdError),
+    #[error(transparent)]
+    So(#[from] sinew_so::SoError),
+    #[error(transparent)]
+    Plot(#[from] sinew_plot::PlotError),
+    #[error(transparent)]
+    Viewer(#[from] sinew_viewer::ViewerError),
+    /// The job's pre-flight check found errors (one line each).
+    #[error("pre-flight check failed: {}", errors.join("; "))]
+    Preflight { errors: Vec<String> },
+    /// A stage produced a non-finite number (the message names the stage,
+    /// time and column).
+    #[error("{0}")]
+    NonFinite(String),
+    /// A stage needs an input the job does not give.
+    #[error("{0}")]
+    MissingInput(String),
+    /// The job lists a stage no registered extension runs.
+    #[error("stage '{0}' is not available: no stage extension for it is registered")]
+    UnknownStage(String),
+    /// An error of a stage or report extension.
+    #[error(transparent)]
+    Extension(Box<dyn std::error::Error + Send + Sync>),
+    /// `source`, with what was being done when it happened.
+    #[error("{context}")]
+    Context {
+        context: String,
+        #[source]
+        source: Box<PipelineError>,
+    },
+}
+
+impl PipelineError {
+    /// `self` with what was being done when it happened.
+    pub fn context(self, context: impl Into<String>) -> PipelineError {
+        PipelineError::Context { context: context.into(), source: Box::new(self) }
+    }
+
+    /// The message and every cause, joined by ": " (one line, as recorded
+    /// for a failed job).
+    pub fn chain_text(&self) -> String {
+        error_chain_text(self)
+    }
+}
+
+/// `e` and every cause of it, joined by ": ".
+pub fn error_chain_text(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        cur = c.source();
+    }
+    s
 }

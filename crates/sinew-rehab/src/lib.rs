@@ -29,16 +29,19 @@
 //! Coordinates coupled by CoordinateCouplerConstraints (the rhythm) are
 //! folded onto their independent coordinates by virtual work ([`fold`]).
 
+pub mod claims_report;
 pub mod compare;
 pub mod end_effector;
 pub mod exoskeleton;
 pub mod fold;
 pub mod links;
+pub mod study_stage;
 
 pub use compare::{compare, MechanismComparison, MechanismOptions};
 
 /// Errors of the mechanism comparison.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RehabError {
     #[error("body '{0}' is not in the model")]
     NoBody(String),
@@ -50,6 +53,8 @@ pub enum RehabError {
     Frames { matched: usize, frames: usize },
     #[error("invalid option: {0}")]
     Option(String),
+    #[error("exoskeleton shoulder '{0}': expected start, mean or follow")]
+    Shoulder(String),
     #[error(transparent)]
     Model(#[from] sinew_model::ModelError),
     #[error(transparent)]

@@ -2,20 +2,23 @@
 //!
 //! Per job (in its folder): joint angles (IK), joint moments (ID) and muscle
 //! forces (SO) against time, as SVG and PNG. Per study: `report.html`, built
-//! by `sinew_viewer` from the jobs' files (read in `viewer.rs`): quality
-//! flags, the 3D view of every job, gait-cycle figures (also in
-//! `figures/`), and the jobs, peaks, group-RMS and summary tables.
+//! by `sinew_viewer` from the jobs' files (read in [`crate::job_view`]):
+//! quality flags, the 3D view of every job, gait-cycle figures (also in
+//! `figures/`), the jobs, peaks, group-RMS and summary tables, and the
+//! sections of the registered [`crate::ReportExtension`]s.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use sinew_io::storage::StorageTable;
 use sinew_model::{Model, MotionType};
-use sinew_pipeline::batch::{JobOutcome, Outcome};
-use sinew_pipeline::study::Study;
-use sinew_pipeline::summary::Summary;
 use sinew_plot::{Figure, Panel, Series};
 
+use crate::batch::{JobOutcome, Outcome};
+use crate::extension::Registry;
+use crate::study::Study;
+use crate::summary::Summary;
+use crate::PipelineError;
 
 fn read_opt(p: &Path) -> Option<StorageTable> {
     p.exists().then(|| sinew_io::storage::read(p).ok()).flatten()
@@ -26,7 +29,7 @@ fn col(t: &StorageTable, j: usize) -> Vec<f64> {
 }
 
 /// Angles, moments and muscle-force figures of one job.
-pub fn write_job_plots(model: &Model, dir: &Path, stem: &str) -> anyhow::Result<()> {
+pub fn write_job_plots(model: &Model, dir: &Path, stem: &str) -> Result<(), PipelineError> {
     if let Some(q) = read_opt(&dir.join(format!("{stem}_ik.mot"))) {
         let mut p = Panel { title: "joint angles (IK)".into(), x_label: "time (s)".into(), y_label: "angle (deg)".into(), ..Default::default() };
         for (j, l) in q.labels.iter().enumerate() {
@@ -69,21 +72,21 @@ pub fn write_job_plots(model: &Model, dir: &Path, stem: &str) -> anyhow::Result<
 }
 
 /// Linear interpolation of `y(t)` at `x` (t ascending, at least 2 samples).
-pub(crate) fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
+pub fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
     let i = t.partition_point(|v| *v < x).clamp(1, t.len() - 1);
     let a = (x - t[i - 1]) / (t[i] - t[i - 1]);
     y[i - 1] + a * (y[i] - y[i - 1])
 }
 
-fn esc(s: &str) -> String {
+pub fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
-/// Table 8 of seed paper 001, for any study with muscle groups: the RMS
+/// For any study with muscle groups: the RMS
 /// muscle force of each group per job, jobs ranked by the sum over groups
 /// (most muscle engagement first), as `group_rms.csv` and `group_rms.md`.
 /// Returns the Markdown table, or `None` when no job has group RMS values.
-pub fn write_group_rms(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<Option<String>> {
+pub fn write_group_rms(study: &Study, summary: &Summary, tag: &str) -> Result<Option<String>, PipelineError> {
     const P: &str = "so_group_rms_force_n_";
     let cols: Vec<(usize, String)> = summary.header.iter().enumerate().filter_map(|(j, h)| h.strip_prefix(P).map(|g| (j, g.to_string()))).collect();
     if cols.is_empty() {
@@ -116,76 +119,9 @@ pub fn write_group_rms(study: &Study, summary: &Summary, tag: &str) -> anyhow::R
     Ok(Some(md))
 }
 
-/// The mechanism comparison of every job that ran the `mechanism` stage
-/// (seed paper 001, sections 3.2–3.4), as `mechanisms.csv` and
-/// `mechanisms.md`. Returns the Markdown table, or `None` without such jobs.
-pub fn write_mechanisms(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<Option<String>> {
-    let col = |name: &str| summary.header.iter().position(|h| h == name);
-    let Some(fx) = col("mech_exo_frechet_mm") else { return Ok(None) };
-    let get = |r: &[String], name: &str| col(name).and_then(|j| r[j].parse::<f64>().ok());
-    let peak = |r: &[String], prefix: &str| {
-        summary
-            .header
-            .iter()
-            .enumerate()
-            .filter(|(_, h)| h.starts_with(prefix))
-            .filter_map(|(j, h)| r[j].parse::<f64>().ok().map(|v| (h[prefix.len()..].to_string(), v)))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-    };
-    let threshold = study.spec.mechanism.as_ref().map(|m| m.threshold_nm).unwrap_or(40.0);
-    let mut csv = String::from("job,exo_max_peak_nm,exo_max_peak_joint,ee_max_peak_nm,ee_max_peak_joint,exo_joints_over_threshold,ee_joints_over_threshold,exo_frechet_mm,ee_frechet_mm,exo_r2_pooled,ee_r2_pooled,gh_excursion_mm,ee_max_hand_force_n\n");
-    let mut md = format!(
-        "| job | exoskeleton largest peak (N·m) | end-effector largest peak (N·m) | joints > {threshold} N·m exo / end-effector | Fréchet exo / end-effector (mm) | R² exo / end-effector | glenohumeral excursion (mm) | largest hand force (N) |\n|---|---|---|---|---|---|---|---|\n"
-    );
-    let mut any = false;
-    for r in summary.rows.iter().filter(|r| r[3].starts_with("ok") && r[fx].parse::<f64>().is_ok()) {
-        any = true;
-        let (px, pe) = (peak(r, "mech_exo_peak_abs_nm_"), peak(r, "mech_ee_peak_abs_nm_"));
-        let v = |n: &str| get(r, n).map(|x| format!("{x}")).unwrap_or_default();
-        let pk = |p: &Option<(String, f64)>| p.as_ref().map(|(c, x)| (format!("{x}"), c.clone())).unwrap_or_default();
-        let ((pxv, pxc), (pev, pec)) = (pk(&px), pk(&pe));
-        let _ = writeln!(
-            csv,
-            "{},{pxv},{pxc},{pev},{pec},{},{},{},{},{},{},{},{}",
-            r[0],
-            v("mech_exo_joints_over_threshold"),
-            v("mech_ee_joints_over_threshold"),
-            v("mech_exo_frechet_mm"),
-            v("mech_ee_frechet_mm"),
-            v("mech_exo_r2_pooled"),
-            v("mech_ee_r2_pooled"),
-            v("mech_gh_excursion_mm"),
-            v("mech_ee_max_hand_force_n")
-        );
-        let f = |n: &str, d: usize| get(r, n).map(|x| format!("{x:.d$}")).unwrap_or_default();
-        let pm = |p: &Option<(String, f64)>| p.as_ref().map(|(c, x)| format!("{x:.2} ({c})")).unwrap_or_default();
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} / {} | {} / {} | {} / {} | {} | {} |",
-            r[0],
-            pm(&px),
-            pm(&pe),
-            f("mech_exo_joints_over_threshold", 0),
-            f("mech_ee_joints_over_threshold", 0),
-            f("mech_exo_frechet_mm", 2),
-            f("mech_ee_frechet_mm", 2),
-            f("mech_exo_r2_pooled", 5),
-            f("mech_ee_r2_pooled", 5),
-            f("mech_gh_excursion_mm", 1),
-            f("mech_ee_max_hand_force_n", 1)
-        );
-    }
-    if !any {
-        return Ok(None);
-    }
-    sinew_io::write_atomic(&study.output_root.join(format!("mechanisms{tag}.csv")), csv.as_bytes())?;
-    sinew_io::write_atomic(&study.output_root.join(format!("mechanisms{tag}.md")), md.as_bytes())?;
-    Ok(Some(md))
-}
-
 /// Every Markdown table of `md` (runs of lines starting with `|`) as an
 /// HTML table; bold markers dropped.
-fn md_table_html(h: &mut String, md: &str) {
+pub fn md_table_html(h: &mut String, md: &str) {
     let lines: Vec<&str> = md.lines().collect();
     let mut i = 0;
     while i < lines.len() {
@@ -216,15 +152,15 @@ fn md_table_html(h: &mut String, md: &str) {
 /// job, gait-cycle figures and sortable tables: `sinew_viewer::report`);
 /// returns its path. Every study-level file carries `tag` before its
 /// extension (a shard writes `report_shard_K_of_N.html`, …).
-pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary, tag: &str) -> anyhow::Result<PathBuf> {
+pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary, tag: &str, registry: &Registry) -> Result<PathBuf, PipelineError> {
     use sinew_viewer::tables::{Cell, SortableTable};
     let root = &study.output_root;
-    let mut models = crate::commands::viewer::ModelCache::default();
+    let mut models = crate::job_view::ModelCache::default();
     let th = sinew_viewer::quality::QualityThresholds::default();
     let mut jobs = Vec::new();
     let mut notes = String::new();
     for o in outcomes.iter().filter(|o| !matches!(o.outcome, Outcome::Failed(_))) {
-        match crate::commands::viewer::job_report(&o.job, &o.dir, &mut models, &th) {
+        match crate::job_view::job_report(&o.job, &o.dir, &mut models, &th) {
             Ok(j) => jobs.push(j),
             Err(e) => {
                 let _ = write!(notes, "<li>{}: not shown: {}</li>", esc(&o.job.name), esc(&format!("{e:#}")));
@@ -243,7 +179,8 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
             ),
             Outcome::Failed(e) => (format!("failed: {e}"), Cell::default(), String::new()),
         };
-        let plots: Vec<&str> = ["angles", "moments", "muscle_forces", "mechanism_torques", "mechanism_paths"].into_iter().filter(|k| o.dir.join(format!("{}_{k}.png", o.job.trial)).exists()).collect();
+        let kinds = ["angles", "moments", "muscle_forces"].into_iter().chain(registry.stages().flat_map(|s| s.plot_kinds().iter().copied()));
+        let plots: Vec<&str> = kinds.filter(|k| o.dir.join(format!("{}_{k}.png", o.job.trial)).exists()).collect();
         let plots = Cell::text(plots.join(", ")).link(format!("{}/", o.job.name));
         t.rows.push(vec![Cell::text(&o.job.name).link(format!("{}/manifest.json", o.job.name)), Cell::text(status), secs, Cell::text(stages), plots]);
     }
@@ -262,23 +199,9 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
         h.push_str(&md_sortable(&md, "group-rms").to_html());
         sections.push(sinew_viewer::Section { id: "group-rms".into(), title: "Muscle-group RMS forces, jobs ranked by engagement".into(), html: h });
     }
-    if let Some(md) = write_mechanisms(study, summary, tag)? {
-        let mut h = format!("<p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms{tag}.csv\">mechanisms{tag}.csv</a></p>");
-        h.push_str(&md_sortable(&md, "mechanisms").to_html());
-        sections.push(sinew_viewer::Section { id: "mechanisms".into(), title: "Exoskeleton vs end-effector".into(), html: h });
-    }
-    if study.spec.reports.iter().any(|r| r == "paper001") {
-        let vs = crate::commands::paper_report::write(study, summary, tag)?;
-        let md = std::fs::read_to_string(&vs).unwrap_or_default();
-        let mut h = format!("<p><a href=\"paper001_vs_study{tag}.md\">paper001_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"paper001_tables{tag}.md\">paper001_tables{tag}.md</a></p>");
-        md_table_html(&mut h, &md);
-        for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
-            let f = format!("paper001_table8_{trial}{tag}.png");
-            if root.join(&f).exists() {
-                let _ = write!(h, "<p><img src=\"{f}\" alt=\"Table 8 vs this study: {trial}\"></p>");
-            }
-        }
-        sections.push(sinew_viewer::Section { id: "paper001".into(), title: "Seed paper 001: claims beside this study".into(), html: h });
+    let cx = crate::extension::ReportContext { study, outcomes, summary, tag };
+    for ext in registry.reports() {
+        sections.extend(ext.sections(&cx)?);
     }
     let mut t = SortableTable { id: "summary".into(), header: summary.header.clone(), rows: Vec::new() };
     for r in &summary.rows {
@@ -304,7 +227,7 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
 
 /// A Markdown table (header, rule, rows) as a sortable table; numeric
 /// cells sort by value.
-fn md_sortable(md: &str, id: &str) -> sinew_viewer::tables::SortableTable {
+pub fn md_sortable(md: &str, id: &str) -> sinew_viewer::tables::SortableTable {
     use sinew_viewer::tables::Cell;
     let cells = |l: &str| l.trim().trim_matches('|').split('|').map(|c| c.trim().trim_matches('*').to_string()).collect::<Vec<String>>();
     let lines: Vec<&str> = md.lines().filter(|l| l.starts_with('|')).collect();

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Point3, Vector3};
 use sinew_io::storage::StorageTable;
 use sinew_model::{Model, MotionType};
-use sinew_pipeline::study::Job;
+use crate::study::Job;
+use crate::PipelineError;
 use sinew_viewer::capture::{BodyMesh, Capture, CurveInput, ForceFrames, MarkerFrames, Table};
 use sinew_viewer::quality::{self, QualityThresholds};
 use sinew_viewer::report::JobReport;
@@ -24,7 +25,7 @@ pub struct ModelCache {
 }
 
 impl ModelCache {
-    fn get(&mut self, path: &Path) -> anyhow::Result<&(Model, Vec<BodyMesh>, Vec<String>)> {
+    fn get(&mut self, path: &Path) -> Result<&(Model, Vec<BodyMesh>, Vec<String>), PipelineError> {
         if !self.models.contains_key(path) {
             let model = sinew_io::osim::load(path)?;
             let (meshes, notes) = load_meshes(&model, path);
@@ -135,7 +136,7 @@ fn ground_reactions(job: &Job) -> (Vec<ForceFrames>, Vec<f64>, Vec<f64>) {
 }
 
 /// Everything the report shows of one finished job.
-pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityThresholds) -> anyhow::Result<JobReport> {
+pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityThresholds) -> Result<JobReport, PipelineError> {
     let (model, meshes, mesh_notes) = models.get(&job.model.file)?;
     let stem = &job.trial;
     let condition = job.condition.clone().unwrap_or_else(|| "default".into());

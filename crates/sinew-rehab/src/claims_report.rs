@@ -1,5 +1,7 @@
-//! Study-level report for seed paper 001 (`reports = ["paper001"]` in a
-//! study file): the paper's own tables recomputed from its printed data
+//! Study-level report for Han, Feng & Zhu, "Design and Analysis of
+//! Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation
+//! Movements" (`reports = ["paper001"]` in a study file), as a
+//! [`sinew_pipeline::ReportExtension`] ([`ClaimsReport`]): the paper's own tables recomputed from its printed data
 //! (`paper001_tables.md`, `sinew_metrics::paper001`), and each of its
 //! claims about movements and mechanisms set beside the number this study
 //! computed (`paper001_vs_study.md`). Nothing is tuned to match: a claim the
@@ -15,6 +17,7 @@ use std::path::PathBuf;
 use sinew_metrics::paper001::{claims, TABLE8_PRINTED_RMS};
 use sinew_pipeline::study::Study;
 use sinew_pipeline::summary::Summary;
+use sinew_pipeline::{PipelineError, ReportContext, ReportExtension};
 
 /// (trial name, paper's label, Table 8 column prefix).
 const MOVEMENTS: [(&str, &str, &str); 4] = [
@@ -66,7 +69,7 @@ fn show(v: Option<f64>, decimals: usize, unit: &str) -> String {
 /// the same times (linear interpolation of `<trial>_group_forces.sto`),
 /// with the Pearson correlation of the two series and the ratio of their
 /// RMS. Writes `paper001_table8_<trial>.svg/.png`; returns Markdown.
-fn table8_series(study: &Study, tag: &str) -> anyhow::Result<String> {
+fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
     let t8 = sinew_metrics::paper001::table8();
     let times = t8.time_s.clone().unwrap_or_default();
     let mut md = String::from("\n## Table 8 time series beside this study's\n\nGroup force at each time = RMS over the group's muscles (the study's `<movement>_group_forces.sto`), the paper's samples as printed. r = Pearson correlation of the two series over the paper's 21 sample times; ratio = RMS(study) / RMS(paper).\n\n| movement | group | r | ratio | paper at 0 / 2.5 / 5 s (N) | this study at 0 / 2.5 / 5 s (N) |\n|---|---|---|---|---|---|\n");
@@ -81,7 +84,7 @@ fn table8_series(study: &Study, tag: &str) -> anyhow::Result<String> {
             if column.len() < 2 {
                 continue;
             }
-            let ours: Vec<f64> = times.iter().map(|&t| crate::commands::report::interp(&table.time_s, &column, t)).collect();
+            let ours: Vec<f64> = times.iter().map(|&t| sinew_pipeline::report::interp(&table.time_s, &column, t)).collect();
             let paper: Vec<f64> = t8.rows.iter().map(|r| r[k]).collect();
             let r = pearson(&paper, &ours);
             let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
@@ -220,11 +223,39 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
 
 /// Write `paper001_tables.md` and `paper001_vs_study.md` into the study's
 /// output folder; returns the second path.
-pub fn write(study: &Study, summary: &Summary, tag: &str) -> anyhow::Result<PathBuf> {
+pub fn write(study: &Study, summary: &Summary, tag: &str) -> Result<PathBuf, PipelineError> {
     sinew_io::write_atomic(&study.output_root.join(format!("paper001_tables{tag}.md")), sinew_metrics::paper001::report().as_bytes())?;
     let (_, mut md) = vs_study(summary);
     md.push_str(&table8_series(study, tag)?);
     let p = study.output_root.join(format!("paper001_vs_study{tag}.md"));
     sinew_io::write_atomic(&p, md.as_bytes())?;
     Ok(p)
+}
+
+/// The `paper001` report: `paper001_tables.md`, `paper001_vs_study.md`,
+/// the Table 8 figures and a report section, for studies that list it in
+/// `reports`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ClaimsReport;
+
+impl ReportExtension for ClaimsReport {
+    fn sections(&self, cx: &ReportContext<'_>) -> Result<Vec<sinew_viewer::Section>, PipelineError> {
+        let (study, tag) = (cx.study, cx.tag);
+        if !study.spec.reports.iter().any(|r| r == "paper001") {
+            return Ok(Vec::new());
+        }
+        let root = &study.output_root;
+        let vs = write(study, cx.summary, tag)?;
+        let md = std::fs::read_to_string(&vs).unwrap_or_default();
+        let mut h = format!("<p><a href=\"paper001_vs_study{tag}.md\">paper001_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"paper001_tables{tag}.md\">paper001_tables{tag}.md</a></p>");
+        sinew_pipeline::report::md_table_html(&mut h, &md);
+        for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
+            let f = format!("paper001_table8_{trial}{tag}.png");
+            if root.join(&f).exists() {
+                let _ = write!(h, "<p><img src=\"{f}\" alt=\"Table 8 vs this study: {trial}\"></p>");
+            }
+        }
+        // The section title is part of the published report text.
+        Ok(vec![sinew_viewer::Section { id: "paper001".into(), title: "Seed paper 001: claims beside this study".into(), html: h }])
+    }
 }
