@@ -26,11 +26,10 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use sinew_ik::{CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerTask, TrialResult};
-use sinew_io::ik_setup::{IkSetup, IkTaskSet, IkValueType};
+use sinew_ik::{CoordinateTask, IkOptions, IkProblem, MarkerTask, TrialResult};
+use sinew_io::ik_setup::{IkSetup, IkTaskSet};
 use sinew_io::storage::StorageTable;
-use sinew_model::natural_spline::NaturalSplineSet;
-use sinew_model::{Function, Model};
+use sinew_model::Model;
 
 #[derive(Args, Debug, Default)]
 pub struct IkArgs {
@@ -301,58 +300,9 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Convert the setup's tasks; `from_file` targets are the interpolating
-/// quintic natural splines OpenSim's `GCVSplineSet(5, coordinates)` builds
-/// (zero error variance: no smoothing) through the coordinate file's
-/// samples (rad, m), the same splines as ID's (`sinew_model::natural_spline`).
+/// The setup's tasks as IK tasks (`sinew_pipeline::tools::ik_tasks`).
 fn build_tasks(model: &Model, job: &IkJob) -> anyhow::Result<(Vec<MarkerTask>, Vec<CoordinateTask>)> {
-    let marker_tasks = job
-        .tasks
-        .marker_tasks
-        .iter()
-        .map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight })
-        .collect();
-    let needs_file = job.tasks.coordinate_tasks.iter().any(|t| t.apply && t.value_type == IkValueType::FromFile);
-    let motion = match (&job.coordinate_file, needs_file) {
-        (Some(f), true) => {
-            let table = sinew_io::storage::read(f)?;
-            Some((sinew_io::motion::motion_from_table(model, &table, f)?, f.clone()))
-        }
-        (None, true) => bail!("a coordinate task takes its value from_file, but no coordinate_file is given"),
-        _ => None,
-    };
-    let mut coordinate_tasks = Vec::new();
-    for t in &job.tasks.coordinate_tasks {
-        let target = match t.value_type {
-            IkValueType::DefaultValue => CoordinateTarget::DefaultValue,
-            IkValueType::ManualValue => CoordinateTarget::Value(t.value),
-            IkValueType::FromFile => {
-                if !t.apply {
-                    CoordinateTarget::DefaultValue
-                } else {
-                    let Some((m, f)) = motion.as_ref() else {
-                        bail!(
-                            "coordinate task '{}' takes its value from_file, but no coordinate file was read",
-                            t.name
-                        );
-                    };
-                    let k = model
-                        .coordinate_index(&t.name)
-                        .ok_or_else(|| sinew_ik::IkError::UnknownCoordinate { task: t.name.clone() })?;
-                    if m.missing.contains(&t.name) {
-                        return Err(sinew_ik::IkError::MissingCoordinateData { task: t.name.clone() })
-                            .with_context(|| f.display().to_string());
-                    }
-                    let y: Vec<f64> = m.q.iter().map(|row| row[k]).collect();
-                    let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()])
-                        .map_err(|e| anyhow::anyhow!("{}: column {}: {e}", f.display(), t.name))?;
-                    CoordinateTarget::Function(Function::Gcv(Box::new(spline)))
-                }
-            }
-        };
-        coordinate_tasks.push(CoordinateTask { name: t.name.clone(), apply: t.apply, weight: t.weight, target });
-    }
-    Ok((marker_tasks, coordinate_tasks))
+    Ok(sinew_pipeline::tools::ik_tasks(model, &job.tasks, job.coordinate_file.as_deref())?)
 }
 
 fn warn_flagged(problem: &IkProblem, result: &TrialResult) {

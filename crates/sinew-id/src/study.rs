@@ -298,6 +298,7 @@ mod tests {
             external_forces: vec!["right".into()],
             external_vertical_n: fy.into_iter().map(|v| vec![v]).collect(),
             body_force_labels: vec![],
+            loaded_external: vec![],
             body_forces: vec![],
         }
     }

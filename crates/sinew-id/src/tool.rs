@@ -89,6 +89,12 @@ pub struct IdResult {
     pub body_force_labels: Vec<String>,
     /// `[frame][column]`, N and N·m.
     pub body_forces: Vec<Vec<f64>>,
+    /// `[frame][force]`, with a loaded-GRF estimate
+    /// ([`IdOptions::loaded_grf_estimate`]): each external force as ID
+    /// applied it, the payload's share added (ground frame; N, m, N·m).
+    /// Empty otherwise. Static optimisation given these sees the same
+    /// ground reactions as ID.
+    pub loaded_external: Vec<Vec<crate::external_loads::LoadSample>>,
 }
 
 /// Coordinates in Simbody's multibody tree order (module docs).
@@ -312,6 +318,7 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     let mut vertical = Vec::new();
     let up = if model.gravity.norm() > 0.0 { -model.gravity.normalize() } else { Vector3::y() };
     let (mut qd_os, mut qdd_os) = (vec![0.0; model.nq()], vec![0.0; model.nq()]);
+    let mut loaded_external = Vec::new();
     for f in 0..traj.times_s.len() {
         let t = traj.times_s[f];
         if opts.opensim_ball_joint_rates && !ang_joints.is_empty() {
@@ -330,16 +337,19 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
             if let Some(est) = &opts.loaded_grf_estimate {
                 let extra = est.extra_force(&id.motion, &id.gravity);
                 let total: f64 = samples.iter().map(|s| s.force.dot(&up).max(0.0)).sum();
+                let mut applied = samples.clone();
                 if total > 0.0 {
                     for (k, s) in samples.iter().enumerate() {
                         let share = s.force.dot(&up).max(0.0) / total;
                         if share > 0.0 {
                             id.add_force_at_point(l.forces[k].body, &s.point, &(extra * share));
+                            applied[k].force += extra * share;
                         }
                     }
                 } else {
                     no_support_frames += 1;
                 }
+                loaded_external.push(applied);
             }
         }
         for (b, force, local) in &opts.constant_forces {
@@ -406,6 +416,7 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
         external_vertical_n: vertical,
         body_force_labels,
         body_forces,
+        loaded_external,
     })
 }
 

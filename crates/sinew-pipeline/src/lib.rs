@@ -21,6 +21,7 @@ pub mod study;
 pub mod summary;
 #[cfg(feature = "parquet")]
 pub mod summary_parquet;
+pub mod tools;
 
 use std::path::PathBuf;
 

@@ -99,3 +99,63 @@ pub fn rms_by_column(names: &[String], rows: &[Vec<f64>]) -> BTreeMap<String, f6
     names.iter().enumerate().map(|(j, name)| (name.clone(), (rows.iter().map(|r| r[j] * r[j]).sum::<f64>() / n).sqrt())).collect()
 }
 
+/// The ground reactions ID applied with a loaded-GRF estimate
+/// ([`sinew_id::tool::IdResult::loaded_external`]) as an ExternalLoads
+/// description and its data table (OpenSim's `.mot` layout: per force
+/// `<name>_force_v{x,y,z}`, `<name>_force_p{x,y,z}`, `<name>_torque_{x,y,z}`,
+/// all in ground), so that SO (or OpenSim) sees the same loads as ID.
+/// `None` when ID had no estimate.
+pub fn loaded_grf(model: &Model, loads: &sinew_id::external_loads::ExternalLoads, id: &sinew_id::tool::IdResult, datafile: &str) -> Option<(sinew_io::external_loads::ExternalLoadsSpec, StorageTable)> {
+    if id.loaded_external.is_empty() || id.loaded_external.len() != id.times_s.len() {
+        return None;
+    }
+    let mut labels = Vec::new();
+    let mut forces = Vec::new();
+    for f in &loads.forces {
+        let n = &f.name;
+        for (what, axes) in [("force_v", ["x", "y", "z"]), ("force_p", ["x", "y", "z"]), ("torque_", ["x", "y", "z"])] {
+            labels.extend(axes.iter().map(|a| format!("{n}_{what}{a}")));
+        }
+        forces.push(sinew_io::external_loads::ExternalForceSpec {
+            name: n.clone(),
+            enabled: true,
+            applied_to_body: model.bodies[f.body].name.clone(),
+            force_expressed_in_body: "ground".into(),
+            point_expressed_in_body: "ground".into(),
+            force_identifier: Some(format!("{n}_force_v")),
+            point_identifier: Some(format!("{n}_force_p")),
+            torque_identifier: Some(format!("{n}_torque_")),
+            data_source_name: None,
+            line: 0,
+        });
+    }
+    let data = id
+        .loaded_external
+        .iter()
+        .map(|frame| frame.iter().flat_map(|s| s.force.iter().chain(s.point.iter()).chain(s.torque.iter()).copied().collect::<Vec<f64>>()).collect())
+        .collect();
+    let mut table = StorageTable::new("loaded ground reactions", false, labels, id.times_s.clone(), data);
+    table.header_lines = vec!["ground reactions as inverse dynamics applied them: measured plus the payloads' estimated share (N, m, N·m; ground frame)".into()];
+    let spec = sinew_io::external_loads::ExternalLoadsSpec { path: std::path::PathBuf::from(datafile).with_extension("xml"), name: "loaded_ground_reactions".into(), forces, datafile: datafile.into(), legacy_kinematics_file: None };
+    Some((spec, table))
+}
+
+/// An ExternalLoads XML file (OpenSim 4 format) for `spec`.
+pub fn external_loads_xml(spec: &sinew_io::external_loads::ExternalLoadsSpec) -> String {
+    let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let mut x = format!("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<ExternalLoads name=\"{}\">\n\t\t<objects>\n", esc(&spec.name));
+    for f in spec.forces.iter().filter(|f| f.enabled) {
+        x.push_str(&format!("\t\t\t<ExternalForce name=\"{}\">\n", esc(&f.name)));
+        x.push_str(&format!("\t\t\t\t<applied_to_body>{}</applied_to_body>\n", esc(&f.applied_to_body)));
+        x.push_str(&format!("\t\t\t\t<force_expressed_in_body>{}</force_expressed_in_body>\n", esc(&f.force_expressed_in_body)));
+        x.push_str(&format!("\t\t\t\t<point_expressed_in_body>{}</point_expressed_in_body>\n", esc(&f.point_expressed_in_body)));
+        for (tag, v) in [("force_identifier", &f.force_identifier), ("point_identifier", &f.point_identifier), ("torque_identifier", &f.torque_identifier)] {
+            if let Some(v) = v {
+                x.push_str(&format!("\t\t\t\t<{tag}>{}</{tag}>\n", esc(v)));
+            }
+        }
+        x.push_str("\t\t\t</ExternalForce>\n");
+    }
+    x.push_str(&format!("\t\t</objects>\n\t\t<groups />\n\t\t<datafile>{}</datafile>\n\t</ExternalLoads>\n</OpenSimDocument>\n", esc(&spec.datafile)));
+    x
+}

@@ -217,12 +217,15 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
                 rec.warnings.push(format!("filled {n} gap frame(s) of marker {m}"));
             }
         }
-        let tasks: Vec<MarkerTask> = match &job.model.ik_tasks {
-            Some(p) => sinew_io::ik_setup::read_task_set(p)?.marker_tasks.iter().map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight }).collect(),
-            None => base.markers.iter().map(|m| MarkerTask { name: m.name.clone(), apply: true, weight: 1.0 }).collect(),
+        // The marker and coordinate tasks of the task set, as `sinew ik
+        // --setup` takes them (`from_file` targets from the job's
+        // coordinates file); every model marker at weight 1 without one.
+        let (tasks, coordinate_tasks) = match &job.model.ik_tasks {
+            Some(p) => crate::tools::ik_tasks(&base, &sinew_io::ik_setup::read_task_set(p)?, job.coordinates.as_deref())?,
+            None => (base.markers.iter().map(|m| MarkerTask { name: m.name.clone(), apply: true, weight: 1.0 }).collect(), Vec::new()),
         };
         let ik_opts = IkOptions { allow_unsupported, ..IkOptions::default() };
-        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &[], ik_opts).map_err(|e| PipelineError::from(e).context(format!("setting up IK for {}", mp.display())))?;
+        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &coordinate_tasks, ik_opts).map_err(|e| PipelineError::from(e).context(format!("setting up IK for {}", mp.display())))?;
         result.unsupported_dropped.extend(base.unsupported_constraints.iter().map(|u| format!("ik: {u}")));
         rec.warnings.extend(problem.warnings.iter().cloned());
         let [t0, t1] = time_range(job);
@@ -262,10 +265,15 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
     };
     let prep = sinew_id::preprocess::PrepOptions { lowpass_hz: (job.lowpass_hz > 0.0).then_some(job.lowpass_hz), time_range_s: time_range(job), ..Default::default() };
     // ---- ID ---------------------------------------------------------------
+    let estimate = job.estimate_loaded_grf && !pl.is_empty();
+    let id_opts = || -> Result<sinew_id::tool::IdOptions, PipelineError> {
+        let est = if estimate { Some(LoadedGrfEstimate::new(&loaded_model, &pl)?) } else { None };
+        Ok(sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, allow_unsupported, ..Default::default() })
+    };
+    let mut id_result = None;
     if job.stages.contains(&Stage::Id) {
         let t = Instant::now();
-        let est = if job.estimate_loaded_grf && !pl.is_empty() { Some(LoadedGrfEstimate::new(&loaded_model, &pl)?) } else { None };
-        let opts = sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, allow_unsupported, ..Default::default() };
+        let opts = id_opts()?;
         let r = sinew_id::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;
         if allow_unsupported {
             result.unsupported_dropped.extend(sinew_id::forces::plan(&loaded_model, &opts.forces_to_exclude).unsupported.iter().map(|u| format!("id: {u}")));
@@ -281,10 +289,29 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
             result.summary.insert(format!("id_peak_abs_{l}"), peak);
         }
         result.stages.push(rec);
+        id_result = Some(r);
     }
     // ---- SO ---------------------------------------------------------------
     if job.stages.contains(&Stage::So) {
         let t = Instant::now();
+        // With a loaded-GRF estimate SO takes the ground reactions ID
+        // applied (measured plus the payloads' share), written beside the
+        // results as `<trial>_loaded_grf.mot/.xml`.
+        let mut so_loads = None;
+        if estimate && let Some(l) = loads.as_ref() {
+            let r = match id_result.take() {
+                Some(r) => r,
+                None => sinew_id::tool::run(&loaded_model, &coords, Some(l), &id_opts()?)?,
+            };
+            let datafile = format!("{stem}_loaded_grf.mot");
+            if let Some((spec, table)) = crate::outputs::loaded_grf(&loaded_model, l, &r, &datafile) {
+                finite("loaded ground reactions", &table)?;
+                sinew_io::storage::write(&out.join(&datafile), &table)?;
+                sinew_io::write_atomic(&out.join(format!("{stem}_loaded_grf.xml")), crate::outputs::external_loads_xml(&spec).as_bytes())?;
+                so_loads = Some(sinew_id::external_loads::ExternalLoads::new(&loaded_model, &spec, &table)?);
+            }
+        }
+        let so_loads = so_loads.as_ref().or(loads.as_ref());
         let mut extra = Vec::new();
         if let Some(a) = &job.model.actuators {
             extra = sinew_io::osim::load_force_set(a, &loaded_model)?;
@@ -298,18 +325,21 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         }
         let opts = sinew_so::tool::SoToolOptions {
             prep: sinew_id::preprocess::PrepOptions { accelerations_from_speed_spline: true, ..prep.clone() },
+            qp: sinew_so::SoOptions { exponent: job.so.activation_exponent, moment_matching_weight: job.so.moment_matching_weight, ..Default::default() },
             extra_forces: extra,
+            include_passive_fiber_force: job.so.include_passive_force,
+            volume_weighted: job.so.volume_weighted,
             allow_unsupported,
             ..Default::default()
         };
-        let r = sinew_so::tool::run(&loaded_model, &coords, loads.as_ref(), &opts)?;
+        let r = sinew_so::tool::run(&loaded_model, &coords, so_loads, &opts)?;
         finite("SO activations", &r.activation_table())?;
         finite("SO forces", &r.force_table())?;
         write_so_outputs(&r, out, stem)?;
         let mut rec = StageRecord { stage: "so".into(), frames: r.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
         rec.warnings.extend(r.notes.iter().cloned());
-        if job.estimate_loaded_grf && !pl.is_empty() {
-            rec.warnings.push("SO uses the measured (unloaded) ground reactions: the payload's weight is carried by the pelvis residual actuators, not the legs".into());
+        if estimate && loads.is_some() {
+            rec.warnings.push(format!("SO uses the loaded ground reactions of ID (measured plus the payload's estimated share): {stem}_loaded_grf.mot"));
         }
         let troubled = r.troubled().count();
         rec.stats.insert("frames_with_unmet_demand".into(), troubled as f64);

@@ -209,6 +209,60 @@ impl MechanismSpec {
     }
 }
 
+/// `[so]`: options of static optimisation, as `sinew so` has them. The
+/// defaults are OpenSim's; each other value makes the result differ from
+/// OpenSim's by design. Reserves are the model's (`actuators`,
+/// `auto_reserves` of `[models.*]`).
+///
+/// ```toml
+/// [so]
+/// activation_exponent = 2.0          # p of the cost Σ aᵢᵖ (≥ 1)
+/// include_passive_force = false      # passive fibre forces in the moment balance
+/// volume_weighted = false            # cost weighted by muscle volume
+/// # moment_matching_weight = 1e6     # least-squares moment matching instead of equality
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoSpec {
+    #[serde(default = "default_exponent")]
+    pub activation_exponent: f64,
+    #[serde(default)]
+    pub include_passive_force: bool,
+    #[serde(default)]
+    pub volume_weighted: bool,
+    #[serde(default)]
+    pub moment_matching_weight: Option<f64>,
+}
+
+fn default_exponent() -> f64 {
+    2.0
+}
+
+impl Default for SoSpec {
+    fn default() -> Self {
+        Self { activation_exponent: default_exponent(), include_passive_force: false, volume_weighted: false, moment_matching_weight: None }
+    }
+}
+
+impl SoSpec {
+    /// OpenSim's SO (every option at its default)?
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        if !(self.activation_exponent.is_finite() && self.activation_exponent >= 1.0) {
+            return Err(format!("[so] activation_exponent = {}: expected a number ≥ 1", self.activation_exponent));
+        }
+        if let Some(w) = self.moment_matching_weight
+            && !(w.is_finite() && w > 0.0)
+        {
+            return Err(format!("[so] moment_matching_weight = {w}: expected a positive number"));
+        }
+        Ok(())
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Defaults {
@@ -256,6 +310,9 @@ pub struct StudySpec {
     /// Settings of the `mechanism` stage.
     #[serde(default)]
     pub mechanism: Option<MechanismSpec>,
+    /// Options of the SO stage (`[so]`).
+    #[serde(default)]
+    pub so: SoSpec,
     /// Study-level reports to write besides the summary, e.g.
     /// `["paper001"]`: seed paper 001's tables recomputed, and its claims set
     /// beside this study's numbers.
@@ -287,6 +344,10 @@ pub struct Job {
     /// Settings of the `mechanism` stage (defaults when the study has no
     /// `[mechanism]` table).
     pub mechanism: MechanismSpec,
+    /// Options of the SO stage (left out of the job's settings record
+    /// while they are OpenSim's defaults).
+    #[serde(default, skip_serializing_if = "SoSpec::is_default")]
+    pub so: SoSpec,
 }
 
 impl Job {
@@ -330,6 +391,7 @@ impl Study {
         if let Some(m) = &spec.mechanism {
             m.validate().map_err(err)?;
         }
+        spec.so.validate().map_err(err)?;
         for r in &spec.reports {
             if r != "paper001" {
                 return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"paper001\")")));
@@ -383,6 +445,7 @@ impl Study {
                     allow_ragged_trc: spec.defaults.allow_ragged_trc,
                     muscle_groups: spec.muscle_groups.clone(),
                     mechanism: spec.mechanism.clone().unwrap_or_default(),
+                    so: spec.so.clone(),
                 });
             }
         }
