@@ -42,10 +42,10 @@ impl Lookup<'_> {
     fn max_prefixed(&self, trial: &str, prefix: &str) -> Option<(String, f64)> {
         let mut best: Option<(String, f64)> = None;
         for h in self.s.header.iter().filter(|h| h.starts_with(prefix)) {
-            if let Some(v) = self.get(trial, h) {
-                if best.as_ref().is_none_or(|b| v > b.1) {
-                    best = Some((h[prefix.len()..].to_string(), v));
-                }
+            if let Some(v) = self.get(trial, h)
+                && best.as_ref().is_none_or(|b| v > b.1)
+            {
+                best = Some((h[prefix.len()..].to_string(), v));
             }
         }
         best
