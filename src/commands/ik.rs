@@ -26,11 +26,10 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use sinew_ik::{CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerTask, TrialResult};
-use sinew_io::ik_setup::{IkSetup, IkTaskSet, IkValueType};
+use sinew_ik::{CoordinateTask, IkOptions, IkProblem, MarkerTask, TrialResult};
+use sinew_io::ik_setup::{IkSetup, IkTaskSet};
 use sinew_io::storage::StorageTable;
-use sinew_model::natural_spline::NaturalSplineSet;
-use sinew_model::{Function, Model, MotionType};
+use sinew_model::Model;
 
 #[derive(Args, Debug, Default)]
 pub struct IkArgs {
@@ -251,7 +250,7 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
 
     warn_flagged(&problem, &result);
     let mut written = Vec::new();
-    let q_table = coordinates_table(&model, &result);
+    let q_table = sinew_pipeline::outputs::ik_coordinates_table(&model, &result);
     sinew_pipeline::finite::check_table("IK", &q_table).map_err(anyhow::Error::msg)?;
     if let Some(out) = &job.output_motion_file {
         sinew_io::storage::write(out, &q_table)?;
@@ -259,7 +258,7 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     }
     if job.report_errors {
         let p = job.results_directory.join(format!("{}_ik_marker_errors.sto", job.trial_name));
-        sinew_io::storage::write(&p, &errors_table(&result))?;
+        sinew_io::storage::write(&p, &sinew_pipeline::outputs::ik_marker_errors_table(&result))?;
         written.push(p);
         let p = job.results_directory.join(format!("{}_ik_solver_report.sto", job.trial_name));
         sinew_io::storage::write(&p, &solver_table(&result))?;
@@ -301,58 +300,9 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Convert the setup's tasks; `from_file` targets are the interpolating
-/// quintic natural splines OpenSim's `GCVSplineSet(5, coordinates)` builds
-/// (zero error variance: no smoothing) through the coordinate file's
-/// samples (rad, m), the same splines as ID's (`sinew_model::natural_spline`).
+/// The setup's tasks as IK tasks (`sinew_pipeline::tools::ik_tasks`).
 fn build_tasks(model: &Model, job: &IkJob) -> anyhow::Result<(Vec<MarkerTask>, Vec<CoordinateTask>)> {
-    let marker_tasks = job
-        .tasks
-        .marker_tasks
-        .iter()
-        .map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight })
-        .collect();
-    let needs_file = job.tasks.coordinate_tasks.iter().any(|t| t.apply && t.value_type == IkValueType::FromFile);
-    let motion = match (&job.coordinate_file, needs_file) {
-        (Some(f), true) => {
-            let table = sinew_io::storage::read(f)?;
-            Some((sinew_io::motion::motion_from_table(model, &table, f)?, f.clone()))
-        }
-        (None, true) => bail!("a coordinate task takes its value from_file, but no coordinate_file is given"),
-        _ => None,
-    };
-    let mut coordinate_tasks = Vec::new();
-    for t in &job.tasks.coordinate_tasks {
-        let target = match t.value_type {
-            IkValueType::DefaultValue => CoordinateTarget::DefaultValue,
-            IkValueType::ManualValue => CoordinateTarget::Value(t.value),
-            IkValueType::FromFile => {
-                if !t.apply {
-                    CoordinateTarget::DefaultValue
-                } else {
-                    let Some((m, f)) = motion.as_ref() else {
-                        bail!(
-                            "coordinate task '{}' takes its value from_file, but no coordinate file was read",
-                            t.name
-                        );
-                    };
-                    let k = model
-                        .coordinate_index(&t.name)
-                        .ok_or_else(|| sinew_ik::IkError::UnknownCoordinate { task: t.name.clone() })?;
-                    if m.missing.contains(&t.name) {
-                        return Err(sinew_ik::IkError::MissingCoordinateData { task: t.name.clone() })
-                            .with_context(|| f.display().to_string());
-                    }
-                    let y: Vec<f64> = m.q.iter().map(|row| row[k]).collect();
-                    let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()])
-                        .map_err(|e| anyhow::anyhow!("{}: column {}: {e}", f.display(), t.name))?;
-                    CoordinateTarget::Function(Function::Gcv(Box::new(spline)))
-                }
-            }
-        };
-        coordinate_tasks.push(CoordinateTask { name: t.name.clone(), apply: t.apply, weight: t.weight, target });
-    }
-    Ok((marker_tasks, coordinate_tasks))
+    Ok(sinew_pipeline::tools::ik_tasks(model, &job.tasks, job.coordinate_file.as_deref())?)
 }
 
 fn warn_flagged(problem: &IkProblem, result: &TrialResult) {
@@ -380,37 +330,6 @@ fn warn_flagged(problem: &IkProblem, result: &TrialResult) {
 
 /// OpenSim's `Kinematics` position storage: every coordinate, rotational in
 /// degrees.
-pub(crate) fn coordinates_table(model: &Model, result: &TrialResult) -> StorageTable {
-    let labels = model.coordinates.iter().map(|c| c.name.clone()).collect();
-    let data = result
-        .q
-        .iter()
-        .map(|q| {
-            q.iter()
-                .zip(&model.coordinates)
-                .map(|(v, c)| if c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v })
-                .collect()
-        })
-        .collect();
-    let mut t = StorageTable::new("Coordinates", true, labels, result.times_s.clone(), data);
-    t.header_lines = vec![
-        String::new(),
-        "Units are S.I. units (second, meters, Newtons, ...)".into(),
-        "If the header above contains a line with 'inDegrees', this indicates whether rotational values are in degrees (yes) or radians (no).".into(),
-        String::new(),
-    ];
-    t.header_lines.extend(
-        model.dropped.iter().chain(&model.unsupported_constraints).map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")),
-    );
-    t
-}
-
-pub(crate) fn errors_table(result: &TrialResult) -> StorageTable {
-    let labels = ["total_squared_error", "marker_error_RMS", "marker_error_max"].map(String::from).to_vec();
-    let data = result.reports.iter().map(|r| vec![r.total_squared_error_m2, r.rms_error_m, r.max_error_m]).collect();
-    StorageTable::new("Model Marker Errors from IK", false, labels, result.times_s.clone(), data)
-}
-
 fn solver_table(result: &TrialResult) -> StorageTable {
     let labels =
         ["iterations", "converged", "underdetermined", "no_data", "cold_start", "markers_observed", "objective", "constraint_violation_m"]
