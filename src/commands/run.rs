@@ -312,6 +312,31 @@ pub fn run_job(job: &Job, out: &Path) -> anyhow::Result<JobResult> {
         }
         result.stages.push(rec);
     }
+    // ---- analyses (joint reactions from the SO forces, …) -----------------
+    if let (true, Some(a)) = (job.stages.contains(&Stage::Analyze), &job.analyze) {
+        let t = Instant::now();
+        // The files the earlier stages wrote, read back, so the stage equals
+        // `sinew analyze` run on them.
+        let ik_file = out.join(format!("{stem}_ik.mot"));
+        let coordinates = if ik_file.exists() { sinew_io::storage::read(&ik_file)? } else { coords.clone() };
+        let so_forces = if a.spec.needs_so_forces() { Some(sinew_io::storage::read(&out.join(format!("{stem}_StaticOptimization_force.sto")))?) } else { None };
+        let mut extra = Vec::new();
+        if let Some(p) = &job.model.actuators {
+            extra = sinew_io::osim::load_force_set(p, &loaded_model)?;
+        }
+        if let Some(f) = job.model.auto_reserves {
+            let existing: Vec<sinew_model::ForceElement> = loaded_model.forces.iter().chain(&extra).cloned().collect();
+            extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
+        }
+        let r = sinew_pipeline::stages::analyze::run(&loaded_model, &coordinates, loads.as_ref(), extra, so_forces.as_ref(), &a.spec, stem, prep.clone())?;
+        super::analyze::write_outputs(&r.result, out)?;
+        let mut rec = StageRecord { stage: "analyze".into(), frames: r.result.frames, seconds: t.elapsed().as_secs_f64(), ..Default::default() };
+        rec.warnings.extend(r.result.notes.iter().cloned());
+        for (k, v) in sinew_pipeline::stages::analyze::summary_entries(&r.reaction_peaks) {
+            result.summary.insert(k, v);
+        }
+        result.stages.push(rec);
+    }
     // ---- mechanisms (seed paper 001) --------------------------------------
     if job.stages.contains(&Stage::Mechanism) {
         let t = Instant::now();

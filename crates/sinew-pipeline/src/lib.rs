@@ -9,6 +9,7 @@ pub mod gaps;
 pub mod lock;
 pub mod manifest;
 pub mod preflight;
+pub mod stages;
 pub mod study;
 pub mod summary;
 #[cfg(feature = "parquet")]
@@ -28,4 +29,7 @@ pub enum PipelineError {
     /// The study's output folder is in use by another run.
     #[error("{}: {msg}", file.display())]
     Locked { file: PathBuf, msg: String },
+    /// An analysis of the `analyze` stage failed.
+    #[error(transparent)]
+    Analyze(#[from] sinew_analyze::AnalyzeError),
 }

@@ -132,6 +132,9 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             }
         }
     }
+    if let (true, Some(a), Some(m)) = (job.stages.contains(&Stage::Analyze), &job.analyze, &model) {
+        out.extend(crate::stages::analyze::check(a, m));
+    }
     out.extend(check_time_overlap(&ranges, job.time));
     if let (Some(rate), true) = (marker_rate, job.lowpass_hz > 0.0) {
         let f = job.markers.clone().or(job.coordinates.clone()).unwrap_or_default();

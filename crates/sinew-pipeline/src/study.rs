@@ -120,6 +120,9 @@ pub enum Stage {
     /// Seed paper 001's exoskeleton vs end-effector comparison on the
     /// job's coordinates (settings in the study's `[mechanism]` table).
     Mechanism,
+    /// OpenSim's AnalyzeTool analyses on the job's IK motion and SO forces
+    /// (settings in the study's `[analyze]` table).
+    Analyze,
 }
 
 /// `[mechanism]`: settings of the exoskeleton vs end-effector comparison
@@ -256,6 +259,9 @@ pub struct StudySpec {
     /// Settings of the `mechanism` stage.
     #[serde(default)]
     pub mechanism: Option<MechanismSpec>,
+    /// Settings of the `analyze` stage.
+    #[serde(default)]
+    pub analyze: Option<crate::stages::analyze::AnalyzeSpec>,
     /// Study-level reports to write besides the summary, e.g.
     /// `["paper001"]`: seed paper 001's tables recomputed, and its claims set
     /// beside this study's numbers.
@@ -287,6 +293,9 @@ pub struct Job {
     /// Settings of the `mechanism` stage (defaults when the study has no
     /// `[mechanism]` table).
     pub mechanism: MechanismSpec,
+    /// Settings of the `analyze` stage (only when the job runs it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analyze: Option<crate::stages::analyze::AnalyzeJob>,
 }
 
 impl Job {
@@ -330,6 +339,9 @@ impl Study {
         if let Some(m) = &spec.mechanism {
             m.validate().map_err(err)?;
         }
+        if let Some(a) = &spec.analyze {
+            a.validate().map_err(err)?;
+        }
         for r in &spec.reports {
             if r != "paper001" {
                 return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"paper001\")")));
@@ -364,6 +376,15 @@ impl Study {
                 if stages.contains(&Stage::Ik) && t.markers.is_none() && t.coordinates.is_none() {
                     return Err(err(format!("trial '{}' runs IK but gives no markers file", t.name)));
                 }
+                let analyze = if stages.contains(&Stage::Analyze) {
+                    let a = spec.analyze.clone().ok_or_else(|| err(format!("trial '{}' runs the analyze stage but the study has no [analyze] table", t.name)))?;
+                    if a.needs_so_forces() && !stages.contains(&Stage::So) {
+                        return Err(err(format!("trial '{}': [analyze] joint_reactions use the SO forces, so its stages must include \"so\"", t.name)));
+                    }
+                    Some(crate::stages::analyze::AnalyzeJob { spec: a, study_file: file.to_path_buf() })
+                } else {
+                    None
+                };
                 jobs.push(Job {
                     name,
                     trial: t.name.clone(),
@@ -383,6 +404,7 @@ impl Study {
                     allow_ragged_trc: spec.defaults.allow_ragged_trc,
                     muscle_groups: spec.muscle_groups.clone(),
                     mechanism: spec.mechanism.clone().unwrap_or_default(),
+                    analyze,
                 });
             }
         }

@@ -1,0 +1,3 @@
+//! Stages beyond IK → ID → SO, as functions of a job's inputs and settings.
+
+pub mod analyze;
