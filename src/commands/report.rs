@@ -267,6 +267,12 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
         h.push_str(&md_sortable(&md, "mechanisms").to_html());
         sections.push(sinew_viewer::Section { id: "mechanisms".into(), title: "Exoskeleton vs end-effector".into(), html: h });
     }
+    if let Some(md) = sinew_pipeline::stages::analyze::peaks_markdown(summary) {
+        sinew_io::write_atomic(&study.output_root.join(format!("joint_reactions{tag}.md")), md.as_bytes())?;
+        let mut h = format!("<p>Peak resultant joint reactions from the SO forces (JointReaction); <a href=\"joint_reactions{tag}.md\">joint_reactions{tag}.md</a>. Click a column to sort.</p>");
+        h.push_str(&md_sortable(&md, "joint-reactions").to_html());
+        sections.push(sinew_viewer::Section { id: "joint-reactions".into(), title: "Joint reaction peaks".into(), html: h });
+    }
     if study.spec.reports.iter().any(|r| r == "paper001") {
         let vs = crate::commands::paper_report::write(study, summary, tag)?;
         let md = std::fs::read_to_string(&vs).unwrap_or_default();

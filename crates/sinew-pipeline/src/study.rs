@@ -33,6 +33,13 @@
 //!
 //! [muscle_groups]
 //! "upper arm" = ["BIClong", "BICshort", "TRIlong"]
+//!
+//! # With "analyze" in `stages` (after "so"): OpenSim's analyses on the
+//! # job's IK motion, joint reactions from its SO forces (see
+//! # `stages::analyze`).
+//! [analyze]
+//! analyses = ["JointReaction"]
+//! joint_reactions = [{ joint = "knee_r", on = "child", in = "child" }]
 //! ```
 //!
 //! Each (trial, condition) pair is a [`Job`], named `<trial>` or
