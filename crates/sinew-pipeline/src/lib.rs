@@ -17,6 +17,7 @@ pub mod outputs;
 pub mod preflight;
 pub mod report;
 pub mod runner;
+pub mod stages;
 pub mod study;
 pub mod summary;
 #[cfg(feature = "parquet")]
@@ -73,6 +74,9 @@ pub enum PipelineError {
     /// An error of a stage or report extension.
     #[error(transparent)]
     Extension(Box<dyn std::error::Error + Send + Sync>),
+    /// An analysis of the `analyze` stage failed.
+    #[error(transparent)]
+    Analyze(#[from] sinew_analyze::AnalyzeError),
     /// `source`, with what was being done when it happened.
     #[error("{context}")]
     Context {

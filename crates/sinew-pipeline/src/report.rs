@@ -203,6 +203,12 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
     for ext in registry.reports() {
         sections.extend(ext.sections(&cx)?);
     }
+    if let Some(md) = crate::stages::analyze::peaks_markdown(summary) {
+        sinew_io::write_atomic(&study.output_root.join(format!("joint_reactions{tag}.md")), md.as_bytes())?;
+        let mut h = format!("<p>Peak resultant joint reactions from the SO forces (JointReaction); <a href=\"joint_reactions{tag}.md\">joint_reactions{tag}.md</a>. Click a column to sort.</p>");
+        h.push_str(&md_sortable(&md, "joint-reactions").to_html());
+        sections.push(sinew_viewer::Section { id: "joint-reactions".into(), title: "Joint reaction peaks".into(), html: h });
+    }
     let mut t = SortableTable { id: "summary".into(), header: summary.header.clone(), rows: Vec::new() };
     for r in &summary.rows {
         t.rows.push(r.iter().map(|v| v.parse::<f64>().map(|x| Cell { text: format!("{x:.4}"), value: Some(x), href: None }).unwrap_or_else(|_| Cell::text(v))).collect());

@@ -183,7 +183,7 @@ fn finite(stage: &str, t: &StorageTable) -> Result<(), PipelineError> {
 }
 
 /// One job's stages, writing into `out` (a private folder): IK (when the
-/// job has markers and lists it), ID, SO, then each registered extension
+/// job has markers and lists it), ID, SO, the analyses, then each registered extension
 /// stage the job lists, then the job's plots.
 pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, PipelineError> {
     // Pre-flight errors (unreadable files, disjoint time ranges, mm/m
@@ -193,7 +193,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         return Err(PipelineError::Preflight { errors });
     }
     for s in &job.stages {
-        if !matches!(s, Stage::Ik | Stage::Id | Stage::So) && registry.stage(*s).is_none() {
+        if !matches!(s, Stage::Ik | Stage::Id | Stage::So | Stage::Analyze) && registry.stage(*s).is_none() {
             return Err(PipelineError::UnknownStage(format!("{s:?}").to_lowercase()));
         }
     }
@@ -291,6 +291,9 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         result.stages.push(rec);
         id_result = Some(r);
     }
+    // The ground reactions SO took (the loaded ones with an estimate), for
+    // the analyses on its forces.
+    let mut loads_of_so = None;
     // ---- SO ---------------------------------------------------------------
     if job.stages.contains(&Stage::So) {
         let t = Instant::now();
@@ -311,6 +314,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
                 so_loads = Some(sinew_id::external_loads::ExternalLoads::new(&loaded_model, &spec, &table)?);
             }
         }
+        loads_of_so = so_loads.clone();
         let so_loads = so_loads.as_ref().or(loads.as_ref());
         let mut extra = Vec::new();
         if let Some(a) = &job.model.actuators {
@@ -358,6 +362,32 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         }
         if let Some(t) = group_force_table(&r.names, &r.times_s, &r.forces, &job.muscle_groups) {
             sinew_io::storage::write(&out.join(format!("{stem}_group_forces.sto")), &t)?;
+        }
+        result.stages.push(rec);
+    }
+    // ---- analyses (joint reactions from the SO forces, …) -----------------
+    if let (true, Some(a)) = (job.stages.contains(&Stage::Analyze), &job.analyze) {
+        let t = Instant::now();
+        // The files the earlier stages wrote, read back, so the stage equals
+        // `sinew analyze` run on them.
+        let ik_file = out.join(format!("{stem}_ik.mot"));
+        let coordinates = if ik_file.exists() { sinew_io::storage::read(&ik_file)? } else { coords.clone() };
+        let so_forces = if a.spec.needs_so_forces() { Some(sinew_io::storage::read(&out.join(format!("{stem}_StaticOptimization_force.sto")))?) } else { None };
+        let mut extra = Vec::new();
+        if let Some(p) = &job.model.actuators {
+            extra = sinew_io::osim::load_force_set(p, &loaded_model)?;
+        }
+        if let Some(f) = job.model.auto_reserves {
+            let existing: Vec<sinew_model::ForceElement> = loaded_model.forces.iter().chain(&extra).cloned().collect();
+            extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
+        }
+        let stage_loads = loads_of_so.as_ref().or(loads.as_ref());
+        let r = crate::stages::analyze::run(&loaded_model, &coordinates, stage_loads, extra, so_forces.as_ref(), &a.spec, stem, prep.clone())?;
+        crate::stages::analyze::write_outputs(&r.result, out)?;
+        let mut rec = StageRecord { stage: "analyze".into(), frames: r.result.frames, seconds: t.elapsed().as_secs_f64(), ..Default::default() };
+        rec.warnings.extend(r.result.notes.iter().cloned());
+        for (k, v) in crate::stages::analyze::summary_entries(&r.reaction_peaks) {
+            result.summary.insert(k, v);
         }
         result.stages.push(rec);
     }

@@ -33,6 +33,13 @@
 //!
 //! [muscle_groups]
 //! "upper arm" = ["BIClong", "BICshort", "TRIlong"]
+//!
+//! # With "analyze" in `stages` (after "so"): OpenSim's analyses on the
+//! # job's IK motion, joint reactions from its SO forces (see
+//! # `stages::analyze`).
+//! [analyze]
+//! analyses = ["JointReaction"]
+//! joint_reactions = [{ joint = "knee_r", on = "child", in = "child" }]
 //! ```
 //!
 //! Each (trial, condition) pair is a [`Job`], named `<trial>` or
@@ -120,6 +127,9 @@ pub enum Stage {
     /// Seed paper 001's exoskeleton vs end-effector comparison on the
     /// job's coordinates (settings in the study's `[mechanism]` table).
     Mechanism,
+    /// OpenSim's AnalyzeTool analyses on the job's IK motion and SO forces
+    /// (settings in the study's `[analyze]` table).
+    Analyze,
 }
 
 /// `[mechanism]`: settings of the exoskeleton vs end-effector comparison
@@ -313,6 +323,9 @@ pub struct StudySpec {
     /// Options of the SO stage (`[so]`).
     #[serde(default)]
     pub so: SoSpec,
+    /// Settings of the `analyze` stage.
+    #[serde(default)]
+    pub analyze: Option<crate::stages::analyze::AnalyzeSpec>,
     /// Study-level reports to write besides the summary, e.g.
     /// `["paper001"]`: seed paper 001's tables recomputed, and its claims set
     /// beside this study's numbers.
@@ -348,6 +361,9 @@ pub struct Job {
     /// while they are OpenSim's defaults).
     #[serde(default, skip_serializing_if = "SoSpec::is_default")]
     pub so: SoSpec,
+    /// Settings of the `analyze` stage (only when the job runs it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analyze: Option<crate::stages::analyze::AnalyzeJob>,
 }
 
 impl Job {
@@ -392,6 +408,9 @@ impl Study {
             m.validate().map_err(err)?;
         }
         spec.so.validate().map_err(err)?;
+        if let Some(a) = &spec.analyze {
+            a.validate().map_err(err)?;
+        }
         for r in &spec.reports {
             if r != "paper001" {
                 return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"paper001\")")));
@@ -426,6 +445,15 @@ impl Study {
                 if stages.contains(&Stage::Ik) && t.markers.is_none() && t.coordinates.is_none() {
                     return Err(err(format!("trial '{}' runs IK but gives no markers file", t.name)));
                 }
+                let analyze = if stages.contains(&Stage::Analyze) {
+                    let a = spec.analyze.clone().ok_or_else(|| err(format!("trial '{}' runs the analyze stage but the study has no [analyze] table", t.name)))?;
+                    if a.needs_so_forces() && !stages.contains(&Stage::So) {
+                        return Err(err(format!("trial '{}': [analyze] joint_reactions use the SO forces, so its stages must include \"so\"", t.name)));
+                    }
+                    Some(crate::stages::analyze::AnalyzeJob { spec: a, study_file: file.to_path_buf() })
+                } else {
+                    None
+                };
                 jobs.push(Job {
                     name,
                     trial: t.name.clone(),
@@ -446,6 +474,7 @@ impl Study {
                     muscle_groups: spec.muscle_groups.clone(),
                     mechanism: spec.mechanism.clone().unwrap_or_default(),
                     so: spec.so.clone(),
+                    analyze,
                 });
             }
         }
