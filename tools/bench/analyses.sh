@@ -30,7 +30,7 @@ for setup in tests/data/analyses/gait2392/jointreaction/setup.xml tests/data/ana
   srun=$(median < "$D/run.txt"); sproc=$(median < "$D/proc.txt")
   printf 'Sinew %s: analysis %s s, process %s s (medians of %s), %s frames (%.0f frames/s)\n' "$setup" "$srun" "$sproc" "$R" "$frames" "$(echo "$frames / $srun" | bc -l)"
   if [ -n "${OSIM_PY:-}" ]; then
-    out=$("$OSIM_PY" tools/opensim_ref/bench_analyses_opensim.py "$setup" 3)
+    out=$("$OSIM_PY" tools/opensim_ref/bench_setup_opensim.py "$setup" 3)
     echo "$out" | grep -v '^JSON'
     orun=$(echo "$out" | grep '^JSON' | sed 's/^JSON //' | python3 -c 'import json,sys; print(json.load(sys.stdin)["median_run_s"])')
     oproc=$(echo "$out" | grep '^JSON' | sed 's/^JSON //' | python3 -c 'import json,sys; print(json.load(sys.stdin)["median_process_s"])')

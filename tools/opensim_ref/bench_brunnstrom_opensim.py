@@ -15,10 +15,11 @@ tests/data/das3/setup_{ID,SO}.xml. Each stage is timed around the tool's
 construction from its setup and run(). Prints per-stage wall time and the
 number of frames written per stage for each movement, then per-stage and
 total wall time over the six (the total also counts writing the setups) and
-frames per second (SO frames / total). `sinew run` also does the mechanism
+frames per second (SO frames / total), and a last line `JSON {...}` with the
+same numbers for tools/bench/run.py. `sinew run` also does the mechanism
 stage, plots and reports, which this script does not.
 """
-import argparse, os, re, shutil, tempfile, time
+import argparse, json, os, re, shutil, tempfile, time
 import opensim as osim
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -121,6 +122,8 @@ def main():
           f"(IK {totals['ik']:.2f} s, ID {totals['id']:.2f} s, SO {totals['so']:.2f} s); "
           f"frames IK {nframes['ik']}, ID {nframes['id']}, SO {nframes['so']}; "
           f"{nframes['so']/total:.1f} frames/s")
+    print("JSON " + json.dumps({"movements": len(MOVEMENTS), "total_s": total, "stage_s": totals, "frames": nframes,
+                                "opensim_version": osim.GetVersion()}))
 
 
 if __name__ == "__main__":

@@ -7,12 +7,22 @@ trials one after another), for comparison with `sinew run` on the same data
 
 Uses the repository's copies: models/, motions/ and the setups under
 tests/data/{ik,id,so}/gait10dof18musc/ (paths rewritten into a temporary
-folder per trial). Prints per-stage and total wall time.
+folder per trial). Prints per-stage and total wall time, the frames each
+stage wrote, and a last line `JSON {...}` with the same numbers for
+tools/bench/run.py.
 """
-import argparse, os, shutil, tempfile, time
+import argparse, json, os, re, shutil, tempfile, time
 import opensim as osim
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+def data_rows(path):
+    """Number of data rows of a .mot/.sto (lines after `endheader` and the column labels)."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.strip().lower() == "endheader")
+    return sum(1 for l in lines[k + 2:] if l.strip())
+
 
 def main():
     ap = argparse.ArgumentParser()
@@ -30,11 +40,11 @@ def main():
     ik_setup = os.path.join(ROOT, "motions/subject01_walk_Setup_IK.xml")
     ik_text = open(ik_setup).read()
     totals = {"ik": 0.0, "id": 0.0, "so": 0.0}
+    nframes = {"ik": 0, "id": 0, "so": 0}
     t_all = time.perf_counter()
     for k in range(a.trials):
         d = tempfile.mkdtemp(prefix="osim_bench_")
         # Setups with absolute paths into this trial's folder.
-        import re
         t_ik = re.sub(r"<model_file>.*?</model_file>", f"<model_file>{model}</model_file>", ik_text)
         t_ik = re.sub(r"<marker_file>.*?</marker_file>", f"<marker_file>{trc}</marker_file>", t_ik)
         t_ik = re.sub(r"<results_directory>.*?</results_directory>", f"<results_directory>{d}</results_directory>", t_ik)
@@ -59,13 +69,18 @@ def main():
         t = time.perf_counter(); osim.InverseKinematicsTool(f"{d}/ik.xml").run(); totals["ik"] += time.perf_counter() - t
         t = time.perf_counter(); osim.InverseDynamicsTool(f"{d}/id.xml").run(); totals["id"] += time.perf_counter() - t
         t = time.perf_counter(); osim.AnalyzeTool(f"{d}/so.xml").run(); totals["so"] += time.perf_counter() - t
-        assert os.path.exists(f"{d}/walk_StaticOptimization_force.sto"), os.listdir(d)
+        outs = {"ik": f"{d}/ik.mot", "id": f"{d}/id.sto", "so": f"{d}/walk_StaticOptimization_force.sto"}
+        for st, p in outs.items():
+            assert os.path.exists(p), (p, os.listdir(d))
+            nframes[st] += data_rows(p)
         shutil.rmtree(d, ignore_errors=True)
         print(f"trial {k+1}/{a.trials} done, {time.perf_counter()-t_all:.1f} s", flush=True)
     total = time.perf_counter() - t_all
     print(f"OpenSim 4.6, {a.trials} trials IK->ID->SO: total {total:.2f} s "
           f"(IK {totals['ik']:.2f} s, ID {totals['id']:.2f} s, SO {totals['so']:.2f} s); "
-          f"{total/a.trials:.3f} s per trial")
+          f"{total/a.trials:.3f} s per trial; frames IK {nframes['ik']}, ID {nframes['id']}, SO {nframes['so']}")
+    print("JSON " + json.dumps({"trials": a.trials, "total_s": total, "stage_s": totals, "frames": nframes,
+                                "opensim_version": osim.GetVersion()}))
 
 if __name__ == "__main__":
     main()
