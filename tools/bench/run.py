@@ -19,6 +19,9 @@ What is measured, each repeat a fresh process, Sinew and OpenSim interleaved:
               same setup file (tools/opensim_ref/bench_setup_opensim.py, one fresh Python process a repeat);
 - brunnstrom: `sinew run studies/brunnstrom.toml` (1 and 2 threads, worker processes and --in-process) vs
               tools/opensim_ref/bench_brunnstrom_opensim.py;
+- load:       in-process reading of the gait2392 .osim and a 200 KB .trc (best of 50, the
+              sinew-io example `bench_load`; built with
+              `cargo build --release -p sinew-io --example bench_load`, skipped when absent);
 - batch:      N copies of the gait10dof18musc walk through IK -> ID -> SO with `sinew run` (1 and 2 threads,
               worker processes and --in-process) vs tools/opensim_ref/bench_pipeline_opensim.py.
 
@@ -468,7 +471,27 @@ def machine_info(sinew, osim_py):
             "opensim": osim_v, "python": sh([osim_py, "--version"]) if osim_py else "—"}
 
 
-def report(G, m, a, load0, load1, t_total):
+BENCH_LOAD_FILES = ["tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim",
+                    "tests/data/models/gait10dof18musc/subject01.osim",
+                    "tests/data/formats/subject01_walk.trc"]
+
+
+def in_process_loads(log):
+    """Lines of the `bench_load` example (in-process file reading), or None when it is not built."""
+    exe = os.path.join(os.environ.get("CARGO_TARGET_DIR") or rel("target"), "release", "examples", "bench_load")
+    if not os.path.isfile(exe):
+        log(f"{exe}: not built, in-process load times skipped")
+        return None
+    r = subprocess.run([exe] + [rel(f) for f in BENCH_LOAD_FILES], capture_output=True, text=True, cwd=ROOT)
+    if r.returncode != 0:
+        log(f"bench_load failed: {r.stderr}")
+        return None
+    lines = [l.replace(ROOT + "/", "") for l in r.stdout.splitlines() if l.strip()]
+    log("\n".join(lines))
+    return lines
+
+
+def report(G, m, a, load0, load1, t_total, inproc=None):
     L = []
     w = L.append
     w("# Sinew vs OpenSim 4.6: whole-process benchmark")
@@ -548,6 +571,25 @@ def report(G, m, a, load0, load1, t_total):
                   f"{mb(x.get('memory', {}).get('gnu_maxrss_kb'))} |")
         if g["key"] == "start" and o:
             w(f"| {g['title']}: {g['osim_what']} | — | — | — | — | {mm(o_proc, mn(o))} | — | — | — | — | — | {mb(o.get('memory', {}).get('gnu_maxrss_kb'))} |")
+    if inproc:
+        w("")
+        w("## In-process file loading")
+        w("")
+        w("Best of 50 in one process (`target/release/examples/bench_load FILE...`, the sinew-io example): reading "
+          "the file, the XML tree alone, the model from the text, and the whole load (read + parse + model).")
+        w("")
+        for l in inproc:
+            w(f"- {l}")
+        for l in inproc:
+            if "gait2392" in l and ".osim" in l:
+                v = num(r"whole load ([0-9.]+) ms", l)
+                if v is not None:
+                    targets.insert(0, ("gait2392 .osim load ≤ 3 ms (in-process: read, XML, model)", f"{v:.2f} ms", v <= 3.0))
+            if l.split(" ")[0].endswith(".trc"):
+                v = num(r"whole read ([0-9.]+) ms", l)
+                kb = num(r"\(([0-9]+) KB\)", l)
+                if v is not None:
+                    targets.insert(1, (f"{kb:.0f} KB .trc read ≤ 1 ms (in-process)", f"{v:.2f} ms", v <= 1.0))
     # Thread scaling.
     sc = [g for g in G if g["key"] in ("brunnstrom", "batch", "so")]
     if sc:
@@ -628,7 +670,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5, help="timed repeats of every Sinew and fast OpenSim measurement")
     ap.add_argument("--slow-repeats", type=int, default=3, help="timed repeats of the slow OpenSim runs (minutes each)")
-    ap.add_argument("--only", help="comma-separated groups: start,model,ik,id,so,brunnstrom,batch")
+    ap.add_argument("--only", help="comma-separated groups: start,load,model,ik,id,so,brunnstrom,batch")
     ap.add_argument("--trials", type=int, default=32, help="trials of the batch")
     ap.add_argument("--out", default=rel("tools/bench/RESULTS.md"), help="Markdown file to write (- for standard output)")
     ap.add_argument("--json", help="also write every measurement as JSON here")
@@ -649,13 +691,16 @@ def main():
     t0 = time.perf_counter()
     G = groups(a, sinew, osim_py or "python3")
     tmp_root = tempfile.mkdtemp(prefix="sinew_bench_")
+    inproc = None
     try:
+        if not a.only or "load" in a.only.split(","):
+            inproc = in_process_loads(log)
         for g in G:
             run_group(g, a, tmp_root, osim_py is not None, log)
     finally:
         shutil.rmtree(tmp_root, ignore_errors=True)
     load1 = os.getloadavg()
-    text = report(G, m, a, load0, load1, time.perf_counter() - t0)
+    text = report(G, m, a, load0, load1, time.perf_counter() - t0, inproc)
     if a.out == "-":
         print(text)
     else:

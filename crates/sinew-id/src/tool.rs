@@ -218,10 +218,8 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
 /// `opts.prep`), e.g. to run several models on one trial without filtering
 /// and fitting splines again.
 pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, loads: Option<&ExternalLoads>, opts: &IdOptions) -> Result<IdResult, IdError> {
-    let plan = forces::plan(model, &opts.forces_to_exclude);
-    if !plan.unsupported.is_empty() && !opts.allow_unsupported {
-        return Err(IdError::Unsupported { model: model.name.clone(), elements: plan.unsupported });
-    }
+    let mut frames = IdFrames::new(model, traj, loads, opts)?;
+    let plan = &frames.plan;
     let mut notes = traj.notes.clone();
     notes.extend(plan.notes.iter().cloned());
     if !model.unsupported_constraints.is_empty() {
@@ -232,7 +230,7 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     }
     let mut warnings: Vec<String> = model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")).collect();
     warnings.extend(plan.unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
-    let ang_joints = angular_velocity_joints(model);
+    let ang_joints = &frames.ang_joints;
     if !ang_joints.is_empty() {
         notes.push(format!(
             "coordinates {}: generalised forces conjugate to OpenSim's generalised speeds (the angular velocity in the parent frame), as OpenSim reports them",
@@ -247,7 +245,6 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
             );
         }
     }
-    let mut gimbal_frames = 0usize;
     if !traj.missing.is_empty() {
         notes.push(format!(
             "coordinates not in the coordinates file (held at their default values): {}",
@@ -266,33 +263,16 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
             ));
         }
     }
-    let mut passive = crate::force_elements::PassiveForces::new(model, &plan.passive)?;
-    if !passive.is_empty() {
+    if !frames.passive.is_empty() {
         notes.push(format!(
             "applied passive force(s): {}; the generalised forces are what the actuators add to them",
             plan.passive.iter().map(|&i| format!("{} ({})", model.forces[i].name, model.forces[i].type_name)).collect::<Vec<_>>().join(", ")
         ));
     }
-    let mut passive_ws = passive.needs_kinematics().then(|| sinew_model::Workspace::new(model));
-    // Coordinate-only elements never read the poses.
-    let empty_kin = sinew_model::Workspace::new(model);
-    let mut passive_tau = vec![0.0; model.nq()];
-    let order = tree_order(model);
+    let order = frames.order.clone();
     let labels: Vec<String> = order.iter().map(|&c| label(model, c)).collect();
-    // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
-    let mut bf_joints = Vec::new();
-    for name in &opts.joints_to_report_body_forces {
-        let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
-            IdError::Invalid(format!(
-                "joints_to_report_body_forces: no joint '{name}' in model '{}' (joints: {})",
-                model.name,
-                model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
-            ))
-        })?;
-        bf_joints.push(j);
-    }
     let mut body_force_labels = Vec::new();
-    for &j in &bf_joints {
+    for &j in &frames.bf_joints {
         let jt = &model.joints[j];
         // OpenSim labels by the joint's child frame: `<body>_offset` in
         // models upgraded from the 3.0 format and by convention in 4.0 ones
@@ -303,84 +283,21 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
             body_force_labels.push(format!("{}_{frame}_{k}", jt.name));
         }
     }
-    let mut bf_ws = (!bf_joints.is_empty()).then(|| sinew_model::Workspace::new(model));
-    let mut body_forces = Vec::new();
-    let mut id = InverseDynamics::new(model);
-    let mut tau_all = vec![0.0; model.nq()];
-    let mut out = Vec::with_capacity(traj.times_s.len());
-    let mut no_support_frames = 0usize;
-    let mut vertical = Vec::new();
-    let up = if model.gravity.norm() > 0.0 { -model.gravity.normalize() } else { Vector3::y() };
-    let (mut qd_os, mut qdd_os) = (vec![0.0; model.nq()], vec![0.0; model.nq()]);
-    for f in 0..traj.times_s.len() {
-        let t = traj.times_s[f];
-        if opts.opensim_ball_joint_rates && !ang_joints.is_empty() {
-            qd_os.copy_from_slice(&traj.qd[f]);
-            qdd_os.copy_from_slice(&traj.qdd[f]);
-            opensim_rates(&ang_joints, &traj.q[f], &mut qd_os, &mut qdd_os);
-            id.set_state(model, &traj.q[f], &qd_os, &qdd_os)?;
-        } else {
-            id.set_state(model, &traj.q[f], &traj.qd[f], &traj.qdd[f])?;
+    // Every output row is allocated before the frames, which allocate nothing.
+    let n_frames = traj.times_s.len();
+    let mut out = vec![vec![0.0; model.nq()]; n_frames];
+    let n_bf = frames.n_body_force_columns();
+    let mut body_forces = if n_bf > 0 { vec![vec![0.0; n_bf]; n_frames] } else { Vec::new() };
+    let mut vertical = if loads.is_some() { vec![vec![0.0; frames.vertical_n().len()]; n_frames] } else { Vec::new() };
+    let mut no_bf = [0.0; 0];
+    for f in 0..n_frames {
+        let bf_row = if n_bf > 0 { &mut body_forces[f][..] } else { &mut no_bf[..] };
+        frames.solve_frame(f, &mut out[f], bf_row)?;
+        if let Some(row) = vertical.get_mut(f) {
+            row.copy_from_slice(frames.vertical_n());
         }
-        id.clear_loads();
-        if let Some(l) = loads {
-            l.apply(t, &mut id);
-            let samples: Vec<_> = (0..l.forces.len()).map(|k| l.sample(k, t, &id)).collect();
-            vertical.push(samples.iter().map(|s| s.force.dot(&up)).collect::<Vec<f64>>());
-            if let Some(est) = &opts.loaded_grf_estimate {
-                let extra = est.extra_force(&id.motion, &id.gravity);
-                let total: f64 = samples.iter().map(|s| s.force.dot(&up).max(0.0)).sum();
-                if total > 0.0 {
-                    for (k, s) in samples.iter().enumerate() {
-                        let share = s.force.dot(&up).max(0.0) / total;
-                        if share > 0.0 {
-                            id.add_force_at_point(l.forces[k].body, &s.point, &(extra * share));
-                        }
-                    }
-                } else {
-                    no_support_frames += 1;
-                }
-            }
-        }
-        for (b, force, local) in &opts.constant_forces {
-            id.add_force_at_body_point(*b, local, force);
-        }
-        id.solve(model, &mut tau_all);
-        if !passive.is_empty() {
-            // The passive elements see the motion ID solves for (OpenSim's
-            // rates for ball-type joints when asked).
-            let qd_now: &[f64] = if opts.opensim_ball_joint_rates && !ang_joints.is_empty() { &qd_os } else { &traj.qd[f] };
-            let kin = match passive_ws.as_mut() {
-                Some(ws) => {
-                    ws.forward_kinematics(model, &traj.q[f])?;
-                    &*ws
-                }
-                None => &empty_kin,
-            };
-            passive_tau.iter_mut().for_each(|v| *v = 0.0);
-            let state = crate::force_elements::ElementState { kin, motion: &id.motion, q: &traj.q[f], qd: qd_now };
-            let mut sink = crate::force_elements::GeneralizedForceSink { model, kin, tau: &mut passive_tau };
-            passive.apply(model, &state, &mut sink);
-            for (t, p) in tau_all.iter_mut().zip(&passive_tau) {
-                *t -= p;
-            }
-        }
-        if !to_opensim_speeds(&ang_joints, &traj.q[f], &mut tau_all) {
-            gimbal_frames += 1;
-        }
-        if let Some(ws) = bf_ws.as_mut() {
-            ws.forward_kinematics(model, &traj.q[f])?;
-            let mut row = Vec::with_capacity(6 * bf_joints.len());
-            for &j in &bf_joints {
-                let jc = &model.joints[j].coordinates;
-                let a = ang_joints.iter().find(|aj| jc.len() >= 3 && aj[0] == jc[0]).map(|aj| euler_rate_matrices(traj.q[f][aj[0]], traj.q[f][aj[1]])[0]);
-                let (force, moment) = crate::body_forces::equivalent_body_force(model, ws, j, &tau_all, a.as_ref());
-                row.extend(force.iter().chain(moment.iter()).copied());
-            }
-            body_forces.push(row);
-        }
-        out.push(order.iter().map(|&c| tau_all[c]).collect());
     }
+    let (gimbal_frames, no_support_frames) = (frames.gimbal_frames, frames.no_support_frames);
     if gimbal_frames > 0 {
         warnings.push(format!(
             "{gimbal_frames} frame(s) at gimbal lock (cos q₂ = 0) of a ball-type joint: generalised forces there are conjugate to the coordinates"
@@ -407,6 +324,185 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
         body_force_labels,
         body_forces,
     })
+}
+
+/// One worker's inverse dynamics over the frames of a prepared trajectory:
+/// the solver, the passive forces and every buffer a frame needs, allocated
+/// once in [`IdFrames::new`]; [`IdFrames::solve_frame`] allocates nothing.
+pub struct IdFrames<'a> {
+    model: &'a Model,
+    traj: &'a preprocess::CoordinateTrajectory,
+    loads: Option<&'a ExternalLoads>,
+    opts: &'a IdOptions,
+    plan: forces::ForcePlan,
+    ang_joints: Vec<[usize; 3]>,
+    passive: crate::force_elements::PassiveForces,
+    passive_ws: Option<sinew_model::Workspace>,
+    /// Coordinate-only elements never read the poses.
+    empty_kin: sinew_model::Workspace,
+    passive_tau: Vec<f64>,
+    order: Vec<usize>,
+    bf_joints: Vec<usize>,
+    bf_ws: Option<sinew_model::Workspace>,
+    id: InverseDynamics,
+    tau_all: Vec<f64>,
+    qd_os: Vec<f64>,
+    qdd_os: Vec<f64>,
+    up: Vector3<f64>,
+    samples: Vec<crate::external_loads::LoadSample>,
+    vertical: Vec<f64>,
+    /// Frames at gimbal lock of a ball-type joint so far.
+    pub gimbal_frames: usize,
+    /// Frames without upward ground force (loaded-GRF estimate) so far.
+    pub no_support_frames: usize,
+}
+
+impl<'a> IdFrames<'a> {
+    /// Set up for frames of `traj` (prepared with `opts.prep`); refuses
+    /// unsupported force elements unless `opts.allow_unsupported`, and
+    /// unknown `joints_to_report_body_forces`.
+    pub fn new(model: &'a Model, traj: &'a preprocess::CoordinateTrajectory, loads: Option<&'a ExternalLoads>, opts: &'a IdOptions) -> Result<Self, IdError> {
+        let plan = forces::plan(model, &opts.forces_to_exclude);
+        if !plan.unsupported.is_empty() && !opts.allow_unsupported {
+            return Err(IdError::Unsupported { model: model.name.clone(), elements: plan.unsupported });
+        }
+        let passive = crate::force_elements::PassiveForces::new(model, &plan.passive)?;
+        let passive_ws = passive.needs_kinematics().then(|| sinew_model::Workspace::new(model));
+        // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
+        let mut bf_joints = Vec::new();
+        for name in &opts.joints_to_report_body_forces {
+            let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
+                IdError::Invalid(format!(
+                    "joints_to_report_body_forces: no joint '{name}' in model '{}' (joints: {})",
+                    model.name,
+                    model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+                ))
+            })?;
+            bf_joints.push(j);
+        }
+        let bf_ws = (!bf_joints.is_empty()).then(|| sinew_model::Workspace::new(model));
+        let n_loads = loads.map_or(0, |l| l.forces.len());
+        Ok(Self {
+            model,
+            traj,
+            loads,
+            opts,
+            plan,
+            ang_joints: angular_velocity_joints(model),
+            passive,
+            passive_ws,
+            empty_kin: sinew_model::Workspace::new(model),
+            passive_tau: vec![0.0; model.nq()],
+            order: tree_order(model),
+            bf_joints,
+            bf_ws,
+            id: InverseDynamics::new(model),
+            tau_all: vec![0.0; model.nq()],
+            qd_os: vec![0.0; model.nq()],
+            qdd_os: vec![0.0; model.nq()],
+            up: if model.gravity.norm() > 0.0 { -model.gravity.normalize() } else { Vector3::y() },
+            samples: Vec::with_capacity(n_loads),
+            vertical: vec![0.0; n_loads],
+            gimbal_frames: 0,
+            no_support_frames: 0,
+        })
+    }
+
+    /// Columns of a body-force row: 6 per joint of `joints_to_report_body_forces`.
+    pub fn n_body_force_columns(&self) -> usize {
+        6 * self.bf_joints.len()
+    }
+
+    /// The measured external forces' vertical components (along `−g`, N)
+    /// at the last frame solved, one per external force.
+    pub fn vertical_n(&self) -> &[f64] {
+        &self.vertical
+    }
+
+    /// Solve frame `f`: `tau` gets the generalised forces in tree order
+    /// (one per coordinate, N·m or N), `body_forces` the equivalent body
+    /// forces ([`IdFrames::n_body_force_columns`] values).
+    pub fn solve_frame(&mut self, f: usize, tau: &mut [f64], body_forces: &mut [f64]) -> Result<(), IdError> {
+        let (model, traj, opts) = (self.model, self.traj, self.opts);
+        let ang_joints = &self.ang_joints;
+        let id = &mut self.id;
+        let t = traj.times_s[f];
+        if opts.opensim_ball_joint_rates && !ang_joints.is_empty() {
+            self.qd_os.copy_from_slice(&traj.qd[f]);
+            self.qdd_os.copy_from_slice(&traj.qdd[f]);
+            opensim_rates(ang_joints, &traj.q[f], &mut self.qd_os, &mut self.qdd_os);
+            id.set_state(model, &traj.q[f], &self.qd_os, &self.qdd_os)?;
+        } else {
+            id.set_state(model, &traj.q[f], &traj.qd[f], &traj.qdd[f])?;
+        }
+        id.clear_loads();
+        if let Some(l) = self.loads {
+            l.apply(t, id);
+            let samples = &mut self.samples;
+            samples.clear();
+            samples.extend((0..l.forces.len()).map(|k| l.sample(k, t, id)));
+            let up = self.up;
+            for (v, s) in self.vertical.iter_mut().zip(samples.iter()) {
+                *v = s.force.dot(&up);
+            }
+            if let Some(est) = &opts.loaded_grf_estimate {
+                let extra = est.extra_force(&id.motion, &id.gravity);
+                let total: f64 = samples.iter().map(|s| s.force.dot(&up).max(0.0)).sum();
+                if total > 0.0 {
+                    for (k, s) in samples.iter().enumerate() {
+                        let share = s.force.dot(&up).max(0.0) / total;
+                        if share > 0.0 {
+                            id.add_force_at_point(l.forces[k].body, &s.point, &(extra * share));
+                        }
+                    }
+                } else {
+                    self.no_support_frames += 1;
+                }
+            }
+        }
+        for (b, force, local) in &opts.constant_forces {
+            id.add_force_at_body_point(*b, local, force);
+        }
+        let tau_all = &mut self.tau_all;
+        id.solve(model, tau_all);
+        if !self.passive.is_empty() {
+            // The passive elements see the motion ID solves for (OpenSim's
+            // rates for ball-type joints when asked).
+            let qd_now: &[f64] = if opts.opensim_ball_joint_rates && !ang_joints.is_empty() { &self.qd_os } else { &traj.qd[f] };
+            let kin = match self.passive_ws.as_mut() {
+                Some(ws) => {
+                    ws.forward_kinematics(model, &traj.q[f])?;
+                    &*ws
+                }
+                None => &self.empty_kin,
+            };
+            self.passive_tau.iter_mut().for_each(|v| *v = 0.0);
+            let state = crate::force_elements::ElementState { kin, motion: &id.motion, q: &traj.q[f], qd: qd_now };
+            let mut sink = crate::force_elements::GeneralizedForceSink { model, kin, tau: &mut self.passive_tau };
+            self.passive.apply(model, &state, &mut sink);
+            for (t, p) in tau_all.iter_mut().zip(&self.passive_tau) {
+                *t -= p;
+            }
+        }
+        if !to_opensim_speeds(ang_joints, &traj.q[f], tau_all) {
+            self.gimbal_frames += 1;
+        }
+        if let Some(ws) = self.bf_ws.as_mut() {
+            ws.forward_kinematics(model, &traj.q[f])?;
+            for (&j, row) in self.bf_joints.iter().zip(body_forces.chunks_exact_mut(6)) {
+                let jc = &model.joints[j].coordinates;
+                let a = ang_joints.iter().find(|aj| jc.len() >= 3 && aj[0] == jc[0]).map(|aj| euler_rate_matrices(traj.q[f][aj[0]], traj.q[f][aj[1]])[0]);
+                let (force, moment) = crate::body_forces::equivalent_body_force(model, ws, j, tau_all, a.as_ref());
+                for (o, v) in row.iter_mut().zip(force.iter().chain(moment.iter())) {
+                    *o = *v;
+                }
+            }
+        }
+        for (o, &c) in tau.iter_mut().zip(&self.order) {
+            *o = tau_all[c];
+        }
+        Ok(())
+    }
 }
 
 impl IdResult {

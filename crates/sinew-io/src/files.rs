@@ -7,6 +7,14 @@
 //! model, motion, ground-reaction or C3D file of a lab trial), overridable
 //! with the environment variable `SINEW_MAX_INPUT_BYTES` (bytes, or with a
 //! `K`, `M`, `G` suffix: `4G`) or [`set_max_input_bytes`].
+//!
+//! An output is written to a temporary file beside it and renamed over it
+//! when complete, so a reader (or a failed run) never sees half a file. By
+//! default the data are not flushed to the storage device first (`fsync`):
+//! on a busy disk each flush waits for everyone's pending writes, tens of
+//! milliseconds, more than a whole IK or ID run. Set the environment
+//! variable `SINEW_FSYNC=1` (or call [`set_durable_writes`]) to flush every
+//! output before its rename, so that it also survives a power cut.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -49,6 +57,31 @@ pub fn max_input_bytes() -> u64 {
         .unwrap_or(DEFAULT_MAX_INPUT_BYTES);
     MAX_INPUT.store(v, Ordering::Relaxed);
     v
+}
+
+/// 0 = not read yet, 1 = off, 2 = on.
+static DURABLE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Whether outputs are flushed to the storage device before they are
+/// renamed into place (`SINEW_FSYNC` = `1`, `true`, `yes` or `on`; see the
+/// module docs).
+pub fn durable_writes() -> bool {
+    match DURABLE.load(Ordering::Relaxed) {
+        1 => false,
+        2 => true,
+        _ => {
+            let on = std::env::var("SINEW_FSYNC")
+                .is_ok_and(|v| ["1", "true", "yes", "on"].iter().any(|t| v.trim().eq_ignore_ascii_case(t)));
+            DURABLE.store(if on { 2 } else { 1 }, Ordering::Relaxed);
+            on
+        }
+    }
+}
+
+/// Flush outputs to the storage device before renaming them (`true`), or
+/// not (`false`, the default), for this process.
+pub fn set_durable_writes(on: bool) {
+    DURABLE.store(if on { 2 } else { 1 }, Ordering::Relaxed);
 }
 
 /// Set the input size limit for this process, bytes.
@@ -263,8 +296,10 @@ pub fn write_via_temp<E>(
     std::fs::create_dir_all(dir).map_err(err)?;
     let tmp = temp_path_beside(&target, suffix);
     let result = make(&tmp).map_err(&wrap).and_then(|()| {
-        let f = std::fs::File::open(&tmp).map_err(err)?;
-        f.sync_all().map_err(err)?;
+        if durable_writes() {
+            let f = std::fs::File::open(&tmp).map_err(err)?;
+            f.sync_all().map_err(err)?;
+        }
         std::fs::rename(&tmp, &target).map_err(err)
     });
     if result.is_err() {
@@ -274,7 +309,7 @@ pub fn write_via_temp<E>(
 }
 
 /// Write `bytes` to `path` whole or not at all (temporary file in the same
-/// folder, flushed, then renamed over `path`); see [`write_via_temp`].
+/// folder, renamed over `path` when complete); see [`write_via_temp`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let p = path.to_path_buf();
     write_via_temp(
@@ -282,8 +317,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
         "",
         |tmp| -> std::io::Result<()> {
             let mut f = std::fs::File::create_new(tmp)?;
-            f.write_all(bytes)?;
-            f.sync_all()
+            f.write_all(bytes)
         },
         move |source| IoError::Write {
             path: p.clone(),

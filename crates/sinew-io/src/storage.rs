@@ -51,7 +51,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use crate::IoError;
-use crate::text::{fmt_f64, numbered_lines, parse_err, read_text, show, split_cells_trimmed};
+use crate::text::{numbered_lines, parse_err, push_f64, read_text, show, split_cells_trimmed, split_cells_trimmed_into};
 
 /// A time series table from a `.mot`/`.sto` file.
 #[derive(Debug, Clone, PartialEq)]
@@ -328,10 +328,11 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
     }
     let n_cols = all_labels.len();
 
-    let mut time_s = Vec::new();
-    let mut data = Vec::new();
+    let mut time_s = Vec::with_capacity(lines.len() - end);
+    let mut data = Vec::with_capacity(lines.len() - end);
+    let mut cells = Vec::with_capacity(n_cols);
     for &(ln, line) in rest {
-        let cells = split_cells_trimmed(line);
+        split_cells_trimmed_into(line, &mut cells);
         if cells.len() != n_cols {
             return Err(parse_err(
                 path,
@@ -456,7 +457,7 @@ pub fn write(path: &Path, table: &StorageTable) -> Result<(), IoError> {
 pub fn to_string(table: &StorageTable) -> String {
     use std::fmt::Write as _;
     let one_line = |s: &str| s.replace(['\r', '\n'], " ");
-    let mut s = String::new();
+    let mut s = String::with_capacity(1024 + 20 * table.data.len() * (table.labels.len() + 1));
     let name = one_line(table.name.trim());
     // A name that looks like a header key would be read back as one.
     if name.is_empty() || key_value(&name).is_some() || name.eq_ignore_ascii_case("endheader") {
@@ -523,10 +524,10 @@ pub fn to_string(table: &StorageTable) -> String {
     }
     s.push('\n');
     for (r, row) in table.data.iter().enumerate() {
-        s.push_str(&fmt_f64(table.time_s.get(r).copied().unwrap_or(f64::NAN)));
+        push_f64(&mut s, table.time_s.get(r).copied().unwrap_or(f64::NAN));
         for c in 0..table.labels.len() {
             s.push('\t');
-            s.push_str(&fmt_f64(row.get(c).copied().unwrap_or(f64::NAN)));
+            push_f64(&mut s, row.get(c).copied().unwrap_or(f64::NAN));
         }
         s.push('\n');
     }

@@ -41,14 +41,30 @@ pub(crate) fn split_cells(line: &str) -> Vec<&str> {
     }
 }
 
+/// [`split_cells`] into `cells` (cleared first), reusing its allocation.
+pub(crate) fn split_cells_into<'a>(line: &'a str, cells: &mut Vec<&'a str>) {
+    cells.clear();
+    if line.contains('\t') {
+        cells.extend(line.split('\t').map(str::trim));
+    } else {
+        cells.extend(line.split_whitespace());
+    }
+}
+
 /// Like [`split_cells`] but with trailing empty cells (from trailing tabs)
 /// removed.
 pub(crate) fn split_cells_trimmed(line: &str) -> Vec<&str> {
-    let mut cells = split_cells(line);
+    let mut cells = Vec::new();
+    split_cells_trimmed_into(line, &mut cells);
+    cells
+}
+
+/// [`split_cells_trimmed`] into `cells` (cleared first), reusing its allocation.
+pub(crate) fn split_cells_trimmed_into<'a>(line: &'a str, cells: &mut Vec<&'a str>) {
+    split_cells_into(line, cells);
     while cells.last().is_some_and(|c| c.is_empty()) {
         cells.pop();
     }
-    cells
 }
 
 /// Format `v` so that parsing the text gives back exactly `v`: the shortest
@@ -57,15 +73,20 @@ pub(crate) fn split_cells_trimmed(line: &str) -> Vec<&str> {
 /// written `NaN`, `inf`, `-inf` (all read back by C's `strtod`, which OpenSim
 /// uses).
 pub(crate) fn fmt_f64(v: f64) -> String {
+    let mut s = String::new();
+    push_f64(&mut s, v);
+    s
+}
+
+/// Append [`fmt_f64`]'s text of `v` to `s` (no temporary string).
+pub(crate) fn push_f64(s: &mut String, v: f64) {
+    use std::fmt::Write as _;
     if v.is_nan() {
-        return "NaN".to_string();
+        s.push_str("NaN");
+        return;
     }
     let a = v.abs();
-    if a == 0.0 || a.is_infinite() || (1e-5..1e16).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
+    let _ = if a == 0.0 || a.is_infinite() || (1e-5..1e16).contains(&a) { write!(s, "{v}") } else { write!(s, "{v:e}") };
 }
 
 /// Format `value_si * per_si` (a value converted from SI into file units)

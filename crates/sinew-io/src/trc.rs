@@ -51,7 +51,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::IoError;
-use crate::text::{fmt_f64, fmt_scaled, numbered_lines, parse_err, read_text, show, split_cells};
+use crate::text::{fmt_f64, fmt_scaled, numbered_lines, parse_err, read_text, show, split_cells, split_cells_into};
 
 /// Length unit of the coordinates in a `.trc` file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -474,11 +474,12 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
     let mut positions_m = Vec::new();
     let mut short_rows = 0usize;
     let mut first_short = 0usize;
+    let mut cells = Vec::with_capacity(n_cols);
     for &(ln, line) in lines.iter().skip(data_start) {
         if line.trim().is_empty() {
             continue;
         }
-        let cells = split_cells(line);
+        split_cells_into(line, &mut cells);
         if let Some(last) = cells.iter().rposition(|c| !c.is_empty())
             && last >= n_cols
         {

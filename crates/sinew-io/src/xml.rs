@@ -17,7 +17,10 @@ pub struct Element {
     pub name: String,
     pub attrs: Vec<(String, String)>,
     pub children: Vec<Element>,
-    /// Concatenated text content (not trimmed).
+    /// Concatenated text content (not trimmed), except that pieces of only
+    /// whitespace before the first other text are left out (the
+    /// indentation before an element's first child is not kept; trimmed
+    /// or split at whitespace, the text is the document's).
     pub text: String,
     /// 1-based line of the start tag.
     pub line: usize,
@@ -113,7 +116,13 @@ pub const MAX_DEPTH: usize = 256;
 pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
     let mut reader = Reader::from_str(text);
     reader.config_mut().trim_text(false);
+    // The open elements, and below them the finished children of every open
+    // element (`first_child[i]` = where element i's children start in
+    // `done`): each element's children are moved once into a vector of
+    // exactly their number when it closes.
     let mut stack: Vec<Element> = vec![Element { name: "#document".into(), ..Default::default() }];
+    let mut first_child: Vec<usize> = vec![0];
+    let mut done: Vec<Element> = Vec::new();
     // Incremental line counting.
     let bytes = text.as_bytes();
     let mut counted_to = 0usize;
@@ -121,12 +130,19 @@ pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
     let mut line_at = |pos: usize| -> usize {
         let pos = pos.min(bytes.len());
         if pos > counted_to {
-            line += bytes[counted_to..pos].iter().filter(|b| **b == b'\n').count();
+            line += count_newlines(&bytes[counted_to..pos]);
             counted_to = pos;
         }
         line
     };
     let xml_err = |line: usize, msg: String| IoError::Parse { path: path.to_path_buf(), line, msg };
+    // Text of the innermost open element; whitespace before its first
+    // other text is dropped (see [`Element::text`]).
+    fn push_text(el: &mut Element, s: &str) {
+        if !el.text.is_empty() || !s.trim().is_empty() {
+            el.text.push_str(s);
+        }
+    }
     loop {
         let start_pos = reader.buffer_position() as usize;
         let ev = reader.read_event();
@@ -139,34 +155,37 @@ pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
                     return Err(too_deep(&e, l, path));
                 }
                 stack.push(start_element(&e, l, path)?);
+                first_child.push(done.len());
             }
             Ok(Event::Empty(e)) => {
                 if stack.len() > MAX_DEPTH {
                     return Err(too_deep(&e, l, path));
                 }
-                let el = start_element(&e, l, path)?;
-                stack.last_mut().expect("document root").children.push(el);
+                done.push(start_element(&e, l, path)?);
             }
             Ok(Event::End(e)) => {
-                let name = e.name().as_ref().to_string();
-                let el = stack.pop().expect("document root");
+                let name = e.name();
+                let name: &str = name.as_ref();
+                let mut el = stack.pop().expect("document root");
+                let from = first_child.pop().expect("document root");
                 if el.name != name || stack.is_empty() {
                     return Err(xml_err(l, format!("closing tag </{name}> does not match <{}>", el.name)));
                 }
-                stack.last_mut().expect("document root").children.push(el);
+                el.children = done.drain(from..).collect();
+                done.push(el);
             }
             Ok(Event::Text(t)) => {
                 let s = t.xml10_content();
-                stack.last_mut().expect("document root").text.push_str(&s);
+                push_text(stack.last_mut().expect("document root"), &s);
             }
             Ok(Event::CData(t)) => {
                 let s: &str = t.as_ref();
-                stack.last_mut().expect("document root").text.push_str(s);
+                push_text(stack.last_mut().expect("document root"), s);
             }
             Ok(Event::GeneralRef(r)) => {
-                let name: String = r.as_ref().to_string();
-                let s = resolve_entity(&name).ok_or_else(|| xml_err(l, format!("unknown entity &{name};")))?;
-                stack.last_mut().expect("document root").text.push_str(&s);
+                let name: &str = r.as_ref();
+                let s = resolve_entity(name).ok_or_else(|| xml_err(l, format!("unknown entity &{name};")))?;
+                push_text(stack.last_mut().expect("document root"), &s);
             }
             Ok(_) => {}
         }
@@ -175,11 +194,20 @@ pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
         let open = stack.last().map(|e| e.label()).unwrap_or_default();
         return Err(xml_err(line_at(bytes.len()), format!("file ends inside <{open}>")));
     }
-    let doc = stack.pop().expect("document root");
-    doc.children
-        .into_iter()
+    done.into_iter()
         .next()
         .ok_or_else(|| xml_err(1, "no root element".into()))
+}
+
+/// Number of `\n` in `b` (counted 64 bytes at a time into byte-wide sums,
+/// which the compiler vectorises).
+fn count_newlines(b: &[u8]) -> usize {
+    let mut chunks = b.chunks_exact(64);
+    let mut n = 0usize;
+    for c in &mut chunks {
+        n += c.iter().map(|&x| u8::from(x == b'\n')).sum::<u8>() as usize;
+    }
+    n + chunks.remainder().iter().filter(|&&x| x == b'\n').count()
 }
 
 fn too_deep(e: &quick_xml::events::BytesStart<'_>, line: usize, path: &Path) -> IoError {
@@ -216,6 +244,27 @@ mod tests {
         assert_eq!(b.text, "a & b");
         assert_eq!(b.line, 3);
         assert_eq!(root.child("C").unwrap().line, 4);
+    }
+
+    #[test]
+    fn newlines_are_counted_across_chunk_boundaries() {
+        for len in [0, 1, 63, 64, 65, 200] {
+            let b: Vec<u8> = (0..len).map(|i| if i % 3 == 0 { b'\n' } else { b'x' }).collect();
+            assert_eq!(count_newlines(&b), b.iter().filter(|x| **x == b'\n').count(), "{len}");
+        }
+        assert_eq!(count_newlines(&[b'\n'; 64]), 64);
+    }
+
+    #[test]
+    fn leading_whitespace_pieces_are_dropped_and_the_rest_kept() {
+        let t = "<A>\n  <B> 1 2 </B>\n  <C> &amp; x</C>\n  <D>a<E/> <F/>b</D>\n</A>";
+        let root = parse_document(t, Path::new("t.xml")).unwrap();
+        assert_eq!(root.text, "");
+        assert_eq!(root.child("B").unwrap().text, " 1 2 ");
+        assert_eq!(root.child("C").unwrap().text, "& x");
+        assert_eq!(root.child("D").unwrap().text, "a b");
+        assert_eq!(root.children.len(), 3);
+        assert_eq!(root.child("D").unwrap().children.len(), 2);
     }
 
     #[test]

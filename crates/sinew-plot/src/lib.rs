@@ -154,7 +154,11 @@ impl Figure {
             use std::io::Write;
             let mut f = std::fs::File::create_new(&tmp).map_err(io)?;
             f.write_all(&bytes).map_err(io)?;
-            f.sync_all().map_err(io)?;
+            // Flushed to the device only when asked (`SINEW_FSYNC=1`, as
+            // `sinew_io::files`): a flush per picture waits for the disk.
+            if durable_writes() {
+                f.sync_all().map_err(io)?;
+            }
             std::fs::rename(&tmp, &target).map_err(io)
         })();
         if result.is_err() {
@@ -269,6 +273,13 @@ where
     Ok(())
 }
 
+/// `SINEW_FSYNC` = `1`, `true`, `yes` or `on`: flush pictures to the storage
+/// device before renaming them into place (read once).
+fn durable_writes() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var("SINEW_FSYNC").is_ok_and(|v| ["1", "true", "yes", "on"].iter().any(|t| v.trim().eq_ignore_ascii_case(t))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -305,3 +316,4 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+

@@ -73,6 +73,37 @@ pub struct SoSolver {
     pub stats: (usize, usize),
     /// Cost weight of each actuator (`Σ wᵢ|xᵢ|^p`; 1 = OpenSim).
     weights: Vec<f64>,
+    /// The dual Newton method's buffers, sized once and reused every frame.
+    dn: DualNewtonBuffers,
+    /// Whether `SINEW_SO_DEBUG` is set (read once, not per iteration).
+    debug: bool,
+}
+
+/// Work arrays of [`SoSolver::dual_newton`] (`m` equalities, `n` actuators).
+struct DualNewtonBuffers {
+    lam: Vec<f64>,
+    trial: Vec<f64>,
+    r: Vec<f64>,
+    rt: Vec<f64>,
+    xt: Vec<f64>,
+    free: Vec<bool>,
+    mat: DMatrix<f64>,
+    step: nalgebra::DVector<f64>,
+}
+
+impl DualNewtonBuffers {
+    fn new(m: usize, n: usize) -> Self {
+        Self {
+            lam: vec![0.0; m],
+            trial: vec![0.0; m],
+            r: vec![0.0; m],
+            rt: vec![0.0; m],
+            xt: vec![0.0; n],
+            free: vec![false; n],
+            mat: DMatrix::zeros(m, m),
+            step: nalgebra::DVector::zeros(m),
+        }
+    }
 }
 
 fn finite(v: f64) -> bool {
@@ -91,7 +122,8 @@ impl SoSolver {
             }
         }
         let n_x = lower.len();
-        Ok(Self { n_eq, n_x, lower, upper, opts, main: None, lambda: vec![0.0; n_eq], stats: (0, 0), weights: vec![1.0; n_x] })
+        let debug = std::env::var_os("SINEW_SO_DEBUG").is_some();
+        Ok(Self { n_eq, n_x, lower, upper, opts, main: None, lambda: vec![0.0; n_eq], stats: (0, 0), weights: vec![1.0; n_x], dn: DualNewtonBuffers::new(n_eq, n_x), debug })
     }
 
     /// Weight the cost per actuator (`Σ wᵢ|xᵢ|^p`, all `wᵢ > 0`); not in
@@ -211,31 +243,30 @@ impl SoSolver {
     /// (and Clarabel, with slack, takes over) when it does not converge —
     /// e.g. when the bounds cannot meet the demand, where the dual is
     /// unbounded.
-    fn dual_newton(&mut self, a: &DMatrix<f64>, tau: &[f64]) -> Option<(Vec<f64>, u32)> {
+    fn dual_newton(&mut self, a: &DMatrix<f64>, tau: &[f64], x: &mut [f64]) -> Option<u32> {
         let (m, n) = (self.n_eq, self.n_x);
         let scale = tau.iter().fold(1.0f64, |s, v| s.max(v.abs()));
         let tol = 1e-10 * scale;
         if self.lambda.iter().any(|v| !v.is_finite()) {
             self.lambda.iter_mut().for_each(|v| *v = 0.0);
         }
-        let mut lam = self.lambda.clone();
-        let mut x = vec![0.0; n];
-        let mut r = vec![0.0; m];
-        let mut mat = nalgebra::DMatrix::<f64>::zeros(m, m);
-        let eval = |lam: &[f64], x: &mut [f64], r: &mut [f64], free: Option<&mut Vec<bool>>| -> f64 {
+        let DualNewtonBuffers { lam, trial, r, rt, xt, free, mat, step } = &mut self.dn;
+        let (weights, lower, upper) = (&self.weights, &self.lower, &self.upper);
+        lam.copy_from_slice(&self.lambda);
+        let eval = |lam: &[f64], x: &mut [f64], r: &mut [f64], free: Option<&mut [bool]>| -> f64 {
             let mut free = free;
             for i in 0..n {
                 let mut z = 0.0;
                 for k in 0..m {
                     z += a[(k, i)] * lam[k];
                 }
-                let z = 0.5 * z / self.weights[i];
-                x[i] = z.clamp(self.lower[i], self.upper[i]);
+                let z = 0.5 * z / weights[i];
+                x[i] = z.clamp(lower[i], upper[i]);
                 if let Some(f) = free.as_deref_mut() {
-                    f[i] = z > self.lower[i] && z < self.upper[i];
+                    f[i] = z > lower[i] && z < upper[i];
                 }
             }
-            let mut g = x.iter().zip(&self.weights).map(|(v, w)| w * v * v).sum::<f64>();
+            let mut g = x.iter().zip(weights).map(|(v, w)| w * v * v).sum::<f64>();
             for k in 0..m {
                 let mut ax = 0.0;
                 for i in 0..n {
@@ -246,19 +277,14 @@ impl SoSolver {
             }
             g
         };
-        let mut free = vec![false; n];
-        // Line-search buffers, allocated once per frame.
-        let mut trial = vec![0.0; m];
-        let mut xt = vec![0.0; n];
-        let mut rt = vec![0.0; m];
-        let mut g = eval(&lam, &mut x, &mut r, Some(&mut free));
+        let mut g = eval(lam, x, r, Some(free));
         for it in 0..60u32 {
             let rmax = r.iter().fold(0.0f64, |s, v| s.max(v.abs()));
             if rmax <= tol {
-                self.lambda = lam;
-                return Some((x, it));
+                self.lambda.copy_from_slice(lam);
+                return Some(it);
             }
-            if std::env::var_os("SINEW_SO_DEBUG").is_some() && it > 20 {
+            if self.debug && it > 20 {
                 eprintln!("dual newton: iteration {it}, residual {rmax:e}, tol {tol:e}");
             }
             // ½ A_F A_Fᵀ + ε ½ A Aᵀ: the generalised Jacobian of the dual
@@ -267,7 +293,7 @@ impl SoSolver {
             // search absorbs the inexactness.
             mat.fill(0.0);
             for i in 0..n {
-                let w = if free[i] { 0.5 } else { 0.5e-8 } / self.weights[i];
+                let w = if free[i] { 0.5 } else { 0.5e-8 } / weights[i];
                 for p in 0..m {
                     let ap = a[(p, i)];
                     if ap == 0.0 {
@@ -286,9 +312,10 @@ impl SoSolver {
                 mat[(k, k)] += 1e-14 * dmax.max(1e-300);
             }
             // Factor in place; the buffer comes back for the next iteration.
-            let chol = nalgebra::Cholesky::new(std::mem::replace(&mut mat, nalgebra::DMatrix::zeros(0, 0)))?;
-            let step = chol.solve(&nalgebra::DVector::from_column_slice(&r));
-            mat = chol.unpack();
+            let chol = nalgebra::Cholesky::new(std::mem::replace(mat, DMatrix::zeros(0, 0)))?;
+            step.as_mut_slice().copy_from_slice(r);
+            chol.solve_mut(step);
+            *mat = chol.unpack();
             let slope: f64 = (0..m).map(|k| r[k] * step[k]).sum();
             if !(slope > 0.0) {
                 return None;
@@ -299,7 +326,7 @@ impl SoSolver {
                 for k in 0..m {
                     trial[k] = lam[k] + t * step[k];
                 }
-                let gt = eval(&trial, &mut xt, &mut rt, None);
+                let gt = eval(trial, xt, rt, None);
                 if gt >= g + 1e-4 * t * slope || (gt - g).abs() <= 1e-15 * g.abs().max(1.0) {
                     accepted = true;
                     break;
@@ -309,8 +336,8 @@ impl SoSolver {
             if !accepted {
                 return None;
             }
-            lam.copy_from_slice(&trial);
-            g = eval(&lam, &mut x, &mut r, Some(&mut free));
+            lam.copy_from_slice(trial);
+            g = eval(lam, x, r, Some(free));
             if lam.iter().any(|v| v.abs() > 1e12) {
                 return None;
             }
@@ -321,19 +348,41 @@ impl SoSolver {
     /// Solve one frame: `a` is `n_eq × n_x` (generalised force per unit
     /// control), `tau` the demanded generalised forces.
     pub fn solve(&mut self, a: &DMatrix<f64>, tau: &[f64]) -> Result<SoSolution, SoError> {
+        let mut sol = SoSolution { x: Vec::new(), status: SoStatus::Solved, residual: Vec::new(), iterations: 0, cost: 0.0 };
+        self.solve_into(a, tau, &mut sol)?;
+        Ok(sol)
+    }
+
+    /// [`SoSolver::solve`] into `out`, reusing its vectors: a frame the
+    /// dual Newton method solves allocates nothing once `out` has been
+    /// used for a frame of the same size.
+    pub fn solve_into(&mut self, a: &DMatrix<f64>, tau: &[f64], out: &mut SoSolution) -> Result<(), SoError> {
         if a.nrows() != self.n_eq || a.ncols() != self.n_x || tau.len() != self.n_eq {
             return Err(SoError::Shape { rows: a.nrows(), cols: a.ncols(), expected_rows: self.n_eq, expected_cols: self.n_x });
         }
         let (m, n) = (self.n_eq, self.n_x);
         let exact = self.opts.moment_matching_weight.is_none();
         if exact && self.opts.exponent == 2.0 && self.opts.dual_newton {
-            if let Some((x, iterations)) = self.dual_newton(a, tau) {
-                let residual: Vec<f64> = (0..m).map(|k| tau[k] - (0..n).map(|i| a[(k, i)] * x[i]).sum::<f64>()).collect();
-                let cost = x.iter().zip(&self.weights).map(|(v, w)| w * v * v).sum();
+            out.x.resize(n, 0.0);
+            if let Some(iterations) = self.dual_newton(a, tau, &mut out.x) {
+                out.residual.clear();
+                out.residual.extend((0..m).map(|k| tau[k] - (0..n).map(|i| a[(k, i)] * out.x[i]).sum::<f64>()));
+                out.cost = out.x.iter().zip(&self.weights).map(|(v, w)| w * v * v).sum();
+                out.status = SoStatus::Solved;
+                out.iterations = iterations;
                 self.stats.0 += 1;
-                return Ok(SoSolution { x, status: SoStatus::Solved, residual, iterations, cost });
+                return Ok(());
             }
         }
+        *out = self.solve_program(a, tau)?;
+        Ok(())
+    }
+
+    /// Clarabel's interior-point solve of the frame (with slack when the
+    /// exact program fails).
+    fn solve_program(&mut self, a: &DMatrix<f64>, tau: &[f64]) -> Result<SoSolution, SoError> {
+        let (m, n) = (self.n_eq, self.n_x);
+        let exact = self.opts.moment_matching_weight.is_none();
         self.stats.1 += 1;
         // Reuse the solver: update A's equality block and b's first m entries.
         let reuse = self.main.is_some();
@@ -355,9 +404,9 @@ impl SoSolver {
             let solver = self.main.as_mut().expect("built");
             solver.solve();
             let sol = &solver.solution;
-        if std::env::var_os("SINEW_SO_DEBUG").is_some() {
-            eprintln!("so: status {:?} after {} iterations, residual {:?}", sol.status, sol.iterations, sol.r_prim);
-        }
+            if self.debug {
+                eprintln!("so: status {:?} after {} iterations, residual {:?}", sol.status, sol.iterations, sol.r_prim);
+            }
             (matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved), sol.x[..n].to_vec(), sol.iterations)
         } else {
             (false, Vec::new(), 0)

@@ -149,9 +149,13 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     // warm-started frame to frame, so the result is the same whatever the
     // number of threads.
     let chunks: Vec<&[usize]> = frames.chunks(CHUNK_FRAMES).collect();
-    let solve = |chunk: &&[usize]| -> Result<Vec<(f64, Vec<f64>, Vec<f64>, FrameDiagnostics)>, SoError> {
-        let (mut acts, mut passive, _) = actuators::build(model_for_forces, &opts.extra_forces, opts.deprecated_thelen)?;
-        solve_frames(model, &traj, chunk, loads, opts, &mut acts, &mut passive)
+    let solve = |chunk: &&[usize]| -> Result<Vec<SoFrame>, SoError> {
+        let mut solver = FrameSolver::new(model, model_for_forces, &traj, loads, opts)?;
+        let mut rows: Vec<SoFrame> = chunk.iter().map(|_| solver.new_frame()).collect();
+        for (&f, row) in chunk.iter().zip(&mut rows) {
+            solver.solve_frame(f, row)?;
+        }
+        Ok(rows)
     };
     let parts: Vec<Result<Vec<_>, SoError>> = match opts.threads {
         Some(1) => chunks.iter().map(solve).collect(),
@@ -161,13 +165,13 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         }
         None => chunks.par_iter().map(solve).collect(),
     };
-    let mut result = SoResult { times_s: Vec::new(), names, activations: Vec::new(), forces: Vec::new(), frames: Vec::new(), notes };
+    let mut result = SoResult { times_s: Vec::with_capacity(frames.len()), names, activations: Vec::with_capacity(frames.len()), forces: Vec::with_capacity(frames.len()), frames: Vec::with_capacity(frames.len()), notes };
     for part in parts {
-        for (t, x, f, d) in part? {
-            result.times_s.push(t);
-            result.activations.push(x);
-            result.forces.push(f);
-            result.frames.push(d);
+        for row in part? {
+            result.times_s.push(row.time_s);
+            result.activations.push(row.activations);
+            result.forces.push(row.forces);
+            result.frames.push(row.diagnostics);
         }
     }
     Ok(result)
@@ -176,100 +180,171 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
 /// Frames per independently solved chunk (see [`run`]).
 pub const CHUNK_FRAMES: usize = 64;
 
-type FrameOut = (f64, Vec<f64>, Vec<f64>, FrameDiagnostics);
+/// One frame's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoFrame {
+    pub time_s: f64,
+    /// Controls per actuator.
+    pub activations: Vec<f64>,
+    /// Forces (N) or generalised forces (N·m) per actuator.
+    pub forces: Vec<f64>,
+    pub diagnostics: FrameDiagnostics,
+}
 
-fn solve_frames(
-    model: &Model,
-    traj: &preprocess::CoordinateTrajectory,
-    frames: &[usize],
-    loads: Option<&ExternalLoads>,
-    opts: &SoToolOptions,
-    acts: &mut [ActuatorEntry],
-    passive: &mut PassiveForces,
-) -> Result<Vec<FrameOut>, SoError> {
-    // Equalities: every coordinate that is free (not locked, not dependent).
-    let eq: Vec<usize> = (0..model.nq()).filter(|&k| !model.coordinates[k].locked && !model.is_dependent(k)).collect();
-    let lower: Vec<f64> = acts.iter().map(|a| a.lower).collect();
-    let upper: Vec<f64> = acts.iter().map(|a| a.upper).collect();
-    let mut solver = SoSolver::new(eq.len(), lower, upper, opts.qp.clone())?;
-    if opts.volume_weighted {
-        let vols: Vec<Option<f64>> = acts.iter().map(actuators::muscle_volume).collect();
-        let known: Vec<f64> = vols.iter().flatten().copied().collect();
-        let mean = known.iter().sum::<f64>() / known.len().max(1) as f64;
-        let w = vols.iter().map(|v| v.map(|v| (v / mean).max(1e-6)).unwrap_or(1.0)).collect();
-        solver = solver.with_weights(w)?;
+/// One worker's static optimisation: the actuators, the solver and every
+/// buffer a frame needs, allocated once in [`FrameSolver::new`]; a frame
+/// ([`FrameSolver::solve_frame`]) allocates nothing unless the demand
+/// cannot be met or Clarabel has to take it.
+pub struct FrameSolver<'a> {
+    model: &'a Model,
+    traj: &'a preprocess::CoordinateTrajectory,
+    loads: Option<&'a ExternalLoads>,
+    opts: &'a SoToolOptions,
+    acts: Vec<ActuatorEntry>,
+    passive: PassiveForces,
+    /// Equalities: every coordinate that is free (not locked, not dependent).
+    eq: Vec<usize>,
+    solver: SoSolver,
+    passive_fibre: Vec<f64>,
+    passive_tau: Vec<f64>,
+    ws: Workspace,
+    id: InverseDynamics,
+    tau: Vec<f64>,
+    a_full: DMatrix<f64>,
+    a_eq: DMatrix<f64>,
+    unit: Vec<f64>,
+    scratch: Vec<f64>,
+    demand: Vec<f64>,
+    sol: crate::qp::SoSolution,
+    q: Vec<f64>,
+    qdd: Vec<f64>,
+}
+
+impl<'a> FrameSolver<'a> {
+    /// Set up for frames of `traj`: actuators from `forces_of`'s forces plus
+    /// `opts.extra_forces`, kinematics and dynamics from `model`. The first
+    /// frame solved starts cold, each later one from the one before.
+    pub fn new(
+        model: &'a Model,
+        forces_of: &Model,
+        traj: &'a preprocess::CoordinateTrajectory,
+        loads: Option<&'a ExternalLoads>,
+        opts: &'a SoToolOptions,
+    ) -> Result<Self, SoError> {
+        let (acts, passive, _) = actuators::build(forces_of, &opts.extra_forces, opts.deprecated_thelen)?;
+        let eq: Vec<usize> = (0..model.nq()).filter(|&k| !model.coordinates[k].locked && !model.is_dependent(k)).collect();
+        let lower: Vec<f64> = acts.iter().map(|a| a.lower).collect();
+        let upper: Vec<f64> = acts.iter().map(|a| a.upper).collect();
+        let mut solver = SoSolver::new(eq.len(), lower, upper, opts.qp.clone())?;
+        if opts.volume_weighted {
+            let vols: Vec<Option<f64>> = acts.iter().map(actuators::muscle_volume).collect();
+            let known: Vec<f64> = vols.iter().flatten().copied().collect();
+            let mean = known.iter().sum::<f64>() / known.len().max(1) as f64;
+            let w = vols.iter().map(|v| v.map(|v| (v / mean).max(1e-6)).unwrap_or(1.0)).collect();
+            solver = solver.with_weights(w)?;
+        }
+        let nq = model.nq();
+        let n = acts.len();
+        let m = eq.len();
+        Ok(Self {
+            model,
+            traj,
+            loads,
+            opts,
+            acts,
+            passive,
+            solver,
+            passive_fibre: vec![0.0; nq],
+            passive_tau: vec![0.0; nq],
+            ws: Workspace::new(model),
+            id: InverseDynamics::new(model),
+            tau: vec![0.0; nq],
+            a_full: DMatrix::zeros(nq, n),
+            a_eq: DMatrix::zeros(m, n),
+            unit: vec![0.0; n],
+            scratch: vec![0.0; 2 * nq],
+            demand: vec![0.0; m],
+            sol: crate::qp::SoSolution { x: vec![0.0; n], status: SoStatus::Solved, residual: vec![0.0; m], iterations: 0, cost: 0.0 },
+            q: vec![0.0; nq],
+            qdd: vec![0.0; nq],
+            eq,
+        })
     }
-    let mut passive_fibre = vec![0.0; model.nq()];
-    let mut passive_tau = vec![0.0; model.nq()];
-    let nq = model.nq();
-    let n = acts.len();
-    let mut ws = Workspace::new(model);
-    let mut id = InverseDynamics::new(model);
-    let mut tau = vec![0.0; nq];
-    let mut a_full = DMatrix::zeros(nq, n);
-    let mut a_eq = DMatrix::zeros(eq.len(), n);
-    let mut unit = vec![0.0; n];
-    let mut scratch = Vec::new();
-    let mut demand = vec![0.0; eq.len()];
-    let mut out = Vec::with_capacity(frames.len());
-    let mut q = vec![0.0; nq];
-    let mut qdd = vec![0.0; nq];
-    for &f in frames {
+
+    /// A result row of the right size, for [`FrameSolver::solve_frame`].
+    pub fn new_frame(&self) -> SoFrame {
+        let n = self.acts.len();
+        SoFrame { time_s: 0.0, activations: vec![0.0; n], forces: vec![0.0; n], diagnostics: FrameDiagnostics { time_s: 0.0, iterations: 0, unmet: Vec::new(), failed: None } }
+    }
+
+    /// Solve frame `f` of the trajectory into `row` (from
+    /// [`FrameSolver::new_frame`]).
+    pub fn solve_frame(&mut self, f: usize, row: &mut SoFrame) -> Result<(), SoError> {
+        let (model, traj, opts) = (self.model, self.traj, self.opts);
+        let nq = model.nq();
+        let n = self.acts.len();
         let t = traj.times_s[f];
         let qd = &traj.qd[f];
         // OpenSim's AnalyzeTool assembles every frame (`Model::assemble`):
         // the dependent coordinates are set from their couplers, while the
         // speeds stay those of the splines.
-        q.copy_from_slice(&traj.q[f]);
-        model.apply_couplers(&mut q);
-        qdd.copy_from_slice(&traj.qdd[f]);
-        constrained_accelerations(model, &q, qd, &mut qdd);
-        let q = &q[..];
-        id.set_state(model, q, qd, &qdd).map_err(|e| SoError::Model(e.to_string()))?;
+        self.q.copy_from_slice(&traj.q[f]);
+        model.apply_couplers(&mut self.q);
+        self.qdd.copy_from_slice(&traj.qdd[f]);
+        constrained_accelerations(model, &self.q, qd, &mut self.qdd);
+        let q = &self.q[..];
+        let id = &mut self.id;
+        let tau = &mut self.tau;
+        id.set_state(model, q, qd, &self.qdd).map_err(|e| SoError::Model(e.to_string()))?;
         id.clear_loads();
-        if let Some(l) = loads {
-            l.apply(t, &mut id);
+        if let Some(l) = self.loads {
+            l.apply(t, id);
         }
-        id.solve(model, &mut tau);
-        ws.forward_kinematics(model, q).map_err(|e| SoError::Model(e.to_string()))?;
-        if !passive.is_empty() {
+        id.solve(model, tau);
+        self.ws.forward_kinematics(model, q).map_err(|e| SoError::Model(e.to_string()))?;
+        if !self.passive.is_empty() {
             // The passive elements' generalised forces are known forces.
-            passive_tau.iter_mut().for_each(|v| *v = 0.0);
-            let state = ElementState { kin: &ws, motion: &id.motion, q, qd };
-            passive.apply(model, &state, &mut GeneralizedForceSink { model, kin: &ws, tau: &mut passive_tau });
-            for (t, p) in tau.iter_mut().zip(&passive_tau) {
+            self.passive_tau.iter_mut().for_each(|v| *v = 0.0);
+            let state = ElementState { kin: &self.ws, motion: &id.motion, q, qd };
+            self.passive.apply(model, &state, &mut GeneralizedForceSink { model, kin: &self.ws, tau: &mut self.passive_tau });
+            for (t, p) in tau.iter_mut().zip(&self.passive_tau) {
                 *t -= p;
             }
         }
-        sinew_id::rnea::fold_couplers(model, q, &mut tau);
-        passive_fibre.iter_mut().for_each(|v| *v = 0.0);
-        let pass = if opts.include_passive_fiber_force { Some(&mut passive_fibre[..]) } else { None };
-        actuators::fill_matrix(model, &ws, q, qd, acts, &mut a_full, &mut unit, &mut scratch, pass);
+        sinew_id::rnea::fold_couplers(model, q, tau);
+        self.passive_fibre.iter_mut().for_each(|v| *v = 0.0);
+        let pass = if opts.include_passive_fiber_force { Some(&mut self.passive_fibre[..]) } else { None };
+        actuators::fill_matrix(model, &self.ws, q, qd, &mut self.acts, &mut self.a_full, &mut self.unit, &mut self.scratch, pass);
         if opts.include_passive_fiber_force {
-            sinew_id::rnea::fold_couplers(model, q, &mut passive_fibre);
+            sinew_id::rnea::fold_couplers(model, q, &mut self.passive_fibre);
             for k in 0..nq {
-                tau[k] -= passive_fibre[k];
+                tau[k] -= self.passive_fibre[k];
             }
         }
-        fold_matrix_couplers(model, q, &mut a_full);
-        for (r, &k) in eq.iter().enumerate() {
+        fold_matrix_couplers(model, q, &mut self.a_full);
+        for (r, &k) in self.eq.iter().enumerate() {
             for i in 0..n {
-                a_eq[(r, i)] = a_full[(k, i)];
+                self.a_eq[(r, i)] = self.a_full[(k, i)];
             }
         }
-        for (d, &k) in demand.iter_mut().zip(&eq) {
+        for (d, &k) in self.demand.iter_mut().zip(&self.eq) {
             *d = tau[k];
         }
-        let sol = solver.solve(&a_eq, &demand)?;
+        let sol = &mut self.sol;
+        self.solver.solve_into(&self.a_eq, &self.demand, sol)?;
         let (unmet, failed) = match &sol.status {
             SoStatus::Solved => (Vec::new(), None),
-            SoStatus::Unmet { unmet } => (unmet.iter().map(|(r, v)| (model.coordinates[eq[*r]].name.clone(), *v)).collect(), None),
+            SoStatus::Unmet { unmet } => (unmet.iter().map(|(r, v)| (model.coordinates[self.eq[*r]].name.clone(), *v)).collect(), None),
             SoStatus::Failed(m) => (Vec::new(), Some(m.clone())),
         };
-        let forces = sol.x.iter().zip(&unit).map(|(x, u)| x * u).collect();
-        out.push((t, sol.x, forces, FrameDiagnostics { time_s: t, iterations: sol.iterations, unmet, failed }));
+        row.time_s = t;
+        row.activations.clear();
+        row.activations.extend_from_slice(&sol.x);
+        row.forces.clear();
+        row.forces.extend(sol.x.iter().zip(&self.unit).map(|(x, u)| x * u));
+        row.diagnostics = FrameDiagnostics { time_s: t, iterations: sol.iterations, unmet, failed };
+        Ok(())
     }
-    Ok(out)
 }
 
 /// The accelerations OpenSim's SO sees for constrained coordinates, in place.
