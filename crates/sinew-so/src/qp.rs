@@ -317,7 +317,7 @@ impl SoSolver {
             chol.solve_mut(step);
             *mat = chol.unpack();
             let slope: f64 = (0..m).map(|k| r[k] * step[k]).sum();
-            if !(slope > 0.0) {
+            if slope.is_nan() || slope <= 0.0 {
                 return None;
             }
             let mut t = 1.0;

@@ -281,7 +281,6 @@ impl<'a> FrameSolver<'a> {
     /// [`FrameSolver::new_frame`]).
     pub fn solve_frame(&mut self, f: usize, row: &mut SoFrame) -> Result<(), SoError> {
         let (model, traj, opts) = (self.model, self.traj, self.opts);
-        let nq = model.nq();
         let n = self.acts.len();
         let t = traj.times_s[f];
         let qd = &traj.qd[f];
@@ -317,8 +316,8 @@ impl<'a> FrameSolver<'a> {
         actuators::fill_matrix(model, &self.ws, q, qd, &mut self.acts, &mut self.a_full, &mut self.unit, &mut self.scratch, pass);
         if opts.include_passive_fiber_force {
             sinew_id::rnea::fold_couplers(model, q, &mut self.passive_fibre);
-            for k in 0..nq {
-                tau[k] -= self.passive_fibre[k];
+            for (t, p) in tau.iter_mut().zip(&self.passive_fibre) {
+                *t -= p;
             }
         }
         fold_matrix_couplers(model, q, &mut self.a_full);
