@@ -202,7 +202,14 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
 
     // Optional second spline through the sampled speeds (see PrepOptions).
     let uspl = if opts.accelerations_from_speed_spline {
-        let u: Vec<Vec<f64>> = (0..cols.len()).map(|j| time.iter().map(|&t| spl.eval(j, 1, t)).collect()).collect();
+        let mut u: Vec<Vec<f64>> = vec![vec![0.0; time.len()]; cols.len()];
+        let mut at = vec![0.0; cols.len()];
+        for (i, &t) in time.iter().enumerate() {
+            spl.eval_columns(1, t, &mut at);
+            for (uj, v) in u.iter_mut().zip(&at) {
+                uj[i] = *v;
+            }
+        }
         let urefs: Vec<&[f64]> = u.iter().map(|d| d.as_slice()).collect();
         Some(NaturalSplineSet::fit(3, &time, &urefs)?)
     } else {
@@ -236,18 +243,22 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         notes,
         first_row: i0,
     };
+    // Every column at once per time (the same numbers as column by column).
+    let (mut v0, mut v1, mut v2) = (vec![0.0; cols.len()], vec![0.0; cols.len()], vec![0.0; cols.len()]);
     for &t in &time[i0..=i1] {
         let mut q = defaults.clone();
         let mut qd = vec![0.0; nq];
         let mut qdd = vec![0.0; nq];
+        spl.eval_columns(0, t, &mut v0);
+        spl.eval_columns(1, t, &mut v1);
+        match &uspl {
+            Some(u) => u.eval_columns(1, t, &mut v2),
+            None => spl.eval_columns(2, t, &mut v2),
+        }
         for (j, &(ci, _)) in cols.iter().enumerate() {
-            let (a, b, c) = spl.eval3(j, t);
-            q[ci] = a;
-            qd[ci] = b;
-            qdd[ci] = match &uspl {
-                Some(u) => u.eval(j, 1, t),
-                None => c,
-            };
+            q[ci] = v0[j];
+            qd[ci] = v1[j];
+            qdd[ci] = v2[j];
         }
         out.times_s.push(t);
         out.q.push(q);

@@ -397,6 +397,46 @@ impl NaturalSplineSet {
         (self.eval(col, 0, t), self.eval(col, 1, t), self.eval(col, 2, t))
     }
 
+    /// The `order`-th derivative of every column at `t` into `out` (one
+    /// per column), bit for bit [`NaturalSplineSet::eval`] of each: the
+    /// knot span and the de Boor weights, which all columns share, are
+    /// found once.
+    pub fn eval_columns(&self, order: usize, t: f64, out: &mut [f64]) {
+        let n = self.x.len();
+        if order >= 2 * self.m || t < self.x[0] || t > self.x[n - 1] {
+            for (col, o) in out.iter_mut().enumerate().take(self.coefs.len()) {
+                *o = self.eval(col, order, t);
+            }
+            return;
+        }
+        let p = 2 * self.m - 1 - order;
+        let u = &self.knots[order];
+        let Some(first) = self.coefs.first() else { return };
+        let nb = first[order].len();
+        let s = find_span(u, p, nb, t);
+        // alpha[r][j], as eval_inside computes it for every column.
+        let mut alpha = [[0.0f64; KMAX]; KMAX];
+        for (r, row) in alpha.iter_mut().enumerate().take(p + 1).skip(1) {
+            for (j, a) in row.iter_mut().enumerate().take(p + 1).skip(r) {
+                let lo = u[s - p + j];
+                let hi = u[s + 1 + j - r];
+                *a = if hi > lo { (t - lo) / (hi - lo) } else { 0.0 };
+            }
+        }
+        for (o, coefs) in out.iter_mut().zip(&self.coefs) {
+            let c = &coefs[order];
+            let mut d = [0.0f64; KMAX];
+            d[..=p].copy_from_slice(&c[s - p..=s]);
+            for r in 1..=p {
+                for j in (r..=p).rev() {
+                    let a = alpha[r][j];
+                    d[j] = (1.0 - a) * d[j - 1] + a * d[j];
+                }
+            }
+            *o = d[p];
+        }
+    }
+
     fn eval_inside(&self, col: usize, order: usize, t: f64) -> f64 {
         let p = 2 * self.m - 1 - order;
         let u = &self.knots[order];
@@ -423,6 +463,26 @@ impl NaturalSplineSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_columns_at_once_equal_each_column_bit_for_bit() {
+        let x: Vec<f64> = (0..40).map(|i| 0.01 * i as f64 + 1e-3 * ((i * 7) % 5) as f64).collect();
+        let cols: Vec<Vec<f64>> = (0..4).map(|c| x.iter().map(|t| (3.0 * t + c as f64).sin() * (1.0 + c as f64)).collect()).collect();
+        let refs: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+        let s = NaturalSplineSet::fit(3, &x, &refs).unwrap();
+        let mut out = vec![0.0; 4];
+        for k in 0..200 {
+            // Inside, on the knots, and outside the data on both sides.
+            let t = -0.05 + 0.5 * k as f64 / 199.0;
+            let t = if k % 17 == 0 { x[k % x.len()] } else { t };
+            for order in 0..7 {
+                s.eval_columns(order, t, &mut out);
+                for (c, v) in out.iter().enumerate() {
+                    assert_eq!(v.to_bits(), s.eval(c, order, t).to_bits(), "col {c} order {order} t {t}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn band_lu_solves_a_pivoting_system() {
