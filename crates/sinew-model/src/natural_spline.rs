@@ -427,9 +427,9 @@ impl NaturalSplineSet {
             let c = &coefs[order];
             let mut d = [0.0f64; KMAX];
             d[..=p].copy_from_slice(&c[s - p..=s]);
-            for r in 1..=p {
+            for (r, row) in alpha.iter().enumerate().take(p + 1).skip(1) {
                 for j in (r..=p).rev() {
-                    let a = alpha[r][j];
+                    let a = row[j];
                     d[j] = (1.0 - a) * d[j - 1] + a * d[j];
                 }
             }
