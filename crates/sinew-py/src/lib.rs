@@ -1,0 +1,35 @@
+//! `sinew._sinew`: the native half of the `sinew` Python package.
+//!
+//! Thin bindings over the library crates: files through `sinew-io`, models
+//! through `sinew-model`/`sinew-muscle`/`sinew-scale`, the stages through
+//! `sinew-ik`, `sinew-id`, `sinew-so`, studies through `sinew-pipeline`.
+//! Every computation runs with the GIL released; frames run in parallel
+//! (rayon) where the stage allows. Arrays cross as numpy arrays built from
+//! the result vectors without a further copy. The Python half
+//! (`python/sinew`) adds the table classes, pandas/polars conversion and the
+//! documented signatures.
+
+use pyo3::prelude::*;
+
+mod errors;
+mod files;
+mod model;
+mod stages;
+mod study;
+
+#[pymodule]
+fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::add_to(m)?;
+    m.add_class::<model::PyModel>()?;
+    m.add_function(wrap_pyfunction!(files::read_trc, m)?)?;
+    m.add_function(wrap_pyfunction!(files::write_trc, m)?)?;
+    m.add_function(wrap_pyfunction!(files::read_storage, m)?)?;
+    m.add_function(wrap_pyfunction!(files::write_storage, m)?)?;
+    m.add_function(wrap_pyfunction!(files::read_c3d, m)?)?;
+    m.add_function(wrap_pyfunction!(stages::ik, m)?)?;
+    m.add_function(wrap_pyfunction!(stages::inverse_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(stages::static_optimization, m)?)?;
+    m.add_function(wrap_pyfunction!(study::check_study, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,77 @@
+"""Errors: the right SinewError subclass, carrying the file, the line or XML
+element, and the message."""
+
+import numpy as np
+import pytest
+
+import sinew
+
+
+def test_missing_file_is_a_file_error(tmp_path):
+    p = tmp_path / "none.trc"
+    with pytest.raises(sinew.FileError) as e:
+        sinew.read_trc(p)
+    assert e.value.file == str(p) and e.value.line is None
+    assert isinstance(e.value, sinew.SinewError)
+
+
+def test_bad_number_in_a_storage_file_names_the_line(data, tmp_path):
+    lines = (data / "id" / "gait10dof18musc" / "subject01_walk_IK_reference.mot").read_text().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.strip() == "endheader") + 3  # second data row
+    cells = lines[k].split("\t")
+    cells[2] = "x1.5"
+    lines[k] = "\t".join(cells)
+    bad = tmp_path / "bad.mot"
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(sinew.FormatError) as e:
+        sinew.read_storage(bad)
+    assert e.value.file == str(bad)
+    assert e.value.line == k + 1
+    assert "x1.5" in e.value.message or "number" in e.value.message
+
+
+def test_truncated_trc_names_the_file(data, tmp_path):
+    text = (data / "formats" / "subject01_walk.trc").read_text().splitlines()
+    bad = tmp_path / "short.trc"
+    bad.write_text("\n".join(text[:-20]) + "\n")
+    with pytest.raises(sinew.FormatError) as e:
+        sinew.read_trc(bad)
+    assert e.value.file == str(bad)
+    # Allowed explicitly, it reads with a warning.
+    m = sinew.read_trc(bad, allow_ragged=True)
+    assert m.warnings
+
+
+def test_bad_model_xml_names_the_element(data, tmp_path):
+    text = (data / "models" / "arm26" / "arm26.osim").read_text()
+    bad = tmp_path / "arm26_bad.osim"
+    bad.write_text(text.replace("<mass>", "<mass>heavy", 1))
+    with pytest.raises(sinew.FormatError) as e:
+        sinew.Model.load(bad)
+    assert e.value.file == str(bad)
+    assert e.value.element is not None and "mass" in e.value.element
+
+
+def test_ik_setting_errors_are_ik_errors(data):
+    m = sinew.Model.load(data / "models" / "gait10dof18musc" / "subject01.osim")
+    markers = sinew.read_trc(data / "formats" / "subject01_walk.trc")
+    with pytest.raises(sinew.IkError, match="accuracy"):
+        sinew.ik(m, markers, accuracy=-1.0)
+    with pytest.raises(sinew.IkError, match="time range"):
+        sinew.ik(m, markers, time_range=(50.0, 60.0))
+    with pytest.raises(ValueError, match="shape"):
+        sinew.ik(m, sinew.Markers(markers.times, markers.labels, markers.values[:, :3, :]))
+
+
+def test_study_errors_name_the_study_file(tmp_path):
+    p = tmp_path / "broken.toml"
+    p.write_text("name = 'x'\n[models]\n")
+    with pytest.raises(sinew.StudyError) as e:
+        sinew.check_study(p)
+    assert e.value.file == str(p)
+
+
+def test_wrong_q_shape_is_a_value_error(data):
+    m = sinew.Model.load(data / "models" / "arm26" / "arm26.osim")
+    with pytest.raises(ValueError):
+        m.path_lengths(np.zeros((2, 5)))
