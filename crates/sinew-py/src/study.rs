@@ -54,3 +54,13 @@ pub fn check_study<'py>(
     d.set_item("jobs_json", jobs)?;
     Ok(d)
 }
+
+/// The TOML text of a study given as JSON (tables as a Python dict), checked
+/// as a study first.
+#[pyfunction]
+pub fn study_toml(py: Python<'_>, json: String, base_dir: PathBuf) -> PyResult<String> {
+    load(py, None, Some(json.clone()), Some(base_dir))?;
+    let value: toml::Value =
+        serde_json::from_str(&json).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    toml::to_string(&value).map_err(|e| PyValueError::new_err(e.to_string()))
+}

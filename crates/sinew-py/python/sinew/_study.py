@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import os
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
 from typing import Any, Callable, Mapping, Optional, Union
 
 from . import _sinew
@@ -53,26 +59,87 @@ def check_study(study: Union[str, os.PathLike, Mapping[str, Any]], base_dir=None
     return d
 
 
+def _cli() -> str:
+    exe = os.environ.get("SINEW_BIN") or shutil.which("sinew")
+    if not exe:
+        raise FileNotFoundError("run_study runs the `sinew` command line: put it on PATH "
+                                "(cargo install --path . in the repository) or set SINEW_BIN")
+    return exe
+
+
 def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Optional[int] = None,
               resume: bool = False, progress: Optional[Callable[[int, int, str, str], Any]] = None,
               base_dir=None) -> StudyResult:
     """Run every job of a study (IK → ID → SO and the other stages it names)
-    and write its outputs, as ``sinew run`` does.
+    and write its outputs, summary and report, as ``sinew run`` does.
+
+    The study runs in the ``sinew`` command line (``SINEW_BIN`` or ``sinew``
+    on ``PATH``), one worker process per job, so that no job can end the
+    caller's process.
 
     Parameters
     ----------
     study : path or dict
+        A study file, or its tables as a dict (relative paths resolve against
+        ``base_dir``, default the current folder).
     threads : int, optional
         Jobs run at once (default: one per core).
     resume : bool
         Skip jobs whose outputs are up to date.
     progress : callable, optional
         Called after each job as ``progress(done, total, job_name, status)``
-        (``status`` is ``"ok"``, ``"skipped"`` or ``"failed: <reason>"``); a
-        ``tqdm`` bar's update fits: ``progress=lambda d, n, j, s: bar.update(1)``.
-    base_dir : path, optional
-        For a dict study: the folder its relative paths resolve against.
+        (``status`` as the command line prints it: ``ok in 1.23 s``,
+        ``up to date (resumed)`` or ``FAILED: <reason>``). A ``tqdm`` bar fits:
+        ``progress=lambda done, total, job, status: bar.update(1)``.
+
+    Returns
+    -------
+    StudyResult
+        The summary table (``summary.csv``) as rows, with ``to_pandas()``.
+        Jobs that failed are rows with their reason, not an exception; a study
+        that cannot run at all raises :class:`StudyError`.
     """
-    path, text, base = _load_args(study, base_dir)
-    d = _sinew.run_study(path, text, base, threads, resume, progress)
-    return StudyResult(d["name"], d["output_root"], d["summary"], d["columns"])
+    if isinstance(study, Mapping):
+        base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
+        text = _sinew.study_toml(json.dumps(study), base)
+        fd, path = tempfile.mkstemp(prefix=f".{study.get('name', 'study')}-", suffix=".toml", dir=base)
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        try:
+            return run_study(path, threads=threads, resume=resume, progress=progress)
+        finally:
+            os.unlink(path)
+    info = check_study(study)
+    cmd = [_cli(), "run", os.fspath(study)]
+    if threads is not None:
+        cmd += ["--threads", str(int(threads))]
+    if resume:
+        cmd.append("--resume")
+    env = dict(os.environ, CI="1")  # plain progress lines, no bar
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    err_lines = []
+    assert proc.stderr is not None
+    for line in proc.stderr:
+        m = _PROGRESS.match(line.strip())
+        if m and progress is not None:
+            progress(int(m["done"]), int(m["total"]), m["job"], m["status"])
+        elif not m:
+            err_lines.append(line)
+    out = proc.stdout.read() if proc.stdout else ""
+    code = proc.wait()
+    summary = Path(info["output_root"]) / "summary.csv"
+    if not summary.is_file():
+        raise _sinew.StudyError(f"{info['file']}: the study did not run (exit code {code}): {''.join(err_lines) or out}")
+    with open(summary, newline="") as f:
+        rows = list(csv.DictReader(f))
+        columns = list(rows[0].keys()) if rows else []
+    for r in rows:
+        for k, v in r.items():
+            try:
+                r[k] = float(v) if v not in ("", None) else None
+            except ValueError:
+                pass
+    return StudyResult(info["name"], info["output_root"], rows, columns)
+
+
+_PROGRESS = re.compile(r"^\[(?P<done>\d+)/(?P<total>\d+)\] (?P<job>\S+) (?P<status>.*?)(?: \([0-9.]+ s elapsed\))?$")

@@ -1,0 +1,112 @@
+"""Timings of the gait10dof18musc walk (151 frames): Sinew from Python, the
+`sinew` command line, and OpenSim 4.6's Python API, in the same run.
+
+    python examples/python/benchmark.py [--sinew target/release/sinew] [--opensim-python /path/to/python]
+
+Python calls are timed in-process (best of 3, files read inside the call);
+the command line and OpenSim as whole processes (their start-up and file
+writing included) and, for the CLI, by the solve time it prints. A
+benchmark, not a test: it asserts nothing about speed.
+"""
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import sinew
+
+ROOT = Path(__file__).resolve().parents[2]
+D = ROOT / "tests" / "data"
+MODEL = D / "models/gait10dof18musc/subject01.osim"
+TRC = D / "formats/subject01_walk.trc"
+IK_SETUP = D / "ik/gait10dof18musc/walk_Setup_IK.xml"
+GRF = D / "id/gait10dof18musc/subject01_walk_grf.xml"
+Q = D / "id/gait10dof18musc/subject01_walk_IK_os46.mot"
+ACT = D / "so/gait10dof18musc/gait10dof_Reserve_Actuators.xml"
+
+
+def best(f, n=3):
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t0)
+    return min(ts)
+
+
+def wall(cmd, cwd=None):
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
+    if r.returncode:
+        raise RuntimeError(f"{cmd[0]} failed: {r.stderr[-2000:]}")
+    return time.perf_counter() - t0, r.stderr
+
+
+OPENSIM = r'''
+import sys, time, opensim as osim
+osim.Logger.removeFileSink(); osim.Logger.setLevelString("error")
+stage, model, trc, ik_setup, grf, q, act, out = sys.argv[1:]
+t0 = time.perf_counter()
+if stage == "ik":
+    t = osim.InverseKinematicsTool(ik_setup); t.setModel(osim.Model(model)); t.setMarkerDataFileName(trc)
+    t.setOutputMotionFileName(out + "/q.mot"); t.setResultsDir(out); t.run()
+elif stage == "id":
+    t = osim.InverseDynamicsTool(); t.setModel(osim.Model(model)); t.setCoordinatesFileName(q)
+    t.setExternalLoadsFileName(grf); t.setLowpassCutoffFrequency(6); t.setStartTime(0); t.setEndTime(2.5)
+    ex = osim.ArrayStr(); ex.append("Muscles"); t.setExcludedForces(ex)
+    t.setResultsDir(out); t.setOutputGenForceFileName("tau.sto"); t.run()
+else:
+    m = osim.Model(model)
+    fs = osim.ForceSet(act)
+    for i in range(fs.getSize()):
+        m.addForce(fs.get(i).clone())
+    t = osim.AnalyzeTool(m); t.setModel(m); t.setName("so"); t.setCoordinatesFileName(q)
+    t.setExternalLoadsFileName(grf); t.setLowpassCutoffFrequency(6); t.setInitialTime(0); t.setFinalTime(2.5)
+    so = osim.StaticOptimization(); so.setModel(m); t.getAnalysisSet().adoptAndAppend(so)
+    t.setResultsDir(out); t.run()
+print(time.perf_counter() - t0)
+'''
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sinew", default=os.environ.get("SINEW_BIN", str(ROOT / "target/release/sinew")))
+    ap.add_argument("--opensim-python", default="/work/osimvenv/bin/python")
+    a = ap.parse_args()
+    model = sinew.Model.load(MODEL)
+    py = {
+        "ik": best(lambda: sinew.ik(model, TRC, tasks=IK_SETUP, time_range=(0, 2.5))),
+        "id": best(lambda: sinew.inverse_dynamics(model, Q, external_loads=GRF, lowpass_hz=6.0, time_range=(0, 2.5))),
+        "so": best(lambda: sinew.static_optimization(model, Q, external_loads=GRF, actuators=[ACT], lowpass_hz=6.0,
+                                                     time_range=(0, 2.5))),
+    }
+    cli, solve = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        cli["ik"], err = wall([a.sinew, "ik", "--setup", IK_SETUP, "--out", f"{tmp}/q.mot", "--results-dir", tmp])
+        solve["ik"] = float(re.search(r"solved in ([0-9.]+) s", err).group(1))
+        cli["id"], _ = wall([a.sinew, "id", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF.name,
+                             "--lowpass-hz", "6", "--time", "0", "2.5", "--out", f"{tmp}/tau.sto"], cwd=GRF.parent)
+        cli["so"], err = wall([a.sinew, "so", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF,
+                               "--actuators", ACT, "--lowpass-hz", "6", "--time", "0", "2.5", "--out-dir", tmp])
+        solve["so"] = float(re.search(r"actuators in ([0-9.]+) s", err).group(1))
+        osim = {}
+        if Path(a.opensim_python).exists():
+            for stage in ("ik", "id", "so"):
+                with tempfile.TemporaryDirectory() as o:
+                    r = subprocess.run([a.opensim_python, "-c", OPENSIM, stage, MODEL, TRC, IK_SETUP, GRF, Q, ACT, o],
+                                       cwd=o, capture_output=True, text=True)
+                    osim[stage] = float(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else float("nan")
+    print(f"{'stage':6} {'python call':>12} {'CLI process':>12} {'CLI solve':>10} {'OpenSim (Python API)':>21}")
+    for s in ("ik", "id", "so"):
+        sv = f"{solve[s]:10.4f}" if s in solve else f"{'-':>10}"
+        print(f"{s:6} {py[s]:12.4f} {cli[s]:12.4f} {sv} {osim.get(s, float('nan')):21.4f}")
+    print(f"(seconds; python {sys.version.split()[0]}, sinew {sinew.__version__})")
+
+
+if __name__ == "__main__":
+    main()
