@@ -34,9 +34,10 @@ def test_ik_equals_cli(data, walk_ik, sinew_cli, tmp_path):
     assert cli.labels == ours.labels
     np.testing.assert_array_equal(cli.times, ours.times)
     np.testing.assert_array_equal(cli.values, ours.values)
-    err = sinew.read_storage(tmp_path / "walk_ik_marker_errors.sto")
+    # The setup names no trial, so the reports are "_ik_...".
+    err = sinew.read_storage(tmp_path / "_ik_marker_errors.sto")
     np.testing.assert_array_equal(err.values, r.marker_errors().values)
-    rep = sinew.read_storage(tmp_path / "walk_ik_solver_report.sto")
+    rep = sinew.read_storage(tmp_path / "_ik_solver_report.sto")
     np.testing.assert_array_equal(rep.values, r.report().values)
 
 
