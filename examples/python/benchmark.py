@@ -28,6 +28,7 @@ IK_SETUP = D / "ik/gait10dof18musc/walk_Setup_IK.xml"
 GRF = D / "id/gait10dof18musc/subject01_walk_grf.xml"
 Q = D / "id/gait10dof18musc/subject01_walk_IK_os46.mot"
 ACT = D / "so/gait10dof18musc/gait10dof_Reserve_Actuators.xml"
+SO_SETUP = D / "so/gait10dof18musc/setup_SO.xml"
 
 
 def best(f, n=3):
@@ -50,25 +51,21 @@ def wall(cmd, cwd=None):
 OPENSIM = r'''
 import sys, time, opensim as osim
 osim.Logger.removeFileSink(); osim.Logger.setLevelString("error")
-stage, model, trc, ik_setup, grf, q, act, out = sys.argv[1:]
+stage, model, trc, ik_setup, grf, q, so_setup, out = sys.argv[1:]
 t0 = time.perf_counter()
 if stage == "ik":
-    t = osim.InverseKinematicsTool(ik_setup); t.setModel(osim.Model(model)); t.setMarkerDataFileName(trc)
+    m = osim.Model(model)  # kept alive: the tool does not own it
+    t = osim.InverseKinematicsTool(ik_setup); t.setModel(m); t.setMarkerDataFileName(trc)
     t.setOutputMotionFileName(out + "/q.mot"); t.setResultsDir(out); t.run()
 elif stage == "id":
-    t = osim.InverseDynamicsTool(); t.setModel(osim.Model(model)); t.setCoordinatesFileName(q)
+    m = osim.Model(model)
+    t = osim.InverseDynamicsTool(); t.setModel(m); t.setCoordinatesFileName(q)
     t.setExternalLoadsFileName(grf); t.setLowpassCutoffFrequency(6); t.setStartTime(0); t.setEndTime(2.5)
     ex = osim.ArrayStr(); ex.append("Muscles"); t.setExcludedForces(ex)
     t.setResultsDir(out); t.setOutputGenForceFileName("tau.sto"); t.run()
 else:
-    m = osim.Model(model)
-    fs = osim.ForceSet(act)
-    for i in range(fs.getSize()):
-        m.addForce(fs.get(i).clone())
-    t = osim.AnalyzeTool(m); t.setModel(m); t.setName("so"); t.setCoordinatesFileName(q)
-    t.setExternalLoadsFileName(grf); t.setLowpassCutoffFrequency(6); t.setInitialTime(0); t.setFinalTime(2.5)
-    so = osim.StaticOptimization(); so.setModel(m); t.getAnalysisSet().adoptAndAppend(so)
-    t.setResultsDir(out); t.run()
+    # OpenSim's own SO setup of these inputs (paths relative to its folder).
+    t = osim.AnalyzeTool(so_setup); t.setResultsDir(out); t.run()
 print(time.perf_counter() - t0)
 '''
 
@@ -87,6 +84,7 @@ def main():
     }
     cli, solve = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
+      if Path(a.sinew).is_file():
         cli["ik"], err = wall([a.sinew, "ik", "--setup", IK_SETUP, "--out", f"{tmp}/q.mot", "--results-dir", tmp])
         solve["ik"] = float(re.search(r"solved in ([0-9.]+) s", err).group(1))
         cli["id"], _ = wall([a.sinew, "id", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF.name,
@@ -94,17 +92,19 @@ def main():
         cli["so"], err = wall([a.sinew, "so", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF,
                                "--actuators", ACT, "--lowpass-hz", "6", "--time", "0", "2.5", "--out-dir", tmp])
         solve["so"] = float(re.search(r"actuators in ([0-9.]+) s", err).group(1))
-        osim = {}
-        if Path(a.opensim_python).exists():
-            for stage in ("ik", "id", "so"):
-                with tempfile.TemporaryDirectory() as o:
-                    r = subprocess.run([a.opensim_python, "-c", OPENSIM, stage, MODEL, TRC, IK_SETUP, GRF, Q, ACT, o],
-                                       cwd=o, capture_output=True, text=True)
-                    osim[stage] = float(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else float("nan")
+      osim = {}
+      if Path(a.opensim_python).exists():
+        for stage in ("ik", "id", "so"):
+            with tempfile.TemporaryDirectory() as o:
+                r = subprocess.run([a.opensim_python, "-c", OPENSIM, stage, MODEL, TRC, IK_SETUP, GRF, Q, SO_SETUP, o],
+                                   cwd=o, capture_output=True, text=True)
+                osim[stage] = float(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else float("nan")
+                if r.returncode:
+                    print(f"OpenSim {stage} failed: {r.stderr[-500:]}", file=sys.stderr)
     print(f"{'stage':6} {'python call':>12} {'CLI process':>12} {'CLI solve':>10} {'OpenSim (Python API)':>21}")
     for s in ("ik", "id", "so"):
         sv = f"{solve[s]:10.4f}" if s in solve else f"{'-':>10}"
-        print(f"{s:6} {py[s]:12.4f} {cli[s]:12.4f} {sv} {osim.get(s, float('nan')):21.4f}")
+        print(f"{s:6} {py[s]:12.4f} {cli.get(s, float('nan')):12.4f} {sv} {osim.get(s, float('nan')):21.4f}")
     print(f"(seconds; python {sys.version.split()[0]}, sinew {sinew.__version__})")
 
 
