@@ -1,0 +1,145 @@
+"""Studies: a TOML file or the same tables as a dict."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Any, Callable, Mapping, Optional, Union
+
+from . import _sinew
+
+
+class StudyResult:
+    """A finished study run: ``summary`` (one row per job: status, errors,
+    peak moments, RMS muscle forces, ... as ``sinew run`` writes
+    ``summary.csv``) as a list of dicts, ``to_pandas()`` / ``to_polars()``,
+    and the output folder."""
+
+    def __init__(self, name: str, output_root: str, summary: list, columns: list):
+        self.name = name
+        self.output_root = output_root
+        self.summary = summary
+        self.columns = columns
+
+    def to_pandas(self):
+        import pandas as pd
+
+        return pd.DataFrame(self.summary, columns=self.columns)
+
+    def to_polars(self):
+        import polars as pl
+
+        return pl.DataFrame(self.summary)
+
+    def __repr__(self) -> str:
+        return f"StudyResult('{self.name}', {len(self.summary)} jobs -> {self.output_root})"
+
+
+def _load_args(study: Union[str, os.PathLike, Mapping[str, Any]], base_dir=None) -> tuple:
+    if isinstance(study, Mapping):
+        return (None, json.dumps(study), os.fspath(base_dir) if base_dir is not None else os.getcwd())
+    return (os.fspath(study), None, None)
+
+
+def check_study(study: Union[str, os.PathLike, Mapping[str, Any]], base_dir=None) -> dict:
+    """Read and check a study (a ``.toml`` file, or its tables as a dict whose
+    relative paths resolve against ``base_dir``, default the current folder).
+
+    Returns ``{"name", "file", "output_root", "jobs"}``, each job a dict with
+    every input path resolved. Raises :class:`StudyError` naming the file.
+    """
+    d = _sinew.check_study(*_load_args(study, base_dir))
+    d["jobs"] = json.loads(d.pop("jobs_json"))
+    return d
+
+
+def _cli() -> str:
+    exe = os.environ.get("SINEW_BIN") or shutil.which("sinew")
+    if not exe:
+        raise FileNotFoundError("run_study runs the `sinew` command line: put it on PATH "
+                                "(cargo install --path . in the repository) or set SINEW_BIN")
+    return exe
+
+
+def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Optional[int] = None,
+              resume: bool = False, progress: Optional[Callable[[int, int, str, str], Any]] = None,
+              base_dir=None) -> StudyResult:
+    """Run every job of a study (IK → ID → SO and the other stages it names)
+    and write its outputs, summary and report, as ``sinew run`` does.
+
+    The study runs in the ``sinew`` command line (``SINEW_BIN`` or ``sinew``
+    on ``PATH``), one worker process per job, so that no job can end the
+    caller's process.
+
+    Parameters
+    ----------
+    study : path or dict
+        A study file, or its tables as a dict (relative paths resolve against
+        ``base_dir``, default the current folder).
+    threads : int, optional
+        Jobs run at once (default: one per core).
+    resume : bool
+        Skip jobs whose outputs are up to date.
+    progress : callable, optional
+        Called after each job as ``progress(done, total, job_name, status)``
+        (``status`` as the command line prints it: ``ok in 1.23 s``,
+        ``up to date (resumed)`` or ``FAILED: <reason>``). A ``tqdm`` bar fits:
+        ``progress=lambda done, total, job, status: bar.update(1)``.
+
+    Returns
+    -------
+    StudyResult
+        The summary table (``summary.csv``) as rows, with ``to_pandas()``.
+        Jobs that failed are rows with their reason, not an exception; a study
+        that cannot run at all raises :class:`StudyError`.
+    """
+    if isinstance(study, Mapping):
+        base = os.fspath(base_dir) if base_dir is not None else os.getcwd()
+        text = _sinew.study_toml(json.dumps(study), base)
+        fd, path = tempfile.mkstemp(prefix=f".{study.get('name', 'study')}-", suffix=".toml", dir=base)
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        try:
+            return run_study(path, threads=threads, resume=resume, progress=progress)
+        finally:
+            os.unlink(path)
+    info = check_study(study)
+    cmd = [_cli(), "run", os.fspath(study)]
+    if threads is not None:
+        cmd += ["--threads", str(int(threads))]
+    if resume:
+        cmd.append("--resume")
+    env = dict(os.environ, CI="1")  # plain progress lines, no bar
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    err_lines = []
+    assert proc.stderr is not None
+    for line in proc.stderr:
+        m = _PROGRESS.match(line.strip())
+        if m and progress is not None:
+            progress(int(m["done"]), int(m["total"]), m["job"], m["status"])
+        elif not m:
+            err_lines.append(line)
+    out = proc.stdout.read() if proc.stdout else ""
+    code = proc.wait()
+    summary = Path(info["output_root"]) / "summary.csv"
+    if not summary.is_file():
+        raise _sinew.StudyError(f"{info['file']}: the study did not run (exit code {code}): {''.join(err_lines) or out}")
+    with open(summary, newline="") as f:
+        rows = list(csv.DictReader(f))
+        columns = list(rows[0].keys()) if rows else []
+    for r in rows:
+        for k, v in r.items():
+            try:
+                r[k] = float(v) if v not in ("", None) else None
+            except ValueError:
+                pass
+    return StudyResult(info["name"], info["output_root"], rows, columns)
+
+
+_PROGRESS = re.compile(r"^\[(?P<done>\d+)/(?P<total>\d+)\] (?P<job>\S+) (?P<status>.*?)(?: \([0-9.]+ s elapsed\))?$")
