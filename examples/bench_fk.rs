@@ -11,18 +11,14 @@ use nalgebra::Vector3;
 use sinew_model::Workspace;
 
 fn main() {
-    let path = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim".into());
+    let path = std::env::args().nth(1).unwrap_or_else(|| "tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim".into());
     let model = sinew_io::osim::load(std::path::Path::new(&path)).expect("model");
     let mut seed = 1u64;
     let mut rnd = || {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((seed >> 11) as f64) / ((1u64 << 53) as f64)
     };
-    let qs: Vec<Vec<f64>> = (0..1000)
-        .map(|_| model.coordinates.iter().map(|c| c.range[0] + (c.range[1] - c.range[0]) * rnd()).collect())
-        .collect();
+    let qs: Vec<Vec<f64>> = (0..1000).map(|_| model.coordinates.iter().map(|c| c.range[0] + (c.range[1] - c.range[0]) * rnd()).collect()).collect();
     let mut ws = Workspace::new(&model);
     let mut out: Vec<Vector3<f64>> = Vec::with_capacity(model.markers.len());
     let mut sink = 0.0;

@@ -90,11 +90,8 @@ fn probe(model: &Model, req: &Value, dropped: &[String]) -> Value {
         "markers": model.markers.iter().map(|m| m.name.clone()).collect::<Vec<_>>(),
     });
     if map.iter().any(|m| m.is_none()) || names.len() != model.nq() {
-        out["sample_error"] = json!(format!(
-            "coordinate sets differ: Sinew {:?}, request {:?}",
-            model.coordinates.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
-            names
-        ));
+        out["sample_error"] =
+            json!(format!("coordinate sets differ: Sinew {:?}, request {:?}", model.coordinates.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), names));
         return out;
     }
     let mut paths = Vec::new();

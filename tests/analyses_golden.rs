@@ -23,26 +23,18 @@ use sinew_analyze::tool::AnalyzeResult;
 use sinew_io::storage::StorageTable;
 
 fn data(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/analyses")
-        .join(p)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/analyses").join(p)
 }
 
 fn run_setup(setup: &str) -> AnalyzeResult {
     let s = sinew_io::analyze_setup::read(&data(setup)).unwrap_or_else(|e| panic!("{e}"));
-    let l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap_or_else(|e| panic!("{e}"));
     l.run().unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Max |ours − theirs| per column whose label passes `pick`, worst first,
 /// with the column's peak |value|.
-fn compare_peak(
-    case: &str,
-    ours: &StorageTable,
-    theirs: &StorageTable,
-    pick: impl Fn(&str) -> bool,
-) -> Vec<(String, f64, f64)> {
+fn compare_peak(case: &str, ours: &StorageTable, theirs: &StorageTable, pick: impl Fn(&str) -> bool) -> Vec<(String, f64, f64)> {
     let mut out = Vec::new();
     for (l, e) in compare(case, ours, theirs, &pick) {
         let c = theirs.column(&l).unwrap();
@@ -53,12 +45,7 @@ fn compare_peak(
 }
 
 /// Max |ours − theirs| per column whose label passes `pick`, worst first.
-fn compare(
-    case: &str,
-    ours: &StorageTable,
-    theirs: &StorageTable,
-    pick: impl Fn(&str) -> bool,
-) -> Vec<(String, f64)> {
+fn compare(case: &str, ours: &StorageTable, theirs: &StorageTable, pick: impl Fn(&str) -> bool) -> Vec<(String, f64)> {
     assert_eq!(ours.n_rows(), theirs.n_rows(), "{case}: rows");
     for (a, b) in ours.time_s.iter().zip(&theirs.time_s) {
         assert!((a - b).abs() < 1e-9, "{case}: time {a} vs {b}");
@@ -68,15 +55,8 @@ fn compare(
         if !pick(l) {
             continue;
         }
-        let k = ours.column(l).unwrap_or_else(|| {
-            panic!(
-                "{case}: no column {l} (ours: {:?}…)",
-                &ours.labels[..ours.labels.len().min(5)]
-            )
-        });
-        let e = (0..theirs.n_rows())
-            .map(|r| (ours.data[r][k] - theirs.data[r][c]).abs())
-            .fold(0.0, f64::max);
+        let k = ours.column(l).unwrap_or_else(|| panic!("{case}: no column {l} (ours: {:?}…)", &ours.labels[..ours.labels.len().min(5)]));
+        let e = (0..theirs.n_rows()).map(|r| (ours.data[r][k] - theirs.data[r][c]).abs()).fold(0.0, f64::max);
         out.push((l.clone(), e));
     }
     out.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -85,40 +65,19 @@ fn compare(
 
 fn report(case: &str, cols: &[(String, f64)], tol: f64) {
     let worst = cols.first().cloned().unwrap_or_default();
-    eprintln!(
-        "{case:60} worst {:>10.3e} ({}) over {} columns",
-        worst.1,
-        worst.0,
-        cols.len()
-    );
-    assert!(
-        worst.1 <= tol,
-        "{case}: {} off by {:e} > {tol:e}",
-        worst.0,
-        worst.1
-    );
+    eprintln!("{case:60} worst {:>10.3e} ({}) over {} columns", worst.1, worst.0, cols.len());
+    assert!(worst.1 <= tol, "{case}: {} off by {:e} > {tol:e}", worst.0, worst.1);
 }
 
 #[test]
 fn gait2392_joint_reaction_from_opensim_so_forces() {
     let r = run_setup("gait2392/jointreaction/setup.xml");
-    let ours = r
-        .output("subject01_JointReaction_ReactionLoads")
-        .expect("output");
-    let theirs = sinew_io::storage::read(&data(
-        "gait2392/jointreaction/subject01_JointReaction_ReactionLoads.sto",
-    ))
-    .unwrap();
+    let ours = r.output("subject01_JointReaction_ReactionLoads").expect("output");
+    let theirs = sinew_io::storage::read(&data("gait2392/jointreaction/subject01_JointReaction_ReactionLoads.sto")).unwrap();
     assert_eq!(ours.labels, theirs.labels);
-    let f = compare("gait2392 JR", ours, &theirs, |l| {
-        l.ends_with("_fx") || l.ends_with("_fy") || l.ends_with("_fz")
-    });
-    let m = compare("gait2392 JR", ours, &theirs, |l| {
-        l.ends_with("_mx") || l.ends_with("_my") || l.ends_with("_mz")
-    });
-    let p = compare("gait2392 JR", ours, &theirs, |l| {
-        l.ends_with("_px") || l.ends_with("_py") || l.ends_with("_pz")
-    });
+    let f = compare("gait2392 JR", ours, &theirs, |l| l.ends_with("_fx") || l.ends_with("_fy") || l.ends_with("_fz"));
+    let m = compare("gait2392 JR", ours, &theirs, |l| l.ends_with("_mx") || l.ends_with("_my") || l.ends_with("_mz"));
+    let p = compare("gait2392 JR", ours, &theirs, |l| l.ends_with("_px") || l.ends_with("_py") || l.ends_with("_pz"));
     report("gait2392 JointReaction forces (N)", &f, 1e-6);
     report("gait2392 JointReaction moments (N·m)", &m, 1e-6);
     report("gait2392 JointReaction points (m)", &p, 1e-12);
@@ -152,11 +111,7 @@ fn check_outputs(case: &str, r: &AnalyzeResult, dir: &str, tol: impl Fn(&str) ->
     for o in &r.outputs {
         let theirs = reference(dir, &o.name);
         assert_eq!(o.table.labels, theirs.labels, "{case} {}: labels", o.name);
-        assert_eq!(
-            o.table.in_degrees, theirs.in_degrees,
-            "{case} {}: inDegrees",
-            o.name
-        );
+        assert_eq!(o.table.in_degrees, theirs.in_degrees, "{case} {}: inDegrees", o.name);
         let cols = compare_peak(case, &o.table, &theirs, |_| true);
         let t = tol(&o.name);
         let (mut worst, mut what) = (0.0f64, String::new());
@@ -182,18 +137,10 @@ fn tolerance(name: &str) -> Tol {
     let what = name.split_once("MuscleAnalysis_").map(|(_, w)| w);
     match what {
         Some(w) if w == "Length" || w.starts_with("MomentArm_") => Abs(1e-12),
-        Some(w) if w.contains("Power") => Tol {
-            abs: 1e-8,
-            rel: 1e-13,
-        },
+        Some(w) if w.contains("Power") => Tol { abs: 1e-8, rel: 1e-13 },
         Some(w) if w.starts_with("Moment_") || w.contains("Force") => Abs(1e-8),
         Some(_) => Abs(1e-8),
-        None if name.ends_with("_pos_global")
-            || name.ends_with("_pos")
-            || name.ends_with("Kinematics_q") =>
-        {
-            Abs(1e-12)
-        }
+        None if name.ends_with("_pos_global") || name.ends_with("_pos") || name.ends_with("Kinematics_q") => Abs(1e-12),
         None if name.contains("_acc") || name.ends_with("_dudt") => RelPeak(1e-11),
         None => Abs(1e-8),
     }
@@ -204,16 +151,8 @@ fn gait2392_analyses_match_opensim() {
     let r = run_setup("gait2392/analyses/setup.xml");
     let names: Vec<&str> = r.outputs.iter().map(|o| o.name.as_str()).collect();
     for want in std::fs::read_dir(data("gait2392/analyses/opensim-4.6")).unwrap() {
-        let f = want
-            .unwrap()
-            .file_name()
-            .to_string_lossy()
-            .trim_end_matches(".sto")
-            .to_string();
-        assert!(
-            names.contains(&f.as_str()),
-            "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})"
-        );
+        let f = want.unwrap().file_name().to_string_lossy().trim_end_matches(".sto").to_string();
+        assert!(names.contains(&f.as_str()), "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})");
     }
     check_outputs("gait2392", &r, "gait2392/analyses/opensim-4.6", tolerance);
 }
@@ -223,21 +162,11 @@ fn gait2392_analyses_match_opensim() {
 /// force element (`tests/data/force_elements/`).
 #[test]
 fn force_elements_reporter_and_reactions_match_opensim() {
-    let setup = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/force_elements/all_elements_Setup_Analyze.xml");
+    let setup = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/force_elements/all_elements_Setup_Analyze.xml");
     let s = sinew_io::analyze_setup::read(&setup).unwrap();
-    let r = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics)
-        .unwrap()
-        .run()
-        .unwrap_or_else(|e| panic!("{e}"));
+    let r = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
     let dir = "../force_elements";
-    check_outputs("elements", &r, dir, |n| {
-        if n.contains("Reaction") {
-            RelPeak(1e-10)
-        } else {
-            RelPeak(1e-11)
-        }
-    });
+    check_outputs("elements", &r, dir, |n| if n.contains("Reaction") { RelPeak(1e-10) } else { RelPeak(1e-11) });
 }
 
 /// arm26 (`tools/opensim_ref/analyses_refs.py`): 6 Hz filter, every analysis,
@@ -250,22 +179,13 @@ fn arm26_analyses_match_opensim() {
     for want in std::fs::read_dir(data("arm26/opensim-4.6")).unwrap() {
         let f = want.unwrap().file_name().to_string_lossy().to_string();
         if let Some(f) = f.strip_suffix(".sto") {
-            assert!(
-                names.contains(&f),
-                "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})"
-            );
+            assert!(names.contains(&f), "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})");
         }
     }
     for n in &r.notes {
         eprintln!("note: {n}");
     }
-    check_outputs("arm26", &r, "arm26/opensim-4.6", |n| {
-        if n.contains("JointReaction") {
-            Abs(1e-6)
-        } else {
-            tolerance(n)
-        }
-    });
+    check_outputs("arm26", &r, "arm26/opensim-4.6", |n| if n.contains("JointReaction") { Abs(1e-6) } else { tolerance(n) });
 }
 
 /// gait10dof18musc (`tools/opensim_ref/analyses_refs.py`): 18
@@ -279,22 +199,13 @@ fn gait10dof18musc_analyses_match_opensim() {
     for want in std::fs::read_dir(data("gait10dof18musc/opensim-4.6")).unwrap() {
         let f = want.unwrap().file_name().to_string_lossy().to_string();
         if let Some(f) = f.strip_suffix(".sto") {
-            assert!(
-                names.contains(&f),
-                "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})"
-            );
+            assert!(names.contains(&f), "OpenSim wrote {f}, Sinew did not (Sinew: {names:?})");
         }
     }
     for n in &r.notes {
         eprintln!("note: {n}");
     }
-    check_outputs("gait10dof", &r, "gait10dof18musc/opensim-4.6", |n| {
-        if n.contains("JointReaction") {
-            Abs(1e-6)
-        } else {
-            tolerance(n)
-        }
-    });
+    check_outputs("gait10dof", &r, "gait10dof18musc/opensim-4.6", |n| if n.contains("JointReaction") { Abs(1e-6) } else { tolerance(n) });
 }
 
 /// The gait2392 joint reactions with Sinew's own static optimisation
@@ -312,23 +223,14 @@ fn gait10dof18musc_analyses_match_opensim() {
 #[test]
 fn gait2392_joint_reaction_from_sinew_so_forces() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut so = sinew_so::setup::load(
-        &sinew_io::so_setup::read(&root.join("tests/data/so/gait2392/setup_SO.xml")).unwrap(),
-        false,
-    )
-    .unwrap();
+    let mut so = sinew_so::setup::load(&sinew_io::so_setup::read(&root.join("tests/data/so/gait2392/setup_SO.xml")).unwrap(), false).unwrap();
     so.options.prep.time_range_s = [0.7, 0.9];
     let forces = so.run().unwrap().force_table();
     // How far the two SO solutions are apart at these frames.
-    let os_forces = sinew_io::storage::read(
-        &root.join("tests/data/so/gait2392/subject01_StaticOptimization_force.sto"),
-    )
-    .unwrap();
+    let os_forces = sinew_io::storage::read(&root.join("tests/data/so/gait2392/subject01_StaticOptimization_force.sto")).unwrap();
     let mut worst_muscle = (String::new(), 0.0f64);
     for (c, l) in forces.labels.iter().enumerate() {
-        let k = os_forces
-            .column(l)
-            .unwrap_or_else(|| panic!("OpenSim's SO has no column {l}"));
+        let k = os_forces.column(l).unwrap_or_else(|| panic!("OpenSim's SO has no column {l}"));
         for (r, t) in forces.time_s.iter().enumerate() {
             let Some(row) = os_forces.time_s.iter().position(|x| (x - t).abs() < 1e-6) else {
                 continue;
@@ -339,10 +241,7 @@ fn gait2392_joint_reaction_from_sinew_so_forces() {
             }
         }
     }
-    eprintln!(
-        "Sinew's vs OpenSim's SO forces over the window: max |Δ| {:.2} N ({})",
-        worst_muscle.1, worst_muscle.0
-    );
+    eprintln!("Sinew's vs OpenSim's SO forces over the window: max |Δ| {:.2} N ({})", worst_muscle.1, worst_muscle.0);
     let s = sinew_io::analyze_setup::read(&data("gait2392/jointreaction/setup.xml")).unwrap();
     let mut l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap();
     for a in &mut l.analyses {
@@ -352,28 +251,18 @@ fn gait2392_joint_reaction_from_sinew_so_forces() {
     }
     let r = l.run().unwrap();
     let ours = r.output("subject01_JointReaction_ReactionLoads").unwrap();
-    let theirs = sinew_io::storage::read(&data(
-        "gait2392/jointreaction/subject01_JointReaction_ReactionLoads.sto",
-    ))
-    .unwrap();
+    let theirs = sinew_io::storage::read(&data("gait2392/jointreaction/subject01_JointReaction_ReactionLoads.sto")).unwrap();
     let (mut worst_f, mut worst_m) = ((String::new(), 0.0f64), (String::new(), 0.0f64));
     for c in (0..theirs.labels.len()).step_by(9) {
         let base = theirs.labels[c].trim_end_matches("_fx").to_string();
         let k = ours.column(&theirs.labels[c]).unwrap();
-        let norm = |t: &StorageTable, r: usize, j: usize| {
-            (t.data[r][j].powi(2) + t.data[r][j + 1].powi(2) + t.data[r][j + 2].powi(2)).sqrt()
-        };
-        let peak_f = (0..theirs.n_rows())
-            .map(|r| norm(&theirs, r, c))
-            .fold(0.0, f64::max);
-        let peak_m = (0..theirs.n_rows())
-            .map(|r| norm(&theirs, r, c + 3))
-            .fold(0.0, f64::max);
+        let norm = |t: &StorageTable, r: usize, j: usize| (t.data[r][j].powi(2) + t.data[r][j + 1].powi(2) + t.data[r][j + 2].powi(2)).sqrt();
+        let peak_f = (0..theirs.n_rows()).map(|r| norm(&theirs, r, c)).fold(0.0, f64::max);
+        let peak_m = (0..theirs.n_rows()).map(|r| norm(&theirs, r, c + 3)).fold(0.0, f64::max);
         for r in 0..theirs.n_rows() {
             for d in 0..3 {
                 let ef = (ours.data[r][k + d] - theirs.data[r][c + d]).abs() / peak_f;
-                let em =
-                    (ours.data[r][k + 3 + d] - theirs.data[r][c + 3 + d]).abs() / peak_m.max(1.0);
+                let em = (ours.data[r][k + 3 + d] - theirs.data[r][c + 3 + d]).abs() / peak_m.max(1.0);
                 if ef > worst_f.1 {
                     worst_f = (base.clone(), ef);
                 }
@@ -383,10 +272,7 @@ fn gait2392_joint_reaction_from_sinew_so_forces() {
             }
         }
     }
-    eprintln!(
-        "gait2392 JR from Sinew's SO: force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})",
-        worst_f.1, worst_f.0, worst_m.1, worst_m.0
-    );
+    eprintln!("gait2392 JR from Sinew's SO: force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})", worst_f.1, worst_f.0, worst_m.1, worst_m.0);
     assert!(worst_f.1 < 6e-3, "{worst_f:?}");
     assert!(worst_m.1 < 6e-3, "{worst_m:?}");
 }

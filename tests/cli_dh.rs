@@ -58,17 +58,7 @@ fn peak_row(dir: &Path, joint: &str) -> Vec<f64> {
 fn trajectory_then_check_rom() {
     let dir = tmp("traj");
     let rom = repo("models/paper000_table2_rom.csv");
-    let o = sinew(&[
-        "trajectory",
-        "--rom",
-        rom.to_str().unwrap(),
-        "--duration",
-        "10",
-        "--profile",
-        "cubic",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let o = sinew(&["trajectory", "--rom", rom.to_str().unwrap(), "--duration", "10", "--profile", "cubic", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["positions.mot", "velocities.mot", "accelerations.mot", "peaks.csv", "peaks.md", "theta1.svg", "theta1.png", "velocities.png"] {
         assert!(dir.join(f).is_file(), "missing {f}");

@@ -9,10 +9,7 @@ fn repo(rel: &str) -> PathBuf {
 }
 
 fn sinew(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sinew"))
-        .args(args)
-        .output()
-        .expect("run sinew")
+    Command::new(env!("CARGO_BIN_EXE_sinew")).args(args).output().expect("run sinew")
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -24,20 +21,8 @@ fn tmp(name: &str) -> PathBuf {
 
 fn csv_rows(text: &str) -> Vec<std::collections::HashMap<String, String>> {
     let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    lines
-        .map(|l| {
-            head.iter()
-                .cloned()
-                .zip(l.split(',').map(str::to_string))
-                .collect()
-        })
-        .collect()
+    let head: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
+    lines.map(|l| head.iter().cloned().zip(l.split(',').map(str::to_string)).collect()).collect()
 }
 
 /// arm26 elbow: the envelope's peak torque is the ID column's peak, its RMS
@@ -66,21 +51,11 @@ fn id_envelope_is_consistent_with_its_inputs() {
         let f = |k: &str| e[k].parse::<f64>().unwrap();
         let c = tau.column(&format!("{coord}_moment")).unwrap();
         let peak = tau.data.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
-        assert!(
-            (f("peak_torque") - peak).abs() < 1e-5,
-            "{coord}: {} vs {peak}",
-            f("peak_torque")
-        );
+        assert!((f("peak_torque") - peak).abs() < 1e-5, "{coord}: {} vs {peak}", f("peak_torque"));
         let p: Vec<(f64, f64, f64)> = pts
             .iter()
             .filter(|r| r["coordinate"] == coord && r["kind"] == "point")
-            .map(|r| {
-                (
-                    r["time_s"].parse().unwrap(),
-                    r["torque"].parse().unwrap(),
-                    r["power_w"].parse().unwrap(),
-                )
-            })
+            .map(|r| (r["time_s"].parse().unwrap(), r["torque"].parse().unwrap(), r["power_w"].parse().unwrap()))
             .collect();
         assert_eq!(p.len(), tau.n_rows());
         let (mut pos, mut neg, mut sq) = (0.0, 0.0, 0.0);
@@ -92,27 +67,13 @@ fn id_envelope_is_consistent_with_its_inputs() {
         }
         let dur = p.last().unwrap().0 - p[0].0;
         let scale = f("positive_work_per_cycle_j") - f("negative_work_per_cycle_j");
-        assert!(
-            (f("positive_work_per_cycle_j") - pos).abs() < 2e-3 * scale,
-            "{coord}: +work {} vs trapezoid {pos}",
-            f("positive_work_per_cycle_j")
-        );
-        assert!(
-            (f("negative_work_per_cycle_j") - neg).abs() < 2e-3 * scale,
-            "{coord}: −work {} vs trapezoid {neg}",
-            f("negative_work_per_cycle_j")
-        );
-        assert!(
-            (f("rms_torque") - (sq / dur).sqrt()).abs() < 2e-3 * f("rms_torque"),
-            "{coord}: RMS"
-        );
+        assert!((f("positive_work_per_cycle_j") - pos).abs() < 2e-3 * scale, "{coord}: +work {} vs trapezoid {pos}", f("positive_work_per_cycle_j"));
+        assert!((f("negative_work_per_cycle_j") - neg).abs() < 2e-3 * scale, "{coord}: −work {} vs trapezoid {neg}", f("negative_work_per_cycle_j"));
+        assert!((f("rms_torque") - (sq / dur).sqrt()).abs() < 2e-3 * f("rms_torque"), "{coord}: RMS");
     }
     let md = std::fs::read_to_string(d.join("env/envelope.md")).unwrap();
     assert!(md.contains("| r_elbow_flex |"), "{md}");
-    assert!(
-        d.join("env/torque_speed_r_elbow_flex.svg").is_file()
-            && d.join("env/torque_speed_r_elbow_flex.png").is_file()
-    );
+    assert!(d.join("env/torque_speed_r_elbow_flex.svg").is_file() && d.join("env/torque_speed_r_elbow_flex.png").is_file());
 }
 
 /// `sinew envelope` over two conditions names both, and refuses
@@ -144,14 +105,8 @@ fn envelope_of_two_conditions() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let env = csv_rows(&std::fs::read_to_string(d.join("envelope.csv")).unwrap());
     assert_eq!(env.len(), 4);
-    let a = env
-        .iter()
-        .find(|r| r["condition"] == "a" && r["coordinate"] == "r_elbow_flex")
-        .unwrap();
-    let b = env
-        .iter()
-        .find(|r| r["condition"] == "b" && r["coordinate"] == "r_elbow_flex")
-        .unwrap();
+    let a = env.iter().find(|r| r["condition"] == "a" && r["coordinate"] == "r_elbow_flex").unwrap();
+    let b = env.iter().find(|r| r["condition"] == "b" && r["coordinate"] == "r_elbow_flex").unwrap();
     assert_eq!(a["peak_torque"], b["peak_torque"]);
     assert_eq!(a["cycles"], "1");
     let o = sinew(&[
@@ -167,9 +122,5 @@ fn envelope_of_two_conditions() {
         "--out-dir",
         d.to_str().unwrap(),
     ]);
-    assert!(
-        !o.status.success()
-            && String::from_utf8_lossy(&o.stderr)
-                .contains("--condition is given 2 time(s) for 1 condition")
-    );
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--condition is given 2 time(s) for 1 condition"));
 }

@@ -20,8 +20,7 @@ fn value(out: &Output, key: &str) -> f64 {
 #[test]
 fn frechet_r2_rmse_of_table7_end_effector() {
     let t7 = data("paper001_table7.csv");
-    let common =
-        ["--reference", &t7, "--candidate", &t7, "--columns", "human_x,human_y", "--candidate-columns", "end_x,end_y"];
+    let common = ["--reference", &t7, "--candidate", &t7, "--columns", "human_x,human_y", "--candidate-columns", "end_x,end_y"];
     let run = |cmd: &str| {
         let mut args = vec!["metrics", cmd];
         args.extend(common);
@@ -45,16 +44,7 @@ fn misaligned_files_are_an_error_naming_both() {
     let short = dir.join("short.csv");
     std::fs::write(&short, "time,human_x,human_y\n0,0.55,0\n0.25,0.5499,0.0088\n").unwrap();
     let t6 = data("paper001_table6.csv");
-    let o = sinew(&[
-        "metrics",
-        "frechet",
-        "--reference",
-        &t6,
-        "--candidate",
-        short.to_str().unwrap(),
-        "--columns",
-        "human_x,human_y",
-    ]);
+    let o = sinew(&["metrics", "frechet", "--reference", &t6, "--candidate", short.to_str().unwrap(), "--columns", "human_x,human_y"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("paper001_table6.csv has 21 rows") && err.contains("short.csv has 2"), "{err}");

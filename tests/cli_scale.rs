@@ -41,8 +41,7 @@ fn text(o: &Output) -> String {
 }
 
 fn files(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> =
-        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     v.sort();
     v
 }
@@ -79,21 +78,11 @@ fn measurement_naming_a_missing_marker() {
     fails_writing_nothing(
         &dir,
         &["scale", "--setup", "run/setup.xml"],
-        &[
-            "run/setup.xml",
-            "Measurement name=\"humerus\" (line 13)",
-            "marker 'r_humerus_epicondyl' is not in the model",
-            "did you mean 'r_humerus_epicondyle'",
-        ],
+        &["run/setup.xml", "Measurement name=\"humerus\" (line 13)", "marker 'r_humerus_epicondyl' is not in the model", "did you mean 'r_humerus_epicondyle'"],
     );
     // Also as run-tool, and a marker the static trial lacks.
-    let dir =
-        scratch("arm26", "marker2", &[("r_humerus_epicondyle r_radius_styloid", "r_humerus_epicondyle r_acromion_x")]);
-    fails_writing_nothing(
-        &dir,
-        &["run-tool", "run/setup.xml"],
-        &["Measurement name=\"forearm\"", "'r_acromion_x' is not in the model"],
-    );
+    let dir = scratch("arm26", "marker2", &[("r_humerus_epicondyle r_radius_styloid", "r_humerus_epicondyle r_acromion_x")]);
+    fails_writing_nothing(&dir, &["run-tool", "run/setup.xml"], &["Measurement name=\"forearm\"", "'r_acromion_x' is not in the model"]);
 }
 
 #[test]
@@ -102,55 +91,24 @@ fn empty_static_time_range() {
     fails_writing_nothing(
         &dir,
         &["scale", "--setup", "run/setup.xml"],
-        &[
-            "run/setup.xml",
-            "time_range (line",
-            "ModelScaler time range [10, 11] s selects no frames",
-            "from 0 to 0.1 s",
-        ],
+        &["run/setup.xml", "time_range (line", "ModelScaler time range [10, 11] s selects no frames", "from 0 to 0.1 s"],
     );
     // The marker placer's own range (start after end).
-    let dir = scratch(
-        "arm26",
-        "time2",
-        &[(
-            "<time_range> 0 0.1</time_range>\n      <output_motion",
-            "<time_range> 0.1 0.05</time_range>\n      <output_motion",
-        )],
-    );
-    fails_writing_nothing(
-        &dir,
-        &["scale", "--setup", "run/setup.xml"],
-        &["MarkerPlacer time range [0.1, 0.05] s selects no frames"],
-    );
+    let dir =
+        scratch("arm26", "time2", &[("<time_range> 0 0.1</time_range>\n      <output_motion", "<time_range> 0.1 0.05</time_range>\n      <output_motion")]);
+    fails_writing_nothing(&dir, &["scale", "--setup", "run/setup.xml"], &["MarkerPlacer time range [0.1, 0.05] s selects no frames"]);
 }
 
 #[test]
 fn other_bad_setups_name_their_element() {
     let dir = scratch("arm26", "segment", &[("<segment>base</segment>", "<segment>bass</segment>")]);
-    fails_writing_nothing(
-        &dir,
-        &["scale", "--setup", "run/setup.xml"],
-        &["Scale (line", "segment 'bass'", "did you mean 'base'"],
-    );
+    fails_writing_nothing(&dir, &["scale", "--setup", "run/setup.xml"], &["Scale (line", "segment 'bass'", "did you mean 'base'"]);
     let dir = scratch("arm26", "axes", &[("<axes> Y</axes>", "<axes> Q</axes>")]);
-    fails_writing_nothing(
-        &dir,
-        &["scale", "--setup", "run/setup.xml"],
-        &["BodyScale name=\"r_ulna_radius_hand\"", "unknown axis 'Q'"],
-    );
+    fails_writing_nothing(&dir, &["scale", "--setup", "run/setup.xml"], &["BodyScale name=\"r_ulna_radius_hand\"", "unknown axis 'Q'"]);
     let dir = scratch("arm26", "order", &[("measurements manualScale", "measurements manual_scale")]);
-    fails_writing_nothing(
-        &dir,
-        &["scale", "--setup", "run/setup.xml"],
-        &["scaling_order (line", "unknown scaling step 'manual_scale'"],
-    );
+    fails_writing_nothing(&dir, &["scale", "--setup", "run/setup.xml"], &["scaling_order (line", "unknown scaling step 'manual_scale'"]);
     let dir = scratch("arm26", "scales", &[("0.9 1.1 1.0", "0.9 -1.1 1.0")]);
-    fails_writing_nothing(
-        &dir,
-        &["scale", "--setup", "run/setup.xml"],
-        &["Scale (line", "-1.1 is not a positive finite number"],
-    );
+    fails_writing_nothing(&dir, &["scale", "--setup", "run/setup.xml"], &["Scale (line", "-1.1 is not a positive finite number"]);
     let dir = scratch("arm26", "model", &[("../arm26.osim", "../arm27.osim")]);
     fails_writing_nothing(&dir, &["scale", "--setup", "run/setup.xml"], &["arm27.osim", "cannot read"]);
 }
@@ -174,20 +132,7 @@ fn lenient_and_check() {
     let o = sinew(&["scale", "--setup", "run/setup.xml", "--check", "--lenient", "--grf", grf.to_str().unwrap()], &dir);
     let t = text(&o);
     assert!(o.status.success() && t.contains("subject mass 72.6 kg vs"), "{t}");
-    let o = sinew(
-        &[
-            "scale",
-            "--setup",
-            "run/setup.xml",
-            "--check",
-            "--lenient",
-            "--mass-kg",
-            "140",
-            "--grf",
-            grf.to_str().unwrap(),
-        ],
-        &dir,
-    );
+    let o = sinew(&["scale", "--setup", "run/setup.xml", "--check", "--lenient", "--mass-kg", "140", "--grf", grf.to_str().unwrap()], &dir);
     let t = text(&o);
     assert!(t.contains("warning: ") && t.contains("subject mass 140.0 kg vs"), "{t}");
     assert_eq!(files(&dir.join("run")), vec!["setup.xml".to_string()]);
@@ -196,10 +141,7 @@ fn lenient_and_check() {
     let dir2 = scratch("arm26", "factor", &[("1.05 1.15 0.95", "1.05 3.0 0.95")]);
     let o = sinew(&["scale", "--setup", "run/setup.xml", "--check"], &dir2);
     let t = text(&o);
-    assert!(
-        o.status.success() && t.contains("body 'r_humerus' scale factors") && t.contains("outside the plausible range"),
-        "{t}"
-    );
+    assert!(o.status.success() && t.contains("body 'r_humerus' scale factors") && t.contains("outside the plausible range"), "{t}");
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&dir2);
 }
@@ -223,19 +165,7 @@ fn common_case_without_a_setup() {
     let dir = scratch("arm26", "flags", &[]);
     // Automatic measurements (one per body with two markers), masses to 3 kg.
     let o = sinew(
-        &[
-            "scale",
-            "--model",
-            "arm26.osim",
-            "--static",
-            "arm26_static.trc",
-            "--mass-kg",
-            "3",
-            "--out",
-            "out/s.osim",
-            "--static-pose",
-            "out/pose.mot",
-        ],
+        &["scale", "--model", "arm26.osim", "--static", "arm26_static.trc", "--mass-kg", "3", "--out", "out/s.osim", "--static-pose", "out/pose.mot"],
         &dir,
     );
     let t = text(&o);
@@ -275,50 +205,20 @@ fn common_case_without_a_setup() {
     // OpenSim's humerus measurement factor (tests/data/scale/arm26/opensim-4.6/log.txt).
     assert!((hum.x - 1.0004951151566277).abs() < 1e-12 && hum.x == hum.y && hum.y == hum.z, "{hum:?}");
     // Bad flags: a negative mass, an output over the input.
-    let o = sinew(
-        &["scale", "--model", "arm26.osim", "--static", "arm26_static.trc", "--mass-kg", "-3", "--out", "x.osim"],
-        &dir,
-    );
+    let o = sinew(&["scale", "--model", "arm26.osim", "--static", "arm26_static.trc", "--mass-kg", "-3", "--out", "x.osim"], &dir);
     assert!(!o.status.success() && text(&o).contains("--mass-kg -3"));
-    let o = sinew(
-        &["scale", "--model", "arm26.osim", "--static", "arm26_static.trc", "--mass-kg", "3", "--out", "arm26.osim"],
-        &dir,
-    );
+    let o = sinew(&["scale", "--model", "arm26.osim", "--static", "arm26_static.trc", "--mass-kg", "3", "--out", "arm26.osim"], &dir);
     assert!(!o.status.success() && text(&o).contains("refusing to write an output over an input"), "{}", text(&o));
-    assert_eq!(
-        std::fs::read(dir.join("arm26.osim")).unwrap(),
-        std::fs::read(root().join("tests/data/scale/arm26/arm26.osim")).unwrap()
-    );
+    assert_eq!(std::fs::read(dir.join("arm26.osim")).unwrap(), std::fs::read(root().join("tests/data/scale/arm26/arm26.osim")).unwrap());
     // A marker set naming a body the model lacks.
     std::fs::write(
         dir.join("ms.xml"),
         "<OpenSimDocument Version=\"40000\"><MarkerSet><objects>\n<Marker name=\"extra\"><socket_parent_frame>/bodyset/r_humerusX</socket_parent_frame><location>0 0 0</location></Marker>\n</objects></MarkerSet></OpenSimDocument>",
     )
     .unwrap();
-    let o = sinew(
-        &[
-            "scale",
-            "--model",
-            "arm26.osim",
-            "--static",
-            "arm26_static.trc",
-            "--mass-kg",
-            "3",
-            "--marker-set",
-            "ms.xml",
-            "--out",
-            "out/z.osim",
-        ],
-        &dir,
-    );
+    let o = sinew(&["scale", "--model", "arm26.osim", "--static", "arm26_static.trc", "--mass-kg", "3", "--marker-set", "ms.xml", "--out", "out/z.osim"], &dir);
     let t = text(&o);
-    assert!(
-        !o.status.success()
-            && t.contains("ms.xml")
-            && t.contains("Marker name=\"extra\" (line 2)")
-            && t.contains("body 'r_humerusX'"),
-        "{t}"
-    );
+    assert!(!o.status.success() && t.contains("ms.xml") && t.contains("Marker name=\"extra\" (line 2)") && t.contains("body 'r_humerusX'"), "{t}");
     assert!(!dir.join("out/z.osim").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -330,18 +230,7 @@ fn model_write_with_payload() {
     std::fs::create_dir_all(&dir).unwrap();
     let model = root().join("tests/data/models/gait10dof18musc/subject01.osim");
     let out = dir.join("loaded.osim");
-    let o = sinew(
-        &[
-            "model",
-            "write",
-            model.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--payload",
-            "torso:20:-0.15,0.35,0",
-        ],
-        &dir,
-    );
+    let o = sinew(&["model", "write", model.to_str().unwrap(), "--out", out.to_str().unwrap(), "--payload", "torso:20:-0.15,0.35,0"], &dir);
     assert!(o.status.success(), "{}", text(&o));
     let a = sinew_io::osim::load(&model).unwrap();
     let b = sinew_io::osim::load(&out).unwrap();
@@ -385,10 +274,7 @@ fn marker_placer_coordinate_file_marker_file_and_movement_limit() {
     let t = text(&o);
     assert!(o.status.success(), "{t}");
     // max_marker_movement (in the trial's mm) only warns, as in OpenSim.
-    assert!(
-        t.contains("warning: marker 'r_acromion' moves 1.166 mm") && t.contains("max_marker_movement 0.001 mm"),
-        "{t}"
-    );
+    assert!(t.contains("warning: marker 'r_acromion' moves 1.166 mm") && t.contains("max_marker_movement 0.001 mm"), "{t}");
     // The elbow follows the coordinate file's value at t0 (degrees in the file).
     let model = sinew_io::osim::load(&dir.join("run/arm26_placed.osim")).unwrap();
     let table = sinew_io::storage::read(&dir.join("coords.mot")).unwrap();
@@ -410,12 +296,7 @@ fn marker_placer_coordinate_file_marker_file_and_movement_limit() {
     let dir2 = scratch(
         "arm26",
         "coords2",
-        &[(
-            task,
-            &format!(
-                "{task}<IKCoordinateTask name=\"r_elbow_flex\"><weight>1</weight><value_type>from_file</value_type></IKCoordinateTask>"
-            ),
-        )],
+        &[(task, &format!("{task}<IKCoordinateTask name=\"r_elbow_flex\"><weight>1</weight><value_type>from_file</value_type></IKCoordinateTask>"))],
     );
     fails_writing_nothing(&dir2, &["scale", "--setup", "run/setup.xml"], &["from_file", "no <coordinate_file>"]);
     let _ = std::fs::remove_dir_all(&dir);

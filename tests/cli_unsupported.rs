@@ -60,7 +60,8 @@ fn id_refuses_an_unmodelled_force_and_runs_when_allowed() {
     assert!(text.contains("--allow-unsupported"), "{text}");
     assert!(!out.exists(), "no output when refused");
 
-    let (ok, text) = sinew(&["id", "--model", m.to_str().unwrap(), "--coordinates", coords.to_str().unwrap(), "--out", out.to_str().unwrap(), "--allow-unsupported"]);
+    let (ok, text) =
+        sinew(&["id", "--model", m.to_str().unwrap(), "--coordinates", coords.to_str().unwrap(), "--out", out.to_str().unwrap(), "--allow-unsupported"]);
     assert!(ok, "{text}");
     let written = std::fs::read_to_string(&out).unwrap();
     let header = written.split("endheader").next().unwrap();
@@ -68,7 +69,15 @@ fn id_refuses_an_unmodelled_force_and_runs_when_allowed() {
     // Without the force the numbers are the bare model's: the same as ID of
     // arm26 itself.
     let bare = dir.join("bare.sto");
-    let (ok, text) = sinew(&["id", "--model", root().join("tests/data/models/arm26/arm26.osim").to_str().unwrap(), "--coordinates", coords.to_str().unwrap(), "--out", bare.to_str().unwrap()]);
+    let (ok, text) = sinew(&[
+        "id",
+        "--model",
+        root().join("tests/data/models/arm26/arm26.osim").to_str().unwrap(),
+        "--coordinates",
+        coords.to_str().unwrap(),
+        "--out",
+        bare.to_str().unwrap(),
+    ]);
     assert!(ok, "{text}");
     let a = sinew_io::storage::read(&out).unwrap();
     let b = sinew_io::storage::read(&bare).unwrap();
@@ -101,11 +110,24 @@ fn ik_and_so_refuse_an_unmodelled_constraint_id_ignores_it() {
     assert!(allowed.warnings.iter().any(|w| w.contains("WeldConstraint 'glue'")), "{:?}", allowed.warnings);
     // SO: refused (the constraint and the force), named.
     let coords = root().join("tests/data/formats/arm26_InverseKinematics.mot");
-    let (ok, text) = sinew(&["so", "--model", m.to_str().unwrap(), "--coordinates", coords.to_str().unwrap(), "--auto-reserves", "1", "--out-dir", dir.to_str().unwrap()]);
+    let (ok, text) =
+        sinew(&["so", "--model", m.to_str().unwrap(), "--coordinates", coords.to_str().unwrap(), "--auto-reserves", "1", "--out-dir", dir.to_str().unwrap()]);
     assert!(!ok, "{text}");
     assert!(text.contains("WeldConstraint 'glue'") && text.contains("HuntCrossleyForce 'hand_contact'"), "{text}");
     // ID: the constraint is ignored (a note), the force still refused.
-    let (ok, text) = sinew(&["id", "--model", m.to_str().unwrap(), "--coordinates", coords.to_str().unwrap(), "--out", dir.join("id.sto").to_str().unwrap(), "--exclude", "hand_contact", "--exclude", "Muscles"]);
+    let (ok, text) = sinew(&[
+        "id",
+        "--model",
+        m.to_str().unwrap(),
+        "--coordinates",
+        coords.to_str().unwrap(),
+        "--out",
+        dir.join("id.sto").to_str().unwrap(),
+        "--exclude",
+        "hand_contact",
+        "--exclude",
+        "Muscles",
+    ]);
     assert!(ok, "{text}");
     assert!(text.contains("constraints ignored, as OpenSim's InverseDynamicsTool ignores every constraint: WeldConstraint 'glue'"), "{text}");
 }

@@ -75,11 +75,7 @@ fn ik_case(case: &str) -> (f64, f64) {
             assert!((q[c.dependent] - c.scale_factor * c.function.value(q[c.independent])).abs() < 1e-12, "{case}: coupler {}", c.name);
         }
     }
-    eprintln!(
-        "{case} IK: {} frames; worst |Δq| {worst_rot:.2e} deg, {:.2e} mm; worst objective excess {worst_obj:+.2e}",
-        result.q.len(),
-        worst_trans * 1e3
-    );
+    eprintln!("{case} IK: {} frames; worst |Δq| {worst_rot:.2e} deg, {:.2e} mm; worst objective excess {worst_obj:+.2e}", result.q.len(), worst_trans * 1e3);
     assert!(worst_obj <= 1e-9, "{case}: IK objective above OpenSim's by {worst_obj:e}");
     (worst_rot, worst_trans)
 }

@@ -189,7 +189,18 @@ fn auto_reserves_equal_the_bundled_reserve_file() {
     auto.options.extra_forces.clear();
     let r = sinew_so::actuators::reserve_actuators(&auto.model, &auto.model.forces, 1.0).unwrap();
     let names: Vec<&str> = r.iter().map(|f| f.name.as_str()).collect();
-    assert_eq!(names, ["reserve_plane_elv", "reserve_shoulder_elv", "reserve_axial_rot", "reserve_elbow_flexion", "reserve_pro_sup", "reserve_wrist_flex", "reserve_wrist_dev"]);
+    assert_eq!(
+        names,
+        [
+            "reserve_plane_elv",
+            "reserve_shoulder_elv",
+            "reserve_axial_rot",
+            "reserve_elbow_flexion",
+            "reserve_pro_sup",
+            "reserve_wrist_flex",
+            "reserve_wrist_dev"
+        ]
+    );
     // A coordinate that already has a CoordinateActuator gets none.
     assert!(sinew_so::actuators::reserve_actuators(&auto.model, &with_file.options.extra_forces, 1.0).unwrap().is_empty());
     assert!(sinew_so::actuators::reserve_actuators(&auto.model, &[], 0.0).unwrap_err().to_string().contains("positive"));

@@ -29,18 +29,10 @@ fn check_model(model_file: &str, reference: &str) {
         };
         assert_eq!(c.motion_type, want, "{model_file}: motion type of {}", c.name);
     }
-    let bodies: Vec<usize> = r["bodies"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|b| model.body_index(b.as_str().unwrap()).unwrap_or_else(|| panic!("body {b} missing")))
-        .collect();
-    let markers: Vec<usize> = r["markers"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|m| model.marker_index(m.as_str().unwrap()).unwrap_or_else(|| panic!("marker {m} missing")))
-        .collect();
+    let bodies: Vec<usize> =
+        r["bodies"].as_array().unwrap().iter().map(|b| model.body_index(b.as_str().unwrap()).unwrap_or_else(|| panic!("body {b} missing"))).collect();
+    let markers: Vec<usize> =
+        r["markers"].as_array().unwrap().iter().map(|m| model.marker_index(m.as_str().unwrap()).unwrap_or_else(|| panic!("marker {m} missing"))).collect();
     let mut ws = Workspace::new(&model);
     let mut worst_p: f64 = 0.0;
     let mut worst_r: f64 = 0.0;
@@ -102,26 +94,17 @@ fn gait10dof18musc_subject01() {
 
 #[test]
 fn gait10dof18musc_spring() {
-    check_model(
-        "tests/data/models/gait10dof18musc_spring_so/subject01_adjusted_spring.osim",
-        "tests/data/fk/subject01_adjusted_spring.json",
-    );
+    check_model("tests/data/models/gait10dof18musc_spring_so/subject01_adjusted_spring.osim", "tests/data/fk/subject01_adjusted_spring.json");
 }
 
 #[test]
 fn gait2392() {
-    check_model(
-        "tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim",
-        "tests/data/fk/subject01_simbody_adjusted_StaticOp.json",
-    );
+    check_model("tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim", "tests/data/fk/subject01_simbody_adjusted_StaticOp.json");
 }
 
 #[test]
 fn thoracoscapular() {
-    check_model(
-        "tests/data/models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim",
-        "tests/data/fk/ThoracoscapularShoulderModel.json",
-    );
+    check_model("tests/data/models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim", "tests/data/fk/ThoracoscapularShoulderModel.json");
 }
 
 /// One of each joint type (Pin, Slider, Universal, Gimbal, Ball, Free,

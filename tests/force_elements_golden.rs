@@ -19,9 +19,7 @@ use sinew_id::force_elements::{ElementState, GeneralizedForceSink, PassiveForces
 use sinew_model::{Model, Workspace};
 
 fn data(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/force_elements")
-        .join(p)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/force_elements").join(p)
 }
 
 fn model(name: &str) -> Model {
@@ -33,11 +31,7 @@ fn states() -> Value {
 }
 
 fn nums(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
 }
 
 const TYPES: &[&str] = &[
@@ -52,56 +46,28 @@ const TYPES: &[&str] = &[
 
 /// τ = ID(q, u, u̇) − (generalised force of the passive elements), as
 /// OpenSim's `InverseDynamicsSolver`.
-fn sinew_id_at(
-    m: &Model,
-    passive: &mut PassiveForces,
-    q: &[f64],
-    u: &[f64],
-    ud: &[f64],
-) -> Vec<f64> {
+fn sinew_id_at(m: &Model, passive: &mut PassiveForces, q: &[f64], u: &[f64], ud: &[f64]) -> Vec<f64> {
     let mut id = InverseDynamics::new(m);
     let mut tau = vec![0.0; m.nq()];
     id.rnea(m, q, u, ud, &mut tau).unwrap();
     let mut kin = Workspace::new(m);
     kin.forward_kinematics(m, q).unwrap();
     let mut generalized = vec![0.0; m.nq()];
-    let state = ElementState {
-        kin: &kin,
-        motion: &id.motion,
-        q,
-        qd: u,
-    };
-    passive.apply(
-        m,
-        &state,
-        &mut GeneralizedForceSink {
-            model: m,
-            kin: &kin,
-            tau: &mut generalized,
-        },
-    );
+    let state = ElementState { kin: &kin, motion: &id.motion, q, qd: u };
+    passive.apply(m, &state, &mut GeneralizedForceSink { model: m, kin: &kin, tau: &mut generalized });
     tau.iter().zip(&generalized).map(|(t, g)| t - g).collect()
 }
 
 #[test]
 fn each_element_matches_opensim_inverse_dynamics_solver() {
     let r = states();
-    let names: Vec<String> = r["coordinates"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap().to_string())
-        .collect();
+    let names: Vec<String> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
     for ty in TYPES.iter().copied().chain(["none", "all_elements"]) {
         let m = model(ty);
         let ours: Vec<&str> = m.coordinates.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(ours, names, "{ty}: coordinate order");
         let plan = sinew_id::forces::plan(&m, &[]);
-        assert!(
-            plan.unsupported.is_empty(),
-            "{ty}: {:?}",
-            plan.unsupported
-        );
+        assert!(plan.unsupported.is_empty(), "{ty}: {:?}", plan.unsupported);
         let mut passive = PassiveForces::new(&m, &plan.passive).unwrap();
         let mut worst = 0.0f64;
         for (k, s) in r["states"].as_array().unwrap().iter().enumerate() {
@@ -134,26 +100,11 @@ fn record_values_match_opensim() {
         let mut kin = Workspace::new(&m);
         kin.forward_kinematics(&m, &q).unwrap();
         let mut vals = Vec::new();
-        passive.record(
-            &m,
-            &ElementState {
-                kin: &kin,
-                motion: &id.motion,
-                q: &q,
-                qd: &u,
-            },
-            &mut vals,
-        );
+        passive.record(&m, &ElementState { kin: &kin, motion: &id.motion, q: &q, qd: &u }, &mut vals);
         let want = &r["records"][k];
-        assert_eq!(
-            labels.len(),
-            want.as_object().unwrap().len(),
-            "labels {labels:?}"
-        );
+        assert_eq!(labels.len(), want.as_object().unwrap().len(), "labels {labels:?}");
         for (l, v) in labels.iter().zip(&vals) {
-            let w = want[l.as_str()]
-                .as_f64()
-                .unwrap_or_else(|| panic!("no label {l}"));
+            let w = want[l.as_str()].as_f64().unwrap_or_else(|| panic!("no label {l}"));
             let e = (v - w).abs() / w.abs().max(1.0);
             if e > worst.1 {
                 worst = (l.clone(), e);
@@ -170,15 +121,12 @@ fn inverse_dynamics_tool_matches_opensim() {
     let coords = sinew_io::storage::read(&data("motion.mot")).unwrap();
     for ty in TYPES.iter().copied().chain(["none", "all_elements"]) {
         let m = model(ty);
-        let res = sinew_id::tool::run(&m, &coords, None, &Default::default())
-            .unwrap_or_else(|e| panic!("{ty}: {e}"));
+        let res = sinew_id::tool::run(&m, &coords, None, &Default::default()).unwrap_or_else(|e| panic!("{ty}: {e}"));
         let want = sinew_io::storage::read(&data(&format!("{ty}_ID.sto"))).unwrap();
         assert_eq!(res.times_s.len(), want.n_rows());
         let mut worst = 0.0f64;
         for (ci, l) in res.labels.iter().enumerate() {
-            let wc = want
-                .column(l)
-                .unwrap_or_else(|| panic!("{ty}: no column {l}"));
+            let wc = want.column(l).unwrap_or_else(|| panic!("{ty}: no column {l}"));
             for (f, row) in res.tau.iter().enumerate() {
                 worst = worst.max((row[ci] - want.data[f][wc]).abs());
             }
@@ -194,13 +142,8 @@ fn inverse_dynamics_tool_matches_opensim() {
 fn contact_forces_are_refused_by_name() {
     let m = model("contact");
     let coords = sinew_io::storage::read(&data("motion.mot")).unwrap();
-    let e = sinew_id::tool::run(&m, &coords, None, &Default::default())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("heel_contact") && e.contains("HuntCrossleyForce"),
-        "{e}"
-    );
+    let e = sinew_id::tool::run(&m, &coords, None, &Default::default()).unwrap_err().to_string();
+    assert!(e.contains("heel_contact") && e.contains("HuntCrossleyForce"), "{e}");
 }
 
 /// Static optimisation with passive elements (arm26 + a SpringGeneralizedForce,
@@ -211,19 +154,11 @@ fn contact_forces_are_refused_by_name() {
 #[test]
 fn static_optimization_applies_the_elements() {
     let s = sinew_io::so_setup::read(&data("setup_SO_arm26_elements.xml")).unwrap();
-    let r = sinew_so::setup::load(&s, false)
-        .unwrap()
-        .run()
-        .unwrap_or_else(|e| panic!("{e}"));
+    let r = sinew_so::setup::load(&s, false).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
     assert!(r.troubled().next().is_none(), "frames with unmet demand");
-    let want =
-        sinew_io::storage::read(&data("arm26_elements_StaticOptimization_activation.sto")).unwrap();
-    let want_f =
-        sinew_io::storage::read(&data("arm26_elements_StaticOptimization_force.sto")).unwrap();
-    let without = sinew_io::storage::read(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/so/arm26/opensim46_activation.sto"),
-    )
-    .unwrap();
+    let want = sinew_io::storage::read(&data("arm26_elements_StaticOptimization_activation.sto")).unwrap();
+    let want_f = sinew_io::storage::read(&data("arm26_elements_StaticOptimization_force.sto")).unwrap();
+    let without = sinew_io::storage::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/so/arm26/opensim46_activation.sto")).unwrap();
     let rms = |ours: &[Vec<f64>], k: usize, t: &sinew_io::storage::StorageTable, label: &str| {
         let c = t.column(label).unwrap();
         let mut sum = 0.0;
@@ -243,9 +178,7 @@ fn static_optimization_applies_the_elements() {
         worst_f = worst_f.max(rms(&r.forces, k, &want_f, name));
         effect = effect.max(rms(&r.activations, k, &without, name));
     }
-    eprintln!(
-        "arm26 + passive elements SO: activation RMS {worst_a:.2e}, force RMS {worst_f:.3} N; vs the model without them {effect:.3}"
-    );
+    eprintln!("arm26 + passive elements SO: activation RMS {worst_a:.2e}, force RMS {worst_f:.3} N; vs the model without them {effect:.3}");
     assert!(worst_a <= 0.025 && worst_f <= 2.5, "{worst_a} {worst_f}");
     assert!(effect > 4.0 * 0.025, "the elements should matter: {effect}");
 }

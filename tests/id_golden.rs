@@ -17,10 +17,10 @@ use sinew_id::crba::{bias_forces, mass_matrix};
 use sinew_id::payload::Payload;
 use sinew_id::spline::NaturalSplineSet;
 use sinew_id::tool::{self, IdResult};
-use sinew_id::{filter, InverseDynamics};
+use sinew_id::{InverseDynamics, filter};
 use sinew_io::storage::{self, StorageTable};
-use sinew_model::velocity::MotionWorkspace;
 use sinew_model::Model;
+use sinew_model::velocity::MotionWorkspace;
 
 fn data(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(p)
@@ -116,9 +116,7 @@ fn natural_splines_match_opensim_gcvspline() {
                 worst[d] = worst[d].max((s.eval(0, d, t) - r[d]).abs());
             }
         }
-        let dmax: Vec<f64> = (0..3)
-            .map(|d| case["evals"].as_array().unwrap().iter().map(|e| e[1][d].as_f64().unwrap().abs()).fold(0.0, f64::max))
-            .collect();
+        let dmax: Vec<f64> = (0..3).map(|d| case["evals"].as_array().unwrap().iter().map(|e| e[1][d].as_f64().unwrap().abs()).fold(0.0, f64::max)).collect();
         eprintln!("degree {degree}, n = {}: max |Δ| value {:.2e}, d1 {:.2e}, d2 {:.2e}", x.len(), worst[0], worst[1], worst[2]);
         // GCVSPL stops at a smoothing parameter of 1e-15 relative to its
         // penalty, i.e. interpolation to ~1e-12 of the data scale.
@@ -179,9 +177,7 @@ fn rnea_and_mass_matrix_match_opensim() {
         let mut tau = vec![0.0; nq];
         let (mut et, mut em) = (0.0f64, 0.0f64);
         for s in m["samples"].as_array().unwrap() {
-            let get = |key: &str| -> Vec<f64> {
-                model.coordinates.iter().map(|c| s[key][&c.name].as_f64().unwrap()).collect()
-            };
+            let get = |key: &str| -> Vec<f64> { model.coordinates.iter().map(|c| s[key][&c.name].as_f64().unwrap()).collect() };
             let (q, qd, qdd) = (get("q"), get("qd"), get("qdd"));
             id.rnea(&model, &q, &qd, &qdd, &mut tau).unwrap();
             let rt = nums(&s["tau_tree_order"]);
@@ -324,11 +320,7 @@ fn torso_payload_matches_opensim_welded_body() {
         let cols = compare(&format!("gait10dof18musc + 20 kg torso payload, {tag}"), &r, &reference);
         assert_abs("payload", &cols, 1e-3);
         // Leg columns identical to the unloaded run; lumbar and pelvis change.
-        let base = if filtered {
-            run_setup("id/gait10dof18musc/setup_ID_refIK.xml", &[])
-        } else {
-            unfiltered("id/gait10dof18musc/setup_ID_refIK.xml", &[])
-        };
+        let base = if filtered { run_setup("id/gait10dof18musc/setup_ID_refIK.xml", &[]) } else { unfiltered("id/gait10dof18musc/setup_ID_refIK.xml", &[]) };
         for (c, l) in r.labels.iter().enumerate() {
             let d = r.tau.iter().zip(&base.tau).map(|(a, b)| (a[c] - b[c]).abs()).fold(0.0, f64::max);
             if l.starts_with("hip") || l.starts_with("knee") || l.starts_with("ankle") {
@@ -349,11 +341,16 @@ fn arm26_tutorial_and_core_test_references() {
     let mut loaded = tool::load_setup(&s, &[]).unwrap();
     loaded.coordinates = storage::read(&data("id/arm26/arm26_InverseKinematics.mot")).unwrap();
     let r = loaded.run().unwrap();
-    let cols = compare("arm26 tutorial IK, 6 Hz vs tutorial FilteredResults", &r, &storage::read(&data("id/arm26/arm26_InverseDynamics_filtered.sto")).unwrap());
+    let cols =
+        compare("arm26 tutorial IK, 6 Hz vs tutorial FilteredResults", &r, &storage::read(&data("id/arm26/arm26_InverseDynamics_filtered.sto")).unwrap());
     assert_abs("arm26 tutorial filtered", &cols, 1e-3);
     loaded.options.prep.lowpass_hz = None;
     let r = loaded.run().unwrap();
-    let cols = compare("arm26 tutorial IK, unfiltered vs tutorial UnfilteredResults", &r, &storage::read(&data("id/arm26/arm26_InverseDynamics_unfiltered.sto")).unwrap());
+    let cols = compare(
+        "arm26 tutorial IK, unfiltered vs tutorial UnfilteredResults",
+        &r,
+        &storage::read(&data("id/arm26/arm26_InverseDynamics_unfiltered.sto")).unwrap(),
+    );
     assert_abs("arm26 tutorial unfiltered", &cols, 1e-3);
     let r = run_setup("id/arm26/setup_ID_coretest.xml", &[]);
     let std_ref = storage::read(&data("id/arm26/std_arm26_InverseDynamics.sto")).unwrap();
@@ -447,29 +444,43 @@ fn cli_bad_input_is_a_clear_error() {
     let g = data("id/gait10dof18musc");
     let model = data("models/gait10dof18musc/subject01.osim");
     // An ExternalLoads file whose identifier matches no columns.
-    let xml = std::fs::read_to_string(g.join("subject01_walk_grf.xml")).unwrap().replace(
-        "<force_identifier>ground_force_v</force_identifier>",
-        "<force_identifier>nonexistent_v</force_identifier>",
-    );
+    let xml = std::fs::read_to_string(g.join("subject01_walk_grf.xml"))
+        .unwrap()
+        .replace("<force_identifier>ground_force_v</force_identifier>", "<force_identifier>nonexistent_v</force_identifier>");
     let el = dir.join("grf.xml");
     std::fs::write(&el, xml).unwrap();
     std::fs::copy(g.join("subject01_walk_grf.mot"), dir.join("subject01_walk_grf.mot")).unwrap();
     let out = dir.join("x.sto");
     let o = sinew(&[
-        "id", "--model", model.to_str().unwrap(), "--coordinates", g.join("subject01_walk_IK_reference.mot").to_str().unwrap(),
-        "--external-loads", el.to_str().unwrap(), "--out", out.to_str().unwrap(),
+        "id",
+        "--model",
+        model.to_str().unwrap(),
+        "--coordinates",
+        g.join("subject01_walk_IK_reference.mot").to_str().unwrap(),
+        "--external-loads",
+        el.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(err.contains("nonexistent_v") && err.contains("matches 0 columns") && err.contains("grf.xml"), "{err}");
     // Coordinates with no column of the model.
-    let o = sinew(&["id", "--model", model.to_str().unwrap(), "--coordinates", g.join("subject01_walk_grf.mot").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let o =
+        sinew(&["id", "--model", model.to_str().unwrap(), "--coordinates", g.join("subject01_walk_grf.mot").to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("no column named after a coordinate"), "{err}");
     // A payload on a body the model does not have.
     let o = sinew(&[
-        "id", "--model", model.to_str().unwrap(), "--coordinates", g.join("subject01_walk_IK_reference.mot").to_str().unwrap(),
-        "--payload", "backpack:10:0,0,0", "--out", out.to_str().unwrap(),
+        "id",
+        "--model",
+        model.to_str().unwrap(),
+        "--coordinates",
+        g.join("subject01_walk_IK_reference.mot").to_str().unwrap(),
+        "--payload",
+        "backpack:10:0,0,0",
+        "--out",
+        out.to_str().unwrap(),
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("body 'backpack' is not in model"), "{err}");
@@ -509,11 +520,20 @@ fn cli_id_study_writes_curves_peaks_and_plots() {
     let dir = tmp_dir("study");
     let setup = data("id/gait10dof18musc/setup_ID_refIK.xml");
     let o = sinew(&[
-        "id-study", "--setup", setup.to_str().unwrap(), "--payload", "torso:20:-0.15,0.25,0", "--gait-cycle", "right",
-        "--out-dir", dir.to_str().unwrap(),
+        "id-study",
+        "--setup",
+        setup.to_str().unwrap(),
+        "--payload",
+        "torso:20:-0.15,0.25,0",
+        "--gait-cycle",
+        "right",
+        "--out-dir",
+        dir.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["curves.csv", "peaks.csv", "torques.svg", "torques.png", "notes.txt", "unloaded_ID.sto", "loaded_measured_grf_ID.sto", "loaded_estimated_grf_ID.sto"] {
+    for f in
+        ["curves.csv", "peaks.csv", "torques.svg", "torques.png", "notes.txt", "unloaded_ID.sto", "loaded_measured_grf_ID.sto", "loaded_estimated_grf_ID.sto"]
+    {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
     let csv = std::fs::read_to_string(dir.join("curves.csv")).unwrap();
@@ -596,13 +616,23 @@ fn angular_velocity_speeds_match_opensim() {
     };
     for rates in [false, true] {
         let r = run(&thor, "id/ball_joints/ThorascapularShoulderModel_static.mot", None, [0.01, 0.06], rates);
-        let cols = compare("thoracoscapular, static (shared OpenSim 4.6 run)", &r, &storage::read(&data("id/ball_joints/ThorascapularShoulderModel_ID_output.sto")).unwrap());
+        let cols = compare(
+            "thoracoscapular, static (shared OpenSim 4.6 run)",
+            &r,
+            &storage::read(&data("id/ball_joints/ThorascapularShoulderModel_ID_output.sto")).unwrap(),
+        );
         assert_abs("thoracoscapular static", &cols, 1e-6);
     }
     for (coords, lp, t, reference, m) in [
         ("ik/thoracoscapular/truth.mot", None, [0.0, 1.0], "id/ball_joints/opensim46_ID_thoracoscapular_unfiltered.sto", &thor),
         ("ik/thoracoscapular/truth.mot", Some(6.0), [0.0, 1.0], "id/ball_joints/opensim46_ID_thoracoscapular_6Hz.sto", &thor),
-        ("id/ball_joints/all_joint_types_movement.mot", None, [0.0, 2.0], "id/ball_joints/opensim46_ID_all_joint_types_unfiltered.sto", &model("joints/all_joint_types.osim")),
+        (
+            "id/ball_joints/all_joint_types_movement.mot",
+            None,
+            [0.0, 2.0],
+            "id/ball_joints/opensim46_ID_all_joint_types_unfiltered.sto",
+            &model("joints/all_joint_types.osim"),
+        ),
     ] {
         let reference = storage::read(&data(reference)).unwrap();
         let cols = compare(&format!("{coords}, OpenSim's rates"), &run(m, coords, lp, t, true), &reference);

@@ -46,12 +46,7 @@ fn solve(setup: &Path) -> Solved {
     let s = sinew_io::ik_setup::read(setup).unwrap_or_else(|e| panic!("{e}"));
     let model = sinew_io::osim::load(s.model_file.as_deref().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     let markers = sinew_io::trc::read(s.marker_file.as_deref().unwrap()).unwrap_or_else(|e| panic!("{e}"));
-    let mt: Vec<MarkerTask> = s
-        .tasks
-        .marker_tasks
-        .iter()
-        .map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight })
-        .collect();
+    let mt: Vec<MarkerTask> = s.tasks.marker_tasks.iter().map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight }).collect();
     let ct: Vec<CoordinateTask> = s
         .tasks
         .coordinate_tasks
@@ -121,11 +116,7 @@ fn compare(case: &str, s: &Solved, ref_mot: &Path, rot_tol_deg: f64) -> Summary 
         let theirs = objective(&mut solver, &s.problem, t, row, &q_ref[k]);
         let rel = (ours - theirs) / theirs;
         worst_rel = worst_rel.max(rel);
-        assert!(
-            ours <= theirs * (1.0 + 1e-3),
-            "{case}: t = {t} s: objective {ours:e} is worse than OpenSim's {theirs:e} by {:.3} %",
-            100.0 * rel
-        );
+        assert!(ours <= theirs * (1.0 + 1e-3), "{case}: t = {t} s: objective {ours:e} is worse than OpenSim's {theirs:e} by {:.3} %", 100.0 * rel);
     }
     let n = res.q.len() as f64;
     let mut worst_rot = (0.0, String::new());
@@ -220,12 +211,7 @@ fn gait2392_noisy_markers_with_gaps_and_coordinate_tasks() {
     compare("gait2392 (OpenSim accuracy 1e-5)", &s, &dir.join("opensim-4.6/subject01_walk1_ik.mot"), 0.1);
     // OpenSim run to accuracy 1e-8: the same minimum as Sinew's; the 0.05°
     // requirement holds with a wide margin (observed < 1e-4°).
-    let tight = compare(
-        "gait2392 (OpenSim accuracy 1e-8)",
-        &s,
-        &dir.join("opensim-4.6/accuracy_1e-8/subject01_walk1_ik.mot"),
-        0.05,
-    );
+    let tight = compare("gait2392 (OpenSim accuracy 1e-8)", &s, &dir.join("opensim-4.6/accuracy_1e-8/subject01_walk1_ik.mot"), 0.05);
     assert!(tight.worst_rot_rms_deg.0 < 0.002, "{:?}", tight.worst_rot_rms_deg);
     assert!(tight.worst_rel_objective < 1e-6);
     compare_marker_errors("gait2392", &s, &dir.join("opensim-4.6/subject01_walk1_ik_marker_errors.sto"));
@@ -246,9 +232,7 @@ fn temp_dir(name: &str) -> PathBuf {
 fn relocated_setup(setup: &Path, dir: &Path) -> PathBuf {
     let data = root().join("tests/data");
     let text = std::fs::read_to_string(setup).unwrap();
-    let text = text
-        .replace("../../models/", &format!("{}/models/", data.display()))
-        .replace("../../formats/", &format!("{}/formats/", data.display()));
+    let text = text.replace("../../models/", &format!("{}/models/", data.display())).replace("../../formats/", &format!("{}/formats/", data.display()));
     let p = dir.join(setup.file_name().unwrap());
     std::fs::write(&p, text).unwrap();
     p
@@ -275,8 +259,7 @@ fn max_column_rms(a: &Path, b: &Path) -> f64 {
     assert_eq!(ta.n_rows(), tb.n_rows());
     (0..ta.n_columns())
         .map(|c| {
-            let ms: f64 =
-                ta.data.iter().zip(&tb.data).map(|(x, y)| (x[c] - y[c]).powi(2)).sum::<f64>() / ta.n_rows() as f64;
+            let ms: f64 = ta.data.iter().zip(&tb.data).map(|(x, y)| (x[c] - y[c]).powi(2)).sum::<f64>() / ta.n_rows() as f64;
             ms.sqrt()
         })
         .fold(0.0, f64::max)
@@ -289,10 +272,9 @@ fn cli_run_tool_writes_opensim_files() {
     let out = sinew(&["run-tool", setup.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let reference = root().join("tests/data/ik/arm26/opensim-4.6");
-    for (ours, theirs, tol) in [
-        ("out/arm26_InverseKinematics.mot", "arm26_InverseKinematics.mot", 0.05),
-        ("out/arm26_ik_marker_errors.sto", "arm26_ik_marker_errors.sto", 1e-5),
-    ] {
+    for (ours, theirs, tol) in
+        [("out/arm26_InverseKinematics.mot", "arm26_InverseKinematics.mot", 0.05), ("out/arm26_ik_marker_errors.sto", "arm26_ik_marker_errors.sto", 1e-5)]
+    {
         let (ours, theirs) = (dir.join(ours), reference.join(theirs));
         // Same header (name, version, nRows, nColumns, inDegrees, free text) and labels.
         assert_eq!(header(&ours), header(&theirs), "{}", ours.display());
@@ -497,7 +479,9 @@ fn from_file_coordinate_tasks_match_opensim() {
     let dir = temp_dir("from_file_tasks_vs_opensim");
     let src = root().join("tests/data/ik/from_file");
     let text = std::fs::read_to_string(relocated_setup(&src.join("setup_IK.xml"), &dir)).unwrap();
-    let text = text.replace("targets.mot", &src.join("targets.mot").display().to_string()).replace("<output_motion_file> opensim46_ik.mot", "<output_motion_file> out/ik.mot");
+    let text = text
+        .replace("targets.mot", &src.join("targets.mot").display().to_string())
+        .replace("<output_motion_file> opensim46_ik.mot", "<output_motion_file> out/ik.mot");
     let setup = dir.join("setup_IK.xml");
     std::fs::write(&setup, text).unwrap();
     let out = sinew(&["ik", "--setup", setup.to_str().unwrap()]);

@@ -6,8 +6,8 @@
 use std::path::Path;
 
 use nalgebra::Matrix3xX;
-use sinew_model::jacobian::point_jacobian;
 use sinew_model::Workspace;
+use sinew_model::jacobian::point_jacobian;
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);

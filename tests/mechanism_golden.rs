@@ -18,7 +18,7 @@ use std::path::PathBuf;
 
 use sinew_id::preprocess::PrepOptions;
 use sinew_io::storage::StorageTable;
-use sinew_rehab::{compare, MechanismOptions};
+use sinew_rehab::{MechanismOptions, compare};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

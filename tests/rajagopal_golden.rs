@@ -27,7 +27,7 @@
 
 use std::path::{Path, PathBuf};
 
-use sinew_ik::{CoordinateTask, CoordinateTarget, IkOptions, IkProblem, MarkerTask};
+use sinew_ik::{CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerTask};
 use sinew_io::ik_setup::IkValueType;
 use sinew_io::storage::StorageTable;
 use sinew_model::MotionType;
@@ -130,7 +130,9 @@ fn so_matches_opensim() {
     let r = sinew_so::setup::load(&s, false).unwrap_or_else(|e| panic!("{e}")).run().unwrap();
     assert_eq!(r.troubled().count(), 0, "frames with unmet demand");
     let mut worst = [(String::new(), 0.0f64), (String::new(), 0.0f64)];
-    for (k, (file, ours)) in [("opensim46_so_StaticOptimization_activation.sto", &r.activations), ("opensim46_so_StaticOptimization_force.sto", &r.forces)].into_iter().enumerate() {
+    for (k, (file, ours)) in
+        [("opensim46_so_StaticOptimization_activation.sto", &r.activations), ("opensim46_so_StaticOptimization_force.sto", &r.forces)].into_iter().enumerate()
+    {
         let want = sinew_io::storage::read(&data(file)).unwrap();
         for name in &r.names {
             let j = want.column(name).unwrap_or_else(|| panic!("{name} not in OpenSim's {file}"));
@@ -149,7 +151,14 @@ fn so_matches_opensim() {
             }
         }
     }
-    eprintln!("Rajagopal SO: {} actuators; worst RMS activation {:.2e} ({}), force {:.3} N ({})", r.names.len(), worst[0].1, worst[0].0, worst[1].1, worst[1].0);
+    eprintln!(
+        "Rajagopal SO: {} actuators; worst RMS activation {:.2e} ({}), force {:.3} N ({})",
+        r.names.len(),
+        worst[0].1,
+        worst[0].0,
+        worst[1].1,
+        worst[1].0
+    );
     assert!(worst[0].1 <= 0.025, "activation of {} off by {} RMS", worst[0].0, worst[0].1);
     assert!(worst[1].1 <= 2.5, "force of {} off by {} N RMS", worst[1].0, worst[1].1);
 }

@@ -12,7 +12,8 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-const MOVEMENTS: [&str; 6] = ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension", "shoulder_rotation", "elbow_rotation"];
+const MOVEMENTS: [&str; 6] =
+    ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension", "shoulder_rotation", "elbow_rotation"];
 
 fn summary(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();

@@ -125,7 +125,9 @@ impl Browser {
         let method = v["method"].as_str().unwrap_or("");
         let p = &v["params"];
         match method {
-            "Runtime.consoleAPICalled" if matches!(p["type"].as_str(), Some("error" | "assert")) => self.errors.push(format!("console.{}: {}", p["type"], p["args"])),
+            "Runtime.consoleAPICalled" if matches!(p["type"].as_str(), Some("error" | "assert")) => {
+                self.errors.push(format!("console.{}: {}", p["type"], p["args"]))
+            }
             "Runtime.exceptionThrown" => self.errors.push(format!("exception: {}", p["exceptionDetails"])),
             "Log.entryAdded" if p["entry"]["level"] == "error" => self.errors.push(format!("log: {}", p["entry"])),
             _ => {}
@@ -207,7 +209,10 @@ impl Browser {
     }
 
     fn screenshot(&mut self, (x, y, w, h): (f64, f64, f64, f64)) -> (Vec<u8>, Vec<u8>, usize, usize) {
-        let r = self.call("Page.captureScreenshot", json!({ "format": "png", "clip": { "x": x, "y": y, "width": w, "height": h, "scale": 1 }, "captureBeyondViewport": true }));
+        let r = self.call(
+            "Page.captureScreenshot",
+            json!({ "format": "png", "clip": { "x": x, "y": y, "width": w, "height": h, "scale": 1 }, "captureBeyondViewport": true }),
+        );
         let png_bytes = base64::engine::general_purpose::STANDARD.decode(r["data"].as_str().unwrap()).unwrap();
         let dec = png::Decoder::new(std::io::Cursor::new(&png_bytes));
         let mut reader = dec.read_info().unwrap();
@@ -249,7 +254,9 @@ fn run_demo() -> PathBuf {
     let _ = std::fs::remove_dir_all(&out);
     std::fs::create_dir_all(&out).unwrap();
     let text = std::fs::read_to_string(root().join("studies/demo.toml")).unwrap();
-    let text = text.replace("output_dir = \"../outputs\"", &format!("output_dir = {:?}", out.display().to_string())).replace("\"../", &format!("\"{}/", root().display()));
+    let text = text
+        .replace("output_dir = \"../outputs\"", &format!("output_dir = {:?}", out.display().to_string()))
+        .replace("\"../", &format!("\"{}/", root().display()));
     let study = out.join("demo.toml");
     std::fs::write(&study, text).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_sinew")).arg("run").arg(&study).env("CI", "1").output().unwrap();
@@ -331,7 +338,8 @@ fn demo_report_works_in_a_real_browser() {
     b.click(x + 5.0, y + 5.0);
     let desc: Vec<f64> = serde_json::from_value(b.eval(col)).unwrap();
     assert!(desc.windows(2).all(|w| w[0] >= w[1]) && desc[0] > desc[desc.len() - 1], "not descending after two clicks: {desc:?}");
-    let target = b.eval("(() => { const r = document.querySelector('#peak-moments tbody tr'); return [r.cells[0].textContent, +r.cells[5].getAttribute('data-v')]; })()");
+    let target = b
+        .eval("(() => { const r = document.querySelector('#peak-moments tbody tr'); return [r.cells[0].textContent, +r.cells[5].getAttribute('data-v')]; })()");
     let (x, y, w2, h2) = b.rect("#peak-moments tbody tr td:nth-child(6) a");
     b.click(x + w2 / 2.0, y + h2 / 2.0);
     assert_eq!(b.eval("window.sinew.scene()"), target[0], "link did not select the job");

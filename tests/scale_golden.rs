@@ -185,10 +185,8 @@ fn assert_models_agree(what: &str, d: &Diff) {
 fn fk_against(model: &Model, r: &Value) -> (f64, f64, f64) {
     let names: Vec<&str> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
     let cidx: Vec<usize> = names.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
-    let bodies: Vec<usize> =
-        r["bodies"].as_array().unwrap().iter().map(|b| model.body_index(b.as_str().unwrap()).unwrap()).collect();
-    let markers: Vec<usize> =
-        r["markers"].as_array().unwrap().iter().map(|m| model.marker_index(m.as_str().unwrap()).unwrap()).collect();
+    let bodies: Vec<usize> = r["bodies"].as_array().unwrap().iter().map(|b| model.body_index(b.as_str().unwrap()).unwrap()).collect();
+    let markers: Vec<usize> = r["markers"].as_array().unwrap().iter().map(|m| model.marker_index(m.as_str().unwrap()).unwrap()).collect();
     let muscles: Vec<MusclePath> = r["muscles"]
         .as_array()
         .unwrap()
@@ -322,10 +320,7 @@ fn check_case(c: &Case) {
         let mk = &placed.markers[placed.marker_index(name).unwrap()];
         worst_marker = worst_marker.max((mk.location_m - Vector3::from_vec(f64s(loc))).norm());
     }
-    eprintln!(
-        "{}: static pose vs OpenSim at accuracy 1e-9: {worst_deg:.2e} deg, {worst_m:.2e} m; placed markers {worst_marker:.2e} m",
-        c.name
-    );
+    eprintln!("{}: static pose vs OpenSim at accuracy 1e-9: {worst_deg:.2e} deg, {worst_m:.2e} m; placed markers {worst_marker:.2e} m", c.name);
     assert!(worst_deg < 0.05 && worst_m < 1e-5, "{}: static pose {worst_deg} deg, {worst_m} m", c.name);
     assert!(worst_marker < 1e-5, "{}: placed markers {worst_marker} m", c.name);
     // Everything else of the placed model is the scaled model's.
@@ -357,18 +352,8 @@ fn gait2392_scales_like_opensim() {
         placed: "subject01_simbody.osim",
         scale_file: "subject01_scaleSet_applied.xml",
         motion: "subject01_static_output.mot",
-        measured: &[
-            ("torso", &["torso"]),
-            ("pelvis", &["pelvis"]),
-            ("shank", &["talus_r", "talus_l"]),
-            ("foot", &["calcn_r", "calcn_l", "toes_r", "toes_l"]),
-        ],
-        manual: &[
-            ("femur_r", [1.14724; 3]),
-            ("femur_l", [1.14724; 3]),
-            ("tibia_r", [0.988523; 3]),
-            ("tibia_l", [0.988523; 3]),
-        ],
+        measured: &[("torso", &["torso"]), ("pelvis", &["pelvis"]), ("shank", &["talus_r", "talus_l"]), ("foot", &["calcn_r", "calcn_l", "toes_r", "toes_l"])],
+        manual: &[("femur_r", [1.14724; 3]), ("femur_l", [1.14724; 3]), ("tibia_r", [0.988523; 3]), ("tibia_l", [0.988523; 3])],
         // The shipped setup scales patella_r/l, which the model lacks.
         lenient: true,
     });

@@ -69,7 +69,14 @@ fn check_case(setup: &str, deprecated: bool, act_ref: &str, force_ref: &str, act
     assert!(ra.iter().all(|(_, _, n)| *n + 2 >= act.n_rows()), "frames did not line up with OpenSim's: {:?} of {}", ra.first(), act.n_rows());
     let worst_a = ra.iter().cloned().fold(("".to_string(), 0.0, 0), |a, b| if b.1 > a.1 { b } else { a });
     let worst_f = rf.iter().cloned().fold(("".to_string(), 0.0, 0), |a, b| if b.1 > a.1 { b } else { a });
-    eprintln!("{setup}: worst activation RMS {:.2e} ({}), worst force RMS {:.3} N ({}), {} frames", worst_a.1, worst_a.0, worst_f.1, worst_f.0, r.times_s.len());
+    eprintln!(
+        "{setup}: worst activation RMS {:.2e} ({}), worst force RMS {:.3} N ({}), {} frames",
+        worst_a.1,
+        worst_a.0,
+        worst_f.1,
+        worst_f.0,
+        r.times_s.len()
+    );
     let excess = cost_check(&r.times_s, &r.names, &r.activations, &act);
     eprintln!("{setup}: largest relative excess of Sinew's cost over OpenSim's: {excess:.2e}");
     assert!(excess < 1e-5, "Sinew's cost exceeds OpenSim's by {excess:e} at some frame");
@@ -137,7 +144,14 @@ fn gait10dof18musc_ankle_spring_converged() {
 
 #[test]
 fn arm26_thelen2003() {
-    check_case("tests/data/so/arm26/setup_SO.xml", false, "tests/data/so/arm26/opensim46_activation.sto", "tests/data/so/arm26/opensim46_force.sto", 0.025, 2.5);
+    check_case(
+        "tests/data/so/arm26/setup_SO.xml",
+        false,
+        "tests/data/so/arm26/opensim46_activation.sto",
+        "tests/data/so/arm26/opensim46_force.sto",
+        0.025,
+        2.5,
+    );
 }
 
 #[test]

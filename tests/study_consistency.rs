@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use sinew_pipeline::study::Study;
-use sinew_pipeline::{run_study, RunOptions};
+use sinew_pipeline::{RunOptions, run_study};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -37,7 +37,16 @@ fn study_ik_with_coordinate_tasks_equals_ik_setup() {
     assert!(s.tasks.coordinate_tasks.iter().filter(|t| t.apply).count() >= 2, "the setup has coordinate tasks");
     // `sinew ik --setup`.
     let cli_out = dir.join("cli_ik.mot");
-    let o = Command::new(env!("CARGO_BIN_EXE_sinew")).args(["ik", "--setup"]).arg(&setup).arg("--out").arg(&cli_out).arg("--results-dir").arg(&dir).arg("--quiet").output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sinew"))
+        .args(["ik", "--setup"])
+        .arg(&setup)
+        .arg("--out")
+        .arg(&cli_out)
+        .arg("--results-dir")
+        .arg(&dir)
+        .arg("--quiet")
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The same setup as a study's ik_tasks.
     let [t0, t1] = s.time_range_s;

@@ -103,12 +103,7 @@ pub struct AnalyzeArgs {
 }
 
 fn common(name: &str, a: &AnalyzeArgs) -> Common {
-    Common {
-        name: name.to_string(),
-        on: true,
-        step_interval: a.step.max(1),
-        in_degrees: !a.radians,
-    }
+    Common { name: name.to_string(), on: true, step_interval: a.step.max(1), in_degrees: !a.radians }
 }
 
 fn parse_point(s: &str) -> anyhow::Result<Analysis> {
@@ -116,19 +111,13 @@ fn parse_point(s: &str) -> anyhow::Result<Analysis> {
     if p.len() != 3 && p.len() != 4 {
         bail!("--point '{s}': expected NAME:BODY:X,Y,Z[:RELATIVE_TO]");
     }
-    let v: Vec<f64> = p[2]
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--point '{s}': X,Y,Z must be numbers"))?;
+    let v: Vec<f64> =
+        p[2].split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("--point '{s}': X,Y,Z must be numbers"))?;
     if v.len() != 3 {
         bail!("--point '{s}': X,Y,Z must be three numbers");
     }
     Ok(Analysis::PointKinematics {
-        common: Common {
-            name: format!("PointKinematics_{}", p[0]),
-            ..Default::default()
-        },
+        common: Common { name: format!("PointKinematics_{}", p[0]), ..Default::default() },
         body: p[1].to_string(),
         point_m: Vector3::new(v[0], v[1], v[2]),
         relative_to: p.get(3).copied().unwrap_or("none").to_string(),
@@ -145,23 +134,13 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
     let (mut loaded, out) = if let Some(setup) = &a.setup {
         let s = sinew_io::analyze_setup::read(setup)?;
         if s.other_analyses().next().is_none() {
-            bail!(
-                "{}: no enabled analysis other than StaticOptimization (use `sinew so` or `sinew run-tool` for that)",
-                setup.display()
-            );
+            bail!("{}: no enabled analysis other than StaticOptimization (use `sinew so` or `sinew run-tool` for that)", setup.display());
         }
-        let out = a
-            .out_dir
-            .clone()
-            .unwrap_or_else(|| s.results_directory.clone());
+        let out = a.out_dir.clone().unwrap_or_else(|| s.results_directory.clone());
         (sinew_analyze::setup::load(&s, acc)?, out)
     } else {
-        let (Some(mp), Some(cp)) = (&a.model, &a.coordinates) else {
-            bail!("give --setup SETUP.xml, or --model M.osim --coordinates Q.mot")
-        };
-        let Some(out) = a.out_dir.clone() else {
-            bail!("--out-dir DIR is required without --setup")
-        };
+        let (Some(mp), Some(cp)) = (&a.model, &a.coordinates) else { bail!("give --setup SETUP.xml, or --model M.osim --coordinates Q.mot") };
+        let Some(out) = a.out_dir.clone() else { bail!("--out-dir DIR is required without --setup") };
         let model = sinew_io::osim::load(mp)?;
         let coordinates = sinew_io::storage::read(cp)?;
         let mut extra = Vec::new();
@@ -178,43 +157,24 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
         };
         let mut analyses = Vec::new();
         if a.kinematics {
-            analyses.push(Analysis::Kinematics {
-                common: common("Kinematics", a),
-                coordinates: vec!["all".into()],
-            });
+            analyses.push(Analysis::Kinematics { common: common("Kinematics", a), coordinates: vec!["all".into()] });
         }
         if !a.joint_reaction.is_empty() {
-            let forces = a
-                .forces_file
-                .as_ref()
-                .map(|p| sinew_io::storage::read(p))
-                .transpose()?;
+            let forces = a.forces_file.as_ref().map(|p| sinew_io::storage::read(p)).transpose()?;
             let reactions = a
                 .joint_reaction
                 .iter()
                 .map(|s| {
                     let p: Vec<&str> = s.split(':').collect();
-                    (
-                        p[0].to_string(),
-                        p.get(1).copied().unwrap_or("child").to_string(),
-                        p.get(2).copied().unwrap_or("ground").to_string(),
-                    )
+                    (p[0].to_string(), p.get(1).copied().unwrap_or("child").to_string(), p.get(2).copied().unwrap_or("ground").to_string())
                 })
                 .collect();
-            analyses.push(Analysis::JointReaction {
-                common: common("JointReaction", a),
-                forces,
-                reactions,
-            });
+            analyses.push(Analysis::JointReaction { common: common("JointReaction", a), forces, reactions });
         } else if a.forces_file.is_some() {
             bail!("--forces-file is for the joint reactions: add --joint-reaction JOINT");
         }
         if a.muscle_analysis {
-            let coords = if a.moment_arms.is_empty() {
-                vec!["all".to_string()]
-            } else {
-                a.moment_arms.clone()
-            };
+            let coords = if a.moment_arms.is_empty() { vec!["all".to_string()] } else { a.moment_arms.clone() };
             analyses.push(Analysis::MuscleAnalysis {
                 common: common("MuscleAnalysis", a),
                 muscles: vec!["all".into()],
@@ -223,11 +183,7 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
             });
         }
         if a.body_kinematics {
-            analyses.push(Analysis::BodyKinematics {
-                common: common("BodyKinematics", a),
-                bodies: vec!["all".into()],
-                local_frame: a.body_local,
-            });
+            analyses.push(Analysis::BodyKinematics { common: common("BodyKinematics", a), bodies: vec!["all".into()], local_frame: a.body_local });
         }
         for s in &a.point {
             let mut p = parse_point(s)?;
@@ -237,42 +193,21 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
             analyses.push(p);
         }
         if a.force_reporter {
-            analyses.push(Analysis::ForceReporter {
-                common: common("ForceReporter", a),
-            });
+            analyses.push(Analysis::ForceReporter { common: common("ForceReporter", a) });
         }
         if analyses.is_empty() {
-            bail!(
-                "no analysis asked for: give --joint-reaction, --muscle-analysis, --body-kinematics, --point, --kinematics or --force-reporter"
-            );
+            bail!("no analysis asked for: give --joint-reaction, --muscle-analysis, --body-kinematics, --point, --kinematics or --force-reporter");
         }
-        let name = a.name.clone().unwrap_or_else(|| {
-            cp.file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "analyze".into())
-        });
+        let name = a.name.clone().unwrap_or_else(|| cp.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "analyze".into()));
         let options = AnalyzeOptions {
             name,
-            prep: PrepOptions {
-                lowpass_hz: a.lowpass_hz,
-                ..Default::default()
-            },
+            prep: PrepOptions { lowpass_hz: a.lowpass_hz, ..Default::default() },
             solve_for_equilibrium: !a.no_equilibrium,
             accelerations: acc,
             extra_forces: extra,
             replace_force_set: false,
         };
-        (
-            LoadedAnalyze {
-                model,
-                coordinates,
-                loads,
-                analyses,
-                options,
-                notes: Vec::new(),
-            },
-            out,
-        )
+        (LoadedAnalyze { model, coordinates, loads, analyses, options, notes: Vec::new() }, out)
     };
     if let Some(n) = &a.name {
         loaded.options.name = n.clone();
@@ -307,13 +242,7 @@ pub fn write_outputs(r: &AnalyzeResult, dir: &std::path::Path) -> anyhow::Result
                 })
             })
             .collect();
-        workers
-            .into_iter()
-            .map(|w| {
-                w.join()
-                    .unwrap_or_else(|_| Err(anyhow::anyhow!("an output writer panicked")))
-            })
-            .collect()
+        workers.into_iter().map(|w| w.join().unwrap_or_else(|_| Err(anyhow::anyhow!("an output writer panicked")))).collect()
     });
     results.into_iter().collect()
 }
@@ -331,12 +260,7 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     eprintln!(
         "analyses: {} ({}) on {} frames in {:.5} s ({:.0} frames/s; {:.4} s with loading); wrote {} file(s) to {}",
         loaded.analyses.len(),
-        loaded
-            .analyses
-            .iter()
-            .map(|x| format!("{} '{}'", x.type_name(), x.common().name))
-            .collect::<Vec<_>>()
-            .join(", "),
+        loaded.analyses.iter().map(|x| format!("{} '{}'", x.type_name(), x.common().name)).collect::<Vec<_>>().join(", "),
         r.frames,
         secs,
         r.frames as f64 / secs.max(1e-9),
@@ -349,9 +273,5 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
 
 /// `sinew run-tool` entry point for the analyses of an `AnalyzeTool` setup.
 pub fn run_setup(setup: &std::path::Path) -> anyhow::Result<()> {
-    run(AnalyzeArgs {
-        setup: Some(setup.to_path_buf()),
-        step: 1,
-        ..Default::default()
-    })
+    run(AnalyzeArgs { setup: Some(setup.to_path_buf()), step: 1, ..Default::default() })
 }

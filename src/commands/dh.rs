@@ -4,12 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
 use sinew_dh::chain::{Chain, JointType};
-use sinew_dh::plot::{plot_joint, plot_overview, Quantity};
-use sinew_dh::trajectory::{peaks, peaks_csv, peaks_markdown, plan, sample, Samples};
-use sinew_dh::{paper, Profile, RomSpec};
+use sinew_dh::plot::{Quantity, plot_joint, plot_overview};
+use sinew_dh::trajectory::{Samples, peaks, peaks_csv, peaks_markdown, plan, sample};
+use sinew_dh::{Profile, RomSpec, paper};
 use sinew_io::storage::{self, StorageTable};
 
 #[derive(Subcommand)]
@@ -85,20 +85,9 @@ pub fn run(cmd: DhCmd) -> anyhow::Result<()> {
 fn fk(path: &Path, values: &[f64], radians: bool) -> anyhow::Result<()> {
     let chain = Chain::load(path)?;
     if values.len() != chain.dof() {
-        bail!(
-            "{}: the chain has {} joints ({}) but --angles gives {} values",
-            path.display(),
-            chain.dof(),
-            chain.coordinate_names().join(", "),
-            values.len()
-        );
+        bail!("{}: the chain has {} joints ({}) but --angles gives {} values", path.display(), chain.dof(), chain.coordinate_names().join(", "), values.len());
     }
-    let q: Vec<f64> = chain
-        .joints
-        .iter()
-        .zip(values)
-        .map(|(j, &v)| if j.joint_type == JointType::Revolute && !radians { v.to_radians() } else { v })
-        .collect();
+    let q: Vec<f64> = chain.joints.iter().zip(values).map(|(j, &v)| if j.joint_type == JointType::Revolute && !radians { v.to_radians() } else { v }).collect();
     let pose = chain.fk(&q)?;
     println!("chain {} ({:?} DH, {} joints)", chain.name, chain.convention, chain.dof());
     for (j, &v) in chain.joints.iter().zip(&q) {
@@ -191,12 +180,7 @@ pub fn run_check_rom(a: CheckRomArgs) -> anyhow::Result<()> {
         );
     }
     if v.is_empty() {
-        println!(
-            "{}: all {} frames of {} joints within the safe range",
-            a.motion.display(),
-            t.time_s.len(),
-            spec.joints.len()
-        );
+        println!("{}: all {} frames of {} joints within the safe range", a.motion.display(), t.time_s.len(), spec.joints.len());
         Ok(())
     } else {
         let frames: std::collections::BTreeSet<usize> = v.iter().map(|x| x.frame).collect();

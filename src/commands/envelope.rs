@@ -63,29 +63,17 @@ pub fn cycles_from_grf(r: &IdResult, name: &str) -> anyhow::Result<Vec<[f64; 2]>
         .external_forces
         .iter()
         .position(|n| n == name)
-        .with_context(|| {
-            format!(
-                "--cycles-from-grf {name}: no external force of that name (have: {})",
-                r.external_forces.join(", ")
-            )
-        })?;
+        .with_context(|| format!("--cycles-from-grf {name}: no external force of that name (have: {})", r.external_forces.join(", ")))?;
     let fz: Vec<f64> = r.external_vertical_n.iter().map(|row| row[k]).collect();
     let hs = sinew_id::study::heel_strikes(&r.times_s, &fz, 20.0);
     if hs.len() < 2 {
-        bail!(
-            "--cycles-from-grf {name}: {} heel strike(s) found; a cycle needs two",
-            hs.len()
-        );
+        bail!("--cycles-from-grf {name}: {} heel strike(s) found; a cycle needs two", hs.len());
     }
     Ok(hs.windows(2).map(|w| [w[0], w[1]]).collect())
 }
 
 fn parse_cycle(s: &str) -> anyhow::Result<[f64; 2]> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .with_context(|| format!("--cycle '{s}': expected T0,T1"))?;
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().with_context(|| format!("--cycle '{s}': expected T0,T1"))?;
     if v.len() != 2 || v[0].is_nan() || v[1].is_nan() || v[0] >= v[1] {
         bail!("--cycle '{s}': expected T0,T1 with T0 < T1");
     }
@@ -94,29 +82,16 @@ fn parse_cycle(s: &str) -> anyhow::Result<[f64; 2]> {
 
 /// The series of one ID run: every coordinate column (or `only`), speeds
 /// from the same preparation of the coordinates.
-pub fn id_series(
-    model: &Model,
-    coords: &StorageTable,
-    prep: &PrepOptions,
-    r: &IdResult,
-    only: &[String],
-) -> anyhow::Result<Vec<JointSeries>> {
+pub fn id_series(model: &Model, coords: &StorageTable, prep: &PrepOptions, r: &IdResult, only: &[String]) -> anyhow::Result<Vec<JointSeries>> {
     let traj = preprocess::prepare(model, coords, prep)?;
     if traj.times_s.len() != r.times_s.len() {
-        bail!(
-            "internal: {} ID frames but {} prepared frames",
-            r.times_s.len(),
-            traj.times_s.len()
-        );
+        bail!("internal: {} ID frames but {} prepared frames", r.times_s.len(), traj.times_s.len());
     }
     let mut cols: Vec<usize> = (0..r.coordinates.len()).collect();
     if !only.is_empty() {
         for o in only {
             if model.coordinate_index(o).is_none() {
-                bail!(
-                    "--only: '{o}' is not a coordinate of model '{}'",
-                    model.name
-                );
+                bail!("--only: '{o}' is not a coordinate of model '{}'", model.name);
             }
         }
         cols.retain(|&k| only.contains(&model.coordinates[r.coordinates[k]].name));
@@ -140,13 +115,7 @@ pub fn id_series(
             coords_idx.iter().map(|&c| full[c]).collect()
         })
         .collect();
-    Ok(envelope::series(
-        model,
-        &coords_idx,
-        &r.times_s,
-        &tau,
-        &traj.qd,
-    ))
+    Ok(envelope::series(model, &coords_idx, &r.times_s, &tau, &traj.qd))
 }
 
 /// Compute and write the envelope files for `conditions` (name, series,
@@ -163,10 +132,7 @@ pub fn write(
         for s in series {
             let mut e = envelope::envelope(name, s, cycles);
             if let Some(jr) = reactions {
-                let child = model
-                    .joint_index(&s.joint)
-                    .map(|j| model.bodies[model.joints[j].child].name.clone())
-                    .unwrap_or_default();
+                let child = model.joint_index(&s.joint).map(|j| model.bodies[model.joints[j].child].name.clone()).unwrap_or_default();
                 if let Some((f, m)) = envelope::reaction_peaks(jr, &s.joint, &child, cycles) {
                     e.reaction_peak_force_n = Some(f);
                     e.reaction_peak_moment_nm = Some(m);
@@ -182,18 +148,11 @@ pub fn write(
     let md = format!(
         "# Design envelope\n\n{} condition(s); work per {label}{}.\n\n{}",
         conditions.len(),
-        if cycles.is_empty() {
-            " (the whole trial)".to_string()
-        } else {
-            format!(" (mean of {} cycle(s))", cycles.len())
-        },
+        if cycles.is_empty() { " (the whole trial)".to_string() } else { format!(" (mean of {} cycle(s))", cycles.len()) },
         envelope::markdown(&envs, label)
     );
     sinew_io::write_atomic(&dir.join("envelope.md"), md.as_bytes())?;
-    sinew_io::write_atomic(
-        &dir.join("operating_points.csv"),
-        envelope::points_csv(&envs, &all_series).as_bytes(),
-    )?;
+    sinew_io::write_atomic(&dir.join("operating_points.csv"), envelope::points_csv(&envs, &all_series).as_bytes())?;
     // One torque–speed figure per coordinate: the operating trajectory and
     // the hull of each condition.
     let coords: Vec<String> = {
@@ -206,32 +165,15 @@ pub fn write(
         v
     };
     for c in &coords {
-        let mut panel = sinew_plot::Panel {
-            title: format!("{c}: torque–speed operating points and envelope"),
-            ..Default::default()
-        };
+        let mut panel = sinew_plot::Panel { title: format!("{c}: torque–speed operating points and envelope"), ..Default::default() };
         for (name, s) in all_series.iter().filter(|(_, s)| &s.coordinate == c) {
-            let (tu, su) = if s.rotational {
-                ("N·m", "rad/s")
-            } else {
-                ("N", "m/s")
-            };
+            let (tu, su) = if s.rotational { ("N·m", "rad/s") } else { ("N", "m/s") };
             panel.x_label = format!("speed ({su})");
             panel.y_label = format!("torque ({tu})");
-            panel.series.push(sinew_plot::Series::new(
-                name.clone(),
-                s.speed.clone(),
-                s.torque.clone(),
-            ));
-            if let Some(e) = envs
-                .iter()
-                .find(|e| &e.condition == name && &e.coordinate == c)
-            {
-                let mut hull = sinew_plot::Series::new(
-                    format!("{name} envelope (hull)"),
-                    e.hull.iter().map(|p| p.0).collect(),
-                    e.hull.iter().map(|p| p.1).collect(),
-                );
+            panel.series.push(sinew_plot::Series::new(name.clone(), s.speed.clone(), s.torque.clone()));
+            if let Some(e) = envs.iter().find(|e| &e.condition == name && &e.coordinate == c) {
+                let mut hull =
+                    sinew_plot::Series::new(format!("{name} envelope (hull)"), e.hull.iter().map(|p| p.0).collect(), e.hull.iter().map(|p| p.1).collect());
                 hull.dashed = true;
                 panel.series.push(hull);
             }
@@ -247,26 +189,13 @@ pub fn write(
 pub fn run(a: EnvelopeArgs) -> anyhow::Result<()> {
     let model = sinew_io::osim::load(&a.model)?;
     let n = a.coordinates.len();
-    for (what, len) in [
-        ("--external-loads", a.external_loads.len()),
-        ("--condition", a.condition.len()),
-        ("--reactions", a.reactions.len()),
-    ] {
+    for (what, len) in [("--external-loads", a.external_loads.len()), ("--condition", a.condition.len()), ("--reactions", a.reactions.len())] {
         if len != 0 && len != n {
-            bail!(
-                "{what} is given {len} time(s) for {n} condition(s) (--coordinates); give it once per condition or not at all"
-            );
+            bail!("{what} is given {len} time(s) for {n} condition(s) (--coordinates); give it once per condition or not at all");
         }
     }
-    let mut cycles: Vec<[f64; 2]> = a
-        .cycle
-        .iter()
-        .map(|s| parse_cycle(s))
-        .collect::<Result<_, _>>()?;
-    let prep = PrepOptions {
-        lowpass_hz: a.lowpass_hz,
-        ..Default::default()
-    };
+    let mut cycles: Vec<[f64; 2]> = a.cycle.iter().map(|s| parse_cycle(s)).collect::<Result<_, _>>()?;
+    let prep = PrepOptions { lowpass_hz: a.lowpass_hz, ..Default::default() };
     let mut conditions = Vec::new();
     for i in 0..n {
         let coords = sinew_io::storage::read(&a.coordinates[i])?;
@@ -278,11 +207,7 @@ pub fn run(a: EnvelopeArgs) -> anyhow::Result<()> {
                 Some(ExternalLoads::new(&model, &spec, &table)?)
             }
         };
-        let opts = IdOptions {
-            prep: prep.clone(),
-            forces_to_exclude: vec!["Muscles".into()],
-            ..Default::default()
-        };
+        let opts = IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], ..Default::default() };
         let r = sinew_id::tool::run(&model, &coords, loads.as_ref(), &opts)?;
         for w in &r.warnings {
             eprintln!("WARNING: {w}");
@@ -291,27 +216,15 @@ pub fn run(a: EnvelopeArgs) -> anyhow::Result<()> {
             && i == 0
         {
             cycles = cycles_from_grf(&r, f)?;
-            eprintln!(
-                "cycles from '{f}' heel strikes: {}",
-                cycles
-                    .iter()
-                    .map(|c| format!("{:.3}–{:.3} s", c[0], c[1]))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
+            eprintln!("cycles from '{f}' heel strikes: {}", cycles.iter().map(|c| format!("{:.3}–{:.3} s", c[0], c[1])).collect::<Vec<_>>().join(", "));
         }
         let series = id_series(&model, &coords, &prep, &r, &a.only)?;
-        let name = a.condition.get(i).cloned().unwrap_or_else(|| {
-            a.coordinates[i]
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| format!("condition{i}"))
-        });
-        let jr = a
-            .reactions
+        let name = a
+            .condition
             .get(i)
-            .map(|p| sinew_io::storage::read(p))
-            .transpose()?;
+            .cloned()
+            .unwrap_or_else(|| a.coordinates[i].file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| format!("condition{i}")));
+        let jr = a.reactions.get(i).map(|p| sinew_io::storage::read(p)).transpose()?;
         conditions.push((name, series, jr));
     }
     let envs = write(&model, &a.out_dir, &conditions, &cycles)?;

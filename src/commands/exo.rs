@@ -100,7 +100,10 @@ fn run_study(a: StudyArgs) -> anyhow::Result<()> {
     let report = study::write_outputs(&r, &a.out).with_context(|| format!("writing outputs to {}", a.out.display()))?;
     let c = &r.controller;
     if let Some([lo, hi]) = c.critical_bracket {
-        eprintln!("critical gain (walking co-simulation): K_p between {lo:.2} and {hi:.2}; linearised: {:?}", c.linearized_critical.map(|k| (k * 100.0).round() / 100.0));
+        eprintln!(
+            "critical gain (walking co-simulation): K_p between {lo:.2} and {hi:.2}; linearised: {:?}",
+            c.linearized_critical.map(|k| (k * 100.0).round() / 100.0)
+        );
     }
     eprintln!("done in {:.1} s", t.elapsed().as_secs_f64());
     println!("report: {}", report.display());
@@ -114,11 +117,7 @@ fn run_model(a: ModelArgs) -> anyhow::Result<()> {
         s => anyhow::bail!("--sex must be male or female, got '{s}'"),
     };
     let m = anthropometry::build(a.height_cm / 100.0, a.mass_kg, sex)?;
-    sinew_exo::osim_export::write(
-        &m.model,
-        "Sinew anthropometric model: segment parameters of de Leva (1996) J Biomech 29:1223-1230, Table 4",
-        &a.out,
-    )?;
+    sinew_exo::osim_export::write(&m.model, "Sinew anthropometric model: segment parameters of de Leva (1996) J Biomech 29:1223-1230, Table 4", &a.out)?;
     println!(
         "{}: {} bodies, {} coordinates, {:.2} kg, vertex {:.3} m",
         a.out.display(),

@@ -30,11 +30,7 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
     let table = sinew_io::storage::read(&a.coordinates)?;
     let motion = sinew_io::motion::motion_from_table(&model, &table, &a.coordinates)?;
     if !motion.missing.is_empty() {
-        eprintln!(
-            "warning: {} lacks coordinates {:?}; using their default values",
-            a.coordinates.display(),
-            motion.missing
-        );
+        eprintln!("warning: {} lacks coordinates {:?}; using their default values", a.coordinates.display(), motion.missing);
     }
     if model.markers.is_empty() {
         anyhow::bail!("{}: the model has no markers", a.model.display());

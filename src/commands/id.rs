@@ -27,7 +27,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
 use nalgebra::Vector3;
 use sinew_id::external_loads::ExternalLoads;
@@ -110,9 +110,7 @@ fn parse_body_force(model: &sinew_model::Model, spec: &str) -> anyhow::Result<(u
     if parts.len() != 2 && parts.len() != 3 {
         bail!("--body-force '{spec}': expected BODY:FX,FY,FZ[:PX,PY,PZ]");
     }
-    let body = model
-        .body_index(parts[0].trim())
-        .with_context(|| format!("--body-force '{spec}': no body '{}' in model '{}'", parts[0], model.name))?;
+    let body = model.body_index(parts[0].trim()).with_context(|| format!("--body-force '{spec}': no body '{}' in model '{}'", parts[0], model.name))?;
     let triple = |s: &str, what: &str| -> anyhow::Result<Vector3<f64>> {
         let v: Vec<f64> = s
             .split(',')
@@ -163,7 +161,13 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         }
         sinew_io::files::check_output_distinct(&out, &inputs)?;
         let base = sinew_io::osim::load_with(model_path, &sinew_io::osim::LoadOptions { allow_unsupported: a.allow_unsupported })?;
-        super::study::check_stage_inputs(&base, coords, a.external_loads.as_deref().map(|p| (p, Path::new("."))), a.time.as_ref().map(|t| [t[0], t[1]]), a.skip_check)?;
+        super::study::check_stage_inputs(
+            &base,
+            coords,
+            a.external_loads.as_deref().map(|p| (p, Path::new("."))),
+            a.time.as_ref().map(|t| [t[0], t[1]]),
+            a.skip_check,
+        )?;
         let model = if payloads.is_empty() { base } else { sinew_id::payload::apply_payloads(&base, &payloads)? };
         let coordinates = sinew_io::storage::read(coords)?;
         let loads = match &a.external_loads {
@@ -253,18 +257,12 @@ pub fn run(a: IdArgs) -> anyhow::Result<()> {
             None => Vec::new(),
         };
         let series = super::envelope::id_series(&loaded.model, &loaded.coordinates, &loaded.options.prep, &r, &a.envelope_only)?;
-        let name = a.setup.as_ref().or(a.coordinates.as_ref()).and_then(|p| p.file_stem()).map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "id".into());
+        let name =
+            a.setup.as_ref().or(a.coordinates.as_ref()).and_then(|p| p.file_stem()).map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "id".into());
         let jr = a.envelope_reactions.as_ref().map(|p| sinew_io::storage::read(p)).transpose()?;
         let envs = super::envelope::write(&loaded.model, dir, &[(name, series, jr)], &cycles)?;
         eprintln!("design envelope: {} coordinate(s) -> {}/envelope.{{csv,md}}", envs.len(), dir.display());
     }
-    eprintln!(
-        "inverse dynamics: {} frames, {} coordinates in {:.3} s -> {}",
-        r.times_s.len(),
-        r.labels.len(),
-        start.elapsed().as_secs_f64(),
-        out.display()
-    );
+    eprintln!("inverse dynamics: {} frames, {} coordinates in {:.3} s -> {}", r.times_s.len(), r.labels.len(), start.elapsed().as_secs_f64(), out.display());
     Ok(())
 }
-

@@ -30,7 +30,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
 use sinew_id::payload::{LoadedGrfEstimate, Payload};
 use sinew_id::study::{self, Axis, Condition};
@@ -111,14 +111,8 @@ pub fn run(a: IdStudyArgs) -> anyhow::Result<()> {
     }
     let columns: Vec<String> = if a.columns.is_empty() {
         let r = &conditions[0].1;
-        let pick: Vec<String> = r
-            .labels
-            .iter()
-            .filter(|l| {
-                ["hip_flexion", "knee_angle", "ankle_angle", "lumbar_extension"].iter().any(|p| l.starts_with(p))
-            })
-            .cloned()
-            .collect();
+        let pick: Vec<String> =
+            r.labels.iter().filter(|l| ["hip_flexion", "knee_angle", "ankle_angle", "lumbar_extension"].iter().any(|p| l.starts_with(p))).cloned().collect();
         if pick.is_empty() {
             bail!("no hip_flexion/knee_angle/ankle_angle/lumbar_extension columns; choose with --columns");
         }
@@ -165,13 +159,7 @@ pub fn run(a: IdStudyArgs) -> anyhow::Result<()> {
     print!("{notes}");
     println!("{:28} {:24} {:>10} {:>10}", "column", "condition", "peak |τ|", "change %");
     for p in &peaks {
-        println!(
-            "{:28} {:24} {:10.2} {:>10}",
-            p.column,
-            p.condition,
-            p.peak_abs,
-            p.change_percent.map_or(String::new(), |c| format!("{c:+.1}"))
-        );
+        println!("{:28} {:24} {:10.2} {:>10}", p.column, p.condition, p.peak_abs, p.change_percent.map_or(String::new(), |c| format!("{c:+.1}")));
     }
     eprintln!("wrote curves.csv, peaks.csv, torques.svg, torques.png, notes.txt and *_ID.sto in {}", a.out_dir.display());
     Ok(())

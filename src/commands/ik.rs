@@ -126,8 +126,7 @@ fn job_from_setup(s: IkSetup, a: &IkArgs) -> anyhow::Result<IkJob> {
     let Some(marker_file) = s.marker_file else {
         bail!("{setup}: <marker_file> is missing or Unassigned; the IK tool needs marker data (.trc)");
     };
-    let mut options =
-        IkOptions { accuracy: s.accuracy, constraint_weight: s.constraint_weight, ..IkOptions::default() };
+    let mut options = IkOptions { accuracy: s.accuracy, constraint_weight: s.constraint_weight, ..IkOptions::default() };
     override_options(&mut options, a);
     Ok(IkJob {
         trial_name: s.name,
@@ -235,17 +234,9 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     for w in &problem.warnings {
         eprintln!("warning: {w}");
     }
-    let range = sinew_ik::frame_range(&markers.times_s, job.time_range_s[0], job.time_range_s[1])
-        .with_context(|| format!("{}", job.marker_file.display()))?;
+    let range = sinew_ik::frame_range(&markers.times_s, job.time_range_s[0], job.time_range_s[1]).with_context(|| format!("{}", job.marker_file.display()))?;
     let t_solve = Instant::now();
-    let result = sinew_ik::solve_trial(
-        &model,
-        &problem,
-        &markers.times_s,
-        &markers.positions_m,
-        range,
-        job.report_marker_locations,
-    )?;
+    let result = sinew_ik::solve_trial(&model, &problem, &markers.times_s, &markers.positions_m, range, job.report_marker_locations)?;
     let solve_s = t_solve.elapsed().as_secs_f64();
 
     warn_flagged(&problem, &result);
@@ -331,10 +322,9 @@ fn warn_flagged(problem: &IkProblem, result: &TrialResult) {
 /// OpenSim's `Kinematics` position storage: every coordinate, rotational in
 /// degrees.
 fn solver_table(result: &TrialResult) -> StorageTable {
-    let labels =
-        ["iterations", "converged", "underdetermined", "no_data", "cold_start", "markers_observed", "objective", "constraint_violation_m"]
-            .map(String::from)
-            .to_vec();
+    let labels = ["iterations", "converged", "underdetermined", "no_data", "cold_start", "markers_observed", "objective", "constraint_violation_m"]
+        .map(String::from)
+        .to_vec();
     let b = |v: bool| if v { 1.0 } else { 0.0 };
     let data = result
         .reports

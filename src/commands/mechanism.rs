@@ -14,7 +14,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
 use nalgebra::Vector3;
 use sinew_id::preprocess::PrepOptions;

@@ -61,11 +61,7 @@ fn load(a: &PairArgs) -> anyhow::Result<AlignedPair> {
 }
 
 fn axis_label(p: &AlignedPair, k: usize) -> String {
-    if p.columns[k] == p.candidate_columns[k] {
-        p.columns[k].clone()
-    } else {
-        format!("{}~{}", p.columns[k], p.candidate_columns[k])
-    }
+    if p.columns[k] == p.candidate_columns[k] { p.columns[k].clone() } else { format!("{}~{}", p.columns[k], p.candidate_columns[k]) }
 }
 
 pub fn run(c: MetricsCmd) -> anyhow::Result<()> {

@@ -1,24 +1,24 @@
 //! One module per subcommand; each has an `Args`/subcommand type and `run`.
 
 pub mod analyze;
+pub mod c3d;
 pub mod dh;
 pub mod envelope;
+pub mod exo;
 pub mod fk;
-pub mod metrics;
-pub mod model;
-pub mod rms;
-pub mod run;
-pub mod so;
-pub mod study;
-pub mod ik;
-pub mod run_tool;
-pub mod scale;
 pub mod id;
 pub mod id_study;
-pub mod exo;
-pub mod motion;
-pub mod c3d;
+pub mod ik;
 pub mod mechanism;
+pub mod metrics;
+pub mod model;
+pub mod motion;
+pub mod rms;
+pub mod run;
+pub mod run_tool;
+pub mod scale;
+pub mod so;
+pub mod study;
 
 /// Exit codes of `sinew` (README, "Exit codes").
 #[allow(dead_code)] // OK and USAGE document codes main() returns implicitly

@@ -25,7 +25,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
+use anyhow::{Context, bail};
 use clap::Args;
 use sinew_dh::trajectory::{plan, sample};
 use sinew_dh::{Profile, RomSpec};
@@ -103,12 +103,7 @@ pub fn run(a: MotionArgs) -> anyhow::Result<()> {
             q[c] = v;
         }
         model.apply_couplers(&mut q);
-        let row = model
-            .coordinates
-            .iter()
-            .zip(&q)
-            .map(|(c, &v)| if c.motion_type == MotionType::Translational { v } else { v.to_degrees() })
-            .collect();
+        let row = model.coordinates.iter().zip(&q).map(|(c, &v)| if c.motion_type == MotionType::Translational { v } else { v.to_degrees() }).collect();
         data.push(row);
     }
     let labels = model.coordinates.iter().map(|c| c.name.clone()).collect();

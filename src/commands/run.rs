@@ -9,7 +9,7 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 use sinew_pipeline::batch::Outcome;
-use sinew_pipeline::study::{parse_shard, Study};
+use sinew_pipeline::study::{Study, parse_shard};
 use sinew_pipeline::{Isolation, JobEvent, Registry, RunOptions};
 
 #[derive(Args)]
@@ -72,7 +72,13 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             if let (_, Some(n)) = sinew_pipeline::batch::worker_threads(a.threads, jobs.len()) {
                 eprintln!("note: {n}");
             }
-            println!("study '{}': {} job(s){} → {}", study.spec.name, jobs.len(), shard.map(|(k, n)| format!(" (shard {k}/{n})")).unwrap_or_default(), study.output_root.display());
+            println!(
+                "study '{}': {} job(s){} → {}",
+                study.spec.name,
+                jobs.len(),
+                shard.map(|(k, n)| format!(" (shard {k}/{n})")).unwrap_or_default(),
+                study.output_root.display()
+            );
             if !a.skip_check {
                 let errors = super::study::report_checks(jobs);
                 if errors > 0 {
@@ -81,7 +87,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             }
             if tty {
                 let b = indicatif::ProgressBar::new(jobs.len() as u64);
-                b.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} jobs  {elapsed_precise} (ETA {eta})  {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+                b.set_style(
+                    indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} jobs  {elapsed_precise} (ETA {eta})  {msg}")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
                 let _ = bar.set(b);
             }
         }
@@ -106,7 +115,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     let isolation = if a.in_process {
         Isolation::InProcess
     } else {
-        Isolation::Worker(sinew_pipeline::batch::ChildCommand { program: std::env::current_exe().context("locating the sinew binary for worker processes")?, args: vec!["job-worker".into()] })
+        Isolation::Worker(sinew_pipeline::batch::ChildCommand {
+            program: std::env::current_exe().context("locating the sinew binary for worker processes")?,
+            args: vec!["job-worker".into()],
+        })
     };
     let opts = RunOptions { threads: a.threads, resume: a.resume, shard, isolation, registry: registry(), progress: Some(&progress) };
     let r = sinew_pipeline::run_study(&study, &opts)?;

@@ -31,15 +31,15 @@ const SUPPORTED: &[&str] = &[
 pub fn run(a: RunToolArgs) -> anyhow::Result<()> {
     let tool = tool_element_name(&a.setup)?;
     match tool.as_str() {
-        "InverseKinematicsTool" => super::ik::run(super::ik::IkArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() }),
-        "InverseDynamicsTool" => super::id::run(super::id::IdArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() }),
+        "InverseKinematicsTool" => {
+            super::ik::run(super::ik::IkArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() })
+        }
+        "InverseDynamicsTool" => {
+            super::id::run(super::id::IdArgs { setup: Some(a.setup.clone()), allow_unsupported: a.allow_unsupported, ..Default::default() })
+        }
         "ScaleTool" => super::scale::run_setup(&a.setup),
         "AnalyzeTool" => run_analyze_tool(&a.setup, a.allow_unsupported),
-        other => bail!(
-            "{}: <{other}> is not a tool `sinew run-tool` can run (supported: {})",
-            a.setup.display(),
-            SUPPORTED.join(", ")
-        ),
+        other => bail!("{}: <{other}> is not a tool `sinew run-tool` can run (supported: {})", a.setup.display(), SUPPORTED.join(", ")),
     }
 }
 
@@ -96,10 +96,7 @@ pub fn tool_element_name(path: &Path) -> anyhow::Result<String> {
     if root.name == "OpenSimDocument" {
         match root.children.first() {
             Some(c) => Ok(c.name.clone()),
-            None => bail!(
-                "{}: empty <OpenSimDocument>: expected a tool element such as <InverseKinematicsTool>",
-                path.display()
-            ),
+            None => bail!("{}: empty <OpenSimDocument>: expected a tool element such as <InverseKinematicsTool>", path.display()),
         }
     } else {
         Ok(root.name)

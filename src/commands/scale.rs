@@ -37,17 +37,14 @@ use nalgebra::Vector3;
 use sinew_ik::{CoordinateTarget, CoordinateTask, MarkerTask};
 use sinew_io::ik_setup::{IkTaskSet, IkValueType};
 use sinew_io::osim_write::{SourceDocument, WriteOptions};
-use sinew_io::scale_setup::{
-    MarkerPlacerSpec, MeasurementSpec, ModelScalerSpec, ScaleSetup, ScaleSpec, ScalingStepSpec,
-};
+use sinew_io::scale_setup::{MarkerPlacerSpec, MeasurementSpec, ModelScalerSpec, ScaleSetup, ScaleSpec, ScalingStepSpec};
 use sinew_io::trc::MarkerTable;
 use sinew_model::natural_spline::NaturalSplineSet;
 use sinew_model::{Function, Model};
 use sinew_scale::checks::{self, CheckLimits, Finding, Severity};
 use sinew_scale::tool::{ScaleToolInput, ScaleToolOptions, ScaleToolOutput};
 use sinew_scale::{
-    BodyScale, ManualScale, MarkerFrames, MarkerPlacerOptions, MarkerSpec, Measurement, MeasurementOptions,
-    ModelScalerOptions, ScaleModelOptions, ScalingStep,
+    BodyScale, ManualScale, MarkerFrames, MarkerPlacerOptions, MarkerSpec, Measurement, MeasurementOptions, ModelScalerOptions, ScaleModelOptions, ScalingStep,
 };
 
 #[derive(Args, Debug, Default)]
@@ -149,11 +146,7 @@ fn measurement(m: &MeasurementSpec) -> Measurement {
         name: m.name.clone(),
         apply: m.apply,
         marker_pairs: m.marker_pairs.iter().map(|p| p.markers.clone()).collect(),
-        body_scales: m
-            .body_scales
-            .iter()
-            .map(|b| BodyScale { body: b.body.clone(), axes: b.axes, origin: b.origin.clone() })
-            .collect(),
+        body_scales: m.body_scales.iter().map(|b| BodyScale { body: b.body.clone(), axes: b.axes, origin: b.origin.clone() }).collect(),
         origin: m.origin.clone(),
     }
 }
@@ -197,9 +190,7 @@ fn placer_options(p: &MarkerPlacerSpec) -> MarkerPlacerOptions {
 
 fn job_from_setup(s: ScaleSetup, a: &ScaleArgs) -> anyhow::Result<Job> {
     let setup = s.path.display().to_string();
-    let Some(g) = &s.generic_model_maker else {
-        bail!("{setup}: no <GenericModelMaker>: the setup names no model to scale (OpenSim stops here too)")
-    };
+    let Some(g) = &s.generic_model_maker else { bail!("{setup}: no <GenericModelMaker>: the setup names no model to scale (OpenSim stops here too)") };
     let Some(model_file) = g.model_file.clone() else { bail!("{}: no <model_file>", g.origin) };
     let mass_kg = a.mass_kg.or(s.mass_kg);
     let scaler = s.model_scaler.as_ref().filter(|m| m.apply);
@@ -239,9 +230,7 @@ fn job_from_setup(s: ScaleSetup, a: &ScaleArgs) -> anyhow::Result<Job> {
         scaler_trial: scaler.and_then(|m| m.marker_file.clone()),
         placer_trial: placer.and_then(|p| p.marker_file.clone()),
         placer_coordinate_file: placer.and_then(|p| p.coordinate_file.clone()),
-        placer_coordinate_tasks: placer
-            .map(|p| p.tasks.coordinate_tasks.iter().map(|t| (t.clone(), p.origin.clone())).collect())
-            .unwrap_or_default(),
+        placer_coordinate_tasks: placer.map(|p| p.tasks.coordinate_tasks.iter().map(|t| (t.clone(), p.origin.clone())).collect()).unwrap_or_default(),
         max_marker_movement: placer.map_or(-1.0, |p| p.max_marker_movement),
         auto_measurements: false,
         out_scaled: a.scaled_only.clone().or_else(|| scaler.and_then(|m| m.output_model_file.clone())),
@@ -275,17 +264,11 @@ fn job_from_flags(a: &ScaleArgs) -> anyhow::Result<Job> {
         manual_scales: Vec::new(),
         time_range_s: time,
         time_range_origin: if a.time.is_some() { "--time".into() } else { String::new() },
-        scale: ScaleModelOptions {
-            preserve_mass_distribution: !a.scale_mass_distribution,
-            subject_mass_kg: Some(mass),
-        },
+        scale: ScaleModelOptions { preserve_mass_distribution: !a.scale_mass_distribution, subject_mass_kg: Some(mass) },
         measurement: MeasurementOptions { lenient: a.lenient },
     };
-    let placer = (!a.no_place_markers).then(|| MarkerPlacerOptions {
-        time_range_s: time,
-        time_range_origin: scaler.time_range_origin.clone(),
-        ..Default::default()
-    });
+    let placer =
+        (!a.no_place_markers).then(|| MarkerPlacerOptions { time_range_s: time, time_range_origin: scaler.time_range_origin.clone(), ..Default::default() });
     let placed = !a.no_place_markers;
     Ok(Job {
         label: model_file.display().to_string(),
@@ -344,8 +327,7 @@ fn coordinate_tasks(model: &Model, job: &Job) -> anyhow::Result<Vec<CoordinateTa
                     bail!("{}: no column for coordinate '{}' (IKCoordinateTask from_file)", f.display(), t.name);
                 }
                 let y: Vec<f64> = m.q.iter().map(|row| row[k]).collect();
-                let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()])
-                    .map_err(|e| anyhow::anyhow!("{}: column {}: {e}", f.display(), t.name))?;
+                let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()]).map_err(|e| anyhow::anyhow!("{}: column {}: {e}", f.display(), t.name))?;
                 CoordinateTarget::Function(Function::Gcv(Box::new(spline)))
             }
         };
@@ -367,13 +349,7 @@ fn load(job: &Job) -> anyhow::Result<Inputs> {
     let marker_set = |f: &Path| -> anyhow::Result<Vec<MarkerSpec>> {
         Ok(sinew_io::scale_setup::read_marker_set(f)?
             .into_iter()
-            .map(|m| MarkerSpec {
-                name: m.name,
-                body: m.body,
-                location_m: m.location_m,
-                fixed: m.fixed,
-                origin: m.origin,
-            })
+            .map(|m| MarkerSpec { name: m.name, body: m.body, location_m: m.location_m, fixed: m.fixed, origin: m.origin })
             .collect())
     };
     let placer_path = match (&job.placer_trial, &job.scaler_trial) {
@@ -381,10 +357,7 @@ fn load(job: &Job) -> anyhow::Result<Inputs> {
         (p, _) => p.clone(),
     };
     std::thread::scope(|sc| {
-        let source = sc.spawn(|| {
-            SourceDocument::read(&job.model_file)
-                .with_context(|| format!("loading the generic model {}", job.model_file.display()))
-        });
+        let source = sc.spawn(|| SourceDocument::read(&job.model_file).with_context(|| format!("loading the generic model {}", job.model_file.display())));
         let ms = sc.spawn(|| job.marker_set_file.as_deref().map(marker_set).transpose());
         let st = sc.spawn(|| job.scaler_trial.as_deref().map(read_trial).transpose());
         let pt = placer_path.as_deref().map(read_trial).transpose();
@@ -407,17 +380,13 @@ fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> 
     let scaler_frames = scaler_table.map(frames).transpose()?;
     let placer_frames = placer_table.map(frames).transpose()?;
     // The model with the marker set, for task and measurement preparation.
-    let with_markers =
-        sinew_scale::update_marker_set(generic, &inputs.marker_set).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let with_markers = sinew_scale::update_marker_set(generic, &inputs.marker_set).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut notes = Vec::new();
     if job.auto_measurements {
         let names = scaler_table.map(|t| t.marker_names.clone()).unwrap_or_default();
         let (m, n) = sinew_scale::auto_measurements(&with_markers, &names, 0.02).map_err(|e| anyhow::anyhow!("{e}"))?;
         if m.is_empty() {
-            bail!(
-                "{}: no body carries two markers of the static trial: no automatic measurement possible; give --measurements",
-                job.label
-            );
+            bail!("{}: no body carries two markers of the static trial: no automatic measurement possible; give --measurements", job.label);
         }
         notes.extend(n);
         if let Some(s) = job.options.scaler.as_mut() {
@@ -431,12 +400,7 @@ fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> 
             p.max_marker_movement_m = Some(t.header.units.to_metres(job.max_marker_movement));
         }
     }
-    let input = ScaleToolInput {
-        generic,
-        marker_set: &inputs.marker_set,
-        scaler_trial: scaler_frames,
-        placer_trial: placer_frames,
-    };
+    let input = ScaleToolInput { generic, marker_set: &inputs.marker_set, scaler_trial: scaler_frames, placer_trial: placer_frames };
 
     if a.check {
         return run_check(&job, &with_markers, input, a);
@@ -481,11 +445,7 @@ fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> 
 fn with_hint(e: sinew_scale::ScaleError) -> anyhow::Error {
     use sinew_scale::ScaleError as E;
     match e {
-        E::UnknownBody { .. }
-        | E::UnknownManualBody { .. }
-        | E::MarkerNotInModel { .. }
-        | E::MarkerNotInTrial { .. }
-        | E::MarkerGap { .. } => {
+        E::UnknownBody { .. } | E::UnknownManualBody { .. } | E::MarkerNotInModel { .. } | E::MarkerNotInTrial { .. } | E::MarkerGap { .. } => {
             anyhow::anyhow!("{e}\n(`--lenient` does as OpenSim: skips or ignores it with a warning)")
         }
         e => anyhow::anyhow!("{e}"),
@@ -494,13 +454,8 @@ fn with_hint(e: sinew_scale::ScaleError) -> anyhow::Error {
 
 /// Never write over an input.
 fn refuse_inputs(path: &Path, job: &Job) -> anyhow::Result<()> {
-    let inputs = [
-        Some(&job.model_file),
-        job.marker_set_file.as_ref(),
-        job.scaler_trial.as_ref(),
-        job.placer_trial.as_ref(),
-        job.placer_coordinate_file.as_ref(),
-    ];
+    let inputs =
+        [Some(&job.model_file), job.marker_set_file.as_ref(), job.scaler_trial.as_ref(), job.placer_trial.as_ref(), job.placer_coordinate_file.as_ref()];
     for i in inputs.into_iter().flatten() {
         if let (Ok(a), Ok(b)) = (std::fs::canonicalize(path), std::fs::canonicalize(i))
             && a == b
@@ -519,19 +474,8 @@ fn report(out: &ScaleToolOutput, notes: &[String]) {
         for m in &f.measurements {
             match m.factor {
                 Some(x) => {
-                    let pairs: Vec<String> = m
-                        .pairs
-                        .iter()
-                        .map(|p| {
-                            format!(
-                                "{}–{} {:.1}/{:.1} mm",
-                                p.markers[0],
-                                p.markers[1],
-                                p.experimental_m * 1e3,
-                                p.model_m * 1e3
-                            )
-                        })
-                        .collect();
+                    let pairs: Vec<String> =
+                        m.pairs.iter().map(|p| format!("{}–{} {:.1}/{:.1} mm", p.markers[0], p.markers[1], p.experimental_m * 1e3, p.model_m * 1e3)).collect();
                     println!("measurement {:<12} {x:.6}  ({}) -> {}", m.name, pairs.join(", "), m.bodies.join(" "));
                 }
                 None => println!("measurement {:<12} skipped", m.name),
@@ -543,8 +487,7 @@ fn report(out: &ScaleToolOutput, notes: &[String]) {
         println!("model mass {:.4} kg -> {:.4} kg", out.generic.total_mass_kg(), s.model.total_mass_kg());
     }
     if let Some(p) = &out.placed {
-        let worst =
-            p.marker_errors_m.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map_or("-".to_string(), |w| w.0.clone());
+        let worst = p.marker_errors_m.iter().max_by(|a, b| a.1.total_cmp(&b.1)).map_or("-".to_string(), |w| w.0.clone());
         println!(
             "static pose at t = {} s: marker error RMS {:.2} mm, max {:.2} mm ({worst}); {} markers moved (largest {:.1} mm){}",
             p.time_s,
@@ -552,11 +495,7 @@ fn report(out: &ScaleToolOutput, notes: &[String]) {
             p.report.max_error_m * 1e3,
             p.moved.len(),
             p.moved.iter().map(|m| m.distance_m()).fold(0.0, f64::max) * 1e3,
-            if p.deleted.is_empty() {
-                String::new()
-            } else {
-                format!("; deleted (not in the trial): {}", p.deleted.join(" "))
-            }
+            if p.deleted.is_empty() { String::new() } else { format!("; deleted (not in the trial): {}", p.deleted.join(" ")) }
         );
     }
     for w in out.warnings() {
@@ -587,8 +526,7 @@ fn render(job: &Job, inputs: &Inputs, out: &ScaleToolOutput) -> anyhow::Result<V
         h.map(|h| h.join().map_err(|e| anyhow::anyhow!("writer thread panicked: {e:?}"))?).transpose()
     })?;
     if let (Some(p), Some((f, _))) = (&job.out_scale_file, &out.scaled) {
-        let scales: Vec<(String, Vector3<f64>)> =
-            f.scale_set.bodies.iter().cloned().zip(f.scale_set.factors.iter().copied()).collect();
+        let scales: Vec<(String, Vector3<f64>)> = f.scale_set.bodies.iter().cloned().zip(f.scale_set.factors.iter().copied()).collect();
         files.push((p.clone(), sinew_io::scale_setup::scale_set_text(&scales).into_bytes()));
     }
     if let Some(placed) = &out.placed {
@@ -600,11 +538,7 @@ fn render(job: &Job, inputs: &Inputs, out: &ScaleToolOutput) -> anyhow::Result<V
         }
         if let Some(p) = &job.out_marker_file {
             let m = &placed.model;
-            let markers: Vec<_> = m
-                .markers
-                .iter()
-                .map(|k| (k.name.clone(), m.bodies[k.body].name.clone(), k.location_m, k.fixed))
-                .collect();
+            let markers: Vec<_> = m.markers.iter().map(|k| (k.name.clone(), m.bodies[k.body].name.clone(), k.location_m, k.fixed)).collect();
             files.push((p.clone(), sinew_io::scale_setup::marker_set_text("markerset", &markers).into_bytes()));
         }
     } else if job.out_scaled.is_none()
@@ -632,10 +566,9 @@ fn static_pose_text(m: &Model, time_s: f64, q: &[f64]) -> String {
     for f in &m.forces {
         let (act, fib) = match f.type_name.as_str() {
             "Thelen2003Muscle" => (true, true),
-            "Millard2012EquilibriumMuscle" => (
-                f.texts.get("ignore_activation_dynamics").is_none_or(|t| t != "true"),
-                f.texts.get("ignore_tendon_compliance").is_none_or(|t| t != "true"),
-            ),
+            "Millard2012EquilibriumMuscle" => {
+                (f.texts.get("ignore_activation_dynamics").is_none_or(|t| t != "true"), f.texts.get("ignore_tendon_compliance").is_none_or(|t| t != "true"))
+            }
             _ => (false, false),
         };
         if act {
@@ -672,29 +605,17 @@ fn run_check(job: &Job, with_markers: &Model, input: ScaleToolInput, a: &ScaleAr
                         let mut trials = Vec::new();
                         for f in &a.grf {
                             let t = sinew_io::storage::read(f)?;
-                            let cols: Vec<usize> = t
-                                .labels
-                                .iter()
-                                .enumerate()
-                                .filter(|(_, l)| l.ends_with(&suffix))
-                                .map(|(j, _)| j)
-                                .collect();
+                            let cols: Vec<usize> = t.labels.iter().enumerate().filter(|(_, l)| l.ends_with(&suffix)).map(|(j, _)| j).collect();
                             if cols.is_empty() {
                                 findings.push(Finding {
                                     severity: Severity::Warning,
                                     origin: f.display().to_string(),
-                                    message: format!(
-                                        "no columns ending in '{suffix}': cannot compare with the subject mass"
-                                    ),
+                                    message: format!("no columns ending in '{suffix}': cannot compare with the subject mass"),
                                 });
                                 continue;
                             }
                             let up = -g[axis].signum();
-                            let total: Vec<f64> = t
-                                .data
-                                .iter()
-                                .map(|r| cols.iter().map(|&j| r[j]).filter(|v| v.is_finite()).sum::<f64>() * up)
-                                .collect();
+                            let total: Vec<f64> = t.data.iter().map(|r| cols.iter().map(|&j| r[j]).filter(|v| v.is_finite()).sum::<f64>() * up).collect();
                             trials.push((f.display().to_string(), total));
                         }
                         findings.extend(checks::check_subject_mass(mass, g.norm(), &trials, &limits));
@@ -703,17 +624,11 @@ fn run_check(job: &Job, with_markers: &Model, input: ScaleToolInput, a: &ScaleAr
                 if let Some(p) = &out.placed {
                     findings.extend(checks::check_marker_placer(p, &limits));
                     for w in &p.warnings {
-                        findings.push(Finding {
-                            severity: Severity::Warning,
-                            origin: String::new(),
-                            message: w.clone(),
-                        });
+                        findings.push(Finding { severity: Severity::Warning, origin: String::new(), message: w.clone() });
                     }
                 }
             }
-            Err(e) => {
-                findings.push(Finding { severity: Severity::Error, origin: String::new(), message: e.to_string() })
-            }
+            Err(e) => findings.push(Finding { severity: Severity::Error, origin: String::new(), message: e.to_string() }),
         }
     }
     let errors = findings.iter().filter(|f| f.severity == Severity::Error).count();

@@ -74,7 +74,13 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         if let Some(c) = &setup.coordinates_file {
             let tool_dir = setup.path.parent().unwrap_or(std::path::Path::new("."));
             let t = (setup.time_range_s[0].is_finite() || setup.time_range_s[1].is_finite()).then_some(setup.time_range_s);
-            super::study::check_stage_inputs(&l.model, c, setup.external_loads_file.as_deref().map(|p| (p, tool_dir)), a.time.as_ref().map(|t| [t[0], t[1]]).or(t), a.skip_check)?;
+            super::study::check_stage_inputs(
+                &l.model,
+                c,
+                setup.external_loads_file.as_deref().map(|p| (p, tool_dir)),
+                a.time.as_ref().map(|t| [t[0], t[1]]).or(t),
+                a.skip_check,
+            )?;
         }
         if let Some(t) = &a.time {
             l.options.prep.time_range_s = [t[0], t[1]];
@@ -84,7 +90,13 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         let mp = a.model.as_ref().context("give --setup, or --model and --coordinates")?;
         let cp = a.coordinates.as_ref().context("--coordinates is required with --model")?;
         let model = sinew_io::osim::load_with(mp, &sinew_io::osim::LoadOptions { allow_unsupported: a.allow_unsupported })?;
-        super::study::check_stage_inputs(&model, cp, a.external_loads.as_deref().map(|p| (p, p.parent().unwrap_or(std::path::Path::new(".")))), a.time.as_ref().map(|t| [t[0], t[1]]), a.skip_check)?;
+        super::study::check_stage_inputs(
+            &model,
+            cp,
+            a.external_loads.as_deref().map(|p| (p, p.parent().unwrap_or(std::path::Path::new(".")))),
+            a.time.as_ref().map(|t| [t[0], t[1]]),
+            a.skip_check,
+        )?;
         let coordinates = sinew_io::storage::read(cp)?;
         let mut extra = Vec::new();
         for f in &a.actuators {
@@ -99,7 +111,11 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
             }
         };
         let options = SoToolOptions {
-            prep: PrepOptions { lowpass_hz: a.lowpass_hz, time_range_s: a.time.as_ref().map(|t| [t[0], t[1]]).unwrap_or([f64::NEG_INFINITY, f64::INFINITY]), accelerations_from_speed_spline: true },
+            prep: PrepOptions {
+                lowpass_hz: a.lowpass_hz,
+                time_range_s: a.time.as_ref().map(|t| [t[0], t[1]]).unwrap_or([f64::NEG_INFINITY, f64::INFINITY]),
+                accelerations_from_speed_spline: true,
+            },
             qp: SoOptions { exponent: a.exponent, ..Default::default() },
             extra_forces: extra,
             deprecated_thelen: a.deprecated_thelen,
@@ -133,7 +149,11 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
     loaded.options.include_passive_fiber_force = a.include_passive;
     loaded.options.volume_weighted = a.volume_weighted;
     loaded.options.qp.moment_matching_weight = a.moment_matching;
-    for (on, what) in [(a.include_passive, "passive fibre forces included"), (a.volume_weighted, "volume-weighted cost"), (a.moment_matching.is_some(), "moment matching (least squares)")] {
+    for (on, what) in [
+        (a.include_passive, "passive fibre forces included"),
+        (a.volume_weighted, "volume-weighted cost"),
+        (a.moment_matching.is_some(), "moment matching (least squares)"),
+    ] {
         if on {
             eprintln!("note: option not in OpenSim: {what}; results differ from OpenSim's SO by design");
         }
@@ -161,11 +181,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         for f in troubled.iter().take(5) {
             match &f.failed {
                 Some(m) => eprintln!("  t = {:.4} s: solver failed ({m})", f.time_s),
-                None => eprintln!(
-                    "  t = {:.4} s: {}",
-                    f.time_s,
-                    f.unmet.iter().map(|(c, v)| format!("{c} short by {v:.3}")).collect::<Vec<_>>().join(", ")
-                ),
+                None => eprintln!("  t = {:.4} s: {}", f.time_s, f.unmet.iter().map(|(c, v)| format!("{c} short by {v:.3}")).collect::<Vec<_>>().join(", ")),
             }
         }
     }

@@ -6,7 +6,7 @@ use anyhow::Context;
 use clap::Args;
 use sinew_pipeline::batch::{JobOutcome, Outcome};
 use sinew_pipeline::check::Severity;
-use sinew_pipeline::study::{parse_shard, shard_jobs, Study};
+use sinew_pipeline::study::{Study, parse_shard, shard_jobs};
 use sinew_pipeline::summary::Summary;
 
 #[derive(Args)]
@@ -26,12 +26,7 @@ pub struct CheckArgs {
 /// Print every finding; fail when any is an error.
 pub fn check(a: CheckArgs) -> anyhow::Result<()> {
     if a.study.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml")) {
-        return super::scale::run(super::scale::ScaleArgs {
-            setup: Some(a.study.clone()),
-            check: true,
-            lenient: a.lenient,
-            ..Default::default()
-        });
+        return super::scale::run(super::scale::ScaleArgs { setup: Some(a.study.clone()), check: true, lenient: a.lenient, ..Default::default() });
     }
     let study = Study::load(&a.study)?;
     let jobs = match &a.shard {
@@ -134,7 +129,12 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
     let line = format!("merged {} summaries: {} jobs ({} failed) into {}{report}", parts.len(), m.rows.len(), failed, a.out.display());
     println!("{line}");
     if failed > 0 {
-        return Err(crate::commands::Failure { code: crate::commands::exit::JOBS_FAILED, message: format!("{failed} of {} job(s) failed", m.rows.len()), printed: false }.into());
+        return Err(crate::commands::Failure {
+            code: crate::commands::exit::JOBS_FAILED,
+            message: format!("{failed} of {} job(s) failed", m.rows.len()),
+            printed: false,
+        }
+        .into());
     }
     Ok(())
 }
@@ -162,7 +162,13 @@ fn outcomes_from_summary(study: &Study, m: &Summary) -> Vec<JobOutcome> {
 /// Print the findings of [`sinew_pipeline::preflight::check_stage_inputs`]
 /// for a single-stage command; errors stop it (the result would be
 /// meaningless) unless `skip` is set.
-pub fn check_stage_inputs(model: &sinew_model::Model, coordinates: &std::path::Path, external_loads: Option<(&std::path::Path, &std::path::Path)>, time: Option<[f64; 2]>, skip: bool) -> anyhow::Result<()> {
+pub fn check_stage_inputs(
+    model: &sinew_model::Model,
+    coordinates: &std::path::Path,
+    external_loads: Option<(&std::path::Path, &std::path::Path)>,
+    time: Option<[f64; 2]>,
+    skip: bool,
+) -> anyhow::Result<()> {
     if skip {
         return Ok(());
     }

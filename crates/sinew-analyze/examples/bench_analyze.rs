@@ -10,18 +10,11 @@ use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let setup = args
-        .get(1)
-        .expect("usage: bench_analyze SETUP.xml [REPEATS]");
-    let repeats: usize = args
-        .get(2)
-        .map(|s| s.parse().expect("REPEATS"))
-        .unwrap_or(20);
-    let s = sinew_io::analyze_setup::read(std::path::Path::new(setup))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let setup = args.get(1).expect("usage: bench_analyze SETUP.xml [REPEATS]");
+    let repeats: usize = args.get(2).map(|s| s.parse().expect("REPEATS")).unwrap_or(20);
+    let s = sinew_io::analyze_setup::read(std::path::Path::new(setup)).unwrap_or_else(|e| panic!("{e}"));
     let t = Instant::now();
-    let loaded = sinew_analyze::setup::load(&s, sinew_analyze::Accelerations::ForwardDynamics)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let loaded = sinew_analyze::setup::load(&s, sinew_analyze::Accelerations::ForwardDynamics).unwrap_or_else(|e| panic!("{e}"));
     let load_s = t.elapsed().as_secs_f64();
     let mut times = Vec::new();
     let mut frames = 0;
@@ -33,8 +26,5 @@ fn main() {
     }
     times.sort_by(f64::total_cmp);
     let med = times[times.len() / 2];
-    println!(
-        "{setup}: load {load_s:.4} s; run median {med:.5} s over {repeats} repeats ({frames} frames, {:.0} frames/s)",
-        frames as f64 / med
-    );
+    println!("{setup}: load {load_s:.4} s; run median {med:.5} s over {repeats} repeats ({frames} frames, {:.0} frames/s)", frames as f64 / med);
 }

@@ -38,12 +38,7 @@ pub struct BodyKinematicsSpec {
 impl BodyKinematicsSpec {
     /// OpenSim's `bodies` list: `all` (every body and the centre of mass),
     /// `center_of_mass`, or body names.
-    pub fn resolve(
-        model: &Model,
-        names: &[String],
-        local_frame: bool,
-        in_degrees: bool,
-    ) -> Result<Self, crate::AnalyzeError> {
+    pub fn resolve(model: &Model, names: &[String], local_frame: bool, in_degrees: bool) -> Result<Self, crate::AnalyzeError> {
         let mut bodies = Vec::new();
         let mut com = false;
         for n in names {
@@ -59,19 +54,11 @@ impl BodyKinematicsSpec {
             match model.body_index(n) {
                 Some(b) if b > 0 => bodies.push(b),
                 _ => {
-                    return Err(crate::AnalyzeError::Invalid(format!(
-                        "BodyKinematics: could not find body named '{n}' in model '{}'",
-                        model.name
-                    )));
+                    return Err(crate::AnalyzeError::Invalid(format!("BodyKinematics: could not find body named '{n}' in model '{}'", model.name)));
                 }
             }
         }
-        Ok(Self {
-            bodies,
-            center_of_mass: com,
-            local_frame,
-            in_degrees,
-        })
+        Ok(Self { bodies, center_of_mass: com, local_frame, in_degrees })
     }
 
     pub fn labels(&self, model: &Model) -> Vec<String> {
@@ -93,11 +80,7 @@ impl BodyKinematicsSpec {
     /// One row each of positions, velocities and accelerations at the state
     /// in `mw` (accelerations set).
     pub fn record(&self, model: &Model, mw: &MotionWorkspace) -> [Vec<f64>; 3] {
-        let deg = if self.in_degrees {
-            180.0 / std::f64::consts::PI
-        } else {
-            1.0
-        };
+        let deg = if self.in_degrees { 180.0 / std::f64::consts::PI } else { 1.0 };
         let mut rows = [Vec::new(), Vec::new(), Vec::new()];
         for &b in &self.bodies {
             let c_b = model.bodies[b].mass_center_m;

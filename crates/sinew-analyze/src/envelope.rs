@@ -75,9 +75,7 @@ fn split_work(dt: f64, t0: f64, t1: f64, w0: f64, w1: f64) -> (f64, f64) {
     // p(s) = (t0 + (t1 − t0) s)(w0 + (w1 − w0) s), s ∈ [0, 1].
     let (dt_, dw) = (t1 - t0, w1 - w0);
     let (a, b, c) = (dt_ * dw, t0 * dw + w0 * dt_, t0 * w0);
-    let integral = |s0: f64, s1: f64| {
-        a / 3.0 * (s1.powi(3) - s0.powi(3)) + b / 2.0 * (s1 * s1 - s0 * s0) + c * (s1 - s0)
-    };
+    let integral = |s0: f64, s1: f64| a / 3.0 * (s1.powi(3) - s0.powi(3)) + b / 2.0 * (s1 * s1 - s0 * s0) + c * (s1 - s0);
     let mut roots: Vec<f64> = Vec::with_capacity(2);
     if a.abs() > 1e-300 {
         let d = b * b - 4.0 * a * c;
@@ -108,19 +106,13 @@ fn split_work(dt: f64, t0: f64, t1: f64, w0: f64, w1: f64) -> (f64, f64) {
 
 /// Convex hull (Andrew's monotone chain), counter-clockwise, closed.
 fn convex_hull(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut p: Vec<(f64, f64)> = points
-        .iter()
-        .copied()
-        .filter(|(x, y)| x.is_finite() && y.is_finite())
-        .collect();
+    let mut p: Vec<(f64, f64)> = points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
     p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     p.dedup();
     if p.len() < 3 {
         return p;
     }
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
-        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
-    };
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
     let mut lower: Vec<(f64, f64)> = Vec::new();
     for &q in &p {
         while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 0.0 {
@@ -146,11 +138,7 @@ fn convex_hull(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 /// Points not exceeded in both `|ω|` and `|τ|` by another, by increasing speed.
 fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut p: Vec<(f64, f64)> = points
-        .iter()
-        .map(|(w, t)| (w.abs(), t.abs()))
-        .filter(|(x, y)| x.is_finite() && y.is_finite())
-        .collect();
+    let mut p: Vec<(f64, f64)> = points.iter().map(|(w, t)| (w.abs(), t.abs())).filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
     // By decreasing speed; keep a point when its torque beats every faster one.
     p.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
     let mut out = Vec::new();
@@ -168,27 +156,13 @@ fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
 /// The envelope of one series over `cycles` (empty: the whole trial).
 pub fn envelope(condition: &str, s: &JointSeries, cycles: &[[f64; 2]]) -> JointEnvelope {
     let n = s.times_s.len();
-    let full = [[
-        s.times_s.first().copied().unwrap_or(0.0),
-        s.times_s.last().copied().unwrap_or(0.0),
-    ]];
+    let full = [[s.times_s.first().copied().unwrap_or(0.0), s.times_s.last().copied().unwrap_or(0.0)]];
     let cycles: &[[f64; 2]] = if cycles.is_empty() { &full } else { cycles };
     let power: Vec<f64> = s.torque.iter().zip(&s.speed).map(|(t, w)| t * w).collect();
-    let in_cycles = |t: f64| {
-        cycles
-            .iter()
-            .any(|c| t >= c[0] - 1e-12 && t <= c[1] + 1e-12)
-    };
+    let in_cycles = |t: f64| cycles.iter().any(|c| t >= c[0] - 1e-12 && t <= c[1] + 1e-12);
     let idx: Vec<usize> = (0..n).filter(|&i| in_cycles(s.times_s[i])).collect();
-    let (mut peak, mut peak_t, mut max_t, mut min_t, mut peak_w, mut pmax, mut pmin) = (
-        0.0f64,
-        f64::NAN,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        0.0f64,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-    );
+    let (mut peak, mut peak_t, mut max_t, mut min_t, mut peak_w, mut pmax, mut pmin) =
+        (0.0f64, f64::NAN, f64::NEG_INFINITY, f64::INFINITY, 0.0f64, f64::NEG_INFINITY, f64::INFINITY);
     for &i in &idx {
         let t = s.torque[i];
         if t.abs() > peak {
@@ -230,11 +204,7 @@ pub fn envelope(condition: &str, s: &JointSeries, cycles: &[[f64; 2]]) -> JointE
         peak_torque_time_s: peak_t,
         max_torque: max_t,
         min_torque: min_t,
-        rms_torque: if dur > 0.0 {
-            (sq / dur).sqrt()
-        } else {
-            f64::NAN
-        },
+        rms_torque: if dur > 0.0 { (sq / dur).sqrt() } else { f64::NAN },
         peak_speed: peak_w,
         peak_positive_power_w: pmax,
         peak_negative_power_w: pmin,
@@ -251,23 +221,10 @@ pub fn envelope(condition: &str, s: &JointSeries, cycles: &[[f64; 2]]) -> JointE
 /// Peak |F| and |M| of `joint`'s reaction on its child in a JointReaction
 /// table (`<joint>_on_<child>_in_<frame>_fx …`; magnitudes do not depend on
 /// the frame), over `cycles` (empty: all rows).
-pub fn reaction_peaks(
-    table: &StorageTable,
-    joint: &str,
-    child: &str,
-    cycles: &[[f64; 2]],
-) -> Option<(f64, f64)> {
+pub fn reaction_peaks(table: &StorageTable, joint: &str, child: &str, cycles: &[[f64; 2]]) -> Option<(f64, f64)> {
     let prefix = format!("{joint}_on_{child}_in_");
-    let c = table
-        .labels
-        .iter()
-        .position(|l| l.starts_with(&prefix) && l.ends_with("_fx"))?;
-    let ok = |t: f64| {
-        cycles.is_empty()
-            || cycles
-                .iter()
-                .any(|k| t >= k[0] - 1e-12 && t <= k[1] + 1e-12)
-    };
+    let c = table.labels.iter().position(|l| l.starts_with(&prefix) && l.ends_with("_fx"))?;
+    let ok = |t: f64| cycles.is_empty() || cycles.iter().any(|k| t >= k[0] - 1e-12 && t <= k[1] + 1e-12);
     let (mut f, mut m) = (0.0f64, 0.0f64);
     for (r, t) in table.time_s.iter().enumerate() {
         if !ok(*t) {
@@ -283,41 +240,15 @@ pub fn reaction_peaks(
 /// The samples of `s` inside `cycles` (all of them without cycles): the
 /// operating points the envelope is made of.
 pub fn within_cycles(s: &JointSeries, cycles: &[[f64; 2]]) -> JointSeries {
-    let keep: Vec<bool> = s
-        .times_s
-        .iter()
-        .map(|&t| {
-            cycles.is_empty()
-                || cycles
-                    .iter()
-                    .any(|c| t >= c[0] - 1e-12 && t <= c[1] + 1e-12)
-        })
-        .collect();
-    let pick = |v: &[f64]| {
-        v.iter()
-            .zip(&keep)
-            .filter(|(_, k)| **k)
-            .map(|(x, _)| *x)
-            .collect()
-    };
-    JointSeries {
-        times_s: pick(&s.times_s),
-        torque: pick(&s.torque),
-        speed: pick(&s.speed),
-        ..s.clone()
-    }
+    let keep: Vec<bool> = s.times_s.iter().map(|&t| cycles.is_empty() || cycles.iter().any(|c| t >= c[0] - 1e-12 && t <= c[1] + 1e-12)).collect();
+    let pick = |v: &[f64]| v.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect();
+    JointSeries { times_s: pick(&s.times_s), torque: pick(&s.torque), speed: pick(&s.speed), ..s.clone() }
 }
 
 /// Series of the given coordinates from generalised forces `tau[frame][k]`
 /// (column `k` for coordinate `coordinates[k]`, e.g. an ID result) and
 /// coordinate speeds `qd[frame][coordinate]` at the same frames.
-pub fn series(
-    model: &sinew_model::Model,
-    coordinates: &[usize],
-    times_s: &[f64],
-    tau: &[Vec<f64>],
-    qd: &[Vec<f64>],
-) -> Vec<JointSeries> {
+pub fn series(model: &sinew_model::Model, coordinates: &[usize], times_s: &[f64], tau: &[Vec<f64>], qd: &[Vec<f64>]) -> Vec<JointSeries> {
     coordinates
         .iter()
         .enumerate()
@@ -336,11 +267,7 @@ pub fn series(
 }
 
 fn units(e: &JointEnvelope) -> (&'static str, &'static str) {
-    if e.rotational {
-        ("N·m", "rad/s")
-    } else {
-        ("N", "m/s")
-    }
+    if e.rotational { ("N·m", "rad/s") } else { ("N", "m/s") }
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -383,28 +310,15 @@ pub fn points_csv(envs: &[JointEnvelope], series: &[(String, JointSeries)]) -> S
     let mut s = String::from("condition,coordinate,kind,time_s,speed,torque,power_w\n");
     for (cond, js) in series {
         for i in 0..js.times_s.len() {
-            s.push_str(&format!(
-                "{cond},{},point,{},{},{},{}\n",
-                js.coordinate,
-                js.times_s[i],
-                js.speed[i],
-                js.torque[i],
-                js.speed[i] * js.torque[i]
-            ));
+            s.push_str(&format!("{cond},{},point,{},{},{},{}\n", js.coordinate, js.times_s[i], js.speed[i], js.torque[i], js.speed[i] * js.torque[i]));
         }
     }
     for e in envs {
         for (w, t) in &e.pareto {
-            s.push_str(&format!(
-                "{},{},pareto,,{w},{t},\n",
-                e.condition, e.coordinate
-            ));
+            s.push_str(&format!("{},{},pareto,,{w},{t},\n", e.condition, e.coordinate));
         }
         for (w, t) in &e.hull {
-            s.push_str(&format!(
-                "{},{},hull,,{w},{t},\n",
-                e.condition, e.coordinate
-            ));
+            s.push_str(&format!("{},{},hull,,{w},{t},\n", e.condition, e.coordinate));
         }
     }
     s
@@ -443,14 +357,7 @@ mod tests {
     fn series(f: impl Fn(f64) -> (f64, f64), n: usize, t1: f64) -> JointSeries {
         let times: Vec<f64> = (0..n).map(|i| t1 * i as f64 / (n - 1) as f64).collect();
         let (torque, speed) = times.iter().map(|&t| f(t)).unzip();
-        JointSeries {
-            coordinate: "q".into(),
-            joint: "j".into(),
-            rotational: true,
-            times_s: times,
-            torque,
-            speed,
-        }
+        JointSeries { coordinate: "q".into(), joint: "j".into(), rotational: true, times_s: times, torque, speed }
     }
 
     /// τ = A sin ωt, q̇ = B cos ωt over one period: P = AB/2 sin 2ωt, so the
@@ -461,18 +368,11 @@ mod tests {
         let (a, b, w) = (40.0, 3.0, 2.0 * std::f64::consts::PI);
         let s = series(|t| (a * (w * t).sin(), b * (w * t).cos()), 4001, 1.0);
         let e = envelope("c", &s, &[]);
-        assert!(
-            (e.positive_work_per_cycle_j - a * b / w).abs() < 1e-5 * a * b / w,
-            "{}",
-            e.positive_work_per_cycle_j
-        );
+        assert!((e.positive_work_per_cycle_j - a * b / w).abs() < 1e-5 * a * b / w, "{}", e.positive_work_per_cycle_j);
         assert!((e.negative_work_per_cycle_j + a * b / w).abs() < 1e-5 * a * b / w);
         assert!((e.rms_torque - a / 2f64.sqrt()).abs() < 1e-5 * a);
         assert!((e.peak_torque - a).abs() < 1e-5 && (e.peak_speed - b).abs() < 1e-5);
-        assert!(
-            (e.peak_positive_power_w - a * b / 2.0).abs() < 1e-4
-                && (e.peak_negative_power_w + a * b / 2.0).abs() < 1e-4
-        );
+        assert!((e.peak_positive_power_w - a * b / 2.0).abs() < 1e-4 && (e.peak_negative_power_w + a * b / 2.0).abs() < 1e-4);
         // Two cycles of the same motion give the same per-cycle work.
         let s2 = series(|t| (a * (w * t).sin(), b * (w * t).cos()), 8001, 2.0);
         let e2 = envelope("c", &s2, &[[0.0, 1.0], [1.0, 2.0]]);
@@ -495,10 +395,7 @@ mod tests {
     fn split_work_is_exact() {
         // τ from −1 to 3, ω = 1: P = −1 + 4s, root at s = 1/4.
         let (p, n) = split_work(1.0, -1.0, 3.0, 1.0, 1.0);
-        assert!(
-            (p - 9.0 / 8.0).abs() < 1e-15 && (n + 1.0 / 8.0).abs() < 1e-15,
-            "{p} {n}"
-        );
+        assert!((p - 9.0 / 8.0).abs() < 1e-15 && (n + 1.0 / 8.0).abs() < 1e-15, "{p} {n}");
         // τ = ω = −1 + 2s: P = (2s − 1)² ≥ 0, ∫ = 1/3.
         let (p, n) = split_work(1.0, -1.0, 1.0, -1.0, 1.0);
         assert!((p - 1.0 / 3.0).abs() < 1e-15 && n.abs() < 1e-15);

@@ -52,9 +52,7 @@ pub struct ForwardDynamics {
 impl ForwardDynamics {
     pub fn new(model: &Model) -> Self {
         let nq = model.nq();
-        let free: Vec<usize> = (0..nq)
-            .filter(|&k| !model.coordinates[k].locked && !model.is_dependent(k))
-            .collect();
+        let free: Vec<usize> = (0..nq).filter(|&k| !model.coordinates[k].locked && !model.is_dependent(k)).collect();
         Self {
             mw: MotionWorkspace::new(model),
             mass: DMatrix::zeros(nq, nq),
@@ -100,16 +98,12 @@ impl ForwardDynamics {
             }
             self.c[d] = s1 * self.c[i] + s2 * qd[i] * qd[i];
         }
-        let rhs = DVector::from_iterator(nq, (0..nq).map(|k| tau[k] - self.bias[k]))
-            - &self.mass * &self.c;
+        let rhs = DVector::from_iterator(nq, (0..nq).map(|k| tau[k] - self.bias[k])) - &self.mass * &self.c;
         let reduced = self.g.transpose() * &self.mass * &self.g;
         let r = self.g.transpose() * rhs;
         let z = match reduced.clone().cholesky() {
             Some(ch) => ch.solve(&r),
-            None => reduced
-                .lu()
-                .solve(&r)
-                .ok_or(AnalyzeError::Singular { time_s })?,
+            None => reduced.lu().solve(&r).ok_or(AnalyzeError::Singular { time_s })?,
         };
         let a = &self.g * z + &self.c;
         qdd.copy_from_slice(a.as_slice());
@@ -128,30 +122,21 @@ mod tests {
     /// on a model without constraints (the gait10dof18musc tree).
     #[test]
     fn forward_dynamics_inverts_inverse_dynamics() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../tests/data/models/gait10dof18musc/gait10dof18musc.osim");
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/models/gait10dof18musc/gait10dof18musc.osim");
         let model = sinew_io::osim::load(&path).unwrap();
         let nq = model.nq();
         let q: Vec<f64> = (0..nq).map(|k| 0.1 * (k as f64 * 0.7).sin()).collect();
         let qd: Vec<f64> = (0..nq).map(|k| 0.5 * (k as f64 * 1.3).cos()).collect();
-        let tau: Vec<f64> = (0..nq)
-            .map(|k| 3.0 * (k as f64 * 0.4 + 1.0).sin())
-            .collect();
+        let tau: Vec<f64> = (0..nq).map(|k| 3.0 * (k as f64 * 0.4 + 1.0).sin()).collect();
         let mut id = InverseDynamics::new(&model);
         let mut fd = ForwardDynamics::new(&model);
         let mut qdd = vec![0.0; nq];
         id.clear_loads();
-        fd.accelerations(&model, &mut id, &q, &qd, &tau, &mut qdd, 0.0)
-            .unwrap();
+        fd.accelerations(&model, &mut id, &q, &qd, &tau, &mut qdd, 0.0).unwrap();
         let mut back = vec![0.0; nq];
         id.rnea(&model, &q, &qd, &qdd, &mut back).unwrap();
         for k in 0..nq {
-            assert!(
-                (back[k] - tau[k]).abs() < 1e-9,
-                "{k}: {} vs {}",
-                back[k],
-                tau[k]
-            );
+            assert!((back[k] - tau[k]).abs() < 1e-9, "{k}: {} vs {}", back[k], tau[k]);
         }
     }
 }

@@ -72,22 +72,12 @@ impl ReactionRequest {
     /// and `express_in_frame` (`ground`, `child`, `parent`, or a body name)
     /// entry. Lists shorter than `joint_names` repeat their first entry, as
     /// OpenSim does; an empty list means `child` / `ground`.
-    pub fn resolve(
-        model: &Model,
-        joint: &str,
-        on: &str,
-        frame: &str,
-    ) -> Result<Self, AnalyzeError> {
+    pub fn resolve(model: &Model, joint: &str, on: &str, frame: &str) -> Result<Self, AnalyzeError> {
         let ji = model.joint_index(joint).ok_or_else(|| {
             AnalyzeError::Invalid(format!(
                 "JointReaction: '{joint}' is not a joint of model '{}' (joints: {})",
                 model.name,
-                model
-                    .joints
-                    .iter()
-                    .map(|j| j.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
             ))
         })?;
         let j = &model.joints[ji];
@@ -95,9 +85,7 @@ impl ReactionRequest {
             "child" | "" => true,
             "parent" => false,
             other => {
-                return Err(AnalyzeError::Invalid(format!(
-                    "JointReaction: apply_on_bodies entry '{other}' for joint '{joint}' must be 'child' or 'parent'"
-                )));
+                return Err(AnalyzeError::Invalid(format!("JointReaction: apply_on_bodies entry '{other}' for joint '{joint}' must be 'child' or 'parent'")));
             }
         };
         let ground = &model.bodies[0].name;
@@ -121,18 +109,12 @@ impl ReactionRequest {
             ExpressIn::Ground => ground.clone(),
             ExpressIn::Body(b) => model.bodies[b].name.clone(),
         };
-        Ok(Self {
-            joint: ji,
-            on_child,
-            express_in,
-            label: format!("{joint}_on_{}_in_{frame_name}", model.bodies[on_body].name),
-        })
+        Ok(Self { joint: ji, on_child, express_in, label: format!("{joint}_on_{}_in_{frame_name}", model.bodies[on_body].name) })
     }
 
     /// The nine column labels (`_fx … _mz`, `_px … _pz`).
     pub fn labels(&self) -> [String; 9] {
-        ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"]
-            .map(|s| format!("{}_{s}", self.label))
+        ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"].map(|s| format!("{}_{s}", self.label))
     }
 }
 
@@ -154,10 +136,6 @@ pub fn reaction(model: &Model, id: &InverseDynamics, req: &ReactionRequest) -> [
         ExpressIn::Ground => (Matrix3::identity(), Vector3::zeros()),
         ExpressIn::Body(b) => (mw.rot[b], mw.pos[b]),
     };
-    let (fe, me, pe) = (
-        r.transpose() * force,
-        r.transpose() * moment,
-        r.transpose() * (point - o),
-    );
+    let (fe, me, pe) = (r.transpose() * force, r.transpose() * moment, r.transpose() * (point - o));
     [fe.x, fe.y, fe.z, me.x, me.y, me.z, pe.x, pe.y, pe.z]
 }

@@ -90,8 +90,6 @@ pub enum AnalyzeError {
     #[error("{0}")]
     Unsupported(String),
     /// The mass matrix is singular at a frame (a massless chain).
-    #[error(
-        "forward dynamics at t = {time_s} s: the mass matrix is singular (bodies without mass?)"
-    )]
+    #[error("forward dynamics at t = {time_s} s: the mass matrix is singular (bodies without mass?)")]
     Singular { time_s: f64 },
 }

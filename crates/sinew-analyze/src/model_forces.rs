@@ -91,42 +91,24 @@ fn scalar(f: &ForceElement, key: &str, default: f64) -> f64 {
 }
 
 fn flag(f: &ForceElement, key: &str, default: bool) -> bool {
-    f.texts
-        .get(key)
-        .map(|t| t.eq_ignore_ascii_case("true"))
-        .unwrap_or(default)
+    f.texts.get(key).map(|t| t.eq_ignore_ascii_case("true")).unwrap_or(default)
 }
 
 fn vec3(f: &ForceElement, key: &str, default: Vector3<f64>) -> Vector3<f64> {
-    f.vectors
-        .get(key)
-        .filter(|v| v.len() == 3)
-        .map(|v| Vector3::new(v[0], v[1], v[2]))
-        .unwrap_or(default)
+    f.vectors.get(key).filter(|v| v.len() == 3).map(|v| Vector3::new(v[0], v[1], v[2])).unwrap_or(default)
 }
 
-fn body_named(
-    model: &Model,
-    f: &ForceElement,
-    keys: &[&str],
-) -> Result<Option<usize>, AnalyzeError> {
+fn body_named(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<usize>, AnalyzeError> {
     for k in keys {
         if let Some(t) = f.texts.get(*k) {
-            let name = t
-                .trim()
-                .trim_end_matches('/')
-                .rsplit('/')
-                .next()
-                .unwrap_or("");
+            let name = t.trim().trim_end_matches('/').rsplit('/').next().unwrap_or("");
             if name.is_empty() {
                 continue;
             }
-            return model.body_index(name).map(Some).ok_or_else(|| {
-                AnalyzeError::Invalid(format!(
-                    "{} '{}': body '{name}' is not in model '{}'",
-                    f.type_name, f.name, model.name
-                ))
-            });
+            return model
+                .body_index(name)
+                .map(Some)
+                .ok_or_else(|| AnalyzeError::Invalid(format!("{} '{}': body '{name}' is not in model '{}'", f.type_name, f.name, model.name)));
         }
     }
     Ok(None)
@@ -141,16 +123,8 @@ impl ModelForces {
     /// Build from the model's forces that apply force (unless
     /// `replace_force_set`) followed by `extra` (force-set files). A force
     /// Sinew cannot compute is an error naming it.
-    pub fn new(
-        model: &Model,
-        extra: &[ForceElement],
-        replace_force_set: bool,
-    ) -> Result<Self, AnalyzeError> {
-        let own: &[ForceElement] = if replace_force_set {
-            &[]
-        } else {
-            &model.forces
-        };
+    pub fn new(model: &Model, extra: &[ForceElement], replace_force_set: bool) -> Result<Self, AnalyzeError> {
+        let own: &[ForceElement] = if replace_force_set { &[] } else { &model.forces };
         let mut actuators: Vec<Actuator> = Vec::new();
         let mut passive = Vec::new();
         let mut order = Vec::new();
@@ -165,33 +139,17 @@ impl ModelForces {
                 // OpenSim constructs the property with the optimal fibre length
                 // at construction time, i.e. the class default 0.1 m.
                 let dfl = scalar(f, "default_fiber_length", 0.1);
-                ActuatorKind::Muscle {
-                    path,
-                    muscle: Box::new(muscle),
-                    default_activation: scalar(f, "default_activation", 0.05),
-                    default_fiber_length_m: dfl,
-                }
+                ActuatorKind::Muscle { path, muscle: Box::new(muscle), default_activation: scalar(f, "default_activation", 0.05), default_fiber_length_m: dfl }
             } else {
                 match t {
                     "CoordinateActuator" => ActuatorKind::Coordinate {
-                        coord: f.coordinate.ok_or_else(|| {
-                            AnalyzeError::Invalid(format!(
-                                "CoordinateActuator '{}' names no coordinate",
-                                f.name
-                            ))
-                        })?,
+                        coord: f.coordinate.ok_or_else(|| AnalyzeError::Invalid(format!("CoordinateActuator '{}' names no coordinate", f.name)))?,
                     },
                     "PointActuator" => {
                         let body = match f.bodies.first() {
                             Some(b) => *b,
-                            None => body_named(model, f, &["body", "socket_body"])?.ok_or_else(
-                                || {
-                                    AnalyzeError::Invalid(format!(
-                                        "PointActuator '{}' names no body",
-                                        f.name
-                                    ))
-                                },
-                            )?,
+                            None => body_named(model, f, &["body", "socket_body"])?
+                                .ok_or_else(|| AnalyzeError::Invalid(format!("PointActuator '{}' names no body", f.name)))?,
                         };
                         ActuatorKind::Point {
                             body,
@@ -202,14 +160,8 @@ impl ModelForces {
                         }
                     }
                     "TorqueActuator" => ActuatorKind::Torque {
-                        body_a: body_named(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(
-                            || {
-                                AnalyzeError::Invalid(format!(
-                                    "TorqueActuator '{}' names no bodyA",
-                                    f.name
-                                ))
-                            },
-                        )?,
+                        body_a: body_named(model, f, &["bodyA", "socket_bodyA"])?
+                            .ok_or_else(|| AnalyzeError::Invalid(format!("TorqueActuator '{}' names no bodyA", f.name)))?,
                         body_b: body_named(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(0),
                         axis: unit(vec3(f, "axis", Vector3::x())),
                         torque_is_global: flag(f, "torque_is_global", true),
@@ -227,11 +179,7 @@ impl ModelForces {
                     }
                 }
             };
-            let a = Actuator {
-                name: f.name.clone(),
-                type_name: f.type_name.clone(),
-                kind,
-            };
+            let a = Actuator { name: f.name.clone(), type_name: f.type_name.clone(), kind };
             match actuators.iter().position(|x| x.name == a.name) {
                 Some(i) => actuators[i] = a,
                 None => {
@@ -241,20 +189,12 @@ impl ModelForces {
             }
         }
         let passive = PassiveForces::from_elements(model, passive)?;
-        Ok(Self {
-            actuators,
-            passive,
-            order,
-        })
+        Ok(Self { actuators, passive, order })
     }
 
     /// Indices of the muscles in [`ModelForces::actuators`].
     pub fn muscles(&self) -> impl Iterator<Item = usize> + '_ {
-        self.actuators
-            .iter()
-            .enumerate()
-            .filter(|(_, a)| a.is_muscle())
-            .map(|(i, _)| i)
+        self.actuators.iter().enumerate().filter(|(_, a)| a.is_muscle()).map(|(i, _)| i)
     }
 }
 
@@ -288,24 +228,11 @@ impl ForcesWorkspace {
     }
 
     /// Evaluate every muscle path at the pose in `kin` with rates `qd`.
-    pub fn update_paths(
-        &mut self,
-        model: &Model,
-        forces: &ModelForces,
-        kin: &Workspace,
-        qd: &[f64],
-    ) {
+    pub fn update_paths(&mut self, model: &Model, forces: &ModelForces, kin: &Workspace, qd: &[f64]) {
         for (i, a) in forces.actuators.iter().enumerate() {
             if let ActuatorKind::Muscle { path, .. } = &a.kind {
                 self.lengths_m[i] = path.update(kin, &mut self.paths[i]);
-                self.speeds_mps[i] = path.lengthening_speed(
-                    model,
-                    kin,
-                    &self.paths[i],
-                    qd,
-                    MomentArmConvention::OpenSim,
-                    &mut self.scratch,
-                );
+                self.speeds_mps[i] = path.lengthening_speed(model, kin, &self.paths[i], qd, MomentArmConvention::OpenSim, &mut self.scratch);
             }
         }
     }
@@ -325,12 +252,7 @@ impl ForcesWorkspace {
             self.fibers[i] = None;
             self.actuation[i] = match (&a.kind, over) {
                 (ActuatorKind::Muscle { muscle, .. }, None) => {
-                    match muscle.fiber_state(
-                        activations[i],
-                        fiber_lengths[i],
-                        self.lengths_m[i],
-                        self.speeds_mps[i],
-                    )? {
+                    match muscle.fiber_state(activations[i], fiber_lengths[i], self.lengths_m[i], self.speeds_mps[i])? {
                         Some(s) => {
                             self.fibers[i] = Some(s);
                             s.tendon_force_n
@@ -362,14 +284,7 @@ impl ForcesWorkspace {
             match &a.kind {
                 ActuatorKind::Muscle { path, .. } => {
                     self.scratch.iter_mut().for_each(|v| *v = 0.0);
-                    path.equivalent_forces(
-                        model,
-                        kin,
-                        &self.paths[i],
-                        act,
-                        |b, p, f| sink.point_force(b, &p, &f),
-                        &mut self.scratch,
-                    );
+                    path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(b, &p, &f), &mut self.scratch);
                     for (k, g) in self.scratch.iter().enumerate() {
                         if *g != 0.0 {
                             sink.generalized(k, *g);
@@ -377,37 +292,14 @@ impl ForcesWorkspace {
                     }
                 }
                 ActuatorKind::Coordinate { coord } => sink.generalized(*coord, act),
-                ActuatorKind::Point {
-                    body,
-                    point,
-                    point_is_global,
-                    direction,
-                    force_is_global,
-                } => {
+                ActuatorKind::Point { body, point, point_is_global, direction, force_is_global } => {
                     let x = &kin.x_gb[*body];
-                    let p = if *point_is_global {
-                        *point
-                    } else {
-                        x.transform_point(&(*point).into()).coords
-                    };
-                    let d = if *force_is_global {
-                        *direction
-                    } else {
-                        x.rotation * direction
-                    };
+                    let p = if *point_is_global { *point } else { x.transform_point(&(*point).into()).coords };
+                    let d = if *force_is_global { *direction } else { x.rotation * direction };
                     sink.point_force(*body, &p, &(d * act));
                 }
-                ActuatorKind::Torque {
-                    body_a,
-                    body_b,
-                    axis,
-                    torque_is_global,
-                } => {
-                    let n = if *torque_is_global {
-                        *axis
-                    } else {
-                        kin.x_gb[*body_a].rotation * axis
-                    };
+                ActuatorKind::Torque { body_a, body_b, axis, torque_is_global } => {
+                    let n = if *torque_is_global { *axis } else { kin.x_gb[*body_a].rotation * axis };
                     sink.torque(*body_a, &(n * act));
                     sink.torque(*body_b, &(-n * act));
                 }
@@ -431,11 +323,7 @@ pub struct LoadBuffer {
 
 impl LoadBuffer {
     pub fn new(nq: usize) -> Self {
-        Self {
-            point_forces: Vec::new(),
-            torques: Vec::new(),
-            mobility: vec![0.0; nq],
-        }
+        Self { point_forces: Vec::new(), torques: Vec::new(), mobility: vec![0.0; nq] }
     }
 
     pub fn clear(&mut self) {

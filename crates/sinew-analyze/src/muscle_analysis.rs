@@ -19,9 +19,7 @@
 //! equilibrium or its default), never a `forces_file` override.
 
 use sinew_model::{Model, Workspace};
-use sinew_muscle::path::{
-    MomentArmConvention, to_opensim_coupled_moment_arms, to_opensim_speed_basis,
-};
+use sinew_muscle::path::{MomentArmConvention, to_opensim_coupled_moment_arms, to_opensim_speed_basis};
 
 use crate::AnalyzeError;
 use crate::model_forces::{ActuatorKind, ForcesWorkspace, ModelForces};
@@ -62,13 +60,7 @@ impl MuscleAnalysisSpec {
     /// are left out, as OpenSim does) and `moment_arm_coordinate_list`
     /// (`all` or names; unknown ones are an error here, OpenSim drops them
     /// with a warning).
-    pub fn resolve(
-        model: &Model,
-        forces: &ModelForces,
-        muscles: &[String],
-        coordinates: &[String],
-        compute_moments: bool,
-    ) -> Result<Self, AnalyzeError> {
+    pub fn resolve(model: &Model, forces: &ModelForces, muscles: &[String], coordinates: &[String], compute_moments: bool) -> Result<Self, AnalyzeError> {
         let all: Vec<usize> = forces.muscles().collect();
         let list = if muscles.len() == 1 && muscles[0] == "all" {
             all
@@ -78,10 +70,7 @@ impl MuscleAnalysisSpec {
                 match all.iter().find(|&&i| forces.actuators[i].name == *n) {
                     Some(&i) => v.push(i),
                     None => {
-                        return Err(AnalyzeError::Invalid(format!(
-                            "MuscleAnalysis: '{n}' is not a muscle of model '{}'",
-                            model.name
-                        )));
+                        return Err(AnalyzeError::Invalid(format!("MuscleAnalysis: '{n}' is not a muscle of model '{}'", model.name)));
                     }
                 }
             }
@@ -89,41 +78,26 @@ impl MuscleAnalysisSpec {
         };
         let mut coords = Vec::new();
         if compute_moments {
-            if coordinates
-                .first()
-                .is_some_and(|c| c.eq_ignore_ascii_case("all"))
-            {
+            if coordinates.first().is_some_and(|c| c.eq_ignore_ascii_case("all")) {
                 coords = (0..model.nq()).collect();
             } else {
                 for n in coordinates {
-                    coords.push(model.coordinate_index(n).ok_or_else(|| {
-                        AnalyzeError::Invalid(format!(
-                            "MuscleAnalysis: coordinate '{n}' is not part of model '{}'",
-                            model.name
-                        ))
-                    })?);
+                    coords.push(
+                        model
+                            .coordinate_index(n)
+                            .ok_or_else(|| AnalyzeError::Invalid(format!("MuscleAnalysis: coordinate '{n}' is not part of model '{}'", model.name)))?,
+                    );
                 }
             }
         }
-        Ok(Self {
-            muscles: list,
-            coordinates: coords,
-        })
+        Ok(Self { muscles: list, coordinates: coords })
     }
 
     /// Output names in OpenSim's order: `MomentArm_<q>`…, `Moment_<q>`…,
     /// then [`QUANTITIES`].
     pub fn outputs(&self, model: &Model) -> Vec<String> {
-        let mut v: Vec<String> = self
-            .coordinates
-            .iter()
-            .map(|&c| format!("MomentArm_{}", model.coordinates[c].name))
-            .collect();
-        v.extend(
-            self.coordinates
-                .iter()
-                .map(|&c| format!("Moment_{}", model.coordinates[c].name)),
-        );
+        let mut v: Vec<String> = self.coordinates.iter().map(|&c| format!("MomentArm_{}", model.coordinates[c].name)).collect();
+        v.extend(self.coordinates.iter().map(|&c| format!("Moment_{}", model.coordinates[c].name)));
         v.extend(QUANTITIES.iter().map(|s| s.to_string()));
         v
     }
@@ -131,14 +105,7 @@ impl MuscleAnalysisSpec {
     /// One row per output (in [`MuscleAnalysisSpec::outputs`] order), one
     /// value per muscle, from the paths and fibre states in `fw` (set from
     /// the muscles' own states) at the pose in `kin`. `r` has length nq.
-    pub fn record(
-        &self,
-        model: &Model,
-        forces: &ModelForces,
-        fw: &ForcesWorkspace,
-        kin: &Workspace,
-        r: &mut [f64],
-    ) -> Vec<Vec<f64>> {
+    pub fn record(&self, model: &Model, forces: &ModelForces, fw: &ForcesWorkspace, kin: &Workspace, r: &mut [f64]) -> Vec<Vec<f64>> {
         let nc = self.coordinates.len();
         let mut rows = vec![Vec::with_capacity(self.muscles.len()); 2 * nc + QUANTITIES.len()];
         for &i in &self.muscles {
@@ -187,9 +154,6 @@ impl MuscleAnalysisSpec {
     }
 
     pub fn labels(&self, forces: &ModelForces) -> Vec<String> {
-        self.muscles
-            .iter()
-            .map(|&i| forces.actuators[i].name.clone())
-            .collect()
+        self.muscles.iter().map(|&i| forces.actuators[i].name.clone()).collect()
     }
 }

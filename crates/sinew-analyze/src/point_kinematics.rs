@@ -25,32 +25,14 @@ pub struct PointKinematicsSpec {
 }
 
 impl PointKinematicsSpec {
-    pub fn resolve(
-        model: &Model,
-        body: &str,
-        point_m: Vector3<f64>,
-        relative_to: &str,
-        point_name: &str,
-    ) -> Result<Self, AnalyzeError> {
-        let find = |n: &str| {
-            model.body_index(n).ok_or_else(|| {
-                AnalyzeError::Invalid(format!(
-                    "PointKinematics: body '{n}' is not in model '{}'",
-                    model.name
-                ))
-            })
-        };
+    pub fn resolve(model: &Model, body: &str, point_m: Vector3<f64>, relative_to: &str, point_name: &str) -> Result<Self, AnalyzeError> {
+        let find = |n: &str| model.body_index(n).ok_or_else(|| AnalyzeError::Invalid(format!("PointKinematics: body '{n}' is not in model '{}'", model.name)));
         let body = find(body)?;
         let relative_to = match relative_to.trim() {
             "" | "none" => None,
             n => Some(find(n)?).filter(|&b| b != 0),
         };
-        Ok(Self {
-            body,
-            point_m,
-            relative_to,
-            point_name: point_name.to_string(),
-        })
+        Ok(Self { body, point_m, relative_to, point_name: point_name.to_string() })
     }
 
     pub fn labels(&self) -> Vec<String> {
@@ -68,10 +50,6 @@ impl PointKinematicsSpec {
             v = rt * v;
             a = rt * a;
         }
-        [
-            p.as_slice().to_vec(),
-            v.as_slice().to_vec(),
-            a.as_slice().to_vec(),
-        ]
+        [p.as_slice().to_vec(), v.as_slice().to_vec(), a.as_slice().to_vec()]
     }
 }

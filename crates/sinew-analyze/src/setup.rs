@@ -26,13 +26,7 @@ pub struct LoadedAnalyze {
 
 impl LoadedAnalyze {
     pub fn run(&self) -> Result<AnalyzeResult, AnalyzeError> {
-        let mut r = crate::tool::run(
-            &self.model,
-            &self.coordinates,
-            self.loads.as_ref(),
-            &self.analyses,
-            &self.options,
-        )?;
+        let mut r = crate::tool::run(&self.model, &self.coordinates, self.loads.as_ref(), &self.analyses, &self.options)?;
         let mut notes = self.notes.clone();
         notes.append(&mut r.notes);
         r.notes = notes;
@@ -43,89 +37,36 @@ impl LoadedAnalyze {
 /// The analysis request of one setup entry (`StaticOptimization` gives
 /// `None`: the static-optimisation tool runs it).
 pub fn analysis(a: &AnalysisSetup) -> Result<Option<Analysis>, AnalyzeError> {
-    let common = Common {
-        name: a.name.clone(),
-        on: a.on,
-        step_interval: a.step_interval,
-        in_degrees: a.in_degrees,
-    };
+    let common = Common { name: a.name.clone(), on: a.on, step_interval: a.step_interval, in_degrees: a.in_degrees };
     Ok(Some(match &a.kind {
         AnalysisKind::StaticOptimization => return Ok(None),
-        AnalysisKind::JointReaction {
-            forces_file,
-            joint_names,
-            apply_on_bodies,
-            express_in_frame,
-        } => {
-            let pick = |v: &[String], i: usize, d: &str| {
-                v.get(i)
-                    .or(v.first())
-                    .cloned()
-                    .unwrap_or_else(|| d.to_string())
-            };
-            let reactions = joint_names
-                .iter()
-                .enumerate()
-                .map(|(i, j)| {
-                    (
-                        j.clone(),
-                        pick(apply_on_bodies, i, "child"),
-                        pick(express_in_frame, i, "ground"),
-                    )
-                })
-                .collect();
-            let forces = forces_file
-                .as_ref()
-                .map(|p| sinew_io::storage::read(p))
-                .transpose()?;
-            Analysis::JointReaction {
-                common,
-                forces,
-                reactions,
-            }
+        AnalysisKind::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame } => {
+            let pick = |v: &[String], i: usize, d: &str| v.get(i).or(v.first()).cloned().unwrap_or_else(|| d.to_string());
+            let reactions =
+                joint_names.iter().enumerate().map(|(i, j)| (j.clone(), pick(apply_on_bodies, i, "child"), pick(express_in_frame, i, "ground"))).collect();
+            let forces = forces_file.as_ref().map(|p| sinew_io::storage::read(p)).transpose()?;
+            Analysis::JointReaction { common, forces, reactions }
         }
-        AnalysisKind::MuscleAnalysis {
-            muscle_list,
-            moment_arm_coordinate_list,
-            compute_moments,
-        } => Analysis::MuscleAnalysis {
+        AnalysisKind::MuscleAnalysis { muscle_list, moment_arm_coordinate_list, compute_moments } => Analysis::MuscleAnalysis {
             common,
             muscles: muscle_list.clone(),
             coordinates: moment_arm_coordinate_list.clone(),
             compute_moments: *compute_moments,
         },
-        AnalysisKind::BodyKinematics {
-            bodies,
-            express_results_in_body_local_frame,
-        } => Analysis::BodyKinematics {
-            common,
-            bodies: bodies.clone(),
-            local_frame: *express_results_in_body_local_frame,
-        },
-        AnalysisKind::PointKinematics {
-            body_name,
-            relative_to_body_name,
-            point_name,
-            point_m,
-        } => Analysis::PointKinematics {
+        AnalysisKind::BodyKinematics { bodies, express_results_in_body_local_frame } => {
+            Analysis::BodyKinematics { common, bodies: bodies.clone(), local_frame: *express_results_in_body_local_frame }
+        }
+        AnalysisKind::PointKinematics { body_name, relative_to_body_name, point_name, point_m } => Analysis::PointKinematics {
             common,
             body: body_name.clone(),
             point_m: Vector3::from(*point_m),
             relative_to: relative_to_body_name.clone(),
             point_name: point_name.clone(),
         },
-        AnalysisKind::Kinematics { coordinates } => Analysis::Kinematics {
-            common,
-            coordinates: coordinates.clone(),
-        },
-        AnalysisKind::ForceReporter {
-            include_constraint_forces,
-        } => {
+        AnalysisKind::Kinematics { coordinates } => Analysis::Kinematics { common, coordinates: coordinates.clone() },
+        AnalysisKind::ForceReporter { include_constraint_forces } => {
             if *include_constraint_forces {
-                return Err(AnalyzeError::Unsupported(format!(
-                    "ForceReporter '{}': include_constraint_forces is not supported by Sinew",
-                    a.name
-                )));
+                return Err(AnalyzeError::Unsupported(format!("ForceReporter '{}': include_constraint_forces is not supported by Sinew", a.name)));
             }
             Analysis::ForceReporter { common }
         }
@@ -135,20 +76,10 @@ pub fn analysis(a: &AnalysisSetup) -> Result<Option<Analysis>, AnalyzeError> {
 /// Load a setup's files and analyses (`StaticOptimization` entries are left
 /// to the static-optimisation tool). `accelerations` chooses OpenSim's
 /// forward dynamics (as OpenSim runs the setup) or the motion's own.
-pub fn load(
-    setup: &AnalyzeSetup,
-    accelerations: Accelerations,
-) -> Result<LoadedAnalyze, AnalyzeError> {
-    let need = |p: &Option<std::path::PathBuf>, key: &str| {
-        p.clone().ok_or_else(|| {
-            AnalyzeError::Invalid(format!("{}: <{key}> is not set", setup.path.display()))
-        })
-    };
-    for (p, key) in [
-        (&setup.states_file, "states_file"),
-        (&setup.speeds_file, "speeds_file"),
-        (&setup.controls_file, "controls_file"),
-    ] {
+pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<LoadedAnalyze, AnalyzeError> {
+    let need =
+        |p: &Option<std::path::PathBuf>, key: &str| p.clone().ok_or_else(|| AnalyzeError::Invalid(format!("{}: <{key}> is not set", setup.path.display())));
+    for (p, key) in [(&setup.states_file, "states_file"), (&setup.speeds_file, "speeds_file"), (&setup.controls_file, "controls_file")] {
         if let Some(p) = p {
             return Err(AnalyzeError::Unsupported(format!(
                 "{}: <{key}> {} is set; Sinew's analyses take the states from the coordinates file only",
@@ -167,11 +98,7 @@ pub fn load(
         None => None,
         Some(p) => {
             let spec = sinew_io::external_loads::read(p)?;
-            let dir = setup
-                .path
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-                .unwrap_or(std::path::Path::new("."));
+            let dir = setup.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
             let table = spec.read_data(dir)?;
             Some(ExternalLoads::new(&model, &spec, &table)?)
         }
@@ -182,29 +109,14 @@ pub fn load(
             analyses.push(x);
         }
     }
-    let notes = setup
-        .skipped
-        .iter()
-        .map(|s| format!("{s} is off and not run"))
-        .collect();
+    let notes = setup.skipped.iter().map(|s| format!("{s} is off and not run")).collect();
     let options = AnalyzeOptions {
         name: setup.name.clone(),
-        prep: PrepOptions {
-            lowpass_hz: setup.lowpass_hz,
-            time_range_s: setup.time_range_s,
-            accelerations_from_speed_spline: false,
-        },
+        prep: PrepOptions { lowpass_hz: setup.lowpass_hz, time_range_s: setup.time_range_s, accelerations_from_speed_spline: false },
         solve_for_equilibrium: setup.solve_for_equilibrium,
         accelerations,
         extra_forces: extra,
         replace_force_set: setup.replace_force_set,
     };
-    Ok(LoadedAnalyze {
-        model,
-        coordinates,
-        loads,
-        analyses,
-        options,
-        notes,
-    })
+    Ok(LoadedAnalyze { model, coordinates, loads, analyses, options, notes })
 }

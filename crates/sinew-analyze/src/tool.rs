@@ -50,12 +50,7 @@ pub struct Common {
 
 impl Default for Common {
     fn default() -> Self {
-        Self {
-            name: String::new(),
-            on: true,
-            step_interval: 1,
-            in_degrees: true,
-        }
+        Self { name: String::new(), on: true, step_interval: 1, in_degrees: true }
     }
 }
 
@@ -174,10 +169,7 @@ pub struct AnalyzeResult {
 impl AnalyzeResult {
     /// The output called `name` (`<tool>_<analysis>_<what>`).
     pub fn output(&self, name: &str) -> Option<&StorageTable> {
-        self.outputs
-            .iter()
-            .find(|o| o.name == name)
-            .map(|o| &o.table)
+        self.outputs.iter().find(|o| o.name == name).map(|o| &o.table)
     }
 }
 
@@ -223,10 +215,7 @@ impl Overrides {
 
 /// Resolved analyses.
 enum Spec {
-    Reaction {
-        reqs: Vec<ReactionRequest>,
-        overrides: Option<Overrides>,
-    },
+    Reaction { reqs: Vec<ReactionRequest>, overrides: Option<Overrides> },
     Muscles(MuscleAnalysisSpec),
     Bodies(BodyKinematicsSpec),
     Point(PointKinematicsSpec),
@@ -249,10 +238,7 @@ pub fn run(
     analyses: &[Analysis],
     opts: &AnalyzeOptions,
 ) -> Result<AnalyzeResult, AnalyzeError> {
-    let prep = PrepOptions {
-        accelerations_from_speed_spline: false,
-        ..opts.prep.clone()
-    };
+    let prep = PrepOptions { accelerations_from_speed_spline: false, ..opts.prep.clone() };
     let traj = preprocess::prepare(model, coords, &prep)?;
     run_prepared(model, &traj, loads, analyses, opts)
 }
@@ -274,11 +260,7 @@ pub fn run_prepared(
     if !traj.missing.is_empty() {
         notes.push(format!(
             "coordinates not in the coordinates file (held at their default values): {}",
-            traj.missing
-                .iter()
-                .map(|&c| model.coordinates[c].name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
+            traj.missing.iter().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
         ));
     }
     if !model.point_constraints.is_empty() {
@@ -292,11 +274,7 @@ pub fn run_prepared(
         notes.extend(l.warnings.iter().cloned());
     }
     let ang = sinew_id::tool::angular_velocity_joints(model);
-    if traj
-        .qd
-        .iter()
-        .any(|r| ang.iter().flatten().any(|&c| r[c].abs() > 1e-9))
-    {
+    if traj.qd.iter().any(|r| ang.iter().flatten().any(|&c| r[c].abs() > 1e-9)) {
         notes.push(format!(
             "coordinates {} belong to ball-type joints whose OpenSim speeds are angular velocities: OpenSim's AnalyzeTool takes their rates from the file as angular velocities, \
              Sinew uses the motion the coordinates describe, so velocities and accelerations of those joints' bodies differ from OpenSim's while they move",
@@ -318,18 +296,10 @@ pub fn run_prepared(
     for a in analyses {
         let c = a.common();
         if c.step_interval == 0 {
-            return Err(AnalyzeError::Invalid(format!(
-                "{} '{}': step_interval must be ≥ 1",
-                a.type_name(),
-                c.name
-            )));
+            return Err(AnalyzeError::Invalid(format!("{} '{}': step_interval must be ≥ 1", a.type_name(), c.name)));
         }
         let spec = match a {
-            Analysis::JointReaction {
-                forces: table,
-                reactions,
-                ..
-            } => {
+            Analysis::JointReaction { forces: table, reactions, .. } => {
                 let mut reqs = Vec::new();
                 for (j, on, fr) in reactions {
                     reqs.push(ReactionRequest::resolve(model, j, on, fr)?);
@@ -338,29 +308,19 @@ pub fn run_prepared(
                     None => None,
                     Some(t) => {
                         if t.n_rows() == 0 {
-                            return Err(AnalyzeError::Invalid(format!(
-                                "JointReaction '{}': the forces table '{}' has no rows",
-                                c.name, t.name
-                            )));
+                            return Err(AnalyzeError::Invalid(format!("JointReaction '{}': the forces table '{}' has no rows", c.name, t.name)));
                         }
-                        let columns: Vec<Option<usize>> =
-                            forces.actuators.iter().map(|a| t.column(&a.name)).collect();
-                        let missing: Vec<&str> = forces
-                            .actuators
-                            .iter()
-                            .zip(&columns)
-                            .filter(|(_, c)| c.is_none())
-                            .map(|(a, _)| a.name.as_str())
-                            .collect();
+                        let columns: Vec<Option<usize>> = forces.actuators.iter().map(|a| t.column(&a.name)).collect();
+                        let missing: Vec<&str> = forces.actuators.iter().zip(&columns).filter(|(_, c)| c.is_none()).map(|(a, _)| a.name.as_str()).collect();
                         if missing.is_empty() {
                             let extra = t.labels.len() - columns.len();
                             if extra > 0 {
-                                notes.push(format!("JointReaction '{}': the forces table has {extra} column(s) that are not actuators of the model (ignored, as OpenSim does)", c.name));
+                                notes.push(format!(
+                                    "JointReaction '{}': the forces table has {extra} column(s) that are not actuators of the model (ignored, as OpenSim does)",
+                                    c.name
+                                ));
                             }
-                            Some(Overrides {
-                                columns,
-                                table: t.clone(),
-                            })
+                            Some(Overrides { columns, table: t.clone() })
                         } else {
                             notes.push(format!(
                                 "JointReaction '{}': the forces table lacks actuator(s) {}; actuator forces come from the states instead, as OpenSim does",
@@ -373,75 +333,28 @@ pub fn run_prepared(
                 };
                 Spec::Reaction { reqs, overrides }
             }
-            Analysis::MuscleAnalysis {
-                muscles,
-                coordinates,
-                compute_moments,
-                ..
-            } => Spec::Muscles(MuscleAnalysisSpec::resolve(
-                model,
-                &forces,
-                muscles,
-                coordinates,
-                *compute_moments,
-            )?),
-            Analysis::BodyKinematics {
-                bodies,
-                local_frame,
-                ..
-            } => Spec::Bodies(BodyKinematicsSpec::resolve(
-                model,
-                bodies,
-                *local_frame,
-                c.in_degrees,
-            )?),
-            Analysis::PointKinematics {
-                body,
-                point_m,
-                relative_to,
-                point_name,
-                ..
-            } => Spec::Point(PointKinematicsSpec::resolve(
-                model,
-                body,
-                *point_m,
-                relative_to,
-                point_name,
-            )?),
-            Analysis::Kinematics { coordinates, .. } => {
-                Spec::Kinematics(KinematicsSpec::resolve(model, coordinates, c.in_degrees)?)
+            Analysis::MuscleAnalysis { muscles, coordinates, compute_moments, .. } => {
+                Spec::Muscles(MuscleAnalysisSpec::resolve(model, &forces, muscles, coordinates, *compute_moments)?)
             }
-            Analysis::ForceReporter { .. } => {
-                Spec::Forces(ForceReporterSpec::new(model, &forces, loads))
+            Analysis::BodyKinematics { bodies, local_frame, .. } => Spec::Bodies(BodyKinematicsSpec::resolve(model, bodies, *local_frame, c.in_degrees)?),
+            Analysis::PointKinematics { body, point_m, relative_to, point_name, .. } => {
+                Spec::Point(PointKinematicsSpec::resolve(model, body, *point_m, relative_to, point_name)?)
             }
+            Analysis::Kinematics { coordinates, .. } => Spec::Kinematics(KinematicsSpec::resolve(model, coordinates, c.in_degrees)?),
+            Analysis::ForceReporter { .. } => Spec::Forces(ForceReporterSpec::new(model, &forces, loads)),
         };
         specs.push(spec);
     }
-    let needs_state_acc = analyses.iter().zip(&specs).any(|(a, s)| {
-        a.common().on
-            && matches!(
-                s,
-                Spec::Bodies(_)
-                    | Spec::Point(_)
-                    | Spec::Kinematics(_)
-                    | Spec::Reaction {
-                        overrides: None,
-                        ..
-                    }
-            )
-    });
+    let needs_state_acc = analyses
+        .iter()
+        .zip(&specs)
+        .any(|(a, s)| a.common().on && matches!(s, Spec::Bodies(_) | Spec::Point(_) | Spec::Kinematics(_) | Spec::Reaction { overrides: None, .. }));
     let n_tables = |s: &Spec| match s {
         Spec::Reaction { .. } | Spec::Forces(_) => 1,
         Spec::Muscles(m) => 2 * m.coordinates.len() + crate::muscle_analysis::QUANTITIES.len(),
         Spec::Bodies(_) | Spec::Point(_) | Spec::Kinematics(_) => 3,
     };
-    let mut rec: Vec<Recorded> = specs
-        .iter()
-        .map(|s| Recorded {
-            times: Vec::new(),
-            tables: vec![Vec::new(); n_tables(s)],
-        })
-        .collect();
+    let mut rec: Vec<Recorded> = specs.iter().map(|s| Recorded { times: Vec::new(), tables: vec![Vec::new(); n_tables(s)] }).collect();
 
     let nq = model.nq();
     let mut kin = Workspace::new(model);
@@ -455,35 +368,10 @@ pub fn run_prepared(
     let mut r_scratch = vec![0.0; nq];
     let mut values = Vec::new();
     let n_act = forces.actuators.len();
-    let activations: Vec<f64> = forces
-        .actuators
-        .iter()
-        .map(|a| {
-            if let ActuatorKind::Muscle {
-                default_activation, ..
-            } = a.kind
-            {
-                default_activation
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let defaults: Vec<f64> = forces
-        .actuators
-        .iter()
-        .map(|a| {
-            if let ActuatorKind::Muscle {
-                default_fiber_length_m,
-                ..
-            } = a.kind
-            {
-                default_fiber_length_m
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let activations: Vec<f64> =
+        forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_activation, .. } = a.kind { default_activation } else { 0.0 }).collect();
+    let defaults: Vec<f64> =
+        forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_fiber_length_m, .. } = a.kind { default_fiber_length_m } else { 0.0 }).collect();
     let mut fiber = defaults.clone();
     let mut failed: Vec<(f64, String)> = Vec::new();
     let mut lower_bound = 0usize;
@@ -520,20 +408,14 @@ pub fn run_prepared(
                             fiber[i] = fiber_length_m;
                             lower_bound += 1;
                         }
-                        Equilibrium::Failed { .. } => {
-                            failed.push((t, forces.actuators[i].name.clone()))
-                        }
+                        Equilibrium::Failed { .. } => failed.push((t, forces.actuators[i].name.clone())),
                     }
                 }
             }
         }
         // Joint reactions with overridden actuators.
         for (k, (a, s)) in analyses.iter().zip(&specs).enumerate() {
-            let Spec::Reaction {
-                reqs,
-                overrides: Some(ov),
-            } = s
-            else {
+            let Spec::Reaction { reqs, overrides: Some(ov) } = s else {
                 continue;
             };
             if !records[k] {
@@ -558,10 +440,7 @@ pub fn run_prepared(
                 &mut qdd,
                 &mut tau,
             )?;
-            let rowv: Vec<f64> = reqs
-                .iter()
-                .flat_map(|r| joint_reaction::reaction(model, &id, r))
-                .collect();
+            let rowv: Vec<f64> = reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect();
             rec[k].times.push(t);
             rec[k].tables[0].push(rowv);
             let _ = a;
@@ -594,28 +473,14 @@ pub fn run_prepared(
                 continue;
             }
             let rows: Vec<Vec<f64>> = match s {
-                Spec::Reaction {
-                    overrides: Some(_), ..
-                } => continue,
-                Spec::Reaction {
-                    reqs,
-                    overrides: None,
-                } => vec![
-                    reqs.iter()
-                        .flat_map(|r| joint_reaction::reaction(model, &id, r))
-                        .collect(),
-                ],
+                Spec::Reaction { overrides: Some(_), .. } => continue,
+                Spec::Reaction { reqs, overrides: None } => vec![reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect()],
                 Spec::Muscles(m) => m.record(model, &forces, &fw, &kin, &mut r_scratch),
                 Spec::Bodies(b) => b.record(model, &id.motion).to_vec(),
                 Spec::Point(p) => p.record(&id.motion).to_vec(),
                 Spec::Kinematics(kspec) => kspec.record(model, &q, u, &qdd).to_vec(),
                 Spec::Forces(fr) => {
-                    let state = ElementState {
-                        kin: &kin,
-                        motion: &id.motion,
-                        q: &q,
-                        qd: u,
-                    };
+                    let state = ElementState { kin: &kin, motion: &id.motion, q: &q, qd: u };
                     vec![fr.record(model, &mut forces, &fw, &state, loads, &id, t, &mut values)]
                 }
             };
@@ -634,9 +499,7 @@ pub fn run_prepared(
         ));
     }
     if lower_bound > 0 {
-        notes.push(format!(
-            "{lower_bound} muscle state(s) at the minimum fibre length (OpenSim warns likewise)"
-        ));
+        notes.push(format!("{lower_bound} muscle state(s) at the minimum fibre length (OpenSim warns likewise)"));
     }
 
     // Tables.
@@ -648,20 +511,10 @@ pub fn run_prepared(
         }
         let base = format!("{}_{}", opts.name, c.name);
         let r = &rec[k];
-        let mut push = |what: &str,
-                        title: &str,
-                        deg: bool,
-                        labels: Vec<String>,
-                        idx: usize,
-                        header: &[&str]| {
-            let mut table =
-                StorageTable::new(title, deg, labels, r.times.clone(), r.tables[idx].clone());
+        let mut push = |what: &str, title: &str, deg: bool, labels: Vec<String>, idx: usize, header: &[&str]| {
+            let mut table = StorageTable::new(title, deg, labels, r.times.clone(), r.tables[idx].clone());
             table.header_lines = header.iter().map(|s| s.to_string()).collect();
-            outputs.push(Output {
-                name: format!("{base}_{what}"),
-                analysis: k,
-                table,
-            });
+            outputs.push(Output { name: format!("{base}_{what}"), analysis: k, table });
         };
         const SI: &str = "Units are S.I. units (second, meters, Newtons, ...)";
         match s {
@@ -701,11 +554,7 @@ pub fn run_prepared(
             }
             Spec::Bodies(b) => {
                 let labels = b.labels(model);
-                let local = if b.local_frame {
-                    "_bodyLocal"
-                } else {
-                    "_global"
-                };
+                let local = if b.local_frame { "_bodyLocal" } else { "_global" };
                 let head = [
                     "",
                     "This file contains the kinematics (positions and orientations,",
@@ -714,68 +563,19 @@ pub fn run_prepared(
                     "",
                     "Body segment orientations are described using body-fixed X-Y-Z Euler angles.",
                 ];
-                push(
-                    "pos_global",
-                    "Positions",
-                    c.in_degrees,
-                    labels.clone(),
-                    0,
-                    &head,
-                );
-                push(
-                    &format!("vel{local}"),
-                    "Velocities",
-                    c.in_degrees,
-                    labels.clone(),
-                    1,
-                    &head,
-                );
-                push(
-                    &format!("acc{local}"),
-                    "Accelerations",
-                    c.in_degrees,
-                    labels,
-                    2,
-                    &head,
-                );
+                push("pos_global", "Positions", c.in_degrees, labels.clone(), 0, &head);
+                push(&format!("vel{local}"), "Velocities", c.in_degrees, labels.clone(), 1, &head);
+                push(&format!("acc{local}"), "Accelerations", c.in_degrees, labels, 2, &head);
             }
             Spec::Point(p) => {
                 let labels = p.labels();
-                push(
-                    &format!("{}_pos", p.point_name),
-                    "PointPosition",
-                    false,
-                    labels.clone(),
-                    0,
-                    &["No description."],
-                );
-                push(
-                    &format!("{}_vel", p.point_name),
-                    "PointVelocity",
-                    false,
-                    labels.clone(),
-                    1,
-                    &["No description."],
-                );
-                push(
-                    &format!("{}_acc", p.point_name),
-                    "PointAcceleration",
-                    false,
-                    labels,
-                    2,
-                    &["No description."],
-                );
+                push(&format!("{}_pos", p.point_name), "PointPosition", false, labels.clone(), 0, &["No description."]);
+                push(&format!("{}_vel", p.point_name), "PointVelocity", false, labels.clone(), 1, &["No description."]);
+                push(&format!("{}_acc", p.point_name), "PointAcceleration", false, labels, 2, &["No description."]);
             }
             Spec::Kinematics(ks) => {
                 let labels = ks.labels(model);
-                push(
-                    "q",
-                    "Coordinates",
-                    c.in_degrees,
-                    labels.clone(),
-                    0,
-                    &["", SI],
-                );
+                push("q", "Coordinates", c.in_degrees, labels.clone(), 0, &["", SI]);
                 push("u", "Speeds", c.in_degrees, labels.clone(), 1, &["", SI]);
                 push("dudt", "Accelerations", c.in_degrees, labels, 2, &["", SI]);
             }
@@ -786,21 +586,12 @@ pub fn run_prepared(
                     false,
                     fr.labels.clone(),
                     0,
-                    &[
-                        "",
-                        "This file contains the forces exerted on a model during a simulation.",
-                        "",
-                        SI,
-                    ],
+                    &["", "This file contains the forces exerted on a model during a simulation.", "", SI],
                 );
             }
         }
     }
-    Ok(AnalyzeResult {
-        outputs,
-        frames: evaluated,
-        notes,
-    })
+    Ok(AnalyzeResult { outputs, frames: evaluated, notes })
 }
 
 /// Apply the model's loads (actuation set in `fw`), the external loads and
@@ -833,9 +624,7 @@ fn solve_state(
     fw.apply(model, forces, kin, &id.motion, q, u, buffer);
     buffer.apply_to(id);
     match acc {
-        Accelerations::ForwardDynamics => {
-            fd.accelerations(model, id, q, u, &buffer.mobility, qdd, t)?
-        }
+        Accelerations::ForwardDynamics => fd.accelerations(model, id, q, u, &buffer.mobility, qdd, t)?,
         Accelerations::Motion => qdd.copy_from_slice(motion_qdd),
     }
     id.set_state(model, q, u, qdd)?;

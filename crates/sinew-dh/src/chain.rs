@@ -109,11 +109,9 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use serde::Deserialize;
-use sinew_model::{
-    AxisKind, Body, Coordinate, Function, Joint, JointKind, Marker, Model, ModelBuilder, MotionType, TransformAxis,
-};
+use sinew_model::{AxisKind, Body, Coordinate, Function, Joint, JointKind, Marker, Model, ModelBuilder, MotionType, TransformAxis};
 
-use crate::error::{line_of, DhError};
+use crate::error::{DhError, line_of};
 
 /// Which DH link transform the rows use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -271,10 +269,22 @@ pub fn standard_dh(theta: f64, d: f64, a: f64, alpha: f64) -> Matrix4<f64> {
     let (st, ct) = theta.sin_cos();
     let (sa, ca) = alpha.sin_cos();
     Matrix4::new(
-        ct, -st * ca, st * sa, a * ct, //
-        st, ct * ca, -ct * sa, a * st, //
-        0.0, sa, ca, d, //
-        0.0, 0.0, 0.0, 1.0,
+        ct,
+        -st * ca,
+        st * sa,
+        a * ct, //
+        st,
+        ct * ca,
+        -ct * sa,
+        a * st, //
+        0.0,
+        sa,
+        ca,
+        d, //
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     )
 }
 
@@ -284,10 +294,22 @@ pub fn modified_dh(alpha: f64, a: f64, theta: f64, d: f64) -> Matrix4<f64> {
     let (st, ct) = theta.sin_cos();
     let (sa, ca) = alpha.sin_cos();
     Matrix4::new(
-        ct, -st, 0.0, a, //
-        st * ca, ct * ca, -sa, -sa * d, //
-        st * sa, ct * sa, ca, ca * d, //
-        0.0, 0.0, 0.0, 1.0,
+        ct,
+        -st,
+        0.0,
+        a, //
+        st * ca,
+        ct * ca,
+        -sa,
+        -sa * d, //
+        st * sa,
+        ct * sa,
+        ca,
+        ca * d, //
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     )
 }
 
@@ -392,11 +414,7 @@ impl Chain {
     pub fn load(path: impl AsRef<Path>) -> Result<Self, DhError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| DhError::Read { path: path.to_path_buf(), source })?;
-        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
-            Self::from_json_str(&text, path)
-        } else {
-            Self::from_toml_str(&text, path)
-        }
+        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) { Self::from_json_str(&text, path) } else { Self::from_toml_str(&text, path) }
     }
 
     /// Parse TOML chain text; `path` is only used in error messages.
@@ -413,11 +431,7 @@ impl Chain {
     /// Parse JSON chain text (same keys as the TOML form).
     pub fn from_json_str(text: &str, path: impl AsRef<Path>) -> Result<Self, DhError> {
         let path = path.as_ref();
-        let file: ChainFile = serde_json::from_str(text).map_err(|e| DhError::Parse {
-            path: path.to_path_buf(),
-            line: e.line(),
-            msg: e.to_string(),
-        })?;
+        let file: ChainFile = serde_json::from_str(text).map_err(|e| DhError::Parse { path: path.to_path_buf(), line: e.line(), msg: e.to_string() })?;
         Self::from_file(file, path)
     }
 
@@ -452,10 +466,7 @@ impl Chain {
                     if j.min_m.is_some() || j.max_m.is_some() || j.default_m.is_some() {
                         return Err(invalid(format!("{at}: revolute joints take min_deg/max_deg/default_deg, not *_m")));
                     }
-                    let r = [
-                        j.min_deg.unwrap_or(-360.0).to_radians(),
-                        j.max_deg.unwrap_or(360.0).to_radians(),
-                    ];
+                    let r = [j.min_deg.unwrap_or(-360.0).to_radians(), j.max_deg.unwrap_or(360.0).to_radians()];
                     (r, j.default_deg.unwrap_or(0.0).to_radians())
                 }
                 JointType::Prismatic => {
@@ -493,10 +504,7 @@ impl Chain {
                 match joints.iter().position(|j| j.name == m.frame) {
                     Some(i) => i + 1,
                     None => {
-                        return Err(invalid(format!(
-                            "marker '{}': frame '{}' is neither 'base' nor a joint name",
-                            m.name, m.frame
-                        )));
+                        return Err(invalid(format!("marker '{}': frame '{}' is neither 'base' nor a joint name", m.name, m.frame)));
                     }
                 }
             };
@@ -555,12 +563,7 @@ impl Chain {
     /// `Tₙ · E`. `q` in rad (revolute) or m (prismatic).
     pub fn fk(&self, q: &[f64]) -> Result<ChainPose, DhError> {
         if q.len() != self.dof() {
-            return Err(DhError::Argument(format!(
-                "chain '{}' has {} joints but {} values were given",
-                self.name,
-                self.dof(),
-                q.len()
-            )));
+            return Err(DhError::Argument(format!("chain '{}' has {} joints but {} values were given", self.name, self.dof(), q.len())));
         }
         let mut frames = Vec::with_capacity(q.len() + 1);
         frames.push(self.base);
@@ -609,11 +612,7 @@ impl Chain {
     /// `frame` (ground for the base frame, where the base transform is
     /// applied).
     fn marker_in_body(&self, m: &ChainMarker) -> Vector3<f64> {
-        if m.frame == 0 {
-            rotation(&self.base) * m.location_m + position(&self.base)
-        } else {
-            m.location_m
-        }
+        if m.frame == 0 { rotation(&self.base) * m.location_m + position(&self.base) } else { m.location_m }
     }
 
     /// The same chain as a Sinew [`Model`]: body `i` carries DH frame `i`,
@@ -642,12 +641,7 @@ impl Chain {
                 child,
                 x_parent_f: to_isometry(&fr.parent_f),
                 x_child_m: to_isometry(&fr.child_m),
-                axes: vec![TransformAxis {
-                    kind,
-                    axis: z,
-                    coordinate: Some(i),
-                    function: Function::Linear { slope: 1.0, intercept: 0.0 },
-                }],
+                axes: vec![TransformAxis { kind, axis: z, coordinate: Some(i), function: Function::Linear { slope: 1.0, intercept: 0.0 } }],
                 coordinates: vec![i],
             });
             b.coordinates.push(Coordinate {
@@ -660,19 +654,9 @@ impl Chain {
                 joint: i,
             });
         }
-        b.markers.push(Marker {
-            name: self.tool_marker.clone(),
-            body: self.dof(),
-            location_m: position(&self.tool),
-            fixed: false,
-        });
+        b.markers.push(Marker { name: self.tool_marker.clone(), body: self.dof(), location_m: position(&self.tool), fixed: false });
         for m in &self.markers {
-            b.markers.push(Marker {
-                name: m.name.clone(),
-                body: m.frame,
-                location_m: self.marker_in_body(m),
-                fixed: false,
-            });
+            b.markers.push(Marker { name: m.name.clone(), body: m.frame, location_m: self.marker_in_body(m), fixed: false });
         }
         Ok(b.build()?)
     }
@@ -811,13 +795,9 @@ location_m = [0.0, 0.0, 0.1]
 
     #[test]
     fn bad_chain_files_give_clear_errors() {
-        let e = Chain::from_toml_str("name = \"x\"\nconvention = \"sideways\"\n[[joint]]\nname=\"a\"\n", "c.toml")
-            .unwrap_err()
-            .to_string();
+        let e = Chain::from_toml_str("name = \"x\"\nconvention = \"sideways\"\n[[joint]]\nname=\"a\"\n", "c.toml").unwrap_err().to_string();
         assert!(e.starts_with("c.toml:2:"), "{e}");
-        let e = Chain::from_toml_str("name = \"x\"\nconvention = \"standard\"\n[[joint]]\nname=\"a\"\nmin_m = 0.1\n", "c.toml")
-            .unwrap_err()
-            .to_string();
+        let e = Chain::from_toml_str("name = \"x\"\nconvention = \"standard\"\n[[joint]]\nname=\"a\"\nmin_m = 0.1\n", "c.toml").unwrap_err().to_string();
         assert!(e.contains("joint #1 'a'") && e.contains("min_deg"), "{e}");
         let e = Chain::from_toml_str(
             "name = \"x\"\nconvention = \"standard\"\n[[joint]]\nname=\"a\"\n[[marker]]\nname=\"m\"\nframe=\"zz\"\nlocation_m=[0,0,0]\n",

@@ -30,7 +30,7 @@ use std::fmt::Write as _;
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
-use crate::chain::{position, rotation, Chain, JointType};
+use crate::chain::{Chain, JointType, position, rotation};
 
 /// Body-fixed X–Y–Z Euler angles `(a, b, c)` with `R = R_x(a) R_y(b) R_z(c)`
 /// (OpenSim's `PhysicalOffsetFrame::orientation`). At `|b| = 90°` (gimbal

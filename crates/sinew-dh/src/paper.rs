@@ -32,7 +32,7 @@ use std::fmt::Write as _;
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
-use crate::chain::{position, Chain};
+use crate::chain::{Chain, position};
 
 /// The bundled chain file `models/paper000_arm.dh.toml`.
 pub const ARM_CHAIN_TOML: &str = include_str!("../../../models/paper000_arm.dh.toml");
@@ -361,15 +361,7 @@ pub fn algebra_check(l: &Lengths) -> Vec<Comparison> {
             |q| r4(shoulder_rotation(q[0], q[1], q[2], D90)),
             Some((&PRINTED_0T, &DERIVED_0R_EQ5)),
         ),
-        compare(
-            "⁰T eq. (8)  vs  [⁰R  ⁰R·(0,0,L1)]",
-            4,
-            &s,
-            l,
-            |v, _| eval_table(&PRINTED_0T, v),
-            |q| ct(q)[0],
-            Some((&PRINTED_0T, &DERIVED_0T)),
-        ),
+        compare("⁰T eq. (8)  vs  [⁰R  ⁰R·(0,0,L1)]", 4, &s, l, |v, _| eval_table(&PRINTED_0T, v), |q| ct(q)[0], Some((&PRINTED_0T, &DERIVED_0T))),
         compare(
             "printed ⁵R (closed form of eq. 13)  vs  eq. (13)",
             3,
@@ -379,15 +371,7 @@ pub fn algebra_check(l: &Lengths) -> Vec<Comparison> {
             |q| r4(elbow_rotation(q[3], q[4])),
             Some((&PRINTED_5T, &DERIVED_5T)),
         ),
-        compare(
-            "⁵T eq. (14)  vs  [⁵R  ⁵R·(0,0,L2)]",
-            4,
-            &s,
-            l,
-            |v, _| eval_table(&PRINTED_5T, v),
-            |q| ct(q)[1],
-            Some((&PRINTED_5T, &DERIVED_5T)),
-        ),
+        compare("⁵T eq. (14)  vs  [⁵R  ⁵R·(0,0,L2)]", 4, &s, l, |v, _| eval_table(&PRINTED_5T, v), |q| ct(q)[1], Some((&PRINTED_5T, &DERIVED_5T))),
         compare(
             "printed ⁷R (closed form of eq. 19)  vs  eq. (19)",
             3,
@@ -397,15 +381,7 @@ pub fn algebra_check(l: &Lengths) -> Vec<Comparison> {
             |q| r4(wrist_rotation(q[5], q[6])),
             Some((&PRINTED_7T, &DERIVED_7T)),
         ),
-        compare(
-            "⁷T eq. (20)  vs  [⁷R  ⁷R·(0,0,L3)]",
-            4,
-            &s,
-            l,
-            |v, _| eval_table(&PRINTED_7T, v),
-            |q| ct(q)[2],
-            Some((&PRINTED_7T, &DERIVED_7T)),
-        ),
+        compare("⁷T eq. (20)  vs  [⁷R  ⁷R·(0,0,L3)]", 4, &s, l, |v, _| eval_table(&PRINTED_7T, v), |q| ct(q)[2], Some((&PRINTED_7T, &DERIVED_7T))),
         compare(
             "eq. (21) ⁰T·⁵T·⁷T of the printed (8), (14), (20)  vs  the composed chain",
             4,
@@ -430,17 +406,10 @@ pub fn algebra_report(l: &Lengths) -> String {
     let w = &mut out;
     let _ = writeln!(w, "Seed paper 000 (doi:10.25103/jestr.172.02): check of the printed kinematic algebra");
     let _ = writeln!(w);
-    let _ = writeln!(
-        w,
-        "Each printed matrix is evaluated at {N_SAMPLES} pseudo-random angle sets (every angle in [-180, 180) deg)"
-    );
+    let _ = writeln!(w, "Each printed matrix is evaluated at {N_SAMPLES} pseudo-random angle sets (every angle in [-180, 180) deg)");
     let _ = writeln!(w, "and compared entry by entry with the product of the paper's elementary rotations;");
     let _ = writeln!(w, "an entry agrees when |printed - composed| < {AGREE_TOL:e} at every set.");
-    let _ = writeln!(
-        w,
-        "Links lie along z of the frame that ends their group: L1 = {} m, L2 = {} m, L3 = {} m.",
-        l.l1_m, l.l2_m, l.l3_m
-    );
+    let _ = writeln!(w, "Links lie along z of the frame that ends their group: L1 = {} m, L2 = {} m, L3 = {} m.", l.l1_m, l.l2_m, l.l3_m);
     let checks = algebra_check(l);
     let mut total = 0;
     for (i, c) in checks.iter().enumerate() {
@@ -452,11 +421,7 @@ pub fn algebra_report(l: &Lengths) -> String {
             if d.printed.is_empty() {
                 let _ = writeln!(w, "    ({},{})  max |diff| = {:.4}", d.row, d.col, d.max_abs_diff);
             } else {
-                let _ = writeln!(
-                    w,
-                    "    ({},{})  printed {}   composed {}   max |diff| = {:.4}",
-                    d.row, d.col, d.printed, d.composed, d.max_abs_diff
-                );
+                let _ = writeln!(w, "    ({},{})  printed {}   composed {}   max |diff| = {:.4}", d.row, d.col, d.printed, d.composed, d.max_abs_diff);
             }
         }
     }
@@ -473,20 +438,11 @@ pub fn algebra_report(l: &Lengths) -> String {
     }
     let _ = writeln!(w);
     let _ = writeln!(w, "Notes");
-    let _ = writeln!(
-        w,
-        "- Eq. (5) and its text define 2R{{Y}} as a +90 deg rotation, but eq. (7) uses 2R{{Y-90}}; the printed 0R"
-    );
+    let _ = writeln!(w, "- Eq. (5) and its text define 2R{{Y}} as a +90 deg rotation, but eq. (7) uses 2R{{Y-90}}; the printed 0R");
     let _ = writeln!(w, "  matches the -90 deg product (check [1]), so the bundled chain uses -90 deg.");
-    let _ = writeln!(
-        w,
-        "- Eq. (8)'s translation (0, L1*Ctheta1, 0) is not a rigid link: its length L1*|Ctheta1| ranges over"
-    );
+    let _ = writeln!(w, "- Eq. (8)'s translation (0, L1*Ctheta1, 0) is not a rigid link: its length L1*|Ctheta1| ranges over");
     let _ = writeln!(w, "  {:.4}..{:.4} m at the sampled poses (L1 = {} m).", lo, hi, l.l1_m);
-    let _ = writeln!(
-        w,
-        "- Eqs. (14) and (20) give translations independent of theta3 and theta4, so in (21) elbow and wrist flexion"
-    );
+    let _ = writeln!(w, "- Eqs. (14) and (20) give translations independent of theta3 and theta4, so in (21) elbow and wrist flexion");
     let _ = writeln!(w, "  would not move the wrist or hand; L3 appears in no equation (the text of (19)-(20) says L2).");
     // theta5's axis against alpha3's: z of R_Y(-90) R_Z(theta4) R_Y(90) vs z.
     let mut angles = String::new();
@@ -497,15 +453,9 @@ pub fn algebra_report(l: &Lengths) -> String {
     }
     let _ = writeln!(w, "- In eq. (19) theta5 turns about the hand's long axis, at an angle to the pronation axis alpha3 of");
     let _ = writeln!(w, " {}", angles.trim_end_matches(';'));
-    let _ = writeln!(
-        w,
-        "  so at theta4 = 0 theta5 duplicates alpha3 (a singular pose) and moves the hand point not at all; anatomical"
-    );
+    let _ = writeln!(w, "  so at theta4 = 0 theta5 duplicates alpha3 (a singular pose) and moves the hand point not at all; anatomical");
     let _ = writeln!(w, "  radial/ulnar deviation turns about an axis normal to the forearm and the flexion axis.");
-    let _ = writeln!(
-        w,
-        "- Table 1 lists 5 joints for the 7 angles, makes alpha2 and alpha3 constant DH twists although they are joint"
-    );
+    let _ = writeln!(w, "- Table 1 lists 5 joints for the 7 angles, makes alpha2 and alpha3 constant DH twists although they are joint");
     let _ = writeln!(w, "  variables in eqs. (6) and (12), and places L1, L2 as a_2, a_3 (along x), unlike eqs. (8), (14).");
 
     let _ = writeln!(w);
@@ -518,12 +468,7 @@ pub fn algebra_report(l: &Lengths) -> String {
         let q: [f64; 7] = deg.map(f64::to_radians);
         let v = Vars::new(&q, l);
         let printed = eval_table(&PRINTED_0T, &v) * eval_table(&PRINTED_5T, &v) * eval_table(&PRINTED_7T, &v);
-        let _ = writeln!(
-            w,
-            "  {label:<16} composed {}   printed {}",
-            fmt_v(&position(&composed_hand(&q, l))),
-            fmt_v(&position(&printed))
-        );
+        let _ = writeln!(w, "  {label:<16} composed {}   printed {}", fmt_v(&position(&composed_hand(&q, l))), fmt_v(&position(&printed)));
     }
     out
 }

@@ -88,7 +88,7 @@ pub fn plot_overview(path: &Path, s: &Samples, q: Quantity, title: &str) -> Resu
 mod tests {
     use super::*;
     use crate::rom::RomSpec;
-    use crate::trajectory::{plan, sample, Profile};
+    use crate::trajectory::{Profile, plan, sample};
 
     /// Plots are written in both formats; the PNG decodes as a PNG of the
     /// requested size and is not blank; the SVG carries the title and the

@@ -81,10 +81,7 @@ impl RomSpec {
     pub fn parse_csv(text: &str, path: impl AsRef<Path>) -> Result<Self, DhError> {
         let path = path.as_ref();
         let perr = |line: u64, msg: String| DhError::Parse { path: path.to_path_buf(), line: line as usize, msg };
-        let mut rdr = csv::ReaderBuilder::new()
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
+        let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());
         let headers = rdr.headers().map_err(|e| perr(e.position().map_or(0, |p| p.line()), e.to_string()))?.clone();
         let header_line = rdr.position().line().saturating_sub(1).max(1);
         let mut col = [None::<usize>; 6];
@@ -93,10 +90,7 @@ impl RomSpec {
                 Some(k) if col[k].is_none() => col[k] = Some(i),
                 Some(_) => return Err(perr(header_line, format!("column '{h}' appears twice"))),
                 None => {
-                    return Err(perr(
-                        header_line,
-                        format!("unknown column '{h}'; expected joint,initial_deg,final_deg[,min_deg,max_deg][,label]"),
-                    ));
+                    return Err(perr(header_line, format!("unknown column '{h}'; expected joint,initial_deg,final_deg[,min_deg,max_deg][,label]")));
                 }
             }
         }
@@ -173,9 +167,10 @@ impl RomSpec {
         }
         let mut cols = Vec::with_capacity(self.joints.len());
         for j in &self.joints {
-            let c = labels.iter().position(|l| *l == j.name).ok_or_else(|| {
-                DhError::Argument(format!("the motion has no column for joint '{}' (columns: {})", j.name, labels.join(", ")))
-            })?;
+            let c = labels
+                .iter()
+                .position(|l| *l == j.name)
+                .ok_or_else(|| DhError::Argument(format!("the motion has no column for joint '{}' (columns: {})", j.name, labels.join(", "))))?;
             cols.push(c);
         }
         let mut out = Vec::new();
@@ -186,14 +181,7 @@ impl RomSpec {
             for (j, &c) in self.joints.iter().zip(&cols) {
                 let v = row[c];
                 if !(v >= j.min_rad && v <= j.max_rad) {
-                    out.push(Violation {
-                        frame,
-                        time_s: t,
-                        joint: j.name.clone(),
-                        value_rad: v,
-                        min_rad: j.min_rad,
-                        max_rad: j.max_rad,
-                    });
+                    out.push(Violation { frame, time_s: t, joint: j.name.clone(), value_rad: v, min_rad: j.min_rad, max_rad: j.max_rad });
                 }
             }
         }
@@ -253,8 +241,7 @@ mod tests {
     fn checker_finds_exactly_the_planted_violations() {
         let spec = RomSpec::parse_csv(crate::paper::TABLE2_ROM_CSV, "t2.csv").unwrap();
         // Columns in a different order from the spec, plus an extra one.
-        let labels: Vec<String> =
-            ["extra", "theta5", "theta4", "alpha3", "theta3", "alpha2", "theta2", "theta1"].map(String::from).to_vec();
+        let labels: Vec<String> = ["extra", "theta5", "theta4", "alpha3", "theta3", "alpha2", "theta2", "theta1"].map(String::from).to_vec();
         let n = 50;
         let time: Vec<f64> = (0..n).map(|i| i as f64 * 0.1).collect();
         let mut rows: Vec<Vec<f64>> = (0..n)

@@ -117,26 +117,10 @@ pub fn quintic(start: Boundary, end: Boundary, duration_s: f64) -> Result<Polyno
     let t = duration_s;
     let (c0, c1, c2) = (start.pos, start.vel, start.acc / 2.0);
     // Remaining conditions at T on C3, C4, C5.
-    let m = nalgebra::Matrix3::new(
-        t.powi(3),
-        t.powi(4),
-        t.powi(5),
-        3.0 * t.powi(2),
-        4.0 * t.powi(3),
-        5.0 * t.powi(4),
-        6.0 * t,
-        12.0 * t.powi(2),
-        20.0 * t.powi(3),
-    );
-    let rhs = nalgebra::Vector3::new(
-        end.pos - (c0 + c1 * t + c2 * t * t),
-        end.vel - (c1 + 2.0 * c2 * t),
-        end.acc - 2.0 * c2,
-    );
-    let x = m
-        .lu()
-        .solve(&rhs)
-        .ok_or_else(|| DhError::Argument(format!("quintic boundary system is singular for T = {t}")))?;
+    let m =
+        nalgebra::Matrix3::new(t.powi(3), t.powi(4), t.powi(5), 3.0 * t.powi(2), 4.0 * t.powi(3), 5.0 * t.powi(4), 6.0 * t, 12.0 * t.powi(2), 20.0 * t.powi(3));
+    let rhs = nalgebra::Vector3::new(end.pos - (c0 + c1 * t + c2 * t * t), end.vel - (c1 + 2.0 * c2 * t), end.acc - 2.0 * c2);
+    let x = m.lu().solve(&rhs).ok_or_else(|| DhError::Argument(format!("quintic boundary system is singular for T = {t}")))?;
     Ok(Polynomial { coeffs: vec![c0, c1, c2, x[0], x[1], x[2]] })
 }
 
@@ -299,9 +283,7 @@ pub fn peaks(trajs: &[JointTrajectory]) -> Vec<JointPeaks> {
 /// Peaks as CSV (degrees): `joint,initial_deg,final_deg,peak_velocity_deg_s,
 /// t_peak_velocity_s,peak_acceleration_deg_s2,t_peak_acceleration_s`.
 pub fn peaks_csv(p: &[JointPeaks]) -> String {
-    let mut s = String::from(
-        "joint,initial_deg,final_deg,peak_velocity_deg_s,t_peak_velocity_s,peak_acceleration_deg_s2,t_peak_acceleration_s\n",
-    );
+    let mut s = String::from("joint,initial_deg,final_deg,peak_velocity_deg_s,t_peak_velocity_s,peak_acceleration_deg_s2,t_peak_acceleration_s\n");
     for j in p {
         s.push_str(&format!(
             "{},{},{},{},{},{},{}\n",

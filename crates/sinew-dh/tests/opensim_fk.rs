@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Vector3};
 use serde_json::Value;
-use sinew_dh::chain::{position, rotation, Chain};
+use sinew_dh::chain::{Chain, position, rotation};
 use sinew_dh::osim_export::to_osim;
 
 fn repo(rel: &str) -> PathBuf {
@@ -22,11 +22,7 @@ fn repo(rel: &str) -> PathBuf {
 /// (chain file, committed .osim, OpenSim reference json)
 const CASES: [(&str, &str, &str); 2] = [
     ("models/paper000_arm.dh.toml", "models/paper000_arm.osim", "tests/data/dh/paper000_arm_fk_opensim.json"),
-    (
-        "tests/data/dh/std_prismatic.dh.toml",
-        "tests/data/dh/std_prismatic.osim",
-        "tests/data/dh/std_prismatic_fk_opensim.json",
-    ),
+    ("tests/data/dh/std_prismatic.dh.toml", "tests/data/dh/std_prismatic.osim", "tests/data/dh/std_prismatic_fk_opensim.json"),
 ];
 
 /// Positions agree to 1e-9 m and rotation entries to 1e-9.
@@ -93,7 +89,10 @@ fn dh_fk_and_sinew_model_fk_match_opensim() {
                 max_model = max_model.max((position(&iso) - p).amax()).max((rotation(&iso) - rm).amax());
             }
         }
-        println!("{chain_rel}: {} poses; max |DH - OpenSim| position {max_dh:.2e} m, rotation {max_rot:.2e}; max |Sinew model - OpenSim| {max_model:.2e}", cases.len());
+        println!(
+            "{chain_rel}: {} poses; max |DH - OpenSim| position {max_dh:.2e} m, rotation {max_rot:.2e}; max |Sinew model - OpenSim| {max_model:.2e}",
+            cases.len()
+        );
         assert!(max_dh < TOL && max_rot < TOL && max_model < TOL, "{chain_rel}: {max_dh:e} {max_rot:e} {max_model:e}");
     }
 }

@@ -73,9 +73,7 @@
 //! transcription of the table and the lumping.
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, Vector3};
-use sinew_model::{
-    AxisKind, Body, Coordinate, Function, Joint, JointKind, Model, ModelBuilder, MotionType, TransformAxis,
-};
+use sinew_model::{AxisKind, Body, Coordinate, Function, Joint, JointKind, Model, ModelBuilder, MotionType, TransformAxis};
 
 use crate::passive::{self, PassiveSet};
 use crate::{ExoError, Result};
@@ -333,12 +331,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
     let shank = Segment::from_row(sh, l_sh, mass_kg, Vector3::new(0.0, -l_sh * sh.com_pct / 100.0, 0.0), false);
     let foot = Segment::from_row(ft, l_ft, mass_kg, Vector3::new(l_ft * ft.com_pct / 100.0, 0.5 * h_ankle, 0.0), true);
 
-    let mut b = ModelBuilder::new(format!(
-        "deleva1996_{}_{:.0}cm_{:.0}kg",
-        if sex == Sex::Male { "male" } else { "female" },
-        height_m * 100.0,
-        mass_kg
-    ));
+    let mut b = ModelBuilder::new(format!("deleva1996_{}_{:.0}cm_{:.0}kg", if sex == Sex::Male { "male" } else { "female" }, height_m * 100.0, mass_kg));
     let pel = b.add_body(body("pelvis", &pelvis))?;
     let tor = b.add_body(body("torso", &torso))?;
     let mut legs = Vec::new();
@@ -540,9 +533,7 @@ pub fn scale_model(model: &Model, length_scale: f64, mass_scale: f64) -> Result<
 /// joint centre) and `ankle_body` (ankle joint centre) divided by de Leva's
 /// `(thigh + shank) / stature` ratio (862.5 / 1741 for males).
 pub fn estimate_stature_m(model: &Model, hip_body: &str, ankle_body: &str, sex: Sex) -> Result<f64> {
-    let bi = |n: &str| {
-        model.body_index(n).ok_or_else(|| ExoError::Invalid(format!("model '{}' has no body '{n}'", model.name)))
-    };
+    let bi = |n: &str| model.body_index(n).ok_or_else(|| ExoError::Invalid(format!("model '{}' has no body '{n}'", model.name)));
     let (h, a) = (bi(hip_body)?, bi(ankle_body)?);
     let mut ws = sinew_model::Workspace::new(model);
     ws.forward_kinematics(model, &model.default_q())?;

@@ -51,10 +51,10 @@
 //! eigenvalues show where the loop loses stability in the full multi-joint
 //! model; [`crate::stability`] does the same for the paper's single joint.
 
-use nalgebra::{Complex, DMatrix, Isometry3, Matrix3, Translation3, UnitQuaternion, Unit, Vector3};
+use nalgebra::{Complex, DMatrix, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use rayon::prelude::*;
-use sinew_id::spline::NaturalSplineSet;
 use sinew_id::InverseDynamics;
+use sinew_id::spline::NaturalSplineSet;
 use sinew_model::velocity::MotionWorkspace;
 use sinew_model::{AxisKind, Body, Coordinate, Function, Joint, JointKind, Model, ModelBuilder, MotionType, TransformAxis};
 
@@ -165,7 +165,12 @@ pub struct Exoskeleton {
 }
 
 fn rz(coord: usize) -> TransformAxis {
-    TransformAxis { kind: AxisKind::Rotation, axis: Unit::new_normalize(Vector3::z()), coordinate: Some(coord), function: Function::Linear { slope: 1.0, intercept: 0.0 } }
+    TransformAxis {
+        kind: AxisKind::Rotation,
+        axis: Unit::new_normalize(Vector3::z()),
+        coordinate: Some(coord),
+        function: Function::Linear { slope: 1.0, intercept: 0.0 },
+    }
 }
 
 fn at(v: Vector3<f64>) -> Isometry3<f64> {
@@ -249,8 +254,18 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
         x_child_m: Isometry3::identity(),
         axes: vec![
             rz(0),
-            TransformAxis { kind: AxisKind::Translation, axis: Unit::new_normalize(Vector3::x()), coordinate: Some(1), function: Function::Linear { slope: 1.0, intercept: 0.0 } },
-            TransformAxis { kind: AxisKind::Translation, axis: Unit::new_normalize(Vector3::y()), coordinate: Some(2), function: Function::Linear { slope: 1.0, intercept: 0.0 } },
+            TransformAxis {
+                kind: AxisKind::Translation,
+                axis: Unit::new_normalize(Vector3::x()),
+                coordinate: Some(1),
+                function: Function::Linear { slope: 1.0, intercept: 0.0 },
+            },
+            TransformAxis {
+                kind: AxisKind::Translation,
+                axis: Unit::new_normalize(Vector3::y()),
+                coordinate: Some(2),
+                function: Function::Linear { slope: 1.0, intercept: 0.0 },
+            },
         ],
         coordinates: vec![0, 1, 2],
     });
@@ -850,10 +865,17 @@ pub fn summarize(r: &RunResult, t0: f64, t1: f64) -> RunSummary {
 
 /// Run the walking co-simulation for each `K_p` (in parallel).
 #[allow(clippy::too_many_arguments)]
-pub fn sweep(human: &Model, motion: &HumanMotion, exo: &Exoskeleton, shares: &GroundShares, kps: &[f64], t0: f64, t1: f64, times: &[f64]) -> Result<Vec<RunResult>> {
-    kps.par_iter()
-        .map(|&kp| run(human, motion, exo, shares, Gains { kp, kd_s: exo.params.kd_per_kp_s * kp }, t0, t1, times))
-        .collect()
+pub fn sweep(
+    human: &Model,
+    motion: &HumanMotion,
+    exo: &Exoskeleton,
+    shares: &GroundShares,
+    kps: &[f64],
+    t0: f64,
+    t1: f64,
+    times: &[f64],
+) -> Result<Vec<RunResult>> {
+    kps.par_iter().map(|&kp| run(human, motion, exo, shares, Gains { kp, kd_s: exo.params.kd_per_kp_s * kp }, t0, t1, times)).collect()
 }
 
 /// Jacobian `∂ẏ/∂y` of the co-simulation at `(t, y)` by central differences

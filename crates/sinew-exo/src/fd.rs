@@ -78,10 +78,7 @@ impl ForwardDynamics {
         let mut mask = vec![false; nq];
         for &c in prescribed {
             if c >= nq {
-                return Err(ExoError::Invalid(format!(
-                    "prescribed coordinate index {c} is out of range (model '{}' has {nq} coordinates)",
-                    model.name
-                )));
+                return Err(ExoError::Invalid(format!("prescribed coordinate index {c} is out of range (model '{}' has {nq} coordinates)", model.name)));
             }
             mask[c] = true;
         }
@@ -172,13 +169,7 @@ pub fn mechanical_energy(model: &Model, q: &[f64], qd: &[f64], gravity: &Vector3
     }
     let v = DVector::from_column_slice(qd);
     let ke = 0.5 * (v.transpose() * &m * &v)[(0, 0)];
-    let pe: f64 = model
-        .bodies
-        .iter()
-        .enumerate()
-        .skip(1)
-        .map(|(b, body)| -body.mass_kg * gravity.dot(&mw.point(b, &body.mass_center_m)))
-        .sum();
+    let pe: f64 = model.bodies.iter().enumerate().skip(1).map(|(b, body)| -body.mass_kg * gravity.dot(&mw.point(b, &body.mass_center_m))).sum();
     Ok((ke, pe))
 }
 

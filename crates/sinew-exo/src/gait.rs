@@ -30,10 +30,10 @@
 use std::path::Path;
 
 use nalgebra::Vector3;
+use sinew_id::InverseDynamics;
 use sinew_id::external_loads::{ExternalLoads, LoadSample};
 use sinew_id::preprocess::CoordinateTrajectory;
-use sinew_id::InverseDynamics;
-use sinew_io::external_loads::{columns_for_identifier, ExternalLoadsSpec};
+use sinew_io::external_loads::{ExternalLoadsSpec, columns_for_identifier};
 use sinew_io::storage::StorageTable;
 use sinew_model::{Model, MotionType};
 
@@ -64,10 +64,7 @@ impl Trial {
     pub fn scaled(&self, model: &Model, s_l: f64, s_m: f64) -> Result<Trial> {
         let mut t = self.clone();
         for (k, label) in self.coordinates.labels.iter().enumerate() {
-            let translational = model
-                .coordinate_index(label)
-                .map(|c| model.coordinates[c].motion_type == MotionType::Translational)
-                .unwrap_or(false);
+            let translational = model.coordinate_index(label).map(|c| model.coordinates[c].motion_type == MotionType::Translational).unwrap_or(false);
             if translational {
                 t.coordinates.data.iter_mut().for_each(|r| r[k] *= s_l);
             }
@@ -140,10 +137,7 @@ impl Trial {
         }
         match (right, left) {
             (Some(r), Some(l)) => Ok(VerticalForces { t: self.grf_table.time_s.clone(), right: r, left: l }),
-            _ => Err(ExoError::Invalid(format!(
-                "{}: need one external force on a right ('_r') and one on a left ('_l') body",
-                self.grf_spec.path.display()
-            ))),
+            _ => Err(ExoError::Invalid(format!("{}: need one external force on a right ('_r') and one on a left ('_l') body", self.grf_spec.path.display()))),
         }
     }
 }

@@ -22,9 +22,9 @@
 //! `∫ max(P, 0) dt` and `∫ min(P, 0) dt` (trapezoidal rule).
 
 use nalgebra::Vector3;
-use sinew_id::payload::{apply_payloads, LoadedGrfEstimate, Payload};
-use sinew_id::preprocess::CoordinateTrajectory;
 use sinew_id::InverseDynamics;
+use sinew_id::payload::{LoadedGrfEstimate, Payload, apply_payloads};
+use sinew_id::preprocess::CoordinateTrajectory;
 use sinew_model::Model;
 
 use crate::cosim::Sample;
@@ -125,11 +125,8 @@ pub fn human_carries(h: &HumanSetup, load: &Payload) -> Result<CaseResult> {
     let model = apply_payloads(&h.model, std::slice::from_ref(load))?;
     let est = LoadedGrfEstimate::new(&h.model, std::slice::from_ref(load))?;
     let grf = &h.grf;
-    let bodies: Vec<usize> = grf
-        .bodies
-        .iter()
-        .map(|b| model.body_index(b).ok_or_else(|| ExoError::Invalid(format!("model has no body '{b}'"))))
-        .collect::<Result<_>>()?;
+    let bodies: Vec<usize> =
+        grf.bodies.iter().map(|b| model.body_index(b).ok_or_else(|| ExoError::Invalid(format!("model has no body '{b}'")))).collect::<Result<_>>()?;
     let tau = inverse_dynamics(&model, &h.traj, grf, |f, id| {
         let extra = est.extra_force(&id.motion, &id.gravity);
         let up = -id.gravity.normalize();

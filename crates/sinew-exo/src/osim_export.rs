@@ -45,11 +45,7 @@ fn euler_xyz(r: &nalgebra::Rotation3<f64>) -> Vector3<f64> {
     // R = Rx(a) Ry(b) Rz(c).
     let m = r.matrix();
     let b = m[(0, 2)].clamp(-1.0, 1.0).asin();
-    let (a, c) = if m[(0, 2)].abs() < 1.0 - 1e-12 {
-        ((-m[(1, 2)]).atan2(m[(2, 2)]), (-m[(0, 1)]).atan2(m[(0, 0)]))
-    } else {
-        (m[(2, 1)].atan2(m[(1, 1)]), 0.0)
-    };
+    let (a, c) = if m[(0, 2)].abs() < 1.0 - 1e-12 { ((-m[(1, 2)]).atan2(m[(2, 2)]), (-m[(0, 1)]).atan2(m[(0, 0)])) } else { (m[(2, 1)].atan2(m[(1, 1)]), 0.0) };
     Vector3::new(a, b, c)
 }
 
@@ -130,10 +126,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String> {
                     }
                     (Function::Constant(v), _) => format!("<Constant><value>{}</value></Constant>", num(*v)),
                     _ => {
-                        return Err(ExoError::Invalid(format!(
-                            "joint '{}': only linear or constant axis functions can be exported",
-                            j.name
-                        )));
+                        return Err(ExoError::Invalid(format!("joint '{}': only linear or constant axis functions can be exported", j.name)));
                     }
                 };
                 axes.push((a.axis.into_inner(), a.coordinate.map(|c| model.coordinates[c].name.clone()), f));
@@ -143,11 +136,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String> {
                     break;
                 }
                 // Keep the padded axes independent of those already listed.
-                let m = nalgebra::Matrix3::from_columns(&[
-                    axes.first().map_or(Vector3::zeros(), |a| a.0),
-                    axes.get(1).map_or(Vector3::zeros(), |a| a.0),
-                    unit,
-                ]);
+                let m = nalgebra::Matrix3::from_columns(&[axes.first().map_or(Vector3::zeros(), |a| a.0), axes.get(1).map_or(Vector3::zeros(), |a| a.0), unit]);
                 let independent = axes.iter().all(|a| a.0.cross(&unit).norm() > 1e-9) && (axes.len() < 2 || m.determinant().abs() > 1e-9);
                 if independent {
                     axes.push((unit, None, "<Constant><value>0</value></Constant>".into()));

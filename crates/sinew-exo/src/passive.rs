@@ -108,9 +108,9 @@ impl PassiveSet {
     pub fn new(model: &Model, joints: Vec<PassiveJoint>) -> Result<Self> {
         let mut out = Vec::with_capacity(joints.len());
         for j in joints {
-            let c = model.coordinate_index(&j.coordinate).ok_or_else(|| {
-                ExoError::Invalid(format!("passive joint: coordinate '{}' is not in model '{}'", j.coordinate, model.name))
-            })?;
+            let c = model
+                .coordinate_index(&j.coordinate)
+                .ok_or_else(|| ExoError::Invalid(format!("passive joint: coordinate '{}' is not in model '{}'", j.coordinate, model.name)))?;
             if !(j.range_rad[0] <= j.range_rad[1]) {
                 return Err(ExoError::Invalid(format!("passive joint '{}': range min > max", j.coordinate)));
             }

@@ -6,13 +6,14 @@ use std::path::Path;
 
 use sinew_plot::{Figure, Panel, Series};
 
+use crate::Result;
 use crate::gait::normalize_cycle;
 use crate::load_carriage::Case;
-use crate::study::{StudyResult, JOINTS};
-use crate::Result;
+use crate::study::{JOINTS, StudyResult};
 
 /// Peaks quoted by the paper (Fig. 15 caption), N·m: (joint, unloaded, loaded).
-pub const PAPER_PEAKS: [(&str, Option<f64>, Option<f64>); 3] = [("hip", Some(45.0), Some(100.0)), ("knee", Some(20.0), Some(60.0)), ("ankle", None, Some(80.0))];
+pub const PAPER_PEAKS: [(&str, Option<f64>, Option<f64>); 3] =
+    [("hip", Some(45.0), Some(100.0)), ("knee", Some(20.0), Some(60.0)), ("ankle", None, Some(80.0))];
 
 const N_CYCLE: usize = 101;
 
@@ -228,7 +229,8 @@ pub fn plots(r: &StudyResult, out: &Path) -> Result<()> {
     let stable_idx: Vec<usize> = (0..c.summaries.len()).filter(|&i| c.stable[i]).collect();
     let kps: Vec<f64> = stable_idx.iter().map(|&i| c.summaries[i].kp).collect();
     let mut fig = Figure::new("Zero-force control: interaction vs gain K_p (walking co-simulation)");
-    let mut p1 = Panel { title: "RMS interaction torque over the gait cycle (stable runs)".into(), x_label: "K_p".into(), y_label: "N·m".into(), ..Default::default() };
+    let mut p1 =
+        Panel { title: "RMS interaction torque over the gait cycle (stable runs)".into(), x_label: "K_p".into(), y_label: "N·m".into(), ..Default::default() };
     let mut p2 = Panel { title: "RMS tracking error q − q_h".into(), x_label: "K_p".into(), y_label: "deg".into(), ..Default::default() };
     let mut ymax: f64 = 0.0;
     for k in [0usize, 1] {
@@ -267,7 +269,8 @@ pub fn plots(r: &StudyResult, out: &Path) -> Result<()> {
         }
         fig.panels.push(p);
     }
-    let mut p = Panel { title: "right knee: exoskeleton angle q vs human q_h".into(), x_label: "gait cycle (%)".into(), y_label: "deg".into(), ..Default::default() };
+    let mut p =
+        Panel { title: "right knee: exoskeleton angle q vs human q_h".into(), x_label: "gait cycle (%)".into(), y_label: "deg".into(), ..Default::default() };
     if let Some(run) = c.runs_for_plot.first() {
         let t: Vec<f64> = run.samples.iter().map(|s| s.t_s).collect();
         let v: Vec<f64> = run.samples.iter().map(|s| s.q_human[1].to_degrees()).collect();
@@ -288,7 +291,11 @@ pub fn plots(r: &StudyResult, out: &Path) -> Result<()> {
     let mut fig = Figure::new(format!("Load on the exoskeleton (K_p = {}): actuator and human moments", c.operating_kp));
     for (k, (j, short)) in JOINTS.iter().take(2).enumerate() {
         let mut p = Panel { title: short.to_string(), x_label: "gait cycle (%)".into(), y_label: "N·m".into(), ..Default::default() };
-        p.series.push(Series::new(format!("exoskeleton actuator ({})", act_names(r)[k]), x.clone(), cyc(r, &t, &run.samples.iter().map(|s| s.t_act[k]).collect::<Vec<_>>())));
+        p.series.push(Series::new(
+            format!("exoskeleton actuator ({})", act_names(r)[k]),
+            x.clone(),
+            cyc(r, &t, &run.samples.iter().map(|s| s.t_act[k]).collect::<Vec<_>>()),
+        ));
         for cr in &r.deleva.cases {
             let v = cr.torque(j).unwrap_or_default();
             let mut s = Series::new(format!("human, {}", cr.case.label()), x.clone(), cyc(r, &cr.times_s, &v));
@@ -401,14 +408,28 @@ pub fn markdown(r: &StudyResult) -> String {
          the human's moments then include the cuff and back-frame reactions from the co-simulation. Positive: hip flexion, knee extension, ankle dorsiflexion.\n",
         cfg.load.mass_kg, cfg.load.com_m[0], cfg.load.com_m[1], cfg.load.com_m[2], r.controller.operating_kp
     );
-    let _ = writeln!(o, "| joint | model | unloaded max / min (N·m) | load on human max / min | load on exoskeleton max / min | peak abs: unloaded → human → exo | paper: unloaded → loaded |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        o,
+        "| joint | model | unloaded max / min (N·m) | load on human max / min | load on exoskeleton max / min | peak abs: unloaded → human → exo | paper: unloaded → loaded |\n|---|---|---|---|---|---|---|"
+    );
     for (ji, (_, short)) in JOINTS.iter().enumerate() {
         for (label, mc) in model_sets(r) {
             let s = |c: usize| mc.stats.get(c).map(|x| &x[ji]);
             let mm = |c: usize| s(c).map_or("—".into(), |x| format!("{:.1} / {:.1}", x.torque.max, x.torque.min));
             let ab = |c: usize| s(c).map_or("—".into(), |x| format!("{:.1}", x.torque.abs));
             let paper = PAPER_PEAKS.iter().find(|p| p.0 == *short).map_or(String::new(), |p| format!("{} → {}", opt(p.1), opt(p.2)));
-            let _ = writeln!(o, "| {short} | {} | {} | {} | {} | {} → {} → {} | {} |", if label == "deleva" { "de Leva" } else { "scaled OpenSim" }, mm(0), mm(1), mm(2), ab(0), ab(1), ab(2), paper);
+            let _ = writeln!(
+                o,
+                "| {short} | {} | {} | {} | {} | {} → {} → {} | {} |",
+                if label == "deleva" { "de Leva" } else { "scaled OpenSim" },
+                mm(0),
+                mm(1),
+                mm(2),
+                ab(0),
+                ab(1),
+                ab(2),
+                paper
+            );
         }
     }
     let st = &r.deleva.stats;
@@ -452,7 +473,10 @@ pub fn markdown(r: &StudyResult) -> String {
     );
     let _ = writeln!(o, "## 3. Joint power and where actuation helps\n");
     let _ = writeln!(o, "Change from unloaded to *load on human* (de Leva model, right leg, one cycle):\n");
-    let _ = writeln!(o, "| joint | Δ max moment (N·m) | Δ min moment (N·m) | relative change of moment range | W⁺ unloaded → loaded (J) | W⁻ unloaded → loaded (J) | relative change of work |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        o,
+        "| joint | Δ max moment (N·m) | Δ min moment (N·m) | relative change of moment range | W⁺ unloaded → loaded (J) | W⁻ unloaded → loaded (J) | relative change of work |\n|---|---|---|---|---|---|---|"
+    );
     for (k, e) in r.deleva.effects.iter().enumerate() {
         let _ = writeln!(
             o,
@@ -514,7 +538,10 @@ pub fn markdown(r: &StudyResult) -> String {
         hw.actuator_bandwidth_hz,
         hw.actuator_damping_ratio
     );
-    let _ = writeln!(o, "| K_p | K_L = K_p/(1+K_p) | stable | RMS T_hm hip R (N·m) | RMS T_hm knee R (N·m) | RMS T_hm ankle R (N·m) | RMS error hip / knee (deg) | peak actuator hip / knee R (N·m) |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        o,
+        "| K_p | K_L = K_p/(1+K_p) | stable | RMS T_hm hip R (N·m) | RMS T_hm knee R (N·m) | RMS T_hm ankle R (N·m) | RMS error hip / knee (deg) | peak actuator hip / knee R (N·m) |\n|---|---|---|---|---|---|---|---|"
+    );
     for (i, s) in c.summaries.iter().enumerate() {
         if c.stable[i] {
             let _ = writeln!(
@@ -531,7 +558,13 @@ pub fn markdown(r: &StudyResult) -> String {
                 s.peak_t_act[1]
             );
         } else {
-            let _ = writeln!(o, "| {} | {:.3} | **no** ({}) | — | — | — | — | — |", s.kp, s.kp / (1.0 + s.kp), if s.diverged { "diverged".to_string() } else { format!("grew ×{:.1}", c.growth[i]) });
+            let _ = writeln!(
+                o,
+                "| {} | {:.3} | **no** ({}) | — | — | — | — | — |",
+                s.kp,
+                s.kp / (1.0 + s.kp),
+                if s.diverged { "diverged".to_string() } else { format!("grew ×{:.1}", c.growth[i]) }
+            );
         }
     }
     if let Some(s0) = c.summaries.iter().find(|s| s.kp == 0.0) {
@@ -545,13 +578,21 @@ pub fn markdown(r: &StudyResult) -> String {
     let _ = writeln!(o, "\n**Where it goes unstable** (`stability.csv`):\n");
     match c.critical_bracket {
         Some([a, b]) => {
-            let _ = writeln!(o, "* walking co-simulation: stable at K_p = {a:.2}, unstable at K_p = {b:.2} (a run is unstable if it diverges or its interaction torque grows ×{:.1} over the trial);", crate::study::GROWTH_LIMIT);
+            let _ = writeln!(
+                o,
+                "* walking co-simulation: stable at K_p = {a:.2}, unstable at K_p = {b:.2} (a run is unstable if it diverges or its interaction torque grows ×{:.1} over the trial);",
+                crate::study::GROWTH_LIMIT
+            );
         }
         None => {
             let _ = writeln!(o, "* walking co-simulation: no instability within the swept gains;");
         }
     }
-    let _ = writeln!(o, "* linearised multi-joint co-simulation (human frozen standing, exoskeleton hanging): K_p = {};", c.linearized_critical.map_or("none below 1000".into(), |k| format!("{k:.2}")));
+    let _ = writeln!(
+        o,
+        "* linearised multi-joint co-simulation (human frozen standing, exoskeleton hanging): K_p = {};",
+        c.linearized_critical.map_or("none below 1000".into(), |k| format!("{k:.2}"))
+    );
     for (n, j, k, b, kc) in &c.single_joint {
         let _ = writeln!(
             o,
@@ -565,9 +606,14 @@ pub fn markdown(r: &StudyResult) -> String {
             let lo = preds.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = preds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             if lo <= b && hi >= a {
-                format!("The linear predictions ({lo:.2}–{hi:.2}) bracket the walking co-simulation's critical gain ({a:.2}–{b:.2}), so the paper's single-joint analysis is a fair design tool once the lags are in it.")
+                format!(
+                    "The linear predictions ({lo:.2}–{hi:.2}) bracket the walking co-simulation's critical gain ({a:.2}–{b:.2}), so the paper's single-joint analysis is a fair design tool once the lags are in it."
+                )
             } else {
-                format!("The linear predictions ({lo:.2}–{hi:.2}) miss the walking co-simulation's critical gain ({a:.2}–{b:.2}) by {:.0} %: the time-varying posture and stance loads matter.", ((0.5 * (a + b)) / (0.5 * (lo + hi)) - 1.0) * 100.0)
+                format!(
+                    "The linear predictions ({lo:.2}–{hi:.2}) miss the walking co-simulation's critical gain ({a:.2}–{b:.2}) by {:.0} %: the time-varying posture and stance loads matter.",
+                    ((0.5 * (a + b)) / (0.5 * (lo + hi)) - 1.0) * 100.0
+                )
             }
         }
         _ => String::new(),

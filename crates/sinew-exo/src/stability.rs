@@ -227,10 +227,7 @@ impl SingleJoint {
         let da = Poly::new(&[w * w, 2.0 * z * w, 1.0]);
         let dc = Poly::new(&[1.0, self.hardware.tau_s()]);
         let dadc = da.mul(&dc);
-        self.plant()
-            .mul(&dadc)
-            .add(&dc.scale(-w * w * self.gravity_stiffness_nm_per_rad))
-            .add(&self.h().mul(&dadc.add(&nc.scale(w * w))))
+        self.plant().mul(&dadc).add(&dc.scale(-w * w * self.gravity_stiffness_nm_per_rad)).add(&self.h().mul(&dadc.add(&nc.scale(w * w))))
     }
 
     pub fn poles(&self, g: Gains) -> Vec<Complex<f64>> {

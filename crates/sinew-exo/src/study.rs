@@ -399,7 +399,18 @@ pub fn controller(p: &Prepared, cfg: &StudyConfig) -> Result<ControllerResult> {
             runs_for_plot.push(cosim::run(hm, &motion, &exo, &shares, Gains { kp: k, kd_s: cfg.exo.kd_per_kp_s * k }, t0, t1, times)?);
         }
     }
-    Ok(ControllerResult { summaries, growth, stable, critical_bracket: bracket, linearized_critical, single_joint, operating_kp, runs_for_plot, operating_run, exo })
+    Ok(ControllerResult {
+        summaries,
+        growth,
+        stable,
+        critical_bracket: bracket,
+        linearized_critical,
+        single_joint,
+        operating_kp,
+        runs_for_plot,
+        operating_run,
+        exo,
+    })
 }
 
 /// The load on the exoskeleton frame: the backpack of `[load]` at the same
@@ -411,12 +422,7 @@ pub fn exo_load(cfg: &StudyConfig, d: &Anthropometric) -> Load {
 }
 
 pub fn torso_payload(cfg: &StudyConfig) -> Payload {
-    Payload {
-        body: "torso".into(),
-        mass_kg: cfg.load.mass_kg,
-        com_m: Vector3::from(cfg.load.com_m),
-        inertia_kgm2: Vector3::from(cfg.load.inertia_kgm2),
-    }
+    Payload { body: "torso".into(), mass_kg: cfg.load.mass_kg, com_m: Vector3::from(cfg.load.com_m), inertia_kgm2: Vector3::from(cfg.load.inertia_kgm2) }
 }
 
 /// The paper's muscle law on the knee: the shank and foot of the de Leva
@@ -433,7 +439,7 @@ pub struct MuscleDemo {
 
 pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
     use crate::fd::{Dopri5, Flow, MultibodySystem};
-    use crate::paper_muscle::{f_max_from_pcsa, LinearPathMuscle, PaperMuscle};
+    use crate::paper_muscle::{LinearPathMuscle, PaperMuscle, f_max_from_pcsa};
     let d = &p.deleva;
     let hm = &d.model;
     // A pendulum model: shank + foot rigidly, about the knee (thigh vertical and fixed).
@@ -502,8 +508,20 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
         let m = PaperMuscle::new("knee", mc.p_gain_n_per_m, mc.d_gain_ns_per_m, f_max, w)?;
         let l0 = 0.3;
         // Extensor (quadriceps) shortens as knee_angle grows (extension): r > 0.
-        let ext = LinearPathMuscle { muscle: PaperMuscle { name: "extensor".into(), ..m.clone() }, coordinate: 0, moment_arm_m: mc.moment_arm_m, length_at_zero_m: l0, q0: 0.0 };
-        let flx = LinearPathMuscle { muscle: PaperMuscle { name: "flexor".into(), ..m }, coordinate: 0, moment_arm_m: -mc.moment_arm_m, length_at_zero_m: l0, q0: 0.0 };
+        let ext = LinearPathMuscle {
+            muscle: PaperMuscle { name: "extensor".into(), ..m.clone() },
+            coordinate: 0,
+            moment_arm_m: mc.moment_arm_m,
+            length_at_zero_m: l0,
+            q0: 0.0,
+        };
+        let flx = LinearPathMuscle {
+            muscle: PaperMuscle { name: "flexor".into(), ..m },
+            coordinate: 0,
+            moment_arm_m: -mc.moment_arm_m,
+            length_at_zero_m: l0,
+            q0: 0.0,
+        };
         let des2 = des.clone();
         let peak = std::cell::Cell::new(0.0f64);
         let mut sys = MultibodySystem::new(&model, |t, q, qd, tau| {

@@ -57,7 +57,9 @@ fn trunk_subsegments_make_the_trunk() {
         assert!((com_pct - t.com_pct).abs() < com_tol, "{sex:?}: CoM {com_pct} % vs {} %", t.com_pct);
         let r = |i: f64| (i / c.mass_kg).sqrt() / l * 100.0;
         let i = c.inertia_kgm2;
-        for (got, want, axis) in [(r(i[(0, 0)]), t.r_sag_pct, "sagittal"), (r(i[(2, 2)]), t.r_trans_pct, "transverse"), (r(i[(1, 1)]), t.r_long_pct, "longitudinal")] {
+        for (got, want, axis) in
+            [(r(i[(0, 0)]), t.r_sag_pct, "sagittal"), (r(i[(2, 2)]), t.r_trans_pct, "transverse"), (r(i[(1, 1)]), t.r_long_pct, "longitudinal")]
+        {
             assert!((got - want).abs() < 0.05, "{sex:?} {axis}: {got} % vs {want} %");
         }
     }

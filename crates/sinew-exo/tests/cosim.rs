@@ -85,17 +85,24 @@ fn integrators_agree() {
     let mut tight = cosim::cosim_integrator();
     tight.rtol = 1e-9;
     tight.atol = 1e-11;
-    tight.integrate(&mut sim, t0, &y0, t1, &[], |_, y| {
-        b = y.to_vec();
-        Flow::Continue
-    })
-    .unwrap();
+    tight
+        .integrate(&mut sim, t0, &y0, t1, &[], |_, y| {
+            b = y.to_vec();
+            Flow::Continue
+        })
+        .unwrap();
     // Joint angles and rates: measured ≤ 1e-10 relative; sensor and actuator
     // torques ≤ 1e-7; actuator torque rates ≤ 2e-5 (the stance load follows
     // the linearly interpolated force plate data, so the right-hand side has
     // kinks every 1/600 s that the fixed-step RK4 straddles).
     for i in 0..a.len() {
-        let tol = if i < 12 { 1e-9 } else if i < 20 { 1e-6 } else { 1e-4 };
+        let tol = if i < 12 {
+            1e-9
+        } else if i < 20 {
+            1e-6
+        } else {
+            1e-4
+        };
         let scale = a[i].abs().max(1.0);
         assert!((a[i] - b[i]).abs() < tol * scale, "state {i}: {} vs {}", a[i], b[i]);
     }

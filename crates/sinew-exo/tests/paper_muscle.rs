@@ -4,7 +4,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
 use sinew_exo::fd::{Dopri5, Flow, MultibodySystem};
-use sinew_exo::paper_muscle::{f_max_from_pcsa, LinearPathMuscle, PaperMuscle};
+use sinew_exo::paper_muscle::{LinearPathMuscle, PaperMuscle, f_max_from_pcsa};
 use sinew_model::*;
 
 fn pair(p: f64, d: f64, f_max: f64, w: f64, r: f64) -> (LinearPathMuscle, LinearPathMuscle) {
@@ -41,7 +41,15 @@ fn pair_is_joint_pd_while_unsaturated() {
 fn pendulum(m: f64, l: f64) -> Model {
     let mut b = ModelBuilder::new("pendulum");
     b.add_body(Body { name: "bob".into(), mass_kg: m, mass_center_m: Vector3::new(0.0, -l, 0.0), inertia_com: Matrix3::zeros() }).unwrap();
-    b.coordinates = vec![Coordinate { name: "q".into(), motion_type: MotionType::Rotational, default_value: 0.0, range: [-3.0, 3.0], clamped: false, locked: false, joint: 0 }];
+    b.coordinates = vec![Coordinate {
+        name: "q".into(),
+        motion_type: MotionType::Rotational,
+        default_value: 0.0,
+        range: [-3.0, 3.0],
+        clamped: false,
+        locked: false,
+        joint: 0,
+    }];
     b.joints = vec![Joint {
         name: "pin".into(),
         kind: JointKind::Transform("PinJoint".into()),
@@ -49,7 +57,12 @@ fn pendulum(m: f64, l: f64) -> Model {
         child: 1,
         x_parent_f: Isometry3::identity(),
         x_child_m: Isometry3::identity(),
-        axes: vec![TransformAxis { kind: AxisKind::Rotation, axis: Unit::new_normalize(Vector3::z()), coordinate: Some(0), function: Function::Linear { slope: 1.0, intercept: 0.0 } }],
+        axes: vec![TransformAxis {
+            kind: AxisKind::Rotation,
+            axis: Unit::new_normalize(Vector3::z()),
+            coordinate: Some(0),
+            function: Function::Linear { slope: 1.0, intercept: 0.0 },
+        }],
         coordinates: vec![0],
     }];
     b.build().unwrap()

@@ -4,7 +4,7 @@
 
 use nalgebra::Complex;
 use sinew_exo::fd::{Dopri5, Flow, OdeSystem};
-use sinew_exo::stability::{paper_eq3, ControlHardware, Gains, SingleJoint};
+use sinew_exo::stability::{ControlHardware, Gains, SingleJoint, paper_eq3};
 
 fn knee(with_lags: bool) -> SingleJoint {
     SingleJoint {

@@ -34,7 +34,9 @@ fn bundled_study_end_to_end() {
     let report = study::write_outputs(&r, &out).unwrap();
     let text = std::fs::read_to_string(&report).unwrap();
     assert!(text.contains("## 2. Load carriage") && text.contains("| hip | de Leva |"));
-    for f in ["load_carriage_torques.svg", "load_carriage_torques.png", "interaction_vs_gain.png", "cosim_sweep.csv", "human_deleva.osim", "load_carriage_peaks.csv"] {
+    for f in
+        ["load_carriage_torques.svg", "load_carriage_torques.png", "interaction_vs_gain.png", "cosim_sweep.csv", "human_deleva.osim", "load_carriage_peaks.csv"]
+    {
         assert!(out.join(f).exists(), "{f}");
     }
     // The written model loads back.

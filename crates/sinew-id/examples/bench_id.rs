@@ -26,10 +26,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use nalgebra::DMatrix;
+use sinew_id::InverseDynamics;
 use sinew_id::crba::mass_matrix;
 use sinew_id::preprocess::PrepOptions;
 use sinew_id::tool::{self, IdOptions, LoadedSetup};
-use sinew_id::InverseDynamics;
 use sinew_model::velocity::MotionWorkspace;
 
 fn repo(p: &str) -> PathBuf {
@@ -130,12 +130,7 @@ fn main() {
         forces_to_exclude: vec!["Muscles".into()],
         ..Default::default()
     };
-    let loaded = LoadedSetup {
-        model: model.clone(),
-        coordinates: coords,
-        loads: None,
-        options: options.clone(),
-    };
+    let loaded = LoadedSetup { model: model.clone(), coordinates: coords, loads: None, options: options.clone() };
     let frames = loaded.run().unwrap().times_s.len();
     let solve = best(10, || {
         sink += loaded.run().unwrap().tau[0][0];

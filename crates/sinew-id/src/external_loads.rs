@@ -20,13 +20,13 @@
 //! (`extendConnectToModel`, `implProduceForces`).
 
 use nalgebra::Vector3;
-use sinew_io::external_loads::{columns_for_identifier, ExternalLoadsSpec};
+use sinew_io::external_loads::{ExternalLoadsSpec, columns_for_identifier};
 use sinew_io::storage::StorageTable;
 use sinew_model::Model;
 
+use crate::IdError;
 use crate::rnea::InverseDynamics;
 use crate::spline::NaturalSplineSet;
-use crate::IdError;
 
 /// Interpolation of a set of columns sampled at the same times.
 #[derive(Debug, Clone)]
@@ -155,11 +155,7 @@ impl ExternalLoads {
                 })?
             };
             let force_frame = body_or_ground(&f.force_expressed_in_body, "force", &f.name, &mut warnings);
-            let point_frame = if f.point_identifier.is_some() {
-                body_or_ground(&f.point_expressed_in_body, "point", &f.name, &mut warnings)
-            } else {
-                0
-            };
+            let point_frame = if f.point_identifier.is_some() { body_or_ground(&f.point_expressed_in_body, "point", &f.name, &mut warnings) } else { 0 };
             let mut take = |id: &Option<String>, what: &str| -> Result<Option<usize>, IdError> {
                 let Some(id) = id else { return Ok(None) };
                 let found = columns_for_identifier(table, id);
@@ -179,7 +175,10 @@ impl ExternalLoads {
                     if let Some(i) = c.iter().position(|v| !v.is_finite()) {
                         return Err(IdError::ExternalLoads(format!(
                             "data file '{}', column '{}', row {} (t = {} s): value is not a finite number",
-                            table.name, table.labels[k], i + 1, table.time_s[i]
+                            table.name,
+                            table.labels[k],
+                            i + 1,
+                            table.time_s[i]
                         )));
                     }
                     cols.push(c);
@@ -192,16 +191,10 @@ impl ExternalLoads {
             forces.push(AppliedForce { name: f.name.clone(), body, force_frame, point_frame, force_col, point_col, torque_col });
         }
         if table.time_s.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(IdError::ExternalLoads(format!(
-                "data file '{}': times must be strictly increasing",
-                table.name
-            )));
+            return Err(IdError::ExternalLoads(format!("data file '{}': times must be strictly increasing", table.name)));
         }
         let interp = Interp::new(&table.time_s, cols)?;
-        let span = [
-            table.time_s.first().copied().unwrap_or(0.0),
-            table.time_s.last().copied().unwrap_or(0.0),
-        ];
+        let span = [table.time_s.first().copied().unwrap_or(0.0), table.time_s.last().copied().unwrap_or(0.0)];
         Ok(Self { forces, interp, warnings, time_span_s: span })
     }
 

@@ -49,8 +49,8 @@
 //! (`Pad`, `LowpassIIR`), `OpenSim/Common/Storage.cpp` (`pad`, `lowpassIIR`,
 //! `resample`), `GCVSplineSet::constructStorage`.
 
-use crate::spline::NaturalSplineSet;
 use crate::IdError;
+use crate::spline::NaturalSplineSet;
 
 /// Reflect-and-negate padding (see module docs). `pad = 0` returns a copy.
 pub fn pad(signal: &[f64], pad: usize) -> Vec<f64> {
@@ -116,19 +116,11 @@ pub fn lowpass_iir(dt_s: f64, fc_hz: f64, x: &[f64]) -> Result<Vec<f64>, IdError
     let (wa2, wa3) = (wa * wa, wa * wa * wa);
     let den = (wa + 1.0) * (wa2 + wa + 1.0);
     let b = [wa3 / den, 3.0 * wa3 / den, 3.0 * wa3 / den, wa3 / den];
-    let a = [
-        1.0,
-        (3.0 * wa3 + 2.0 * wa2 - 2.0 * wa - 3.0) / den,
-        (3.0 * wa3 - 2.0 * wa2 - 2.0 * wa + 3.0) / den,
-        (wa - 1.0) * (wa2 - wa + 1.0) / den,
-    ];
+    let a = [1.0, (3.0 * wa3 + 2.0 * wa2 - 2.0 * wa - 3.0) / den, (3.0 * wa3 - 2.0 * wa2 - 2.0 * wa + 3.0) / den, (wa - 1.0) * (wa2 - wa + 1.0) / den];
     let pass = |x: &[f64]| -> Vec<f64> {
         let mut y = x.to_vec();
         for i in 3..x.len() {
-            y[i] = b[0] * x[i] + b[1] * x[i - 1] + b[2] * x[i - 2] + b[3] * x[i - 3]
-                - a[1] * y[i - 1]
-                - a[2] * y[i - 2]
-                - a[3] * y[i - 3];
+            y[i] = b[0] * x[i] + b[1] * x[i - 1] + b[2] * x[i - 2] + b[3] * x[i - 3] - a[1] * y[i - 1] - a[2] * y[i - 2] - a[3] * y[i - 3];
         }
         y
     };

@@ -36,9 +36,7 @@ pub fn is_muscle(f: &ForceElement) -> bool {
 
 /// Actuators: muscles and other `Actuator` subclasses.
 pub fn is_actuator(f: &ForceElement) -> bool {
-    is_muscle(f)
-        || f.type_name.ends_with("Actuator")
-        || matches!(f.type_name.as_str(), "ClutchedPathSpring" | "McKibbenActuator" | "BodyActuator")
+    is_muscle(f) || f.type_name.ends_with("Actuator") || matches!(f.type_name.as_str(), "ClutchedPathSpring" | "McKibbenActuator" | "BodyActuator")
 }
 
 /// The outcome of `forces_to_exclude` on a model.

@@ -105,9 +105,7 @@ impl Payload {
         // Triangle inequality of principal moments (a physical rigid body).
         let tol = 1e-12 * (i.x + i.y + i.z);
         if i.x + i.y < i.z - tol || i.y + i.z < i.x - tol || i.z + i.x < i.y - tol {
-            return Err(IdError::Payload(format!(
-                "principal inertias {i:?} violate the triangle inequality (no rigid body has them)"
-            )));
+            return Err(IdError::Payload(format!("principal inertias {i:?} violate the triangle inequality (no rigid body has them)")));
         }
         Ok(())
     }
@@ -118,9 +116,7 @@ pub fn apply_payloads(model: &Model, payloads: &[Payload]) -> Result<Model, IdEr
     let mut m = model.clone();
     for p in payloads {
         p.check()?;
-        let bi = m.body_index(&p.body).ok_or_else(|| {
-            IdError::Payload(format!("body '{}' is not in model '{}'", p.body, model.name))
-        })?;
+        let bi = m.body_index(&p.body).ok_or_else(|| IdError::Payload(format!("body '{}' is not in model '{}'", p.body, model.name)))?;
         if bi == 0 {
             return Err(IdError::Payload("a payload on ground has no effect; name a moving body".into()));
         }
@@ -149,9 +145,7 @@ impl LoadedGrfEstimate {
     pub fn new(model: &Model, payloads: &[Payload]) -> Result<Self, IdError> {
         let mut out = Vec::new();
         for p in payloads {
-            let bi = model
-                .body_index(&p.body)
-                .ok_or_else(|| IdError::Payload(format!("body '{}' is not in model '{}'", p.body, model.name)))?;
+            let bi = model.body_index(&p.body).ok_or_else(|| IdError::Payload(format!("body '{}' is not in model '{}'", p.body, model.name)))?;
             out.push((bi, p.mass_kg, p.com_m));
         }
         Ok(Self { payloads: out })
@@ -185,12 +179,7 @@ mod tests {
     fn merged_inertia_is_parallel_axis() {
         use sinew_model::*;
         let model = crate::rnea::tests_support::double_pendulum(2.0, 1.0, 1.0, 1.0, [0.1, 0.1]);
-        let p = Payload {
-            body: "link1".into(),
-            mass_kg: 2.0,
-            com_m: Vector3::new(0.0, -0.5, 0.0),
-            inertia_kgm2: Vector3::new(0.01, 0.02, 0.03),
-        };
+        let p = Payload { body: "link1".into(), mass_kg: 2.0, com_m: Vector3::new(0.0, -0.5, 0.0), inertia_kgm2: Vector3::new(0.01, 0.02, 0.03) };
         let m = apply_payloads(&model, &[p]).unwrap();
         let b: &Body = &m.bodies[1];
         assert_eq!(b.mass_kg, 4.0);

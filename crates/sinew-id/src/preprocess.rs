@@ -26,11 +26,11 @@
 //! (filtered) table value itself; `q̇`, `q̈` are the spline's derivatives.
 
 use sinew_io::storage::StorageTable;
-use sinew_model::{MotionType, Model};
+use sinew_model::{Model, MotionType};
 
+use crate::IdError;
 use crate::filter;
 use crate::spline::NaturalSplineSet;
-use crate::IdError;
 
 /// How to prepare the coordinates.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,15 +110,16 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         )));
     }
     let mut time = table.time_s.clone();
-    let mut data: Vec<Vec<f64>> = cols
-        .iter()
-        .map(|&(_, k)| table.data.iter().map(|r| r.get(k).copied().unwrap_or(f64::NAN)).collect())
-        .collect();
+    let mut data: Vec<Vec<f64>> = cols.iter().map(|&(_, k)| table.data.iter().map(|r| r.get(k).copied().unwrap_or(f64::NAN)).collect()).collect();
     for (j, &(ci, k)) in cols.iter().enumerate() {
         if let Some(i) = data[j].iter().position(|v| !v.is_finite()) {
             return Err(IdError::Coordinates(format!(
                 "table '{}', column '{}' (coordinate '{}'), row {} (t = {} s): value is not a finite number",
-                table.name, table.labels[k], model.coordinates[ci].name, i + 1, time[i]
+                table.name,
+                table.labels[k],
+                model.coordinates[ci].name,
+                i + 1,
+                time[i]
             )));
         }
     }
@@ -156,10 +157,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         let n = time.len();
         let mut dt = filter::min_time_step(&time);
         if !(dt >= f64::EPSILON) {
-            return Err(IdError::Filter(format!(
-                "table '{}' has repeated or decreasing times (smallest step {dt} s); cannot filter",
-                table.name
-            )));
+            return Err(IdError::Filter(format!("table '{}' has repeated or decreasing times (smallest step {dt} s); cannot filter", table.name)));
         }
         let avg = (time[n - 1] - time[0]) / (n - 1) as f64;
         if avg - dt > f64::EPSILON {
@@ -226,9 +224,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
     let i0 = find_index(&time, start);
     let i1 = find_index(&time, end);
     if i1 < i0 || start > end {
-        return Err(IdError::Coordinates(format!(
-            "time range [{t0}, {t1}] s does not overlap the data [{first}, {last}] s"
-        )));
+        return Err(IdError::Coordinates(format!("time range [{t0}, {t1}] s does not overlap the data [{first}, {last}] s")));
     }
     // OpenSim: Constant(default_value) for coordinates missing from the file.
     let defaults: Vec<f64> = model.coordinates.iter().map(|c| c.default_value).collect();

@@ -225,7 +225,6 @@ pub(crate) mod tests_support {
         b.joints = vec![pin("j1", 0, 1, 0.0, 0), pin("j2", 1, 2, l1, 1)];
         b.build().unwrap()
     }
-
 }
 
 #[cfg(test)]
@@ -250,11 +249,7 @@ mod tests {
         let g = 9.80665;
         let mut id = InverseDynamics::new(&model);
         let mut tau = [0.0; 2];
-        for (q, qd, qdd) in [
-            ([0.3, -0.8], [1.2, -0.4], [0.5, 2.0]),
-            ([-1.1, 2.0], [-3.0, 0.7], [-1.5, 0.2]),
-            ([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]),
-        ] {
+        for (q, qd, qdd) in [([0.3, -0.8], [1.2, -0.4], [0.5, 2.0]), ([-1.1, 2.0], [-3.0, 0.7], [-1.5, 0.2]), ([0.0, 0.0], [0.0, 0.0], [0.0, 0.0])] {
             id.rnea(&model, &q, &qd, &qdd, &mut tau).unwrap();
             let c2 = q[1].cos();
             let m11 = i1 + i2 + m1 * l1 * l1 + m2 * (l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * c2);

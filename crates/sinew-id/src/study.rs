@@ -15,8 +15,8 @@
 //! (or cycle %), and the largest magnitude; for conditions after the first,
 //! the change of the largest magnitude relative to the first condition.
 
-use crate::tool::IdResult;
 use crate::IdError;
+use crate::tool::IdResult;
 
 /// Times at which `f` rises through `threshold` (linear interpolation).
 pub fn heel_strikes(times: &[f64], f: &[f64], threshold: f64) -> Vec<f64> {
@@ -102,11 +102,7 @@ pub fn compare(conditions: &[Condition], columns: &[String], axis: &Axis) -> Res
         let r = &c.result;
         let idx: Vec<usize> = columns
             .iter()
-            .map(|l| {
-                r.column(l).ok_or_else(|| {
-                    IdError::Invalid(format!("condition '{}' has no column '{l}' (columns: {})", c.name, r.labels.join(", ")))
-                })
-            })
+            .map(|l| r.column(l).ok_or_else(|| IdError::Invalid(format!("condition '{}' has no column '{l}' (columns: {})", c.name, r.labels.join(", ")))))
             .collect::<Result<_, _>>()?;
         let cols: Vec<Vec<f64>> = idx.iter().map(|&k| r.tau.iter().map(|row| row[k]).collect()).collect();
         match axis {
@@ -134,10 +130,7 @@ pub fn compare(conditions: &[Condition], columns: &[String], axis: &Axis) -> Res
                 let (a, b) = (hs[0], hs[1]);
                 cycles.push([a, b]);
                 let pct: Vec<f64> = (0..=100).map(|i| i as f64).collect();
-                let ys = cols
-                    .iter()
-                    .map(|col| pct.iter().map(|p| interp(&r.times_s, col, a + (b - a) * p / 100.0)).collect())
-                    .collect();
+                let ys = cols.iter().map(|col| pct.iter().map(|p| interp(&r.times_s, col, a + (b - a) * p / 100.0)).collect()).collect();
                 x_all.push(pct);
                 y_all.push(ys);
             }
@@ -265,10 +258,7 @@ fn fmt(v: f64) -> String {
 }
 
 fn csv_row(cells: &[String]) -> String {
-    let quoted: Vec<String> = cells
-        .iter()
-        .map(|c| if c.contains([',', '"', '\n']) { format!("\"{}\"", c.replace('"', "\"\"")) } else { c.clone() })
-        .collect();
+    let quoted: Vec<String> = cells.iter().map(|c| if c.contains([',', '"', '\n']) { format!("\"{}\"", c.replace('"', "\"\"")) } else { c.clone() }).collect();
     format!("{}\n", quoted.join(","))
 }
 

@@ -29,14 +29,14 @@
 
 use nalgebra::Vector3;
 use sinew_io::storage::StorageTable;
-use sinew_model::{MotionType, Model};
+use sinew_model::{Model, MotionType};
 
+use crate::IdError;
 use crate::external_loads::ExternalLoads;
 use crate::forces;
 use crate::payload::LoadedGrfEstimate;
 use crate::preprocess::{self, PrepOptions};
 use crate::rnea::InverseDynamics;
-use crate::IdError;
 
 /// Options of an ID run.
 #[derive(Debug, Clone, Default)]
@@ -297,7 +297,8 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     let mut vertical = if loads.is_some() { vec![vec![0.0; frames.vertical_n().len()]; n_frames] } else { Vec::new() };
     let estimate = loads.is_some() && opts.loaded_grf_estimate.is_some();
     let n_loads = loads.map_or(0, |l| l.forces.len());
-    let mut loaded_external: Vec<Vec<crate::external_loads::LoadSample>> = if estimate { (0..n_frames).map(|_| Vec::with_capacity(n_loads)).collect() } else { Vec::new() };
+    let mut loaded_external: Vec<Vec<crate::external_loads::LoadSample>> =
+        if estimate { (0..n_frames).map(|_| Vec::with_capacity(n_loads)).collect() } else { Vec::new() };
     let mut no_bf = [0.0; 0];
     for f in 0..n_frames {
         let bf_row = if n_bf > 0 { &mut body_forces[f][..] } else { &mut no_bf[..] };
@@ -319,9 +320,7 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
         if loads.is_none() {
             warnings.push("loaded-GRF estimate requested without external loads: nothing to scale".into());
         } else if no_support_frames > 0 {
-            notes.push(format!(
-                "loaded-GRF estimate: {no_support_frames} frame(s) without upward ground force; no payload force added there"
-            ));
+            notes.push(format!("loaded-GRF estimate: {no_support_frames} frame(s) without upward ground force; no payload force added there"));
         }
     }
     Ok(IdResult {
@@ -535,13 +534,7 @@ impl IdResult {
     /// The result as OpenSim writes it (`Inverse Dynamics Generalized
     /// Forces`, `inDegrees=no`).
     pub fn to_storage(&self) -> StorageTable {
-        let mut t = StorageTable::new(
-            "Inverse Dynamics Generalized Forces",
-            false,
-            self.labels.clone(),
-            self.times_s.clone(),
-            self.tau.clone(),
-        );
+        let mut t = StorageTable::new("Inverse Dynamics Generalized Forces", false, self.labels.clone(), self.times_s.clone(), self.tau.clone());
         // What was left out is recorded with the numbers it affects.
         t.header_lines.extend(self.warnings.iter().filter(|w| w.starts_with("left out")).map(|w| format!("sinew: {w}")));
         t
@@ -551,7 +544,13 @@ impl IdResult {
     /// (`None` unless joints were asked for).
     pub fn body_forces_storage(&self) -> Option<StorageTable> {
         (!self.body_force_labels.is_empty()).then(|| {
-            StorageTable::new("Inverse Dynamics Body Forces at Specified Joints", false, self.body_force_labels.clone(), self.times_s.clone(), self.body_forces.clone())
+            StorageTable::new(
+                "Inverse Dynamics Body Forces at Specified Joints",
+                false,
+                self.body_force_labels.clone(),
+                self.times_s.clone(),
+                self.body_forces.clone(),
+            )
         })
     }
 
@@ -581,12 +580,8 @@ pub fn load_setup(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payloa
 /// cannot simulate (recorded in the warnings and the output header)
 /// instead of refusing the run.
 pub fn load_setup_with(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payload::Payload], allow_unsupported: bool) -> Result<LoadedSetup, IdError> {
-    let model_file = setup.model_file.as_ref().ok_or_else(|| {
-        IdError::Invalid(format!("{}: <model_file> is not set", setup.path.display()))
-    })?;
-    let coords_file = setup.coordinates_file.as_ref().ok_or_else(|| {
-        IdError::Invalid(format!("{}: <coordinates_file> is not set", setup.path.display()))
-    })?;
+    let model_file = setup.model_file.as_ref().ok_or_else(|| IdError::Invalid(format!("{}: <model_file> is not set", setup.path.display())))?;
+    let coords_file = setup.coordinates_file.as_ref().ok_or_else(|| IdError::Invalid(format!("{}: <coordinates_file> is not set", setup.path.display())))?;
     let base = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
     let model = if payloads.is_empty() { base } else { crate::payload::apply_payloads(&base, payloads)? };
     let coordinates = sinew_io::storage::read(coords_file)?;

@@ -26,12 +26,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let setup = sinew_io::ik_setup::read(&setup_path)?;
     let model = sinew_io::osim::load(setup.model_file.as_deref().ok_or("setup has no model_file")?)?;
     let markers = sinew_io::trc::read(setup.marker_file.as_deref().ok_or("setup has no marker_file")?)?;
-    let marker_tasks: Vec<MarkerTask> = setup
-        .tasks
-        .marker_tasks
-        .iter()
-        .map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight })
-        .collect();
+    let marker_tasks: Vec<MarkerTask> =
+        setup.tasks.marker_tasks.iter().map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight }).collect();
     let mut coordinate_tasks = Vec::new();
     for t in &setup.tasks.coordinate_tasks {
         let target = match t.value_type {
@@ -43,8 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         coordinate_tasks.push(CoordinateTask { name: t.name.clone(), apply: t.apply, weight: t.weight, target });
     }
-    let options =
-        IkOptions { accuracy: setup.accuracy, constraint_weight: setup.constraint_weight, ..IkOptions::default() };
+    let options = IkOptions { accuracy: setup.accuracy, constraint_weight: setup.constraint_weight, ..IkOptions::default() };
     let problem = IkProblem::new(&model, &markers.marker_names, &marker_tasks, &coordinate_tasks, options)?;
     let range = sinew_ik::frame_range(&markers.times_s, setup.time_range_s[0], setup.time_range_s[1])?;
     let n = range.1 - range.0 + 1;
@@ -63,12 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let median = times[times.len() / 2];
     let iters: usize = r.reports.iter().map(|x| x.iterations).sum();
     let mean_rms = r.reports.iter().map(|x| x.rms_error_m).sum::<f64>() / n as f64;
-    println!(
-        "{}: {n} frames, {} markers, {} unknowns, {repeats} repeats",
-        setup_path.display(),
-        problem.markers.len(),
-        problem.n_vars()
-    );
+    println!("{}: {n} frames, {} markers, {} unknowns, {repeats} repeats", setup_path.display(), problem.markers.len(), problem.n_vars());
     println!(
         "solve: best {:.3} ms ({:.0} frames/s), median {:.3} ms ({:.0} frames/s); {:.2} evaluations/frame",
         1e3 * best,
@@ -79,13 +69,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut its: Vec<usize> = r.reports.iter().map(|x| x.iterations).collect();
     its.sort_unstable();
-    println!(
-        "evaluations per frame: first {}, min {}, median {}, max {}",
-        r.reports[0].iterations,
-        its[0],
-        its[its.len() / 2],
-        its[its.len() - 1]
-    );
+    println!("evaluations per frame: first {}, min {}, median {}, max {}", r.reports[0].iterations, its[0], its[its.len() / 2], its[its.len() - 1]);
     println!(
         "mean marker RMS {:.3} mm; flagged frames {}; converged {}/{}",
         1e3 * mean_rms,

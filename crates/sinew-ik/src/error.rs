@@ -18,9 +18,7 @@ pub enum IkError {
     BadWeight { task: String, weight: f64 },
     /// A `from_file` coordinate task whose coordinate is not in the
     /// coordinate data.
-    #[error(
-        "IK coordinate task '{task}' takes its value from the coordinate file, but the file has no column '{task}'"
-    )]
+    #[error("IK coordinate task '{task}' takes its value from the coordinate file, but the file has no column '{task}'")]
     MissingCoordinateData { task: String },
     /// No marker of the marker data is both in the model and applied.
     #[error("no marker is in use: none of the {observed} markers of the marker data {why}")]

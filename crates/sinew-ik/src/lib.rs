@@ -98,8 +98,6 @@ pub mod solver;
 pub mod trial;
 
 pub use error::IkError;
-pub use problem::{
-    CoordRole, CoordinateGoal, CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerInUse, MarkerTask, Penalty,
-};
+pub use problem::{CoordRole, CoordinateGoal, CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerInUse, MarkerTask, Penalty};
 pub use solver::{FrameReport, IkSolver};
 pub use trial::{TrialResult, frame_range, solve_trial};

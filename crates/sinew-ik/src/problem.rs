@@ -191,8 +191,7 @@ impl IkProblem {
         if !model.unsupported_constraints.is_empty() && !options.allow_unsupported {
             return Err(IkError::Unsupported { model: model.name.clone(), elements: model.unsupported_constraints.clone() });
         }
-        let mut warnings: Vec<String> =
-            model.unsupported_constraints.iter().map(|u| format!("left out (unsupported elements allowed): {u}")).collect();
+        let mut warnings: Vec<String> = model.unsupported_constraints.iter().map(|u| format!("left out (unsupported elements allowed): {u}")).collect();
         // Coordinate tasks first: a locked coordinate with a task is locked
         // hard even with a finite constraint weight (OpenSim's lockQ).
         let mut goals = Vec::new();
@@ -201,15 +200,11 @@ impl IkProblem {
             if !(t.weight >= 0.0 && t.weight.is_finite()) {
                 return Err(IkError::BadWeight { task: t.name.clone(), weight: t.weight });
             }
-            let k =
-                model.coordinate_index(&t.name).ok_or_else(|| IkError::UnknownCoordinate { task: t.name.clone() })?;
+            let k = model.coordinate_index(&t.name).ok_or_else(|| IkError::UnknownCoordinate { task: t.name.clone() })?;
             let c = &model.coordinates[k];
             if c.locked {
                 hard_locked[k] = true;
-                warnings.push(format!(
-                    "coordinate task '{}' ignored: the coordinate is locked at its default value",
-                    t.name
-                ));
+                warnings.push(format!("coordinate task '{}' ignored: the coordinate is locked at its default value", t.name));
                 continue;
             }
             if t.weight == 0.0 {
@@ -227,16 +222,12 @@ impl IkProblem {
         let mut roles = vec![CoordRole::Fixed(0.0); model.nq()];
         let mut vars = Vec::new();
         let mut penalties = Vec::new();
-        let dependent_of: Vec<Option<usize>> =
-            (0..model.nq()).map(|k| model.couplers.iter().position(|c| c.dependent == k)).collect();
+        let dependent_of: Vec<Option<usize>> = (0..model.nq()).map(|k| model.couplers.iter().position(|c| c.dependent == k)).collect();
         for (k, c) in model.coordinates.iter().enumerate() {
             roles[k] = match dependent_of[k] {
                 Some(ci) if exact => {
                     if c.locked {
-                        warnings.push(format!(
-                            "coordinate '{}' is both locked and coupled; it follows its coupler",
-                            c.name
-                        ));
+                        warnings.push(format!("coordinate '{}' is both locked and coupled; it follows its coupler", c.name));
                     }
                     CoordRole::Dependent(ci)
                 }
@@ -261,10 +252,7 @@ impl IkProblem {
             }
         }
         if applied.is_empty() && !marker_tasks.is_empty() {
-            warnings.push(
-                "no marker task applies, so every marker of the marker data is tracked with weight 1 (as OpenSim does)"
-                    .to_string(),
-            );
+            warnings.push("no marker task applies, so every marker of the marker data is tracked with weight 1 (as OpenSim does)".to_string());
         }
         let mut markers = Vec::new();
         for (col, name) in observed_names.iter().enumerate() {
@@ -298,11 +286,7 @@ impl IkProblem {
             }
         }
         if markers.is_empty() && goals.is_empty() {
-            let why = if applied.is_empty() {
-                "is in the model".to_string()
-            } else {
-                "is both in the model and named by an applied marker task".to_string()
-            };
+            let why = if applied.is_empty() { "is in the model".to_string() } else { "is both in the model and named by an applied marker task".to_string() };
             return Err(IkError::NoMarkersInUse { observed: observed_names.len(), why });
         }
         // A free coordinate that moves no marker in use and has no goal or
@@ -383,21 +367,13 @@ impl IkProblem {
                 upper.push(hi);
             } else {
                 if c.clamped {
-                    warnings.push(format!(
-                        "coordinate '{}' is clamped but its range [{lo}, {hi}] is empty; not clamped",
-                        c.name
-                    ));
+                    warnings.push(format!("coordinate '{}' is clamped but its range [{lo}, {hi}] is empty; not clamped", c.name));
                 }
                 lower.push(f64::NEG_INFINITY);
                 upper.push(f64::INFINITY);
             }
         }
-        let root_vars = vars
-            .iter()
-            .enumerate()
-            .filter(|(_, k)| model.joints[model.coordinates[**k].joint].parent == 0)
-            .map(|(v, _)| v)
-            .collect();
+        let root_vars = vars.iter().enumerate().filter(|(_, k)| model.joints[model.coordinates[**k].joint].parent == 0).map(|(v, _)| v).collect();
 
         let n_observed_columns = markers.iter().map(|m| m.observation + 1).max().unwrap_or(0);
         Ok(Self {

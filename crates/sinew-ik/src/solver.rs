@@ -313,11 +313,7 @@ impl<'a> IkSolver<'a> {
             0
         };
         let (l1, l2, l3) = match order {
-            2 => (
-                (t - t2) * (t - t3) / ((t1 - t2) * (t1 - t3)),
-                (t - t1) * (t - t3) / ((t2 - t1) * (t2 - t3)),
-                (t - t1) * (t - t2) / ((t3 - t1) * (t3 - t2)),
-            ),
+            2 => ((t - t2) * (t - t3) / ((t1 - t2) * (t1 - t3)), (t - t1) * (t - t3) / ((t2 - t1) * (t2 - t3)), (t - t1) * (t - t2) / ((t3 - t1) * (t3 - t2))),
             1 => ((t - t2) / (t1 - t2), (t - t1) / (t2 - t1), 0.0),
             _ => (1.0, 0.0, 0.0),
         };
@@ -330,12 +326,7 @@ impl<'a> IkSolver<'a> {
 
     /// Residual vector `r` and Jacobian `∂r/∂x` of the frame at unknowns
     /// `x` (for tests and diagnostics). Allocates.
-    pub fn residual_and_jacobian(
-        &mut self,
-        time_s: f64,
-        row: &[Vector3<f64>],
-        x: &[f64],
-    ) -> Result<(DVector<f64>, DMatrix<f64>), IkError> {
+    pub fn residual_and_jacobian(&mut self, time_s: f64, row: &[Vector3<f64>], x: &[f64]) -> Result<(DVector<f64>, DMatrix<f64>), IkError> {
         self.set_frame(time_s, row)?;
         self.x.copy_from_slice(x);
         self.start()?;
@@ -371,8 +362,7 @@ impl<'a> IkSolver<'a> {
             }
         }
         for (i, mk) in p.markers.iter().enumerate() {
-            self.scale[i] =
-                if self.obs[i].x.is_finite() && mk.weight > 0.0 { (mk.weight / w_total).sqrt() } else { 0.0 };
+            self.scale[i] = if self.obs[i].x.is_finite() && mk.weight > 0.0 { (mk.weight / w_total).sqrt() } else { 0.0 };
         }
         for (j, goal) in p.coordinate_goals.iter().enumerate() {
             self.targets[j] = goal.target.value(time_s);
@@ -481,8 +471,7 @@ impl<'a> IkSolver<'a> {
         for c in &model.couplers {
             if matches!(p.roles[c.dependent], CoordRole::Dependent(_)) && self.d_var[c.independent] != NONE {
                 self.d_var[c.dependent] = self.d_var[c.independent];
-                self.d_fac[c.dependent] =
-                    self.d_fac[c.independent] * c.scale_factor * c.function.deriv(self.q[c.independent]);
+                self.d_fac[c.dependent] = self.d_fac[c.independent] * c.scale_factor * c.function.deriv(self.q[c.independent]);
             }
         }
         let n = p.n_vars();
@@ -739,8 +728,7 @@ impl<'a> IkSolver<'a> {
                 2 => {
                     for v in 0..n {
                         let (lo, hi) = (p.lower[v], p.upper[v]);
-                        self.x[v] =
-                            if lo.is_finite() && hi.is_finite() { 0.5 * (lo + hi) } else { 0.0f64.max(lo).min(hi) };
+                        self.x[v] = if lo.is_finite() && hi.is_finite() { 0.5 * (lo + hi) } else { 0.0f64.max(lo).min(hi) };
                     }
                 }
                 _ => {

@@ -74,11 +74,7 @@ fn pose(m: &Model, phase: f64) -> Vec<f64> {
 }
 
 fn weighted_tasks(m: &Model) -> Vec<MarkerTask> {
-    m.markers
-        .iter()
-        .enumerate()
-        .map(|(i, k)| MarkerTask { name: k.name.clone(), apply: true, weight: 1.0 + (i % 3) as f64 })
-        .collect()
+    m.markers.iter().enumerate().map(|(i, k)| MarkerTask { name: k.name.clone(), apply: true, weight: 1.0 + (i % 3) as f64 }).collect()
 }
 
 /// Central differences of the residual against the analytic Jacobian, and
@@ -91,12 +87,7 @@ fn check_jacobian(m: &Model, options: IkOptions) {
         *p += Vector3::new(0.004, -0.003, 0.002) * ((i % 5) as f64 - 2.0);
     }
     row[1] = Vector3::repeat(f64::NAN);
-    let coord_tasks = vec![CoordinateTask {
-        name: m.coordinates[3].name.clone(),
-        apply: true,
-        weight: 2.0,
-        target: CoordinateTarget::Value(0.1),
-    }];
+    let coord_tasks = vec![CoordinateTask { name: m.coordinates[3].name.clone(), apply: true, weight: 2.0, target: CoordinateTarget::Value(0.1) }];
     let problem = IkProblem::new(m, &names(m), &weighted_tasks(m), &coord_tasks, options).unwrap();
     let mut solver = IkSolver::new(m, &problem);
     let q0 = pose(m, 1.1);
@@ -278,8 +269,7 @@ fn marker_selection_follows_opensim() {
     observed.insert(2, "NotInModel".into());
     let t = |n: &str, apply: bool, w: f64| MarkerTask { name: n.into(), apply, weight: w };
     // Applied tasks select markers, in marker-data order.
-    let tasks =
-        vec![t("R.Heel", true, 2.0), t("Sternum", true, 1.0), t("L.Heel", false, 5.0), t("NotInModel", true, 1.0)];
+    let tasks = vec![t("R.Heel", true, 2.0), t("Sternum", true, 1.0), t("L.Heel", false, 5.0), t("NotInModel", true, 1.0)];
     let p = IkProblem::new(&m, &observed, &tasks, &[], IkOptions::default()).unwrap();
     let got: Vec<(&str, f64, usize)> = p.markers.iter().map(|k| (k.name.as_str(), k.weight, k.observation)).collect();
     let heel_col = observed.iter().position(|n| n == "R.Heel").unwrap();
@@ -291,22 +281,10 @@ fn marker_selection_follows_opensim() {
     assert!(p.markers.iter().all(|k| k.weight == 1.0));
     // Errors.
     let bad = CoordinateTask { name: "nope".into(), apply: true, weight: 1.0, target: CoordinateTarget::DefaultValue };
-    assert!(matches!(
-        IkProblem::new(&m, &observed, &[], &[bad], IkOptions::default()),
-        Err(IkError::UnknownCoordinate { .. })
-    ));
-    assert!(matches!(
-        IkProblem::new(&m, &observed, &[t("Sternum", true, -1.0)], &[], IkOptions::default()),
-        Err(IkError::BadWeight { .. })
-    ));
-    assert!(matches!(
-        IkProblem::new(&m, &["x".to_string()], &[], &[], IkOptions::default()),
-        Err(IkError::NoMarkersInUse { .. })
-    ));
-    assert!(matches!(
-        IkProblem::new(&m, &observed, &[], &[], IkOptions { accuracy: 0.0, ..IkOptions::default() }),
-        Err(IkError::BadAccuracy(_))
-    ));
+    assert!(matches!(IkProblem::new(&m, &observed, &[], &[bad], IkOptions::default()), Err(IkError::UnknownCoordinate { .. })));
+    assert!(matches!(IkProblem::new(&m, &observed, &[t("Sternum", true, -1.0)], &[], IkOptions::default()), Err(IkError::BadWeight { .. })));
+    assert!(matches!(IkProblem::new(&m, &["x".to_string()], &[], &[], IkOptions::default()), Err(IkError::NoMarkersInUse { .. })));
+    assert!(matches!(IkProblem::new(&m, &observed, &[], &[], IkOptions { accuracy: 0.0, ..IkOptions::default() }), Err(IkError::BadAccuracy(_))));
     // A short observation row is an error, not a panic.
     let p = IkProblem::new(&m, &observed, &[], &[], IkOptions::default()).unwrap();
     let mut solver = IkSolver::new(&m, &p);
@@ -321,14 +299,8 @@ fn coordinate_task_pulls_with_opensim_weighting() {
     // gradient JᵀrScaled vanishes) rather than a number.
     let m = gait10();
     let k = m.coordinate_index("hip_flexion_r").unwrap();
-    let task = CoordinateTask {
-        name: "hip_flexion_r".into(),
-        apply: true,
-        weight: 0.01,
-        target: CoordinateTarget::Value(0.6),
-    };
-    let p =
-        IkProblem::new(&m, &names(&m), &[], &[task], IkOptions { accuracy: 1e-10, ..IkOptions::default() }).unwrap();
+    let task = CoordinateTask { name: "hip_flexion_r".into(), apply: true, weight: 0.01, target: CoordinateTarget::Value(0.6) };
+    let p = IkProblem::new(&m, &names(&m), &[], &[task], IkOptions { accuracy: 1e-10, ..IkOptions::default() }).unwrap();
     let mut solver = IkSolver::new(&m, &p);
     let q_true = pose(&m, 0.5);
     let row = markers_at(&m, &q_true);

@@ -31,26 +31,14 @@ fn main() {
         let path = Path::new(f);
         let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
         let text = std::fs::read_to_string(path).expect("readable text file");
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
         let n = 50;
-        let read_s = best(n, || {
-            sinew_io::files::read_input_string(path).expect("read")
-        });
+        let read_s = best(n, || sinew_io::files::read_input_string(path).expect("read"));
         let line = match ext.as_str() {
             "osim" => {
-                let tree_s = best(n, || {
-                    sinew_io::xml::parse_document(&text, path).expect("xml")
-                });
-                let opts = sinew_io::osim::LoadOptions {
-                    allow_unsupported: true,
-                };
-                let parse_s = best(n, || {
-                    sinew_io::osim::parse_with(&text, path, &opts).expect("model")
-                });
+                let tree_s = best(n, || sinew_io::xml::parse_document(&text, path).expect("xml"));
+                let opts = sinew_io::osim::LoadOptions { allow_unsupported: true };
+                let parse_s = best(n, || sinew_io::osim::parse_with(&text, path, &opts).expect("model"));
                 let load_s = best(n, || sinew_io::osim::load_with(path, &opts).expect("model"));
                 format!(
                     "read {:.3} ms, XML tree {:.3} ms, model from text {:.3} ms, whole load {:.3} ms",
@@ -63,35 +51,17 @@ fn main() {
             "trc" => {
                 let parse_s = best(n, || sinew_io::trc::parse(&text, path).expect("trc"));
                 let load_s = best(n, || sinew_io::trc::read(path).expect("trc"));
-                format!(
-                    "read {:.3} ms, parse {:.3} ms, whole read {:.3} ms",
-                    1e3 * read_s,
-                    1e3 * parse_s,
-                    1e3 * load_s
-                )
+                format!("read {:.3} ms, parse {:.3} ms, whole read {:.3} ms", 1e3 * read_s, 1e3 * parse_s, 1e3 * load_s)
             }
             "mot" | "sto" => {
-                let parse_s = best(n, || {
-                    sinew_io::storage::parse(&text, path).expect("storage")
-                });
+                let parse_s = best(n, || sinew_io::storage::parse(&text, path).expect("storage"));
                 let table = sinew_io::storage::parse(&text, path).expect("storage");
                 let write_s = best(n, || sinew_io::storage::to_string(&table));
-                format!(
-                    "read {:.3} ms, parse {:.3} ms, to text {:.3} ms",
-                    1e3 * read_s,
-                    1e3 * parse_s,
-                    1e3 * write_s
-                )
+                format!("read {:.3} ms, parse {:.3} ms, to text {:.3} ms", 1e3 * read_s, 1e3 * parse_s, 1e3 * write_s)
             }
             _ => {
-                let tree_s = best(n, || {
-                    sinew_io::xml::parse_document(&text, path).expect("xml")
-                });
-                format!(
-                    "read {:.3} ms, XML tree {:.3} ms",
-                    1e3 * read_s,
-                    1e3 * tree_s
-                )
+                let tree_s = best(n, || sinew_io::xml::parse_document(&text, path).expect("xml"));
+                format!("read {:.3} ms, XML tree {:.3} ms", 1e3 * read_s, 1e3 * tree_s)
             }
         };
         println!("{f} ({:.0} KB): {line}", bytes as f64 / 1024.0);

@@ -20,15 +20,8 @@ use sinew_io::trc::LengthUnit;
 use sinew_io::{storage, trc};
 
 fn run(out: &Path, file: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    let name = file
-        .file_name()
-        .ok_or("no file name")?
-        .to_string_lossy()
-        .into_owned();
-    let ext = file
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
+    let name = file.file_name().ok_or("no file name")?.to_string_lossy().into_owned();
+    let ext = file.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if ext == "trc" {
         let t = trc::read(file)?;
         for w in &t.warnings {

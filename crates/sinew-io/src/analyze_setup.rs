@@ -54,15 +54,7 @@ use crate::xml::{Element, parse_document};
 
 /// The analyses Sinew implements (besides `StaticOptimization`, run by the
 /// static-optimisation tool).
-pub const SUPPORTED: &[&str] = &[
-    "JointReaction",
-    "MuscleAnalysis",
-    "BodyKinematics",
-    "PointKinematics",
-    "Kinematics",
-    "ForceReporter",
-    "StaticOptimization",
-];
+pub const SUPPORTED: &[&str] = &["JointReaction", "MuscleAnalysis", "BodyKinematics", "PointKinematics", "Kinematics", "ForceReporter", "StaticOptimization"];
 
 /// What one analysis asks for.
 #[derive(Debug, Clone, PartialEq)]
@@ -137,46 +129,29 @@ pub struct AnalyzeSetup {
 impl AnalyzeSetup {
     /// Does the set have an enabled `StaticOptimization`?
     pub fn has_static_optimization(&self) -> bool {
-        self.analyses
-            .iter()
-            .any(|a| a.on && a.kind == AnalysisKind::StaticOptimization)
+        self.analyses.iter().any(|a| a.on && a.kind == AnalysisKind::StaticOptimization)
     }
 
     /// The enabled analyses other than `StaticOptimization`.
     pub fn other_analyses(&self) -> impl Iterator<Item = &AnalysisSetup> {
-        self.analyses
-            .iter()
-            .filter(|a| a.on && a.kind != AnalysisKind::StaticOptimization)
+        self.analyses.iter().filter(|a| a.on && a.kind != AnalysisKind::StaticOptimization)
     }
 }
 
 pub fn read(path: &Path) -> Result<AnalyzeSetup, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
     parse(&text, path)
 }
 
 fn xml_err(path: &Path, el: &Element, msg: String) -> IoError {
-    IoError::Xml {
-        path: path.to_path_buf(),
-        element: el.label(),
-        msg,
-    }
+    IoError::Xml { path: path.to_path_buf(), element: el.label(), msg }
 }
 
 fn num(path: &Path, el: &Element, key: &str, default: f64) -> Result<f64, IoError> {
     match el.child(key) {
         None => Ok(default),
         Some(c) if c.text.trim().is_empty() => Ok(default),
-        Some(c) => c.text.trim().parse().map_err(|_| {
-            xml_err(
-                path,
-                c,
-                format!("expected a number, found '{}'", c.text.trim()),
-            )
-        }),
+        Some(c) => c.text.trim().parse().map_err(|_| xml_err(path, c, format!("expected a number, found '{}'", c.text.trim()))),
     }
 }
 
@@ -187,41 +162,20 @@ fn flag(path: &Path, el: &Element, key: &str, default: bool) -> Result<bool, IoE
             "" => Ok(default),
             "true" | "1" => Ok(true),
             "false" | "0" => Ok(false),
-            t => Err(xml_err(
-                path,
-                c,
-                format!("expected true or false, found '{t}'"),
-            )),
+            t => Err(xml_err(path, c, format!("expected true or false, found '{t}'"))),
         },
     }
 }
 
 fn words(el: &Element, key: &str) -> Vec<String> {
-    el.child_text(key)
-        .unwrap_or("")
-        .split_whitespace()
-        .map(str::to_string)
-        .collect()
+    el.child_text(key).unwrap_or("").split_whitespace().map(str::to_string).collect()
 }
 
 pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
     let root = parse_document(text, path)?;
-    let tool = if root.name == "AnalyzeTool" {
-        Some(&root)
-    } else {
-        root.child("AnalyzeTool")
-    };
+    let tool = if root.name == "AnalyzeTool" { Some(&root) } else { root.child("AnalyzeTool") };
     let tool = tool.ok_or_else(|| {
-        xml_err(
-            path,
-            &root,
-            format!(
-                "expected an <AnalyzeTool>, found <{}>",
-                root.children
-                    .first()
-                    .map_or(root.name.as_str(), |c| c.name.as_str())
-            ),
-        )
+        xml_err(path, &root, format!("expected an <AnalyzeTool>, found <{}>", root.children.first().map_or(root.name.as_str(), |c| c.name.as_str())))
     })?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -233,38 +187,22 @@ pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
             return None;
         }
         let p = Path::new(t);
-        Some(if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            dir.join(p)
-        })
+        Some(if p.is_absolute() { p.to_path_buf() } else { dir.join(p) })
     };
     let file = |el: &Element, key: &str| el.child_text(key).and_then(resolve);
     let t0 = num(path, tool, "initial_time", f64::NEG_INFINITY)?;
     let t1 = num(path, tool, "final_time", f64::INFINITY)?;
     if t0 > t1 {
-        return Err(xml_err(
-            path,
-            tool,
-            format!("initial_time {t0} s is after final_time {t1} s"),
-        ));
+        return Err(xml_err(path, tool, format!("initial_time {t0} s is after final_time {t1} s")));
     }
     let lowpass = num(path, tool, "lowpass_cutoff_frequency_for_coordinates", -1.0)?;
     let mut analyses = Vec::new();
     let mut skipped = Vec::new();
-    for a in tool
-        .child("AnalysisSet")
-        .into_iter()
-        .flat_map(|s| s.objects())
-    {
+    for a in tool.child("AnalysisSet").into_iter().flat_map(|s| s.objects()) {
         let on = flag(path, a, "on", true)?;
         let step = num(path, a, "step_interval", 1.0)?;
         if step.is_nan() || step < 1.0 || step.fract() != 0.0 {
-            return Err(xml_err(
-                path,
-                a,
-                format!("step_interval must be a whole number ≥ 1, found {step}"),
-            ));
+            return Err(xml_err(path, a, format!("step_interval must be a whole number ≥ 1, found {step}")));
         }
         let kind = match a.name.as_str() {
             "StaticOptimization" => AnalysisKind::StaticOptimization,
@@ -275,24 +213,13 @@ pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
                 express_in_frame: words(a, "express_in_frame"),
             },
             "MuscleAnalysis" => AnalysisKind::MuscleAnalysis {
-                muscle_list: Some(words(a, "muscle_list"))
-                    .filter(|v| !v.is_empty())
-                    .unwrap_or_else(|| vec!["all".into()]),
-                moment_arm_coordinate_list: Some(words(a, "moment_arm_coordinate_list"))
-                    .filter(|v| !v.is_empty())
-                    .unwrap_or_else(|| vec!["all".into()]),
+                muscle_list: Some(words(a, "muscle_list")).filter(|v| !v.is_empty()).unwrap_or_else(|| vec!["all".into()]),
+                moment_arm_coordinate_list: Some(words(a, "moment_arm_coordinate_list")).filter(|v| !v.is_empty()).unwrap_or_else(|| vec!["all".into()]),
                 compute_moments: flag(path, a, "compute_moments", true)?,
             },
             "BodyKinematics" => AnalysisKind::BodyKinematics {
-                bodies: Some(words(a, "bodies"))
-                    .filter(|v| !v.is_empty())
-                    .unwrap_or_else(|| vec!["all".into()]),
-                express_results_in_body_local_frame: flag(
-                    path,
-                    a,
-                    "express_results_in_body_local_frame",
-                    false,
-                )?,
+                bodies: Some(words(a, "bodies")).filter(|v| !v.is_empty()).unwrap_or_else(|| vec!["all".into()]),
+                express_results_in_body_local_frame: flag(path, a, "express_results_in_body_local_frame", false)?,
             },
             "PointKinematics" => {
                 let p = a.child_text("point").unwrap_or("0 0 0");
@@ -300,48 +227,27 @@ pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
                     .split_whitespace()
                     .map(|t| t.parse::<f64>())
                     .collect::<Result<_, _>>()
-                    .map_err(|_| {
-                        xml_err(path, a, format!("<point> must hold 3 numbers, found '{p}'"))
-                    })?;
+                    .map_err(|_| xml_err(path, a, format!("<point> must hold 3 numbers, found '{p}'")))?;
                 if v.len() != 3 {
-                    return Err(xml_err(
-                        path,
-                        a,
-                        format!("<point> must hold 3 numbers, found {}", v.len()),
-                    ));
+                    return Err(xml_err(path, a, format!("<point> must hold 3 numbers, found {}", v.len())));
                 }
                 AnalysisKind::PointKinematics {
                     body_name: a.child_text("body_name").unwrap_or("ground").to_string(),
-                    relative_to_body_name: a
-                        .child_text("relative_to_body_name")
-                        .unwrap_or("none")
-                        .to_string(),
+                    relative_to_body_name: a.child_text("relative_to_body_name").unwrap_or("none").to_string(),
                     point_name: a.child_text("point_name").unwrap_or("NONAME").to_string(),
                     point_m: [v[0], v[1], v[2]],
                 }
             }
-            "Kinematics" => AnalysisKind::Kinematics {
-                coordinates: Some(words(a, "coordinates"))
-                    .filter(|v| !v.is_empty())
-                    .unwrap_or_else(|| vec!["all".into()]),
-            },
-            "ForceReporter" => AnalysisKind::ForceReporter {
-                include_constraint_forces: flag(path, a, "include_constraint_forces", false)?,
-            },
+            "Kinematics" => {
+                AnalysisKind::Kinematics { coordinates: Some(words(a, "coordinates")).filter(|v| !v.is_empty()).unwrap_or_else(|| vec!["all".into()]) }
+            }
+            "ForceReporter" => AnalysisKind::ForceReporter { include_constraint_forces: flag(path, a, "include_constraint_forces", false)? },
             other => {
                 if !on {
                     skipped.push(format!("{other} '{}'", a.name_attr()));
                     continue;
                 }
-                return Err(xml_err(
-                    path,
-                    a,
-                    format!(
-                        "analysis {other} '{}' is not one Sinew can run (supported: {})",
-                        a.name_attr(),
-                        SUPPORTED.join(", ")
-                    ),
-                ));
+                return Err(xml_err(path, a, format!("analysis {other} '{}' is not one Sinew can run (supported: {})", a.name_attr(), SUPPORTED.join(", "))));
             }
         };
         analyses.push(AnalysisSetup {
@@ -362,22 +268,12 @@ pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
         speeds_file: file(tool, "speeds_file"),
         controls_file: file(tool, "controls_file"),
         external_loads_file: file(tool, "external_loads_file"),
-        force_set_files: tool
-            .child_text("force_set_files")
-            .unwrap_or("")
-            .split_whitespace()
-            .filter_map(resolve)
-            .collect(),
+        force_set_files: tool.child_text("force_set_files").unwrap_or("").split_whitespace().filter_map(resolve).collect(),
         replace_force_set: flag(path, tool, "replace_force_set", false)?,
         results_directory: file(tool, "results_directory").unwrap_or_else(|| dir.clone()),
         time_range_s: [t0, t1],
         lowpass_hz: (lowpass >= 0.0).then_some(lowpass),
-        solve_for_equilibrium: flag(
-            path,
-            tool,
-            "solve_for_equilibrium_for_auxiliary_states",
-            false,
-        )?,
+        solve_for_equilibrium: flag(path, tool, "solve_for_equilibrium_for_auxiliary_states", false)?,
         analyses,
         skipped,
     })
@@ -414,11 +310,7 @@ mod tests {
         assert_eq!(s.analyses.len(), 3);
         assert_eq!(s.skipped, vec!["InducedAccelerations 'IA'".to_string()]);
         match &s.analyses[0].kind {
-            AnalysisKind::JointReaction {
-                forces_file,
-                joint_names,
-                ..
-            } => {
+            AnalysisKind::JointReaction { forces_file, joint_names, .. } => {
                 assert_eq!(forces_file.as_deref(), Some(Path::new("/d/f.sto")));
                 assert_eq!(joint_names, &["knee_r", "hip_r"]);
             }
@@ -426,19 +318,11 @@ mod tests {
         }
         assert_eq!(s.analyses[0].step_interval, 10);
         match &s.analyses[1].kind {
-            AnalysisKind::MuscleAnalysis {
-                muscle_list,
-                compute_moments,
-                ..
-            } => assert!(muscle_list == &["all"] && *compute_moments),
+            AnalysisKind::MuscleAnalysis { muscle_list, compute_moments, .. } => assert!(muscle_list == &["all"] && *compute_moments),
             k => panic!("{k:?}"),
         }
         match &s.analyses[2].kind {
-            AnalysisKind::PointKinematics {
-                point_m,
-                relative_to_body_name,
-                ..
-            } => assert!(point_m == &[-0.02, 0.02, 0.0] && relative_to_body_name == "none"),
+            AnalysisKind::PointKinematics { point_m, relative_to_body_name, .. } => assert!(point_m == &[-0.02, 0.02, 0.0] && relative_to_body_name == "none"),
             k => panic!("{k:?}"),
         }
     }
@@ -448,14 +332,8 @@ mod tests {
     fn unknown_analysis_is_an_error_naming_it() {
         let t = SAMPLE.replace("<on>false</on>", "<on>true</on>");
         let e = parse(&t, Path::new("setup.xml")).unwrap_err().to_string();
-        assert!(
-            e.contains("InducedAccelerations 'IA'") && e.contains("not one Sinew can run"),
-            "{e}"
-        );
-        let t = SAMPLE.replace(
-            "<InducedAccelerations name=\"IA\"><on>false</on></InducedAccelerations>",
-            "<Actuation name=\"act\"/>",
-        );
+        assert!(e.contains("InducedAccelerations 'IA'") && e.contains("not one Sinew can run"), "{e}");
+        let t = SAMPLE.replace("<InducedAccelerations name=\"IA\"><on>false</on></InducedAccelerations>", "<Actuation name=\"act\"/>");
         let e = parse(&t, Path::new("setup.xml")).unwrap_err().to_string();
         assert!(e.contains("Actuation 'act'"), "{e}");
     }

@@ -77,9 +77,9 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
+use crate::IoError;
 use crate::storage::StorageTable;
 use crate::trc::{LengthUnit, MarkerTable};
-use crate::IoError;
 
 /// Analog channels at the analog rate, scaled to the channels' units.
 #[derive(Debug, Clone, PartialEq)]
@@ -290,11 +290,7 @@ fn convert(c3d: &c3dio::C3d, path: &Path) -> Result<C3dTrial, IoError> {
     let t0 = (first_frame - 1) as f64 / point_rate_hz;
     let (n_frames, n_points) = (pts.points.rows(), pts.points.cols());
     let units_str: String = pts.units.iter().collect();
-    let unit = if n_points > 0 || !units_str.trim().is_empty() {
-        length_unit(&units_str, path)?
-    } else {
-        LengthUnit::Metres
-    };
+    let unit = if n_points > 0 || !units_str.trim().is_empty() { length_unit(&units_str, path)? } else { LengthUnit::Metres };
     let to_m = 1.0 / unit.per_metre();
 
     let mut names = Vec::with_capacity(n_points);
@@ -330,10 +326,8 @@ fn convert(c3d: &c3dio::C3d, path: &Path) -> Result<C3dTrial, IoError> {
     markers.frame_numbers = (0..n_frames).map(|i| (first_frame + i) as i64).collect();
     markers.header.orig_data_start_frame = first_frame as i64;
     markers.header.units = unit; // unit of the source file; positions are metres
-    markers.header.path_file_type = format!(
-        "PathFileType\t4\t(X/Y/Z)\t{}",
-        path.file_stem().map(|n| format!("{}.trc", n.to_string_lossy())).unwrap_or_default()
-    );
+    markers.header.path_file_type =
+        format!("PathFileType\t4\t(X/Y/Z)\t{}", path.file_stem().map(|n| format!("{}.trc", n.to_string_lossy())).unwrap_or_default());
     if gaps > 0 {
         warnings.push(format!("{gaps} point sample(s) flagged invalid (negative residual) are gaps"));
     }
@@ -408,7 +402,18 @@ fn convert(c3d: &c3dio::C3d, path: &Path) -> Result<C3dTrial, IoError> {
         } else {
             moment_unit_to_nm(&analog.units[channels[3]]).unwrap_or(to_m)
         };
-        plates.push(ForcePlate { number, plate_type, channels, corners_m, rotation, centre_m, centre_from_transducer_m: r, cal_matrix, moment_to_nm, length_to_m: to_m });
+        plates.push(ForcePlate {
+            number,
+            plate_type,
+            channels,
+            corners_m,
+            rotation,
+            centre_m,
+            centre_from_transducer_m: r,
+            cal_matrix,
+            moment_to_nm,
+            length_to_m: to_m,
+        });
     }
     Ok(C3dTrial { markers, analog, plates, point_rate_hz, first_frame })
 }
@@ -456,8 +461,18 @@ impl ForcePlate {
 
 /// Column labels of plate `n` in OpenSim's GRF layout.
 pub fn grf_labels(n: usize) -> [String; 9] {
-    ["ground_force_vx", "ground_force_vy", "ground_force_vz", "ground_force_px", "ground_force_py", "ground_force_pz", "ground_torque_x", "ground_torque_y", "ground_torque_z"]
-        .map(|s| format!("{n}_{s}"))
+    [
+        "ground_force_vx",
+        "ground_force_vy",
+        "ground_force_vz",
+        "ground_force_px",
+        "ground_force_py",
+        "ground_force_pz",
+        "ground_torque_x",
+        "ground_torque_y",
+        "ground_torque_z",
+    ]
+    .map(|s| format!("{n}_{s}"))
 }
 
 /// Ground reactions of all plates at the analog rate, OpenSim GRF `.mot`
@@ -488,7 +503,9 @@ pub fn grf_table(trial: &C3dTrial, name: &str, min_vertical_force_n: f64) -> Sto
 /// placeholders (plate 1 → `calcn_r`, plate 2 → `calcn_l`, others
 /// `calcn_r`): edit them to the foot that stands on each plate.
 pub fn external_loads_template(datafile: &str, plates: &[ForcePlate]) -> String {
-    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<ExternalLoads name=\"externalloads\">\n\t\t<objects>\n");
+    let mut s = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<ExternalLoads name=\"externalloads\">\n\t\t<objects>\n",
+    );
     for p in plates {
         let n = p.number;
         let body = if n == 2 { "calcn_l" } else { "calcn_r" };

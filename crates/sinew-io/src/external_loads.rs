@@ -46,9 +46,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::storage::{self, StorageTable};
-use crate::xml::{parse_document, xml_err, Element};
 use crate::IoError;
+use crate::storage::{self, StorageTable};
+use crate::xml::{Element, parse_document, xml_err};
 
 /// One `ExternalForce` as described in the file.
 #[derive(Debug, Clone, PartialEq)]
@@ -183,10 +183,9 @@ impl ExternalLoadsSpec {
 
     /// Read the data file (see [`ExternalLoadsSpec::datafile_path`]).
     pub fn read_data(&self, tool_dir: &Path) -> Result<StorageTable, IoError> {
-        let p = self.datafile_path(tool_dir).ok_or_else(|| IoError::Invalid {
-            path: self.path.clone(),
-            msg: "the ExternalLoads file names no <datafile>".into(),
-        })?;
+        let p = self
+            .datafile_path(tool_dir)
+            .ok_or_else(|| IoError::Invalid { path: self.path.clone(), msg: "the ExternalLoads file names no <datafile>".into() })?;
         storage::read(&p)
     }
 }
@@ -199,7 +198,6 @@ pub fn columns_for_identifier(table: &StorageTable, identifier: &str) -> Vec<usi
     }
     table.labels.iter().enumerate().filter(|(_, l)| l.starts_with(identifier)).map(|(i, _)| i).collect()
 }
-
 
 #[cfg(test)]
 mod tests {
@@ -255,9 +253,7 @@ mod tests {
         let t = StorageTable::new(
             "grf",
             false,
-            ["ground_force_vx", "ground_force_vy", "ground_force_vz", "1_ground_force_vx", "ground_force_px"]
-                .map(String::from)
-                .to_vec(),
+            ["ground_force_vx", "ground_force_vy", "ground_force_vz", "1_ground_force_vx", "ground_force_px"].map(String::from).to_vec(),
             vec![0.0],
             vec![vec![0.0; 5]],
         );
@@ -268,9 +264,17 @@ mod tests {
 
     #[test]
     fn bad_files_are_errors() {
-        let e = parse("<ExternalLoads><objects><ExternalForce name=\"a\"><force_identifier>f</force_identifier></ExternalForce></objects></ExternalLoads>", Path::new("e.xml")).unwrap_err();
+        let e = parse(
+            "<ExternalLoads><objects><ExternalForce name=\"a\"><force_identifier>f</force_identifier></ExternalForce></objects></ExternalLoads>",
+            Path::new("e.xml"),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("applied_to_body"), "{e}");
-        let e = parse("<ExternalLoads><objects><ExternalForce name=\"a\"><applied_to_body>b</applied_to_body></ExternalForce></objects></ExternalLoads>", Path::new("e.xml")).unwrap_err();
+        let e = parse(
+            "<ExternalLoads><objects><ExternalForce name=\"a\"><applied_to_body>b</applied_to_body></ExternalForce></objects></ExternalLoads>",
+            Path::new("e.xml"),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("neither"), "{e}");
         let e = parse("<ExternalLoads><objects><PrescribedForce name=\"a\"/></objects></ExternalLoads>", Path::new("e.xml")).unwrap_err();
         assert!(e.to_string().contains("PrescribedForce"), "{e}");

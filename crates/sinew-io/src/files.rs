@@ -38,11 +38,7 @@ pub fn parse_byte_size(s: &str) -> Option<u64> {
         'T' => (&s[..s.len() - 1], 1 << 40),
         _ => (s, 1),
     };
-    num.trim()
-        .parse::<u64>()
-        .ok()?
-        .checked_mul(mult)
-        .filter(|v| *v > 0)
+    num.trim().parse::<u64>().ok()?.checked_mul(mult).filter(|v| *v > 0)
 }
 
 /// The input size limit in force, bytes.
@@ -51,10 +47,7 @@ pub fn max_input_bytes() -> u64 {
     if v != 0 {
         return v;
     }
-    let v = std::env::var("SINEW_MAX_INPUT_BYTES")
-        .ok()
-        .and_then(|s| parse_byte_size(&s))
-        .unwrap_or(DEFAULT_MAX_INPUT_BYTES);
+    let v = std::env::var("SINEW_MAX_INPUT_BYTES").ok().and_then(|s| parse_byte_size(&s)).unwrap_or(DEFAULT_MAX_INPUT_BYTES);
     MAX_INPUT.store(v, Ordering::Relaxed);
     v
 }
@@ -70,8 +63,7 @@ pub fn durable_writes() -> bool {
         1 => false,
         2 => true,
         _ => {
-            let on = std::env::var("SINEW_FSYNC")
-                .is_ok_and(|v| ["1", "true", "yes", "on"].iter().any(|t| v.trim().eq_ignore_ascii_case(t)));
+            let on = std::env::var("SINEW_FSYNC").is_ok_and(|v| ["1", "true", "yes", "on"].iter().any(|t| v.trim().eq_ignore_ascii_case(t)));
             DURABLE.store(if on { 2 } else { 1 }, Ordering::Relaxed);
             on
         }
@@ -109,46 +101,27 @@ fn kind_of(ft: &std::fs::FileType) -> &'static str {
 }
 
 fn refused(path: &Path, msg: String) -> IoError {
-    IoError::Refused {
-        path: path.to_path_buf(),
-        msg,
-    }
+    IoError::Refused { path: path.to_path_buf(), msg }
 }
 
 /// Read a whole input file of at most `limit` bytes. Refuses, before
 /// opening it, anything but a regular file (following symlinks): a device
 /// such as `/dev/zero` would never end, a FIFO would block.
 pub fn read_input_limited(path: &Path, limit: u64) -> Result<Vec<u8>, IoError> {
-    let read_err = |source| IoError::Read {
-        path: path.to_path_buf(),
-        source,
-    };
+    let read_err = |source| IoError::Read { path: path.to_path_buf(), source };
     let meta = std::fs::metadata(path).map_err(read_err)?;
     if !meta.is_file() {
-        return Err(refused(
-            path,
-            format!(
-                "not a regular file ({}): expected a data file",
-                kind_of(&meta.file_type())
-            ),
-        ));
+        return Err(refused(path, format!("not a regular file ({}): expected a data file", kind_of(&meta.file_type()))));
     }
     let too_big = |n: u64| {
-        refused(
-            path,
-            format!(
-                "the file has {n} bytes, more than the input limit of {limit} bytes; set SINEW_MAX_INPUT_BYTES (e.g. 4G) to read larger files"
-            ),
-        )
+        refused(path, format!("the file has {n} bytes, more than the input limit of {limit} bytes; set SINEW_MAX_INPUT_BYTES (e.g. 4G) to read larger files"))
     };
     if meta.len() > limit {
         return Err(too_big(meta.len()));
     }
     let f = std::fs::File::open(path).map_err(read_err)?;
     let mut bytes = Vec::with_capacity(meta.len() as usize);
-    f.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(read_err)?;
+    f.take(limit + 1).read_to_end(&mut bytes).map_err(read_err)?;
     if bytes.len() as u64 > limit {
         return Err(too_big(bytes.len() as u64));
     }
@@ -164,10 +137,7 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>, IoError> {
 pub fn read_input_string(path: &Path) -> Result<String, IoError> {
     String::from_utf8(read_input(path)?).map_err(|e| IoError::Read {
         path: path.to_path_buf(),
-        source: std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("not UTF-8 text: {}", e.utf8_error()),
-        ),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {}", e.utf8_error())),
     })
 }
 
@@ -187,15 +157,8 @@ pub fn resolve_output(path: &Path) -> Result<PathBuf, IoError> {
     for _ in 0..40 {
         match std::fs::symlink_metadata(&p) {
             Ok(m) if m.file_type().is_symlink() => {
-                let t = std::fs::read_link(&p).map_err(|source| IoError::Write {
-                    path: path.to_path_buf(),
-                    source,
-                })?;
-                p = if t.is_absolute() {
-                    t
-                } else {
-                    p.parent().unwrap_or(Path::new("")).join(t)
-                };
+                let t = std::fs::read_link(&p).map_err(|source| IoError::Write { path: path.to_path_buf(), source })?;
+                p = if t.is_absolute() { t } else { p.parent().unwrap_or(Path::new("")).join(t) };
             }
             _ => return Ok(p),
         }
@@ -211,18 +174,8 @@ pub fn check_writable_target(path: &Path) -> Result<PathBuf, IoError> {
         && !m.is_file()
     {
         {
-            let via = if target != path {
-                format!(" (the target of the symbolic link, {})", target.display())
-            } else {
-                String::new()
-            };
-            return Err(refused(
-                path,
-                format!(
-                    "is {}{via}: refusing to replace it with an output file",
-                    kind_of(&m.file_type())
-                ),
-            ));
+            let via = if target != path { format!(" (the target of the symbolic link, {})", target.display()) } else { String::new() };
+            return Err(refused(path, format!("is {}{via}: refusing to replace it with an output file", kind_of(&m.file_type()))));
         }
     }
     Ok(target)
@@ -243,10 +196,7 @@ pub fn check_output_distinct(output: &Path, inputs: &[(&str, &Path)]) -> Result<
         if same_file(output, p) {
             return Err(refused(
                 output,
-                format!(
-                    "the output would overwrite the {what} ({}), an input of the same command: choose another output name",
-                    p.display()
-                ),
+                format!("the output would overwrite the {what} ({}), an input of the same command: choose another output name", p.display()),
             ));
         }
     }
@@ -257,19 +207,10 @@ static TMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
 
 /// A temporary name beside `target`, unique in this process.
 pub fn temp_path_beside(target: &Path, suffix: &str) -> PathBuf {
-    let dir = target
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let file_name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let n = TMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    dir.join(format!(
-        ".{file_name}.tmp{}-{n}{suffix}",
-        std::process::id()
-    ))
+    dir.join(format!(".{file_name}.tmp{}-{n}{suffix}", std::process::id()))
 }
 
 /// Produce a file by `make` (which writes the temporary path it is given)
@@ -278,21 +219,10 @@ pub fn temp_path_beside(target: &Path, suffix: &str) -> PathBuf {
 /// any error (a full disk included) the temporary file is removed and
 /// `path` is left as it was. `suffix` is appended to the temporary name
 /// (e.g. `.png` when `make` picks the format by extension).
-pub fn write_via_temp<E>(
-    path: &Path,
-    suffix: &str,
-    make: impl FnOnce(&Path) -> Result<(), E>,
-    wrap: impl Fn(E) -> IoError,
-) -> Result<(), IoError> {
+pub fn write_via_temp<E>(path: &Path, suffix: &str, make: impl FnOnce(&Path) -> Result<(), E>, wrap: impl Fn(E) -> IoError) -> Result<(), IoError> {
     let target = check_writable_target(path)?;
-    let err = |source| IoError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = target
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let err = |source| IoError::Write { path: path.to_path_buf(), source };
+    let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(err)?;
     let tmp = temp_path_beside(&target, suffix);
     let result = make(&tmp).map_err(&wrap).and_then(|()| {
@@ -319,10 +249,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
             let mut f = std::fs::File::create_new(tmp)?;
             f.write_all(bytes)
         },
-        move |source| IoError::Write {
-            path: p.clone(),
-            source,
-        },
+        move |source| IoError::Write { path: p.clone(), source },
     )
 }
 
@@ -344,18 +271,11 @@ mod tests {
                 std::fs::write(tmp, "half")?;
                 Err(std::io::Error::other("No space left on device"))
             },
-            |source| IoError::Write {
-                path: p.clone(),
-                source,
-            },
+            |source| IoError::Write { path: p.clone(), source },
         );
         assert!(r.unwrap_err().to_string().contains("No space left"));
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
-        assert_eq!(
-            std::fs::read_dir(&d).unwrap().count(),
-            1,
-            "no temporary file left"
-        );
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1, "no temporary file left");
         write_atomic(&p, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
         let _ = std::fs::remove_dir_all(&d);

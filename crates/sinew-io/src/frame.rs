@@ -11,9 +11,9 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
+use crate::IoError;
 use crate::storage::StorageTable;
 use crate::trc::MarkerTable;
-use crate::IoError;
 
 /// A rotation of the laboratory frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,7 +111,11 @@ mod tests {
 
     #[test]
     fn table_triples_rotate_and_others_stay() {
-        let labels: Vec<String> = ["1_ground_force_vx", "1_ground_force_vy", "1_ground_force_vz", "1_ground_torque_x", "1_ground_torque_y", "1_ground_torque_z", "other"].iter().map(|s| s.to_string()).collect();
+        let labels: Vec<String> =
+            ["1_ground_force_vx", "1_ground_force_vy", "1_ground_force_vz", "1_ground_torque_x", "1_ground_torque_y", "1_ground_torque_z", "other"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
         let mut t = StorageTable::new("g", false, labels, vec![0.0], vec![vec![1.0, 2.0, 700.0, 0.1, 0.2, 0.3, 9.0]]);
         let n = Rotation::parse("x:-90", "r").unwrap().apply_to_table(&mut t);
         assert_eq!(n, 2);

@@ -39,8 +39,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::xml::{parse_document, parse_number, xml_err, Element};
 use crate::IoError;
+use crate::xml::{Element, parse_document, parse_number, xml_err};
 
 /// An `InverseDynamicsTool` setup, paths resolved.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,9 +125,7 @@ pub fn parse(text: &str, path: &Path) -> Result<IdSetup, IoError> {
         let p = Path::new(t);
         Some(if p.is_absolute() { p.to_path_buf() } else { dir.join(p) })
     };
-    let words = |key: &str| -> Vec<String> {
-        tool.child_text(key).map(|t| t.split_whitespace().map(str::to_string).collect()).unwrap_or_default()
-    };
+    let words = |key: &str| -> Vec<String> { tool.child_text(key).map(|t| t.split_whitespace().map(str::to_string).collect()).unwrap_or_default() };
     let time_range_s = match tool.child("time_range") {
         None => [f64::NEG_INFINITY, f64::INFINITY],
         Some(el) => {
@@ -175,13 +173,8 @@ pub fn parse(text: &str, path: &Path) -> Result<IdSetup, IoError> {
 }
 
 fn numbers(el: &Element, path: &Path, tool: &Element) -> Result<Vec<f64>, IoError> {
-    el.text
-        .split_whitespace()
-        .map(|t| parse_number(t).ok_or_else(|| xml_err(path, tool, el, format!("expected numbers, found '{t}'"))))
-        .collect()
+    el.text.split_whitespace().map(|t| parse_number(t).ok_or_else(|| xml_err(path, tool, el, format!("expected numbers, found '{t}'")))).collect()
 }
-
-
 
 #[cfg(test)]
 mod tests {

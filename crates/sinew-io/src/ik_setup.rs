@@ -56,7 +56,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::IoError;
-use crate::xml::{parse_document, parse_number, xml_err, Element};
+use crate::xml::{Element, parse_document, parse_number, xml_err};
 
 /// An `IKMarkerTask`.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,12 +161,7 @@ pub fn parse(text: &str, path: &Path) -> Result<IkSetup, IoError> {
             Some(el) => {
                 let v = numbers(el, path)?;
                 if v.len() != 2 {
-                    return Err(xml_err(
-                        path,
-                        tool,
-                        el,
-                        format!("expected 2 numbers (start and end time, s), found {}", v.len()),
-                    ));
+                    return Err(xml_err(path, tool, el, format!("expected 2 numbers (start and end time, s), found {}", v.len())));
                 }
                 [v[0], v[1]]
             }
@@ -234,9 +229,7 @@ pub fn parse_task_set_element(ts: &Element, path: &Path) -> Result<IkTaskSet, Io
                                 path,
                                 t,
                                 t.child("value_type").unwrap_or(t),
-                                format!(
-                                    "unknown value_type '{other}': expected default_value, manual_value or from_file"
-                                ),
+                                format!("unknown value_type '{other}': expected default_value, manual_value or from_file"),
                             ));
                         }
                     },
@@ -245,12 +238,7 @@ pub fn parse_task_set_element(ts: &Element, path: &Path) -> Result<IkTaskSet, Io
                 out.coordinate_tasks.push(IkCoordinateTaskSpec { name, apply, weight, value_type, value });
             }
             other => {
-                return Err(xml_err(
-                    path,
-                    ts,
-                    t,
-                    format!("unknown task type <{other}>: expected IKMarkerTask or IKCoordinateTask"),
-                ));
+                return Err(xml_err(path, ts, t, format!("unknown task type <{other}>: expected IKMarkerTask or IKCoordinateTask")));
             }
         }
     }
@@ -277,8 +265,7 @@ impl Props<'_> {
             None => Ok(default),
             Some(el) => {
                 let t = el.text.trim();
-                parse_number(t)
-                    .ok_or_else(|| xml_err(self.path, self.tool, el, format!("expected a number, found '{t}'")))
+                parse_number(t).ok_or_else(|| xml_err(self.path, self.tool, el, format!("expected a number, found '{t}'")))
             }
         }
     }
@@ -298,17 +285,9 @@ impl Props<'_> {
 fn numbers(el: &Element, path: &Path) -> Result<Vec<f64>, IoError> {
     el.text
         .split_whitespace()
-        .map(|t| {
-            parse_number(t).ok_or_else(|| IoError::Xml {
-                path: path.to_path_buf(),
-                element: el.label(),
-                msg: format!("expected numbers, found '{t}'"),
-            })
-        })
+        .map(|t| parse_number(t).ok_or_else(|| IoError::Xml { path: path.to_path_buf(), element: el.label(), msg: format!("expected numbers, found '{t}'") }))
         .collect()
 }
-
-
 
 fn base_dir(path: &Path) -> PathBuf {
     match path.parent() {
@@ -369,10 +348,7 @@ mod tests {
         assert_eq!(s.marker_file.as_deref(), Some(Path::new("/data/case/setup/../../arm26_elbow_flex.trc")));
         assert_eq!(s.coordinate_file, None);
         assert_eq!(s.results_directory, Path::new("/data/case/setup/../IK"));
-        assert_eq!(
-            s.output_motion_file.as_deref(),
-            Some(Path::new("/data/case/setup/../IK/arm26_InverseKinematics.mot"))
-        );
+        assert_eq!(s.output_motion_file.as_deref(), Some(Path::new("/data/case/setup/../IK/arm26_InverseKinematics.mot")));
         assert_eq!(s.time_range_s, [0.0, 1.0]);
         assert_eq!(s.accuracy, 1e-5);
         assert_eq!(s.constraint_weight, f64::INFINITY);
@@ -390,9 +366,7 @@ mod tests {
 
     #[test]
     fn root_tool_without_document_and_defaults() {
-        let s =
-            parse("<InverseKinematicsTool><model_file>m.osim</model_file></InverseKinematicsTool>", Path::new("s.xml"))
-                .unwrap();
+        let s = parse("<InverseKinematicsTool><model_file>m.osim</model_file></InverseKinematicsTool>", Path::new("s.xml")).unwrap();
         assert_eq!(s.name, "");
         assert_eq!(s.model_file.as_deref(), Some(Path::new("./m.osim")));
         assert_eq!(s.time_range_s, [f64::NEG_INFINITY, f64::INFINITY]);
@@ -414,9 +388,7 @@ mod tests {
         assert!(e.contains("expected 2 numbers"), "{e}");
         let t = "<InverseKinematicsTool><report_errors>maybe</report_errors></InverseKinematicsTool>";
         assert!(parse(t, Path::new("s.xml")).unwrap_err().to_string().contains("expected true or false"));
-        let e = parse("<OpenSimDocument><InverseDynamicsTool/></OpenSimDocument>", Path::new("s.xml"))
-            .unwrap_err()
-            .to_string();
+        let e = parse("<OpenSimDocument><InverseDynamicsTool/></OpenSimDocument>", Path::new("s.xml")).unwrap_err().to_string();
         assert!(e.contains("expected an <InverseKinematicsTool>"), "{e}");
     }
 

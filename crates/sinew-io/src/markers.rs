@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use crate::trc::MarkerTable;
 use crate::IoError;
+use crate::trc::MarkerTable;
 
 /// Read markers from a `.trc` or `.c3d` file (positions in metres, NaN for
 /// gaps). The extension is compared case-insensitively; any other extension

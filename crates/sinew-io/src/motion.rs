@@ -11,8 +11,8 @@ use std::path::Path;
 
 use sinew_model::{Model, MotionType};
 
-use crate::storage::StorageTable;
 use crate::IoError;
+use crate::storage::StorageTable;
 
 /// Coordinates over time, all of the model's coordinates per row.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,12 +74,7 @@ pub fn motion_from_table(model: &Model, table: &StorageTable, path: &Path) -> Re
             ),
         });
     }
-    let missing: Vec<String> = col_of
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.is_none())
-        .map(|(i, _)| model.coordinates[i].name.clone())
-        .collect();
+    let missing: Vec<String> = col_of.iter().enumerate().filter(|(_, c)| c.is_none()).map(|(i, _)| model.coordinates[i].name.clone()).collect();
     let defaults = model.default_q();
     let mut q = Vec::with_capacity(table.n_rows());
     for row in &table.data {
@@ -111,10 +106,7 @@ pub fn table_from_motion(model: &Model, name: &str, time_s: &[f64], q: &[Vec<f64
     let data = q
         .iter()
         .map(|row| {
-            row.iter()
-                .zip(&model.coordinates)
-                .map(|(v, c)| if in_degrees && c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v })
-                .collect()
+            row.iter().zip(&model.coordinates).map(|(v, c)| if in_degrees && c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v }).collect()
         })
         .collect();
     let mut t = StorageTable::new(name, in_degrees, labels, time_s.to_vec(), data);

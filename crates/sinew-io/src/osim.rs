@@ -69,8 +69,8 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion
 use sinew_model::function::CubicSpline;
 use sinew_model::*;
 
-use crate::xml::{parse_document, Element};
 use crate::IoError;
+use crate::xml::{Element, parse_document};
 
 /// How to treat model elements Sinew cannot simulate faithfully.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -147,7 +147,20 @@ pub fn parse_with(text: &str, path: &Path, opts: &LoadOptions) -> Result<Model, 
 /// Components that may sit in a model's `<components>` without changing its
 /// mechanics: frames and display geometry.
 const PASSIVE_COMPONENTS: &[&str] = &[
-    "PhysicalOffsetFrame", "OffsetFrame", "Station", "FrameGeometry", "Mesh", "Brick", "Sphere", "Cylinder", "Ellipsoid", "Cone", "Torus", "Arrow", "Line", "LineGeometry",
+    "PhysicalOffsetFrame",
+    "OffsetFrame",
+    "Station",
+    "FrameGeometry",
+    "Mesh",
+    "Brick",
+    "Sphere",
+    "Cylinder",
+    "Ellipsoid",
+    "Cone",
+    "Torus",
+    "Arrow",
+    "Line",
+    "LineGeometry",
 ];
 
 struct FrameDef {
@@ -414,13 +427,7 @@ impl Loader {
     // --------------------------------------------------------------- frames
 
     /// Resolve a frame path to (body index, pose of the frame in the body).
-    fn resolve_frame(
-        &self,
-        at: &Element,
-        p: &str,
-        local: &HashMap<String, FrameDef>,
-        depth: usize,
-    ) -> R<(BodyIndex, Isometry3<f64>)> {
+    fn resolve_frame(&self, at: &Element, p: &str, local: &HashMap<String, FrameDef>, depth: usize) -> R<(BodyIndex, Isometry3<f64>)> {
         let name = last_segment(p);
         if depth > 16 {
             return Err(self.err(at, format!("frame '{p}' is nested too deeply (a cycle?)")));
@@ -445,10 +452,7 @@ impl Loader {
             if f.name != "PhysicalOffsetFrame" {
                 continue;
             }
-            let parent_path = f
-                .child_text("socket_parent")
-                .ok_or_else(|| self.err(f, "PhysicalOffsetFrame without <socket_parent>"))?
-                .to_string();
+            let parent_path = f.child_text("socket_parent").ok_or_else(|| self.err(f, "PhysicalOffsetFrame without <socket_parent>"))?.to_string();
             let x = iso(self.child_vec3(f, "translation", Vector3::zeros())?, self.child_vec3(f, "orientation", Vector3::zeros())?);
             into.insert(f.name_attr().to_string(), FrameDef { parent_path, x });
             // Nested components of an offset frame.
@@ -576,11 +580,8 @@ impl Loader {
         // Constraints.
         if let Some(cs) = m.child("ConstraintSet") {
             for ce in cs.objects() {
-                let enforced = if ce.child("isEnforced").is_some() {
-                    self.child_bool(ce, "isEnforced", true)?
-                } else {
-                    !self.child_bool(ce, "isDisabled", false)?
-                };
+                let enforced =
+                    if ce.child("isEnforced").is_some() { self.child_bool(ce, "isEnforced", true)? } else { !self.child_bool(ce, "isDisabled", false)? };
                 if ce.name == "PointConstraint" && enforced {
                     let side = |k: &str| -> R<(BodyIndex, Vector3<f64>)> {
                         let bt = ce
@@ -592,19 +593,28 @@ impl Loader {
                     };
                     let (body1, point1_m) = side("1")?;
                     let (body2, point2_m) = side("2")?;
-                    b.point_constraints.push(PointConstraint { name: ce.name_attr().to_string(), body1, point1_m, body2, point2_m, source_line: sinew_model::SourceLine(Some(ce.line)) });
+                    b.point_constraints.push(PointConstraint {
+                        name: ce.name_attr().to_string(),
+                        body1,
+                        point1_m,
+                        body2,
+                        point2_m,
+                        source_line: sinew_model::SourceLine(Some(ce.line)),
+                    });
                     continue;
                 }
                 if !enforced {
                     continue;
                 }
                 if ce.name != "CoordinateCouplerConstraint" {
-                    b.unsupported_constraints.push(unsupported_at(ce, "constraint type not modelled by Sinew (it models CoordinateCouplerConstraint and PointConstraint)"));
+                    b.unsupported_constraints
+                        .push(unsupported_at(ce, "constraint type not modelled by Sinew (it models CoordinateCouplerConstraint and PointConstraint)"));
                     continue;
                 }
                 let ind_names: Vec<&str> = ce.child_text("independent_coordinate_names").unwrap_or("").split_whitespace().collect();
                 if ind_names.len() != 1 {
-                    b.unsupported_constraints.push(unsupported_at(ce, format!("coupler with {} independent coordinates (Sinew models exactly 1)", ind_names.len())));
+                    b.unsupported_constraints
+                        .push(unsupported_at(ce, format!("coupler with {} independent coordinates (Sinew models exactly 1)", ind_names.len())));
                     continue;
                 }
                 let dep_name = ce.child_text("dependent_coordinate_name").unwrap_or("");
@@ -684,7 +694,9 @@ impl Loader {
             return Err(self.err(be.child("mass").unwrap_or(be), format!("mass {mass_kg} kg is beyond {MAX_MASS_KG} kg: not a plausible body")));
         }
         if inertia.iter().any(|v| v.abs() > MAX_INERTIA_KG_M2) {
-            return Err(self.err(be.child("inertia").unwrap_or(be), format!("inertia {inertia:?} kg·m² is beyond {MAX_INERTIA_KG_M2} kg·m²: not a plausible body")));
+            return Err(
+                self.err(be.child("inertia").unwrap_or(be), format!("inertia {inertia:?} kg·m² is beyond {MAX_INERTIA_KG_M2} kg·m²: not a plausible body"))
+            );
         }
         Ok(Body {
             name: be.name_attr().to_string(),
@@ -719,13 +731,7 @@ impl Loader {
 
     /// Returns the joint and its coordinates (with the element of each).
     #[allow(clippy::type_complexity)]
-    fn joint<'a>(
-        &self,
-        je: &'a Element,
-        owner_body: Option<&Element>,
-        joint_index: usize,
-        first_coord: usize,
-    ) -> R<(Joint, Vec<(Coordinate, &'a Element)>)> {
+    fn joint<'a>(&self, je: &'a Element, owner_body: Option<&Element>, joint_index: usize, first_coord: usize) -> R<(Joint, Vec<(Coordinate, &'a Element)>)> {
         let ty = je.name.as_str();
         let name = je.name_attr().to_string();
         // Frames.
@@ -788,11 +794,7 @@ impl Loader {
         let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
         use MotionType::{Rotational as Ro, Translational as Tr};
         let need = |n: usize| -> R<()> {
-            if declared.len() != n {
-                Err(self.err(je, format!("{ty} needs {n} coordinate(s), found {}", declared.len())))
-            } else {
-                Ok(())
-            }
+            if declared.len() != n { Err(self.err(je, format!("{ty} needs {n} coordinate(s), found {}", declared.len()))) } else { Ok(()) }
         };
         let (kind, axes, motion): (JointKind, Vec<TransformAxis>, Vec<MotionType>) = match ty {
             "WeldJoint" => {
@@ -852,16 +854,7 @@ impl Loader {
         for (k, ce) in coord_list.iter().enumerate() {
             coords.push((self.coordinate(ce, joint_index, motion[k])?, *ce));
         }
-        let joint = Joint {
-            name,
-            kind,
-            parent,
-            child,
-            x_parent_f,
-            x_child_m,
-            axes,
-            coordinates: (0..coords.len()).map(gidx).collect(),
-        };
+        let joint = Joint { name, kind, parent, child, x_parent_f, x_child_m, axes, coordinates: (0..coords.len()).map(gidx).collect() };
         Ok((joint, coords))
     }
 
@@ -882,7 +875,10 @@ impl Loader {
             let coordinate = match coord_names.first() {
                 None => None,
                 Some(cn) => {
-                    let k = declared.iter().position(|d| d == cn).ok_or_else(|| self.err(ae, format!("coordinate '{cn}' is not one of the joint's coordinates {declared:?}")))?;
+                    let k = declared
+                        .iter()
+                        .position(|d| d == cn)
+                        .ok_or_else(|| self.err(ae, format!("coordinate '{cn}' is not one of the joint's coordinates {declared:?}")))?;
                     Some(first_coord + k)
                 }
             };
@@ -893,12 +889,7 @@ impl Loader {
             let function = match ae.child("function") {
                 Some(h) => self.function_in(h)?,
                 // Pre-4.0 files may hold the function directly.
-                None => ae
-                    .children
-                    .iter()
-                    .find(|c| !matches!(c.name.as_str(), "coordinates" | "axis"))
-                    .map(|c| self.function(c))
-                    .transpose()?,
+                None => ae.children.iter().find(|c| !matches!(c.name.as_str(), "coordinates" | "axis")).map(|c| self.function(c)).transpose()?,
             };
             let function = function.unwrap_or(if coordinate.is_some() { Function::Linear { slope: 1.0, intercept: 0.0 } } else { Function::Constant(0.0) });
             if let Some(c) = coordinate {
@@ -958,7 +949,10 @@ impl Loader {
         let kind = match pe.name.as_str() {
             "PathPoint" | "MusclePoint" => PathPointKind::Fixed,
             "ConditionalPathPoint" | "MuscleViaPoint" => {
-                let c = pe.child_text("socket_coordinate").or_else(|| pe.child_text("coordinate")).ok_or_else(|| self.err(pe, "conditional path point without a coordinate"))?;
+                let c = pe
+                    .child_text("socket_coordinate")
+                    .or_else(|| pe.child_text("coordinate"))
+                    .ok_or_else(|| self.err(pe, "conditional path point without a coordinate"))?;
                 let r = self.child_numbers(pe, "range")?.unwrap_or_default();
                 if r.len() != 2 {
                     return Err(self.err(pe, "conditional path point needs a 2-number <range>"));
@@ -1052,11 +1046,8 @@ impl Loader {
                 }
             }
         }
-        let applies_force = if fe.child("appliesForce").is_some() {
-            self.child_bool(fe, "appliesForce", true)?
-        } else {
-            !self.child_bool(fe, "isDisabled", false)?
-        };
+        let applies_force =
+            if fe.child("appliesForce").is_some() { self.child_bool(fe, "appliesForce", true)? } else { !self.child_bool(fe, "isDisabled", false)? };
         // Geometry path (4.0/3.0: GeometryPath; 1.x: MusclePointSet on the muscle).
         let gp = fe.child("GeometryPath");
         let point_set = gp.and_then(|g| g.child("PathPointSet")).or_else(|| fe.child("MusclePointSet"));
@@ -1133,4 +1124,3 @@ impl Loader {
         Ok(out)
     }
 }
-

@@ -132,22 +132,14 @@ pub fn to_osim(model: &Model, source: Option<&SourceDocument>, opts: &WriteOptio
 
 /// Write `model` to `path` whole or not at all ([`crate::write_atomic`]).
 /// Returns the notes of [`to_osim`].
-pub fn write(
-    path: &Path,
-    model: &Model,
-    source: Option<&SourceDocument>,
-    opts: &WriteOptions,
-) -> Result<Vec<String>, IoError> {
+pub fn write(path: &Path, model: &Model, source: Option<&SourceDocument>, opts: &WriteOptions) -> Result<Vec<String>, IoError> {
     if let Some(src) = source {
         let same = match (std::fs::canonicalize(path), std::fs::canonicalize(&src.path)) {
             (Ok(a), Ok(b)) => a == b,
             _ => false,
         };
         if same {
-            return Err(IoError::Invalid {
-                path: path.to_path_buf(),
-                msg: "refusing to write a model over the file it was read from".into(),
-            });
+            return Err(IoError::Invalid { path: path.to_path_buf(), msg: "refusing to write a model over the file it was read from".into() });
         }
     }
     let w = to_osim(model, source, opts)?;
@@ -392,35 +384,22 @@ fn last_segment(p: &str) -> &str {
 fn function_element(f: &Function, name: &str) -> Element {
     match f {
         Function::Constant(v) => with(named("Constant", name), vec![leaf("value", fmt_number(*v))]),
-        Function::Linear { slope, intercept } => {
-            with(named("LinearFunction", name), vec![leaf("coefficients", list(&[*slope, *intercept]))])
-        }
+        Function::Linear { slope, intercept } => with(named("LinearFunction", name), vec![leaf("coefficients", list(&[*slope, *intercept]))]),
         Function::Polynomial(c) => with(named("PolynomialFunction", name), vec![leaf("coefficients", list(c))]),
         Function::Cubic(cs) => {
             let simm = CubicSpline::simm(cs.x.clone(), cs.y.clone()).ok().is_some_and(|s| s == *cs);
-            with(
-                named(if simm { "SimmSpline" } else { "NaturalCubicSpline" }, name),
-                vec![leaf("x", list(&cs.x)), leaf("y", list(&cs.y))],
-            )
+            with(named(if simm { "SimmSpline" } else { "NaturalCubicSpline" }, name), vec![leaf("x", list(&cs.x)), leaf("y", list(&cs.y))])
         }
-        Function::PiecewiseLinear { x, y } => {
-            with(named("PiecewiseLinearFunction", name), vec![leaf("x", list(x)), leaf("y", list(y))])
+        Function::PiecewiseLinear { x, y } => with(named("PiecewiseLinearFunction", name), vec![leaf("x", list(x)), leaf("y", list(y))]),
+        Function::Multiplier { scale, inner } => {
+            with(named("MultiplierFunction", name), vec![with(node("function"), vec![function_element(inner, "function")]), leaf("scale", fmt_number(*scale))])
         }
-        Function::Multiplier { scale, inner } => with(
-            named("MultiplierFunction", name),
-            vec![with(node("function"), vec![function_element(inner, "function")]), leaf("scale", fmt_number(*scale))],
-        ),
         Function::Gcv(set) => {
             let x = set.x().to_vec();
             let y: Vec<f64> = x.iter().map(|&t| set.eval(0, 0, t)).collect();
             with(
                 named("GCVSpline", name),
-                vec![
-                    leaf("half_order", set.half_order().to_string()),
-                    leaf("error_variance", "0"),
-                    leaf("x", list(&x)),
-                    leaf("y", list(&y)),
-                ],
+                vec![leaf("half_order", set.half_order().to_string()), leaf("error_variance", "0"), leaf("x", list(&x)), leaf("y", list(&y))],
             )
         }
     }
@@ -438,10 +417,7 @@ fn updated_function(el: &Element, old: &Function, new: &Function) -> Element {
         if **inner == *old {
             let mut inner_el = el.clone();
             set_name_attr(&mut inner_el, "function");
-            return with(
-                named("MultiplierFunction", &name),
-                vec![with(node("function"), vec![inner_el]), leaf("scale", fmt_number(*scale))],
-            );
+            return with(named("MultiplierFunction", &name), vec![with(node("function"), vec![inner_el]), leaf("scale", fmt_number(*scale))]);
         }
         if let Function::Multiplier { inner: old_inner, .. } = old
             && old_inner == inner
@@ -470,11 +446,7 @@ fn structure_mismatch(m: &Model, orig: &Model) -> Option<String> {
         let Some(o) = orig.joints.iter().find(|o| o.name == j.name) else {
             return Some(format!("joint '{}' is new", j.name));
         };
-        if o.parent != j.parent
-            || o.child != j.child
-            || std::mem::discriminant(&o.kind) != std::mem::discriminant(&j.kind)
-            || o.axes.len() != j.axes.len()
-        {
+        if o.parent != j.parent || o.child != j.child || std::mem::discriminant(&o.kind) != std::mem::discriminant(&j.kind) || o.axes.len() != j.axes.len() {
             return Some(format!("joint '{}' changed its bodies, type or axes", j.name));
         }
     }
@@ -489,11 +461,7 @@ fn structure_mismatch(m: &Model, orig: &Model) -> Option<String> {
         if a.name != b.name || a.type_name != b.type_name || a.path.len() != b.path.len() || a.wraps != b.wraps {
             return Some(format!("force '{}' differs in type or path structure", a.name));
         }
-        if a.path
-            .iter()
-            .zip(&b.path)
-            .any(|(p, q)| p.body != q.body || std::mem::discriminant(&p.kind) != std::mem::discriminant(&q.kind))
-        {
+        if a.path.iter().zip(&b.path).any(|(p, q)| p.body != q.body || std::mem::discriminant(&p.kind) != std::mem::discriminant(&q.kind)) {
             return Some(format!("force '{}' has path points on other bodies or of other kinds", a.name));
         }
     }
@@ -562,11 +530,7 @@ impl Editor<'_> {
     }
 
     fn body_path(&self, b: BodyIndex) -> String {
-        if b == 0 {
-            format!("/{}", self.model.bodies[0].name)
-        } else {
-            format!("/bodyset/{}", self.model.bodies[b].name)
-        }
+        if b == 0 { format!("/{}", self.model.bodies[0].name) } else { format!("/bodyset/{}", self.model.bodies[b].name) }
     }
 
     fn edit(&mut self, root: &mut Element, opts: &WriteOptions) -> Result<(), IoError> {
@@ -689,11 +653,7 @@ impl Editor<'_> {
                     set_child_text(je, "scapula_winging_axis_origin", list(&p.scapula_winging_axis_origin_m));
                 }
                 if p.scapula_winging_axis_direction_rad != q.scapula_winging_axis_direction_rad {
-                    set_child_text(
-                        je,
-                        "scapula_winging_axis_direction",
-                        fmt_number(p.scapula_winging_axis_direction_rad),
-                    );
+                    set_child_text(je, "scapula_winging_axis_direction", fmt_number(p.scapula_winging_axis_direction_rad));
                 }
             }
         }
@@ -729,10 +689,7 @@ impl Editor<'_> {
         }
         let jname = je.name_attr().to_string();
         let mut name = format!("{jname}_{side}_offset");
-        let existing: HashSet<String> = je
-            .child("frames")
-            .map(|f| f.children.iter().map(|c| c.name_attr().to_string()).collect())
-            .unwrap_or_default();
+        let existing: HashSet<String> = je.child("frames").map(|f| f.children.iter().map(|c| c.name_attr().to_string()).collect()).unwrap_or_default();
         while existing.contains(&name) {
             name.push('_');
         }
@@ -749,8 +706,7 @@ impl Editor<'_> {
             None => je.children.push(with(node("frames"), vec![frame])),
         }
         set_child_text(je, socket, name.clone());
-        self.notes
-            .push(format!("joint '{jname}': {side} frame written as the new offset frame '{name}' on '{body_name}'"));
+        self.notes.push(format!("joint '{jname}': {side} frame written as the new offset frame '{name}' on '{body_name}'"));
         Ok(())
     }
 
@@ -774,25 +730,15 @@ impl Editor<'_> {
                 Some(i) => Some(parse_function(fn_at(ae, i), &path)?),
                 None => None,
             };
-            let f = doc_fn.clone().unwrap_or(if has_coord {
-                Function::Linear { slope: 1.0, intercept: 0.0 }
-            } else {
-                Function::Constant(0.0)
-            });
+            let f = doc_fn.clone().unwrap_or(if has_coord { Function::Linear { slope: 1.0, intercept: 0.0 } } else { Function::Constant(0.0) });
             // The builder drops identity translation axes only (rotation
             // axes keep their place for the function-based joint terms).
-            let dropped = n.starts_with("translation")
-                && !has_coord
-                && f.value(0.0) == 0.0
-                && matches!(f, Function::Constant(_) | Function::Multiplier { .. });
+            let dropped = n.starts_with("translation") && !has_coord && f.value(0.0) == 0.0 && matches!(f, Function::Constant(_) | Function::Multiplier { .. });
             if dropped {
                 continue;
             }
             let (Some(na), Some(oa)) = (j.axes.get(k), o.axes.get(k)) else {
-                return Err(IoError::Invalid {
-                    path,
-                    msg: format!("joint '{jname}': the document's axes do not match the model's"),
-                });
+                return Err(IoError::Invalid { path, msg: format!("joint '{jname}': the document's axes do not match the model's") });
             };
             k += 1;
             if na == oa {
@@ -818,12 +764,7 @@ impl Editor<'_> {
         Ok(())
     }
 
-    fn edit_markers(
-        &mut self,
-        m_el: &mut Element,
-        frames: &HashSet<String>,
-        bodies: &HashSet<String>,
-    ) -> Result<(), IoError> {
+    fn edit_markers(&mut self, m_el: &mut Element, frames: &HashSet<String>, bodies: &HashSet<String>) -> Result<(), IoError> {
         let (model, orig) = (self.model, self.orig);
         if model.markers == orig.markers {
             return Ok(());
@@ -867,12 +808,7 @@ impl Editor<'_> {
             },
             None => {
                 let set = set_of("MarkerSet", "markerset", out);
-                let at = m_el
-                    .children
-                    .iter()
-                    .position(|c| c.name == "ForceSet")
-                    .map(|i| i + 1)
-                    .unwrap_or(m_el.children.len());
+                let at = m_el.children.iter().position(|c| c.name == "ForceSet").map(|i| i + 1).unwrap_or(m_el.children.len());
                 m_el.children.insert(at, set);
             }
         }
@@ -882,20 +818,11 @@ impl Editor<'_> {
     fn marker_element(&self, mk: &Marker) -> Element {
         with(
             named("Marker", &mk.name),
-            vec![
-                leaf("socket_parent_frame", self.body_path(mk.body)),
-                leaf("location", v3(&mk.location_m)),
-                leaf("fixed", mk.fixed.to_string()),
-            ],
+            vec![leaf("socket_parent_frame", self.body_path(mk.body)), leaf("location", v3(&mk.location_m)), leaf("fixed", mk.fixed.to_string())],
         )
     }
 
-    fn edit_constraints(
-        &mut self,
-        m_el: &mut Element,
-        frames: &HashSet<String>,
-        bodies: &HashSet<String>,
-    ) -> Result<(), IoError> {
+    fn edit_constraints(&mut self, m_el: &mut Element, frames: &HashSet<String>, bodies: &HashSet<String>) -> Result<(), IoError> {
         let (model, orig) = (self.model, self.orig);
         if model.couplers == orig.couplers && model.point_constraints == orig.point_constraints {
             return Ok(());
@@ -904,9 +831,7 @@ impl Editor<'_> {
         for ce in objects_mut(cs) {
             let name = ce.name_attr().to_string();
             if ce.name == "CoordinateCouplerConstraint" {
-                let (Some(c), Some(o)) =
-                    (model.couplers.iter().find(|c| c.name == name), orig.couplers.iter().find(|c| c.name == name))
-                else {
+                let (Some(c), Some(o)) = (model.couplers.iter().find(|c| c.name == name), orig.couplers.iter().find(|c| c.name == name)) else {
                     continue;
                 };
                 if c.scale_factor != o.scale_factor {
@@ -926,10 +851,8 @@ impl Editor<'_> {
                     set_child_text(ce, "independent_coordinate_names", model.coordinates[c.independent].name.clone());
                 }
             } else if ce.name == "PointConstraint" {
-                let (Some(c), Some(o)) = (
-                    model.point_constraints.iter().find(|c| c.name == name),
-                    orig.point_constraints.iter().find(|c| c.name == name),
-                ) else {
+                let (Some(c), Some(o)) = (model.point_constraints.iter().find(|c| c.name == name), orig.point_constraints.iter().find(|c| c.name == name))
+                else {
                     continue;
                 };
                 for (k, b, p, op) in [("1", c.body1, c.point1_m, o.point1_m), ("2", c.body2, c.point2_m, o.point2_m)] {
@@ -937,8 +860,7 @@ impl Editor<'_> {
                         continue;
                     }
                     let sk = format!("socket_body_{k}");
-                    let frame =
-                        ce.child_text(&sk).or_else(|| ce.child_text(&format!("body_{k}"))).unwrap_or("").to_string();
+                    let frame = ce.child_text(&sk).or_else(|| ce.child_text(&format!("body_{k}"))).unwrap_or("").to_string();
                     if !is_body_path(&frame, &model.bodies[b].name, frames, bodies) {
                         set_child_text(ce, &sk, self.body_path(b));
                     }
@@ -968,10 +890,9 @@ impl Editor<'_> {
             let Some(ws) = child_mut(h, "WrapObjectSet") else { continue };
             for we in objects_mut(ws) {
                 let name = we.name_attr().to_string();
-                let (Some(w), Some(o)) = (
-                    model.wrap_objects.iter().find(|w| w.name == name && w.body == b),
-                    orig.wrap_objects.iter().find(|w| w.name == name && w.body == b),
-                ) else {
+                let (Some(w), Some(o)) =
+                    (model.wrap_objects.iter().find(|w| w.name == name && w.body == b), orig.wrap_objects.iter().find(|w| w.name == name && w.body == b))
+                else {
                     continue;
                 };
                 if w == o {
@@ -998,22 +919,14 @@ impl Editor<'_> {
         }
     }
 
-    fn edit_forces(
-        &mut self,
-        m_el: &mut Element,
-        frames: &HashSet<String>,
-        bodies: &HashSet<String>,
-    ) -> Result<(), IoError> {
+    fn edit_forces(&mut self, m_el: &mut Element, frames: &HashSet<String>, bodies: &HashSet<String>) -> Result<(), IoError> {
         let (model, orig) = (self.model, self.orig);
         let path = self.path.to_path_buf();
         let Some(fs) = child_mut(m_el, "ForceSet") else { return Ok(()) };
         for (i, fe) in objects_mut(fs).enumerate() {
             let (Some(f), Some(o)) = (model.forces.get(i), orig.forces.get(i)) else { break };
             if f.name != fe.name_attr() {
-                return Err(IoError::Invalid {
-                    path,
-                    msg: format!("force '{}' is not where the document has it", f.name),
-                });
+                return Err(IoError::Invalid { path, msg: format!("force '{}' is not where the document has it", f.name) });
             }
             if f == o {
                 continue;
@@ -1079,11 +992,7 @@ impl Editor<'_> {
                             }
                         }
                         _ => {
-                            let frame = pe
-                                .child_text("socket_parent_frame")
-                                .or_else(|| pe.child_text("body"))
-                                .unwrap_or("")
-                                .to_string();
+                            let frame = pe.child_text("socket_parent_frame").or_else(|| pe.child_text("body")).unwrap_or("").to_string();
                             if !is_body_path(&frame, &model.bodies[p.body].name, frames, bodies) {
                                 pe.children.retain(|c| c.name != "body");
                                 set_child_text(pe, "socket_parent_frame", self.body_path(p.body));
@@ -1091,10 +1000,7 @@ impl Editor<'_> {
                             if p.location_m != op.location_m {
                                 set_child_text(pe, "location", v3(&p.location_m));
                             }
-                            if let (
-                                PathPointKind::Conditional { range, .. },
-                                PathPointKind::Conditional { range: orange, .. },
-                            ) = (&p.kind, &op.kind)
+                            if let (PathPointKind::Conditional { range, .. }, PathPointKind::Conditional { range: orange, .. }) = (&p.kind, &op.kind)
                                 && range != orange
                             {
                                 set_child_text(pe, "range", list(range));
@@ -1164,20 +1070,15 @@ fn scale_geometry(frame: &mut Element, s: &Vector3<f64>) {
 fn generate(model: &Model, opts: &WriteOptions) -> Element {
     let _ = opts;
     let ground = &model.bodies[0].name;
-    let body_path =
-        |b: BodyIndex| if b == 0 { format!("/{ground}") } else { format!("/bodyset/{}", model.bodies[b].name) };
-    let wraps_of = |b: BodyIndex| -> Vec<Element> {
-        model.wrap_objects.iter().filter(|w| w.body == b).map(wrap_element).collect()
-    };
+    let body_path = |b: BodyIndex| if b == 0 { format!("/{ground}") } else { format!("/bodyset/{}", model.bodies[b].name) };
+    let wraps_of = |b: BodyIndex| -> Vec<Element> { model.wrap_objects.iter().filter(|w| w.body == b).map(wrap_element).collect() };
     let mut ground_el = named("Ground", ground);
     let gw = wraps_of(0);
     if !gw.is_empty() {
         ground_el.children.push(set_of("WrapObjectSet", "wrapobjectset", gw));
     }
-    let mut m = with(
-        named("Model", &model.name),
-        vec![ground_el, leaf("gravity", v3(&model.gravity)), leaf("length_units", "meters"), leaf("force_units", "N")],
-    );
+    let mut m =
+        with(named("Model", &model.name), vec![ground_el, leaf("gravity", v3(&model.gravity)), leaf("length_units", "meters"), leaf("force_units", "N")]);
     let bodies: Vec<Element> = model
         .bodies
         .iter()
@@ -1186,11 +1087,7 @@ fn generate(model: &Model, opts: &WriteOptions) -> Element {
         .map(|(i, b)| {
             let mut e = with(
                 named("Body", &b.name),
-                vec![
-                    leaf("mass", fmt_number(b.mass_kg)),
-                    leaf("mass_center", v3(&b.mass_center_m)),
-                    leaf("inertia", inertia6(&b.inertia_com)),
-                ],
+                vec![leaf("mass", fmt_number(b.mass_kg)), leaf("mass_center", v3(&b.mass_center_m)), leaf("inertia", inertia6(&b.inertia_com))],
             );
             let w = wraps_of(i);
             if !w.is_empty() {
@@ -1235,11 +1132,7 @@ fn generate(model: &Model, opts: &WriteOptions) -> Element {
         let mut set = set_of("ForceSet", "forceset", forces);
         // The ForceSet's groups: `forces_to_exclude` looks names up in them.
         if let Some(groups) = child_mut(&mut set, "groups") {
-            groups.children = model
-                .force_groups
-                .iter()
-                .map(|(g, members)| with(named("ObjectGroup", g), vec![leaf("members", members.join(" "))]))
-                .collect();
+            groups.children = model.force_groups.iter().map(|(g, members)| with(named("ObjectGroup", g), vec![leaf("members", members.join(" "))])).collect();
         }
         m.children.push(set);
     }
@@ -1249,11 +1142,7 @@ fn generate(model: &Model, opts: &WriteOptions) -> Element {
         .map(|mk| {
             with(
                 named("Marker", &mk.name),
-                vec![
-                    leaf("socket_parent_frame", body_path(mk.body)),
-                    leaf("location", v3(&mk.location_m)),
-                    leaf("fixed", mk.fixed.to_string()),
-                ],
+                vec![leaf("socket_parent_frame", body_path(mk.body)), leaf("location", v3(&mk.location_m)), leaf("fixed", mk.fixed.to_string())],
             )
         })
         .collect();
@@ -1307,11 +1196,7 @@ fn joint_element(model: &Model, j: &Joint, body_path: &dyn Fn(BodyIndex) -> Stri
     let frame = |name: &str, b: BodyIndex, x: &Isometry3<f64>| {
         with(
             named("PhysicalOffsetFrame", name),
-            vec![
-                leaf("socket_parent", body_path(b)),
-                leaf("translation", v3(&x.translation.vector)),
-                leaf("orientation", orientation_text(&x.rotation)),
-            ],
+            vec![leaf("socket_parent", body_path(b)), leaf("translation", v3(&x.translation.vector)), leaf("orientation", orientation_text(&x.rotation))],
         )
     };
     let coords: Vec<Element> = j
@@ -1338,32 +1223,29 @@ fn joint_element(model: &Model, j: &Joint, body_path: &dyn Fn(BodyIndex) -> Stri
     };
     let native = match (&j.kind, canonical(&declared)) {
         (JointKind::Scapulothoracic(_), _) => true,
-        (_, Some(axes)) => axes.len() == j.axes.len()
-            && j.coordinates.len() == axes.len()
-            && j.axes.iter().zip(&axes).enumerate().all(|(i, (a, (k, v)))| {
-                a.kind == *k
-                    && a.axis.into_inner() == *v
-                    && a.coordinate == Some(j.coordinates[i])
-                    && matches!(a.function, Function::Linear { slope, intercept } if slope == 1.0 && intercept == 0.0)
-            }),
+        (_, Some(axes)) => {
+            axes.len() == j.axes.len()
+                && j.coordinates.len() == axes.len()
+                && j.axes.iter().zip(&axes).enumerate().all(|(i, (a, (k, v)))| {
+                    a.kind == *k
+                        && a.axis.into_inner() == *v
+                        && a.coordinate == Some(j.coordinates[i])
+                        && matches!(a.function, Function::Linear { slope, intercept } if slope == 1.0 && intercept == 0.0)
+                })
+        }
         _ => false,
     };
     let ty = if native { declared.as_str() } else { "CustomJoint" };
     let mut e = with(
         named(ty, &j.name),
-        vec![
-            leaf("socket_parent_frame", pname.clone()),
-            leaf("socket_child_frame", cname.clone()),
-            with(node("coordinates"), coords),
-        ],
+        vec![leaf("socket_parent_frame", pname.clone()), leaf("socket_child_frame", cname.clone()), with(node("coordinates"), coords)],
     );
     if let JointKind::Scapulothoracic(p) = &j.kind {
         e.children.push(leaf("thoracic_ellipsoid_radii_x_y_z", v3(&p.thoracic_ellipsoid_radii_m)));
         e.children.push(leaf("scapula_winging_axis_origin", list(&p.scapula_winging_axis_origin_m)));
         e.children.push(leaf("scapula_winging_axis_direction", fmt_number(p.scapula_winging_axis_direction_rad)));
     }
-    e.children
-        .push(with(node("frames"), vec![frame(&pname, j.parent, &j.x_parent_f), frame(&cname, j.child, &j.x_child_m)]));
+    e.children.push(with(node("frames"), vec![frame(&pname, j.parent, &j.x_parent_f), frame(&cname, j.child, &j.x_child_m)]));
     if ty == "CustomJoint" {
         e.children.push(spatial_transform(model, j));
     }
@@ -1384,9 +1266,7 @@ fn spatial_transform(model: &Model, j: &Joint) -> Element {
         }
         for (i, ax) in axes.iter().enumerate() {
             let (coord, func) = match given.get(i) {
-                Some(a) => {
-                    (a.coordinate.map(|c| model.coordinates[c].name.clone()).unwrap_or_default(), a.function.clone())
-                }
+                Some(a) => (a.coordinate.map(|c| model.coordinates[c].name.clone()).unwrap_or_default(), a.function.clone()),
                 None => (String::new(), Function::Constant(0.0)),
             };
             out.push(with(
@@ -1403,10 +1283,7 @@ fn pad_axis(given: &[Vector3<f64>]) -> Vector3<f64> {
     match given {
         [] => Vector3::x(),
         [a] => {
-            let c = [Vector3::x(), Vector3::y(), Vector3::z()]
-                .into_iter()
-                .min_by(|p, q| a.dot(p).abs().total_cmp(&a.dot(q).abs()))
-                .unwrap_or(Vector3::y());
+            let c = [Vector3::x(), Vector3::y(), Vector3::z()].into_iter().min_by(|p, q| a.dot(p).abs().total_cmp(&a.dot(q).abs())).unwrap_or(Vector3::y());
             a.cross(&c).normalize()
         }
         [a, b, ..] => a.cross(b).normalize(),
@@ -1485,10 +1362,7 @@ fn force_element(model: &Model, f: &ForceElement, body_path: &dyn Fn(BodyIndex) 
                     PathPointKind::Moving { components } => {
                         for (ax, c) in ["x", "y", "z"].iter().zip(components) {
                             if let Some((k, func)) = c {
-                                pe.children.push(with(
-                                    node(&format!("{ax}_location")),
-                                    vec![function_element(func, &format!("{ax}_location"))],
-                                ));
+                                pe.children.push(with(node(&format!("{ax}_location")), vec![function_element(func, &format!("{ax}_location"))]));
                                 pe.children.push(leaf(&format!("socket_{ax}_coordinate"), coord_path(model, *k)));
                             }
                         }
@@ -1502,10 +1376,7 @@ fn force_element(model: &Model, f: &ForceElement, body_path: &dyn Fn(BodyIndex) 
             .iter()
             .enumerate()
             .map(|(i, w)| {
-                let mut we = with(
-                    named("PathWrap", &format!("pathwrap{}", i + 1)),
-                    vec![leaf("wrap_object", w.wrap_object.clone())],
-                );
+                let mut we = with(named("PathWrap", &format!("pathwrap{}", i + 1)), vec![leaf("wrap_object", w.wrap_object.clone())]);
                 if !w.method.is_empty() {
                     we.children.push(leaf("method", w.method.clone()));
                 }
@@ -1513,10 +1384,7 @@ fn force_element(model: &Model, f: &ForceElement, body_path: &dyn Fn(BodyIndex) 
                 we
             })
             .collect();
-        e.children.push(with(
-            named("GeometryPath", "path"),
-            vec![set_of("PathPointSet", "pathpointset", points), set_of("PathWrapSet", "pathwrapset", wraps)],
-        ));
+        e.children.push(with(named("GeometryPath", "path"), vec![set_of("PathPointSet", "pathpointset", points), set_of("PathWrapSet", "pathwrapset", wraps)]));
     }
     e
 }

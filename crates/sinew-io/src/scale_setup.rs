@@ -220,11 +220,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ScaleSetup, IoError> {
         None => None,
         Some(g) => {
             let q = p.sub(g);
-            Some(GenericModelMakerSpec {
-                model_file: q.file("model_file", &dir),
-                marker_set_file: q.file("marker_set_file", &dir),
-                origin: q.origin(),
-            })
+            Some(GenericModelMakerSpec { model_file: q.file("model_file", &dir), marker_set_file: q.file("marker_set_file", &dir), origin: q.origin() })
         }
     };
     let model_scaler = match tool.child("ModelScaler") {
@@ -257,9 +253,7 @@ fn model_scaler(p: &P, dir: &Path) -> Result<ModelScalerSpec, IoError> {
             .map(|t| match t {
                 "measurements" => Ok(ScalingStepSpec::Measurements),
                 "manualScale" => Ok(ScalingStepSpec::ManualScale),
-                other => {
-                    Err(p.err(el, format!("unknown scaling step '{other}': expected 'measurements' or 'manualScale'")))
-                }
+                other => Err(p.err(el, format!("unknown scaling step '{other}': expected 'measurements' or 'manualScale'"))),
             })
             .collect::<Result<_, _>>()?,
     };
@@ -368,19 +362,14 @@ fn measurement_set(p: &P) -> Result<Vec<MeasurementSpec>, IoError> {
             for pe in ps.objects() {
                 let qp = qs.sub(pe);
                 if pe.name != "MarkerPair" {
-                    return Err(
-                        qs.err(pe, format!("unknown element <{}> in a MarkerPairSet: expected <MarkerPair>", pe.name))
-                    );
+                    return Err(qs.err(pe, format!("unknown element <{}> in a MarkerPairSet: expected <MarkerPair>", pe.name)));
                 }
                 let el = pe.child("markers").ok_or_else(|| qs.err(pe, "MarkerPair without <markers>".into()))?;
                 let names: Vec<&str> = el.text.split_whitespace().collect();
                 if names.len() != 2 {
                     return Err(qp.err(el, format!("expected 2 marker names, found {}", names.len())));
                 }
-                marker_pairs.push(MarkerPairSpec {
-                    markers: [names[0].to_string(), names[1].to_string()],
-                    origin: qp.origin(),
-                });
+                marker_pairs.push(MarkerPairSpec { markers: [names[0].to_string(), names[1].to_string()], origin: qp.origin() });
             }
         }
         let mut body_scales = Vec::new();
@@ -389,9 +378,7 @@ fn measurement_set(p: &P) -> Result<Vec<MeasurementSpec>, IoError> {
             for be in bs.objects() {
                 let qb = qs.sub(be);
                 if be.name != "BodyScale" {
-                    return Err(
-                        qs.err(be, format!("unknown element <{}> in a BodyScaleSet: expected <BodyScale>", be.name))
-                    );
+                    return Err(qs.err(be, format!("unknown element <{}> in a BodyScaleSet: expected <BodyScale>", be.name)));
                 }
                 let body = be.name_attr().trim().to_string();
                 if body.is_empty() {
@@ -411,13 +398,7 @@ fn measurement_set(p: &P) -> Result<Vec<MeasurementSpec>, IoError> {
                 body_scales.push(BodyScaleSpec { body, axes, origin: qb.origin() });
             }
         }
-        out.push(MeasurementSpec {
-            name,
-            apply: q.boolean("apply", true)?,
-            marker_pairs,
-            body_scales,
-            origin: q.origin(),
-        });
+        out.push(MeasurementSpec { name, apply: q.boolean("apply", true)?, marker_pairs, body_scales, origin: q.origin() });
     }
     Ok(out)
 }
@@ -438,12 +419,7 @@ fn scale_set(p: &P) -> Result<Vec<ScaleSpec>, IoError> {
         if v.len() != 3 {
             return Err(q.err(el, format!("expected 3 scale factors (X Y Z), found {}", v.len())));
         }
-        out.push(ScaleSpec {
-            segment,
-            scales: Vector3::new(v[0], v[1], v[2]),
-            apply: q.boolean("apply", true)?,
-            origin: q.origin(),
-        });
+        out.push(ScaleSpec { segment, scales: Vector3::new(v[0], v[1], v[2]), apply: q.boolean("apply", true)?, origin: q.origin() });
     }
     Ok(out)
 }
@@ -515,9 +491,8 @@ pub fn fmt_number(v: f64) -> String {
 /// significant digits and also lists every offset frame at 1 1 1, which no
 /// component uses).
 pub fn scale_set_text(scales: &[(String, Vector3<f64>)]) -> String {
-    let mut s = String::from(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<ScaleSet name=\"ScaleSet\">\n\t\t<objects>\n",
-    );
+    let mut s =
+        String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<ScaleSet name=\"ScaleSet\">\n\t\t<objects>\n");
     for (seg, f) in scales {
         let _ = writeln!(
             s,
@@ -535,10 +510,8 @@ pub fn scale_set_text(scales: &[(String, Vector3<f64>)]) -> String {
 /// The text of a marker-set file (OpenSim's `output_marker_file`,
 /// `Model::writeMarkerFile`): `(name, body, location m, fixed)` in 4.x form.
 pub fn marker_set_text(name: &str, markers: &[(String, String, Vector3<f64>, bool)]) -> String {
-    let mut s = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<MarkerSet name=\"{}\">\n\t\t<objects>\n",
-        escape(name)
-    );
+    let mut s =
+        format!("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<MarkerSet name=\"{}\">\n\t\t<objects>\n", escape(name));
     for (n, body, loc, fixed) in markers {
         let _ = writeln!(
             s,
@@ -598,10 +571,7 @@ impl<'a> P<'a> {
     }
 
     fn numbers(&self, el: &Element) -> Result<Vec<f64>, IoError> {
-        el.text
-            .split_whitespace()
-            .map(|t| parse_number(t).ok_or_else(|| self.err(el, format!("expected numbers, found '{t}'"))))
-            .collect()
+        el.text.split_whitespace().map(|t| parse_number(t).ok_or_else(|| self.err(el, format!("expected numbers, found '{t}'")))).collect()
     }
 
     fn number(&self, key: &str, default: f64) -> Result<f64, IoError> {
@@ -718,11 +688,7 @@ mod tests {
         assert_eq!(m.scaling_order, vec![ScalingStepSpec::Measurements, ScalingStepSpec::ManualScale]);
         assert_eq!(m.measurements[0].marker_pairs[0].markers, ["R.ASIS".to_string(), "R.Knee.Lat".to_string()]);
         assert_eq!(m.measurements[0].body_scales[0].axes, [true, true, false]);
-        assert!(
-            m.measurements[0].body_scales[0].origin.contains("BodyScale name=\"femur_r\" (line 18)"),
-            "{}",
-            m.measurements[0].body_scales[0].origin
-        );
+        assert!(m.measurements[0].body_scales[0].origin.contains("BodyScale name=\"femur_r\" (line 18)"), "{}", m.measurements[0].body_scales[0].origin);
         assert_eq!(m.scales[0].scales, Vector3::new(1.1, 1.2, 1.3));
         assert!(!m.scales[0].apply);
         assert_eq!(m.time_range_s, [1.0, 2.0]);

@@ -37,8 +37,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::xml::{parse_document, Element};
 use crate::IoError;
+use crate::xml::{Element, parse_document};
 
 /// The static-optimisation parts of an `AnalyzeTool` setup.
 #[derive(Debug, Clone, PartialEq)]

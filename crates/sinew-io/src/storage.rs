@@ -79,13 +79,7 @@ pub struct StorageTable {
 impl StorageTable {
     /// A new table named `name` with `version=1`, `inDegrees` as given, no
     /// extra header lines and time label `time`.
-    pub fn new(
-        name: impl Into<String>,
-        in_degrees: bool,
-        labels: Vec<String>,
-        time_s: Vec<f64>,
-        data: Vec<Vec<f64>>,
-    ) -> Self {
+    pub fn new(name: impl Into<String>, in_degrees: bool, labels: Vec<String>, time_s: Vec<f64>, data: Vec<Vec<f64>>) -> Self {
         Self {
             name: name.into(),
             version: Some(1),
@@ -164,13 +158,7 @@ impl StorageTable {
     }
 
     fn scale_columns(&mut self, is_rotational: &dyn Fn(&str) -> bool, factor: f64) {
-        let cols: Vec<usize> = self
-            .labels
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| is_rotational(l))
-            .map(|(i, _)| i)
-            .collect();
+        let cols: Vec<usize> = self.labels.iter().enumerate().filter(|(_, l)| is_rotational(l)).map(|(i, _)| i).collect();
         for row in &mut self.data {
             for &c in &cols {
                 if let Some(v) = row.get_mut(c) {
@@ -197,9 +185,7 @@ fn key_value(line: &str) -> Option<(&str, &str)> {
     }
     let (k, v) = line.split_once(char::is_whitespace)?;
     const SIMM: [&str; 3] = ["datarows", "datacolumns", "name"];
-    SIMM.iter()
-        .any(|s| s.eq_ignore_ascii_case(k))
-        .then(|| (k, v.trim()))
+    SIMM.iter().any(|s| s.eq_ignore_ascii_case(k)).then(|| (k, v.trim()))
 }
 
 /// Parse the text of a `.mot`/`.sto` file. `path` is used only in error
@@ -209,13 +195,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
     let end = lines
         .iter()
         .position(|(_, l)| l.trim().eq_ignore_ascii_case("endheader"))
-        .ok_or_else(|| {
-            parse_err(
-                path,
-                lines.len() + 1,
-                "file ends inside the header: no 'endheader' line was found",
-            )
-        })?;
+        .ok_or_else(|| parse_err(path, lines.len() + 1, "file ends inside the header: no 'endheader' line was found"))?;
 
     let mut name = String::new();
     let mut version = None;
@@ -241,35 +221,16 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
             header_lines.push(line.to_string());
             continue;
         };
-        let count = |what: &str| {
-            value.parse::<usize>().map_err(|_| {
-                parse_err(
-                    path,
-                    ln,
-                    format!("{what}: expected a whole number >= 0, found {}", show(value)),
-                )
-            })
-        };
+        let count =
+            |what: &str| value.parse::<usize>().map_err(|_| parse_err(path, ln, format!("{what}: expected a whole number >= 0, found {}", show(value))));
         match key.to_ascii_lowercase().as_str() {
-            "version" => {
-                version = Some(value.parse::<i32>().map_err(|_| {
-                    parse_err(
-                        path,
-                        ln,
-                        format!("version: expected an integer, found {}", show(value)),
-                    )
-                })?)
-            }
+            "version" => version = Some(value.parse::<i32>().map_err(|_| parse_err(path, ln, format!("version: expected an integer, found {}", show(value))))?),
             "indegrees" => {
                 in_degrees = Some(match value.to_ascii_lowercase().as_str() {
                     "yes" | "true" => true,
                     "no" | "false" => false,
                     _ => {
-                        return Err(parse_err(
-                            path,
-                            ln,
-                            format!("inDegrees: expected yes or no, found {}", show(value)),
-                        ));
+                        return Err(parse_err(path, ln, format!("inDegrees: expected yes or no, found {}", show(value))));
                     }
                 })
             }
@@ -279,14 +240,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
             }
             "datatype" => {
                 if !value.eq_ignore_ascii_case("double") {
-                    return Err(parse_err(
-                        path,
-                        ln,
-                        format!(
-                            "DataType {}: only tables of scalars (double) are supported",
-                            show(value)
-                        ),
-                    ));
+                    return Err(parse_err(path, ln, format!("DataType {}: only tables of scalars (double) are supported", show(value))));
                 }
                 header_lines.push(line.to_string());
             }
@@ -297,33 +251,16 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
     // Column labels: the first non-blank line after endheader.
     let mut rest = lines[end + 1..].iter().filter(|(_, l)| !l.trim().is_empty());
     let Some(&(label_ln, label_line)) = rest.next() else {
-        return Err(parse_err(
-            path,
-            lines.len() + 1,
-            "file ends after 'endheader': expected the column labels (time ...)",
-        ));
+        return Err(parse_err(path, lines.len() + 1, "file ends after 'endheader': expected the column labels (time ...)"));
     };
     let all_labels = split_cells_trimmed(label_line);
     if let Some(c) = all_labels.iter().position(|l| l.is_empty()) {
-        return Err(parse_err(
-            path,
-            label_ln,
-            format!("column {}: empty column label", c + 1),
-        ));
+        return Err(parse_err(path, label_ln, format!("column {}: empty column label", c + 1)));
     }
     let mut seen: HashMap<&str, usize> = HashMap::new();
     for (c, l) in all_labels.iter().enumerate() {
         if let Some(prev) = seen.insert(l, c) {
-            return Err(parse_err(
-                path,
-                label_ln,
-                format!(
-                    "duplicate column label {} (columns {} and {})",
-                    show(l),
-                    prev + 1,
-                    c + 1
-                ),
-            ));
+            return Err(parse_err(path, label_ln, format!("duplicate column label {} (columns {} and {})", show(l), prev + 1, c + 1)));
         }
     }
     let n_cols = all_labels.len();
@@ -337,39 +274,16 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
             return Err(parse_err(
                 path,
                 ln,
-                format!(
-                    "found {} columns but the labels define {n_cols} ({} and {} data columns)",
-                    cells.len(),
-                    all_labels[0],
-                    n_cols - 1
-                ),
+                format!("found {} columns but the labels define {n_cols} ({} and {} data columns)", cells.len(), all_labels[0], n_cols - 1),
             ));
         }
         let mut row = Vec::with_capacity(n_cols - 1);
         for (c, cell) in cells.iter().enumerate() {
-            let v: f64 = cell.parse().map_err(|_| {
-                parse_err(
-                    path,
-                    ln,
-                    format!(
-                        "column {} ({}): expected a number, found {}",
-                        c + 1,
-                        all_labels[c],
-                        show(cell)
-                    ),
-                )
-            })?;
+            let v: f64 =
+                cell.parse().map_err(|_| parse_err(path, ln, format!("column {} ({}): expected a number, found {}", c + 1, all_labels[c], show(cell))))?;
             if c == 0 {
                 if !v.is_finite() {
-                    return Err(parse_err(
-                        path,
-                        ln,
-                        format!(
-                            "column 1 ({}): time must be finite, found {}",
-                            all_labels[0],
-                            show(cell)
-                        ),
-                    ));
+                    return Err(parse_err(path, ln, format!("column 1 ({}): time must be finite, found {}", all_labels[0], show(cell))));
                 }
                 time_s.push(v);
             } else {
@@ -398,22 +312,12 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
 /// or with non-finite values, or labels that are empty, repeated or contain
 /// tabs or line breaks.
 pub fn write(path: &Path, table: &StorageTable) -> Result<(), IoError> {
-    let invalid = |msg: String| IoError::Invalid {
-        path: path.to_path_buf(),
-        msg,
-    };
+    let invalid = |msg: String| IoError::Invalid { path: path.to_path_buf(), msg };
     let mut seen = HashMap::new();
-    for (c, l) in std::iter::once(&table.time_label)
-        .chain(&table.labels)
-        .enumerate()
-    {
+    for (c, l) in std::iter::once(&table.time_label).chain(&table.labels).enumerate() {
         // A label with a blank is only ambiguous when no tab follows it.
         let blank_ok = !table.labels.is_empty();
-        if l.is_empty()
-            || l.trim() != l
-            || l.contains(['\t', '\r', '\n'])
-            || (!blank_ok && l.contains(char::is_whitespace))
-        {
+        if l.is_empty() || l.trim() != l || l.contains(['\t', '\r', '\n']) || (!blank_ok && l.contains(char::is_whitespace)) {
             return Err(invalid(format!(
                 "column {} has label {}: labels must be non-empty, without tabs, line breaks or \
                  surrounding blanks (and without blanks in a time-only table)",
@@ -422,31 +326,17 @@ pub fn write(path: &Path, table: &StorageTable) -> Result<(), IoError> {
             )));
         }
         if let Some(prev) = seen.insert(l.as_str(), c) {
-            return Err(invalid(format!(
-                "duplicate column label {} (columns {} and {})",
-                show(l),
-                prev + 1,
-                c + 1
-            )));
+            return Err(invalid(format!("duplicate column label {} (columns {} and {})", show(l), prev + 1, c + 1)));
         }
     }
     if table.time_s.len() != table.data.len() {
-        return Err(invalid(format!(
-            "{} times for {} rows",
-            table.time_s.len(),
-            table.data.len()
-        )));
+        return Err(invalid(format!("{} times for {} rows", table.time_s.len(), table.data.len())));
     }
     if let Some(i) = table.time_s.iter().position(|t| !t.is_finite()) {
         return Err(invalid(format!("time of row {} is {}", i + 1, table.time_s[i])));
     }
     if let Some(i) = table.data.iter().position(|r| r.len() != table.labels.len()) {
-        return Err(invalid(format!(
-            "row {} has {} values for {} labels",
-            i + 1,
-            table.data[i].len(),
-            table.labels.len()
-        )));
+        return Err(invalid(format!("row {} has {} values for {} labels", i + 1, table.data[i].len(), table.labels.len())));
     }
     crate::write_atomic(path, to_string(table).as_bytes())
 }
@@ -478,25 +368,12 @@ pub fn to_string(table: &StorageTable) -> String {
     if !old {
         // Declared even when the table has none: a versioned file without it
         // is radians, which is what `assumed_in_degrees` says then.
-        let _ = writeln!(
-            s,
-            "inDegrees={}",
-            if table.assumed_in_degrees() { "yes" } else { "no" }
-        );
+        let _ = writeln!(s, "inDegrees={}", if table.assumed_in_degrees() { "yes" } else { "no" });
     }
     for line in &table.header_lines {
         let line = one_line(line.trim_end());
-        let interpreted = key_value(line.trim_start()).is_some_and(|(k, _)| {
-            [
-                "version",
-                "nrows",
-                "ncolumns",
-                "indegrees",
-                "datarows",
-                "datacolumns",
-            ]
-            .contains(&k.to_ascii_lowercase().as_str())
-        });
+        let interpreted = key_value(line.trim_start())
+            .is_some_and(|(k, _)| ["version", "nrows", "ncolumns", "indegrees", "datarows", "datacolumns"].contains(&k.to_ascii_lowercase().as_str()));
         if interpreted || line.trim().eq_ignore_ascii_case("endheader") {
             continue;
         }
@@ -506,16 +383,8 @@ pub fn to_string(table: &StorageTable) -> String {
     s.push_str("endheader\n");
     let label = |l: &str, c: usize| {
         let l = l.trim().replace(['\t', '\r', '\n'], "_");
-        let l = if table.labels.is_empty() {
-            l.replace(char::is_whitespace, "_")
-        } else {
-            l
-        };
-        if l.is_empty() {
-            format!("column{}", c + 1)
-        } else {
-            l
-        }
+        let l = if table.labels.is_empty() { l.replace(char::is_whitespace, "_") } else { l };
+        if l.is_empty() { format!("column{}", c + 1) } else { l }
     };
     s.push_str(&label(&table.time_label, 0));
     for (c, l) in table.labels.iter().enumerate() {
@@ -554,10 +423,7 @@ mod tests {
         assert_eq!(t.name, "Coordinates");
         assert_eq!(t.version, Some(1));
         assert_eq!(t.in_degrees, Some(true));
-        assert_eq!(
-            t.header_lines,
-            ["", "Units are S.I. units (second, meters, Newtons, ...)"]
-        );
+        assert_eq!(t.header_lines, ["", "Units are S.I. units (second, meters, Newtons, ...)"]);
         assert_eq!(t.time_label, "time");
         assert_eq!(t.labels, ["r_shoulder_elev", "r_elbow_flex"]);
         assert_eq!(t.time_s, [0.0, 0.00833333]);
@@ -581,13 +447,7 @@ mod tests {
 
     #[test]
     fn degrees_conversion_touches_only_rotational_columns() {
-        let mut t = StorageTable::new(
-            "q",
-            true,
-            vec!["knee".into(), "pelvis_tx".into()],
-            vec![0.0],
-            vec![vec![90.0, 0.5]],
-        );
+        let mut t = StorageTable::new("q", true, vec!["knee".into(), "pelvis_tx".into()], vec![0.0], vec![vec![90.0, 0.5]]);
         t.convert_to_radians(|l| l != "pelvis_tx");
         assert_eq!(t.data[0], [std::f64::consts::FRAC_PI_2, 0.5]);
         assert_eq!(t.in_degrees, Some(false));
@@ -604,10 +464,7 @@ mod tests {
         // Matches OpenSim 4.6 Storage: "Old version storage/motion file
         // encountered ... assuming rotations in Degrees".
         let old = parse("name a\ndatacolumns 2\ndatarows 1\nendheader\ntime q\n0 1\n", p()).unwrap();
-        assert_eq!(
-            (old.version, old.in_degrees, old.assumed_in_degrees()),
-            (None, None, true)
-        );
+        assert_eq!((old.version, old.in_degrees, old.assumed_in_degrees()), (None, None, true));
         assert_eq!(old.name, "a");
         assert!(old.assumed_in_degrees_for(Path::new("a.mot")));
         assert!(!old.assumed_in_degrees_for(Path::new("a.sto")));
@@ -615,9 +472,6 @@ mod tests {
         assert_eq!((new.name.as_str(), new.assumed_in_degrees()), ("", false));
         assert!(!new.assumed_in_degrees_for(Path::new("a.mot")));
         // Old files stay old when written, so OpenSim reads them the same way.
-        assert_eq!(
-            to_string(&old),
-            "a\nnRows=1\nnColumns=2\nendheader\ntime\tq\n0\t1\n"
-        );
+        assert_eq!(to_string(&old), "a\nnRows=1\nnColumns=2\nendheader\ntime\tq\n0\t1\n");
     }
 }

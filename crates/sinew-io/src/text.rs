@@ -11,16 +11,8 @@ use crate::IoError;
 /// Mac `\r` line endings. A leading UTF-8 byte-order mark is dropped.
 pub(crate) fn numbered_lines(text: &str) -> Vec<(usize, &str)> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let sep = if !text.contains('\n') && text.contains('\r') {
-        '\r'
-    } else {
-        '\n'
-    };
-    let mut out: Vec<(usize, &str)> = text
-        .split(sep)
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l)))
-        .collect();
+    let sep = if !text.contains('\n') && text.contains('\r') { '\r' } else { '\n' };
+    let mut out: Vec<(usize, &str)> = text.split(sep).enumerate().map(|(i, l)| (i + 1, l.strip_suffix('\r').unwrap_or(l))).collect();
     // `split` yields an empty piece after a final line ending: not a line.
     if out.last().is_some_and(|(_, l)| l.is_empty()) {
         out.pop();
@@ -34,11 +26,7 @@ pub(crate) fn numbered_lines(text: &str) -> Vec<(usize, &str)> {
 /// (two tabs in a row = an empty cell); otherwise cells are separated by
 /// runs of blanks and are never empty.
 pub(crate) fn split_cells(line: &str) -> Vec<&str> {
-    if line.contains('\t') {
-        line.split('\t').map(str::trim).collect()
-    } else {
-        line.split_whitespace().collect()
-    }
+    if line.contains('\t') { line.split('\t').map(str::trim).collect() } else { line.split_whitespace().collect() }
 }
 
 /// [`split_cells`] into `cells` (cleared first), reusing its allocation.
@@ -117,11 +105,7 @@ pub(crate) fn fmt_scaled(value_si: f64, per_si: f64) -> String {
 
 /// A parse error at a 1-based line.
 pub(crate) fn parse_err(path: &Path, line: usize, msg: impl Into<String>) -> IoError {
-    IoError::Parse {
-        path: path.to_path_buf(),
-        line,
-        msg: msg.into(),
-    }
+    IoError::Parse { path: path.to_path_buf(), line, msg: msg.into() }
 }
 
 /// Read a whole file as text (invalid UTF-8 is replaced, which can only
@@ -164,17 +148,7 @@ mod tests {
 
     #[test]
     fn fmt_f64_round_trips() {
-        for v in [
-            0.1,
-            -617.24762,
-            1e-7,
-            1.5e300,
-            123456789.0,
-            5e-324,
-            -0.0,
-            1e16,
-            0.00001,
-        ] {
+        for v in [0.1, -617.24762, 1e-7, 1.5e300, 123456789.0, 5e-324, -0.0, 1e16, 0.00001] {
             assert_eq!(fmt_f64(v).parse::<f64>().unwrap().to_bits(), v.to_bits(), "{v}");
         }
         assert_eq!(fmt_f64(60.0), "60");

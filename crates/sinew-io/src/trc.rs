@@ -157,12 +157,7 @@ pub struct MarkerTable {
 impl MarkerTable {
     /// A new table with frame numbers `1..=n` and a header made by
     /// [`TrcHeader::new`] (units: metres).
-    pub fn new(
-        marker_names: Vec<String>,
-        times_s: Vec<f64>,
-        positions_m: Vec<Vec<Vector3<f64>>>,
-        data_rate_hz: f64,
-    ) -> Self {
+    pub fn new(marker_names: Vec<String>, times_s: Vec<f64>, positions_m: Vec<Vec<Vector3<f64>>>, data_rate_hz: f64) -> Self {
         let n = positions_m.len();
         Self {
             header: TrcHeader::new(data_rate_hz, n, marker_names.len(), LengthUnit::Metres),
@@ -220,16 +215,7 @@ pub fn parse_with(text: &str, path: &Path, options: &TrcOptions) -> Result<Marke
     }
 }
 
-const KEYS: [&str; 8] = [
-    "DataRate",
-    "CameraRate",
-    "NumFrames",
-    "NumMarkers",
-    "Units",
-    "OrigDataRate",
-    "OrigDataStartFrame",
-    "OrigNumFrames",
-];
+const KEYS: [&str; 8] = ["DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units", "OrigDataRate", "OrigDataStartFrame", "OrigNumFrames"];
 
 /// Parse the text of a `.trc` file. `path` is used only in error messages.
 /// Ragged files are errors (see [`TrcOptions::allow_ragged`]).
@@ -245,72 +231,32 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
     let lines = numbered_lines(text);
     let mut warnings = Vec::new();
     let header_line = |i: usize, what: &str| -> Result<&str, IoError> {
-        lines.get(i).map(|&(_, l)| l).ok_or_else(|| {
-            parse_err(
-                path,
-                i + 1,
-                format!("file ends inside the header: expected {what} on line {}", i + 1),
-            )
-        })
+        lines.get(i).map(|&(_, l)| l).ok_or_else(|| parse_err(path, i + 1, format!("file ends inside the header: expected {what} on line {}", i + 1)))
     };
-    let non_empty = |line: &str| -> Vec<String> {
-        split_cells(line)
-            .into_iter()
-            .filter(|c| !c.is_empty())
-            .map(str::to_string)
-            .collect()
-    };
+    let non_empty = |line: &str| -> Vec<String> { split_cells(line).into_iter().filter(|c| !c.is_empty()).map(str::to_string).collect() };
 
     // Line 1: PathFileType.
     let l1 = header_line(0, "the 'PathFileType 4 (X/Y/Z) <file>' line")?;
     // OpenSim splits this line at blanks as well as tabs
     // (`TRCFileAdapter::_headerDelimiters`), e.g. `PathFileType  4\t(X/Y/Z)`.
     let first: Vec<String> = l1.split_whitespace().map(str::to_string).collect();
-    if !first
-        .first()
-        .is_some_and(|t| t.eq_ignore_ascii_case("PathFileType"))
-    {
+    if !first.first().is_some_and(|t| t.eq_ignore_ascii_case("PathFileType")) {
         return Err(parse_err(
             path,
             1,
-            format!(
-                "expected a .trc header starting with 'PathFileType', found {}",
-                show(first.first().map(String::as_str).unwrap_or(""))
-            ),
+            format!("expected a .trc header starting with 'PathFileType', found {}", show(first.first().map(String::as_str).unwrap_or(""))),
         ));
     }
     let path_file_type = l1.trim().to_string();
 
     // Lines 2 and 3: keys and values.
-    let keys = non_empty(header_line(
-        1,
-        "the header keys (DataRate CameraRate NumFrames ...)",
-    )?);
+    let keys = non_empty(header_line(1, "the header keys (DataRate CameraRate NumFrames ...)")?);
     let values = non_empty(header_line(2, "the header values")?);
-    if !keys
-        .iter()
-        .any(|k| KEYS.iter().any(|known| known.eq_ignore_ascii_case(k)))
-    {
-        return Err(parse_err(
-            path,
-            2,
-            format!(
-                "expected the header keys {}, found {}",
-                KEYS.join(" "),
-                show(&keys.join(" "))
-            ),
-        ));
+    if !keys.iter().any(|k| KEYS.iter().any(|known| known.eq_ignore_ascii_case(k))) {
+        return Err(parse_err(path, 2, format!("expected the header keys {}, found {}", KEYS.join(" "), show(&keys.join(" ")))));
     }
     if keys.len() != values.len() {
-        return Err(parse_err(
-            path,
-            3,
-            format!(
-                "{} header keys on line 2 but {} values on line 3",
-                keys.len(),
-                values.len()
-            ),
-        ));
+        return Err(parse_err(path, 3, format!("{} header keys on line 2 but {} values on line 3", keys.len(), values.len())));
     }
     let mut map: HashMap<&'static str, (usize, &str)> = HashMap::new();
     for (col, (k, v)) in keys.iter().zip(&values).enumerate() {
@@ -321,54 +267,24 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
             None => warnings.push(format!("line 2: unknown header key {} ignored", show(k))),
         }
     }
-    let require = |key: &'static str| {
-        map.get(key)
-            .copied()
-            .ok_or_else(|| parse_err(path, 2, format!("header key '{key}' is missing")))
-    };
+    let require = |key: &'static str| map.get(key).copied().ok_or_else(|| parse_err(path, 2, format!("header key '{key}' is missing")));
     let number = |key: &str, (col, v): (usize, &str)| -> Result<f64, IoError> {
         v.parse::<f64>()
             .ok()
             .filter(|x| x.is_finite() && *x > 0.0)
-            .ok_or_else(|| {
-                parse_err(
-                    path,
-                    3,
-                    format!(
-                        "{key} (column {col}): expected a positive number, found {}",
-                        show(v)
-                    ),
-                )
-            })
+            .ok_or_else(|| parse_err(path, 3, format!("{key} (column {col}): expected a positive number, found {}", show(v))))
     };
     let count = |key: &str, (col, v): (usize, &str)| -> Result<usize, IoError> {
         parse_integer(v)
             .and_then(|i| usize::try_from(i).ok())
-            .ok_or_else(|| {
-                parse_err(
-                    path,
-                    3,
-                    format!(
-                        "{key} (column {col}): expected a whole number >= 0, found {}",
-                        show(v)
-                    ),
-                )
-            })
+            .ok_or_else(|| parse_err(path, 3, format!("{key} (column {col}): expected a whole number >= 0, found {}", show(v))))
     };
     let data_rate_hz = number("DataRate", require("DataRate")?)?;
     let num_frames = count("NumFrames", require("NumFrames")?)?;
     let num_markers = count("NumMarkers", require("NumMarkers")?)?;
     let (units_col, units_text) = require("Units")?;
-    let units = LengthUnit::parse(units_text).ok_or_else(|| {
-        parse_err(
-            path,
-            3,
-            format!(
-                "Units (column {units_col}): unknown unit {}, expected mm, cm or m",
-                show(units_text)
-            ),
-        )
-    })?;
+    let units = LengthUnit::parse(units_text)
+        .ok_or_else(|| parse_err(path, 3, format!("Units (column {units_col}): unknown unit {}, expected mm, cm or m", show(units_text))))?;
     let mut optional = |key: &'static str| {
         let v = map.get(key).copied();
         if v.is_none() {
@@ -380,63 +296,26 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
     let orig_rate = optional("OrigDataRate");
     let orig_start = optional("OrigDataStartFrame");
     let orig_frames = optional("OrigNumFrames");
-    let camera_rate_hz = camera_rate
-        .map(|v| number("CameraRate", v))
-        .transpose()?
-        .unwrap_or(data_rate_hz);
-    let orig_data_rate_hz = orig_rate
-        .map(|v| number("OrigDataRate", v))
-        .transpose()?
-        .unwrap_or(data_rate_hz);
+    let camera_rate_hz = camera_rate.map(|v| number("CameraRate", v)).transpose()?.unwrap_or(data_rate_hz);
+    let orig_data_rate_hz = orig_rate.map(|v| number("OrigDataRate", v)).transpose()?.unwrap_or(data_rate_hz);
     let orig_data_start_frame = orig_start
         .map(|(col, v)| {
-            parse_integer(v).ok_or_else(|| {
-                parse_err(
-                    path,
-                    3,
-                    format!(
-                        "OrigDataStartFrame (column {col}): expected a whole number, found {}",
-                        show(v)
-                    ),
-                )
-            })
+            parse_integer(v).ok_or_else(|| parse_err(path, 3, format!("OrigDataStartFrame (column {col}): expected a whole number, found {}", show(v))))
         })
         .transpose()?
         .unwrap_or(1);
-    let orig_num_frames = orig_frames
-        .map(|v| count("OrigNumFrames", v))
-        .transpose()?
-        .unwrap_or(num_frames);
+    let orig_num_frames = orig_frames.map(|v| count("OrigNumFrames", v)).transpose()?.unwrap_or(num_frames);
 
     // Line 4: Frame#, Time, marker names.
     let labels = non_empty(header_line(3, "the column labels (Frame# Time <marker names>)")?);
-    if labels.len() < 2
-        || !labels[0].eq_ignore_ascii_case("Frame#")
-        || !labels[1].eq_ignore_ascii_case("Time")
-    {
-        return Err(parse_err(
-            path,
-            4,
-            format!(
-                "expected the column labels to start with 'Frame#' and 'Time', found {}",
-                show(&labels.join(" "))
-            ),
-        ));
+    if labels.len() < 2 || !labels[0].eq_ignore_ascii_case("Frame#") || !labels[1].eq_ignore_ascii_case("Time") {
+        return Err(parse_err(path, 4, format!("expected the column labels to start with 'Frame#' and 'Time', found {}", show(&labels.join(" ")))));
     }
     let marker_names: Vec<String> = labels[2..].to_vec();
     let mut seen: HashMap<&str, usize> = HashMap::new();
     for (i, name) in marker_names.iter().enumerate() {
         if let Some(j) = seen.insert(name.as_str(), i) {
-            return Err(parse_err(
-                path,
-                4,
-                format!(
-                    "duplicate marker name {} (markers {} and {})",
-                    show(name),
-                    j + 1,
-                    i + 1
-                ),
-            ));
+            return Err(parse_err(path, 4, format!("duplicate marker name {} (markers {} and {})", show(name), j + 1, i + 1)));
         }
     }
     let n = marker_names.len();
@@ -449,9 +328,7 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
     // Line 5: X1 Y1 Z1 ... (checked, not needed).
     let l5 = header_line(4, "the coordinate labels (X1 Y1 Z1 ...)")?;
     let xyz = non_empty(l5);
-    let expected_xyz: Vec<String> = (1..=n)
-        .flat_map(|i| ["X", "Y", "Z"].map(|a| format!("{a}{i}")))
-        .collect();
+    let expected_xyz: Vec<String> = (1..=n).flat_map(|i| ["X", "Y", "Z"].map(|a| format!("{a}{i}"))).collect();
     let mut data_start = 5;
     if xyz.is_empty() {
         if n > 0 {
@@ -461,10 +338,7 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
         warnings.push("line 5: no coordinate labels (X1 Y1 Z1 ...); line 5 read as data".to_string());
         data_start = 4;
     } else if xyz != expected_xyz {
-        warnings.push(format!(
-            "line 5: coordinate labels {} differ from the expected X1 Y1 Z1 ... X{n} Y{n} Z{n}",
-            show(&xyz.join(" "))
-        ));
+        warnings.push(format!("line 5: coordinate labels {} differ from the expected X1 Y1 Z1 ... X{n} Y{n} Z{n}", show(&xyz.join(" "))));
     }
 
     // Data rows.
@@ -495,31 +369,14 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
             ));
         }
         let frame_cell = cells[0];
-        let frame = parse_integer(frame_cell).ok_or_else(|| {
-            parse_err(
-                path,
-                ln,
-                format!(
-                    "column 1 (Frame#): expected a whole number, found {}",
-                    show(frame_cell)
-                ),
-            )
-        })?;
+        let frame =
+            parse_integer(frame_cell).ok_or_else(|| parse_err(path, ln, format!("column 1 (Frame#): expected a whole number, found {}", show(frame_cell))))?;
         let time_cell = cells.get(1).copied().unwrap_or("");
         let time = time_cell
             .parse::<f64>()
             .ok()
             .filter(|t| t.is_finite())
-            .ok_or_else(|| {
-                parse_err(
-                    path,
-                    ln,
-                    format!(
-                        "column 2 (Time): expected a finite number, found {}",
-                        show(time_cell)
-                    ),
-                )
-            })?;
+            .ok_or_else(|| parse_err(path, ln, format!("column 2 (Time): expected a finite number, found {}", show(time_cell))))?;
         if cells.len() < n_cols {
             short_rows += 1;
             if first_short == 0 {
@@ -538,39 +395,16 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
                     continue;
                 }
                 let v: f64 = cell.parse().map_err(|_| {
-                    parse_err(
-                        path,
-                        ln,
-                        format!(
-                            "column {} ({axis}{} of marker {}): expected a number, found {}",
-                            col + 1,
-                            m + 1,
-                            show(name),
-                            show(cell)
-                        ),
-                    )
+                    parse_err(path, ln, format!("column {} ({axis}{} of marker {}): expected a number, found {}", col + 1, m + 1, show(name), show(cell)))
                 })?;
                 if v.is_nan() {
                     gap = true;
                 } else if v.is_infinite() {
-                    return Err(parse_err(
-                        path,
-                        ln,
-                        format!(
-                            "column {} ({axis}{} of marker {}): infinite coordinate",
-                            col + 1,
-                            m + 1,
-                            show(name)
-                        ),
-                    ));
+                    return Err(parse_err(path, ln, format!("column {} ({axis}{} of marker {}): infinite coordinate", col + 1, m + 1, show(name))));
                 }
                 p[k] = units.to_metres(v);
             }
-            row.push(if gap {
-                Vector3::repeat(f64::NAN)
-            } else {
-                Vector3::from(p)
-            });
+            row.push(if gap { Vector3::repeat(f64::NAN) } else { Vector3::from(p) });
         }
         frame_numbers.push(frame);
         times_s.push(time);
@@ -586,10 +420,7 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
         ragged.get_or_insert((last, format!("header NumFrames = {num_frames} but the file ends after {} data rows", positions_m.len())));
     }
     if positions_m.len() != num_frames {
-        warnings.push(format!(
-            "header NumFrames = {num_frames} but the file has {} data rows; using the rows",
-            positions_m.len()
-        ));
+        warnings.push(format!("header NumFrames = {num_frames} but the file has {} data rows; using the rows", positions_m.len()));
     }
     if let Some(i) = times_s.windows(2).position(|w| w[1] <= w[0]) {
         warnings.push(format!(
@@ -640,67 +471,33 @@ fn parse_integer(s: &str) -> Option<i64> {
 /// length or with non-finite values, or marker names that are empty,
 /// repeated or contain tabs or line breaks.
 pub fn write(path: &Path, table: &MarkerTable, units: LengthUnit) -> Result<(), IoError> {
-    let invalid = |msg: String| IoError::Invalid {
-        path: path.to_path_buf(),
-        msg,
-    };
+    let invalid = |msg: String| IoError::Invalid { path: path.to_path_buf(), msg };
     let n = table.marker_names.len();
     let mut seen = HashMap::new();
     for (i, name) in table.marker_names.iter().enumerate() {
         if name.trim().is_empty() || name.trim() != name || name.contains(['\t', '\r', '\n']) {
-            return Err(invalid(format!(
-                "marker {} has name {}: names must be non-empty, without tabs, line breaks or surrounding blanks",
-                i + 1,
-                show(name)
-            )));
+            return Err(invalid(format!("marker {} has name {}: names must be non-empty, without tabs, line breaks or surrounding blanks", i + 1, show(name))));
         }
         if let Some(j) = seen.insert(name.as_str(), i) {
-            return Err(invalid(format!(
-                "duplicate marker name {} (markers {} and {})",
-                show(name),
-                j + 1,
-                i + 1
-            )));
+            return Err(invalid(format!("duplicate marker name {} (markers {} and {})", show(name), j + 1, i + 1)));
         }
     }
     if table.times_s.len() != table.n_frames() {
-        return Err(invalid(format!(
-            "{} times for {} frames",
-            table.times_s.len(),
-            table.n_frames()
-        )));
+        return Err(invalid(format!("{} times for {} frames", table.times_s.len(), table.n_frames())));
     }
     if !table.frame_numbers.is_empty() && table.frame_numbers.len() != table.n_frames() {
-        return Err(invalid(format!(
-            "{} frame numbers for {} frames",
-            table.frame_numbers.len(),
-            table.n_frames()
-        )));
+        return Err(invalid(format!("{} frame numbers for {} frames", table.frame_numbers.len(), table.n_frames())));
     }
     if let Some(i) = table.times_s.iter().position(|t| !t.is_finite()) {
-        return Err(invalid(format!(
-            "time of frame {} is {}",
-            i + 1,
-            table.times_s[i]
-        )));
+        return Err(invalid(format!("time of frame {} is {}", i + 1, table.times_s[i])));
     }
     if let Some(i) = table.positions_m.iter().position(|r| r.len() != n) {
-        return Err(invalid(format!(
-            "frame {} has {} positions for {n} markers",
-            i + 1,
-            table.positions_m[i].len()
-        )));
+        return Err(invalid(format!("frame {} has {} positions for {n} markers", i + 1, table.positions_m[i].len())));
     }
     if !(table.header.data_rate_hz.is_finite() && table.header.data_rate_hz > 0.0) {
-        return Err(invalid(format!(
-            "DataRate {} is not a positive number",
-            table.header.data_rate_hz
-        )));
+        return Err(invalid(format!("DataRate {} is not a positive number", table.header.data_rate_hz)));
     }
-    let file_name = path
-        .file_name()
-        .map(|f| f.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let file_name = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
     crate::write_atomic(path, render(table, units, &file_name).as_bytes())
 }
 
@@ -799,10 +596,7 @@ mod tests {
         assert_eq!(t.frame_numbers, [1, 2]);
         assert_eq!(t.times_s, [0.0, 0.01]);
         assert_eq!(t.positions_m[0][1], Vector3::new(0.004, 0.005, 0.006));
-        assert!(
-            t.positions_m[1][0].iter().all(|c| c.is_nan()),
-            "empty Y cell = gap"
-        );
+        assert!(t.positions_m[1][0].iter().all(|c| c.is_nan()), "empty Y cell = gap");
         assert_eq!(t.positions_m[1][1], Vector3::new(0.010, 0.011, 0.012));
         assert_eq!(t.header.units, LengthUnit::Millimetres);
         assert_eq!(t.header.path_file_type, "PathFileType\t4\t(X/Y/Z)\tsample.trc");
@@ -843,10 +637,7 @@ mod tests {
     fn written_text_matches_opensim_layout() {
         let t = parse(SAMPLE, p()).unwrap();
         // Same layout as OpenSim's TRCFileAdapter writes (gaps as empty cells).
-        assert_eq!(
-            to_string(&t, LengthUnit::Millimetres),
-            SAMPLE.replace("7\t\t9\t", "\t\t\t")
-        );
+        assert_eq!(to_string(&t, LengthUnit::Millimetres), SAMPLE.replace("7\t\t9\t", "\t\t\t"));
     }
 
     #[test]

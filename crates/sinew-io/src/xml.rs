@@ -6,8 +6,8 @@
 
 use std::path::Path;
 
-use quick_xml::events::Event;
 use quick_xml::Reader;
+use quick_xml::events::Event;
 
 use crate::IoError;
 
@@ -93,11 +93,7 @@ fn resolve_entity(name: &str) -> Option<String> {
         "quot" => Some("\"".into()),
         "apos" => Some("'".into()),
         _ => {
-            let code = if let Some(h) = name.strip_prefix("#x") {
-                u32::from_str_radix(h, 16).ok()?
-            } else {
-                name.strip_prefix('#')?.parse().ok()?
-            };
+            let code = if let Some(h) = name.strip_prefix("#x") { u32::from_str_radix(h, 16).ok()? } else { name.strip_prefix('#')?.parse().ok()? };
             char::from_u32(code).map(|c| c.to_string())
         }
     }
@@ -194,9 +190,7 @@ pub fn parse_document(text: &str, path: &Path) -> Result<Element, IoError> {
         let open = stack.last().map(|e| e.label()).unwrap_or_default();
         return Err(xml_err(line_at(bytes.len()), format!("file ends inside <{open}>")));
     }
-    done.into_iter()
-        .next()
-        .ok_or_else(|| xml_err(1, "no root element".into()))
+    done.into_iter().next().ok_or_else(|| xml_err(1, "no root element".into()))
 }
 
 /// Number of `\n` in `b` (counted 64 bytes at a time into byte-wide sums,
@@ -212,7 +206,11 @@ fn count_newlines(b: &[u8]) -> usize {
 
 fn too_deep(e: &quick_xml::events::BytesStart<'_>, line: usize, path: &Path) -> IoError {
     let name = e.name().as_ref().to_string();
-    IoError::Parse { path: path.to_path_buf(), line, msg: format!("<{name}> is nested more than {MAX_DEPTH} elements deep; OpenSim files nest far less (a corrupt or hostile file?)") }
+    IoError::Parse {
+        path: path.to_path_buf(),
+        line,
+        msg: format!("<{name}> is nested more than {MAX_DEPTH} elements deep; OpenSim files nest far less (a corrupt or hostile file?)"),
+    }
 }
 
 fn start_element(e: &quick_xml::events::BytesStart<'_>, line: usize, path: &Path) -> Result<Element, IoError> {

@@ -18,15 +18,8 @@ use sinew_io::storage::{self, StorageTable};
 use sinew_io::trc::{self, LengthUnit, MarkerTable};
 
 fn config(default_cases: u32) -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default_cases);
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
+    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(default_cases);
+    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
 }
 
 /// Pieces that matter to the parsers.
@@ -111,13 +104,7 @@ enum Mutation {
 fn mutation() -> impl Strategy<Value = Mutation> {
     prop_oneof![
         (any::<usize>(), 1usize..40).prop_map(|(at, len)| Mutation::Delete { at, len }),
-        (
-            any::<usize>(),
-            prop_oneof![
-                prop::sample::select(TOKENS).prop_map(String::from),
-                any::<String>()
-            ]
-        )
+        (any::<usize>(), prop_oneof![prop::sample::select(TOKENS).prop_map(String::from), any::<String>()])
             .prop_map(|(at, piece)| Mutation::Insert { at, piece }),
         (any::<usize>(), any::<u8>()).prop_map(|(at, byte)| Mutation::Replace { at, byte }),
         any::<usize>().prop_map(|line| Mutation::DuplicateLine { line }),
@@ -187,12 +174,7 @@ fn check_trc(text: &str) -> Result<(), TestCaseError> {
             prop_assert!(t.positions_m.iter().all(|r| r.len() == t.n_markers()));
             prop_assert!(t.times_s.iter().all(|x| x.is_finite()));
             // Positions are finite or whole-marker gaps.
-            prop_assert!(
-                t.positions_m
-                    .iter()
-                    .flatten()
-                    .all(|p| p.iter().all(|c| c.is_finite()) || p.iter().all(|c| c.is_nan()))
-            );
+            prop_assert!(t.positions_m.iter().flatten().all(|p| p.iter().all(|c| c.is_finite()) || p.iter().all(|c| c.is_nan())));
             // Whatever parsed can be written and parsed again.
             let again = trc::parse(&trc::to_string(&t, t.header.units), Path::new("again.trc"));
             prop_assert!(again.is_ok(), "rewrite failed: {:?}", again.err());
@@ -279,7 +261,14 @@ fn marker_table() -> impl Strategy<Value = (MarkerTable, LengthUnit)> {
             .prop_map(|(names, positions, steps, units, rate)| {
                 // Unique names: suffix the index.
                 let names = names.into_iter().enumerate().map(|(i, s)| format!("{s}{i}")).collect();
-                let times = steps.iter().scan(0.0, |t, dt| { let now = *t; *t += dt; Some(now) }).collect();
+                let times = steps
+                    .iter()
+                    .scan(0.0, |t, dt| {
+                        let now = *t;
+                        *t += dt;
+                        Some(now)
+                    })
+                    .collect();
                 (MarkerTable::new(names, times, positions, rate), units)
             })
     })
@@ -291,30 +280,21 @@ fn storage_table() -> impl Strategy<Value = StorageTable> {
             "[A-Za-z][A-Za-z0-9 _]{0,10}[A-Za-z]",
             prop::option::of(any::<bool>()),
             prop::option::of(-3i32..5),
-            prop::collection::vec(
-                prop_oneof![Just(String::new()), "# [A-Za-z0-9 #.,()=_]{0,20}[a-z]"],
-                0..4,
-            ),
+            prop::collection::vec(prop_oneof![Just(String::new()), "# [A-Za-z0-9 #.,()=_]{0,20}[a-z]"], 0..4),
             prop::collection::vec("[A-Za-z][A-Za-z0-9_.]{0,8}", n),
             prop::collection::vec(-1e6f64..1e6, rows),
             prop::collection::vec(prop::collection::vec(any::<f64>(), n), rows),
         )
-            .prop_map(
-                |(name, in_degrees, version, header_lines, labels, time_s, data)| StorageTable {
-                    name,
-                    version,
-                    in_degrees,
-                    header_lines,
-                    labels: labels
-                        .into_iter()
-                        .enumerate()
-                        .map(|(i, s)| format!("{s}_{i}"))
-                        .collect(),
-                    time_label: "time".into(),
-                    time_s,
-                    data,
-                },
-            )
+            .prop_map(|(name, in_degrees, version, header_lines, labels, time_s, data)| StorageTable {
+                name,
+                version,
+                in_degrees,
+                header_lines,
+                labels: labels.into_iter().enumerate().map(|(i, s)| format!("{s}_{i}")).collect(),
+                time_label: "time".into(),
+                time_s,
+                data,
+            })
     })
 }
 

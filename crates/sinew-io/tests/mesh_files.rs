@@ -42,7 +42,8 @@ fn hand_made_tetrahedron_in_every_format() {
     assert_tetra(&mesh::read(&data("tetra_ascii.stl")).unwrap());
     // Binary STL of the same facets: 80-byte header, count, 50 bytes each.
     let ascii = std::fs::read_to_string(data("tetra_ascii.stl")).unwrap();
-    let vertices: Vec<f32> = ascii.lines().filter_map(|l| l.trim().strip_prefix("vertex ")).flat_map(|l| l.split_whitespace().map(|v| v.parse::<f32>().unwrap())).collect();
+    let vertices: Vec<f32> =
+        ascii.lines().filter_map(|l| l.trim().strip_prefix("vertex ")).flat_map(|l| l.split_whitespace().map(|v| v.parse::<f32>().unwrap())).collect();
     let mut bin = vec![0u8; 80];
     bin.extend_from_slice(&4u32.to_le_bytes());
     for f in vertices.chunks(9) {

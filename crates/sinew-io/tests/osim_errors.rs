@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use sinew_io::{osim, IoError};
+use sinew_io::{IoError, osim};
 use sinew_model::Workspace;
 
 const SAMPLE: &str = r#"<OpenSimDocument Version="40000">
@@ -91,11 +91,7 @@ fn duplicate_marker() {
 
 #[test]
 fn unsupported_function() {
-    let t = SAMPLE.replace(
-        "<PinJoint name=\"hinge\">",
-        "<PinJoint name=\"hinge\">",
-    )
-    .replace("<Ground name=\"ground\"/>", "<Ground name=\"ground\"/>");
+    let t = SAMPLE.replace("<PinJoint name=\"hinge\">", "<PinJoint name=\"hinge\">").replace("<Ground name=\"ground\"/>", "<Ground name=\"ground\"/>");
     // A CustomJoint whose axis uses a function Sinew does not know.
     let custom = t.replace(
         "<PinJoint name=\"hinge\">",
@@ -116,10 +112,7 @@ fn truncated_file() {
 
 #[test]
 fn body_without_joint_is_invalid() {
-    let t = SAMPLE.replace(
-        "</objects></BodySet>",
-        "<Body name=\"loose\"><mass>1</mass></Body></objects></BodySet>",
-    );
+    let t = SAMPLE.replace("</objects></BodySet>", "<Body name=\"loose\"><mass>1</mass></Body></objects></BodySet>");
     match load(&t) {
         Err(IoError::Invalid { msg, .. }) => assert!(msg.contains("loose"), "{msg}"),
         other => panic!("expected invalid-model error, got {other:?}"),

@@ -10,8 +10,8 @@
 
 use std::path::Path;
 
-use sinew_io::osim::{self, LoadOptions};
 use sinew_io::IoError;
+use sinew_io::osim::{self, LoadOptions};
 use sinew_model::MotionType;
 
 /// A one-body model whose CustomJoint axes are given by `axes` (XML of the
@@ -48,13 +48,11 @@ fn slope_minus_one_is_rotational_as_in_opensim() {
     // Rajagopal 2016 hip_l: adduction and rotation through slope −1.
     let t = custom(
         &["flex", "add", "rot"],
-        &[axis("rotation1", "flex", "0 0 1", &linear(1.0)), axis("rotation2", "add", "1 0 0", &linear(-1.0)), axis("rotation3", "rot", "0 1 0", &linear(-1.0))].concat(),
+        &[axis("rotation1", "flex", "0 0 1", &linear(1.0)), axis("rotation2", "add", "1 0 0", &linear(-1.0)), axis("rotation3", "rot", "0 1 0", &linear(-1.0))]
+            .concat(),
         "",
     );
-    assert_eq!(
-        types(&t),
-        vec![("flex".into(), MotionType::Rotational), ("add".into(), MotionType::Rotational), ("rot".into(), MotionType::Rotational)]
-    );
+    assert_eq!(types(&t), vec![("flex".into(), MotionType::Rotational), ("add".into(), MotionType::Rotational), ("rot".into(), MotionType::Rotational)]);
 }
 
 #[test]
@@ -87,10 +85,7 @@ fn the_last_pure_axis_decides() {
         .concat(),
         "",
     );
-    assert_eq!(
-        types(&t),
-        vec![("k".into(), MotionType::Translational), ("s".into(), MotionType::Translational), ("r".into(), MotionType::Rotational)]
-    );
+    assert_eq!(types(&t), vec![("k".into(), MotionType::Translational), ("s".into(), MotionType::Translational), ("r".into(), MotionType::Rotational)]);
 }
 
 #[test]

@@ -38,8 +38,7 @@ fn round_trip_is_exact_for_every_model() {
         let m = &src.model;
         for (way, source) in [("in place", Some(&src)), ("generated", None)] {
             let w = to_osim(m, source, &WriteOptions::default()).unwrap();
-            let back = osim::parse(&w.text, Path::new("written.osim"))
-                .unwrap_or_else(|e| panic!("{} ({way}): {e}", f.display()));
+            let back = osim::parse(&w.text, Path::new("written.osim")).unwrap_or_else(|e| panic!("{} ({way}): {e}", f.display()));
             if way == "generated" && has_gcv(m) {
                 // A GCVSpline keeps only its fitted coefficients, so its
                 // knot values are re-evaluated (to rounding): the poses
@@ -59,13 +58,7 @@ fn round_trip_is_exact_for_every_model() {
                     }
                 }
             }
-            assert!(
-                back == expected,
-                "{} ({way}, {:?}): the model read back differs: {}",
-                f.display(),
-                w.notes,
-                first_difference(&back, &expected)
-            );
+            assert!(back == expected, "{} ({way}, {:?}): the model read back differs: {}", f.display(), w.notes, first_difference(&back, &expected));
         }
     }
 }
@@ -170,11 +163,7 @@ fn fk_agree(a: &sinew_model::Model, b: &sinew_model::Model, tol: f64) {
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     for _ in 0..25 {
-        let mut q: Vec<f64> = a
-            .coordinates
-            .iter()
-            .map(|c| c.range[0].max(-3.0) + rnd() * (c.range[1].min(3.0) - c.range[0].max(-3.0)))
-            .collect();
+        let mut q: Vec<f64> = a.coordinates.iter().map(|c| c.range[0].max(-3.0) + rnd() * (c.range[1].min(3.0) - c.range[0].max(-3.0))).collect();
         a.apply_couplers(&mut q);
         wa.forward_kinematics(a, &q).unwrap();
         wb.forward_kinematics(b, &q).unwrap();

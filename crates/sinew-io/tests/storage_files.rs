@@ -17,10 +17,7 @@ fn assert_matches_text(t: &StorageTable, file_text: &str) {
     let labels: Vec<&str> = after.next().unwrap().split_whitespace().collect();
     assert_eq!(labels[0], t.time_label);
     assert_eq!(labels[1..], t.labels[..]);
-    let rows: Vec<Vec<f64>> = after
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| l.split_whitespace().map(|c| c.parse().unwrap()).collect())
-        .collect();
+    let rows: Vec<Vec<f64>> = after.filter(|l| !l.trim().is_empty()).map(|l| l.split_whitespace().map(|c| c.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), t.n_rows());
     for (r, row) in rows.iter().enumerate() {
         assert_eq!(t.time_s[r], row[0]);
@@ -131,18 +128,8 @@ fn real_files_have_the_right_shape_and_values() {
         assert_eq!(t.in_degrees, e.in_degrees, "{}", e.file);
         assert_eq!((t.n_rows(), t.n_columns()), (e.rows, e.cols), "{}", e.file);
         assert_eq!(t.time_label, "time", "{}", e.file);
-        assert_eq!(
-            t.labels.first().map(String::as_str),
-            Some(e.first_label),
-            "{}",
-            e.file
-        );
-        assert_eq!(
-            t.labels.last().map(String::as_str),
-            Some(e.last_label),
-            "{}",
-            e.file
-        );
+        assert_eq!(t.labels.first().map(String::as_str), Some(e.first_label), "{}", e.file);
+        assert_eq!(t.labels.last().map(String::as_str), Some(e.last_label), "{}", e.file);
         assert_eq!(t.time_s.len(), t.n_rows());
         assert!(t.data.iter().all(|r| r.len() == e.cols));
         assert_matches_text(&t, &text(e.file));
@@ -156,32 +143,14 @@ fn spot_values_from_the_file_text() {
     assert_eq!(ik.time_s[1], 0.01666667);
     assert_eq!(ik.data[1][ik.column("pelvis_tilt").unwrap()], 10.0783743);
     assert_eq!(ik.data[1][ik.column("pelvis_tx").unwrap()], 0.61303298);
-    assert_eq!(
-        ik.header_lines,
-        [
-            "",
-            "Units are S.I. units (second, meters, Newtons, ...)",
-            "Angles are in degrees.",
-            ""
-        ]
-    );
+    assert_eq!(ik.header_lines, ["", "Units are S.I. units (second, meters, Newtons, ...)", "Angles are in degrees.", ""]);
     let so = storage::read(&data("std_arm26_StaticOptimization_force.sto")).unwrap();
     // 20-digit text "0.00833312999999491490	0.06984402138917193700	3.00185315882348600000"
     assert_eq!(so.time_s[1], 0.0083331299999949149);
-    assert_eq!(
-        so.column_values(so.column("TRIlat").unwrap())[1],
-        3.001853158823486
-    );
+    assert_eq!(so.column_values(so.column("TRIlat").unwrap())[1], 3.001853158823486);
     let simm = storage::read(&data("arm26_InverseKinematics.mot")).unwrap();
-    assert!(
-        simm.assumed_in_degrees(),
-        "old files default to degrees like OpenSim 4.6 Storage"
-    );
-    assert!(
-        simm.header_lines
-            .iter()
-            .any(|l| l == "# SIMM Motion File Header:")
-    );
+    assert!(simm.assumed_in_degrees(), "old files default to degrees like OpenSim 4.6 Storage");
+    assert!(simm.header_lines.iter().any(|l| l == "# SIMM Motion File Header:"));
     assert!(simm.header_lines.iter().any(|l| l == "range 0.000000 1.000000"));
     let grf = storage::read(&data("subject01_walk_grf.mot")).unwrap();
     // "0.0017	103.2043876	743.0973413	-46.86966548"
@@ -203,25 +172,11 @@ fn round_trip_is_exact() {
         assert_eq!(back.name, t.name, "{}", e.file);
         // An undeclared inDegrees is written (as radians) unless the file is
         // old (no version), which is written old.
-        let expected = if t.version.is_none() && t.in_degrees.is_none() {
-            None
-        } else {
-            Some(t.assumed_in_degrees())
-        };
+        let expected = if t.version.is_none() && t.in_degrees.is_none() { None } else { Some(t.assumed_in_degrees()) };
         assert_eq!(back.in_degrees, expected, "{}", e.file);
-        assert_eq!(
-            back.assumed_in_degrees_for(&out),
-            t.assumed_in_degrees_for(&data(e.file)),
-            "{}",
-            e.file
-        );
+        assert_eq!(back.assumed_in_degrees_for(&out), t.assumed_in_degrees_for(&data(e.file)), "{}", e.file);
         assert_eq!(back.header_lines, t.header_lines, "{}", e.file);
-        assert_eq!(
-            back.version,
-            if expected.is_none() { None } else { Some(1) },
-            "{}",
-            e.file
-        );
+        assert_eq!(back.version, if expected.is_none() { None } else { Some(1) }, "{}", e.file);
     }
 }
 
@@ -232,15 +187,7 @@ fn written_header_is_opensim_storage_layout() {
     let head: Vec<&str> = s.lines().take(7).collect();
     assert_eq!(
         head,
-        [
-            "Inverse Dynamics",
-            "version=1",
-            "nRows=121",
-            "nColumns=3",
-            "inDegrees=no",
-            "endheader",
-            "time\tr_shoulder_elev_moment\tr_elbow_flex_moment"
-        ]
+        ["Inverse Dynamics", "version=1", "nRows=121", "nColumns=3", "inDegrees=no", "endheader", "time\tr_shoulder_elev_moment\tr_elbow_flex_moment"]
     );
     // Text "     -0.00000020	      0.07203129	     -0.00419195" -> shortest form.
     assert_eq!(s.lines().nth(7).unwrap(), "-2e-7\t0.07203129\t-0.00419195");
@@ -270,11 +217,7 @@ fn degree_conversion_of_ik_output() {
         assert_eq!(rad.data[r][tx], deg.data[r][tx], "translations stay metres");
     }
     // File row 1: pelvis_tilt 10.32995988 deg = 0.18029... rad.
-    assert!(close(
-        rad.data[0][tilt],
-        10.32995988 * std::f64::consts::PI / 180.0,
-        1e-15
-    ));
+    assert!(close(rad.data[0][tilt], 10.32995988 * std::f64::consts::PI / 180.0, 1e-15));
     let mut again = rad.clone();
     again.convert_to_degrees(rotational);
     for (a, b) in again.data.iter().flatten().zip(deg.data.iter().flatten()) {
@@ -311,10 +254,7 @@ fn missing_endheader_is_an_error() {
 
 #[test]
 fn wrong_column_count_is_an_error_with_the_line() {
-    let mut lines: Vec<String> = text("arm26_InverseDynamics_filtered.sto")
-        .lines()
-        .map(String::from)
-        .collect();
+    let mut lines: Vec<String> = text("arm26_InverseDynamics_filtered.sto").lines().map(String::from).collect();
     // Lines 1-6 header, 7 labels, 8.. data; drop a cell from line 10.
     let cells: Vec<&str> = lines[9].split('\t').collect();
     lines[9] = cells[..2].join("\t");
@@ -331,25 +271,15 @@ fn non_numeric_cell_is_an_error_with_line_and_column() {
     let bad = text("arm26_InverseDynamics_filtered.sto").replacen("0.09611300", "0.0961l300", 1);
     let (line, msg) = parse_err(&bad);
     assert_eq!(line, 9);
-    assert!(
-        msg.contains("column 3") && msg.contains("r_elbow_flex_moment") && msg.contains("'0.0961l300'"),
-        "{msg}"
-    );
+    assert!(msg.contains("column 3") && msg.contains("r_elbow_flex_moment") && msg.contains("'0.0961l300'"), "{msg}");
 }
 
 #[test]
 fn duplicate_label_is_an_error_on_the_label_line() {
-    let bad = text("arm26_InverseDynamics_filtered.sto").replacen(
-        "r_elbow_flex_moment",
-        "r_shoulder_elev_moment",
-        1,
-    );
+    let bad = text("arm26_InverseDynamics_filtered.sto").replacen("r_elbow_flex_moment", "r_shoulder_elev_moment", 1);
     let (line, msg) = parse_err(&bad);
     assert_eq!(line, 7);
-    assert!(
-        msg.contains("duplicate") && msg.contains("columns 2 and 3"),
-        "{msg}"
-    );
+    assert!(msg.contains("duplicate") && msg.contains("columns 2 and 3"), "{msg}");
 }
 
 #[test]
@@ -381,13 +311,7 @@ fn write_rejects_inconsistent_tables_and_leaves_no_file() {
 
 #[test]
 fn new_table_writes_nan_and_extremes_readably() {
-    let t = StorageTable::new(
-        "Results",
-        false,
-        vec!["a".into(), "b".into()],
-        vec![0.0, 1.0 / 3.0],
-        vec![vec![f64::NAN, 1e-300], vec![-1.5e20, 0.1]],
-    );
+    let t = StorageTable::new("Results", false, vec!["a".into(), "b".into()], vec![0.0, 1.0 / 3.0], vec![vec![f64::NAN, 1e-300], vec![-1.5e20, 0.1]]);
     let s = storage::to_string(&t);
     assert_eq!(
         s,

@@ -14,11 +14,7 @@ use sinew_io::trc::{self, LengthUnit, MarkerTable};
 /// Every coordinate of every data row equals the file's text / 1000 (the
 /// files are in mm), split here without the crate's parser.
 fn assert_matches_text(t: &MarkerTable, file_text: &str) {
-    let rows: Vec<&str> = file_text
-        .lines()
-        .skip(5)
-        .filter(|l| !l.trim().is_empty())
-        .collect();
+    let rows: Vec<&str> = file_text.lines().skip(5).filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(rows.len(), t.n_frames());
     for (f, line) in rows.iter().enumerate() {
         let cells = naive_cells(line);
@@ -27,11 +23,7 @@ fn assert_matches_text(t: &MarkerTable, file_text: &str) {
         for m in 0..t.n_markers() {
             for k in 0..3 {
                 let mm: f64 = cells[2 + 3 * m + k].parse().unwrap();
-                assert_eq!(
-                    t.positions_m[f][m][k],
-                    mm / 1000.0,
-                    "frame {f} marker {m} axis {k}"
-                );
+                assert_eq!(t.positions_m[f][m][k], mm / 1000.0, "frame {f} marker {m} axis {k}");
             }
         }
     }
@@ -49,19 +41,13 @@ fn gait10dof_walk_shape_and_values() {
     assert_eq!(t.header.camera_rate_hz, 60.0);
     assert_eq!(t.header.orig_data_start_frame, 1);
     assert_eq!(t.header.orig_num_frames, 151);
-    assert_eq!(
-        t.header.path_file_type,
-        "PathFileType\t4\t(X/Y/Z)\tsubject01_walk1.trc"
-    );
+    assert_eq!(t.header.path_file_type, "PathFileType\t4\t(X/Y/Z)\tsubject01_walk1.trc");
     assert_eq!(t.marker_names[0], "R.ASIS");
     assert_eq!(t.marker_names[40], "Top.Head");
     assert_eq!(t.marker_index("V.Sacral"), Some(2));
     assert!(t.warnings.is_empty(), "{:?}", t.warnings);
     // File line 7: "1	0.000000	617.247620	1055.275020	170.781980 ..."
-    assert_eq!(
-        t.positions_m[0][0],
-        Vector3::new(617.247620, 1055.275020, 170.781980) / 1000.0
-    );
+    assert_eq!(t.positions_m[0][0], Vector3::new(617.247620, 1055.275020, 170.781980) / 1000.0);
     // Line 8 time 0.017000, last line frame 151 at 2.5 s, R.ASIS 597.613650 ...
     assert_eq!(t.times_s[1], 0.017);
     assert_eq!((t.frame_numbers[150], t.times_s[150]), (151, 2.5));
@@ -73,10 +59,7 @@ fn gait10dof_walk_shape_and_values() {
 fn arm26_shape_and_values() {
     let t = trc::read(&data("arm26_elbow_flex.trc")).unwrap();
     assert_eq!((t.n_frames(), t.n_markers()), (121, 3));
-    assert_eq!(
-        t.marker_names,
-        ["r_acromion", "r_humerus_epicondyle", "r_radius_styloid"]
-    );
+    assert_eq!(t.marker_names, ["r_acromion", "r_humerus_epicondyle", "r_radius_styloid"]);
     assert_eq!(t.header.data_rate_hz, 120.0);
     assert!(t.warnings.is_empty(), "{:?}", t.warnings);
     // Line 126: "120	0.9916666669999999	-11.96689527	840.5931047300001	170.5931047 ..."
@@ -103,11 +86,7 @@ fn assert_tables_close(a: &MarkerTable, b: &MarkerTable, rel: f64) {
 fn round_trip_in_every_unit() {
     for file in ["subject01_walk.trc", "arm26_elbow_flex.trc"] {
         let t = trc::read(&data(file)).unwrap();
-        for units in [
-            LengthUnit::Millimetres,
-            LengthUnit::Centimetres,
-            LengthUnit::Metres,
-        ] {
+        for units in [LengthUnit::Millimetres, LengthUnit::Centimetres, LengthUnit::Metres] {
             let out = tmp(&format!("{file}.{units}.trc"));
             trc::write(&out, &t, units).unwrap();
             let back = trc::read(&out).unwrap();
@@ -120,11 +99,7 @@ fn round_trip_in_every_unit() {
             // mm (the files' unit) and m are exact. In cm, 13% of the values
             // have no such decimal and come back 1 ulp off (measured max
             // 1.7e-16 relative), hence the brief's 1e-12 bound there.
-            let rel = if units == LengthUnit::Centimetres {
-                1e-12
-            } else {
-                0.0
-            };
+            let rel = if units == LengthUnit::Centimetres { 1e-12 } else { 0.0 };
             assert_tables_close(&t, &back, rel);
         }
     }
@@ -138,11 +113,7 @@ fn mm_to_m_conversion_scales_by_1000() {
     // First data row of the file: -13.05452443 mm -> -0.01305452443 m.
     assert_eq!(cells[2], "-0.01305452443");
     assert_eq!(m.positions_m[0][0][0], -13.05452443 / 1000.0);
-    let units_line = trc::to_string(&t, LengthUnit::Metres)
-        .lines()
-        .nth(2)
-        .unwrap()
-        .to_string();
+    let units_line = trc::to_string(&t, LengthUnit::Metres).lines().nth(2).unwrap().to_string();
     assert_eq!(units_line, "120\t120\t121\t3\tm\t120\t1\t121");
 }
 
@@ -226,10 +197,7 @@ fn non_numeric_cell_names_line_and_column() {
     let bad = text("arm26_elbow_flex.trc").replacen("839.59935237", "839.5x", 1);
     let (line, msg) = parse_err(&bad);
     assert_eq!(line, 8);
-    assert!(
-        msg.contains("column 4") && msg.contains("Y1") && msg.contains("'839.5x'"),
-        "{msg}"
-    );
+    assert!(msg.contains("column 4") && msg.contains("Y1") && msg.contains("'839.5x'"), "{msg}");
     let bad_time = text("arm26_elbow_flex.trc").replacen("0.008333333", "zero", 1);
     let (line, msg) = parse_err(&bad_time);
     assert_eq!(line, 8);
@@ -250,10 +218,7 @@ fn too_many_columns_is_an_error() {
     lines[9].push_str("1.0\t");
     let (line, msg) = parse_err(&lines.join("\n"));
     assert_eq!(line, 10);
-    assert!(
-        msg.contains("too many columns") && msg.contains("column 12"),
-        "{msg}"
-    );
+    assert!(msg.contains("too many columns") && msg.contains("column 12"), "{msg}");
 }
 
 #[test]
@@ -287,23 +252,12 @@ fn write_rejects_inconsistent_tables_and_leaves_no_file() {
     assert!(!out.exists());
     let mut t = trc::read(&data("arm26_elbow_flex.trc")).unwrap();
     t.marker_names[1] = "a\tb".into();
-    assert!(matches!(
-        trc::write(&out, &t, LengthUnit::Metres),
-        Err(IoError::Invalid { .. })
-    ));
+    assert!(matches!(trc::write(&out, &t, LengthUnit::Metres), Err(IoError::Invalid { .. })));
 }
 
 #[test]
 fn new_table_writes_a_default_header() {
-    let t = MarkerTable::new(
-        vec!["A".into()],
-        vec![0.0, 0.5],
-        vec![
-            vec![Vector3::new(1.0, 2.0, 3.0)],
-            vec![Vector3::new(-1.0, 0.25, 1e-3)],
-        ],
-        2.0,
-    );
+    let t = MarkerTable::new(vec!["A".into()], vec![0.0, 0.5], vec![vec![Vector3::new(1.0, 2.0, 3.0)], vec![Vector3::new(-1.0, 0.25, 1e-3)]], 2.0);
     let out = tmp("new.trc");
     trc::write(&out, &t, LengthUnit::Millimetres).unwrap();
     let s = std::fs::read_to_string(&out).unwrap();

@@ -11,9 +11,7 @@ pub enum MetricsError {
     #[error("{what} is empty: at least one sample is needed")]
     Empty { what: String },
     /// Two series that must be sample-aligned have different lengths.
-    #[error(
-        "{what}: the reference has {reference} samples but the candidate has {candidate}; the rows must be time-aligned"
-    )]
+    #[error("{what}: the reference has {reference} samples but the candidate has {candidate}; the rows must be time-aligned")]
     LengthMismatch { what: String, reference: usize, candidate: usize },
     /// A point whose dimension differs from the first point's.
     #[error("{what}: point {index} has {found} coordinates, expected {expected}")]

@@ -116,25 +116,15 @@ pub fn r_squared<P: AsRef<[f64]>, Q: AsRef<[f64]>>(reference: &[P], candidate: &
         return Err(MetricsError::ZeroVariance { axis: "every axis".into() });
     }
     let grand_mean = reference.iter().flat_map(|p| p.as_ref().iter().copied()).sum::<f64>() / (n * dim) as f64;
-    let tot_flat: f64 =
-        reference.iter().flat_map(|p| p.as_ref().iter()).map(|&y| (y - grand_mean) * (y - grand_mean)).sum();
+    let tot_flat: f64 = reference.iter().flat_map(|p| p.as_ref().iter()).map(|&y| (y - grand_mean) * (y - grand_mean)).sum();
     Ok(RSquared { per_axis, pooled: 1.0 - res_sum / tot_sum, flattened: 1.0 - res_sum / tot_flat })
 }
 
 /// R² of one axis alone; errors if the reference is constant on it.
-pub fn r_squared_axis<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
-    reference: &[P],
-    candidate: &[Q],
-    axis: usize,
-) -> Result<f64, MetricsError> {
+pub fn r_squared_axis<P: AsRef<[f64]>, Q: AsRef<[f64]>>(reference: &[P], candidate: &[Q], axis: usize) -> Result<f64, MetricsError> {
     let dim = check_aligned("R²", reference, candidate)?;
     if axis >= dim {
-        return Err(MetricsError::Dimension {
-            what: "R²: requested axis".into(),
-            index: axis,
-            expected: dim,
-            found: axis + 1,
-        });
+        return Err(MetricsError::Dimension { what: "R²: requested axis".into(), index: axis, expected: dim, found: axis + 1 });
     }
     let mean = axis_mean(reference, axis);
     let (mut res, mut tot) = (0.0, 0.0);
@@ -149,10 +139,7 @@ pub fn r_squared_axis<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
 
 /// Squared Pearson correlation per axis; `None` where the reference or the
 /// candidate is constant on that axis.
-pub fn pearson_r2<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
-    reference: &[P],
-    candidate: &[Q],
-) -> Result<Vec<Option<f64>>, MetricsError> {
+pub fn pearson_r2<P: AsRef<[f64]>, Q: AsRef<[f64]>>(reference: &[P], candidate: &[Q]) -> Result<Vec<Option<f64>>, MetricsError> {
     let dim = check_aligned("Pearson r²", reference, candidate)?;
     let n = reference.len();
     Ok((0..dim)
@@ -194,10 +181,7 @@ pub fn rmse<P: AsRef<[f64]>, Q: AsRef<[f64]>>(reference: &[P], candidate: &[Q]) 
 
 /// The largest and the mean point-to-point distance `‖y_i − ŷ_i‖` of two
 /// time-aligned curves.
-pub fn pointwise_distance<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
-    reference: &[P],
-    candidate: &[Q],
-) -> Result<(f64, f64), MetricsError> {
+pub fn pointwise_distance<P: AsRef<[f64]>, Q: AsRef<[f64]>>(reference: &[P], candidate: &[Q]) -> Result<(f64, f64), MetricsError> {
     check_aligned("point distance", reference, candidate)?;
     let d: Vec<f64> = reference.iter().zip(candidate).map(|(a, b)| euclidean(a.as_ref(), b.as_ref())).collect();
     let max = d.iter().copied().fold(0.0, f64::max);

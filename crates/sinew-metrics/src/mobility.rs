@@ -87,9 +87,7 @@ pub fn spatial(moving_links: u32, joints: &[Joint]) -> Result<i64, MetricsError>
     for (i, j) in joints.iter().enumerate() {
         let f = j.freedom();
         if !(1..=5).contains(&f) {
-            return Err(MetricsError::Mobility {
-                msg: format!("joint {i} has freedom {f}; a joint allows 1 to 5 relative freedoms"),
-            });
+            return Err(MetricsError::Mobility { msg: format!("joint {i} has freedom {f}; a joint allows 1 to 5 relative freedoms") });
         }
         constraints += 6 - i64::from(f);
     }

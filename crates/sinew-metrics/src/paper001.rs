@@ -48,11 +48,7 @@ pub struct TrajectoryTable {
 fn trajectory_table(csv: &str, file: &str, table: &'static str, movement: &'static str) -> TrajectoryTable {
     let t = Trajectory::parse_csv(csv, Path::new(file)).expect("bundled paper table is valid CSV");
     let pick = |x: &str, y: &str| -> Vec<[f64; 2]> {
-        t.select(&[x.to_string(), y.to_string()])
-            .expect("bundled paper table has its columns")
-            .into_iter()
-            .map(|p| [p[0], p[1]])
-            .collect()
+        t.select(&[x.to_string(), y.to_string()]).expect("bundled paper table has its columns").into_iter().map(|p| [p[0], p[1]]).collect()
     };
     TrajectoryTable {
         table,
@@ -152,8 +148,7 @@ pub const TABLE8_PRINTED_RMS: [(&str, &str, f64, f64); 8] = [
 ];
 
 /// The movements of Table 8 in column order, for labels.
-const TABLE8_MOVEMENTS: [&str; 4] =
-    ["elbow flexion", "horizontal adduction/abduction", "vertical abduction/adduction", "flexion/extension"];
+const TABLE8_MOVEMENTS: [&str; 4] = ["elbow flexion", "horizontal adduction/abduction", "vertical abduction/adduction", "flexion/extension"];
 
 /// Table 8's samples: (time_s, columns), columns as in [`TABLE8_PRINTED_RMS`].
 pub fn table8() -> Trajectory {
@@ -164,9 +159,7 @@ pub fn table8() -> Trajectory {
 /// printed samples.
 pub fn table8_rms() -> Vec<f64> {
     let t = table8();
-    (0..t.labels.len())
-        .map(|c| (t.rows.iter().map(|r| r[c] * r[c]).sum::<f64>() / t.rows.len() as f64).sqrt())
-        .collect()
+    (0..t.labels.len()).map(|c| (t.rows.iter().map(|r| r[c] * r[c]).sum::<f64>() / t.rows.len() as f64).sqrt()).collect()
 }
 
 /// A row of Table 9 with the mobility eq. (1) gives.
@@ -213,20 +206,8 @@ pub fn profile_rows() -> Vec<ProfileRow> {
     let r = |table, joint, movement, rom_deg, printed_deg| ProfileRow { table, joint, movement, rom_deg, printed_deg };
     vec![
         r("Table 4", "shoulder", "elbow flexion", (0.0, 0.0), [(0.0, 0.0), (0.0, 0.0), (0.0, 0.0)]),
-        r(
-            "Table 4",
-            "shoulder",
-            "horizontal adduction/abduction",
-            (0.0, 91.3),
-            [(0.0, 18.26), (18.26, 54.78), (54.78, 91.3)],
-        ),
-        r(
-            "Table 4",
-            "shoulder",
-            "vertical abduction/adduction",
-            (-30.6, 89.1),
-            [(-30.6, -6.66), (6.66, 41.22), (41.22, 89.1)],
-        ),
+        r("Table 4", "shoulder", "horizontal adduction/abduction", (0.0, 91.3), [(0.0, 18.26), (18.26, 54.78), (54.78, 91.3)]),
+        r("Table 4", "shoulder", "vertical abduction/adduction", (-30.6, 89.1), [(-30.6, -6.66), (6.66, 41.22), (41.22, 89.1)]),
         r("Table 4", "shoulder", "flexion/extension", (0.0, 92.1), [(0.0, 18.42), (18.42, 55.26), (55.26, 92.1)]),
         r("Table 5", "elbow", "elbow flexion", (0.0, 91.5), [(0.0, 18.3), (18.3, 54.9), (54.9, 91.5)]),
         r("Table 5", "elbow", "horizontal adduction/abduction", (0.0, 93.5), [(0.0, 18.7), (18.7, 56.1), (56.1, 93.5)]),
@@ -246,11 +227,7 @@ impl ProfileRow {
 
     /// Largest |printed − ramp|, degrees.
     pub fn max_deviation_deg(&self) -> f64 {
-        self.printed_deg
-            .iter()
-            .zip(self.ramp_deg())
-            .flat_map(|(p, r)| [(p.0 - r.0).abs(), (p.1 - r.1).abs()])
-            .fold(0.0, f64::max)
+        self.printed_deg.iter().zip(self.ramp_deg()).flat_map(|(p, r)| [(p.0 - r.0).abs(), (p.1 - r.1).abs()]).fold(0.0, f64::max)
     }
 }
 
@@ -357,11 +334,8 @@ pub fn table6_two_link() -> TwoLinkCheck {
 }
 
 /// Table 1 (volunteers): (item, printed max, printed min, mean, sd).
-pub const TABLE1: [(&str, f64, f64, f64, f64); 3] = [
-    ("Age (year)", 35.0, 20.0, 26.0, 3.2),
-    ("Height (cm)", 161.0, 184.0, 169.24, 6.41),
-    ("Weight (kg)", 49.0, 82.0, 66.43, 8.23),
-];
+pub const TABLE1: [(&str, f64, f64, f64, f64); 3] =
+    [("Age (year)", 35.0, 20.0, 26.0, 3.2), ("Height (cm)", 161.0, 184.0, 169.24, 6.41), ("Weight (kg)", 49.0, 82.0, 66.43, 8.23)];
 
 /// The outcome of one comparison.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -433,11 +407,7 @@ fn bound_check(source: &'static str, quantity: String, b: Bound, sinew: f64, sin
         quantity,
         paper: b.text,
         sinew: sinew_text,
-        difference: if holds {
-            String::new()
-        } else {
-            format!("{} by {excess:.decimals$}{unit}", if b.at_most { "exceeds" } else { "falls short" })
-        },
+        difference: if holds { String::new() } else { format!("{} by {excess:.decimals$}{unit}", if b.at_most { "exceeds" } else { "falls short" }) },
         verdict: if holds { Verdict::Agrees } else { Verdict::Disagrees },
     }
 }
@@ -466,10 +436,7 @@ pub fn comparisons() -> Vec<Comparison> {
         ));
     }
     // Abstract / §4.1 / §5 bounds on the Fréchet "error".
-    for (label, bound, a, b) in [
-        ("exoskeleton", claims::EXO_ERROR_MAX_MM, &exo6, &exo7),
-        ("end-effector", claims::END_ERROR_MAX_MM, &end6, &end7),
-    ] {
+    for (label, bound, a, b) in [("exoskeleton", claims::EXO_ERROR_MAX_MM, &exo6, &exo7), ("end-effector", claims::END_ERROR_MAX_MM, &end6, &end7)] {
         let worst = a.frechet_m.max(b.frechet_m) * MM;
         out.push(bound_check(
             "abstract, §4.1, §5",
@@ -480,9 +447,7 @@ pub fn comparisons() -> Vec<Comparison> {
         ));
     }
     // §3.3 R², movements assigned in the order of Tables 6, 7.
-    for (mech, claims_pair, fits) in
-        [("end-effector", claims::R2_END, [&end6, &end7]), ("exoskeleton", claims::R2_EXO, [&exo6, &exo7])]
-    {
+    for (mech, claims_pair, fits) in [("end-effector", claims::R2_END, [&end6, &end7]), ("exoskeleton", claims::R2_EXO, [&exo6, &exo7])] {
         for (k, (claim, f)) in claims_pair.iter().zip(fits).enumerate() {
             let table = if k == 0 { "Table 6, horizontal add./abd." } else { "Table 7, flexion/extension" };
             out.push(equal_check(
@@ -493,9 +458,7 @@ pub fn comparisons() -> Vec<Comparison> {
             ));
         }
     }
-    for (mech, bound, a, b) in
-        [("exoskeleton", claims::R2_EXO_MIN, &exo6, &exo7), ("end-effector", claims::R2_END_MIN, &end6, &end7)]
-    {
+    for (mech, bound, a, b) in [("exoskeleton", claims::R2_EXO_MIN, &exo6, &exo7), ("end-effector", claims::R2_END_MIN, &end6, &end7)] {
         let worst = a.r2.pooled.min(b.r2.pooled);
         out.push(bound_check(
             "abstract, §4.1, §5",
@@ -519,13 +482,7 @@ pub fn comparisons() -> Vec<Comparison> {
         out.push(equal_check(
             "Table 7 vs Table 4",
             format!("fraction of the movement done at {t:.0} s, Table 7 human hand"),
-            Printed {
-                value: printed,
-                text: format!("{printed:.1} (Table 4: {:.2}° of 92.1°)", 92.1 * printed),
-                half_unit: 0.005,
-                decimals: 2,
-                unit: "",
-            },
+            Printed { value: printed, text: format!("{printed:.1} (Table 4: {:.2}° of 92.1°)", 92.1 * printed), half_unit: 0.005, decimals: 2, unit: "" },
             s,
         ));
     }
@@ -548,16 +505,11 @@ pub fn comparisons() -> Vec<Comparison> {
     // Tables 4/5 vs Table 2 and a constant-velocity ramp.
     for row in profile_rows() {
         let dev = row.max_deviation_deg();
-        let fmt_pairs = |p: [(f64, f64); 3]| {
-            p.iter().map(|(a, b)| format!("{}→{}", trim(*a), trim(*b))).collect::<Vec<_>>().join(", ")
-        };
+        let fmt_pairs = |p: [(f64, f64); 3]| p.iter().map(|(a, b)| format!("{}→{}", trim(*a), trim(*b))).collect::<Vec<_>>().join(", ");
         let agrees = dev <= 0.005 + 1e-9;
         out.push(Comparison {
             source: row.table,
-            quantity: format!(
-                "{} angle, {}: interval ends 0–1, 1–3, 3–5 s vs the Table 2 range on a uniform 5-s ramp",
-                row.joint, row.movement
-            ),
+            quantity: format!("{} angle, {}: interval ends 0–1, 1–3, 3–5 s vs the Table 2 range on a uniform 5-s ramp", row.joint, row.movement),
             paper: fmt_pairs(row.printed_deg),
             sinew: fmt_pairs(row.ramp_deg()),
             difference: if agrees { String::new() } else { format!("{dev:.2}° (largest)") },
@@ -605,8 +557,7 @@ pub fn comparisons() -> Vec<Comparison> {
     let times = t8.time_s.clone().expect("Table 8 has times");
     let peak = |name: &str| -> (f64, f64) {
         let v = col(name);
-        let (i, m) =
-            v.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, &x)| if x > acc.1 { (i, x) } else { acc });
+        let (i, m) = v.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, &x)| if x > acc.1 { (i, x) } else { acc });
         (m, times[i])
     };
     for (name, claimed, what) in [
@@ -632,10 +583,8 @@ pub fn comparisons() -> Vec<Comparison> {
         ("vertical_forearm", 0.7, "vertical abd./add., forearm \"negligible (0.7 N)\"", 0.0),
         ("flexion_extension_forearm", 10.0, "flexion/extension, forearm \"constant near 10 N\"", 0.0),
     ] {
-        let v: Vec<f64> =
-            col(name).into_iter().zip(&times).filter(|(_, t)| **t >= from_s - 1e-9).map(|(x, _)| x).collect();
-        let (lo, hi) =
-            (v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        let v: Vec<f64> = col(name).into_iter().zip(&times).filter(|(_, t)| **t >= from_s - 1e-9).map(|(x, _)| x).collect();
+        let (lo, hi) = (v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max));
         let inside = claimed >= lo && claimed <= hi;
         let gap = if claimed < lo { lo - claimed } else { claimed - hi };
         out.push(Comparison {
@@ -816,14 +765,10 @@ pub fn report() -> String {
     let _ = writeln!(s, "| Definition | printed order = Tables 6, 7 | printed order = Tables 7, 6 |");
     let _ = writeln!(s, "|---|---|---|");
     let (t6, t7) = (table6(), table7());
-    let fits = [
-        [fit(&t6.human, &t6.end_effector), fit(&t7.human, &t7.end_effector)],
-        [fit(&t6.human, &t6.exoskeleton), fit(&t7.human, &t7.exoskeleton)],
-    ];
+    let fits = [[fit(&t6.human, &t6.end_effector), fit(&t7.human, &t7.end_effector)], [fit(&t6.human, &t6.exoskeleton), fit(&t7.human, &t7.exoskeleton)]];
     let printed = [claims::R2_END, claims::R2_EXO];
     type Getter = fn(&Fit) -> f64;
-    let defs: [(&str, Getter); 2] =
-        [("pooled (Sinew)", |f: &Fit| f.r2.pooled), ("flattened (one grand mean)", |f: &Fit| f.r2.flattened)];
+    let defs: [(&str, Getter); 2] = [("pooled (Sinew)", |f: &Fit| f.r2.pooled), ("flattened (one grand mean)", |f: &Fit| f.r2.flattened)];
     let mut best: (f64, &str, &str) = (f64::INFINITY, "", "");
     for (name, get) in defs {
         let worst = |swap: bool| {
@@ -977,14 +922,9 @@ pub fn report() -> String {
     let _ = writeln!(s, "| Mechanism | n | P_L | P_H | F printed | F recomputed |");
     let _ = writeln!(s, "|---|---|---|---|---|---|");
     for r in table9() {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} |",
-            r.mechanism, r.moving_links, r.lower_pairs, r.higher_pairs, r.printed_f, r.recomputed_f
-        );
+        let _ = writeln!(s, "| {} | {} | {} | {} | {} | {} |", r.mechanism, r.moving_links, r.lower_pairs, r.higher_pairs, r.printed_f, r.recomputed_f);
     }
-    let spatial_exo =
-        mobility::spatial(2, &[mobility::Joint::Revolute, mobility::Joint::Revolute]).expect("valid joints");
+    let spatial_exo = mobility::spatial(2, &[mobility::Joint::Revolute, mobility::Joint::Revolute]).expect("valid joints");
     let _ = writeln!(
         s,
         "\nThe exoskeleton row read as a spatial serial chain of two revolute joints gives the same: \
@@ -1002,9 +942,7 @@ pub fn report() -> String {
         .map(|f| f.endpoint_bound_m * MM)
         .fold(f64::INFINITY, f64::min);
     let largest_claim =
-        [claims::FRECHET_END_FE_MM, claims::FRECHET_END_HAA_MM, claims::FRECHET_EXO_FE_MM, claims::FRECHET_EXO_HAA_MM]
-            .into_iter()
-            .fold(0.0, f64::max);
+        [claims::FRECHET_END_FE_MM, claims::FRECHET_END_HAA_MM, claims::FRECHET_EXO_FE_MM, claims::FRECHET_EXO_HAA_MM].into_iter().fold(0.0, f64::max);
     let bound_sentence = if smallest_bound > largest_claim {
         format!(
             "never below the endpoint bound, whose smallest value ({smallest_bound:.1} mm) already exceeds every \

@@ -24,37 +24,20 @@ pub(crate) fn check_curve<P: AsRef<[f64]>>(what: &str, curve: &[P]) -> Result<us
 }
 
 /// Check two curves of the same dimension; returns the dimension.
-pub(crate) fn check_pair<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
-    what: &str,
-    reference: &[P],
-    candidate: &[Q],
-) -> Result<usize, MetricsError> {
+pub(crate) fn check_pair<P: AsRef<[f64]>, Q: AsRef<[f64]>>(what: &str, reference: &[P], candidate: &[Q]) -> Result<usize, MetricsError> {
     let d_ref = check_curve(&format!("{what}: reference"), reference)?;
     let d_cand = check_curve(&format!("{what}: candidate"), candidate)?;
     if d_ref != d_cand {
-        return Err(MetricsError::Dimension {
-            what: format!("{what}: candidate"),
-            index: 0,
-            expected: d_ref,
-            found: d_cand,
-        });
+        return Err(MetricsError::Dimension { what: format!("{what}: candidate"), index: 0, expected: d_ref, found: d_cand });
     }
     Ok(d_ref)
 }
 
 /// Check two curves that must also be sample-aligned (same length).
-pub(crate) fn check_aligned<P: AsRef<[f64]>, Q: AsRef<[f64]>>(
-    what: &str,
-    reference: &[P],
-    candidate: &[Q],
-) -> Result<usize, MetricsError> {
+pub(crate) fn check_aligned<P: AsRef<[f64]>, Q: AsRef<[f64]>>(what: &str, reference: &[P], candidate: &[Q]) -> Result<usize, MetricsError> {
     let dim = check_pair(what, reference, candidate)?;
     if reference.len() != candidate.len() {
-        return Err(MetricsError::LengthMismatch {
-            what: what.to_string(),
-            reference: reference.len(),
-            candidate: candidate.len(),
-        });
+        return Err(MetricsError::LengthMismatch { what: what.to_string(), reference: reference.len(), candidate: candidate.len() });
     }
     Ok(dim)
 }

@@ -57,8 +57,7 @@ impl Trajectory {
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
         match ext.as_str() {
             "csv" => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|source| sinew_io::IoError::Read { path: path.to_path_buf(), source })?;
+                let text = std::fs::read_to_string(path).map_err(|source| sinew_io::IoError::Read { path: path.to_path_buf(), source })?;
                 Self::parse_csv(&text, path)
             }
             "sto" | "mot" => {
@@ -68,14 +67,10 @@ impl Trajectory {
             "trc" => {
                 let t = sinew_io::trc::read(path)?;
                 let labels = t.marker_names.iter().flat_map(|m| ["X", "Y", "Z"].map(|a| format!("{m}.{a}"))).collect();
-                let rows =
-                    t.positions_m.iter().map(|frame| frame.iter().flat_map(|p| [p.x, p.y, p.z]).collect()).collect();
+                let rows = t.positions_m.iter().map(|frame| frame.iter().flat_map(|p| [p.x, p.y, p.z]).collect()).collect();
                 Ok(Self { path: path.to_path_buf(), labels, time_s: Some(t.times_s), rows })
             }
-            _ => Err(MetricsError::File {
-                path: path.to_path_buf(),
-                msg: format!("unknown trajectory format '.{ext}': expected .csv, .sto, .mot or .trc"),
-            }),
+            _ => Err(MetricsError::File { path: path.to_path_buf(), msg: format!("unknown trajectory format '.{ext}': expected .csv, .sto, .mot or .trc") }),
         }
     }
 
@@ -83,20 +78,14 @@ impl Trajectory {
     /// messages only.
     pub fn parse_csv(text: &str, path: &Path) -> Result<Self, MetricsError> {
         let csv_err = |line: usize, msg: String| MetricsError::Csv { path: path.to_path_buf(), line, msg };
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .flexible(true)
-            .trim(csv::Trim::All)
-            .comment(Some(b'#'))
-            .from_reader(text.as_bytes());
+        let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes());
         let header = reader.headers().map_err(|e| csv_err(1, format!("cannot read the header row: {e}")))?.clone();
         if header.is_empty() || header.iter().all(|h| h.is_empty()) {
             return Err(csv_err(1, "expected a header row of column labels".into()));
         }
         let header_line = header.position().map(|p| p.line() as usize).unwrap_or(1);
         let time_col = header.iter().position(is_time_label);
-        let labels: Vec<String> =
-            header.iter().enumerate().filter(|(i, _)| Some(*i) != time_col).map(|(_, h)| h.to_string()).collect();
+        let labels: Vec<String> = header.iter().enumerate().filter(|(i, _)| Some(*i) != time_col).map(|(_, h)| h.to_string()).collect();
         if labels.is_empty() {
             return Err(csv_err(header_line, "the header has no data columns (only a time column)".into()));
         }
@@ -109,16 +98,11 @@ impl Trajectory {
             })?;
             let line = record.position().map(|p| p.line() as usize).unwrap_or(0);
             if record.len() != header.len() {
-                return Err(csv_err(
-                    line,
-                    format!("expected {} cells as in the header, found {}", header.len(), record.len()),
-                ));
+                return Err(csv_err(line, format!("expected {} cells as in the header, found {}", header.len(), record.len())));
             }
             let mut row = Vec::with_capacity(labels.len());
             for (i, cell) in record.iter().enumerate() {
-                let v: f64 = cell.parse().map_err(|_| {
-                    csv_err(line, format!("column '{}': expected a number, found '{cell}'", &header[i]))
-                })?;
+                let v: f64 = cell.parse().map_err(|_| csv_err(line, format!("column '{}': expected a number, found '{cell}'", &header[i])))?;
                 if !v.is_finite() {
                     return Err(csv_err(line, format!("column '{}': value '{cell}' is not finite", &header[i])));
                 }
@@ -195,12 +179,7 @@ pub fn align(
     if candidate_columns.len() != columns.len() {
         return Err(MetricsError::File {
             path: candidate.path.clone(),
-            msg: format!(
-                "{} candidate columns were named but {} reference columns ({})",
-                candidate_columns.len(),
-                columns.len(),
-                columns.join(", ")
-            ),
+            msg: format!("{} candidate columns were named but {} reference columns ({})", candidate_columns.len(), columns.len(), columns.join(", ")),
         });
     }
     if reference.rows.len() != candidate.rows.len() {
@@ -222,10 +201,5 @@ pub fn align(
             candidate_time_s: tc[row],
         });
     }
-    Ok(AlignedPair {
-        reference: reference.select(&columns)?,
-        candidate: candidate.select(&candidate_columns)?,
-        columns,
-        candidate_columns,
-    })
+    Ok(AlignedPair { reference: reference.select(&columns)?, candidate: candidate.select(&candidate_columns)?, columns, candidate_columns })
 }

@@ -117,10 +117,7 @@ fn misaligned_input_is_an_error() {
 
 fn pair() -> impl Strategy<Value = (Vec<Vec<f64>>, Vec<Vec<f64>>)> {
     (1usize..=3, 3usize..15).prop_flat_map(|(d, n)| {
-        (
-            prop::collection::vec(prop::collection::vec(-1.0f64..1.0, d), n),
-            prop::collection::vec(prop::collection::vec(-1.0f64..1.0, d), n),
-        )
+        (prop::collection::vec(prop::collection::vec(-1.0f64..1.0, d), n), prop::collection::vec(prop::collection::vec(-1.0f64..1.0, d), n))
     })
 }
 

@@ -16,42 +16,10 @@ fn trajectory_fits_match_numpy() {
     assert_eq!((t6.human.len(), t7.human.len()), (21, 21));
     // (fit, pooled, flattened, R²x, R²y, Pearson r²x, Fréchet m)
     let cases = [
-        (
-            fit(&t6.human, &t6.exoskeleton),
-            0.9977839065953304,
-            0.9979285901549122,
-            0.9981596,
-            0.99605802,
-            0.9983038677468141,
-            0.03420073098634005,
-        ),
-        (
-            fit(&t6.human, &t6.end_effector),
-            0.9906718467120207,
-            0.9912808600411452,
-            0.9942619,
-            0.97417946,
-            0.9950943928826851,
-            0.05198663289731313,
-        ),
-        (
-            fit(&t7.human, &t7.exoskeleton),
-            0.9975414590470625,
-            0.9987982933560537,
-            0.99818188,
-            0.99598232,
-            0.9984610564567382,
-            0.03904151636399388,
-        ),
-        (
-            fit(&t7.human, &t7.end_effector),
-            0.9888366269282376,
-            0.9945434711701024,
-            0.99570952,
-            0.97210416,
-            0.9976167766524513,
-            0.04973620411732284,
-        ),
+        (fit(&t6.human, &t6.exoskeleton), 0.9977839065953304, 0.9979285901549122, 0.9981596, 0.99605802, 0.9983038677468141, 0.03420073098634005),
+        (fit(&t6.human, &t6.end_effector), 0.9906718467120207, 0.9912808600411452, 0.9942619, 0.97417946, 0.9950943928826851, 0.05198663289731313),
+        (fit(&t7.human, &t7.exoskeleton), 0.9975414590470625, 0.9987982933560537, 0.99818188, 0.99598232, 0.9984610564567382, 0.03904151636399388),
+        (fit(&t7.human, &t7.end_effector), 0.9888366269282376, 0.9945434711701024, 0.99570952, 0.97210416, 0.9976167766524513, 0.04973620411732284),
     ];
     for (f, pooled, flat, rx, ry, px, fr) in cases {
         assert_relative_eq!(f.r2.pooled, pooled, max_relative = 1e-12);
@@ -103,9 +71,7 @@ fn table6_two_link_fit() {
 #[test]
 fn disagreements_are_the_expected_ones() {
     let c = paper001::comparisons();
-    let disagree = |prefix: &str| {
-        c.iter().filter(|x| x.quantity.starts_with(prefix)).map(|x| x.verdict == Verdict::Disagrees).collect::<Vec<_>>()
-    };
+    let disagree = |prefix: &str| c.iter().filter(|x| x.quantity.starts_with(prefix)).map(|x| x.verdict == Verdict::Disagrees).collect::<Vec<_>>();
     assert_eq!(disagree("discrete Fréchet distance"), [true; 4]);
     assert_eq!(disagree("mobility"), [false, true]);
     assert_eq!(disagree("shoulder angle, vertical"), [true]);

@@ -36,13 +36,7 @@ fn sto_and_csv_give_the_same_metric() {
     let h = Trajectory::parse_csv(HUMAN, Path::new("h.csv")).unwrap();
     let e = Trajectory::parse_csv(EXO, Path::new("e.csv")).unwrap();
     let to_sto = |t: &Trajectory, path: &Path| {
-        let table = sinew_io::storage::StorageTable::new(
-            "hand",
-            false,
-            vec!["hand_x".into(), "hand_y".into()],
-            t.time_s.clone().unwrap(),
-            t.rows.clone(),
-        );
+        let table = sinew_io::storage::StorageTable::new("hand", false, vec!["hand_x".into(), "hand_y".into()], t.time_s.clone().unwrap(), t.rows.clone());
         sinew_io::storage::write(path, &table).unwrap();
     };
     let (hp, ep) = (scratch("human.sto"), scratch("exo.mot"));
@@ -52,10 +46,7 @@ fn sto_and_csv_give_the_same_metric() {
     let cand = ["ex".to_string(), "ey".to_string()];
     let from_csv = align(&h, &e, None, Some(&cand)).unwrap();
     assert_eq!(from_files.reference, from_csv.reference);
-    assert_eq!(
-        r_squared(&from_files.reference, &from_files.candidate).unwrap(),
-        r_squared(&from_csv.reference, &from_csv.candidate).unwrap()
-    );
+    assert_eq!(r_squared(&from_files.reference, &from_files.candidate).unwrap(), r_squared(&from_csv.reference, &from_csv.candidate).unwrap());
 }
 
 #[test]

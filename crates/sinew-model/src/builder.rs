@@ -2,8 +2,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::model::*;
 use crate::ModelError;
+use crate::model::*;
 
 /// The parts of a model before validation. Fill the public fields (body 0
 /// must be ground), then call [`ModelBuilder::build`], which orders the
@@ -35,12 +35,7 @@ impl ModelBuilder {
         Self {
             name: name.into(),
             gravity: Vector3::new(0.0, -9.80665, 0.0),
-            bodies: vec![Body {
-                name: "ground".into(),
-                mass_kg: 0.0,
-                mass_center_m: Vector3::zeros(),
-                inertia_com: Matrix3::zeros(),
-            }],
+            bodies: vec![Body { name: "ground".into(), mass_kg: 0.0, mass_center_m: Vector3::zeros(), inertia_com: Matrix3::zeros() }],
             joints: Vec::new(),
             coordinates: Vec::new(),
             markers: Vec::new(),
@@ -75,10 +70,7 @@ impl ModelBuilder {
                 return Err(ModelError::Invalid(format!("joint '{}' refers to a body index out of range", j.name)));
             }
             if j.child == 0 {
-                return Err(ModelError::Invalid(format!(
-                    "joint '{}' has ground as its child; Sinew needs ground as the root",
-                    j.name
-                )));
+                return Err(ModelError::Invalid(format!("joint '{}' has ground as its child; Sinew needs ground as the root", j.name)));
             }
             if j.child == j.parent {
                 return Err(ModelError::Invalid(format!("joint '{}' connects body '{}' to itself", j.name, self.bodies[j.child].name)));
@@ -116,12 +108,7 @@ impl ModelBuilder {
                 }
             }
             if order.len() == before {
-                let stuck: Vec<&str> = self
-                    .joints
-                    .iter()
-                    .filter(|j| !placed[j.child])
-                    .map(|j| j.name.as_str())
-                    .collect();
+                let stuck: Vec<&str> = self.joints.iter().filter(|j| !placed[j.child]).map(|j| j.name.as_str()).collect();
                 return Err(ModelError::Invalid(format!("joints {stuck:?} form a loop not connected to ground")));
             }
         }

@@ -97,11 +97,7 @@ impl Fun {
     }
 
     fn arity(self) -> usize {
-        if matches!(self, Fun::Min | Fun::Max) {
-            2
-        } else {
-            1
-        }
+        if matches!(self, Fun::Min | Fun::Max) { 2 } else { 1 }
     }
 
     fn apply(self, a: f64, b: f64) -> f64 {
@@ -255,11 +251,7 @@ fn tokenize(s: &str, base: usize, full: &str) -> Result<Vec<(Tok, usize)>, Expre
                 }
             }
             let t = &s[start..i];
-            let v: f64 = t.parse().map_err(|_| ExpressionError {
-                expression: full.into(),
-                position: at,
-                msg: format!("'{t}' is not a number"),
-            })?;
+            let v: f64 = t.parse().map_err(|_| ExpressionError { expression: full.into(), position: at, msg: format!("'{t}' is not a number") })?;
             out.push((Tok::Num(v), at));
         } else {
             let start = i;
@@ -296,11 +288,7 @@ struct Parser<'a> {
 
 impl Parser<'_> {
     fn err(&self, at: usize, msg: impl Into<String>) -> ExpressionError {
-        ExpressionError {
-            expression: self.full.into(),
-            position: at,
-            msg: msg.into(),
-        }
+        ExpressionError { expression: self.full.into(), position: at, msg: msg.into() }
     }
 
     fn here(&self) -> usize {
@@ -320,13 +308,7 @@ impl Parser<'_> {
                 } else if let Some(i) = self.variables.iter().position(|v| *v == n) {
                     Node::Var(i)
                 } else {
-                    return Err(self.err(
-                        at,
-                        format!(
-                            "unknown variable '{n}' (allowed: {})",
-                            self.variables.join(", ")
-                        ),
-                    ));
+                    return Err(self.err(at, format!("unknown variable '{n}' (allowed: {})", self.variables.join(", "))));
                 }
             }
             Tok::LParen => {
@@ -338,8 +320,7 @@ impl Parser<'_> {
                 inner
             }
             Tok::Fun(name) => {
-                let f = Fun::of(&name)
-                    .ok_or_else(|| self.err(at, format!("unknown function '{name}'")))?;
+                let f = Fun::of(&name).ok_or_else(|| self.err(at, format!("unknown function '{name}'")))?;
                 let mut args = vec![self.precedence(0)?];
                 while let Some((Tok::Comma, _)) = self.toks.get(self.pos) {
                     self.pos += 1;
@@ -350,14 +331,7 @@ impl Parser<'_> {
                     _ => return Err(self.err(self.here(), "unbalanced parentheses")),
                 }
                 if args.len() != f.arity() {
-                    return Err(self.err(
-                        at,
-                        format!(
-                            "function '{name}' takes {} argument(s), found {}",
-                            f.arity(),
-                            args.len()
-                        ),
-                    ));
+                    return Err(self.err(at, format!("function '{name}' takes {} argument(s), found {}", f.arity(), args.len())));
                 }
                 Node::Call(f, args)
             }
@@ -420,46 +394,22 @@ impl Expression {
             })?;
             let name = sub[..eq].trim().to_string();
             if name.is_empty() {
-                return Err(ExpressionError {
-                    expression: text.into(),
-                    position: at,
-                    msg: "subexpression does not specify a name".into(),
-                });
+                return Err(ExpressionError { expression: text.into(), position: at, msg: "subexpression does not specify a name".into() });
             }
             let node = Self::parse_part(&sub[eq + 1..], at + eq + 1, text, &vars, &subs)?;
             subs.retain(|(n, _)| *n != name);
             subs.push((name, node));
         }
         let root = Self::parse_part(main, main_at, text, &vars, &subs)?;
-        Ok(Self {
-            text: text.trim().to_string(),
-            variables: vars,
-            root,
-        })
+        Ok(Self { text: text.trim().to_string(), variables: vars, root })
     }
 
-    fn parse_part(
-        s: &str,
-        base: usize,
-        full: &str,
-        vars: &[String],
-        subs: &[(String, Node)],
-    ) -> Result<Node, ExpressionError> {
+    fn parse_part(s: &str, base: usize, full: &str, vars: &[String], subs: &[(String, Node)]) -> Result<Node, ExpressionError> {
         let toks = tokenize(s, base, full)?;
-        let mut p = Parser {
-            toks,
-            pos: 0,
-            full,
-            end: base + s.len(),
-            variables: vars,
-            subs,
-        };
+        let mut p = Parser { toks, pos: 0, full, end: base + s.len(), variables: vars, subs };
         let node = p.precedence(0)?;
         if let Some((t, at)) = p.toks.get(p.pos) {
-            return Err(p.err(
-                *at,
-                format!("unexpected {} after the end of the expression", describe(t)),
-            ));
+            return Err(p.err(*at, format!("unexpected {} after the end of the expression", describe(t))));
         }
         Ok(node)
     }
@@ -486,10 +436,7 @@ impl Expression {
                 Node::Call(_, args) => args.iter().any(|a| walk(a, i)),
             }
         }
-        self.variables
-            .iter()
-            .position(|v| v == name)
-            .is_some_and(|i| walk(&self.root, i))
+        self.variables.iter().position(|v| v == name).is_some_and(|i| walk(&self.root, i))
     }
 }
 
@@ -535,9 +482,7 @@ mod tests {
     use super::*;
 
     fn ev(s: &str, vars: &[&str], vals: &[f64]) -> f64 {
-        Expression::parse(s, vars)
-            .unwrap_or_else(|e| panic!("{e}"))
-            .eval(vals)
+        Expression::parse(s, vars).unwrap_or_else(|e| panic!("{e}")).eval(vals)
     }
 
     #[test]
@@ -558,36 +503,16 @@ mod tests {
     fn functions_and_variables() {
         let vars = ["q", "qdot"];
         let (q, qd) = (0.3f64, -1.2f64);
-        let v = ev(
-            "-10*q - 0.5*qdot + step(q-0.2)*(-100*(q-0.2)^2)",
-            &vars,
-            &[q, qd],
-        );
+        let v = ev("-10*q - 0.5*qdot + step(q-0.2)*(-100*(q-0.2)^2)", &vars, &[q, qd]);
         assert!((v - (-10.0 * q - 0.5 * qd - 100.0 * (q - 0.2f64).powi(2))).abs() < 1e-15);
         assert_eq!(ev("step(q)", &vars, &[0.0, 0.0]), 1.0);
         assert_eq!(ev("delta(q)+delta(qdot-1)", &vars, &[0.0, 0.0]), 1.0);
         assert_eq!(ev("min(q, qdot) + max(q,qdot)", &vars, &[q, qd]), q + qd);
-        assert!(
-            (ev(
-                "sec(q)*cos(q) + csc(q)*sin(q) + cot(q)*tan(q)",
-                &vars,
-                &[q, qd]
-            ) - 3.0)
-                .abs()
-                < 1e-15
-        );
-        assert_eq!(
-            ev("square(q)+cube(q)+recip(q)+abs(qdot)", &vars, &[2.0, -3.0]),
-            4.0 + 8.0 + 0.5 + 3.0
-        );
+        assert!((ev("sec(q)*cos(q) + csc(q)*sin(q) + cot(q)*tan(q)", &vars, &[q, qd]) - 3.0).abs() < 1e-15);
+        assert_eq!(ev("square(q)+cube(q)+recip(q)+abs(qdot)", &vars, &[2.0, -3.0]), 4.0 + 8.0 + 0.5 + 3.0);
         assert!((ev("sqrt(exp(log(4)))", &[], &[]) - 2.0).abs() < 1e-15);
         assert!(
-            (ev(
-                "sinh(q)-cosh(q)+tanh(q)+asin(q)+acos(q)+atan(q)",
-                &vars,
-                &[q, 0.0]
-            ) - (q.sinh() - q.cosh() + q.tanh() + q.asin() + q.acos() + q.atan()))
-            .abs()
+            (ev("sinh(q)-cosh(q)+tanh(q)+asin(q)+acos(q)+atan(q)", &vars, &[q, 0.0]) - (q.sinh() - q.cosh() + q.tanh() + q.asin() + q.acos() + q.atan())).abs()
                 < 1e-15
         );
         assert!(Expression::parse("q*qdot", &vars).unwrap().uses("qdot"));
@@ -602,13 +527,7 @@ mod tests {
     /// erf against tabulated values (Abramowitz & Stegun Table 7.1, 15 digits).
     #[test]
     fn erf_matches_tables() {
-        for (x, e) in [
-            (0.1, 0.112462916018285),
-            (0.5, 0.520499877813047),
-            (1.0, 0.842700792949715),
-            (2.0, 0.995322265018953),
-            (3.0, 0.999977909503001),
-        ] {
+        for (x, e) in [(0.1, 0.112462916018285), (0.5, 0.520499877813047), (1.0, 0.842700792949715), (2.0, 0.995322265018953), (3.0, 0.999977909503001)] {
             assert!((erf(x) - e).abs() < 1e-14, "erf({x}) = {} vs {e}", erf(x));
             assert!((erf(-x) + e).abs() < 1e-14);
         }
@@ -621,31 +540,11 @@ mod tests {
         assert!(e.msg.contains("unknown variable 'z'"), "{e}");
         let e = Expression::parse("foo(q)", &["q"]).unwrap_err();
         assert!(e.msg.contains("unknown function 'foo'"), "{e}");
-        assert!(
-            Expression::parse("(q + 1", &["q"])
-                .unwrap_err()
-                .msg
-                .contains("unbalanced")
-        );
-        assert!(
-            Expression::parse("q +", &["q"])
-                .unwrap_err()
-                .msg
-                .contains("end of expression")
-        );
-        assert!(
-            Expression::parse("q q", &["q"])
-                .unwrap_err()
-                .msg
-                .contains("after the end")
-        );
+        assert!(Expression::parse("(q + 1", &["q"]).unwrap_err().msg.contains("unbalanced"));
+        assert!(Expression::parse("q +", &["q"]).unwrap_err().msg.contains("end of expression"));
+        assert!(Expression::parse("q q", &["q"]).unwrap_err().msg.contains("after the end"));
         assert!(Expression::parse("sin (q)", &["q"]).is_err()); // Lepton: a function name must touch its '('
-        assert!(
-            Expression::parse("max(q)", &["q"])
-                .unwrap_err()
-                .msg
-                .contains("2 argument")
-        );
+        assert!(Expression::parse("max(q)", &["q"]).unwrap_err().msg.contains("2 argument"));
         assert!(Expression::parse("", &["q"]).is_err());
     }
 }

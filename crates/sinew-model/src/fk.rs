@@ -18,7 +18,7 @@
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::model::{AxisKind, CoordIndex, JointKind, Model};
-use crate::{scapulothoracic, ModelError};
+use crate::{ModelError, scapulothoracic};
 
 /// One motion-subspace column of a joint in ground: angular velocity `w`
 /// (rad/s) and velocity `v` of the joint's `M` origin (m/s) per unit rate of
@@ -50,11 +50,7 @@ impl Workspace {
             q: vec![0.0; model.nq()],
             x_gb: vec![Isometry3::identity(); model.bodies.len()],
             o_m: vec![Vector3::zeros(); model.joints.len()],
-            columns: model
-                .joints
-                .iter()
-                .map(|j| Vec::with_capacity(j.axes.len().max(j.coordinates.len())))
-                .collect(),
+            columns: model.joints.iter().map(|j| Vec::with_capacity(j.axes.len().max(j.coordinates.len()))).collect(),
         }
     }
 
@@ -105,12 +101,7 @@ impl Workspace {
                     Isometry3::from_parts(Translation3::from(trans), rot)
                 }
                 JointKind::Scapulothoracic(p) => {
-                    let qs = [
-                        q[joint.coordinates[0]],
-                        q[joint.coordinates[1]],
-                        q[joint.coordinates[2]],
-                        q[joint.coordinates[3]],
-                    ];
+                    let qs = [q[joint.coordinates[0]], q[joint.coordinates[1]], q[joint.coordinates[2]], q[joint.coordinates[3]]];
                     let (x_fm, sub) = scapulothoracic::x_fm(p, qs);
                     for (k, (w, v)) in sub.iter().enumerate() {
                         push_col(cols, joint.coordinates[k], x_gf.rotation * w, x_gf.rotation * v);

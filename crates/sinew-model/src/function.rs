@@ -25,15 +25,24 @@ use crate::ModelError;
 pub enum Function {
     Constant(f64),
     /// `y = slope · x + intercept`.
-    Linear { slope: f64, intercept: f64 },
+    Linear {
+        slope: f64,
+        intercept: f64,
+    },
     /// Coefficients highest power first: `c[0] x^(n-1) + … + c[n-1]`.
     Polynomial(Vec<f64>),
     /// Piecewise cubic `y = yᵢ + bᵢ d + cᵢ d² + dᵢ d³`, `d = x − xᵢ`.
     Cubic(CubicSpline),
     /// Piecewise linear interpolation (constant slope extrapolation).
-    PiecewiseLinear { x: Vec<f64>, y: Vec<f64> },
+    PiecewiseLinear {
+        x: Vec<f64>,
+        y: Vec<f64>,
+    },
     /// `scale · f(x)`.
-    Multiplier { scale: f64, inner: Box<Function> },
+    Multiplier {
+        scale: f64,
+        inner: Box<Function>,
+    },
     /// OpenSim's `GCVSpline` with zero error variance: the interpolating
     /// natural spline of degree `2m − 1` (Woltring 1986's GCVSPL with the
     /// smoothing parameter at zero); see [`crate::natural_spline`].
@@ -52,11 +61,7 @@ pub struct CubicSpline {
 
 fn check_knots(x: &[f64], y: &[f64], what: &str) -> Result<(), ModelError> {
     if x.len() != y.len() {
-        return Err(ModelError::BadFunction(format!(
-            "{what}: {} x values but {} y values",
-            x.len(),
-            y.len()
-        )));
+        return Err(ModelError::BadFunction(format!("{what}: {} x values but {} y values", x.len(), y.len())));
     }
     if x.is_empty() {
         return Err(ModelError::BadFunction(format!("{what}: no points")));
@@ -65,9 +70,7 @@ fn check_knots(x: &[f64], y: &[f64], what: &str) -> Result<(), ModelError> {
         return Err(ModelError::BadFunction(format!("{what}: non-finite point")));
     }
     if x.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(ModelError::BadFunction(format!(
-            "{what}: x values must be strictly increasing"
-        )));
+        return Err(ModelError::BadFunction(format!("{what}: x values must be strictly increasing")));
     }
     Ok(())
 }
@@ -200,11 +203,7 @@ impl CubicSpline {
         let k = (self.x.partition_point(|v| *v <= t)).saturating_sub(1).min(n - 2);
         let dx = t - self.x[k];
         let (b, c, d) = (self.b[k], self.c[k], self.d[k]);
-        (
-            self.y[k] + dx * (b + dx * (c + dx * d)),
-            b + dx * (2.0 * c + 3.0 * d * dx),
-            2.0 * c + 6.0 * d * dx,
-        )
+        (self.y[k] + dx * (b + dx * (c + dx * d)), b + dx * (2.0 * c + 3.0 * d * dx), 2.0 * c + 6.0 * d * dx)
     }
 }
 
@@ -279,10 +278,7 @@ mod tests {
     fn splines_interpolate_knots_and_derivatives_match_fd() {
         let x = vec![-2.0, -1.0, 0.0, 0.5, 1.3, 2.0, 3.0];
         let y: Vec<f64> = x.iter().map(|v: &f64| v.sin() + 0.1 * v * v).collect();
-        for s in [
-            CubicSpline::simm(x.clone(), y.clone()).unwrap(),
-            CubicSpline::natural(x.clone(), y.clone()).unwrap(),
-        ] {
+        for s in [CubicSpline::simm(x.clone(), y.clone()).unwrap(), CubicSpline::natural(x.clone(), y.clone()).unwrap()] {
             for (xi, yi) in x.iter().zip(&y) {
                 assert_relative_eq!(s.eval3(*xi).0, *yi, epsilon = 1e-12);
             }

@@ -91,7 +91,15 @@ mod tests {
             axes: vec![TransformAxis { kind: AxisKind::Rotation, axis: Vector3::z_axis(), coordinate: Some(1), function: lin }],
             coordinates: vec![1],
         });
-        let coord = |n: &str, j| Coordinate { name: n.into(), motion_type: MotionType::Rotational, default_value: 0.0, range: [-2.0, 2.0], clamped: false, locked: false, joint: j };
+        let coord = |n: &str, j| Coordinate {
+            name: n.into(),
+            motion_type: MotionType::Rotational,
+            default_value: 0.0,
+            range: [-2.0, 2.0],
+            clamped: false,
+            locked: false,
+            joint: j,
+        };
         b.coordinates = vec![coord("q1", 0), coord("q2", 1)];
         b.couplers.push(CouplerConstraint {
             name: "rhythm".into(),

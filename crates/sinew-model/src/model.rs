@@ -162,10 +162,15 @@ pub struct PointConstraint {
 pub enum PathPointKind {
     Fixed,
     /// Active while `coordinate` lies in `range` (rad or m).
-    Conditional { coordinate: CoordIndex, range: [f64; 2] },
+    Conditional {
+        coordinate: CoordIndex,
+        range: [f64; 2],
+    },
     /// Location components as functions of coordinates (x, y, z); a missing
     /// component keeps `location_m`'s value.
-    Moving { components: [Option<(CoordIndex, Function)>; 3] },
+    Moving {
+        components: [Option<(CoordIndex, Function)>; 3],
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -386,4 +391,3 @@ impl Model {
         self.bodies.iter().map(|b| b.mass_kg).sum()
     }
 }
-

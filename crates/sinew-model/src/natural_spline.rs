@@ -254,22 +254,13 @@ impl NaturalSplineSet {
         }
         let n = x.len();
         if n < 2 * m {
-            return Err(ModelError::BadFunction(format!(
-                "a degree-{} spline needs at least {} samples, got {n}",
-                2 * m - 1,
-                2 * m
-            )));
+            return Err(ModelError::BadFunction(format!("a degree-{} spline needs at least {} samples, got {n}", 2 * m - 1, 2 * m)));
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(ModelError::BadFunction(format!("abscissa {} is not finite ({})", i + 1, x[i])));
         }
         if let Some(i) = x.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(ModelError::BadFunction(format!(
-                "abscissae must be strictly increasing: x[{}] = {} is followed by {}",
-                i + 1,
-                x[i],
-                x[i + 1]
-            )));
+            return Err(ModelError::BadFunction(format!("abscissae must be strictly increasing: x[{}] = {} is followed by {}", i + 1, x[i], x[i + 1])));
         }
         for (c, y) in ys.iter().enumerate() {
             if y.len() != n {
@@ -489,13 +480,7 @@ mod tests {
         // A 5×5 band matrix (kl = ku = 1) whose first pivot must be swapped.
         let n = 5;
         let mut lu = BandLu::new(n, 1, 1);
-        let dense = [
-            [0.0, 2.0, 0.0, 0.0, 0.0],
-            [1.0, 3.0, -1.0, 0.0, 0.0],
-            [0.0, 4.0, 1.0, 2.0, 0.0],
-            [0.0, 0.0, -2.0, 5.0, 1.0],
-            [0.0, 0.0, 0.0, 1.0, 1.0],
-        ];
+        let dense = [[0.0, 2.0, 0.0, 0.0, 0.0], [1.0, 3.0, -1.0, 0.0, 0.0], [0.0, 4.0, 1.0, 2.0, 0.0], [0.0, 0.0, -2.0, 5.0, 1.0], [0.0, 0.0, 0.0, 1.0, 1.0]];
         for i in 0..n {
             for j in 0..n {
                 if dense[i][j] != 0.0 {

@@ -35,17 +35,7 @@ pub fn body_xyz_rate_matrix(theta: &Vector3<f64>) -> Matrix3<f64> {
     let (s2, c2) = theta.z.sin_cos();
     let ooc1 = 1.0 / c1;
     let (s2oc1, c2oc1) = (s2 * ooc1, c2 * ooc1);
-    Matrix3::new(
-        c2oc1,
-        -s2oc1,
-        0.0,
-        s2,
-        c2,
-        0.0,
-        -s1 * c2oc1,
-        s1 * s2oc1,
-        1.0,
-    )
+    Matrix3::new(c2oc1, -s2oc1, 0.0, s2, c2, 0.0, -s1 * c2oc1, s1 * s2oc1, 1.0)
 }
 
 #[cfg(test)]
@@ -62,11 +52,7 @@ mod tests {
 
     #[test]
     fn angles_round_trip_and_rates_invert_the_angular_velocity() {
-        for a in [
-            Vector3::new(0.3, -0.7, 2.1),
-            Vector3::new(-2.9, 1.2, -0.4),
-            Vector3::new(0.0, 0.0, 0.0),
-        ] {
+        for a in [Vector3::new(0.3, -0.7, 2.1), Vector3::new(-2.9, 1.2, -0.4), Vector3::new(0.0, 0.0, 0.0)] {
             let got = body_fixed_xyz_angles(&xyz(&a));
             assert!((got - a).norm() < 1e-14, "{a:?} -> {got:?}");
             // ω_M for unit rates, from finite differences of R: ω̃ = Rᵀ Ṙ.

@@ -143,11 +143,7 @@ mod tests {
                 let q = [0, 1, 2, 3].map(|k| s["q"][names[k]].as_f64().unwrap());
                 let pos = nums(&s["position_m"]);
                 let rot = nums(&s["rotation_row_major"]);
-                Sample {
-                    q,
-                    position_m: Vector3::new(pos[0], pos[1], pos[2]),
-                    rotation: Matrix3::from_row_slice(&rot),
-                }
+                Sample { q, position_m: Vector3::new(pos[0], pos[1], pos[2]), rotation: Matrix3::from_row_slice(&rot) }
             })
             .collect();
         (params, samples)
@@ -175,11 +171,7 @@ mod tests {
             .map(|s| {
                 let q = nums(&s["q"]);
                 let x = nums(&s["X_FM"]);
-                Sample {
-                    q: [q[0], q[1], q[2], q[3]],
-                    position_m: Vector3::new(x[0], x[1], x[2]),
-                    rotation: Matrix3::from_row_slice(&x[3..12]),
-                }
+                Sample { q: [q[0], q[1], q[2], q[3]], position_m: Vector3::new(x[0], x[1], x[2]), rotation: Matrix3::from_row_slice(&x[3..12]) }
             })
             .collect();
         (params, samples)

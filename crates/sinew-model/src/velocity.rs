@@ -54,7 +54,7 @@ use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 use crate::fk::JointColumn;
 use crate::model::{AxisKind, JointKind, Model};
-use crate::{scapulothoracic, ModelError};
+use crate::{ModelError, scapulothoracic};
 
 /// One step of a compiled joint transform.
 #[derive(Debug, Clone)]
@@ -215,9 +215,7 @@ impl MotionWorkspace {
                             mobility: j.coordinates.iter().position(|&k| k == c).unwrap_or(usize::MAX),
                         }),
                         (AxisKind::Translation, None) => trans_const += axis.axis.into_inner() * axis.function.value(0.0),
-                        (AxisKind::Translation, Some(c)) => {
-                            trans.push(TransStep { axis: axis.axis.into_inner(), coord: c, axis_index: ai })
-                        }
+                        (AxisKind::Translation, Some(c)) => trans.push(TransStep { axis: axis.axis.into_inner(), coord: c, axis_index: ai }),
                     }
                 }
                 let x_mb = j.x_child_m.inverse();
@@ -457,9 +455,7 @@ impl MotionWorkspace {
 /// `slots[k]` = `(eₖ, ḟₖ, mobility)` of rotation `k` when it is driven by
 /// a coordinate (`mobility` = the coordinate's place in the joint).
 fn simbody_function_based(slots: &[Option<(Vector3<f64>, f64, usize)>; 3], n_mobilities: usize) -> Vector3<f64> {
-    let w_of = |keep: &dyn Fn(usize) -> bool| -> Vector3<f64> {
-        slots.iter().flatten().filter(|(_, _, m)| keep(*m)).map(|(e, fd, _)| e * *fd).sum()
-    };
+    let w_of = |keep: &dyn Fn(usize) -> bool| -> Vector3<f64> { slots.iter().flatten().filter(|(_, _, m)| keep(*m)).map(|(e, fd, _)| e * *fd).sum() };
     let mut out = Vector3::zeros();
     if let Some((e, fd, _)) = slots[1] {
         out += w_of(&|m| m == 0).cross(&e) * fd;
@@ -482,10 +478,10 @@ fn push_col(cols: &mut Vec<JointColumn>, coord: usize, w: Vector3<f64>, v: Vecto
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ModelBuilder;
     use crate::fk::Workspace;
     use crate::function::{CubicSpline, Function};
     use crate::model::*;
-    use crate::ModelBuilder;
     use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
     /// A chain with a free-ish root (3 rotations + 3 translations), a joint
@@ -538,12 +534,8 @@ mod tests {
             coord("knee", 1, MotionType::Rotational),
             coord("pin", 2, MotionType::Rotational),
         ];
-        let spline_x = Function::Cubic(
-            CubicSpline::natural(vec![-2.0, -1.0, 0.0, 1.0, 2.0], vec![0.01, -0.02, 0.0, 0.015, 0.03]).unwrap(),
-        );
-        let spline_y = Function::Cubic(
-            CubicSpline::simm(vec![-2.0, -1.0, 0.0, 1.0, 2.0], vec![-0.40, -0.41, -0.40, -0.395, -0.39]).unwrap(),
-        );
+        let spline_x = Function::Cubic(CubicSpline::natural(vec![-2.0, -1.0, 0.0, 1.0, 2.0], vec![0.01, -0.02, 0.0, 0.015, 0.03]).unwrap());
+        let spline_y = Function::Cubic(CubicSpline::simm(vec![-2.0, -1.0, 0.0, 1.0, 2.0], vec![-0.40, -0.41, -0.40, -0.395, -0.39]).unwrap());
         b.joints = vec![
             Joint {
                 name: "root".into(),
@@ -668,13 +660,8 @@ mod tests {
     fn scapulothoracic_motion_matches_finite_differences() {
         let mut b = ModelBuilder::new("shoulder");
         for name in ["thorax", "scapula"] {
-            b.add_body(Body {
-                name: name.into(),
-                mass_kg: 1.0,
-                mass_center_m: Vector3::new(0.0, -0.05, 0.0),
-                inertia_com: Matrix3::identity() * 0.01,
-            })
-            .unwrap();
+            b.add_body(Body { name: name.into(), mass_kg: 1.0, mass_center_m: Vector3::new(0.0, -0.05, 0.0), inertia_com: Matrix3::identity() * 0.01 })
+                .unwrap();
         }
         let coord = |name: &str, joint: usize| Coordinate {
             name: name.into(),
@@ -757,8 +744,7 @@ mod tests {
     #[test]
     fn one_coordinate_driving_several_rotations_exact_and_as_simbody() {
         let mut b = ModelBuilder::new("knee");
-        b.add_body(Body { name: "shank".into(), mass_kg: 3.0, mass_center_m: Vector3::new(0.0, -0.2, 0.01), inertia_com: Matrix3::identity() * 0.05 })
-            .unwrap();
+        b.add_body(Body { name: "shank".into(), mass_kg: 3.0, mass_center_m: Vector3::new(0.0, -0.2, 0.01), inertia_com: Matrix3::identity() * 0.05 }).unwrap();
         b.coordinates = vec![Coordinate {
             name: "knee".into(),
             motion_type: MotionType::Rotational,
@@ -769,7 +755,8 @@ mod tests {
             joint: 0,
         }];
         let spline = Function::Cubic(CubicSpline::simm(vec![0.0, 0.5, 1.0, 1.5, 2.0], vec![0.0, 0.11, 0.18, 0.2, 0.19]).unwrap());
-        let rot = |axis: Vector3<f64>, f: Function| TransformAxis { kind: AxisKind::Rotation, axis: Unit::new_normalize(axis), coordinate: Some(0), function: f };
+        let rot =
+            |axis: Vector3<f64>, f: Function| TransformAxis { kind: AxisKind::Rotation, axis: Unit::new_normalize(axis), coordinate: Some(0), function: f };
         let f2 = Function::Linear { slope: 0.03, intercept: 0.0 };
         b.joints = vec![Joint {
             name: "walker_knee".into(),

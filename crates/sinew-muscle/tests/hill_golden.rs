@@ -297,16 +297,9 @@ fn millard2012_matches_opensim() {
             assert_eq!(fv.concentric_slope_at_vmax, f(&p["ForceVelocityCurve"]["concentric_slope_at_vmax"]), "{name}");
             assert_eq!(fv.eccentric_slope_at_vmax, f(&p["ForceVelocityCurve"]["eccentric_slope_at_vmax"]), "{name}");
             assert_eq!(fv.isometric_slope, f(&p["ForceVelocityCurve"]["isometric_slope"]), "{name}");
-            assert_eq!(
-                mus.tendon_force_length_params.strain_at_one_norm_force,
-                f(&p["TendonForceLengthCurve"]["strain_at_one_norm_force"])
-            );
-            for (key, c) in [
-                ("fal", &mus.active_force_length),
-                ("fpe", &mus.fiber_force_length),
-                ("fv", &mus.force_velocity),
-                ("ft", &mus.tendon_force_length),
-            ] {
+            assert_eq!(mus.tendon_force_length_params.strain_at_one_norm_force, f(&p["TendonForceLengthCurve"]["strain_at_one_norm_force"]));
+            for (key, c) in [("fal", &mus.active_force_length), ("fpe", &mus.fiber_force_length), ("fv", &mus.force_velocity), ("ft", &mus.tendon_force_length)]
+            {
                 for s in rows(&m["curves"][key]) {
                     curves.add(c.value(s[0]), s[1], 1.0, || format!("{name} {key} x={}", s[0]));
                 }
@@ -396,9 +389,7 @@ fn degroote2016_matches_opensim() {
         let mus = Muscle::from_force_element(&mk(&sc, &[])).unwrap();
         let f0 = mus.base().max_isometric_force_n;
         for s in rows(&m["so"]) {
-            MaxErr::add(&mut so, mus.so_force_per_activation(s[0], s[1]), s[2], f0, || {
-                format!("{} L={} V={}", m["name"], s[0], s[1])
-            });
+            MaxErr::add(&mut so, mus.so_force_per_activation(s[0], s[1]), s[2], f0, || format!("{} L={} V={}", m["name"], s[0], s[1]));
         }
     }
     fl.check("DeGroote2016 f_L", REL);

@@ -289,7 +289,9 @@ fn check_fd(model_file: &str, reference: &str, label: &str, tol: &[(&str, f64, f
             }
         }
     }
-    println!("{label}: exact moment arm vs central difference, straight paths: max {worst_plain:.3e} ({where_plain}); speed vs d/dt of length: max {worst_speed:.3e}");
+    println!(
+        "{label}: exact moment arm vs central difference, straight paths: max {worst_plain:.3e} ({where_plain}); speed vs d/dt of length: max {worst_speed:.3e}"
+    );
     assert!(worst_plain < 1e-7, "{label}: unwrapped moment arm vs FD {worst_plain:.3e} ({where_plain})");
     assert!(worst_speed < 1e-7, "{label}: speed vs FD {worst_speed:.3e}");
     for (cat, (errs, at)) in &mut wrapped {
@@ -306,7 +308,7 @@ fn check_fd(model_file: &str, reference: &str, label: &str, tol: &[(&str, f64, f
 
 #[test]
 fn arm26_moment_arms_are_length_derivatives() {
-        // Measured (median, max): cylinder 5.9e-6, 1.5e-4; ellipsoid 4.6e-6,
+    // Measured (median, max): cylinder 5.9e-6, 1.5e-4; ellipsoid 4.6e-6,
     // 3.4e-4; multi-wrap (TRIlong) 2.6e-7, 8.2e-3.
     check_fd(
         "tests/data/models/arm26/arm26.osim",
@@ -353,10 +355,7 @@ fn thoracoscapular_moment_arms_are_length_derivatives() {
 /// those muscles (so the distinction is real) and give OpenSim's speed.
 #[test]
 fn thoracoscapular_same_body_moving_points() {
-    let case = load_case(
-        "tests/data/models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim",
-        "tests/data/paths/ThoracoscapularShoulderModel.json",
-    );
+    let case = load_case("tests/data/models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim", "tests/data/paths/ThoracoscapularShoulderModel.json");
     let model = &case.model;
     let nq = model.nq();
     let mut kin = Workspace::new(model);
@@ -450,10 +449,7 @@ fn coupled_coordinates_fold_by_the_chain_rule() {
 /// at the pose.
 #[test]
 fn length_difference_moment_arms_match_exact_on_straight_paths() {
-    let case = load_case(
-        "tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim",
-        "tests/data/paths/subject01_simbody_adjusted_StaticOp.json",
-    );
+    let case = load_case("tests/data/models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim", "tests/data/paths/subject01_simbody_adjusted_StaticOp.json");
     let model = &case.model;
     let nq = model.nq();
     let mut kin = Workspace::new(model);

@@ -11,15 +11,15 @@
 //! [`WORKER_STACK_BYTES`] of stack, and no parser recurses without bound).
 
 use std::collections::BTreeMap;
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::manifest::{hash_file, is_current, outputs_intact, read_manifest, settings_of, Manifest, StageRecord, MANIFEST_FILE};
-use crate::study::Job;
 use crate::PipelineError;
+use crate::manifest::{MANIFEST_FILE, Manifest, StageRecord, hash_file, is_current, outputs_intact, read_manifest, settings_of};
+use crate::study::Job;
 
 /// What a job produced.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
@@ -115,7 +115,11 @@ pub const CHILD_REPLY_FILE: &str = ".sinew-job-result.json";
 pub fn serve_child_job(out_dir: &Path, runner: &dyn JobRunner) -> i32 {
     use std::io::Read;
     let mut text = String::new();
-    let reply = match std::io::stdin().read_to_string(&mut text).map_err(|e| e.to_string()).and_then(|_| serde_json::from_str::<Job>(&text).map_err(|e| format!("bad job description: {e}"))) {
+    let reply = match std::io::stdin()
+        .read_to_string(&mut text)
+        .map_err(|e| e.to_string())
+        .and_then(|_| serde_json::from_str::<Job>(&text).map_err(|e| format!("bad job description: {e}")))
+    {
         Err(e) => ChildReply::Err(e),
         Ok(job) => match catch_unwind(AssertUnwindSafe(|| runner.run(&job, out_dir))) {
             Ok(Ok(r)) => ChildReply::Ok(r),
@@ -173,7 +177,10 @@ fn run_in_child(cmd: &ChildCommand, job: &Job, out_dir: &Path, rayon_threads: us
                     None => format!("ended with {} and no result", out.status),
                 }
             };
-            Err(format!("the job's worker process {how}; nothing of the job is kept{}", if tail.is_empty() { String::new() } else { format!(" (stderr: {})", tail.join(" | ")) }))
+            Err(format!(
+                "the job's worker process {how}; nothing of the job is kept{}",
+                if tail.is_empty() { String::new() } else { format!(" (stderr: {})", tail.join(" | ")) }
+            ))
         }
     }
 }
@@ -216,7 +223,11 @@ pub fn run_jobs(output_root: &Path, jobs: &[Job], runner: &dyn JobRunner, opts: 
             })
             .collect()
     };
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(n).stack_size(WORKER_STACK_BYTES).build().map_err(|e| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() })?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .stack_size(WORKER_STACK_BYTES)
+        .build()
+        .map_err(|e| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() })?;
     Ok(pool.install(work))
 }
 
@@ -275,7 +286,8 @@ fn run_one(output_root: &Path, job: &Job, runner: &dyn JobRunner, resume: bool, 
             return Err(e);
         }
         let mut outputs = Vec::new();
-        let mut files: Vec<PathBuf> = std::fs::read_dir(&tmp).map_err(|e| e.to_string())?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
+        let mut files: Vec<PathBuf> =
+            std::fs::read_dir(&tmp).map_err(|e| e.to_string())?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
         files.sort();
         for f in files {
             let mut h = hash_file(&f).map_err(|e| e.to_string())?;
@@ -330,7 +342,9 @@ mod tests {
     use super::*;
 
     fn job(name: &str) -> Job {
-        let text = format!("name = \"s\"\n[models.m]\nfile = \"/dev/null\"\n[defaults]\nstages = [\"id\"]\n[[trials]]\nname = \"{name}\"\nmodel = \"m\"\ncoordinates = \"/dev/null\"\n");
+        let text = format!(
+            "name = \"s\"\n[models.m]\nfile = \"/dev/null\"\n[defaults]\nstages = [\"id\"]\n[[trials]]\nname = \"{name}\"\nmodel = \"m\"\ncoordinates = \"/dev/null\"\n"
+        );
         crate::study::Study::parse(&text, Path::new("/tmp/s.toml")).unwrap().jobs.remove(0)
     }
 

@@ -121,11 +121,7 @@ pub fn check_markers(model: &Model, trc: &MarkerTable, file: &Path) -> Vec<Findi
     }
     let missing: Vec<&str> = model_names.iter().copied().filter(|n| trc.marker_index(n).is_none()).collect();
     if !missing.is_empty() {
-        out.push(finding(
-            Severity::Info,
-            file,
-            format!("{} model markers are not in the file and will not be tracked: {}", missing.len(), missing.join(", ")),
-        ));
+        out.push(finding(Severity::Info, file, format!("{} model markers are not in the file and will not be tracked: {}", missing.len(), missing.join(", "))));
     }
     if matched.len() < 3 && !model.markers.is_empty() {
         out.push(finding(
@@ -150,11 +146,7 @@ pub fn check_markers(model: &Model, trc: &MarkerTable, file: &Path) -> Vec<Findi
                 format!("marker distances are {ratio:.4}× the model's: the values look like metres but the header says Units={declared}; set Units to m"),
             ));
         } else if !(0.5..=2.0).contains(&ratio) {
-            out.push(finding(
-                Severity::Warning,
-                file,
-                format!("marker distances are {ratio:.2}× the model's: is the model scaled to this subject?"),
-            ));
+            out.push(finding(Severity::Warning, file, format!("marker distances are {ratio:.2}× the model's: is the model scaled to this subject?")));
         }
     }
     // Gaps.
@@ -227,11 +219,7 @@ pub fn check_coordinate_units(model: &Model, table: &StorageTable, file: &Path) 
     if rot_cols.is_empty() {
         return out;
     }
-    let max_abs = rot_cols
-        .iter()
-        .flat_map(|&j| table.data.iter().map(move |r| r[j].abs()))
-        .filter(|v| v.is_finite())
-        .fold(0.0f64, f64::max);
+    let max_abs = rot_cols.iter().flat_map(|&j| table.data.iter().map(move |r| r[j].abs())).filter(|v| v.is_finite()).fold(0.0f64, f64::max);
     let max_range = rot_cols
         .iter()
         .map(|&j| {
@@ -287,9 +275,19 @@ pub fn check_filter(cutoff_hz: f64, rate_hz: f64, file: &Path) -> Vec<Finding> {
         return vec![];
     }
     if cutoff_hz >= nyq {
-        vec![finding(Severity::Error, file, format!("the low-pass cutoff {cutoff_hz} Hz is at or above the Nyquist frequency {nyq} Hz of the {rate_hz} Hz data; choose a cutoff below {nyq} Hz"))]
+        vec![finding(
+            Severity::Error,
+            file,
+            format!(
+                "the low-pass cutoff {cutoff_hz} Hz is at or above the Nyquist frequency {nyq} Hz of the {rate_hz} Hz data; choose a cutoff below {nyq} Hz"
+            ),
+        )]
     } else if cutoff_hz > 0.5 * nyq {
-        vec![finding(Severity::Warning, file, format!("the low-pass cutoff {cutoff_hz} Hz is close to the Nyquist frequency {nyq} Hz; the filter will barely smooth"))]
+        vec![finding(
+            Severity::Warning,
+            file,
+            format!("the low-pass cutoff {cutoff_hz} Hz is close to the Nyquist frequency {nyq} Hz; the filter will barely smooth"),
+        )]
     } else {
         vec![]
     }
@@ -325,18 +323,26 @@ pub fn check_grf_weight(model: &Model, grf: &StorageTable, file: &Path) -> Vec<F
     let ratio = mean.abs() / weight;
     let peak_ratio = peak / weight;
     if ground && !(0.2..=10.0).contains(&peak_ratio) {
-        let hint = if peak_ratio > 10.0 { "too large: forces in the wrong unit (×10, N·10, or kN read as N?) or a model far too light" } else { "too small: forces in the wrong unit (×0.1, kN?), plates not loaded, or a model far too heavy" };
+        let hint = if peak_ratio > 10.0 {
+            "too large: forces in the wrong unit (×10, N·10, or kN read as N?) or a model far too light"
+        } else {
+            "too small: forces in the wrong unit (×0.1, kN?), plates not loaded, or a model far too heavy"
+        };
         return vec![finding(
             Severity::Error,
             file,
-            format!("peak total vertical ground force {peak:.0} N is {peak_ratio:.2}× the model's weight {weight:.0} N (mean {mean:.0} N, {ratio:.2}×): {hint}; ID on these forces would be meaningless"),
+            format!(
+                "peak total vertical ground force {peak:.0} N is {peak_ratio:.2}× the model's weight {weight:.0} N (mean {mean:.0} N, {ratio:.2}×): {hint}; ID on these forces would be meaningless"
+            ),
         )];
     }
     if !(0.5..=2.0).contains(&ratio) {
         vec![finding(
             Severity::Warning,
             file,
-            format!("mean total vertical ground force {mean:.0} N is {ratio:.2}× the model's weight {weight:.0} N (peak {peak_ratio:.2}×): check force units (N vs kN), plate assignment, or the model mass"),
+            format!(
+                "mean total vertical ground force {mean:.0} N is {ratio:.2}× the model's weight {weight:.0} N (peak {peak_ratio:.2}×): check force units (N vs kN), plate assignment, or the model mass"
+            ),
         )]
     } else {
         vec![]
@@ -387,7 +393,10 @@ pub fn check_cop_units(grf: &StorageTable, point_prefixes: &[String], file: &Pat
         vec![finding(
             Severity::Error,
             file,
-            format!("centre-of-pressure columns ({}) reach {max:.1}: beyond {MAX_M} m, so they look like millimetres; OpenSim expects metres (divide by 1000)", names.join(", ")),
+            format!(
+                "centre-of-pressure columns ({}) reach {max:.1}: beyond {MAX_M} m, so they look like millimetres; OpenSim expects metres (divide by 1000)",
+                names.join(", ")
+            ),
         )]
     } else {
         vec![]

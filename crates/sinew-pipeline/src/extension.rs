@@ -14,10 +14,10 @@ use sinew_id::preprocess::PrepOptions;
 use sinew_io::storage::StorageTable;
 use sinew_model::Model;
 
+use crate::PipelineError;
 use crate::batch::{JobOutcome, JobResult};
 use crate::study::{Job, Stage, Study};
 use crate::summary::Summary;
-use crate::PipelineError;
 
 /// What a stage extension sees of a job, once the core stages ran.
 pub struct JobContext<'a> {

@@ -46,7 +46,8 @@ pub fn fill_gaps(table: &mut MarkerTable, max_frames: usize) -> Vec<(String, usi
             let mb = if b + 1 < n { slope(b, b + 1, table).unwrap_or(chord) } else { chord };
             for g in start..end {
                 let s = (t[g] - ta) / h;
-                let (h00, h10, h01, h11) = (2.0 * s * s * s - 3.0 * s * s + 1.0, s * s * s - 2.0 * s * s + s, -2.0 * s * s * s + 3.0 * s * s, s * s * s - s * s);
+                let (h00, h10, h01, h11) =
+                    (2.0 * s * s * s - 3.0 * s * s + 1.0, s * s * s - 2.0 * s * s + s, -2.0 * s * s * s + 3.0 * s * s, s * s * s - s * s);
                 let p = pa * h00 + ma * (h10 * h) + pb * h01 + mb * (h11 * h);
                 if let Some(slot) = table.positions_m[g].get_mut(k) {
                     *slot = p;

@@ -6,11 +6,11 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use crate::PipelineError;
+use crate::study::Job;
 use nalgebra::{Point3, Vector3};
 use sinew_io::storage::StorageTable;
 use sinew_model::{Model, MotionType};
-use crate::study::Job;
-use crate::PipelineError;
 use sinew_viewer::capture::{BodyMesh, Capture, CurveInput, ForceFrames, MarkerFrames, Table};
 use sinew_viewer::quality::{self, QualityThresholds};
 use sinew_viewer::report::JobReport;
@@ -69,7 +69,10 @@ fn load_meshes(model: &Model, path: &Path) -> (Vec<BodyMesh>, Vec<String>) {
         }
     }
     if missing > 0 {
-        notes.push(format!("{missing} of {} mesh files not found beside the model or in its Geometry folder: bodies drawn from their joint frames", attached.len()));
+        notes.push(format!(
+            "{missing} of {} mesh files not found beside the model or in its Geometry folder: bodies drawn from their joint frames",
+            attached.len()
+        ));
     }
     (out, notes)
 }
@@ -163,13 +166,18 @@ pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityTh
         r.angles_deg = Some(angles);
     }
     if let Some(t) = read_opt(&dir.join(format!("{stem}_id.sto"))) {
-        let cols: Vec<(usize, String)> =
-            t.labels.iter().enumerate().filter_map(|(j, l)| l.strip_suffix("_moment").filter(|c| is_rot(c) && !is_root_coordinate(model, c)).map(|c| (j, c.to_string()))).collect();
+        let cols: Vec<(usize, String)> = t
+            .labels
+            .iter()
+            .enumerate()
+            .filter_map(|(j, l)| l.strip_suffix("_moment").filter(|c| is_rot(c) && !is_root_coordinate(model, c)).map(|c| (j, c.to_string())))
+            .collect();
         let moments = table(&t, &cols, 1.0);
         curves.push(CurveInput { title: "joint moments".into(), unit: "N·m".into(), table: moments.clone() });
         r.moments_nm = Some(moments);
         // Pelvis residual force: the root joint's translational coordinates.
-        let res: Vec<usize> = t.labels.iter().enumerate().filter(|(_, l)| l.strip_suffix("_force").is_some_and(|c| is_root_coordinate(model, c))).map(|(j, _)| j).collect();
+        let res: Vec<usize> =
+            t.labels.iter().enumerate().filter(|(_, l)| l.strip_suffix("_force").is_some_and(|c| is_root_coordinate(model, c))).map(|(j, _)| j).collect();
         if !res.is_empty() {
             let payload_kg: f64 = job.payloads.iter().map(|p| p.mass_kg).sum();
             let weight = (model.total_mass_kg() + payload_kg) * model.gravity.norm();
@@ -221,8 +229,11 @@ pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityTh
     // The scene.
     if let Some((t, p)) = &q_table {
         let motion = sinew_io::motion::motion_from_table(model, t, p)?;
-        let experimental_markers =
-            job.markers.as_ref().and_then(|m| sinew_io::markers::read_any(m).ok()).map(|m| MarkerFrames { times_s: m.times_s, names: m.marker_names, positions_m: m.positions_m });
+        let experimental_markers = job.markers.as_ref().and_then(|m| sinew_io::markers::read_any(m).ok()).map(|m| MarkerFrames {
+            times_s: m.times_s,
+            names: m.marker_names,
+            positions_m: m.positions_m,
+        });
         let capture = Capture {
             id: job.name.clone(),
             title: match &job.condition {

@@ -27,7 +27,7 @@ pub mod tools;
 use std::path::PathBuf;
 
 pub use extension::{JobContext, Registry, ReportContext, ReportExtension, StageExtension};
-pub use runner::{run_job, run_study, serve_job_worker, Isolation, JobEvent, Progress, RunOptions, StudyResult};
+pub use runner::{Isolation, JobEvent, Progress, RunOptions, StudyResult, run_job, run_study, serve_job_worker};
 
 /// Errors of the pipeline layer; each names the file, job or stage
 /// concerned, and wraps the error of the layer below.

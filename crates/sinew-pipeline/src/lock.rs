@@ -28,32 +28,20 @@ fn open(path: &Path) -> Result<File, PipelineError> {
         .read(true)
         .write(true)
         .open(path)
-        .map_err(|e| PipelineError::Output {
-            file: path.to_path_buf(),
-            msg: format!("cannot open the lock file: {e}"),
-        })
+        .map_err(|e| PipelineError::Output { file: path.to_path_buf(), msg: format!("cannot open the lock file: {e}") })
 }
 
 fn busy(path: &Path, root: &Path) -> PipelineError {
     PipelineError::Locked {
         file: path.to_path_buf(),
-        msg: format!(
-            "another `sinew run` is writing into {} (it holds this lock); wait for it to finish, or give this run another output_dir",
-            root.display()
-        ),
+        msg: format!("another `sinew run` is writing into {} (it holds this lock); wait for it to finish, or give this run another output_dir", root.display()),
     }
 }
 
 /// Lock `output_root` for a run of the whole study (`shard` None) or of
 /// shard `(k, n)`.
-pub fn lock_output(
-    output_root: &Path,
-    shard: Option<(usize, usize)>,
-) -> Result<OutputLock, PipelineError> {
-    std::fs::create_dir_all(output_root).map_err(|e| PipelineError::Output {
-        file: output_root.to_path_buf(),
-        msg: e.to_string(),
-    })?;
+pub fn lock_output(output_root: &Path, shard: Option<(usize, usize)>) -> Result<OutputLock, PipelineError> {
+    std::fs::create_dir_all(output_root).map_err(|e| PipelineError::Output { file: output_root.to_path_buf(), msg: e.to_string() })?;
     let main = output_root.join(".sinew.lock");
     let f = open(&main)?;
     let r = match shard {
@@ -64,10 +52,7 @@ pub fn lock_output(
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => return Err(busy(&main, output_root)),
         Err(TryLockError::Error(e)) => {
-            return Err(PipelineError::Output {
-                file: main,
-                msg: format!("cannot lock: {e}"),
-            });
+            return Err(PipelineError::Output { file: main, msg: format!("cannot lock: {e}") });
         }
     }
     let mut files = vec![f];
@@ -79,19 +64,13 @@ pub fn lock_output(
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => return Err(busy(&p, output_root)),
             Err(TryLockError::Error(e)) => {
-                return Err(PipelineError::Output {
-                    file: p,
-                    msg: format!("cannot lock: {e}"),
-                });
+                return Err(PipelineError::Output { file: p, msg: format!("cannot lock: {e}") });
             }
         }
         files.push(g);
         paths.push(p);
     }
-    Ok(OutputLock {
-        _files: files,
-        paths,
-    })
+    Ok(OutputLock { _files: files, paths })
 }
 
 #[cfg(test)]

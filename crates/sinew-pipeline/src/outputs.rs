@@ -19,12 +19,7 @@ pub fn ik_coordinates_table(model: &Model, result: &TrialResult) -> StorageTable
     let data = result
         .q
         .iter()
-        .map(|q| {
-            q.iter()
-                .zip(&model.coordinates)
-                .map(|(v, c)| if c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v })
-                .collect()
-        })
+        .map(|q| q.iter().zip(&model.coordinates).map(|(v, c)| if c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v }).collect())
         .collect();
     let mut t = StorageTable::new("Coordinates", true, labels, result.times_s.clone(), data);
     t.header_lines = vec![
@@ -53,7 +48,13 @@ pub fn write_so_outputs(r: &SoResult, dir: &Path, name: &str) -> Result<(), Pipe
     sinew_io::storage::write(&dir.join(format!("{name}_StaticOptimization_force.sto")), &r.force_table())?;
     let mut csv = String::from("time,iterations,status,unmet\n");
     for f in &r.frames {
-        let status = if f.failed.is_some() { "failed" } else if f.unmet.is_empty() { "ok" } else { "unmet" };
+        let status = if f.failed.is_some() {
+            "failed"
+        } else if f.unmet.is_empty() {
+            "ok"
+        } else {
+            "unmet"
+        };
         let unmet = f.unmet.iter().map(|(c, v)| format!("{c}={v:.6}")).collect::<Vec<_>>().join(";");
         csv.push_str(&format!("{},{},{status},{unmet}\n", f.time_s, f.iterations));
     }
@@ -105,7 +106,12 @@ pub fn rms_by_column(names: &[String], rows: &[Vec<f64>]) -> BTreeMap<String, f6
 /// `<name>_force_v{x,y,z}`, `<name>_force_p{x,y,z}`, `<name>_torque_{x,y,z}`,
 /// all in ground), so that SO (or OpenSim) sees the same loads as ID.
 /// `None` when ID had no estimate.
-pub fn loaded_grf(model: &Model, loads: &sinew_id::external_loads::ExternalLoads, id: &sinew_id::tool::IdResult, datafile: &str) -> Option<(sinew_io::external_loads::ExternalLoadsSpec, StorageTable)> {
+pub fn loaded_grf(
+    model: &Model,
+    loads: &sinew_id::external_loads::ExternalLoads,
+    id: &sinew_id::tool::IdResult,
+    datafile: &str,
+) -> Option<(sinew_io::external_loads::ExternalLoadsSpec, StorageTable)> {
     if id.loaded_external.is_empty() || id.loaded_external.len() != id.times_s.len() {
         return None;
     }
@@ -135,15 +141,25 @@ pub fn loaded_grf(model: &Model, loads: &sinew_id::external_loads::ExternalLoads
         .map(|frame| frame.iter().flat_map(|s| s.force.iter().chain(s.point.iter()).chain(s.torque.iter()).copied().collect::<Vec<f64>>()).collect())
         .collect();
     let mut table = StorageTable::new("loaded ground reactions", false, labels, id.times_s.clone(), data);
-    table.header_lines = vec!["ground reactions as inverse dynamics applied them: measured plus the payloads' estimated share (N, m, N·m; ground frame)".into()];
-    let spec = sinew_io::external_loads::ExternalLoadsSpec { path: std::path::PathBuf::from(datafile).with_extension("xml"), name: "loaded_ground_reactions".into(), forces, datafile: datafile.into(), legacy_kinematics_file: None };
+    table.header_lines =
+        vec!["ground reactions as inverse dynamics applied them: measured plus the payloads' estimated share (N, m, N·m; ground frame)".into()];
+    let spec = sinew_io::external_loads::ExternalLoadsSpec {
+        path: std::path::PathBuf::from(datafile).with_extension("xml"),
+        name: "loaded_ground_reactions".into(),
+        forces,
+        datafile: datafile.into(),
+        legacy_kinematics_file: None,
+    };
     Some((spec, table))
 }
 
 /// An ExternalLoads XML file (OpenSim 4 format) for `spec`.
 pub fn external_loads_xml(spec: &sinew_io::external_loads::ExternalLoadsSpec) -> String {
     let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
-    let mut x = format!("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<ExternalLoads name=\"{}\">\n\t\t<objects>\n", esc(&spec.name));
+    let mut x = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<OpenSimDocument Version=\"40000\">\n\t<ExternalLoads name=\"{}\">\n\t\t<objects>\n",
+        esc(&spec.name)
+    );
     for f in spec.forces.iter().filter(|f| f.enabled) {
         x.push_str(&format!("\t\t\t<ExternalForce name=\"{}\">\n", esc(&f.name)));
         x.push_str(&format!("\t\t\t\t<applied_to_body>{}</applied_to_body>\n", esc(&f.applied_to_body)));

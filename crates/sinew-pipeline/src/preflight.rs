@@ -79,7 +79,15 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
         (Some(g), Some(s)) => {
             if let Some(d) = s.datafile_path(job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
                 if !same_path(&d, g) {
-                    out.push(Finding { severity: Severity::Info, file: g.clone(), message: format!("grf = {} is used; the ExternalLoads file's <datafile> {} is ignored (the study's grf wins)", g.display(), d.display()) });
+                    out.push(Finding {
+                        severity: Severity::Info,
+                        file: g.clone(),
+                        message: format!(
+                            "grf = {} is used; the ExternalLoads file's <datafile> {} is ignored (the study's grf wins)",
+                            g.display(),
+                            d.display()
+                        ),
+                    });
                 }
             }
             Some(g.clone())

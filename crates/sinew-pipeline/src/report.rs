@@ -14,11 +14,11 @@ use sinew_io::storage::StorageTable;
 use sinew_model::{Model, MotionType};
 use sinew_plot::{Figure, Panel, Series};
 
+use crate::PipelineError;
 use crate::batch::{JobOutcome, Outcome};
 use crate::extension::Registry;
 use crate::study::Study;
 use crate::summary::Summary;
-use crate::PipelineError;
 
 fn read_opt(p: &Path) -> Option<StorageTable> {
     p.exists().then(|| sinew_io::storage::read(p).ok()).flatten()
@@ -108,7 +108,11 @@ pub fn write_group_rms(study: &Study, summary: &Summary, tag: &str) -> Result<Op
     }
     rows.sort_by(|a, b| b.2.total_cmp(&a.2));
     let mut csv = format!("rank,job,{}\n", cols.iter().map(|(_, g)| g.clone()).collect::<Vec<_>>().join(","));
-    let mut md = format!("| rank | job | {} |\n|---|---|{}\n", cols.iter().map(|(_, g)| format!("{g} RMS (N)")).collect::<Vec<_>>().join(" | "), "---|".repeat(cols.len()));
+    let mut md = format!(
+        "| rank | job | {} |\n|---|---|{}\n",
+        cols.iter().map(|(_, g)| format!("{g} RMS (N)")).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(cols.len())
+    );
     for (k, (job, v, _)) in rows.iter().enumerate() {
         let cells: Vec<String> = v.iter().map(|x| x.map(|x| format!("{x:.2}")).unwrap_or_default()).collect();
         csv.push_str(&format!("{},{job},{}\n", k + 1, cells.join(",")));
@@ -205,15 +209,25 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
     }
     if let Some(md) = crate::stages::analyze::peaks_markdown(summary) {
         sinew_io::write_atomic(&study.output_root.join(format!("joint_reactions{tag}.md")), md.as_bytes())?;
-        let mut h = format!("<p>Peak resultant joint reactions from the SO forces (JointReaction); <a href=\"joint_reactions{tag}.md\">joint_reactions{tag}.md</a>. Click a column to sort.</p>");
+        let mut h = format!(
+            "<p>Peak resultant joint reactions from the SO forces (JointReaction); <a href=\"joint_reactions{tag}.md\">joint_reactions{tag}.md</a>. Click a column to sort.</p>"
+        );
         h.push_str(&md_sortable(&md, "joint-reactions").to_html());
         sections.push(sinew_viewer::Section { id: "joint-reactions".into(), title: "Joint reaction peaks".into(), html: h });
     }
     let mut t = SortableTable { id: "summary".into(), header: summary.header.clone(), rows: Vec::new() };
     for r in &summary.rows {
-        t.rows.push(r.iter().map(|v| v.parse::<f64>().map(|x| Cell { text: format!("{x:.4}"), value: Some(x), href: None }).unwrap_or_else(|_| Cell::text(v))).collect());
+        t.rows.push(
+            r.iter()
+                .map(|v| v.parse::<f64>().map(|x| Cell { text: format!("{x:.4}"), value: Some(x), href: None }).unwrap_or_else(|_| Cell::text(v)))
+                .collect(),
+        );
     }
-    sections.push(sinew_viewer::Section { id: "summary".into(), title: "Summary".into(), html: format!("<p><a href=\"summary{tag}.csv\">summary{tag}.csv</a></p>{}", t.to_html()) });
+    sections.push(sinew_viewer::Section {
+        id: "summary".into(),
+        title: "Summary".into(),
+        html: format!("<p><a href=\"summary{tag}.csv\">summary{tag}.csv</a></p>{}", t.to_html()),
+    });
     let report = sinew_viewer::report::StudyReport {
         title: format!("Study “{}”", study.spec.name),
         intro_html: format!("<p>Study file: <code>{}</code>. Sinew {}.</p>", esc(&study.file.display().to_string()), env!("CARGO_PKG_VERSION")),
@@ -238,7 +252,19 @@ pub fn md_sortable(md: &str, id: &str) -> sinew_viewer::tables::SortableTable {
     let cells = |l: &str| l.trim().trim_matches('|').split('|').map(|c| c.trim().trim_matches('*').to_string()).collect::<Vec<String>>();
     let lines: Vec<&str> = md.lines().filter(|l| l.starts_with('|')).collect();
     let header = lines.first().map(|l| cells(l)).unwrap_or_default();
-    let rows = lines.iter().skip(2).map(|l| cells(l).into_iter().map(|c| match c.parse::<f64>() { Ok(v) => Cell { text: c, value: Some(v), href: None }, Err(_) => Cell::text(c) }).collect()).collect();
+    let rows = lines
+        .iter()
+        .skip(2)
+        .map(|l| {
+            cells(l)
+                .into_iter()
+                .map(|c| match c.parse::<f64>() {
+                    Ok(v) => Cell { text: c, value: Some(v), href: None },
+                    Err(_) => Cell::text(c),
+                })
+                .collect()
+        })
+        .collect();
     sinew_viewer::tables::SortableTable { id: id.into(), header, rows }
 }
 
@@ -250,7 +276,10 @@ mod tests {
     fn group_rms_ranks_jobs_by_total_engagement() {
         let dir = std::env::temp_dir().join(format!("sinew-grouprms-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let text = format!("name = \"g\"\noutput_dir = \"{}\"\n[models.m]\nfile = \"m.osim\"\n[[trials]]\nname = \"a\"\nmodel = \"m\"\nmarkers = \"a.trc\"\n", dir.display());
+        let text = format!(
+            "name = \"g\"\noutput_dir = \"{}\"\n[models.m]\nfile = \"m.osim\"\n[[trials]]\nname = \"a\"\nmodel = \"m\"\nmarkers = \"a.trc\"\n",
+            dir.display()
+        );
         let study = Study::parse(&text, &dir.join("s.toml")).unwrap();
         std::fs::create_dir_all(&study.output_root).unwrap();
         let h = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();

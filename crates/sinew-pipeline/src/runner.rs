@@ -17,13 +17,13 @@ use sinew_id::payload::{LoadedGrfEstimate, Payload};
 use sinew_ik::{IkOptions, IkProblem, MarkerTask};
 use sinew_io::storage::StorageTable;
 
-use crate::batch::{run_jobs, BatchOptions, ChildCommand, JobOutcome, JobResult, Outcome};
+use crate::PipelineError;
+use crate::batch::{BatchOptions, ChildCommand, JobOutcome, JobResult, Outcome, run_jobs};
 use crate::extension::{JobContext, Registry};
 use crate::manifest::StageRecord;
 use crate::outputs::{group_force_table, ik_coordinates_table, ik_marker_errors_table, rms_by_column, write_so_outputs};
-use crate::study::{shard_jobs, Job, Stage, Study};
+use crate::study::{Job, Stage, Study, shard_jobs};
 use crate::summary::Summary;
-use crate::PipelineError;
 
 /// How jobs are kept apart.
 #[derive(Debug, Clone, Default)]
@@ -139,7 +139,12 @@ pub fn run_study(study: &Study, opts: &RunOptions<'_>) -> Result<StudyResult, Pi
         Isolation::InProcess => None,
         Isolation::Worker(c) => Some(c.clone()),
     };
-    let outcomes = run_jobs(&study.output_root, &jobs, &runner, &BatchOptions { threads: Some(threads), resume: opts.resume, isolate, on_start: Some(&on_start), on_done: Some(&on_done) })?;
+    let outcomes = run_jobs(
+        &study.output_root,
+        &jobs,
+        &runner,
+        &BatchOptions { threads: Some(threads), resume: opts.resume, isolate, on_start: Some(&on_start), on_done: Some(&on_done) },
+    )?;
     let summary = Summary::from_outcomes(&outcomes);
     let tag = shard_tag(opts.shard);
     let summary_csv = study.output_root.join(format!("summary{tag}.csv"));
@@ -188,7 +193,8 @@ fn finite(stage: &str, t: &StorageTable) -> Result<(), PipelineError> {
 pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, PipelineError> {
     // Pre-flight errors (unreadable files, disjoint time ranges, mm/m
     // mix-ups, …) fail this job with the reason instead of wrong numbers.
-    let errors: Vec<String> = crate::preflight::check_job(job).into_iter().filter(|f| f.severity == crate::check::Severity::Error).map(|f| f.to_string()).collect();
+    let errors: Vec<String> =
+        crate::preflight::check_job(job).into_iter().filter(|f| f.severity == crate::check::Severity::Error).map(|f| f.to_string()).collect();
     if !errors.is_empty() {
         return Err(PipelineError::Preflight { errors });
     }
@@ -225,7 +231,8 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
             None => (base.markers.iter().map(|m| MarkerTask { name: m.name.clone(), apply: true, weight: 1.0 }).collect(), Vec::new()),
         };
         let ik_opts = IkOptions { allow_unsupported, ..IkOptions::default() };
-        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &coordinate_tasks, ik_opts).map_err(|e| PipelineError::from(e).context(format!("setting up IK for {}", mp.display())))?;
+        let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &coordinate_tasks, ik_opts)
+            .map_err(|e| PipelineError::from(e).context(format!("setting up IK for {}", mp.display())))?;
         result.unsupported_dropped.extend(base.unsupported_constraints.iter().map(|u| format!("ik: {u}")));
         rec.warnings.extend(problem.warnings.iter().cloned());
         let [t0, t1] = time_range(job);
@@ -263,12 +270,19 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
             Some(sinew_id::external_loads::ExternalLoads::new(&loaded_model, &spec, &table)?)
         }
     };
-    let prep = sinew_id::preprocess::PrepOptions { lowpass_hz: (job.lowpass_hz > 0.0).then_some(job.lowpass_hz), time_range_s: time_range(job), ..Default::default() };
+    let prep =
+        sinew_id::preprocess::PrepOptions { lowpass_hz: (job.lowpass_hz > 0.0).then_some(job.lowpass_hz), time_range_s: time_range(job), ..Default::default() };
     // ---- ID ---------------------------------------------------------------
     let estimate = job.estimate_loaded_grf && !pl.is_empty();
     let id_opts = || -> Result<sinew_id::tool::IdOptions, PipelineError> {
         let est = if estimate { Some(LoadedGrfEstimate::new(&loaded_model, &pl)?) } else { None };
-        Ok(sinew_id::tool::IdOptions { prep: prep.clone(), forces_to_exclude: vec!["Muscles".into()], loaded_grf_estimate: est, allow_unsupported, ..Default::default() })
+        Ok(sinew_id::tool::IdOptions {
+            prep: prep.clone(),
+            forces_to_exclude: vec!["Muscles".into()],
+            loaded_grf_estimate: est,
+            allow_unsupported,
+            ..Default::default()
+        })
     };
     let mut id_result = None;
     if job.stages.contains(&Stage::Id) {

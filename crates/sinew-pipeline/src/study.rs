@@ -425,14 +425,29 @@ impl Study {
                 check_name("condition", c).map_err(err)?;
             }
             let m = spec.models.get(&t.model).ok_or_else(|| {
-                err(format!("trial '{}' uses model '{}', which [models] does not define (defined: {:?})", t.name, t.model, spec.models.keys().collect::<Vec<_>>()))
+                err(format!(
+                    "trial '{}' uses model '{}', which [models] does not define (defined: {:?})",
+                    t.name,
+                    t.model,
+                    spec.models.keys().collect::<Vec<_>>()
+                ))
             })?;
-            let model = ModelSpec { file: rel(&m.file), ik_tasks: m.ik_tasks.as_deref().map(rel), actuators: m.actuators.as_deref().map(rel), auto_reserves: m.auto_reserves, allow_unsupported: m.allow_unsupported };
+            let model = ModelSpec {
+                file: rel(&m.file),
+                ik_tasks: m.ik_tasks.as_deref().map(rel),
+                actuators: m.actuators.as_deref().map(rel),
+                auto_reserves: m.auto_reserves,
+                allow_unsupported: m.allow_unsupported,
+            };
             let conds: Vec<Option<String>> = if t.conditions.is_empty() { vec![None] } else { t.conditions.iter().cloned().map(Some).collect() };
             for c in conds {
                 let cond = match &c {
                     None => ConditionSpec::default(),
-                    Some(n) => spec.conditions.get(n).cloned().ok_or_else(|| err(format!("trial '{}' names condition '{n}', which [conditions] does not define", t.name)))?,
+                    Some(n) => spec
+                        .conditions
+                        .get(n)
+                        .cloned()
+                        .ok_or_else(|| err(format!("trial '{}' names condition '{n}', which [conditions] does not define", t.name)))?,
                 };
                 let name = match (&c, t.conditions.len()) {
                     (Some(n), k) if k > 1 => format!("{}__{n}", t.name),
@@ -446,7 +461,8 @@ impl Study {
                     return Err(err(format!("trial '{}' runs IK but gives no markers file", t.name)));
                 }
                 let analyze = if stages.contains(&Stage::Analyze) {
-                    let a = spec.analyze.clone().ok_or_else(|| err(format!("trial '{}' runs the analyze stage but the study has no [analyze] table", t.name)))?;
+                    let a =
+                        spec.analyze.clone().ok_or_else(|| err(format!("trial '{}' runs the analyze stage but the study has no [analyze] table", t.name)))?;
                     if a.needs_so_forces() && !stages.contains(&Stage::So) {
                         return Err(err(format!("trial '{}': [analyze] joint_reactions use the SO forces, so its stages must include \"so\"", t.name)));
                     }

@@ -4,8 +4,8 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use crate::batch::{JobOutcome, Outcome};
 use crate::PipelineError;
+use crate::batch::{JobOutcome, Outcome};
 
 /// A summary table: fixed leading columns then the union of summary keys.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,11 +17,7 @@ pub struct Summary {
 const LEAD: [&str; 6] = ["job", "trial", "condition", "status", "seconds", "error"];
 
 fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
 }
 
 impl Summary {
@@ -197,10 +193,18 @@ pub fn check_shard_set(files: &[std::path::PathBuf]) -> Result<usize, PipelineEr
     let mut n_all = None;
     let mut seen = BTreeSet::new();
     for f in files {
-        let (k, n) = shard_of_file_name(f).ok_or_else(|| PipelineError::Input { file: f.clone(), msg: "not a shard summary: expected a file named summary_shard_K_of_N.csv (as `sinew run --shard K/N` writes)".into() })?;
+        let (k, n) = shard_of_file_name(f).ok_or_else(|| PipelineError::Input {
+            file: f.clone(),
+            msg: "not a shard summary: expected a file named summary_shard_K_of_N.csv (as `sinew run --shard K/N` writes)".into(),
+        })?;
         match n_all {
             None => n_all = Some(n),
-            Some(m) if m != n => return Err(PipelineError::Input { file: f.clone(), msg: format!("shard {k} of {n} mixed with shards of {m}: give the summaries of one sharded run") }),
+            Some(m) if m != n => {
+                return Err(PipelineError::Input {
+                    file: f.clone(),
+                    msg: format!("shard {k} of {n} mixed with shards of {m}: give the summaries of one sharded run"),
+                });
+            }
             _ => {}
         }
         if !seen.insert(k) {
@@ -212,7 +216,11 @@ pub fn check_shard_set(files: &[std::path::PathBuf]) -> Result<usize, PipelineEr
     if !missing.is_empty() {
         return Err(PipelineError::Input {
             file: first.parent().unwrap_or(Path::new(".")).to_path_buf(),
-            msg: format!("incomplete set of shards: shard(s) {} of {n} missing ({} of {n} given); run them, or merge only a complete set", missing.join(", "), seen.len()),
+            msg: format!(
+                "incomplete set of shards: shard(s) {} of {n} missing ({} of {n} given); run them, or merge only a complete set",
+                missing.join(", "),
+                seen.len()
+            ),
         });
     }
     Ok(n)

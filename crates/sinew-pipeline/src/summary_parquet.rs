@@ -17,8 +17,8 @@ use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
 use parquet::file::properties::WriterProperties;
 
-use crate::summary::Summary;
 use crate::PipelineError;
+use crate::summary::Summary;
 
 /// Columns kept as text; all others are numeric.
 pub const TEXT_COLUMNS: [&str; 5] = ["job", "trial", "condition", "status", "error"];
@@ -136,10 +136,8 @@ mod tests {
 
     #[test]
     fn non_numeric_cell_is_a_clear_error() {
-        let summary = Summary {
-            header: s(&["job", "trial", "condition", "status", "seconds", "error", "x"]),
-            rows: vec![s(&["j1", "t", "", "ok", "1", "", "abc"])],
-        };
+        let summary =
+            Summary { header: s(&["job", "trial", "condition", "status", "seconds", "error", "x"]), rows: vec![s(&["j1", "t", "", "ok", "1", "", "abc"])] };
         let e = to_parquet_bytes(&summary, Path::new("out/summary.parquet")).unwrap_err().to_string();
         assert!(e.contains("out/summary.parquet") && e.contains("'x'") && e.contains("abc") && e.contains("j1"), "{e}");
     }

@@ -37,14 +37,18 @@ pub fn ik_tasks(model: &Model, tasks: &IkTaskSet, coordinate_file: Option<&Path>
                     CoordinateTarget::DefaultValue
                 } else {
                     let Some((m, f)) = motion.as_ref() else {
-                        return Err(PipelineError::MissingInput(format!("coordinate task '{}' takes its value from_file, but no coordinate file was read", t.name)));
+                        return Err(PipelineError::MissingInput(format!(
+                            "coordinate task '{}' takes its value from_file, but no coordinate file was read",
+                            t.name
+                        )));
                     };
                     let k = model.coordinate_index(&t.name).ok_or_else(|| sinew_ik::IkError::UnknownCoordinate { task: t.name.clone() })?;
                     if m.missing.contains(&t.name) {
                         return Err(PipelineError::from(sinew_ik::IkError::MissingCoordinateData { task: t.name.clone() }).context(f.display().to_string()));
                     }
                     let y: Vec<f64> = m.q.iter().map(|row| row[k]).collect();
-                    let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()]).map_err(|e| PipelineError::Input { file: f.clone(), msg: format!("column {}: {e}", t.name) })?;
+                    let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()])
+                        .map_err(|e| PipelineError::Input { file: f.clone(), msg: format!("column {}: {e}", t.name) })?;
                     CoordinateTarget::Function(Function::Gcv(Box::new(spline)))
                 }
             }

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use sinew_pipeline::batch::{run_jobs, BatchOptions, JobResult, Outcome};
+use sinew_pipeline::batch::{BatchOptions, JobResult, Outcome, run_jobs};
 use sinew_pipeline::study::{Job, Study};
 
 fn scratch(name: &str) -> PathBuf {

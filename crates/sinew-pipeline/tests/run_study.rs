@@ -10,7 +10,7 @@ use std::sync::Mutex;
 
 use sinew_pipeline::batch::Outcome;
 use sinew_pipeline::study::Study;
-use sinew_pipeline::{run_study, JobEvent, RunOptions};
+use sinew_pipeline::{JobEvent, RunOptions, run_study};
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -53,7 +53,9 @@ fn study_runs_as_a_library_call_with_the_stage_tools_numbers() {
     let progress = |e: JobEvent<'_>| match e {
         JobEvent::RunStarted { jobs, .. } => events.lock().unwrap().push(format!("run {}", jobs.len())),
         JobEvent::JobStarted { job } => events.lock().unwrap().push(format!("start {}", job.name)),
-        JobEvent::JobFinished { outcome, done, total } => events.lock().unwrap().push(format!("done {} {done}/{total} {}", outcome.job.name, matches!(outcome.outcome, Outcome::Done(_)))),
+        JobEvent::JobFinished { outcome, done, total } => {
+            events.lock().unwrap().push(format!("done {} {done}/{total} {}", outcome.job.name, matches!(outcome.outcome, Outcome::Done(_))))
+        }
         _ => {}
     };
     let r = run_study(&study, &RunOptions { progress: Some(&progress), ..Default::default() }).unwrap();

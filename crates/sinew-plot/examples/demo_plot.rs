@@ -9,7 +9,19 @@ fn main() {
     let mut s2 = Series::new("20 kg backpack", x.clone(), y.iter().map(|v| v * 1.3).collect());
     s2.dashed = true;
     let mut f = Figure::new("hip flexion moment");
-    f.panels.push(Panel { title: "hip".into(), x_label: "gait cycle (%)".into(), y_label: "moment (N·m)".into(), series: vec![s, s2], hlines: vec![(40.0, "40 N·m".into())] });
-    f.panels.push(Panel { title: "knee".into(), x_label: "gait cycle (%)".into(), y_label: "moment (N·m)".into(), series: vec![Series::new("knee", x, y)], hlines: vec![] });
+    f.panels.push(Panel {
+        title: "hip".into(),
+        x_label: "gait cycle (%)".into(),
+        y_label: "moment (N·m)".into(),
+        series: vec![s, s2],
+        hlines: vec![(40.0, "40 N·m".into())],
+    });
+    f.panels.push(Panel {
+        title: "knee".into(),
+        x_label: "gait cycle (%)".into(),
+        y_label: "moment (N·m)".into(),
+        series: vec![Series::new("knee", x, y)],
+        hlines: vec![],
+    });
     f.write(std::path::Path::new(&out)).unwrap();
 }

@@ -119,7 +119,12 @@ impl Figure {
                     let t = std::fs::read_link(&target).map_err(io)?;
                     target = if t.is_absolute() { t } else { target.parent().unwrap_or(Path::new("")).join(t) };
                 }
-                Ok(m) if !m.is_file() => return Err(PlotError::Draw { path: path.to_path_buf(), msg: "exists and is not a regular file (a device, FIFO or directory): refusing to replace it".into() }),
+                Ok(m) if !m.is_file() => {
+                    return Err(PlotError::Draw {
+                        path: path.to_path_buf(),
+                        msg: "exists and is not a regular file (a device, FIFO or directory): refusing to replace it".into(),
+                    });
+                }
                 _ => break,
             }
         }
@@ -247,11 +252,7 @@ where
         }
         let pts: Vec<(f64, f64)> = s.x.iter().copied().zip(s.y.iter().copied()).filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
         let style = color.stroke_width(2);
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?
-        } else {
-            chart.draw_series(LineSeries::new(pts, style))?
-        };
+        let anno = if s.dashed { chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))? } else { chart.draw_series(LineSeries::new(pts, style))? };
         anno.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
     for (v, label) in &p.hlines {
@@ -295,7 +296,13 @@ mod tests {
         let mut s2 = Series::new("loaded", x, y.iter().map(|v| v * 1.3).collect());
         s2.dashed = true;
         let mut f = Figure::new("test figure");
-        f.panels.push(Panel { title: "moment".into(), x_label: "gait cycle (%)".into(), y_label: "N·m".into(), series: vec![s, s2], hlines: vec![(40.0, "40 N·m limit".into())] });
+        f.panels.push(Panel {
+            title: "moment".into(),
+            x_label: "gait cycle (%)".into(),
+            y_label: "N·m".into(),
+            series: vec![s, s2],
+            hlines: vec![(40.0, "40 N·m limit".into())],
+        });
         let (svg, png) = f.write_svg_png(&dir.join("fig")).unwrap();
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.contains("hip flexion") && text.contains("40 N·m limit"));
@@ -310,10 +317,13 @@ mod tests {
         f.columns = 2;
         f.legend_in_first_panel_only = true;
         let inline = f.to_svg_string().unwrap();
-        assert!(inline.starts_with("<svg") && inline.contains(&format!("width=\"{}\"", 2 * f.panel_size.0)) && inline.contains(&format!("height=\"{}\"", 2 * f.panel_size.1 + 50)));
+        assert!(
+            inline.starts_with("<svg")
+                && inline.contains(&format!("width=\"{}\"", 2 * f.panel_size.0))
+                && inline.contains(&format!("height=\"{}\"", 2 * f.panel_size.1 + 50))
+        );
         assert!(inline.contains("third"));
         assert_eq!(inline.matches("40 N·m limit").count(), 1, "legend drawn once");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
-

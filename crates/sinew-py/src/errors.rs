@@ -11,67 +11,27 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::{PyErr, create_exception};
 
-create_exception!(
-    sinew,
-    SinewError,
-    PyException,
-    "Base class of every error Sinew raises."
-);
+create_exception!(sinew, SinewError, PyException, "Base class of every error Sinew raises.");
 create_exception!(
     sinew,
     FileError,
     SinewError,
     "A file cannot be read or written, or is refused (not a regular file, too large, an output that would replace an input)."
 );
-create_exception!(
-    sinew,
-    FormatError,
-    FileError,
-    "A file's content is wrong: `line` (text formats) or `element` (XML) says where."
-);
+create_exception!(sinew, FormatError, FileError, "A file's content is wrong: `line` (text formats) or `element` (XML) says where.");
 create_exception!(
     sinew,
     UnsupportedError,
     SinewError,
     "The model has elements Sinew cannot simulate faithfully; pass allow_unsupported=True to run without them."
 );
-create_exception!(
-    sinew,
-    SettingError,
-    SinewError,
-    "A setting (an option or argument) is not valid."
-);
-create_exception!(
-    sinew,
-    ModelError,
-    SinewError,
-    "The model cannot be built or evaluated."
-);
-create_exception!(
-    sinew,
-    IkError,
-    SinewError,
-    "Inverse kinematics cannot be set up."
-);
-create_exception!(
-    sinew,
-    IdError,
-    SinewError,
-    "Inverse dynamics cannot be run."
-);
-create_exception!(
-    sinew,
-    SoError,
-    SinewError,
-    "Static optimisation cannot be run."
-);
+create_exception!(sinew, SettingError, SinewError, "A setting (an option or argument) is not valid.");
+create_exception!(sinew, ModelError, SinewError, "The model cannot be built or evaluated.");
+create_exception!(sinew, IkError, SinewError, "Inverse kinematics cannot be set up.");
+create_exception!(sinew, IdError, SinewError, "Inverse dynamics cannot be run.");
+create_exception!(sinew, SoError, SinewError, "Static optimisation cannot be run.");
 create_exception!(sinew, ScaleError, SinewError, "Scaling cannot be run.");
-create_exception!(
-    sinew,
-    StudyError,
-    SinewError,
-    "A study cannot be read or run."
-);
+create_exception!(sinew, StudyError, SinewError, "A study cannot be read or run.");
 
 /// Where an error points.
 #[derive(Default)]
@@ -82,10 +42,7 @@ struct At {
 }
 
 fn at_file(path: &Path) -> At {
-    At {
-        file: Some(path.display().to_string()),
-        ..At::default()
-    }
+    At { file: Some(path.display().to_string()), ..At::default() }
 }
 
 fn raise<T: pyo3::PyTypeInfo>(py: Python<'_>, message: String, at: At) -> PyErr {
@@ -104,25 +61,9 @@ pub fn io(py: Python<'_>, e: &sinew_io::IoError) -> PyErr {
     use sinew_io::IoError as E;
     let msg = e.to_string();
     match e {
-        E::Read { path, .. } | E::Write { path, .. } | E::Refused { path, .. } => {
-            raise::<FileError>(py, msg, at_file(path))
-        }
-        E::Parse { path, line, .. } => raise::<FormatError>(
-            py,
-            msg,
-            At {
-                line: Some(*line),
-                ..at_file(path)
-            },
-        ),
-        E::Xml { path, element, .. } => raise::<FormatError>(
-            py,
-            msg,
-            At {
-                element: Some(element.clone()),
-                ..at_file(path)
-            },
-        ),
+        E::Read { path, .. } | E::Write { path, .. } | E::Refused { path, .. } => raise::<FileError>(py, msg, at_file(path)),
+        E::Parse { path, line, .. } => raise::<FormatError>(py, msg, At { line: Some(*line), ..at_file(path) }),
+        E::Xml { path, element, .. } => raise::<FormatError>(py, msg, At { element: Some(element.clone()), ..at_file(path) }),
         E::Invalid { path, .. } => raise::<FormatError>(py, msg, at_file(path)),
         E::Unsupported { path, .. } => raise::<UnsupportedError>(py, msg, at_file(path)),
         E::Setting { .. } => raise::<SettingError>(py, msg, At::default()),
@@ -136,9 +77,7 @@ pub fn model(py: Python<'_>, e: &sinew_model::ModelError) -> PyErr {
 pub fn ik(py: Python<'_>, e: &sinew_ik::IkError) -> PyErr {
     match e {
         sinew_ik::IkError::Model(m) => model(py, m),
-        sinew_ik::IkError::Unsupported { .. } => {
-            raise::<UnsupportedError>(py, e.to_string(), At::default())
-        }
+        sinew_ik::IkError::Unsupported { .. } => raise::<UnsupportedError>(py, e.to_string(), At::default()),
         _ => raise::<IkError>(py, e.to_string(), At::default()),
     }
 }
@@ -159,9 +98,7 @@ pub fn id(py: Python<'_>, e: &sinew_id::IdError) -> PyErr {
 
 pub fn so(py: Python<'_>, e: &sinew_so::SoError) -> PyErr {
     match e {
-        sinew_so::SoError::Unsupported { .. } => {
-            raise::<UnsupportedError>(py, e.to_string(), At::default())
-        }
+        sinew_so::SoError::Unsupported { .. } => raise::<UnsupportedError>(py, e.to_string(), At::default()),
         _ => raise::<SoError>(py, e.to_string(), At::default()),
     }
 }
@@ -182,10 +119,7 @@ pub fn scale(py: Python<'_>, e: &sinew_scale::ScaleError) -> PyErr {
 
 pub fn pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
     use sinew_pipeline::PipelineError as E;
-    let (E::Study { file, .. }
-    | E::Input { file, .. }
-    | E::Output { file, .. }
-    | E::Locked { file, .. }) = e;
+    let (E::Study { file, .. } | E::Input { file, .. } | E::Output { file, .. } | E::Locked { file, .. }) = e;
     raise::<StudyError>(py, e.to_string(), at_file(file))
 }
 

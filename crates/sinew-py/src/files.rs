@@ -13,49 +13,31 @@ use sinew_io::trc::{LengthUnit, MarkerTable};
 use crate::errors;
 
 /// `[frame][marker]` positions as one `(n, m, 3)` array (no further copy).
-pub fn positions_array<'py>(
-    py: Python<'py>,
-    rows: &[Vec<Vector3<f64>>],
-    n_markers: usize,
-) -> PyResult<Bound<'py, PyAny>> {
+pub fn positions_array<'py>(py: Python<'py>, rows: &[Vec<Vector3<f64>>], n_markers: usize) -> PyResult<Bound<'py, PyAny>> {
     let mut flat = Vec::with_capacity(rows.len() * n_markers * 3);
     for row in rows {
         for p in row {
             flat.extend_from_slice(&[p.x, p.y, p.z]);
         }
     }
-    Ok(PyArray1::from_vec(py, flat)
-        .reshape([rows.len(), n_markers, 3])?
-        .into_any())
+    Ok(PyArray1::from_vec(py, flat).reshape([rows.len(), n_markers, 3])?.into_any())
 }
 
 /// `[row][column]` as one `(n, k)` array.
-pub fn rows_array<'py>(
-    py: Python<'py>,
-    rows: &[Vec<f64>],
-    k: usize,
-) -> PyResult<Bound<'py, PyAny>> {
+pub fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>], k: usize) -> PyResult<Bound<'py, PyAny>> {
     let mut flat = Vec::with_capacity(rows.len() * k);
     for r in rows {
         if r.len() != k {
-            return Err(PyValueError::new_err(format!(
-                "row of {} values where {k} were expected",
-                r.len()
-            )));
+            return Err(PyValueError::new_err(format!("row of {} values where {k} were expected", r.len())));
         }
         flat.extend_from_slice(r);
     }
-    Ok(PyArray1::from_vec(py, flat)
-        .reshape([rows.len(), k])?
-        .into_any())
+    Ok(PyArray1::from_vec(py, flat).reshape([rows.len(), k])?.into_any())
 }
 
 fn markers_dict<'py>(py: Python<'py>, t: MarkerTable) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item(
-        "values",
-        positions_array(py, &t.positions_m, t.marker_names.len())?,
-    )?;
+    d.set_item("values", positions_array(py, &t.positions_m, t.marker_names.len())?)?;
     d.set_item("times", PyArray1::from_vec(py, t.times_s))?;
     d.set_item("labels", t.marker_names)?;
     d.set_item("rate_hz", t.header.data_rate_hz)?;
@@ -78,24 +60,13 @@ pub fn storage_dict<'py>(py: Python<'py>, t: StorageTable) -> PyResult<Bound<'py
 /// Read a `.trc` file: positions in metres.
 #[pyfunction]
 #[pyo3(signature = (path, allow_ragged=false))]
-pub fn read_trc<'py>(
-    py: Python<'py>,
-    path: PathBuf,
-    allow_ragged: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let t = py
-        .detach(|| sinew_io::trc::read_with(&path, &sinew_io::trc::TrcOptions { allow_ragged }))
-        .map_err(|e| errors::io(py, &e))?;
+pub fn read_trc<'py>(py: Python<'py>, path: PathBuf, allow_ragged: bool) -> PyResult<Bound<'py, PyDict>> {
+    let t = py.detach(|| sinew_io::trc::read_with(&path, &sinew_io::trc::TrcOptions { allow_ragged })).map_err(|e| errors::io(py, &e))?;
     markers_dict(py, t)
 }
 
 /// Marker positions `(n, m, 3)` (m) and times `(n,)` as a `MarkerTable`.
-pub fn marker_table(
-    times: &PyReadonlyArray1<f64>,
-    labels: Vec<String>,
-    values: &PyReadonlyArray3<f64>,
-    rate_hz: f64,
-) -> PyResult<MarkerTable> {
+pub fn marker_table(times: &PyReadonlyArray1<f64>, labels: Vec<String>, values: &PyReadonlyArray3<f64>, rate_hz: f64) -> PyResult<MarkerTable> {
     let v = values.as_array();
     let (n, m, three) = v.dim();
     if three != 3 || m != labels.len() || times.len()? != n {
@@ -106,19 +77,8 @@ pub fn marker_table(
             v.shape()
         )));
     }
-    let rows = (0..n)
-        .map(|i| {
-            (0..m)
-                .map(|j| Vector3::new(v[[i, j, 0]], v[[i, j, 1]], v[[i, j, 2]]))
-                .collect()
-        })
-        .collect();
-    Ok(MarkerTable::new(
-        labels,
-        times.as_array().to_vec(),
-        rows,
-        rate_hz,
-    ))
+    let rows = (0..n).map(|i| (0..m).map(|j| Vector3::new(v[[i, j, 0]], v[[i, j, 1]], v[[i, j, 2]])).collect()).collect();
+    Ok(MarkerTable::new(labels, times.as_array().to_vec(), rows, rate_hz))
 }
 
 /// Write a `.trc` file (atomically) from positions in metres.
@@ -133,19 +93,15 @@ pub fn write_trc(
     rate_hz: f64,
     units: &str,
 ) -> PyResult<()> {
-    let units = LengthUnit::parse(units)
-        .ok_or_else(|| PyValueError::new_err(format!("units '{units}': expected mm, cm or m")))?;
+    let units = LengthUnit::parse(units).ok_or_else(|| PyValueError::new_err(format!("units '{units}': expected mm, cm or m")))?;
     let table = marker_table(&times, labels, &values, rate_hz)?;
-    py.detach(|| sinew_io::trc::write(&path, &table, units))
-        .map_err(|e| errors::io(py, &e))
+    py.detach(|| sinew_io::trc::write(&path, &table, units)).map_err(|e| errors::io(py, &e))
 }
 
 /// Read a `.mot`/`.sto` file as written (no unit conversion).
 #[pyfunction]
 pub fn read_storage<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let t = py
-        .detach(|| sinew_io::storage::read(&path))
-        .map_err(|e| errors::io(py, &e))?;
+    let t = py.detach(|| sinew_io::storage::read(&path)).map_err(|e| errors::io(py, &e))?;
     storage_dict(py, t)
 }
 
@@ -161,21 +117,10 @@ pub fn storage_table(
     let v = values.as_array();
     let (n, k) = v.dim();
     if k != labels.len() || times.len()? != n {
-        return Err(PyValueError::new_err(format!(
-            "values must have shape (rows, labels) = ({}, {}), got {:?}",
-            times.len()?,
-            labels.len(),
-            v.shape()
-        )));
+        return Err(PyValueError::new_err(format!("values must have shape (rows, labels) = ({}, {}), got {:?}", times.len()?, labels.len(), v.shape())));
     }
     let data = v.outer_iter().map(|r| r.to_vec()).collect();
-    let mut t = StorageTable::new(
-        name,
-        in_degrees.unwrap_or(false),
-        labels,
-        times.as_array().to_vec(),
-        data,
-    );
+    let mut t = StorageTable::new(name, in_degrees.unwrap_or(false), labels, times.as_array().to_vec(), data);
     t.in_degrees = in_degrees;
     t.header_lines = header;
     Ok(t)
@@ -195,34 +140,19 @@ pub fn write_storage(
     in_degrees: Option<bool>,
     header: Vec<String>,
 ) -> PyResult<()> {
-    let t = storage_table(
-        name.to_string(),
-        &times,
-        labels,
-        &values,
-        in_degrees,
-        header,
-    )?;
-    py.detach(|| sinew_io::storage::write(&path, &t))
-        .map_err(|e| errors::io(py, &e))
+    let t = storage_table(name.to_string(), &times, labels, &values, in_degrees, header)?;
+    py.detach(|| sinew_io::storage::write(&path, &t)).map_err(|e| errors::io(py, &e))
 }
 
 /// Read a `.c3d` file: markers (m) and the ground reactions of its force
 /// plates as a storage table (`ground_force_*` columns, OpenSim's layout).
 #[pyfunction]
 #[pyo3(signature = (path, min_vertical_force_n=10.0))]
-pub fn read_c3d<'py>(
-    py: Python<'py>,
-    path: PathBuf,
-    min_vertical_force_n: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+pub fn read_c3d<'py>(py: Python<'py>, path: PathBuf, min_vertical_force_n: f64) -> PyResult<Bound<'py, PyDict>> {
     let (trial, grf) = py
         .detach(|| {
             sinew_io::c3d::read(&path).map(|t| {
-                let name = path
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default();
+                let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
                 let g = sinew_io::c3d::grf_table(&t, &name, min_vertical_force_n);
                 (t, g)
             })

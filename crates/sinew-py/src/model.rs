@@ -29,26 +29,16 @@ pub struct PyModel {
 
 impl PyModel {
     pub fn new(model: sinew_model::Model, path: Option<PathBuf>, allow_unsupported: bool) -> Self {
-        Self {
-            inner: Arc::new(model),
-            path,
-            allow_unsupported,
-            paths: OnceLock::new(),
-        }
+        Self { inner: Arc::new(model), path, allow_unsupported, paths: OnceLock::new() }
     }
 
     fn paths(&self, py: Python<'_>) -> PyResult<&[MusclePath]> {
-        let r = self
-            .paths
-            .get_or_init(|| MusclePath::all(&self.inner).map_err(|e| e.to_string()));
+        let r = self.paths.get_or_init(|| MusclePath::all(&self.inner).map_err(|e| e.to_string()));
         match r {
             Ok(p) => Ok(p),
             // Re-run to raise the typed error (only reached for a model whose
             // paths cannot be built).
-            Err(_) => Err(MusclePath::all(&self.inner)
-                .map(|_| ())
-                .map_err(|e| errors::path(py, &e))
-                .unwrap_err()),
+            Err(_) => Err(MusclePath::all(&self.inner).map(|_| ()).map_err(|e| errors::path(py, &e)).unwrap_err()),
         }
     }
 
@@ -69,30 +59,21 @@ impl PyModel {
 
     /// Run `f` on every pose in parallel with a per-worker workspace; rows
     /// of `width` values each.
-    fn per_pose<F>(
-        &self,
-        py: Python<'_>,
-        poses: Vec<Vec<f64>>,
-        width: usize,
-        f: F,
-    ) -> PyResult<Vec<f64>>
+    fn per_pose<F>(&self, py: Python<'_>, poses: Vec<Vec<f64>>, width: usize, f: F) -> PyResult<Vec<f64>>
     where
         F: Fn(&Workspace, &mut PathWorkspace, &mut [f64]) + Sync,
     {
         let model = &self.inner;
         let out = py.detach(|| {
             let mut out = vec![0.0; poses.len() * width];
-            let r: Result<(), sinew_model::ModelError> = out
-                .par_chunks_mut(width.max(1))
-                .zip(poses.par_iter())
-                .try_for_each_init(
-                    || (Workspace::new(model), PathWorkspace::new()),
-                    |(ws, pw), (row, q)| {
-                        ws.forward_kinematics(model, q)?;
-                        f(ws, pw, row);
-                        Ok(())
-                    },
-                );
+            let r: Result<(), sinew_model::ModelError> = out.par_chunks_mut(width.max(1)).zip(poses.par_iter()).try_for_each_init(
+                || (Workspace::new(model), PathWorkspace::new()),
+                |(ws, pw), (row, q)| {
+                    ws.forward_kinematics(model, q)?;
+                    f(ws, pw, row);
+                    Ok(())
+                },
+            );
             r.map(|_| out)
         });
         out.map_err(|e| errors::model(py, &e))
@@ -113,11 +94,7 @@ impl PyModel {
     #[staticmethod]
     #[pyo3(signature = (path, allow_unsupported=false))]
     fn load(py: Python<'_>, path: PathBuf, allow_unsupported: bool) -> PyResult<Self> {
-        let m = py
-            .detach(|| {
-                sinew_io::osim::load_with(&path, &sinew_io::osim::LoadOptions { allow_unsupported })
-            })
-            .map_err(|e| errors::io(py, &e))?;
+        let m = py.detach(|| sinew_io::osim::load_with(&path, &sinew_io::osim::LoadOptions { allow_unsupported })).map_err(|e| errors::io(py, &e))?;
         Ok(Self::new(m, Some(path), allow_unsupported))
     }
 
@@ -132,33 +109,18 @@ impl PyModel {
     }
     #[getter]
     fn coordinate_names(&self) -> Vec<String> {
-        self.inner
-            .coordinates
-            .iter()
-            .map(|c| c.name.clone())
-            .collect()
+        self.inner.coordinates.iter().map(|c| c.name.clone()).collect()
     }
     /// `(nq, 2)` ranges, rad or m.
     #[getter]
     fn coordinate_ranges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let flat: Vec<f64> = self
-            .inner
-            .coordinates
-            .iter()
-            .flat_map(|c| c.range)
-            .collect();
-        Ok(PyArray1::from_vec(py, flat)
-            .reshape([self.inner.nq(), 2])?
-            .into_any())
+        let flat: Vec<f64> = self.inner.coordinates.iter().flat_map(|c| c.range).collect();
+        Ok(PyArray1::from_vec(py, flat).reshape([self.inner.nq(), 2])?.into_any())
     }
     /// `rotational`, `translational` or `coupled` per coordinate.
     #[getter]
     fn motion_types(&self) -> Vec<&'static str> {
-        self.inner
-            .coordinates
-            .iter()
-            .map(|c| motion_type_name(c.motion_type))
-            .collect()
+        self.inner.coordinates.iter().map(|c| motion_type_name(c.motion_type)).collect()
     }
     /// Default pose (rad, m).
     #[getter]
@@ -177,11 +139,7 @@ impl PyModel {
     /// path springs, ligaments), force-set order.
     #[getter]
     fn path_names(&self, py: Python<'_>) -> PyResult<Vec<String>> {
-        Ok(self
-            .paths(py)?
-            .iter()
-            .map(|p| p.name().to_string())
-            .collect())
+        Ok(self.paths(py)?.iter().map(|p| p.name().to_string()).collect())
     }
     #[getter]
     fn total_mass_kg(&self) -> f64 {
@@ -223,11 +181,7 @@ impl PyModel {
     }
 
     /// Marker positions in ground, `(n, markers, 3)` m, for poses `(n, nq)`.
-    fn marker_positions<'py>(
-        &self,
-        py: Python<'py>,
-        q: PyReadonlyArray2<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn marker_positions<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyAny>> {
         let poses = self.poses(&q)?;
         let n = poses.len();
         let nm = self.inner.markers.len();
@@ -243,11 +197,7 @@ impl PyModel {
 
     /// Body poses in ground as 4×4 homogeneous transforms `(n, bodies, 4, 4)`
     /// (`v_ground = R v_body + p`), ground included (body 0).
-    fn body_transforms<'py>(
-        &self,
-        py: Python<'py>,
-        q: PyReadonlyArray2<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn body_transforms<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyAny>> {
         let poses = self.poses(&q)?;
         let n = poses.len();
         let nb = self.inner.bodies.len();
@@ -265,17 +215,11 @@ impl PyModel {
                 m[12..16].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
             }
         })?;
-        Ok(PyArray1::from_vec(py, out)
-            .reshape([n, nb, 4, 4])?
-            .into_any())
+        Ok(PyArray1::from_vec(py, out).reshape([n, nb, 4, 4])?.into_any())
     }
 
     /// Path (musculotendon) lengths `(n, paths)` m, in `path_names` order.
-    fn path_lengths<'py>(
-        &self,
-        py: Python<'py>,
-        q: PyReadonlyArray2<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn path_lengths<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyAny>> {
         let poses = self.poses(&q)?;
         let paths = self.paths(py)?;
         let n = poses.len();
@@ -293,21 +237,11 @@ impl PyModel {
     /// independent), or `(n, paths)` about one coordinate when `coordinate`
     /// is given.
     #[pyo3(signature = (q, coordinate=None))]
-    fn moment_arms<'py>(
-        &self,
-        py: Python<'py>,
-        q: PyReadonlyArray2<f64>,
-        coordinate: Option<&str>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn moment_arms<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>, coordinate: Option<&str>) -> PyResult<Bound<'py, PyAny>> {
         let poses = self.poses(&q)?;
         let only = match coordinate {
             None => None,
-            Some(c) => Some(self.inner.coordinate_index(c).ok_or_else(|| {
-                PyKeyError::new_err(format!(
-                    "model '{}' has no coordinate '{c}'",
-                    self.inner.name
-                ))
-            })?),
+            Some(c) => Some(self.inner.coordinate_index(c).ok_or_else(|| PyKeyError::new_err(format!("model '{}' has no coordinate '{c}'", self.inner.name)))?),
         };
         let paths = self.paths(py)?;
         let n = poses.len();
@@ -327,11 +261,7 @@ impl PyModel {
             }
         })?;
         let a = PyArray1::from_vec(py, out);
-        Ok(if only.is_some() {
-            a.reshape([n, np])?.into_any()
-        } else {
-            a.reshape([n, np, nq])?.into_any()
-        })
+        Ok(if only.is_some() { a.reshape([n, np])?.into_any() } else { a.reshape([n, np, nq])?.into_any() })
     }
 
     /// A copy scaled by per-body factors `{body: (sx, sy, sz)}` (OpenSim's
@@ -353,19 +283,8 @@ impl PyModel {
             model_name: name,
             scaler: Some(ModelScalerOptions {
                 scaling_order: vec![ScalingStep::ManualScale],
-                manual_scales: factors
-                    .into_iter()
-                    .map(|(body, f)| ManualScale {
-                        body,
-                        factors: f.into(),
-                        apply: true,
-                        origin: "scaled()".into(),
-                    })
-                    .collect(),
-                scale: ScaleModelOptions {
-                    preserve_mass_distribution,
-                    subject_mass_kg: mass_kg,
-                },
+                manual_scales: factors.into_iter().map(|(body, f)| ManualScale { body, factors: f.into(), apply: true, origin: "scaled()".into() }).collect(),
+                scale: ScaleModelOptions { preserve_mass_distribution, subject_mass_kg: mass_kg },
                 ..Default::default()
             }),
             placer: None,
@@ -373,12 +292,7 @@ impl PyModel {
         let generic = &self.inner;
         let out = py
             .detach(|| {
-                let input = sinew_scale::tool::ScaleToolInput {
-                    generic,
-                    marker_set: &[],
-                    scaler_trial: None,
-                    placer_trial: None,
-                };
+                let input = sinew_scale::tool::ScaleToolInput { generic, marker_set: &[], scaler_trial: None, placer_trial: None };
                 sinew_scale::tool::run(input, &opts).map(|o| o.model().clone())
             })
             .map_err(|e| errors::scale(py, &e))?;

@@ -23,14 +23,7 @@ use crate::model::PyModel;
 
 /// A coordinates or forces table handed in from Python:
 /// `(name, times, labels, values, in_degrees, header)`.
-type TableArgs<'py> = (
-    String,
-    PyReadonlyArray1<'py, f64>,
-    Vec<String>,
-    PyReadonlyArray2<'py, f64>,
-    Option<bool>,
-    Vec<String>,
-);
+type TableArgs<'py> = (String, PyReadonlyArray1<'py, f64>, Vec<String>, PyReadonlyArray2<'py, f64>, Option<bool>, Vec<String>);
 
 fn table(t: &TableArgs<'_>) -> PyResult<StorageTable> {
     storage_table(t.0.clone(), &t.1, t.2.clone(), &t.3, t.4, t.5.clone())
@@ -40,9 +33,7 @@ fn range(time_range: Option<(f64, f64)>) -> PyResult<[f64; 2]> {
     match time_range {
         None => Ok([f64::NEG_INFINITY, f64::INFINITY]),
         Some((a, b)) if a <= b => Ok([a, b]),
-        Some((a, b)) => Err(PyValueError::new_err(format!(
-            "time_range ({a}, {b}): start must not be after end"
-        ))),
+        Some((a, b)) => Err(PyValueError::new_err(format!("time_range ({a}, {b}): start must not be after end"))),
     }
 }
 
@@ -60,33 +51,13 @@ enum IkPrep {
 
 /// The task set's tasks; `from_file` targets are the interpolating quintic
 /// natural splines of the coordinate data, as `sinew ik` builds them.
-fn build_tasks(
-    model: &Model,
-    set: &IkTaskSet,
-    coordinates: Option<&StorageTable>,
-) -> Result<(Vec<MarkerTask>, Vec<CoordinateTask>), IkPrep> {
-    let marker_tasks = set
-        .marker_tasks
-        .iter()
-        .map(|t| MarkerTask {
-            name: t.name.clone(),
-            apply: t.apply,
-            weight: t.weight,
-        })
-        .collect();
-    let needs = set
-        .coordinate_tasks
-        .iter()
-        .any(|t| t.apply && t.value_type == IkValueType::FromFile);
+fn build_tasks(model: &Model, set: &IkTaskSet, coordinates: Option<&StorageTable>) -> Result<(Vec<MarkerTask>, Vec<CoordinateTask>), IkPrep> {
+    let marker_tasks = set.marker_tasks.iter().map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight }).collect();
+    let needs = set.coordinate_tasks.iter().any(|t| t.apply && t.value_type == IkValueType::FromFile);
     let motion = match (coordinates, needs) {
-        (Some(c), true) => Some(
-            sinew_io::motion::motion_from_table(model, c, Path::new("coordinates"))
-                .map_err(IkPrep::Io)?,
-        ),
+        (Some(c), true) => Some(sinew_io::motion::motion_from_table(model, c, Path::new("coordinates")).map_err(IkPrep::Io)?),
         (None, true) => {
-            return Err(IkPrep::NoFile(
-                "a coordinate task takes its value from_file, but no coordinates are given".into(),
-            ));
+            return Err(IkPrep::NoFile("a coordinate task takes its value from_file, but no coordinates are given".into()));
         }
         _ => None,
     };
@@ -98,32 +69,16 @@ fn build_tasks(
             IkValueType::FromFile if !t.apply => CoordinateTarget::DefaultValue,
             IkValueType::FromFile => {
                 let m = motion.as_ref().expect("read above when a task needs it");
-                let k = model.coordinate_index(&t.name).ok_or_else(|| {
-                    IkPrep::Ik(sinew_ik::IkError::UnknownCoordinate {
-                        task: t.name.clone(),
-                    })
-                })?;
+                let k = model.coordinate_index(&t.name).ok_or_else(|| IkPrep::Ik(sinew_ik::IkError::UnknownCoordinate { task: t.name.clone() }))?;
                 if m.missing.contains(&t.name) {
-                    return Err(IkPrep::Ik(sinew_ik::IkError::MissingCoordinateData {
-                        task: t.name.clone(),
-                    }));
+                    return Err(IkPrep::Ik(sinew_ik::IkError::MissingCoordinateData { task: t.name.clone() }));
                 }
                 let y: Vec<f64> = m.q.iter().map(|row| row[k]).collect();
-                let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()]).map_err(|e| {
-                    IkPrep::Spline {
-                        column: t.name.clone(),
-                        msg: e.to_string(),
-                    }
-                })?;
+                let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()]).map_err(|e| IkPrep::Spline { column: t.name.clone(), msg: e.to_string() })?;
                 CoordinateTarget::Function(Function::Gcv(Box::new(spline)))
             }
         };
-        out.push(CoordinateTask {
-            name: t.name.clone(),
-            apply: t.apply,
-            weight: t.weight,
-            target,
-        });
+        out.push(CoordinateTask { name: t.name.clone(), apply: t.apply, weight: t.weight, target });
     }
     Ok((marker_tasks, out))
 }
@@ -150,25 +105,14 @@ pub fn ik<'py>(
     let markers = marker_table(&times, labels, &values, 0.0)?;
     let coords = coordinates.as_ref().map(table).transpose()?;
     let mut set = match &tasks {
-        Some(p) => py
-            .detach(|| sinew_io::ik_setup::read_task_set(p))
-            .map_err(|e| errors::io(py, &e))?,
+        Some(p) => py.detach(|| sinew_io::ik_setup::read_task_set(p)).map_err(|e| errors::io(py, &e))?,
         None => IkTaskSet::default(),
     };
     if let Some(w) = marker_weights {
         if tasks.is_some() {
-            return Err(PyValueError::new_err(
-                "give tasks (a task-set file) or marker_weights, not both",
-            ));
+            return Err(PyValueError::new_err("give tasks (a task-set file) or marker_weights, not both"));
         }
-        set.marker_tasks = w
-            .into_iter()
-            .map(|(name, weight)| sinew_io::ik_setup::IkMarkerTaskSpec {
-                name,
-                apply: true,
-                weight,
-            })
-            .collect();
+        set.marker_tasks = w.into_iter().map(|(name, weight)| sinew_io::ik_setup::IkMarkerTaskSpec { name, apply: true, weight }).collect();
     }
     let mut options = IkOptions::default();
     if let Some(a) = accuracy {
@@ -182,91 +126,37 @@ pub fn ik<'py>(
     let m = &model.inner;
     let r = py.detach(|| -> Result<_, IkPrep> {
         let (mt, ct) = build_tasks(m, &set, coords.as_ref())?;
-        let problem =
-            IkProblem::new(m, &markers.marker_names, &mt, &ct, options).map_err(IkPrep::Ik)?;
-        let fr =
-            sinew_ik::frame_range(&markers.times_s, t_range[0], t_range[1]).map_err(IkPrep::Ik)?;
-        let result = sinew_ik::solve_trial(
-            m,
-            &problem,
-            &markers.times_s,
-            &markers.positions_m,
-            fr,
-            marker_locations,
-        )
-        .map_err(IkPrep::Ik)?;
+        let problem = IkProblem::new(m, &markers.marker_names, &mt, &ct, options).map_err(IkPrep::Ik)?;
+        let fr = sinew_ik::frame_range(&markers.times_s, t_range[0], t_range[1]).map_err(IkPrep::Ik)?;
+        let result = sinew_ik::solve_trial(m, &problem, &markers.times_s, &markers.positions_m, fr, marker_locations).map_err(IkPrep::Ik)?;
         Ok((problem, result))
     });
     let (problem, result) = r.map_err(|e| match e {
         IkPrep::Io(e) => errors::io(py, &e),
         IkPrep::Ik(e) => errors::ik(py, &e),
-        IkPrep::Spline { column, msg } => {
-            errors::ik_message(py, format!("coordinates column {column}: {msg}"))
-        }
+        IkPrep::Spline { column, msg } => errors::ik_message(py, format!("coordinates column {column}: {msg}")),
         IkPrep::NoFile(msg) => errors::ik_message(py, msg),
     })?;
     let d = PyDict::new(py);
     let reps = &result.reports;
     d.set_item("times", PyArray1::from_vec(py, result.times_s.clone()))?;
     d.set_item("q", rows_array(py, &result.q, m.nq())?)?;
-    d.set_item(
-        "total_squared_error",
-        PyArray1::from_vec(py, reps.iter().map(|r| r.total_squared_error_m2).collect()),
-    )?;
-    d.set_item(
-        "marker_error_rms",
-        PyArray1::from_vec(py, reps.iter().map(|r| r.rms_error_m).collect()),
-    )?;
-    d.set_item(
-        "marker_error_max",
-        PyArray1::from_vec(py, reps.iter().map(|r| r.max_error_m).collect()),
-    )?;
-    d.set_item(
-        "worst_marker",
-        reps.iter()
-            .map(|r| r.worst_marker.map(|i| problem.markers[i].name.clone()))
-            .collect::<Vec<_>>(),
-    )?;
-    d.set_item(
-        "iterations",
-        PyArray1::from_vec(py, reps.iter().map(|r| r.iterations as i64).collect()),
-    )?;
+    d.set_item("total_squared_error", PyArray1::from_vec(py, reps.iter().map(|r| r.total_squared_error_m2).collect()))?;
+    d.set_item("marker_error_rms", PyArray1::from_vec(py, reps.iter().map(|r| r.rms_error_m).collect()))?;
+    d.set_item("marker_error_max", PyArray1::from_vec(py, reps.iter().map(|r| r.max_error_m).collect()))?;
+    d.set_item("worst_marker", reps.iter().map(|r| r.worst_marker.map(|i| problem.markers[i].name.clone())).collect::<Vec<_>>())?;
+    d.set_item("iterations", PyArray1::from_vec(py, reps.iter().map(|r| r.iterations as i64).collect()))?;
     d.set_item("converged", bools(py, reps.iter().map(|r| r.converged)))?;
-    d.set_item(
-        "underdetermined",
-        bools(py, reps.iter().map(|r| r.underdetermined)),
-    )?;
+    d.set_item("underdetermined", bools(py, reps.iter().map(|r| r.underdetermined)))?;
     d.set_item("no_data", bools(py, reps.iter().map(|r| r.no_data)))?;
     d.set_item("cold_start", bools(py, reps.iter().map(|r| r.cold_start)))?;
-    d.set_item(
-        "markers_observed",
-        PyArray1::from_vec(
-            py,
-            reps.iter().map(|r| r.n_markers_observed as i64).collect(),
-        ),
-    )?;
-    d.set_item(
-        "objective",
-        PyArray1::from_vec(py, reps.iter().map(|r| r.objective).collect()),
-    )?;
-    d.set_item(
-        "constraint_violation_m",
-        PyArray1::from_vec(py, reps.iter().map(|r| r.constraint_violation_m).collect()),
-    )?;
-    d.set_item(
-        "marker_names",
-        problem
-            .markers
-            .iter()
-            .map(|mk| mk.name.clone())
-            .collect::<Vec<_>>(),
-    )?;
+    d.set_item("markers_observed", PyArray1::from_vec(py, reps.iter().map(|r| r.n_markers_observed as i64).collect()))?;
+    d.set_item("objective", PyArray1::from_vec(py, reps.iter().map(|r| r.objective).collect()))?;
+    d.set_item("constraint_violation_m", PyArray1::from_vec(py, reps.iter().map(|r| r.constraint_violation_m).collect()))?;
+    d.set_item("marker_names", problem.markers.iter().map(|mk| mk.name.clone()).collect::<Vec<_>>())?;
     d.set_item("warnings", problem.warnings.clone())?;
     if marker_locations {
-        d.set_item(
-            "marker_locations",
-            positions_array(py, &result.marker_locations_m, problem.markers.len())?,
-        )?;
+        d.set_item("marker_locations", positions_array(py, &result.marker_locations_m, problem.markers.len())?)?;
     }
     Ok(d)
 }
@@ -276,10 +166,7 @@ pub fn ik<'py>(
 fn external_loads(py: Python<'_>, model: &Model, path: &Path) -> PyResult<ExternalLoads> {
     let r = py.detach(|| -> Result<ExternalLoads, sinew_id::IdError> {
         let spec = sinew_io::external_loads::read(path)?;
-        let dir = path
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
         let table = spec.read_data(dir)?;
         ExternalLoads::new(model, &spec, &table)
     });
@@ -306,27 +193,15 @@ pub fn inverse_dynamics<'py>(
     opensim_ball_joint_rates: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let coords = table(&coordinates)?;
-    let payloads: Vec<Payload> = payloads
-        .iter()
-        .map(|s| Payload::parse(s))
-        .collect::<Result<_, _>>()
-        .map_err(|e| errors::id(py, &e))?;
+    let payloads: Vec<Payload> = payloads.iter().map(|s| Payload::parse(s)).collect::<Result<_, _>>().map_err(|e| errors::id(py, &e))?;
     let m: Model = if payloads.is_empty() {
         (*model.inner).clone()
     } else {
-        sinew_id::payload::apply_payloads(&model.inner, &payloads)
-            .map_err(|e| errors::id(py, &e))?
+        sinew_id::payload::apply_payloads(&model.inner, &payloads).map_err(|e| errors::id(py, &e))?
     };
-    let loads = external_loads
-        .as_deref()
-        .map(|p| self::external_loads(py, &m, p))
-        .transpose()?;
+    let loads = external_loads.as_deref().map(|p| self::external_loads(py, &m, p)).transpose()?;
     let mut options = sinew_id::tool::IdOptions {
-        prep: PrepOptions {
-            lowpass_hz,
-            time_range_s: range(time_range)?,
-            ..Default::default()
-        },
+        prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, ..Default::default() },
         forces_to_exclude: exclude.unwrap_or_else(|| vec!["Muscles".to_string()]),
         allow_unsupported: model.allow_unsupported,
         opensim_ball_joint_rates,
@@ -335,25 +210,15 @@ pub fn inverse_dynamics<'py>(
     };
     if estimate_loaded_grf {
         if loads.is_none() {
-            return Err(PyValueError::new_err(
-                "estimate_loaded_grf needs external loads (ground reactions) to scale",
-            ));
+            return Err(PyValueError::new_err("estimate_loaded_grf needs external loads (ground reactions) to scale"));
         }
-        options.loaded_grf_estimate =
-            Some(LoadedGrfEstimate::new(&m, &payloads).map_err(|e| errors::id(py, &e))?);
+        options.loaded_grf_estimate = Some(LoadedGrfEstimate::new(&m, &payloads).map_err(|e| errors::id(py, &e))?);
     }
     for (body, f, p) in body_forces {
-        let b = m.body_index(&body).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "body_forces: no body '{body}' in model '{}'",
-                m.name
-            ))
-        })?;
+        let b = m.body_index(&body).ok_or_else(|| PyValueError::new_err(format!("body_forces: no body '{body}' in model '{}'", m.name)))?;
         options.constant_forces.push((b, f.into(), p.into()));
     }
-    let r = py
-        .detach(|| sinew_id::tool::run(&m, &coords, loads.as_ref(), &options))
-        .map_err(|e| errors::id(py, &e))?;
+    let r = py.detach(|| sinew_id::tool::run(&m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
     let d = PyDict::new(py);
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
     d.set_item("labels", r.labels.clone())?;
@@ -361,10 +226,7 @@ pub fn inverse_dynamics<'py>(
     d.set_item("notes", r.notes.clone())?;
     d.set_item("warnings", r.warnings.clone())?;
     d.set_item("body_force_labels", r.body_force_labels.clone())?;
-    d.set_item(
-        "body_forces",
-        rows_array(py, &r.body_forces, r.body_force_labels.len())?,
-    )?;
+    d.set_item("body_forces", rows_array(py, &r.body_forces, r.body_force_labels.len())?)?;
     Ok(d)
 }
 
@@ -393,26 +255,12 @@ pub fn static_optimization<'py>(
     let m = &model.inner;
     let mut extra = Vec::new();
     for f in &actuators {
-        extra.extend(
-            py.detach(|| sinew_io::osim::load_force_set(f, m))
-                .map_err(|e| errors::io(py, &e))?,
-        );
+        extra.extend(py.detach(|| sinew_io::osim::load_force_set(f, m)).map_err(|e| errors::io(py, &e))?);
     }
-    let loads = external_loads
-        .as_deref()
-        .map(|p| self::external_loads(py, m, p))
-        .transpose()?;
+    let loads = external_loads.as_deref().map(|p| self::external_loads(py, m, p)).transpose()?;
     let mut options = sinew_so::tool::SoToolOptions {
-        prep: PrepOptions {
-            lowpass_hz,
-            time_range_s: range(time_range)?,
-            accelerations_from_speed_spline: true,
-        },
-        qp: sinew_so::SoOptions {
-            exponent,
-            moment_matching_weight: moment_matching,
-            ..Default::default()
-        },
+        prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, accelerations_from_speed_spline: true },
+        qp: sinew_so::SoOptions { exponent, moment_matching_weight: moment_matching, ..Default::default() },
         extra_forces: extra,
         deprecated_thelen,
         allow_unsupported: model.allow_unsupported,
@@ -422,36 +270,19 @@ pub fn static_optimization<'py>(
         ..Default::default()
     };
     if let Some(f) = auto_reserves {
-        let existing: Vec<sinew_model::ForceElement> = m
-            .forces
-            .iter()
-            .chain(&options.extra_forces)
-            .cloned()
-            .collect();
-        let r = sinew_so::actuators::reserve_actuators(m, &existing, f)
-            .map_err(|e| errors::so(py, &e))?;
+        let existing: Vec<sinew_model::ForceElement> = m.forces.iter().chain(&options.extra_forces).cloned().collect();
+        let r = sinew_so::actuators::reserve_actuators(m, &existing, f).map_err(|e| errors::so(py, &e))?;
         options.extra_forces.extend(r);
     }
-    let r = py
-        .detach(|| sinew_so::tool::run(m, &coords, loads.as_ref(), &options))
-        .map_err(|e| errors::so(py, &e))?;
+    let r = py.detach(|| sinew_so::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::so(py, &e))?;
     let d = PyDict::new(py);
     let k = r.names.len();
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
     d.set_item("labels", r.names.clone())?;
     d.set_item("activations", rows_array(py, &r.activations, k)?)?;
     d.set_item("forces", rows_array(py, &r.forces, k)?)?;
-    d.set_item(
-        "iterations",
-        PyArray1::from_vec(py, r.frames.iter().map(|f| f.iterations as i64).collect()),
-    )?;
-    d.set_item(
-        "failed",
-        r.frames
-            .iter()
-            .map(|f| f.failed.clone())
-            .collect::<Vec<_>>(),
-    )?;
+    d.set_item("iterations", PyArray1::from_vec(py, r.frames.iter().map(|f| f.iterations as i64).collect()))?;
+    d.set_item("failed", r.frames.iter().map(|f| f.failed.clone()).collect::<Vec<_>>())?;
     // Unmet demand per frame and coordinate (τ − A x, N·m or N; 0 when met).
     let coords_out: Vec<String> = {
         let mut names: Vec<String> = Vec::new();
@@ -464,21 +295,8 @@ pub fn static_optimization<'py>(
         }
         names
     };
-    let unmet: Vec<Vec<f64>> = r
-        .frames
-        .iter()
-        .map(|f| {
-            coords_out
-                .iter()
-                .map(|c| {
-                    f.unmet
-                        .iter()
-                        .find(|(n, _)| n == c)
-                        .map_or(0.0, |(_, v)| *v)
-                })
-                .collect()
-        })
-        .collect();
+    let unmet: Vec<Vec<f64>> =
+        r.frames.iter().map(|f| coords_out.iter().map(|c| f.unmet.iter().find(|(n, _)| n == c).map_or(0.0, |(_, v)| *v)).collect()).collect();
     d.set_item("unmet_labels", coords_out.clone())?;
     d.set_item("unmet", rows_array(py, &unmet, coords_out.len())?)?;
     d.set_item("notes", r.notes.clone())?;

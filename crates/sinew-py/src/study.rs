@@ -12,23 +12,15 @@ use crate::errors;
 
 /// A study from a file, or from its tables given as JSON text (`json`), whose
 /// relative paths resolve against `base_dir`.
-pub fn load(
-    py: Python<'_>,
-    path: Option<PathBuf>,
-    json: Option<String>,
-    base_dir: Option<PathBuf>,
-) -> PyResult<Study> {
+pub fn load(py: Python<'_>, path: Option<PathBuf>, json: Option<String>, base_dir: Option<PathBuf>) -> PyResult<Study> {
     match (path, json) {
-        (Some(p), None) => py
-            .detach(|| Study::load(&p))
-            .map_err(|e| errors::pipeline(py, &e)),
+        (Some(p), None) => py.detach(|| Study::load(&p)).map_err(|e| errors::pipeline(py, &e)),
         (None, Some(j)) => {
             let base = base_dir.unwrap_or_else(|| PathBuf::from("."));
             let file = base.join("study.toml");
             let value: toml::Value = serde_json::from_str(&j)
                 .map_err(|e| PyValueError::new_err(format!("study tables: {e} (nested dicts, lists, strings, numbers and booleans only; no None)")))?;
-            let text = toml::to_string(&value)
-                .map_err(|e| PyValueError::new_err(format!("study tables: {e}")))?;
+            let text = toml::to_string(&value).map_err(|e| PyValueError::new_err(format!("study tables: {e}")))?;
             Study::parse(&text, &file).map_err(|e| errors::pipeline(py, &e))
         }
         _ => Err(PyValueError::new_err("give a study file or a study dict")),
@@ -39,12 +31,7 @@ pub fn load(
 /// with every path resolved).
 #[pyfunction]
 #[pyo3(signature = (path=None, json=None, base_dir=None))]
-pub fn check_study<'py>(
-    py: Python<'py>,
-    path: Option<PathBuf>,
-    json: Option<String>,
-    base_dir: Option<PathBuf>,
-) -> PyResult<Bound<'py, PyDict>> {
+pub fn check_study<'py>(py: Python<'py>, path: Option<PathBuf>, json: Option<String>, base_dir: Option<PathBuf>) -> PyResult<Bound<'py, PyDict>> {
     let s = load(py, path, json, base_dir)?;
     let d = PyDict::new(py);
     d.set_item("name", &s.spec.name)?;
@@ -60,7 +47,6 @@ pub fn check_study<'py>(
 #[pyfunction]
 pub fn study_toml(py: Python<'_>, json: String, base_dir: PathBuf) -> PyResult<String> {
     load(py, None, Some(json.clone()), Some(base_dir))?;
-    let value: toml::Value =
-        serde_json::from_str(&json).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let value: toml::Value = serde_json::from_str(&json).map_err(|e| PyValueError::new_err(e.to_string()))?;
     toml::to_string(&value).map_err(|e| PyValueError::new_err(e.to_string()))
 }

@@ -14,7 +14,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use sinew_metrics::paper001::{claims, TABLE8_PRINTED_RMS};
+use sinew_metrics::paper001::{TABLE8_PRINTED_RMS, claims};
 use sinew_pipeline::study::Study;
 use sinew_pipeline::summary::Summary;
 use sinew_pipeline::{PipelineError, ReportContext, ReportExtension};
@@ -72,14 +72,18 @@ fn show(v: Option<f64>, decimals: usize, unit: &str) -> String {
 fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
     let t8 = sinew_metrics::paper001::table8();
     let times = t8.time_s.clone().unwrap_or_default();
-    let mut md = String::from("\n## Table 8 time series beside this study's\n\nGroup force at each time = RMS over the group's muscles (the study's `<movement>_group_forces.sto`), the paper's samples as printed. r = Pearson correlation of the two series over the paper's 21 sample times; ratio = RMS(study) / RMS(paper).\n\n| movement | group | r | ratio | paper at 0 / 2.5 / 5 s (N) | this study at 0 / 2.5 / 5 s (N) |\n|---|---|---|---|---|---|\n");
+    let mut md = String::from(
+        "\n## Table 8 time series beside this study's\n\nGroup force at each time = RMS over the group's muscles (the study's `<movement>_group_forces.sto`), the paper's samples as printed. r = Pearson correlation of the two series over the paper's 21 sample times; ratio = RMS(study) / RMS(paper).\n\n| movement | group | r | ratio | paper at 0 / 2.5 / 5 s (N) | this study at 0 / 2.5 / 5 s (N) |\n|---|---|---|---|---|---|\n",
+    );
     let mut any = false;
     for (trial, label, col) in MOVEMENTS {
         let path = study.output_root.join(trial).join(format!("{trial}_group_forces.sto"));
         let Ok(table) = sinew_io::storage::read(&path) else { continue };
         let mut fig = sinew_plot::Figure::new(format!("{label}: Table 8 (paper) vs this study"));
         for (group, key, suffix) in [("upper arm", "upper_arm_rms_n", "upper"), ("forearm", "forearm_rms_n", "forearm")] {
-            let (Some(j), Some(k)) = (table.labels.iter().position(|l| l == key), t8.labels.iter().position(|l| *l == format!("{col}_{suffix}"))) else { continue };
+            let (Some(j), Some(k)) = (table.labels.iter().position(|l| l == key), t8.labels.iter().position(|l| *l == format!("{col}_{suffix}"))) else {
+                continue;
+            };
             let column: Vec<f64> = table.data.iter().map(|row| row[j]).collect();
             if column.len() < 2 {
                 continue;
@@ -88,8 +92,17 @@ fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
             let paper: Vec<f64> = t8.rows.iter().map(|r| r[k]).collect();
             let r = pearson(&paper, &ours);
             let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
-            let at = |v: &[f64]| [0.0, 2.5, 5.0].map(|t| times.iter().position(|x| (x - t).abs() < 1e-9).map(|i| format!("{:.1}", v[i])).unwrap_or_default()).join(" / ");
-            let _ = writeln!(md, "| {label} | {group} | {} | {:.2} | {} | {} |", r.map(|r| format!("{r:.3}")).unwrap_or_else(|| "—".into()), rms(&ours) / rms(&paper), at(&paper), at(&ours));
+            let at = |v: &[f64]| {
+                [0.0, 2.5, 5.0].map(|t| times.iter().position(|x| (x - t).abs() < 1e-9).map(|i| format!("{:.1}", v[i])).unwrap_or_default()).join(" / ")
+            };
+            let _ = writeln!(
+                md,
+                "| {label} | {group} | {} | {:.2} | {} | {} |",
+                r.map(|r| format!("{r:.3}")).unwrap_or_else(|| "—".into()),
+                rms(&ours) / rms(&paper),
+                at(&paper),
+                at(&ours)
+            );
             let mut panel = sinew_plot::Panel { title: group.into(), x_label: "time (s)".into(), y_label: "group RMS force (N)".into(), ..Default::default() };
             panel.series.push(sinew_plot::Series::new("this study", table.time_s.clone(), column));
             let mut p = sinew_plot::Series::new("paper, Table 8", times.clone(), paper);
@@ -133,10 +146,8 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
         }
     }
     let upper = |trial: &str| l.get(trial, "so_group_rms_force_n_upper arm");
-    let mut paper_order: Vec<(&str, f64)> = MOVEMENTS
-        .iter()
-        .filter_map(|(_, label, col)| TABLE8_PRINTED_RMS.iter().find(|r| r.0 == format!("{col}_upper")).map(|r| (*label, r.2)))
-        .collect();
+    let mut paper_order: Vec<(&str, f64)> =
+        MOVEMENTS.iter().filter_map(|(_, label, col)| TABLE8_PRINTED_RMS.iter().find(|r| r.0 == format!("{col}_upper")).map(|r| (*label, r.2))).collect();
     paper_order.sort_by(|a, b| b.1.total_cmp(&a.1));
     let mut ours: Vec<(&str, f64)> = MOVEMENTS.iter().filter_map(|(t, label, _)| upper(t).map(|v| (*label, v))).collect();
     ours.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -162,7 +173,12 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
     ] {
         for (trial, label, claim) in [(FE, "flexion/extension", fe), (HAA, "horizontal adduction/abduction", haa)] {
             let v = l.get(trial, col);
-            push(format!("§3.2 Fréchet distance, {mech}, {label}"), format!("{claim:.0} mm (≤ {bound:.0} mm)"), show(v, 1, " mm"), v.map(|x| (x - claim).abs() <= 0.5));
+            push(
+                format!("§3.2 Fréchet distance, {mech}, {label}"),
+                format!("{claim:.0} mm (≤ {bound:.0} mm)"),
+                show(v, 1, " mm"),
+                v.map(|x| (x - claim).abs() <= 0.5),
+            );
         }
     }
     for (trial, label) in [(FE, "flexion/extension"), (HAA, "horizontal adduction/abduction")] {
@@ -179,14 +195,18 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
         );
     }
     // §3.3 R² bounds.
-    for (mech, col, min, printed) in [("end-effector", "mech_ee_r2_pooled", claims::R2_END_MIN, claims::R2_END), ("exoskeleton", "mech_exo_r2_pooled", claims::R2_EXO_MIN, claims::R2_EXO)] {
+    for (mech, col, min, printed) in
+        [("end-effector", "mech_ee_r2_pooled", claims::R2_END_MIN, claims::R2_END), ("exoskeleton", "mech_exo_r2_pooled", claims::R2_EXO_MIN, claims::R2_EXO)]
+    {
         for (trial, label) in [(FE, "flexion/extension"), (HAA, "horizontal adduction/abduction")] {
             let v = l.get(trial, col);
             push(format!("§3.3 R², {mech}, {label}"), format!("≥ {min} (printed {} and {})", printed[0], printed[1]), show(v, 5, ""), v.map(|x| x >= min));
         }
     }
     // §3.4 torques.
-    for (trial, label, limit) in [(FE, "flexion/extension", claims::EXO_TORQUE_MAX_FE_NM), (HAA, "horizontal adduction/abduction", claims::EXO_TORQUE_MAX_HAA_NM)] {
+    for (trial, label, limit) in
+        [(FE, "flexion/extension", claims::EXO_TORQUE_MAX_FE_NM), (HAA, "horizontal adduction/abduction", claims::EXO_TORQUE_MAX_HAA_NM)]
+    {
         let v = l.max_prefixed(trial, "mech_exo_peak_abs_nm_");
         push(
             format!("§3.4 exoskeleton, largest joint torque, {label}"),
@@ -247,7 +267,9 @@ impl ReportExtension for ClaimsReport {
         let root = &study.output_root;
         let vs = write(study, cx.summary, tag)?;
         let md = std::fs::read_to_string(&vs).unwrap_or_default();
-        let mut h = format!("<p><a href=\"paper001_vs_study{tag}.md\">paper001_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"paper001_tables{tag}.md\">paper001_tables{tag}.md</a></p>");
+        let mut h = format!(
+            "<p><a href=\"paper001_vs_study{tag}.md\">paper001_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"paper001_tables{tag}.md\">paper001_tables{tag}.md</a></p>"
+        );
         sinew_pipeline::report::md_table_html(&mut h, &md);
         for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
             let f = format!("paper001_table8_{trial}{tag}.png");

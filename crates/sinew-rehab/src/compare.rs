@@ -3,19 +3,19 @@
 use std::fmt::Write as _;
 
 use nalgebra::{Matrix3xX, Vector3};
-use sinew_id::payload::{apply_payloads, Payload};
-use sinew_id::preprocess::{prepare, PrepOptions};
+use sinew_id::payload::{Payload, apply_payloads};
+use sinew_id::preprocess::{PrepOptions, prepare};
 use sinew_id::tool::{self, IdOptions};
 use sinew_io::storage::StorageTable;
 use sinew_metrics::RSquared;
 use sinew_model::jacobian::{fold_couplers, point_jacobian};
 use sinew_model::{Model, Workspace};
 
-use crate::end_effector::{hand_force, WorkingPlane};
-use crate::exoskeleton::{end_points, hinge_centres, ShoulderCentre};
-use crate::fold::fold_generalised_forces;
-use crate::links::{exoskeleton_links, proximal_centre, ALUMINIUM_KG_M3};
 use crate::RehabError;
+use crate::end_effector::{WorkingPlane, hand_force};
+use crate::exoskeleton::{ShoulderCentre, end_points, hinge_centres};
+use crate::fold::fold_generalised_forces;
+use crate::links::{ALUMINIUM_KG_M3, exoskeleton_links, proximal_centre};
 
 /// Seed paper 001's joint-torque safety threshold, N·m (its section 2.4.3).
 pub const PAPER_THRESHOLD_NM: f64 = 40.0;
@@ -169,7 +169,13 @@ pub fn compare(model: &Model, coordinates: &StorageTable, opts: &MechanismOption
     let id_opts = IdOptions { prep: opts.prep.clone(), forces_to_exclude: vec!["Muscles".into()], ..Default::default() };
     let traj = prepare(model, coordinates, &id_opts.prep)?;
     let human = tool::run_prepared(model, &traj, None, &id_opts)?;
-    let links = exoskeleton_links(model, &[opts.upper_arm_body.clone(), opts.forearm_body.clone()], opts.link_area_m2, opts.link_density_kg_m3, Some((hand, hand_point)))?;
+    let links = exoskeleton_links(
+        model,
+        &[opts.upper_arm_body.clone(), opts.forearm_body.clone()],
+        opts.link_area_m2,
+        opts.link_density_kg_m3,
+        Some((hand, hand_point)),
+    )?;
     // Massless links (density or area 0) are no load at all.
     let massive: Vec<Payload> = links.iter().filter(|l| l.mass_kg > 0.0).cloned().collect();
     let exo_model = if massive.is_empty() { model.clone() } else { apply_payloads(model, &massive)? };
@@ -321,7 +327,9 @@ impl MechanismComparison {
         s.push('\n');
         for f in 0..self.times_s.len() {
             let _ = write!(s, "{}", self.times_s[f]);
-            for v in [&self.hand_m[f], &self.exoskeleton_end_m[f], &self.end_effector_end_m[f], &self.gh_centre_m[f], &self.exo_hinge_m[f], &self.hand_force_n[f]] {
+            for v in
+                [&self.hand_m[f], &self.exoskeleton_end_m[f], &self.end_effector_end_m[f], &self.gh_centre_m[f], &self.exo_hinge_m[f], &self.hand_force_n[f]]
+            {
                 let _ = write!(s, ",{},{},{}", v.x, v.y, v.z);
             }
             for k in 0..self.coordinates.len() {
@@ -337,8 +345,16 @@ impl MechanismComparison {
         let t = self.threshold_nm;
         let mut md = format!("# Exoskeleton vs end-effector: {title}\n\n");
         let links: Vec<String> = self.links.iter().map(|l| format!("{} {:.3} kg", l.body, l.mass_kg)).collect();
-        let _ = writeln!(md, "Passive arm (no muscle force), {} frames. Exoskeleton links: {}. Safety threshold {t} N·m per joint.\n", self.times_s.len(), links.join(", "));
-        let _ = writeln!(md, "| joint | passive arm demand (N·m) | exoskeleton (N·m) | end-effector Jᵀ F (N·m) | not supplied by the end-effector (N·m) | exo ≤ {t} | end-effector ≤ {t} |");
+        let _ = writeln!(
+            md,
+            "Passive arm (no muscle force), {} frames. Exoskeleton links: {}. Safety threshold {t} N·m per joint.\n",
+            self.times_s.len(),
+            links.join(", ")
+        );
+        let _ = writeln!(
+            md,
+            "| joint | passive arm demand (N·m) | exoskeleton (N·m) | end-effector Jᵀ F (N·m) | not supplied by the end-effector (N·m) | exo ≤ {t} | end-effector ≤ {t} |"
+        );
         md.push_str("|---|---|---|---|---|---|---|\n");
         for p in self.peaks() {
             let _ = writeln!(
@@ -382,7 +398,11 @@ impl MechanismComparison {
             md.push_str("The hand path lies in a plane (within 0.1 mm), so a planar end-effector can follow it.\n");
         }
         if let Some(p) = &self.plane {
-            let _ = writeln!(md, "End-effector working plane: normal ({:.4}, {:.4}, {:.4}) through ({:.4}, {:.4}, {:.4}) m.", p.normal.x, p.normal.y, p.normal.z, p.origin_m.x, p.origin_m.y, p.origin_m.z);
+            let _ = writeln!(
+                md,
+                "End-effector working plane: normal ({:.4}, {:.4}, {:.4}) through ({:.4}, {:.4}, {:.4}) m.",
+                p.normal.x, p.normal.y, p.normal.z, p.origin_m.x, p.origin_m.y, p.origin_m.z
+            );
         }
         md
     }

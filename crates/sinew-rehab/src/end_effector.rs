@@ -95,9 +95,7 @@ mod tests {
         let cols = [0, 1, 2];
         let tau = [6.0, 2.5, -2.0];
         let lam = 0.01;
-        let cost = |f: &Vector3<f64>| {
-            cols.iter().zip(&tau).map(|(&c, t)| (jac.column(c).dot(f) - t).powi(2)).sum::<f64>() + lam * lam * f.norm_squared()
-        };
+        let cost = |f: &Vector3<f64>| cols.iter().zip(&tau).map(|(&c, t)| (jac.column(c).dot(f) - t).powi(2)).sum::<f64>() + lam * lam * f.norm_squared();
         let f = hand_force(&jac, &cols, &tau, lam);
         let c0 = cost(&f);
         for d in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, -1.0, 0.5)] {

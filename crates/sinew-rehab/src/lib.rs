@@ -37,7 +37,7 @@ pub mod fold;
 pub mod links;
 pub mod study_stage;
 
-pub use compare::{compare, MechanismComparison, MechanismOptions};
+pub use compare::{MechanismComparison, MechanismOptions, compare};
 
 /// Errors of the mechanism comparison.
 #[derive(Debug, thiserror::Error)]

@@ -31,7 +31,13 @@ pub fn distal_centre(model: &Model, body: usize) -> Option<Vector3<f64>> {
 /// One link per named body: `area_m2` cross-section, `density_kg_m3`. A
 /// body with no child joint (a forearm that carries the hand, as in arm26)
 /// ends its link at `hand` = (body, point in it, m) when it is that body.
-pub fn exoskeleton_links(model: &Model, bodies: &[String], area_m2: f64, density_kg_m3: f64, hand: Option<(usize, Vector3<f64>)>) -> Result<Vec<Payload>, RehabError> {
+pub fn exoskeleton_links(
+    model: &Model,
+    bodies: &[String],
+    area_m2: f64,
+    density_kg_m3: f64,
+    hand: Option<(usize, Vector3<f64>)>,
+) -> Result<Vec<Payload>, RehabError> {
     if !(area_m2 >= 0.0 && density_kg_m3 >= 0.0) {
         return Err(RehabError::Option(format!("link area {area_m2} m² and density {density_kg_m3} kg/m³ must be ≥ 0")));
     }

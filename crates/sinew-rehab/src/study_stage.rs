@@ -71,7 +71,9 @@ pub fn write_outputs(c: &MechanismComparison, out: &Path, stem: &str) -> Result<
     let mut fig = Figure::new(format!("{stem}: end point of each mechanism vs the human hand (ground frame)"));
     for (axis, name) in ["x", "y", "z"].iter().enumerate() {
         let mut p = Panel { title: format!("{name} of the end point"), x_label: "time (s)".into(), y_label: "position (mm)".into(), ..Default::default() };
-        for (label, pts, dashed) in [("human hand", &c.hand_m, false), ("exoskeleton end", &c.exoskeleton_end_m, true), ("end-effector end", &c.end_effector_end_m, true)] {
+        for (label, pts, dashed) in
+            [("human hand", &c.hand_m, false), ("exoskeleton end", &c.exoskeleton_end_m, true), ("end-effector end", &c.end_effector_end_m, true)]
+        {
             let mut s = Series::new(label, t.clone(), pts.iter().map(|p| 1e3 * p[axis]).collect());
             s.dashed = dashed;
             p.series.push(s);
@@ -106,7 +108,10 @@ impl StageExtension for MechanismStage {
         let series = [("human", &c.human_nm), ("exoskeleton", &c.exoskeleton_nm), ("end-effector", &c.end_effector_nm)];
         for (what, rows) in series {
             if let Some((i, _)) = rows.iter().enumerate().find(|(_, r)| r.iter().any(|v| !v.is_finite())) {
-                return Err(PipelineError::NonFinite(format!("mechanism: non-finite {what} torque at t = {} s", c.times_s.get(i).copied().unwrap_or(f64::NAN))));
+                return Err(PipelineError::NonFinite(format!(
+                    "mechanism: non-finite {what} torque at t = {} s",
+                    c.times_s.get(i).copied().unwrap_or(f64::NAN)
+                )));
             }
         }
         if let Some(i) = c.hand_force_n.iter().position(|f| !f.iter().all(|v| v.is_finite())) {
@@ -146,7 +151,9 @@ impl ReportExtension for MechanismTable {
     fn sections(&self, cx: &ReportContext<'_>) -> Result<Vec<sinew_viewer::Section>, PipelineError> {
         let tag = cx.tag;
         let Some(md) = write_mechanisms(cx.study, cx.summary, tag)? else { return Ok(Vec::new()) };
-        let mut h = format!("<p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms{tag}.csv\">mechanisms{tag}.csv</a></p>");
+        let mut h = format!(
+            "<p>Passive arm; per-job details in <code>&lt;job&gt;/&lt;trial&gt;_mechanisms.md</code>. <a href=\"mechanisms{tag}.csv\">mechanisms{tag}.csv</a></p>"
+        );
         h.push_str(&sinew_pipeline::report::md_sortable(&md, "mechanisms").to_html());
         Ok(vec![sinew_viewer::Section { id: "mechanisms".into(), title: "Exoskeleton vs end-effector".into(), html: h }])
     }
@@ -169,7 +176,9 @@ pub fn write_mechanisms(study: &Study, summary: &Summary, tag: &str) -> Result<O
             .max_by(|a, b| a.1.total_cmp(&b.1))
     };
     let threshold = study.spec.mechanism.as_ref().map(|m| m.threshold_nm).unwrap_or(40.0);
-    let mut csv = String::from("job,exo_max_peak_nm,exo_max_peak_joint,ee_max_peak_nm,ee_max_peak_joint,exo_joints_over_threshold,ee_joints_over_threshold,exo_frechet_mm,ee_frechet_mm,exo_r2_pooled,ee_r2_pooled,gh_excursion_mm,ee_max_hand_force_n\n");
+    let mut csv = String::from(
+        "job,exo_max_peak_nm,exo_max_peak_joint,ee_max_peak_nm,ee_max_peak_joint,exo_joints_over_threshold,ee_joints_over_threshold,exo_frechet_mm,ee_frechet_mm,exo_r2_pooled,ee_r2_pooled,gh_excursion_mm,ee_max_hand_force_n\n",
+    );
     let mut md = format!(
         "| job | exoskeleton largest peak (N·m) | end-effector largest peak (N·m) | joints > {threshold} N·m exo / end-effector | Fréchet exo / end-effector (mm) | R² exo / end-effector | glenohumeral excursion (mm) | largest hand force (N) |\n|---|---|---|---|---|---|---|---|\n"
     );
@@ -218,4 +227,3 @@ pub fn write_mechanisms(study: &Study, summary: &Summary, tag: &str) -> Result<O
     sinew_io::write_atomic(&study.output_root.join(format!("mechanisms{tag}.md")), md.as_bytes())?;
     Ok(Some(md))
 }
-

@@ -9,7 +9,7 @@ use sinew_model::jacobian::{fold_couplers, point_jacobian};
 use sinew_model::{Model, Workspace};
 use sinew_rehab::end_effector::hand_force;
 use sinew_rehab::exoskeleton::ShoulderCentre;
-use sinew_rehab::{compare, MechanismOptions};
+use sinew_rehab::{MechanismOptions, compare};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -221,7 +221,8 @@ fn bad_options_are_errors_naming_the_problem() {
 fn arm26_forearm_link_ends_at_the_hand() {
     let m = sinew_io::osim::load(&root().join("tests/data/models/arm26/arm26.osim")).unwrap();
     let table = sinew_io::storage::read(&root().join("tests/data/id/arm26/arm26_InverseKinematics_os46.mot")).unwrap();
-    let o = MechanismOptions { hand_body: "r_ulna_radius_hand".into(), upper_arm_body: "r_humerus".into(), forearm_body: "r_ulna_radius_hand".into(), ..opts() };
+    let o =
+        MechanismOptions { hand_body: "r_ulna_radius_hand".into(), upper_arm_body: "r_humerus".into(), forearm_body: "r_ulna_radius_hand".into(), ..opts() };
     let c = compare(&m, &table, &o).unwrap();
     let fore = m.body_index("r_ulna_radius_hand").unwrap();
     let elbow = sinew_rehab::links::proximal_centre(&m, fore).unwrap();

@@ -10,8 +10,8 @@
 
 use std::path::Path;
 
-use sinew_id::preprocess;
 use sinew_id::InverseDynamics;
+use sinew_id::preprocess;
 use sinew_model::Workspace;
 use sinew_muscle::hill::{Muscle, MuscleKind};
 use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
@@ -55,7 +55,10 @@ fn main() {
         id.solve(model, &mut tau);
         println!("  tau = {:?}", coords.iter().map(|&k| tau[k]).collect::<Vec<_>>());
         ws.forward_kinematics(model, q).unwrap();
-        println!("  {:9} {:>10} {:>11} {:>10} {:>10} {:>11} {:>11} {:>8} {:>4}", "muscle", "L_MT", "V_MT", "r_shoulder", "r_elbow", "F/a", "F/a depr", "min", "max");
+        println!(
+            "  {:9} {:>10} {:>11} {:>10} {:>10} {:>11} {:>11} {:>8} {:>4}",
+            "muscle", "L_MT", "V_MT", "r_shoulder", "r_elbow", "F/a", "F/a depr", "min", "max"
+        );
         for fe in model.forces.iter().filter(|fe| sinew_muscle::hill::is_supported_muscle(&fe.type_name)) {
             let path = MusclePath::new(model, fe).unwrap();
             let mut work = PathWorkspace::new();

@@ -21,7 +21,7 @@ use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 
 use crate::SoError;
 pub use sinew_id::force_elements::PassiveForces;
-pub use sinew_id::passive::{smooth_step, CoordinateLimit};
+pub use sinew_id::passive::{CoordinateLimit, smooth_step};
 
 /// One actuator of the problem.
 pub enum Actuator {
@@ -59,10 +59,7 @@ fn body_by_text(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option
             if name.is_empty() {
                 continue;
             }
-            return model
-                .body_index(name)
-                .map(Some)
-                .ok_or_else(|| SoError::Model(format!("actuator '{}': body '{name}' is not in the model", f.name)));
+            return model.body_index(name).map(Some).ok_or_else(|| SoError::Model(format!("actuator '{}': body '{name}' is not in the model", f.name)));
         }
     }
     Ok(None)
@@ -103,7 +100,13 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
             name: format!("reserve_{}", c.name),
             type_name: "CoordinateActuator".into(),
             applies_force: true,
-            scalars: [("optimal_force".to_string(), optimal_force_nm), ("min_control".to_string(), f64::NEG_INFINITY), ("max_control".to_string(), f64::INFINITY)].into_iter().collect(),
+            scalars: [
+                ("optimal_force".to_string(), optimal_force_nm),
+                ("min_control".to_string(), f64::NEG_INFINITY),
+                ("max_control".to_string(), f64::INFINITY),
+            ]
+            .into_iter()
+            .collect(),
             texts: [("coordinate".to_string(), c.name.clone())].into_iter().collect(),
             vectors: Default::default(),
             nested_scalars: Default::default(),
@@ -133,7 +136,10 @@ pub fn unsupported_forces(model: &Model, extra: &[ForceElement]) -> Vec<sinew_mo
         })
         .map(|f| {
             let what = if f.type_name.contains("Muscle") { "muscle model" } else { "force element" };
-            sinew_model::Unsupported::force(f, format!("{what} not modelled by Sinew's static optimisation; without it the muscle forces would not be OpenSim's"))
+            sinew_model::Unsupported::force(
+                f,
+                format!("{what} not modelled by Sinew's static optimisation; without it the muscle forces would not be OpenSim's"),
+            )
         })
         .collect()
 }
@@ -152,11 +158,16 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
         }
         let t = f.type_name.as_str();
         if sinew_muscle::hill::is_supported_muscle(t) {
-            let kind = if deprecated_thelen && t == "Thelen2003Muscle" { MuscleKind::Thelen2003Deprecated } else { MuscleKind::from_type_name(t).expect("supported") };
+            let kind =
+                if deprecated_thelen && t == "Thelen2003Muscle" { MuscleKind::Thelen2003Deprecated } else { MuscleKind::from_type_name(t).expect("supported") };
             let m = Muscle::from_force_element_as(f, kind).map_err(|e| SoError::Model(format!("muscle '{}': {e}", f.name)))?;
             let path = MusclePath::new(model, f).map_err(|e| SoError::Model(e.to_string()))?;
             let (lower, upper) = m.control_bounds();
-            push_unique(&mut acts, &mut ignored, ActuatorEntry { name: f.name.clone(), lower, upper, actuator: Actuator::Muscle { path, model: m, work: PathWorkspace::new() } });
+            push_unique(
+                &mut acts,
+                &mut ignored,
+                ActuatorEntry { name: f.name.clone(), lower, upper, actuator: Actuator::Muscle { path, model: m, work: PathWorkspace::new() } },
+            );
             continue;
         }
         let (lower, upper) = (scalar(f, "min_control", f64::NEG_INFINITY), scalar(f, "max_control", f64::INFINITY));
@@ -173,7 +184,9 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
             "PointActuator" => {
                 let body = match f.bodies.first() {
                     Some(b) => *b,
-                    None => body_by_text(model, f, &["body", "socket_body"])?.ok_or_else(|| SoError::Model(format!("PointActuator '{}' names no body", f.name)))?,
+                    None => {
+                        body_by_text(model, f, &["body", "socket_body"])?.ok_or_else(|| SoError::Model(format!("PointActuator '{}' names no body", f.name)))?
+                    }
                 };
                 Actuator::Point {
                     body,
@@ -185,7 +198,8 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
                 }
             }
             "TorqueActuator" => {
-                let body_a = body_by_text(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(|| SoError::Model(format!("TorqueActuator '{}' names no bodyA", f.name)))?;
+                let body_a =
+                    body_by_text(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(|| SoError::Model(format!("TorqueActuator '{}' names no bodyA", f.name)))?;
                 let body_b = body_by_text(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(0);
                 Actuator::Torque { body_a, body_b, axis: vec3(f, "axis", Vector3::x()), torque_is_global: flag(f, "torque_is_global", true), optimal_force }
             }

@@ -123,7 +123,19 @@ impl SoSolver {
         }
         let n_x = lower.len();
         let debug = std::env::var_os("SINEW_SO_DEBUG").is_some();
-        Ok(Self { n_eq, n_x, lower, upper, opts, main: None, lambda: vec![0.0; n_eq], stats: (0, 0), weights: vec![1.0; n_x], dn: DualNewtonBuffers::new(n_eq, n_x), debug })
+        Ok(Self {
+            n_eq,
+            n_x,
+            lower,
+            upper,
+            opts,
+            main: None,
+            lambda: vec![0.0; n_eq],
+            stats: (0, 0),
+            weights: vec![1.0; n_x],
+            dn: DualNewtonBuffers::new(n_eq, n_x),
+            debug,
+        })
     }
 
     /// Weight the cost per actuator (`Σ wᵢ|xᵢ|^p`, all `wᵢ > 0`); not in
@@ -519,7 +531,15 @@ mod tests {
         let mut fast = SoSolver::new(m, lower.clone(), upper.clone(), SoOptions::default()).unwrap();
         let mut ipm = SoSolver::new(m, lower, upper, SoOptions { dual_newton: false, tolerance: 1e-11, ..Default::default() }).unwrap();
         for _ in 0..50 {
-            let a = DMatrix::from_fn(m, n, |_, i| if i < 24 { 200.0 * (rnd() - 0.5) } else if (i - 24) == 0 { 1.0 } else { 0.0 });
+            let a = DMatrix::from_fn(m, n, |_, i| {
+                if i < 24 {
+                    200.0 * (rnd() - 0.5)
+                } else if (i - 24) == 0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            });
             let a = DMatrix::from_fn(m, n, |k, i| if i >= 24 { if i - 24 == k { 1.0 } else { 0.0 } } else { a[(k, i)] });
             let x0: Vec<f64> = (0..n).map(|i| if i < 24 { rnd() } else { 5.0 * (rnd() - 0.5) }).collect();
             let tau: Vec<f64> = (0..m).map(|k| (0..n).map(|i| a[(k, i)] * x0[i]).sum()).collect();
@@ -542,7 +562,10 @@ mod tests {
         let (f1, f2, w1, w2, tau) = (30.0, 50.0, 2.0, 0.5, 20.0);
         let a = DMatrix::from_row_slice(1, 2, &[f1, f2]);
         for dual in [true, false] {
-            let mut s = SoSolver::new(1, vec![0.0; 2], vec![1.0; 2], SoOptions { dual_newton: dual, tolerance: 1e-11, ..Default::default() }).unwrap().with_weights(vec![w1, w2]).unwrap();
+            let mut s = SoSolver::new(1, vec![0.0; 2], vec![1.0; 2], SoOptions { dual_newton: dual, tolerance: 1e-11, ..Default::default() })
+                .unwrap()
+                .with_weights(vec![w1, w2])
+                .unwrap();
             let sol = s.solve(&a, &[tau]).unwrap();
             let d = f1 * f1 / w1 + f2 * f2 / w2;
             assert_relative_eq!(sol.x[0], f1 / w1 * tau / d, epsilon = 1e-7);
@@ -555,7 +578,13 @@ mod tests {
         // min a² + W (F a − τ)²  →  a = W F τ / (1 + W F²).
         let (f, tau, w) = (10.0, 3.0, 0.05);
         let a = DMatrix::from_row_slice(1, 1, &[f]);
-        let mut s = SoSolver::new(1, vec![f64::NEG_INFINITY], vec![f64::INFINITY], SoOptions { moment_matching_weight: Some(w), tolerance: 1e-11, ..Default::default() }).unwrap();
+        let mut s = SoSolver::new(
+            1,
+            vec![f64::NEG_INFINITY],
+            vec![f64::INFINITY],
+            SoOptions { moment_matching_weight: Some(w), tolerance: 1e-11, ..Default::default() },
+        )
+        .unwrap();
         let sol = s.solve(&a, &[tau]).unwrap();
         assert_relative_eq!(sol.x[0], w * f * tau / (1.0 + w * f * f), epsilon = 1e-7);
         assert_eq!(sol.status, SoStatus::Solved);

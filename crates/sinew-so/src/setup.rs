@@ -6,9 +6,9 @@ use sinew_io::so_setup::SoSetup;
 use sinew_io::storage::StorageTable;
 use sinew_model::Model;
 
+use crate::SoError;
 use crate::qp::SoOptions;
 use crate::tool::{SoResult, SoToolOptions};
-use crate::SoError;
 
 /// The model, coordinates, loads and options of a setup, loaded.
 #[derive(Debug, Clone)]

@@ -12,16 +12,16 @@
 
 use nalgebra::DMatrix;
 use rayon::prelude::*;
-use sinew_id::external_loads::ExternalLoads;
-use sinew_id::preprocess::{self, PrepOptions};
-use sinew_id::force_elements::{ElementState, GeneralizedForceSink};
 use sinew_id::InverseDynamics;
+use sinew_id::external_loads::ExternalLoads;
+use sinew_id::force_elements::{ElementState, GeneralizedForceSink};
+use sinew_id::preprocess::{self, PrepOptions};
 use sinew_io::storage::StorageTable;
 use sinew_model::{ForceElement, Model, Workspace};
 
+use crate::SoError;
 use crate::actuators::{self, ActuatorEntry, PassiveForces};
 use crate::qp::{SoOptions, SoSolver, SoStatus};
-use crate::SoError;
 
 /// Options of a static-optimisation run.
 #[derive(Debug, Clone)]
@@ -54,7 +54,18 @@ pub struct SoToolOptions {
 
 impl Default for SoToolOptions {
     fn default() -> Self {
-        Self { prep: PrepOptions::default(), qp: SoOptions::default(), extra_forces: Vec::new(), replace_force_set: false, deprecated_thelen: false, step_interval: 1, threads: None, include_passive_fiber_force: false, volume_weighted: false, allow_unsupported: false }
+        Self {
+            prep: PrepOptions::default(),
+            qp: SoOptions::default(),
+            extra_forces: Vec::new(),
+            replace_force_set: false,
+            deprecated_thelen: false,
+            step_interval: 1,
+            threads: None,
+            include_passive_fiber_force: false,
+            volume_weighted: false,
+            allow_unsupported: false,
+        }
     }
 }
 
@@ -165,7 +176,14 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         }
         None => chunks.par_iter().map(solve).collect(),
     };
-    let mut result = SoResult { times_s: Vec::with_capacity(frames.len()), names, activations: Vec::with_capacity(frames.len()), forces: Vec::with_capacity(frames.len()), frames: Vec::with_capacity(frames.len()), notes };
+    let mut result = SoResult {
+        times_s: Vec::with_capacity(frames.len()),
+        names,
+        activations: Vec::with_capacity(frames.len()),
+        forces: Vec::with_capacity(frames.len()),
+        frames: Vec::with_capacity(frames.len()),
+        notes,
+    };
     for part in parts {
         for row in part? {
             result.times_s.push(row.time_s);
@@ -274,7 +292,12 @@ impl<'a> FrameSolver<'a> {
     /// A result row of the right size, for [`FrameSolver::solve_frame`].
     pub fn new_frame(&self) -> SoFrame {
         let n = self.acts.len();
-        SoFrame { time_s: 0.0, activations: vec![0.0; n], forces: vec![0.0; n], diagnostics: FrameDiagnostics { time_s: 0.0, iterations: 0, unmet: Vec::new(), failed: None } }
+        SoFrame {
+            time_s: 0.0,
+            activations: vec![0.0; n],
+            forces: vec![0.0; n],
+            diagnostics: FrameDiagnostics { time_s: 0.0, iterations: 0, unmet: Vec::new(), failed: None },
+        }
     }
 
     /// Solve frame `f` of the trajectory into `row` (from

@@ -51,20 +51,12 @@ const WARM_UP: usize = 3;
 /// Frames after the warm-up that are solved with the allocation count held.
 fn check(rel: &str) {
     let so = setup(rel);
-    let traj = sinew_id::preprocess::prepare(&so.model, &so.coordinates, &so.options.prep)
-        .expect("prepare");
+    let traj = sinew_id::preprocess::prepare(&so.model, &so.coordinates, &so.options.prep).expect("prepare");
     let n_frames = traj.times_s.len();
     assert!(n_frames > WARM_UP + 50, "{rel}: {n_frames} frames");
 
     // Static optimisation, one worker's frames.
-    let mut solver = sinew_so::tool::FrameSolver::new(
-        &so.model,
-        &so.model,
-        &traj,
-        so.loads.as_ref(),
-        &so.options,
-    )
-    .expect("set-up");
+    let mut solver = sinew_so::tool::FrameSolver::new(&so.model, &so.model, &traj, so.loads.as_ref(), &so.options).expect("set-up");
     let mut row = solver.new_frame();
     for f in 0..WARM_UP {
         solver.solve_frame(f, &mut row).expect("frame");
@@ -73,58 +65,32 @@ fn check(rel: &str) {
     let mut iterations = 0;
     for f in WARM_UP..n_frames {
         solver.solve_frame(f, &mut row).expect("frame");
-        assert!(
-            row.diagnostics.unmet.is_empty() && row.diagnostics.failed.is_none(),
-            "{rel}: frame {f} not met"
-        );
+        assert!(row.diagnostics.unmet.is_empty() && row.diagnostics.failed.is_none(), "{rel}: frame {f} not met");
         iterations += row.diagnostics.iterations;
     }
     let during = allocations() - before;
-    assert_eq!(
-        during,
-        0,
-        "{rel}: {during} allocations over {} SO frames",
-        n_frames - WARM_UP
-    );
+    assert_eq!(during, 0, "{rel}: {during} allocations over {} SO frames", n_frames - WARM_UP);
     assert!(iterations > 0);
     // The frames were really solved: activations within their bounds and
     // the demand met.
-    assert!(
-        row.activations.iter().any(|a| *a > 1e-3),
-        "{rel}: {:?}",
-        row.activations
-    );
+    assert!(row.activations.iter().any(|a| *a > 1e-3), "{rel}: {:?}", row.activations);
 
     // Inverse dynamics, one worker's frames.
     // As OpenSim's ID setups of these trials: muscles excluded.
-    let opts = sinew_id::tool::IdOptions {
-        forces_to_exclude: vec!["Muscles".into()],
-        ..Default::default()
-    };
-    let mut id =
-        sinew_id::tool::IdFrames::new(&so.model, &traj, so.loads.as_ref(), &opts).expect("set-up");
+    let opts = sinew_id::tool::IdOptions { forces_to_exclude: vec!["Muscles".into()], ..Default::default() };
+    let mut id = sinew_id::tool::IdFrames::new(&so.model, &traj, so.loads.as_ref(), &opts).expect("set-up");
     let mut tau = vec![0.0; so.model.nq()];
     let mut body_forces = vec![0.0; id.n_body_force_columns()];
     for f in 0..WARM_UP {
-        id.solve_frame(f, &mut tau, &mut body_forces)
-            .expect("frame");
+        id.solve_frame(f, &mut tau, &mut body_forces).expect("frame");
     }
     let before = allocations();
     for f in WARM_UP..n_frames {
-        id.solve_frame(f, &mut tau, &mut body_forces)
-            .expect("frame");
+        id.solve_frame(f, &mut tau, &mut body_forces).expect("frame");
     }
     let during = allocations() - before;
-    assert_eq!(
-        during,
-        0,
-        "{rel}: {during} allocations over {} ID frames",
-        n_frames - WARM_UP
-    );
-    assert!(
-        tau.iter().all(|t| t.is_finite()) && tau.iter().any(|t| t.abs() > 1.0),
-        "{rel}: {tau:?}"
-    );
+    assert_eq!(during, 0, "{rel}: {during} allocations over {} ID frames", n_frames - WARM_UP);
+    assert!(tau.iter().all(|t| t.is_finite()) && tau.iter().any(|t| t.abs() > 1.0), "{rel}: {tau:?}");
 }
 
 #[test]

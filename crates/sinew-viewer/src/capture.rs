@@ -127,7 +127,8 @@ pub fn skeleton_shapes(model: &Model) -> Result<Vec<Vec<Shape>>, ViewerError> {
     kin.forward_kinematics(model, &model.default_q())?;
     let nb = model.bodies.len();
     let mut shapes: Vec<Vec<Shape>> = vec![Vec::new(); nb];
-    let own_centre = |b: usize| model.parent_joint.get(b).copied().flatten().map(|j| model.joints[j].x_child_m.translation.vector).unwrap_or_else(Vector3::zeros);
+    let own_centre =
+        |b: usize| model.parent_joint.get(b).copied().flatten().map(|j| model.joints[j].x_child_m.translation.vector).unwrap_or_else(Vector3::zeros);
     // Bars thicken with the segment's mass (1.3 cm at 1 kg, 3.5 cm for a
     // 35 kg trunk).
     let bar = |b: usize| (0.0125 + 0.00065 * model.bodies[b].mass_kg).clamp(0.008, 0.04);
@@ -172,7 +173,10 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
         return Err(ViewerError::Input { what: c.id.clone(), msg: format!("{} coordinate rows for {n} times", c.q.len()) });
     }
     if let Some(k) = c.q.iter().position(|r| r.len() != model.nq()) {
-        return Err(ViewerError::Input { what: c.id.clone(), msg: format!("coordinate row {k} has {} values; the model has {} coordinates", c.q[k].len(), model.nq()) });
+        return Err(ViewerError::Input {
+            what: c.id.clone(),
+            msg: format!("coordinate row {k} has {} values; the model has {} coordinates", c.q[k].len(), model.nq()),
+        });
     }
     if c.times_s.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
         return Err(ViewerError::Input { what: c.id.clone(), msg: "times must be finite and strictly increasing".into() });
@@ -180,7 +184,8 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     let mut notes = Vec::new();
     // Bodies and their shapes.
     let skeleton = skeleton_shapes(model)?;
-    let mut bodies: Vec<BodyTrack> = model.bodies.iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
+    let mut bodies: Vec<BodyTrack> =
+        model.bodies.iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
     for (b, track) in bodies.iter_mut().enumerate() {
         let meshes: Vec<&BodyMesh> = c.meshes.iter().filter(|m| m.body == b).collect();
         if meshes.is_empty() {
@@ -243,10 +248,20 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
             .times_s
             .iter()
             .map(|&x| {
-                idx.iter().map(|k| k.map(|k| resample_vec(&em.times_s, &em.positions_m.iter().map(|r| r[k]).collect::<Vec<_>>(), x)).unwrap_or(Vector3::repeat(f64::NAN))).collect()
+                idx.iter()
+                    .map(|k| {
+                        k.map(|k| resample_vec(&em.times_s, &em.positions_m.iter().map(|r| r[k]).collect::<Vec<_>>(), x)).unwrap_or(Vector3::repeat(f64::NAN))
+                    })
+                    .collect()
             })
             .collect();
-        marker_sets.push(PointTrack { label: "experimental markers".into(), names: model_markers.names.clone(), positions, color: [0.2, 0.55, 1.0], radius_m: 0.014 });
+        marker_sets.push(PointTrack {
+            label: "experimental markers".into(),
+            names: model_markers.names.clone(),
+            positions,
+            color: [0.2, 0.55, 1.0],
+            radius_m: 0.014,
+        });
         marker_error_lines = true;
     }
     marker_sets.push(model_markers);

@@ -218,7 +218,11 @@ mod tests {
         let names: Vec<String> = ["hip_flexion_r", "lumbar_extension", "knee_angle_r", "hip_flexion_l", "knee_angle_l"].iter().map(|s| s.to_string()).collect();
         let rows = rows_left_right(&names);
         let s = |x: &str| Some(x.to_string());
-        assert_eq!(rows, vec![[s("hip_flexion_l"), s("hip_flexion_r")], [s("knee_angle_l"), s("knee_angle_r")], [s("lumbar_extension"), None]], "unsided rows last");
+        assert_eq!(
+            rows,
+            vec![[s("hip_flexion_l"), s("hip_flexion_r")], [s("knee_angle_l"), s("knee_angle_r")], [s("lumbar_extension"), None]],
+            "unsided rows last"
+        );
         assert_eq!(side_of("glut_max_l"), ("glut max".into(), Side::Left));
         let two: Vec<String> = ["pelvis_tilt", "ankle_angle_r", "lumbar_extension"].iter().map(|s| s.to_string()).collect();
         assert_eq!(rows_left_right(&two), vec![[None, s("ankle_angle_r")], [s("pelvis_tilt"), s("lumbar_extension")]], "unsided names share a row");

@@ -96,7 +96,8 @@ impl Page {
         }
         let data = serde_json::Value::Array(self.scenes.iter().map(scene_json).collect()).to_string();
         // `</` cannot appear inside a script element; `<\/` is the same JSON.
-        let _ = write!(h, "<script type=\"application/json\" id=\"sw-data\">{}</script>\n<script>{SCRIPT}</script>\n</body></html>\n", data.replace("</", "<\\/"));
+        let _ =
+            write!(h, "<script type=\"application/json\" id=\"sw-data\">{}</script>\n<script>{SCRIPT}</script>\n</body></html>\n", data.replace("</", "<\\/"));
         h
     }
 }

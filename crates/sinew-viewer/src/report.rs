@@ -222,7 +222,11 @@ pub fn peak_moments_table(jobs: &[JobReport]) -> crate::tables::SortableTable {
     for j in jobs {
         let Some(m) = &j.moments_nm else { continue };
         for (k, name) in m.names.iter().enumerate() {
-            let Some((time, v)) = m.times_s.iter().zip(&m.rows).map(|(t, r)| (*t, r[k].abs())).filter(|(_, v)| v.is_finite()).max_by(|a, b| a.1.total_cmp(&b.1)) else { continue };
+            let Some((time, v)) =
+                m.times_s.iter().zip(&m.rows).map(|(t, r)| (*t, r[k].abs())).filter(|(_, v)| v.is_finite()).max_by(|a, b| a.1.total_cmp(&b.1))
+            else {
+                continue;
+            };
             let at = Cell::number(time, 3);
             let at = if j.scene.is_some() { at.link(format!("#view={}&t={time:.4}", j.id)) } else { at };
             t.rows.push(vec![
@@ -262,7 +266,8 @@ mod tests {
     #[test]
     fn scenes_over_budget_get_their_own_page_and_figures_are_written() {
         let dir = std::env::temp_dir().join(format!("sinew-viewer-report-{}", std::process::id()));
-        let report = StudyReport { title: "s".into(), jobs: vec![job("a", "unloaded", 250), job("b", "loaded", 250)], max_embedded_bytes: 10, ..Default::default() };
+        let report =
+            StudyReport { title: "s".into(), jobs: vec![job("a", "unloaded", 250), job("b", "loaded", 250)], max_embedded_bytes: 10, ..Default::default() };
         let w = report.write(&dir).unwrap();
         assert_eq!(w.views.len(), 1, "the first scene is always embedded, the second is over budget");
         assert!(w.views[0].0.ends_with("views/b.html") && w.views[0].1.contains("id=\"sw-data\""));

@@ -75,11 +75,7 @@ pub struct BushingWrenches {
 }
 
 fn vec3(f: &ForceElement, key: &str) -> [f64; 3] {
-    f.vectors
-        .get(key)
-        .filter(|v| v.len() == 3)
-        .map(|v| [v[0], v[1], v[2]])
-        .unwrap_or([0.0; 3])
+    f.vectors.get(key).filter(|v| v.len() == 3).map(|v| [v[0], v[1], v[2]]).unwrap_or([0.0; 3])
 }
 
 fn cat(a: [f64; 3], b: [f64; 3]) -> [f64; 6] {
@@ -98,34 +94,15 @@ impl Bushing {
         };
         let frame_name = |key: &str, old: &str, body: usize| -> String {
             match f.texts.get(key) {
-                Some(t) => t
-                    .trim()
-                    .trim_end_matches('/')
-                    .rsplit('/')
-                    .next()
-                    .unwrap_or("")
-                    .to_string(),
+                Some(t) => t.trim().trim_end_matches('/').rsplit('/').next().unwrap_or("").to_string(),
                 // 3.x files: OpenSim names the upgraded frames `<body>_offset`.
-                None => f
-                    .texts
-                    .get(old)
-                    .map(|b| format!("{}_offset", b.trim()))
-                    .unwrap_or_else(|| model.bodies[body].name.clone()),
+                None => f.texts.get(old).map(|b| format!("{}_offset", b.trim())).unwrap_or_else(|| model.bodies[body].name.clone()),
             }
         };
         let expression = f.type_name == "ExpressionBasedBushingForce";
         let stiffness = if expression {
-            let vars = [
-                "theta_x", "theta_y", "theta_z", "delta_x", "delta_y", "delta_z",
-            ];
-            let keys = [
-                "Mx_expression",
-                "My_expression",
-                "Mz_expression",
-                "Fx_expression",
-                "Fy_expression",
-                "Fz_expression",
-            ];
+            let vars = ["theta_x", "theta_y", "theta_z", "delta_x", "delta_y", "delta_z"];
+            let keys = ["Mx_expression", "My_expression", "Mz_expression", "Fx_expression", "Fy_expression", "Fz_expression"];
             let mut ex = Vec::with_capacity(6);
             for k in keys {
                 let text = match (f.texts.get(k), f.scalars.get(k)) {
@@ -133,20 +110,12 @@ impl Bushing {
                     (None, Some(v)) => v.to_string(),
                     (None, None) => "0.0".into(),
                 };
-                ex.push(Expression::parse(&text, &vars).map_err(|e| {
-                    IdError::Forces(format!(
-                        "ExpressionBasedBushingForce '{}' <{k}>: {e}",
-                        f.name
-                    ))
-                })?);
+                ex.push(Expression::parse(&text, &vars).map_err(|e| IdError::Forces(format!("ExpressionBasedBushingForce '{}' <{k}>: {e}", f.name)))?);
             }
             let ex: [Expression; 6] = ex.try_into().expect("six expressions");
             Stiffness::Expressions(Box::new(ex))
         } else {
-            Stiffness::Linear(cat(
-                vec3(f, "rotational_stiffness"),
-                vec3(f, "translational_stiffness"),
-            ))
+            Stiffness::Linear(cat(vec3(f, "rotational_stiffness"), vec3(f, "translational_stiffness")))
         };
         Ok(Self {
             name: f.name.clone(),
@@ -157,10 +126,7 @@ impl Bushing {
             frame1_name: frame_name("socket_frame1", "body_1", body1),
             frame2_name: frame_name("socket_frame2", "body_2", body2),
             stiffness,
-            damping: cat(
-                vec3(f, "rotational_damping"),
-                vec3(f, "translational_damping"),
-            ),
+            damping: cat(vec3(f, "rotational_damping"), vec3(f, "translational_damping")),
             record_at_frames: expression,
         })
     }
@@ -188,12 +154,7 @@ impl Bushing {
         let v_fm = r_gf.transpose() * ((v_gm - v_gf) - w1.cross(&p_fm_g));
         let w_fm_m = r_fm.transpose() * w_fm;
         let rates = body_xyz_rate_matrix(&theta) * w_fm_m;
-        (
-            [theta.x, theta.y, theta.z, p.x, p.y, p.z],
-            [rates.x, rates.y, rates.z, v_fm.x, v_fm.y, v_fm.z],
-            x_gf,
-            x_gm,
-        )
+        ([theta.x, theta.y, theta.z, p.x, p.y, p.z], [rates.x, rates.y, rates.z, v_fm.x, v_fm.y, v_fm.z], x_gf, x_gm)
     }
 
     /// The loads on both bodies at `s` (module docs).
@@ -230,10 +191,7 @@ impl Bushing {
         } else {
             let o1 = s.kin.x_gb[self.body1].translation.vector;
             let o2 = s.kin.x_gb[self.body2].translation.vector;
-            (
-                w.torque_on_f + (w.origin_f - o1).cross(&w.force_on_f),
-                w.torque_on_m + (w.origin_m - o2).cross(&w.force_on_m),
-            )
+            (w.torque_on_f + (w.origin_f - o1).cross(&w.force_on_f), w.torque_on_m + (w.origin_m - o2).cross(&w.force_on_m))
         };
         for v in [w.force_on_f, t1, w.force_on_m, t2] {
             out.extend_from_slice(v.as_slice());

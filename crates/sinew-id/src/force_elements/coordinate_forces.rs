@@ -15,8 +15,7 @@ use sinew_model::expression::Expression;
 use crate::IdError;
 
 fn coordinate(f: &ForceElement) -> Result<usize, IdError> {
-    f.coordinate
-        .ok_or_else(|| IdError::Forces(format!("{} '{}' names no coordinate", f.type_name, f.name)))
+    f.coordinate.ok_or_else(|| IdError::Forces(format!("{} '{}' names no coordinate", f.type_name, f.name)))
 }
 
 /// `SpringGeneralizedForce`.
@@ -35,13 +34,7 @@ pub struct SpringGeneralized {
 impl SpringGeneralized {
     pub fn from_force_element(f: &ForceElement) -> Result<Self, IdError> {
         let s = |k: &str| f.scalars.get(k).copied().unwrap_or(0.0);
-        Ok(Self {
-            name: f.name.clone(),
-            coord: coordinate(f)?,
-            stiffness: s("stiffness"),
-            rest_length: s("rest_length"),
-            viscosity: s("viscosity"),
-        })
+        Ok(Self { name: f.name.clone(), coord: coordinate(f)?, stiffness: s("stiffness"), rest_length: s("rest_length"), viscosity: s("viscosity") })
     }
 
     pub fn force(&self, q: f64, qd: f64) -> f64 {
@@ -65,14 +58,8 @@ impl ExpressionCoordinate {
             (None, Some(v)) => v.to_string(),
             (None, None) => "0.0".into(),
         };
-        let expression = Expression::parse(&text, &["q", "qdot"]).map_err(|e| {
-            IdError::Forces(format!("ExpressionBasedCoordinateForce '{}': {e}", f.name))
-        })?;
-        Ok(Self {
-            name: f.name.clone(),
-            coord: coordinate(f)?,
-            expression,
-        })
+        let expression = Expression::parse(&text, &["q", "qdot"]).map_err(|e| IdError::Forces(format!("ExpressionBasedCoordinateForce '{}': {e}", f.name)))?;
+        Ok(Self { name: f.name.clone(), coord: coordinate(f)?, expression })
     }
 
     pub fn force(&self, q: f64, qd: f64) -> f64 {
@@ -86,49 +73,19 @@ mod tests {
 
     #[test]
     fn spring_and_expression_forces() {
-        let mut f = ForceElement {
-            name: "s".into(),
-            type_name: "SpringGeneralizedForce".into(),
-            coordinate: Some(0),
-            ..Default::default()
-        };
-        f.scalars.extend([
-            ("stiffness".into(), 40.0),
-            ("rest_length".into(), 0.35),
-            ("viscosity".into(), 1.5),
-        ]);
+        let mut f = ForceElement { name: "s".into(), type_name: "SpringGeneralizedForce".into(), coordinate: Some(0), ..Default::default() };
+        f.scalars.extend([("stiffness".into(), 40.0), ("rest_length".into(), 0.35), ("viscosity".into(), 1.5)]);
         let s = SpringGeneralized::from_force_element(&f).unwrap();
         assert!((s.force(0.5, -2.0) - (-40.0 * 0.15 + 3.0)).abs() < 1e-13);
-        let mut e = ForceElement {
-            name: "e".into(),
-            type_name: "ExpressionBasedCoordinateForce".into(),
-            coordinate: Some(0),
-            ..Default::default()
-        };
-        e.texts
-            .insert("expression".into(), "-20*q - 0.8*qdot".into());
-        assert_eq!(
-            ExpressionCoordinate::from_force_element(&e)
-                .unwrap()
-                .force(0.1, 2.0),
-            -2.0 - 1.6
-        );
+        let mut e = ForceElement { name: "e".into(), type_name: "ExpressionBasedCoordinateForce".into(), coordinate: Some(0), ..Default::default() };
+        e.texts.insert("expression".into(), "-20*q - 0.8*qdot".into());
+        assert_eq!(ExpressionCoordinate::from_force_element(&e).unwrap().force(0.1, 2.0), -2.0 - 1.6);
         e.texts.clear();
         e.scalars.insert("expression".into(), 3.5);
-        assert_eq!(
-            ExpressionCoordinate::from_force_element(&e)
-                .unwrap()
-                .force(0.1, 2.0),
-            3.5
-        );
+        assert_eq!(ExpressionCoordinate::from_force_element(&e).unwrap().force(0.1, 2.0), 3.5);
         e.scalars.clear();
         e.texts.insert("expression".into(), "q*x".into());
-        let err = ExpressionCoordinate::from_force_element(&e)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            err.contains("'e'") && err.contains("unknown variable 'x'"),
-            "{err}"
-        );
+        let err = ExpressionCoordinate::from_force_element(&e).unwrap_err().to_string();
+        assert!(err.contains("'e'") && err.contains("unknown variable 'x'"), "{err}");
     }
 }

@@ -88,24 +88,12 @@ impl Element {
     /// Build from a model force element of one of [`PASSIVE_TYPES`].
     pub fn from_force_element(model: &Model, f: &ForceElement) -> Result<Self, IdError> {
         Ok(match f.type_name.as_str() {
-            "CoordinateLimitForce" => {
-                Element::CoordinateLimit(CoordinateLimit::from_force_element(model, f)?)
-            }
-            "SpringGeneralizedForce" => Element::SpringGeneralized(
-                coordinate_forces::SpringGeneralized::from_force_element(f)?,
-            ),
-            "ExpressionBasedCoordinateForce" => Element::ExpressionCoordinate(
-                coordinate_forces::ExpressionCoordinate::from_force_element(f)?,
-            ),
-            "PointToPointSpring" => Element::PointToPoint(
-                point_to_point::PointToPointSpring::from_force_element(model, f)?,
-            ),
-            "BushingForce" | "ExpressionBasedBushingForce" => {
-                Element::Bushing(bushing::Bushing::from_force_element(model, f)?)
-            }
-            "Ligament" | "PathSpring" => {
-                Element::Path(path_forces::PathForce::from_force_element(model, f)?)
-            }
+            "CoordinateLimitForce" => Element::CoordinateLimit(CoordinateLimit::from_force_element(model, f)?),
+            "SpringGeneralizedForce" => Element::SpringGeneralized(coordinate_forces::SpringGeneralized::from_force_element(f)?),
+            "ExpressionBasedCoordinateForce" => Element::ExpressionCoordinate(coordinate_forces::ExpressionCoordinate::from_force_element(f)?),
+            "PointToPointSpring" => Element::PointToPoint(point_to_point::PointToPointSpring::from_force_element(model, f)?),
+            "BushingForce" | "ExpressionBasedBushingForce" => Element::Bushing(bushing::Bushing::from_force_element(model, f)?),
+            "Ligament" | "PathSpring" => Element::Path(path_forces::PathForce::from_force_element(model, f)?),
             other => {
                 return Err(IdError::Forces(format!(
                     "force '{}' is a {other}, which Sinew cannot compute (supported passive elements: {})",
@@ -149,20 +137,9 @@ impl PassiveForces {
 
     /// [`PassiveForces::new`] on force elements given directly (e.g. from a
     /// force-set file).
-    pub fn from_elements<'a>(
-        model: &Model,
-        forces: impl IntoIterator<Item = &'a ForceElement>,
-    ) -> Result<Self, IdError> {
-        let elements = forces
-            .into_iter()
-            .map(|f| Element::from_force_element(model, f))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(Self {
-            elements,
-            path_ws: PathWorkspace::new(),
-            scratch: vec![0.0; model.nq()],
-            generalized: vec![0.0; model.nq()],
-        })
+    pub fn from_elements<'a>(model: &Model, forces: impl IntoIterator<Item = &'a ForceElement>) -> Result<Self, IdError> {
+        let elements = forces.into_iter().map(|f| Element::from_force_element(model, f)).collect::<Result<Vec<_>, _>>()?;
+        Ok(Self { elements, path_ws: PathWorkspace::new(), scratch: vec![0.0; model.nq()], generalized: vec![0.0; model.nq()] })
     }
 
     pub fn is_empty(&self) -> bool {
@@ -172,26 +149,13 @@ impl PassiveForces {
     /// Does any element need body velocities or path geometry (i.e. more
     /// than the coordinates)?
     pub fn needs_kinematics(&self) -> bool {
-        self.elements.iter().any(|e| {
-            matches!(
-                e,
-                Element::PointToPoint(_) | Element::Bushing(_) | Element::Path(_)
-            )
-        })
+        self.elements.iter().any(|e| matches!(e, Element::PointToPoint(_) | Element::Bushing(_) | Element::Path(_)))
     }
 
     /// Apply every element at `state` into `sink`.
     pub fn apply(&mut self, model: &Model, state: &ElementState, sink: &mut dyn ForceSink) {
         for e in &self.elements {
-            apply_one(
-                model,
-                e,
-                state,
-                &mut self.path_ws,
-                &mut self.scratch,
-                &mut self.generalized,
-                sink,
-            );
+            apply_one(model, e, state, &mut self.path_ws, &mut self.scratch, &mut self.generalized, sink);
         }
     }
 
@@ -226,25 +190,11 @@ impl PassiveForces {
     }
 }
 
-fn apply_one(
-    model: &Model,
-    e: &Element,
-    s: &ElementState,
-    pw: &mut PathWorkspace,
-    scratch: &mut [f64],
-    generalized: &mut [f64],
-    sink: &mut dyn ForceSink,
-) {
+fn apply_one(model: &Model, e: &Element, s: &ElementState, pw: &mut PathWorkspace, scratch: &mut [f64], generalized: &mut [f64], sink: &mut dyn ForceSink) {
     match e {
-        Element::CoordinateLimit(l) => {
-            sink.generalized(l.coord, l.force(s.q[l.coord], s.qd[l.coord]))
-        }
-        Element::SpringGeneralized(c) => {
-            sink.generalized(c.coord, c.force(s.q[c.coord], s.qd[c.coord]))
-        }
-        Element::ExpressionCoordinate(c) => {
-            sink.generalized(c.coord, c.force(s.q[c.coord], s.qd[c.coord]))
-        }
+        Element::CoordinateLimit(l) => sink.generalized(l.coord, l.force(s.q[l.coord], s.qd[l.coord])),
+        Element::SpringGeneralized(c) => sink.generalized(c.coord, c.force(s.q[c.coord], s.qd[c.coord])),
+        Element::ExpressionCoordinate(c) => sink.generalized(c.coord, c.force(s.q[c.coord], s.qd[c.coord])),
         Element::PointToPoint(p) => {
             let (p1, p2, f) = p.force(s);
             sink.point_force(p.body1, &p1, &f);
@@ -260,14 +210,7 @@ fn apply_one(
         Element::Path(p) => {
             let t = p.tension(model, s, pw, scratch);
             generalized.iter_mut().for_each(|v| *v = 0.0);
-            p.path.equivalent_forces(
-                model,
-                s.kin,
-                pw,
-                t,
-                |b, pt, f| sink.point_force(b, &pt, &f),
-                generalized,
-            );
+            p.path.equivalent_forces(model, s.kin, pw, t, |b, pt, f| sink.point_force(b, &pt, &f), generalized);
             for (k, g) in generalized.iter().enumerate() {
                 if *g != 0.0 {
                     sink.generalized(k, *g);
@@ -308,14 +251,7 @@ fn record_labels(model: &Model, e: &Element, out: &mut Vec<String>) {
     }
 }
 
-fn record_values(
-    model: &Model,
-    e: &Element,
-    s: &ElementState,
-    pw: &mut PathWorkspace,
-    scratch: &mut [f64],
-    out: &mut Vec<f64>,
-) {
+fn record_values(model: &Model, e: &Element, s: &ElementState, pw: &mut PathWorkspace, scratch: &mut [f64], out: &mut Vec<f64>) {
     match e {
         Element::CoordinateLimit(l) => {
             out.push(l.force(s.q[l.coord], s.qd[l.coord]));

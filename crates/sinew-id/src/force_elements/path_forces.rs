@@ -18,16 +18,8 @@ use crate::IdError;
 
 #[derive(Debug, Clone)]
 pub enum PathLaw {
-    Ligament {
-        resting_length_m: f64,
-        pcsa_force_n: f64,
-        force_length_curve: Function,
-    },
-    PathSpring {
-        resting_length_m: f64,
-        stiffness_n_per_m: f64,
-        dissipation_s_per_m: f64,
-    },
+    Ligament { resting_length_m: f64, pcsa_force_n: f64, force_length_curve: Function },
+    PathSpring { resting_length_m: f64, stiffness_n_per_m: f64, dissipation_s_per_m: f64 },
 }
 
 #[derive(Debug, Clone)]
@@ -45,17 +37,8 @@ impl PathForce {
                 .functions
                 .get("force_length_curve")
                 .cloned()
-                .ok_or_else(|| {
-                    IdError::Forces(format!(
-                        "Ligament '{}' has no <force_length_curve> function",
-                        f.name
-                    ))
-                })?;
-            PathLaw::Ligament {
-                resting_length_m: s("resting_length", 0.0),
-                pcsa_force_n: s("pcsa_force", 0.0),
-                force_length_curve: curve,
-            }
+                .ok_or_else(|| IdError::Forces(format!("Ligament '{}' has no <force_length_curve> function", f.name)))?;
+            PathLaw::Ligament { resting_length_m: s("resting_length", 0.0), pcsa_force_n: s("pcsa_force", 0.0), force_length_curve: curve }
         } else {
             PathLaw::PathSpring {
                 resting_length_m: s("resting_length", 0.0),
@@ -81,44 +64,19 @@ impl PathForce {
 
     /// Updates the path in `pw` to the pose of `s` and returns the tension,
     /// N. `scratch` has length nq.
-    pub fn tension(
-        &self,
-        model: &Model,
-        s: &ElementState,
-        pw: &mut PathWorkspace,
-        scratch: &mut [f64],
-    ) -> f64 {
+    pub fn tension(&self, model: &Model, s: &ElementState, pw: &mut PathWorkspace, scratch: &mut [f64]) -> f64 {
         let l = self.path.update(s.kin, pw);
         match &self.law {
-            PathLaw::Ligament {
-                resting_length_m,
-                pcsa_force_n,
-                force_length_curve,
-            } => {
+            PathLaw::Ligament { resting_length_m, pcsa_force_n, force_length_curve } => {
                 if l <= *resting_length_m {
                     0.0
                 } else {
                     force_length_curve.value(l / resting_length_m) * pcsa_force_n
                 }
             }
-            PathLaw::PathSpring {
-                resting_length_m,
-                stiffness_n_per_m,
-                dissipation_s_per_m,
-            } => {
-                let stretch = if l > *resting_length_m {
-                    l - resting_length_m
-                } else {
-                    0.0
-                };
-                let speed = self.path.lengthening_speed(
-                    model,
-                    s.kin,
-                    pw,
-                    s.qd,
-                    MomentArmConvention::OpenSim,
-                    scratch,
-                );
+            PathLaw::PathSpring { resting_length_m, stiffness_n_per_m, dissipation_s_per_m } => {
+                let stretch = if l > *resting_length_m { l - resting_length_m } else { 0.0 };
+                let speed = self.path.lengthening_speed(model, s.kin, pw, s.qd, MomentArmConvention::OpenSim, scratch);
                 stiffness_n_per_m * stretch * (1.0 + dissipation_s_per_m * speed)
             }
         }

@@ -39,13 +39,7 @@ impl PointToPointSpring {
                 f.bodies.len()
             )));
         };
-        let v = |k: &str| {
-            f.vectors
-                .get(k)
-                .filter(|v| v.len() == 3)
-                .map(|v| Vector3::new(v[0], v[1], v[2]))
-                .unwrap_or_else(Vector3::zeros)
-        };
+        let v = |k: &str| f.vectors.get(k).filter(|v| v.len() == 3).map(|v| Vector3::new(v[0], v[1], v[2])).unwrap_or_else(Vector3::zeros);
         let _ = model;
         Ok(Self {
             name: f.name.clone(),

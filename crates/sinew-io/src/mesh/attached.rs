@@ -52,7 +52,9 @@ fn last_segment(p: &str) -> &str {
 
 /// OpenSim's body-fixed X-Y-Z rotation `R = Rx(a)·Ry(b)·Rz(c)`.
 fn body_fixed_xyz(r: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), r.x) * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), r.y) * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), r.z)
+    UnitQuaternion::from_axis_angle(&Vector3::x_axis(), r.x)
+        * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), r.y)
+        * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), r.z)
 }
 
 fn numbers(el: &Element, path: &Path, child: &str, n: usize, default: &[f64]) -> Result<Vec<f64>, IoError> {

@@ -17,7 +17,8 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<TriMesh, IoError> {
         let mut w = line.split_whitespace();
         match w.next() {
             Some("v") => {
-                let v: Vec<f32> = w.take(3).map(str::parse::<f32>).collect::<Result<_, _>>().map_err(|_| parse_err(path, i + 1, "v: expected three numbers"))?;
+                let v: Vec<f32> =
+                    w.take(3).map(str::parse::<f32>).collect::<Result<_, _>>().map_err(|_| parse_err(path, i + 1, "v: expected three numbers"))?;
                 if v.len() != 3 {
                     return Err(parse_err(path, i + 1, format!("v: expected three numbers, found {}", v.len())));
                 }

@@ -65,7 +65,8 @@ fn parse_ascii(text: &str, path: &Path) -> Result<TriMesh, IoError> {
         let mut w = line.split_whitespace();
         match w.next() {
             Some("vertex") => {
-                let v: Vec<f32> = w.map(|t| t.parse::<f32>()).collect::<Result<_, _>>().map_err(|_| parse_err(path, i + 1, "vertex: expected three numbers"))?;
+                let v: Vec<f32> =
+                    w.map(|t| t.parse::<f32>()).collect::<Result<_, _>>().map_err(|_| parse_err(path, i + 1, "vertex: expected three numbers"))?;
                 if v.len() != 3 {
                     return Err(parse_err(path, i + 1, format!("vertex: expected three numbers, found {}", v.len())));
                 }

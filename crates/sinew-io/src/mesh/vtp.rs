@@ -46,12 +46,14 @@ pub fn parse_vtp(bytes: &[u8], path: &Path) -> Result<TriMesh, IoError> {
     // parse the part before it as the document and keep the data aside.
     let (xml_text, appended_section) = match find(bytes, b"<AppendedData") {
         Some(at) => {
-            let head =
-                std::str::from_utf8(&bytes[..at]).map_err(|e| IoError::Invalid { path: path.to_path_buf(), msg: format!("header before <AppendedData> is not UTF-8: {e}") })?;
+            let head = std::str::from_utf8(&bytes[..at])
+                .map_err(|e| IoError::Invalid { path: path.to_path_buf(), msg: format!("header before <AppendedData> is not UTF-8: {e}") })?;
             (format!("{head}</VTKFile>"), Some(&bytes[at..]))
         }
         None => (
-            std::str::from_utf8(bytes).map_err(|e| IoError::Invalid { path: path.to_path_buf(), msg: format!("not UTF-8 text and no <AppendedData> section: {e}") })?.to_string(),
+            std::str::from_utf8(bytes)
+                .map_err(|e| IoError::Invalid { path: path.to_path_buf(), msg: format!("not UTF-8 text and no <AppendedData> section: {e}") })?
+                .to_string(),
             None,
         ),
     };
@@ -182,14 +184,20 @@ fn read_array(el: &Element, layout: &Layout, path: &Path) -> Result<Vec<f64>, Io
     let format = el.attr("format").unwrap_or("ascii");
     let bytes = match format {
         "ascii" => {
-            return el.text.split_whitespace().enumerate().map(|(i, t)| t.parse::<f64>().map_err(|_| err(format!("value {} ('{t}') is not a number", i + 1)))).collect();
+            return el
+                .text
+                .split_whitespace()
+                .enumerate()
+                .map(|(i, t)| t.parse::<f64>().map_err(|_| err(format!("value {} ('{t}') is not a number", i + 1))))
+                .collect();
         }
         "binary" => {
             let s: String = el.text.chars().filter(|c| !c.is_whitespace()).collect();
             decode_base64_block(&s, layout).map_err(&err)?
         }
         "appended" => {
-            let offset: usize = el.attr("offset").and_then(|o| o.trim().parse().ok()).ok_or_else(|| err("format=\"appended\" without a numeric offset".into()))?;
+            let offset: usize =
+                el.attr("offset").and_then(|o| o.trim().parse().ok()).ok_or_else(|| err("format=\"appended\" without a numeric offset".into()))?;
             match &layout.appended {
                 None => {
                     return Err(err("format=\"appended\" but the file has no <AppendedData> section".into()));
@@ -239,7 +247,11 @@ fn header_word(bytes: &[u8], k: usize, layout: &Layout) -> Result<usize, String>
     let w = layout.header_bytes;
     let c = bytes.get(k * w..(k + 1) * w).ok_or("binary data ends inside its header")?;
     let v = if w == 4 {
-        u64::from(if layout.order == Order::Little { u32::from_le_bytes(c.try_into().expect("4 bytes")) } else { u32::from_be_bytes(c.try_into().expect("4 bytes")) })
+        u64::from(if layout.order == Order::Little {
+            u32::from_le_bytes(c.try_into().expect("4 bytes"))
+        } else {
+            u32::from_be_bytes(c.try_into().expect("4 bytes"))
+        })
     } else if layout.order == Order::Little {
         u64::from_le_bytes(c.try_into().expect("8 bytes"))
     } else {

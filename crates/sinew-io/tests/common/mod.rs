@@ -5,9 +5,7 @@ use std::path::{Path, PathBuf};
 
 /// A file in the repository's `tests/data/formats/` (see tests/data/SOURCES.md).
 pub fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/data/formats")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/formats").join(name)
 }
 
 pub fn text(name: &str) -> String {
@@ -30,16 +28,11 @@ pub fn close(a: f64, b: f64, rel: f64) -> bool {
 
 /// Cells of a data line split naively (independent of the crate's parser).
 pub fn naive_cells(line: &str) -> Vec<String> {
-    line.trim_end_matches(['\r', '\n'])
-        .split('\t')
-        .map(|c| c.trim().to_string())
-        .collect()
+    line.trim_end_matches(['\r', '\n']).split('\t').map(|c| c.trim().to_string()).collect()
 }
 
 /// A file of the corrupt-input corpus, `crates/sinew-io/tests/corrupt/`
 /// (see its README.md).
 pub fn corrupt(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/corrupt")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corrupt").join(name)
 }

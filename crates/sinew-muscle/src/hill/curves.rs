@@ -51,8 +51,7 @@ impl Default for ActiveForceLengthCurve {
 
 impl ActiveForceLengthCurve {
     pub fn build(&self) -> Result<SmoothSegmentedFunction, HillError> {
-        let (l0, l1, l2, l3) =
-            (self.min_norm_active_fiber_length, self.transition_norm_fiber_length, 1.0, self.max_norm_active_fiber_length);
+        let (l0, l1, l2, l3) = (self.min_norm_active_fiber_length, self.transition_norm_fiber_length, 1.0, self.max_norm_active_fiber_length);
         let (ymin, slope) = (self.minimum_value, self.shallow_ascending_slope);
         let r = f64::EPSILON.sqrt();
         check(l0 >= 0.0 && l1 > l0 + r && l2 > l1 + r && l3 > l2 + r, || {
@@ -62,9 +61,7 @@ impl ActiveForceLengthCurve {
         })?;
         check(ymin >= 0.0, || format!("ActiveForceLengthCurve minimum_value must be ≥ 0, got {ymin}"))?;
         let upper = (1.0 - ymin) / (l2 - l1);
-        check(slope >= 0.0 && slope < upper, || {
-            format!("ActiveForceLengthCurve shallow_ascending_slope must be in [0, {upper}), got {slope}")
-        })?;
+        check(slope >= 0.0 && slope < upper, || format!("ActiveForceLengthCurve shallow_ascending_slope must be in [0, {upper}), got {slope}"))?;
         let c = scale_curviness(1.0);
         let delta = 0.05 * l2;
         let xs = l2 - delta;
@@ -131,19 +128,13 @@ impl ForceVelocityCurve {
         let (kc, ke) = (self.concentric_curviness, self.eccentric_curviness);
         check(fe > 1.0, || format!("ForceVelocityCurve max_eccentric_velocity_force_multiplier must be > 1, got {fe}"))?;
         check((0.0..1.0).contains(&sc), || format!("ForceVelocityCurve concentric_slope_at_vmax must be in [0, 1), got {sc}"))?;
-        check(snc > sc && snc <= 1.0, || {
-            format!("ForceVelocityCurve concentric_slope_near_vmax must be in (concentric_slope_at_vmax, 1], got {snc}")
-        })?;
+        check(snc > sc && snc <= 1.0, || format!("ForceVelocityCurve concentric_slope_near_vmax must be in (concentric_slope_at_vmax, 1], got {snc}"))?;
         check(siso > 1.0, || format!("ForceVelocityCurve isometric_slope must be > 1, got {siso}"))?;
-        check(se >= 0.0 && se < fe - 1.0, || {
-            format!("ForceVelocityCurve eccentric_slope_at_vmax must be in [0, {}), got {se}", fe - 1.0)
-        })?;
+        check(se >= 0.0 && se < fe - 1.0, || format!("ForceVelocityCurve eccentric_slope_at_vmax must be in [0, {}), got {se}", fe - 1.0))?;
         check(sne >= se && sne < fe - 1.0, || {
             format!("ForceVelocityCurve eccentric_slope_near_vmax must be in [eccentric_slope_at_vmax, {}), got {sne}", fe - 1.0)
         })?;
-        check((0.0..=1.0).contains(&kc) && (0.0..=1.0).contains(&ke), || {
-            format!("ForceVelocityCurve curviness must be in [0, 1], got {kc}, {ke}")
-        })?;
+        check((0.0..=1.0).contains(&kc) && (0.0..=1.0).contains(&ke), || format!("ForceVelocityCurve curviness must be in [0, 1], got {kc}, {ke}"))?;
         let (cc, ce) = (scale_curviness(kc), scale_curviness(ke));
         let (x_nc, x_ne) = (-0.9, 0.9);
         let y_nc = 0.5 * snc * (x_nc + 1.0) + 0.5 * sc * (x_nc + 1.0);
@@ -176,13 +167,7 @@ pub struct FiberForceLengthCurve {
 
 impl Default for FiberForceLengthCurve {
     fn default() -> Self {
-        Self {
-            strain_at_zero_force: 0.0,
-            strain_at_one_norm_force: 0.7,
-            stiffness_at_low_force: None,
-            stiffness_at_one_norm_force: None,
-            curviness: None,
-        }
+        Self { strain_at_zero_force: 0.0, strain_at_one_norm_force: 0.7, stiffness_at_low_force: None, stiffness_at_one_norm_force: None, curviness: None }
     }
 }
 
@@ -202,12 +187,8 @@ impl FiberForceLengthCurve {
     pub fn build(&self) -> Result<SmoothSegmentedFunction, HillError> {
         let (e0, e1) = (self.strain_at_zero_force, self.strain_at_one_norm_force);
         let (klow, kiso, k) = self.parameters_in_use()?;
-        check(e1 > e0, || {
-            format!("FiberForceLengthCurve needs strain_at_one_norm_force > strain_at_zero_force, got {e1} ≤ {e0}")
-        })?;
-        check(kiso > 1.0 / (e1 - e0), || {
-            format!("FiberForceLengthCurve stiffness_at_one_norm_force must exceed {}, got {kiso}", 1.0 / (e1 - e0))
-        })?;
+        check(e1 > e0, || format!("FiberForceLengthCurve needs strain_at_one_norm_force > strain_at_zero_force, got {e1} ≤ {e0}"))?;
+        check(kiso > 1.0 / (e1 - e0), || format!("FiberForceLengthCurve stiffness_at_one_norm_force must exceed {}, got {kiso}", 1.0 / (e1 - e0)))?;
         check(klow > 0.0 && klow < 1.0 / (e1 - e0), || {
             format!("FiberForceLengthCurve stiffness_at_low_force must be in (0, {}), got {klow}", 1.0 / (e1 - e0))
         })?;
@@ -267,12 +248,8 @@ impl TendonForceLengthCurve {
         let e_iso = self.strain_at_one_norm_force;
         let (k_iso, f_toe, k) = self.parameters_in_use()?;
         check(e_iso > 0.0, || format!("TendonForceLengthCurve strain_at_one_norm_force must be > 0, got {e_iso}"))?;
-        check(f_toe > 0.0 && f_toe < 1.0, || {
-            format!("TendonForceLengthCurve norm_force_at_toe_end must be in (0, 1), got {f_toe}")
-        })?;
-        check(k_iso > 1.0 / e_iso, || {
-            format!("TendonForceLengthCurve stiffness_at_one_norm_force must exceed {}, got {k_iso}", 1.0 / e_iso)
-        })?;
+        check(f_toe > 0.0 && f_toe < 1.0, || format!("TendonForceLengthCurve norm_force_at_toe_end must be in (0, 1), got {f_toe}"))?;
+        check(k_iso > 1.0 / e_iso, || format!("TendonForceLengthCurve stiffness_at_one_norm_force must exceed {}, got {k_iso}", 1.0 / e_iso))?;
         check((0.0..=1.0).contains(&k), || format!("TendonForceLengthCurve curviness must be in [0, 1], got {k}"))?;
         let c = scale_curviness(k);
         let x_iso = 1.0 + e_iso;

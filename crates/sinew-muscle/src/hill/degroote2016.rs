@@ -162,14 +162,7 @@ impl DeGroote2016 {
         let vm = v_mt_mps * cos;
         let ln = lm / b.optimal_fiber_length_m;
         let vn = vm / (b.max_contraction_velocity_per_s * b.optimal_fiber_length_m);
-        rigid_state(
-            b,
-            lm,
-            sin.asin(),
-            vm,
-            (self.active_force_length(ln).0, Self::force_velocity(vn).0, self.passive_force_length(ln).0),
-            true,
-        )
+        rigid_state(b, lm, sin.asin(), vm, (self.active_force_length(ln).0, Self::force_velocity(vn).0, self.passive_force_length(ln).0), true)
     }
 }
 

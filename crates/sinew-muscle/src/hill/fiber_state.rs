@@ -27,23 +27,10 @@ impl Muscle {
     /// `v_mt_mps`, as OpenSim computes them from the muscle's states.
     /// `Ok(None)` where OpenSim's evaluation fails (Millard's damped
     /// fibre-velocity solve does not converge; OpenSim reports NaN).
-    pub fn fiber_state(
-        &self,
-        activation: f64,
-        fiber_length_m: f64,
-        l_mt_m: f64,
-        v_mt_mps: f64,
-    ) -> Result<Option<FiberState>, FiberStateError> {
+    pub fn fiber_state(&self, activation: f64, fiber_length_m: f64, l_mt_m: f64, v_mt_mps: f64) -> Result<Option<FiberState>, FiberStateError> {
         match self {
-            Muscle::Thelen2003(m) => Ok(Some(m.compliant_state(
-                activation,
-                fiber_length_m,
-                l_mt_m,
-                v_mt_mps,
-            ))),
-            Muscle::Millard2012(m) if !m.base.ignore_tendon_compliance => {
-                Ok(m.compliant_state(activation, fiber_length_m, l_mt_m, v_mt_mps))
-            }
+            Muscle::Thelen2003(m) => Ok(Some(m.compliant_state(activation, fiber_length_m, l_mt_m, v_mt_mps))),
+            Muscle::Millard2012(m) if !m.base.ignore_tendon_compliance => Ok(m.compliant_state(activation, fiber_length_m, l_mt_m, v_mt_mps)),
             #[allow(unreachable_patterns)]
             other => Err(self.unsupported(other)),
         }
@@ -51,27 +38,17 @@ impl Muscle {
 
     /// The fibre length at which fibre and tendon balance (OpenSim's
     /// `computeInitialFiberEquilibrium`).
-    pub fn equilibrium(
-        &self,
-        activation: f64,
-        l_mt_m: f64,
-        v_mt_mps: f64,
-    ) -> Result<Equilibrium, FiberStateError> {
+    pub fn equilibrium(&self, activation: f64, l_mt_m: f64, v_mt_mps: f64) -> Result<Equilibrium, FiberStateError> {
         match self {
             Muscle::Thelen2003(m) => Ok(m.equilibrium_fiber_length(activation, l_mt_m, v_mt_mps)),
             // OpenSim 4.6 takes Millard's equilibrium static (path speed 0).
-            Muscle::Millard2012(m) if !m.base.ignore_tendon_compliance => {
-                Ok(m.equilibrium_fiber_length(activation, l_mt_m))
-            }
+            Muscle::Millard2012(m) if !m.base.ignore_tendon_compliance => Ok(m.equilibrium_fiber_length(activation, l_mt_m)),
             #[allow(unreachable_patterns)]
             other => Err(self.unsupported(other)),
         }
     }
 
     fn unsupported(&self, other: &Muscle) -> FiberStateError {
-        FiberStateError::Unsupported {
-            muscle: self.name().to_string(),
-            type_name: other.kind().type_name().to_string(),
-        }
+        FiberStateError::Unsupported { muscle: self.name().to_string(), type_name: other.kind().type_name().to_string() }
     }
 }

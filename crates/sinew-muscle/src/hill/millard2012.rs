@@ -91,11 +91,7 @@ impl Millard2012 {
             isometric_slope: n(o, "isometric_slope", d.isometric_slope),
             eccentric_slope_at_vmax: n(o, "eccentric_slope_at_vmax", d.eccentric_slope_at_vmax),
             eccentric_slope_near_vmax: n(o, "eccentric_slope_near_vmax", d.eccentric_slope_near_vmax),
-            max_eccentric_velocity_force_multiplier: n(
-                o,
-                "max_eccentric_velocity_force_multiplier",
-                d.max_eccentric_velocity_force_multiplier,
-            ),
+            max_eccentric_velocity_force_multiplier: n(o, "max_eccentric_velocity_force_multiplier", d.max_eccentric_velocity_force_multiplier),
             concentric_curviness: n(o, "concentric_curviness", d.concentric_curviness),
             eccentric_curviness: n(o, "eccentric_curviness", d.eccentric_curviness),
         };
@@ -161,9 +157,7 @@ impl Millard2012 {
         let fiber_force_length = fpe.build().map_err(|e| p.curve_error("FiberForceLengthCurve", e))?;
         let tendon_force_length = ft.build().map_err(|e| p.curve_error("TendonForceLengthCurve", e))?;
         let pennation = FixedWidthPennation::new(base.optimal_fiber_length_m, base.pennation_angle_at_optimal_rad, max_pen);
-        let minimum_fiber_length_m = SIGNIFICANT_REAL
-            .max(fal.min_norm_active_fiber_length * base.optimal_fiber_length_m)
-            .max(pennation.minimum_fiber_length_m);
+        let minimum_fiber_length_m = SIGNIFICANT_REAL.max(fal.min_norm_active_fiber_length * base.optimal_fiber_length_m).max(pennation.minimum_fiber_length_m);
         Ok(Self {
             base,
             fiber_damping: damping,

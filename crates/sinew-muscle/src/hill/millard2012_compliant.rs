@@ -42,20 +42,9 @@ impl Millard2012 {
     /// OpenSim's `ForceVelocityInverseCurve` for this muscle (module docs).
     pub fn force_velocity_inverse(&self) -> SmoothSegmentedFunction {
         let p = &self.force_velocity_params;
-        let (dydx_c, dydx_near_c, dydx_iso) = (
-            p.concentric_slope_near_vmax * 0.5,
-            p.concentric_slope_near_vmax,
-            p.isometric_slope,
-        );
-        let (dydx_e, dydx_near_e, fmax) = (
-            p.eccentric_slope_near_vmax * 0.5,
-            p.eccentric_slope_near_vmax,
-            p.max_eccentric_velocity_force_multiplier,
-        );
-        let (cc, ce) = (
-            0.1 + 0.8 * p.concentric_curviness,
-            0.1 + 0.8 * p.eccentric_curviness,
-        );
+        let (dydx_c, dydx_near_c, dydx_iso) = (p.concentric_slope_near_vmax * 0.5, p.concentric_slope_near_vmax, p.isometric_slope);
+        let (dydx_e, dydx_near_e, fmax) = (p.eccentric_slope_near_vmax * 0.5, p.eccentric_slope_near_vmax, p.max_eccentric_velocity_force_multiplier);
+        let (cc, ce) = (0.1 + 0.8 * p.concentric_curviness, 0.1 + 0.8 * p.eccentric_curviness);
         let (xc, yc) = (-1.0, 0.0);
         let x_near_c = -0.9;
         let y_near_c = yc + 0.5 * dydx_near_c * (x_near_c - xc) + 0.5 * dydx_c * (x_near_c - xc);
@@ -72,20 +61,11 @@ impl Millard2012 {
         let sections = corners
             .iter()
             .map(|&(x0, y0, d0, x1, y1, d1, c)| {
-                let s = BezierSection::corner(x0, y0, d0, x1, y1, d1, c)
-                    .expect("valid force-velocity curve");
+                let s = BezierSection::corner(x0, y0, d0, x1, y1, d1, c).expect("valid force-velocity curve");
                 BezierSection { x: s.y, y: s.x }
             })
             .collect();
-        SmoothSegmentedFunction {
-            sections,
-            x0: yc,
-            x1: ye,
-            y0: xc,
-            y1: xe,
-            dydx0: 1.0 / dydx_c,
-            dydx1: 1.0 / dydx_e,
-        }
+        SmoothSegmentedFunction { sections, x0: yc, x1: ye, y0: xc, y1: xe, dydx0: 1.0 / dydx_c, dydx1: 1.0 / dydx_e }
     }
 
     /// `calcDampedNormFiberVelocity`: `(ṽ, f_V, converged)`.
@@ -128,21 +108,10 @@ impl Millard2012 {
     /// length `l_mt_m` and lengthening speed `v_mt_mps` (module docs).
     /// `None` where OpenSim's damped fibre-velocity solve does not converge
     /// (OpenSim throws there).
-    pub fn compliant_state(
-        &self,
-        activation: f64,
-        fiber_length_m: f64,
-        l_mt_m: f64,
-        v_mt_mps: f64,
-    ) -> Option<FiberState> {
+    pub fn compliant_state(&self, activation: f64, fiber_length_m: f64, l_mt_m: f64, v_mt_mps: f64) -> Option<FiberState> {
         let b = &self.base;
         let pen = &self.pennation;
-        let (ofl, tsl, fiso, vmax) = (
-            b.optimal_fiber_length_m,
-            b.tendon_slack_length_m,
-            b.max_isometric_force_n,
-            b.max_contraction_velocity_per_s,
-        );
+        let (ofl, tsl, fiso, vmax) = (b.optimal_fiber_length_m, b.tendon_slack_length_m, b.max_isometric_force_n, b.max_contraction_velocity_per_s);
         let beta = self.fiber_damping;
         let a = activation.clamp(self.minimum_activation, 1.0);
         let lce = fiber_length_m.max(self.minimum_fiber_length_m);
@@ -156,8 +125,7 @@ impl Millard2012 {
         let fse = self.tendon_force_length.value(tl_n);
         let fv_inv = self.force_velocity_inverse();
         let (mut dlce_n, mut fv) = if beta > 0.0 {
-            let (v, fv, ok) =
-                self.damped_norm_fiber_velocity(&fv_inv, fiso, a, fal, fpe, fse, beta, cosphi);
+            let (v, fv, ok) = self.damped_norm_fiber_velocity(&fv_inv, fiso, a, fal, fpe, fse, beta, cosphi);
             if !ok {
                 return None;
             }
@@ -167,11 +135,7 @@ impl Millard2012 {
             (fv_inv.value(fv), fv)
         };
         let mut dlce = dlce_n * vmax * ofl;
-        let mut dphi = if b.pennation_angle_at_optimal_rad > f64::EPSILON {
-            -(dlce / lce) * phi.tan()
-        } else {
-            0.0
-        };
+        let mut dphi = if b.pennation_angle_at_optimal_rad > f64::EPSILON { -(dlce / lce) * phi.tan() } else { 0.0 };
         let mut dtl = v_mt_mps - dlce * cosphi + lce * sinphi * dphi;
         let lmin = self.minimum_fiber_length_m;
         let clamped = (lce <= lmin && dlce <= 0.0) || lce < lmin;
@@ -182,11 +146,7 @@ impl Millard2012 {
             dtl = v_mt_mps;
             fv = 1.0;
         }
-        let (afm, p1, p2) = if clamped {
-            (0.0, 0.0, 0.0)
-        } else {
-            (fiso * (a * fal * fv), fiso * fpe, fiso * beta * dlce_n)
-        };
+        let (afm, p1, p2) = if clamped { (0.0, 0.0, 0.0) } else { (fiso * (a * fal * fv), fiso * fpe, fiso * beta * dlce_n) };
         let tendon_force = fse * fiso;
         Some(FiberState {
             activation: a,
@@ -225,12 +185,7 @@ impl Millard2012 {
         let tol = (1e-8 * b.max_isometric_force_n).max(SIGNIFICANT_REAL * 10.0);
         let max_iter = 200u32;
         let (ma, ml) = (activation, l_mt_m);
-        let (tsl, ofl, fiso, beta) = (
-            b.tendon_slack_length_m,
-            b.optimal_fiber_length_m,
-            b.max_isometric_force_n,
-            self.fiber_damping,
-        );
+        let (tsl, ofl, fiso, beta) = (b.tendon_slack_length_m, b.optimal_fiber_length_m, b.max_isometric_force_n, self.fiber_damping);
         let lmin = self.minimum_fiber_length_m;
         let h = pen.height_m;
         // positionFunc + multipliersFunc.
@@ -245,17 +200,15 @@ impl Millard2012 {
             (lce, cosphi, sinphi, lce_n, tl_n, fal, fpe, fse)
         };
         // f_V = 1, ṽ = 0 throughout.
-        let fiber_force =
-            |fal: f64, fpe: f64| fiso * (ma * fal * 1.0) + (fiso * fpe + fiso * beta * 0.0);
+        let fiber_force = |fal: f64, fpe: f64| fiso * (ma * fal * 1.0) + (fiso * fpe + fiso * beta * 0.0);
         let dphi_dlce = |lce: f64| {
             let hl = h / lce;
             (-hl / lce) / (1.0 - hl * hl).sqrt()
         };
         // partialsFunc: (dFmAT/dlce, dFt/dlce).
         let partials = |lce: f64, cosphi: f64, sinphi: f64, lce_n: f64, tl_n: f64, fm: f64| {
-            let dfm_dlce = fiso
-                * (ma * (self.active_force_length.derivative(lce_n) * (1.0 / ofl)) * 1.0
-                    + self.fiber_force_length.derivative(lce_n) * (1.0 / ofl));
+            let dfm_dlce =
+                fiso * (ma * (self.active_force_length.derivative(lce_n) * (1.0 / ofl)) * 1.0 + self.fiber_force_length.derivative(lce_n) * (1.0 / ofl));
             let dphi = dphi_dlce(lce);
             let dfmat_dlce = dfm_dlce * cosphi + fm * (-sinphi * dphi);
             let dft_d_tl = self.tendon_force_length.derivative(tl_n) * fiso / tsl;
@@ -307,21 +260,11 @@ impl Millard2012 {
             iter += 1;
         }
         if ferr.abs() < tol {
-            Equilibrium::Converged {
-                fiber_length_m: lce.max(lmin),
-                iterations: iter,
-            }
+            Equilibrium::Converged { fiber_length_m: lce.max(lmin), iterations: iter }
         } else if lce <= lmin {
-            Equilibrium::AtLowerBound {
-                fiber_length_m: lmin,
-                force_error_n: ferr,
-            }
+            Equilibrium::AtLowerBound { fiber_length_m: lmin, force_error_n: ferr }
         } else {
-            Equilibrium::Failed {
-                force_error_n: ferr,
-                fiber_length_m: lce,
-                iterations: iter,
-            }
+            Equilibrium::Failed { force_error_n: ferr, fiber_length_m: lce, iterations: iter }
         }
     }
 }
@@ -364,33 +307,16 @@ mod tests {
         for damping in [0.1, 0.0] {
             let m = muscle(damping);
             let (a, l) = (0.3, 0.335);
-            let Equilibrium::Converged { fiber_length_m, .. } = m.equilibrium_fiber_length(a, l)
-            else {
-                panic!()
-            };
+            let Equilibrium::Converged { fiber_length_m, .. } = m.equilibrium_fiber_length(a, l) else { panic!() };
             let s = m.compliant_state(a, fiber_length_m, l, 0.0).unwrap();
-            assert!(
-                (s.fiber_force_along_tendon_n() - s.tendon_force_n).abs() < 1e-8 * 1500.0,
-                "{s:?}"
-            );
-            assert!(
-                s.norm_fiber_velocity.abs() < 1e-6,
-                "{}",
-                s.norm_fiber_velocity
-            );
+            assert!((s.fiber_force_along_tendon_n() - s.tendon_force_n).abs() < 1e-8 * 1500.0, "{s:?}");
+            assert!(s.norm_fiber_velocity.abs() < 1e-6, "{}", s.norm_fiber_velocity);
             let s = m.compliant_state(a, fiber_length_m, l, -0.2).unwrap();
             // F_M cos α = F_T at the velocity found (to the solver's 1e-10 F₀).
-            assert!(
-                (s.fiber_force_along_tendon_n() - s.tendon_force_n).abs() < 1e-7,
-                "{}",
-                s.fiber_force_along_tendon_n() - s.tendon_force_n
-            );
+            assert!((s.fiber_force_along_tendon_n() - s.tendon_force_n).abs() < 1e-7, "{}", s.fiber_force_along_tendon_n() - s.tendon_force_n);
             // The fibre velocity follows from the force balance at the state;
             // the tendon takes the rest of the path speed.
-            let along = s.fiber_velocity_mps * s.cos_pennation
-                - s.fiber_length_m
-                    * s.pennation_angle_rad.sin()
-                    * s.pennation_angular_velocity_rad_per_s;
+            let along = s.fiber_velocity_mps * s.cos_pennation - s.fiber_length_m * s.pennation_angle_rad.sin() * s.pennation_angular_velocity_rad_per_s;
             assert!((s.tendon_velocity_mps + along + 0.2).abs() < 1e-15);
         }
     }

@@ -119,12 +119,7 @@ pub(crate) struct Props<'a> {
 
 impl<'a> Props<'a> {
     fn invalid(&self, property: &str, value: impl ToString, expected: &str) -> HillError {
-        HillError::InvalidProperty {
-            muscle: self.fe.name.clone(),
-            property: property.to_string(),
-            value: value.to_string(),
-            expected: expected.to_string(),
-        }
+        HillError::InvalidProperty { muscle: self.fe.name.clone(), property: property.to_string(), value: value.to_string(), expected: expected.to_string() }
     }
 
     /// A finite number, or `default` when absent. A property present as
@@ -283,8 +278,8 @@ pub fn is_supported_muscle(type_name: &str) -> bool {
 impl Muscle {
     /// Build from a force element according to its `type_name`.
     pub fn from_force_element(fe: &ForceElement) -> Result<Self, HillError> {
-        let kind = MuscleKind::from_type_name(&fe.type_name)
-            .ok_or_else(|| HillError::UnsupportedType { name: fe.name.clone(), type_name: fe.type_name.clone() })?;
+        let kind =
+            MuscleKind::from_type_name(&fe.type_name).ok_or_else(|| HillError::UnsupportedType { name: fe.name.clone(), type_name: fe.type_name.clone() })?;
         Self::from_force_element_as(fe, kind)
     }
 

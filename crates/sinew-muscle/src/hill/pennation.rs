@@ -46,11 +46,7 @@ impl FixedWidthPennation {
     pub fn new(optimal_fiber_length_m: f64, pennation_angle_at_optimal_rad: f64, maximum_pennation_angle_rad: f64) -> Self {
         let height_m = optimal_fiber_length_m * pennation_angle_at_optimal_rad.sin();
         let max_sin_pennation = maximum_pennation_angle_rad.sin();
-        let minimum_fiber_length_m = if maximum_pennation_angle_rad > SIGNIFICANT_REAL {
-            height_m / max_sin_pennation
-        } else {
-            0.01 * optimal_fiber_length_m
-        };
+        let minimum_fiber_length_m = if maximum_pennation_angle_rad > SIGNIFICANT_REAL { height_m / max_sin_pennation } else { 0.01 * optimal_fiber_length_m };
         Self {
             optimal_fiber_length_m,
             pennation_angle_at_optimal_rad,
@@ -98,11 +94,7 @@ impl FixedWidthPennation {
     /// the tendon is below `l_min cos α_max`.
     pub fn fiber_length(&self, musculotendon_length_m: f64, tendon_length_m: f64) -> f64 {
         let along = musculotendon_length_m - tendon_length_m;
-        if along >= self.minimum_fiber_length_along_tendon_m {
-            (self.height_m * self.height_m + along * along).sqrt()
-        } else {
-            self.minimum_fiber_length_m
-        }
+        if along >= self.minimum_fiber_length_along_tendon_m { (self.height_m * self.height_m + along * along).sqrt() } else { self.minimum_fiber_length_m }
     }
 
     /// Fibre velocity `v_M = (V_MT − v_T) cos α`, m/s.

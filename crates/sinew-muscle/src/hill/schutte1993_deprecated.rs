@@ -42,7 +42,7 @@
 use sinew_model::function::CubicSpline;
 use sinew_model::{ForceElement, Function};
 
-use super::{rigid_state, HillError, MuscleBase, Props, RigidTendonState};
+use super::{HillError, MuscleBase, Props, RigidTendonState, rigid_state};
 
 /// OpenSim's `ROUNDOFF_ERROR` (SimmMacros.h).
 const ROUNDOFF: f64 = 2e-13;
@@ -54,15 +54,14 @@ const MAX_ITERATIONS: usize = 100;
 /// OpenSim's default curves (`Schutte1993Muscle_Deprecated::constructProperties`).
 const DEFAULT_TENDON_X: [f64; 17] =
     [-10.0, -0.002, -0.001, 0.0, 0.00131, 0.00281, 0.00431, 0.00581, 0.00731, 0.00881, 0.0103, 0.0118, 0.0123, 9.2, 9.201, 9.202, 20.0];
-const DEFAULT_TENDON_Y: [f64; 17] =
-    [0.0, 0.0, 0.0, 0.0, 0.0108, 0.0257, 0.0435, 0.0652, 0.0915, 0.123, 0.161, 0.208, 0.227, 345.0, 345.0, 345.0, 345.0];
+const DEFAULT_TENDON_Y: [f64; 17] = [0.0, 0.0, 0.0, 0.0, 0.0108, 0.0257, 0.0435, 0.0652, 0.0915, 0.123, 0.161, 0.208, 0.227, 345.0, 345.0, 345.0, 345.0];
 const DEFAULT_ACTIVE_X: [f64; 21] = [
-    -5.307692, -4.307692, -1.923077, -0.884615, -0.269231, 0.230769, 0.461538, 0.52725, 0.62875, 0.71875, 0.86125, 1.045, 1.2175, 1.43875, 1.5,
-    1.615385, 2.0, 2.961538, 3.692308, 5.461538, 9.901902,
+    -5.307692, -4.307692, -1.923077, -0.884615, -0.269231, 0.230769, 0.461538, 0.52725, 0.62875, 0.71875, 0.86125, 1.045, 1.2175, 1.43875, 1.5, 1.615385, 2.0,
+    2.961538, 3.692308, 5.461538, 9.901902,
 ];
 const DEFAULT_ACTIVE_Y: [f64; 21] = [
-    0.012188, 0.021899, 0.036466, 0.052493, 0.075312, 0.114158, 0.157859, 0.226667, 0.636667, 0.856667, 0.95, 0.993333, 0.77, 0.246667, 0.193821,
-    0.133252, 0.072683, 0.044417, 0.036341, 0.021899, 0.007332,
+    0.012188, 0.021899, 0.036466, 0.052493, 0.075312, 0.114158, 0.157859, 0.226667, 0.636667, 0.856667, 0.95, 0.993333, 0.77, 0.246667, 0.193821, 0.133252,
+    0.072683, 0.044417, 0.036341, 0.021899, 0.007332,
 ];
 
 /// Parameters of a `Schutte1993Muscle_Deprecated` (OpenSim defaults in brackets).
@@ -101,9 +100,7 @@ pub struct SchutteIsometric {
 fn curve(p: &Props<'_>, name: &str, x: &[f64], y: &[f64]) -> Result<Function, HillError> {
     match p.fe.functions.get(name) {
         Some(f) => Ok(f.clone()),
-        None => {
-            CubicSpline::simm(x.to_vec(), y.to_vec()).map(Function::Cubic).map_err(|e| p.curve_error(name, HillError::InvalidCurve(e.to_string())))
-        }
+        None => CubicSpline::simm(x.to_vec(), y.to_vec()).map(Function::Cubic).map_err(|e| p.curve_error(name, HillError::InvalidCurve(e.to_string()))),
     }
 }
 
@@ -159,11 +156,7 @@ impl Schutte1993Deprecated {
 
     /// f_T(ε), 0 for a slack tendon (`calcTendonForce`).
     pub fn tendon_force_length_value(&self, strain: f64) -> f64 {
-        if strain < 0.0 {
-            0.0
-        } else {
-            self.tendon_force_length.value(strain)
-        }
+        if strain < 0.0 { 0.0 } else { self.tendon_force_length.value(strain) }
     }
 
     /// f_V(ṽ_s), shortening velocity positive
@@ -303,12 +296,7 @@ mod tests {
     fn muscle(passive: bool) -> Schutte1993Deprecated {
         let mut fe = crate::hill::test_element(
             "Schutte1993Muscle_Deprecated",
-            &[
-                ("max_isometric_force", 59.7),
-                ("optimal_fiber_length", 0.0628),
-                ("tendon_slack_length", 0.2185),
-                ("pennation_angle_at_optimal", 0.05410521),
-            ],
+            &[("max_isometric_force", 59.7), ("optimal_fiber_length", 0.0628), ("tendon_slack_length", 0.2185), ("pennation_angle_at_optimal", 0.05410521)],
         );
         if passive {
             let x = vec![-35.0, 0.998, 0.999, 1.15, 1.25, 1.35, 1.45, 1.55, 1.65, 1.75, 1.7501, 1.7502, 35.0];

@@ -56,8 +56,7 @@ fn bezier5(p: &[f64; 6], u: f64) -> (f64, f64, f64) {
     let (u2, v2) = (u * u, v * v);
     let (u3, v3) = (u2 * u, v2 * v);
     let (u4, v4) = (u3 * u, v3 * v);
-    let val =
-        v4 * v * p[0] + 5.0 * v4 * u * p[1] + 10.0 * v3 * u2 * p[2] + 10.0 * v2 * u3 * p[3] + 5.0 * v * u4 * p[4] + u4 * u * p[5];
+    let val = v4 * v * p[0] + 5.0 * v4 * u * p[1] + 10.0 * v3 * u2 * p[2] + 10.0 * v2 * u3 * p[3] + 5.0 * v * u4 * p[4] + u4 * u * p[5];
     // first differences → degree-4 Bernstein, times 5
     let d = [p[1] - p[0], p[2] - p[1], p[3] - p[2], p[4] - p[3], p[5] - p[4]];
     let d1 = 5.0 * (v4 * d[0] + 4.0 * v3 * u * d[1] + 6.0 * v2 * u2 * d[2] + 4.0 * v * u3 * d[3] + u4 * d[4]);
@@ -78,11 +77,7 @@ impl BezierSection {
             return Err(HillError::InvalidCurve(format!("corner curviness {c} is outside [0, 1]")));
         }
         // Intersection of y = y0 + dydx0 (x − x0) and y = y1 + dydx1 (x − x1).
-        let xc = if (dydx0 - dydx1).abs() > f64::EPSILON.sqrt() {
-            (y1 - y0 - x1 * dydx1 + x0 * dydx0) / (dydx0 - dydx1)
-        } else {
-            0.5 * (x0 + x1)
-        };
+        let xc = if (dydx0 - dydx1).abs() > f64::EPSILON.sqrt() { (y1 - y0 - x1 * dydx1 + x0 * dydx0) / (dydx0 - dydx1) } else { 0.5 * (x0 + x1) };
         let yc = (xc - x1) * dydx1 + y1;
         let sq = |a: f64, b: f64| a * a + b * b;
         let to_start = sq(xc - x0, yc - y0);

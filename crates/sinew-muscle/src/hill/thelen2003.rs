@@ -329,8 +329,7 @@ mod tests {
         assert!((s.fiber_length_m * s.pennation_angle_rad.sin() - 0.1 * 0.3f64.sin()).abs() < 1e-15);
         // fibre velocity is d l_M/dt of the rigid-tendon fibre length
         let h = 1e-7;
-        let fd = (m.rigid_tendon(l_mt + h * v_mt, v_mt).fiber_length_m - m.rigid_tendon(l_mt - h * v_mt, v_mt).fiber_length_m)
-            / (2.0 * h);
+        let fd = (m.rigid_tendon(l_mt + h * v_mt, v_mt).fiber_length_m - m.rigid_tendon(l_mt - h * v_mt, v_mt).fiber_length_m) / (2.0 * h);
         assert!((s.fiber_velocity_mps - fd).abs() < 1e-9);
         assert!((s.active_force_per_activation_n - m.so_force_per_activation(l_mt, v_mt)).abs() < 1e-12);
         assert_eq!(m.so_force_per_activation(0.2, 0.0), 0.0);

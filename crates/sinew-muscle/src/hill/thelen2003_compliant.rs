@@ -107,30 +107,19 @@ impl FiberState {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Equilibrium {
     /// Converged in `iterations` Newton steps; fibre length, m.
-    Converged {
-        fiber_length_m: f64,
-        iterations: u32,
-    },
+    Converged { fiber_length_m: f64, iterations: u32 },
     /// The fibre reached its minimum length without balancing the tendon
     /// (OpenSim warns and uses the minimum length).
-    AtLowerBound {
-        fiber_length_m: f64,
-        force_error_n: f64,
-    },
+    AtLowerBound { fiber_length_m: f64, force_error_n: f64 },
     /// No equilibrium within the iteration limit (OpenSim throws).
-    Failed {
-        force_error_n: f64,
-        fiber_length_m: f64,
-        iterations: u32,
-    },
+    Failed { force_error_n: f64, fiber_length_m: f64, iterations: u32 },
 }
 
 impl Equilibrium {
     /// The fibre length to use, if any.
     pub fn fiber_length_m(&self) -> Option<f64> {
         match *self {
-            Equilibrium::Converged { fiber_length_m, .. }
-            | Equilibrium::AtLowerBound { fiber_length_m, .. } => Some(fiber_length_m),
+            Equilibrium::Converged { fiber_length_m, .. } | Equilibrium::AtLowerBound { fiber_length_m, .. } => Some(fiber_length_m),
             Equilibrium::Failed { .. } => None,
         }
     }
@@ -225,17 +214,10 @@ impl Thelen2003 {
         let fm_asy_e = afl * flen;
         let thr = self.fv_linear_extrap_threshold;
         if fm > fm_asy_c && fm < fm_asy_e * thr {
-            let (b, db) = if fm <= afl {
-                (afl + fm / af, 1.0 / af)
-            } else {
-                (
-                    ((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0),
-                    -(2.0 + 2.0 / af) / (flen - 1.0),
-                )
-            };
+            let (b, db) =
+                if fm <= afl { (afl + fm / af, 1.0 / af) } else { (((2.0 + 2.0 / af) * (afl * flen - fm)) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0)) };
             let dlce_n = (0.25 + 0.75 * a) * (fm - afl) / b;
-            let slope =
-                (0.25 + 0.75 * a) * (1.0) / b - ((0.25 + 0.75 * a) * (fm - afl) / (b * b)) * db;
+            let slope = (0.25 + 0.75 * a) * (1.0) / b - ((0.25 + 0.75 * a) * (fm - afl) / (b * b)) * db;
             (dlce_n, slope)
         } else {
             let (fm0, b, db) = if fm <= fm_asy_c {
@@ -243,15 +225,10 @@ impl Thelen2003 {
                 (fm0, afl + fm0 / af, 1.0 / af)
             } else {
                 let fm0 = thr * fm_asy_e;
-                (
-                    fm0,
-                    ((2.0 + 2.0 / af) * (afl * flen - fm0)) / (flen - 1.0),
-                    -(2.0 + 2.0 / af) / (flen - 1.0),
-                )
+                (fm0, ((2.0 + 2.0 / af) * (afl * flen - fm0)) / (flen - 1.0), -(2.0 + 2.0 / af) / (flen - 1.0))
             };
             let dlce0 = (0.25 + 0.75 * a) * (fm0 - afl) / b;
-            let slope =
-                (0.25 + 0.75 * a) * (1.0) / b - ((0.25 + 0.75 * a) * (fm0 - afl) / (b * b)) * db;
+            let slope = (0.25 + 0.75 * a) * (1.0) / b - ((0.25 + 0.75 * a) * (fm0 - afl) / (b * b)) * db;
             (dlce0 + slope * (fm - fm0), slope)
         }
     }
@@ -261,14 +238,7 @@ impl Thelen2003 {
     /// stopping when the velocity residual is below `tolerance` (OpenSim
     /// passes the equilibrium's force tolerance, in N, as this velocity
     /// tolerance). `None` if it does not converge in `max_iterations`.
-    pub fn force_velocity_multiplier_inverse(
-        &self,
-        act: f64,
-        fal: f64,
-        dlce_n: f64,
-        tolerance: f64,
-        max_iterations: u32,
-    ) -> Option<f64> {
+    pub fn force_velocity_multiplier_inverse(&self, act: f64, fal: f64, dlce_n: f64, tolerance: f64, max_iterations: u32) -> Option<f64> {
         let mut ferr = 1.0f64;
         let mut iter = 0;
         let mut a_fal_fv = act * fal;
@@ -287,20 +257,10 @@ impl Thelen2003 {
     /// `[minimum_activation, 1]`) and fibre-length state `fiber_length_m`,
     /// for path length `l_mt_m` and lengthening speed `v_mt_mps` (module
     /// docs).
-    pub fn compliant_state(
-        &self,
-        activation: f64,
-        fiber_length_m: f64,
-        l_mt_m: f64,
-        v_mt_mps: f64,
-    ) -> FiberState {
+    pub fn compliant_state(&self, activation: f64, fiber_length_m: f64, l_mt_m: f64, v_mt_mps: f64) -> FiberState {
         let b = &self.base;
         let pen = &self.pennation;
-        let (ofl, tsl, fiso) = (
-            b.optimal_fiber_length_m,
-            b.tendon_slack_length_m,
-            b.max_isometric_force_n,
-        );
+        let (ofl, tsl, fiso) = (b.optimal_fiber_length_m, b.tendon_slack_length_m, b.max_isometric_force_n);
         let a = self.clamp_activation(activation);
         // Length info.
         let lce = pen.clamp_fiber_length(fiber_length_m);
@@ -318,11 +278,7 @@ impl Thelen2003 {
         let mut dlce_n = self.dlce_n_and_slope(a, fal, afalfv).0;
         let mut dlce = dlce_n * b.max_contraction_velocity_per_s * ofl;
         let tan_phi = phi.tan();
-        let mut dphi = if b.pennation_angle_at_optimal_rad > f64::EPSILON {
-            -(dlce / lce) * tan_phi
-        } else {
-            0.0
-        };
+        let mut dphi = if b.pennation_angle_at_optimal_rad > f64::EPSILON { -(dlce / lce) * tan_phi } else { 0.0 };
         let mut dtl = v_mt_mps - dlce * cosphi + lce * sinphi * dphi;
         let clamped = fiber_length_m <= pen.minimum_fiber_length_m && dlce_n <= 0.0;
         if clamped {
@@ -333,11 +289,7 @@ impl Thelen2003 {
             fv = 1.0;
         }
         // Dynamics info.
-        let (afm, fm) = if clamped {
-            (0.0, 0.0)
-        } else {
-            ((a * fal * fv) * fiso, (a * fal * fv + fpe) * fiso)
-        };
+        let (afm, fm) = if clamped { (0.0, 0.0) } else { ((a * fal * fv) * fiso, (a * fal * fv + fpe) * fiso) };
         let tendon_force = fse * fiso;
         FiberState {
             activation: a,
@@ -371,22 +323,13 @@ impl Thelen2003 {
     /// fibre and tendon balance for activation `activation` (not clamped,
     /// as OpenSim passes the state's value), path length `l_mt_m` and
     /// lengthening speed `v_mt_mps`.
-    pub fn equilibrium_fiber_length(
-        &self,
-        activation: f64,
-        l_mt_m: f64,
-        v_mt_mps: f64,
-    ) -> Equilibrium {
+    pub fn equilibrium_fiber_length(&self, activation: f64, l_mt_m: f64, v_mt_mps: f64) -> Equilibrium {
         let b = &self.base;
         let pen = &self.pennation;
         let tol = (1e-8 * b.max_isometric_force_n).max(SIGNIFICANT_REAL * 10.0);
         let max_iter = 20u32;
         let (ma, ml, dml) = (activation, l_mt_m, v_mt_mps);
-        let (tsl, ofl, fiso) = (
-            b.tendon_slack_length_m,
-            b.optimal_fiber_length_m,
-            b.max_isometric_force_n,
-        );
+        let (tsl, ofl, fiso) = (b.tendon_slack_length_m, b.optimal_fiber_length_m, b.max_isometric_force_n);
         let vol = ofl * b.pennation_angle_at_optimal_rad.sin();
         let vmax = b.max_contraction_velocity_per_s;
         let lmin = pen.minimum_fiber_length_m;
@@ -397,15 +340,7 @@ impl Thelen2003 {
             let cosphi = phi.cos();
             let tl = ml - lce * cosphi;
             let (lce_n, tl_n) = (lce / ofl, tl / tsl);
-            Iterate {
-                lce,
-                phi,
-                cosphi,
-                tl,
-                fse: self.fse(tl_n),
-                fal: self.fal(lce_n),
-                fpe: self.fpe(lce_n),
-            }
+            Iterate { lce, phi, cosphi, tl, fse: self.fse(tl_n), fal: self.fal(lce_n), fpe: self.fpe(lce_n) }
         };
         // ferrFunc: (Fm, FmAT − Ft).
         let ferr_of = |it: &Iterate, fv: f64| {
@@ -431,14 +366,9 @@ impl Thelen2003 {
         };
         // velocityFunc: share V_MT by stiffness, then invert f_V.
         let velocity = |it: &Iterate, dfmat_dlceat: f64, dft_d_tl: f64| -> f64 {
-            let dtl = if (dfmat_dlceat + dft_d_tl).abs() > SIGNIFICANT_REAL && it.tl > tsl {
-                (dfmat_dlceat / (dfmat_dlceat + dft_d_tl)) * dml
-            } else {
-                dml
-            };
+            let dtl = if (dfmat_dlceat + dft_d_tl).abs() > SIGNIFICANT_REAL && it.tl > tsl { (dfmat_dlceat / (dfmat_dlceat + dft_d_tl)) * dml } else { dml };
             let dlce_n = pen.fiber_velocity(it.cosphi, dml, dtl) / (vmax * ofl);
-            self.force_velocity_multiplier_inverse(ma, it.fal, dlce_n, tol, 100)
-                .unwrap_or(f64::NAN)
+            self.force_velocity_multiplier_inverse(ma, it.fal, dlce_n, tol, 100).unwrap_or(f64::NAN)
         };
 
         let mut it = at(pen.fiber_length(ml, tsl * 1.01));
@@ -482,21 +412,11 @@ impl Thelen2003 {
             iter += 1;
         }
         if ferr.abs() < tol {
-            Equilibrium::Converged {
-                fiber_length_m: it.lce,
-                iterations: iter,
-            }
+            Equilibrium::Converged { fiber_length_m: it.lce, iterations: iter }
         } else if it.lce <= lmin {
-            Equilibrium::AtLowerBound {
-                fiber_length_m: lmin,
-                force_error_n: ferr,
-            }
+            Equilibrium::AtLowerBound { fiber_length_m: lmin, force_error_n: ferr }
         } else {
-            Equilibrium::Failed {
-                force_error_n: ferr,
-                fiber_length_m: it.lce,
-                iterations: iter,
-            }
+            Equilibrium::Failed { force_error_n: ferr, fiber_length_m: it.lce, iterations: iter }
         }
     }
 }
@@ -559,23 +479,13 @@ mod tests {
     fn equilibrium_balances_fibre_and_tendon() {
         for &alpha in &[0.0, 0.2] {
             let m = muscle(alpha);
-            for &(a, l, v) in &[
-                (0.05, 0.31, 0.0),
-                (0.5, 0.30, -0.2),
-                (1.0, 0.305, 0.15),
-                (0.2, 0.32, 0.05),
-            ] {
+            for &(a, l, v) in &[(0.05, 0.31, 0.0), (0.5, 0.30, -0.2), (1.0, 0.305, 0.15), (0.2, 0.32, 0.05)] {
                 let eq = m.equilibrium_fiber_length(a, l, v);
-                let Equilibrium::Converged { fiber_length_m, .. } = eq else {
-                    panic!("{eq:?}")
-                };
+                let Equilibrium::Converged { fiber_length_m, .. } = eq else { panic!("{eq:?}") };
                 let s = m.compliant_state(a, fiber_length_m, l, v);
                 let err = s.fiber_force_along_tendon_n() - s.tendon_force_n;
                 assert!(err.abs() < 1e-8 * 800.0, "a {a} l {l} v {v}: error {err}");
-                assert!(
-                    (s.length_m - s.tendon_length_m - s.fiber_length_m * s.cos_pennation).abs()
-                        < 1e-15
-                );
+                assert!((s.length_m - s.tendon_length_m - s.fiber_length_m * s.cos_pennation).abs() < 1e-15);
                 // Eqs. 6–7 at the recovered multiplier give the velocity back.
                 let (dn, _) = m.dlce_n_and_slope(
                     s.activation,
@@ -595,9 +505,7 @@ mod tests {
         for &fv in &[0.2, 0.7, 1.0, 1.3, 1.65] {
             let a = 0.4;
             let vn = m.velocity_from_force_velocity_multiplier(fv, a);
-            let inv = m
-                .force_velocity_multiplier_inverse(a, 1.0, vn, 1e-12, 100)
-                .unwrap();
+            let inv = m.force_velocity_multiplier_inverse(a, 1.0, vn, 1e-12, 100).unwrap();
             assert!((inv - fv).abs() < 1e-9, "{fv} -> {vn} -> {inv}");
         }
     }
@@ -609,16 +517,9 @@ mod tests {
     fn powers_balance_at_equilibrium() {
         let m = muscle(0.0);
         let (a, l, v) = (0.6, 0.305, -0.1);
-        let lm = m
-            .equilibrium_fiber_length(a, l, v)
-            .fiber_length_m()
-            .unwrap();
+        let lm = m.equilibrium_fiber_length(a, l, v).fiber_length_m().unwrap();
         let s = m.compliant_state(a, lm, l, v);
         let sum = s.fiber_active_power_w + s.fiber_passive_power_w + s.tendon_power_w;
-        assert!(
-            (sum - s.muscle_power_w).abs() < 1e-6 * s.tendon_force_n.abs().max(1.0),
-            "{sum} vs {}",
-            s.muscle_power_w
-        );
+        assert!((sum - s.muscle_power_w).abs() < 1e-6 * s.tendon_force_n.abs().max(1.0), "{sum} vs {}", s.muscle_power_w);
     }
 }

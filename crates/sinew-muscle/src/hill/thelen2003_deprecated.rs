@@ -186,12 +186,7 @@ impl Thelen2003Deprecated {
         let x_max = l_mt_m - lts;
         let at = |x: f64| {
             let lm = (x * x + w * w).sqrt();
-            IsometricEquilibrium {
-                tendon_force_n: tendon(x),
-                fiber_length_m: lm,
-                pennation_angle_rad: self.pennation_angle(lm),
-                tendon_length_m: l_mt_m - x,
-            }
+            IsometricEquilibrium { tendon_force_n: tendon(x), fiber_length_m: lm, pennation_angle_rad: self.pennation_angle(lm), tendon_length_m: l_mt_m - x }
         };
         let g_max = g(x_max);
         if g_max >= 0.0 {
@@ -209,8 +204,7 @@ impl Thelen2003Deprecated {
     pub fn so_force_per_activation(&self, l_mt_m: f64, v_mt_mps: f64) -> f64 {
         let b = &self.base;
         let iso = self.isometric_force(l_mt_m, 1.0).tendon_force_n;
-        let vs =
-            -b.pennation_angle_at_optimal_rad.cos() * v_mt_mps / (b.max_contraction_velocity_per_s * b.optimal_fiber_length_m);
+        let vs = -b.pennation_angle_at_optimal_rad.cos() * v_mt_mps / (b.max_contraction_velocity_per_s * b.optimal_fiber_length_m);
         iso * self.force_velocity(vs).0
     }
 
@@ -225,14 +219,7 @@ impl Thelen2003Deprecated {
         let vm = v_mt_mps * alpha.cos();
         let ln = lm / b.optimal_fiber_length_m;
         let vn = vm / (b.max_contraction_velocity_per_s * b.optimal_fiber_length_m);
-        rigid_state(
-            b,
-            lm,
-            alpha,
-            vm,
-            (self.active_force_length(ln).0, self.force_velocity(-vn).0, self.passive_force_length(ln).0),
-            lm > 0.0,
-        )
+        rigid_state(b, lm, alpha, vm, (self.active_force_length(ln).0, self.force_velocity(-vn).0, self.passive_force_length(ln).0), lm > 0.0)
     }
 }
 
@@ -278,12 +265,7 @@ mod tests {
     fn muscle() -> Thelen2003Deprecated {
         let fe = crate::hill::test_element(
             "Thelen2003Muscle_Deprecated",
-            &[
-                ("max_isometric_force", 798.52),
-                ("optimal_fiber_length", 0.134),
-                ("tendon_slack_length", 0.143),
-                ("pennation_angle_at_optimal", 0.20944),
-            ],
+            &[("max_isometric_force", 798.52), ("optimal_fiber_length", 0.134), ("tendon_slack_length", 0.143), ("pennation_angle_at_optimal", 0.20944)],
         );
         Thelen2003Deprecated::from_force_element(&fe).unwrap()
     }

@@ -60,11 +60,7 @@ impl MusclePath {
                 Some(nx) if self.entry_body(nx) != body => {
                     let d = self.seen_ground_ro(pw, nx) - self.seen_ground_ro(pw, cur);
                     let dist = d.norm();
-                    let dir = if dist < SIGNIFICANT_REAL {
-                        Vector3::repeat(f64::NAN)
-                    } else {
-                        d / dist
-                    };
+                    let dir = if dist < SIGNIFICANT_REAL { Vector3::repeat(f64::NAN) } else { d / dist };
                     let seg = dir * tension_n;
                     force += seg;
                     self.moving_point_work(kin, cur, &seg, mobility);
@@ -128,25 +124,12 @@ mod tests {
                 path.moment_arms(&model, &kin, &pw, MomentArmConvention::OpenSim, &mut r);
                 tau.iter_mut().for_each(|v| *v = 0.0);
                 let mut forces = Vec::new();
-                path.equivalent_forces(
-                    &model,
-                    &kin,
-                    &pw,
-                    250.0,
-                    |b, p, f| forces.push((b, p, f)),
-                    &mut tau,
-                );
+                path.equivalent_forces(&model, &kin, &pw, 250.0, |b, p, f| forces.push((b, p, f)), &mut tau);
                 for (b, p, f) in forces {
                     add_point_force(&model, &kin, b, &p, &f, &mut tau);
                 }
                 for k in 0..nq {
-                    assert!(
-                        (tau[k] - 250.0 * r[k]).abs() < 1e-10,
-                        "{file} {}: {} vs {}",
-                        path.name(),
-                        tau[k],
-                        250.0 * r[k]
-                    );
+                    assert!((tau[k] - 250.0 * r[k]).abs() < 1e-10, "{file} {}: {} vs {}", path.name(), tau[k], 250.0 * r[k]);
                 }
             }
         }

@@ -68,9 +68,7 @@ pub mod wrap_torus;
 
 mod lmdif;
 
-pub use moment_arm::{
-    MomentArmConvention, fold_couplers_row, qdot_from_opensim_speeds, to_opensim_coupled_moment_arms, to_opensim_speed_basis,
-};
+pub use moment_arm::{MomentArmConvention, fold_couplers_row, qdot_from_opensim_speeds, to_opensim_coupled_moment_arms, to_opensim_speed_basis};
 pub use points::DerivativeRule;
 pub use wrap::{Quadrant, WrapCode};
 
@@ -361,9 +359,7 @@ impl MusclePath {
     /// entry of the path has been seen).
     fn seen_ground_ro(&self, pw: &PathWorkspace, e: Entry) -> Vector3<f64> {
         match e {
-            Entry::Tangent { wrap, which } if self.opensim_stale => {
-                pw.tangent_seen[wrap][which as usize].unwrap_or(pw.tangent_ground[wrap][which as usize])
-            }
+            Entry::Tangent { wrap, which } if self.opensim_stale => pw.tangent_seen[wrap][which as usize].unwrap_or(pw.tangent_ground[wrap][which as usize]),
             _ => self.entry_ground(pw, e),
         }
     }
@@ -562,7 +558,15 @@ impl MusclePath {
     ///   range.
     ///
     /// `scratch` must have length `model.nq()`.
-    pub fn lengthening_speed(&self, model: &Model, kin: &Workspace, pw: &PathWorkspace, qdot: &[f64], convention: MomentArmConvention, scratch: &mut [f64]) -> f64 {
+    pub fn lengthening_speed(
+        &self,
+        model: &Model,
+        kin: &Workspace,
+        pw: &PathWorkspace,
+        qdot: &[f64],
+        convention: MomentArmConvention,
+        scratch: &mut [f64],
+    ) -> f64 {
         if convention == MomentArmConvention::Exact {
             self.moment_arms(model, kin, pw, MomentArmConvention::Exact, scratch);
             return -scratch.iter().zip(qdot).map(|(r, v)| r * v).sum::<f64>();

@@ -43,9 +43,15 @@ pub(crate) struct PointSpec {
 #[allow(clippy::large_enum_variant)] // one per path point, built once
 pub(crate) enum Kind {
     Fixed,
-    Conditional { coordinate: CoordIndex, lo: f64, hi: f64 },
+    Conditional {
+        coordinate: CoordIndex,
+        lo: f64,
+        hi: f64,
+    },
     /// Per component: `(coordinate, range min, range max, function)`.
-    Moving { components: [Option<(CoordIndex, f64, f64, Function)>; 3] },
+    Moving {
+        components: [Option<(CoordIndex, f64, f64, Function)>; 3],
+    },
 }
 
 impl PointSpec {

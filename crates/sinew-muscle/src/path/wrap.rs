@@ -161,13 +161,9 @@ mod tests {
 
     #[test]
     fn closest_points_of_skew_lines() {
-        let (pa, s, pb, t) = closest_points_of_lines(
-            &Vector3::new(0.0, 0.0, 0.0),
-            &Vector3::new(2.0, 0.0, 0.0),
-            &Vector3::new(1.0, -1.0, 1.0),
-            &Vector3::new(1.0, 3.0, 1.0),
-        )
-        .unwrap();
+        let (pa, s, pb, t) =
+            closest_points_of_lines(&Vector3::new(0.0, 0.0, 0.0), &Vector3::new(2.0, 0.0, 0.0), &Vector3::new(1.0, -1.0, 1.0), &Vector3::new(1.0, 3.0, 1.0))
+                .unwrap();
         assert!((pa - Vector3::new(1.0, 0.0, 0.0)).norm() < 1e-15);
         assert!((pb - Vector3::new(1.0, 0.0, 1.0)).norm() < 1e-15);
         assert!((s - 0.5).abs() < 1e-15 && (t - 0.25).abs() < 1e-15);

@@ -110,7 +110,11 @@ pub(crate) fn wrap_line(p1: &Vector3<f64>, p2: &Vector3<f64>, radius: f64, lengt
         let ba = (r1b, r2a, !a_gt_b);
         let pick = match (on(&r1a), on(&r1b)) {
             (true, true) => {
-                if on(&r2a) { ba } else { ab }
+                if on(&r2a) {
+                    ba
+                } else {
+                    ab
+                }
             }
             (true, false) => ab,
             (false, true) => ba,

@@ -37,8 +37,8 @@
 
 use nalgebra::Vector3;
 
-use super::lmdif::{lmdif, LmdifOptions};
-use super::wrap::{dsign, unit_or_zero, Quadrant, WrapCode, WrapLine};
+use super::lmdif::{LmdifOptions, lmdif};
+use super::wrap::{Quadrant, WrapCode, WrapLine, dsign, unit_or_zero};
 use super::wrap_cylinder;
 
 /// Length of the cylinder OpenSim wraps over (`CYL_LENGTH`), m.
@@ -104,14 +104,7 @@ pub(crate) fn closest_point(r: f64, p1: &Vector3<f64>, p2: &Vector3<f64>, quadra
 
 /// Wrap `p₁ → p₂` (torus frame) through a torus with tube radius
 /// `inner_radius` and centre-circle radius `outer_radius`.
-pub(crate) fn wrap_line(
-    p1: &Vector3<f64>,
-    p2: &Vector3<f64>,
-    inner_radius: f64,
-    outer_radius: f64,
-    quadrant: Quadrant,
-    single_wrap: bool,
-) -> WrapLine {
+pub(crate) fn wrap_line(p1: &Vector3<f64>, p2: &Vector3<f64>, inner_radius: f64, outer_radius: f64, quadrant: Quadrant, single_wrap: bool) -> WrapLine {
     let Some(c) = closest_point(outer_radius, p1, p2, quadrant) else {
         return WrapLine::none(WrapCode::NoWrap);
     };

@@ -32,13 +32,7 @@ use crate::PipelineError;
 use crate::check::{Finding, Severity};
 
 /// The analyses the stage knows, by OpenSim class name.
-pub const ANALYSES: [&str; 5] = [
-    "JointReaction",
-    "MuscleAnalysis",
-    "BodyKinematics",
-    "Kinematics",
-    "ForceReporter",
-];
+pub const ANALYSES: [&str; 5] = ["JointReaction", "MuscleAnalysis", "BodyKinematics", "Kinematics", "ForceReporter"];
 
 /// One entry of `joint_reactions`: OpenSim's `joint_names`,
 /// `apply_on_bodies` and `express_in_frame`.
@@ -88,40 +82,32 @@ impl AnalyzeSpec {
     /// Checks that need no model; the message names the key.
     pub fn validate(&self) -> Result<(), String> {
         if self.analyses.is_empty() {
-            return Err(format!(
-                "[analyze] analyses = []: name at least one of {ANALYSES:?}"
-            ));
+            return Err(format!("[analyze] analyses = []: name at least one of {ANALYSES:?}"));
         }
         for a in &self.analyses {
             if !ANALYSES.contains(&a.as_str()) {
-                return Err(format!(
-                    "[analyze] analyses = [\"{a}\"]: unknown analysis (known: {ANALYSES:?})"
-                ));
+                return Err(format!("[analyze] analyses = [\"{a}\"]: unknown analysis (known: {ANALYSES:?})"));
             }
         }
         let jr = self.analyses.iter().any(|a| a == "JointReaction");
         if jr && self.joint_reactions.is_empty() {
-            return Err("[analyze] analyses includes \"JointReaction\" but joint_reactions is empty: add e.g. joint_reactions = [{ joint = \"knee_r\" }]".into());
+            return Err(
+                "[analyze] analyses includes \"JointReaction\" but joint_reactions is empty: add e.g. joint_reactions = [{ joint = \"knee_r\" }]".into()
+            );
         }
         if !jr && !self.joint_reactions.is_empty() {
             return Err("[analyze] joint_reactions is given but analyses does not include \"JointReaction\"".into());
         }
         for (i, r) in self.joint_reactions.iter().enumerate() {
             if !["child", "parent"].contains(&r.on.to_ascii_lowercase().as_str()) {
-                return Err(format!(
-                    "[analyze] joint_reactions[{i}].on = '{}': expected \"child\" or \"parent\"",
-                    r.on
-                ));
+                return Err(format!("[analyze] joint_reactions[{i}].on = '{}': expected \"child\" or \"parent\"", r.on));
             }
         }
         if self.step == 0 {
             return Err("[analyze] step = 0: expected 1 or more".into());
         }
         if !["forward-dynamics", "motion"].contains(&self.accelerations.as_str()) {
-            return Err(format!(
-                "[analyze] accelerations = '{}': expected \"forward-dynamics\" or \"motion\"",
-                self.accelerations
-            ));
+            return Err(format!("[analyze] accelerations = '{}': expected \"forward-dynamics\" or \"motion\"", self.accelerations));
         }
         Ok(())
     }
@@ -134,39 +120,20 @@ impl AnalyzeSpec {
     /// The analyses as `sinew-analyze` requests, the joint reactions with
     /// `so_forces` overriding the actuators.
     pub fn analyses(&self, so_forces: Option<&StorageTable>) -> Vec<Analysis> {
-        let common = |name: &str| Common {
-            name: name.into(),
-            on: true,
-            step_interval: self.step.max(1),
-            in_degrees: true,
-        };
+        let common = |name: &str| Common { name: name.into(), on: true, step_interval: self.step.max(1), in_degrees: true };
         self.analyses
             .iter()
             .map(|a| match a.as_str() {
                 "JointReaction" => Analysis::JointReaction {
                     common: common(a),
                     forces: so_forces.cloned(),
-                    reactions: self
-                        .joint_reactions
-                        .iter()
-                        .map(|r| (r.joint.clone(), r.on.clone(), r.express_in.clone()))
-                        .collect(),
+                    reactions: self.joint_reactions.iter().map(|r| (r.joint.clone(), r.on.clone(), r.express_in.clone())).collect(),
                 },
-                "MuscleAnalysis" => Analysis::MuscleAnalysis {
-                    common: common(a),
-                    muscles: vec!["all".into()],
-                    coordinates: vec!["all".into()],
-                    compute_moments: true,
-                },
-                "BodyKinematics" => Analysis::BodyKinematics {
-                    common: common(a),
-                    bodies: vec!["all".into()],
-                    local_frame: false,
-                },
-                "Kinematics" => Analysis::Kinematics {
-                    common: common(a),
-                    coordinates: vec!["all".into()],
-                },
+                "MuscleAnalysis" => {
+                    Analysis::MuscleAnalysis { common: common(a), muscles: vec!["all".into()], coordinates: vec!["all".into()], compute_moments: true }
+                }
+                "BodyKinematics" => Analysis::BodyKinematics { common: common(a), bodies: vec!["all".into()], local_frame: false },
+                "Kinematics" => Analysis::Kinematics { common: common(a), coordinates: vec!["all".into()] },
                 _ => Analysis::ForceReporter { common: common(a) },
             })
             .collect()
@@ -185,22 +152,9 @@ pub struct AnalyzeJob {
 pub fn check(job: &AnalyzeJob, model: &Model) -> Vec<Finding> {
     let mut out = Vec::new();
     for (i, r) in job.spec.joint_reactions.iter().enumerate() {
-        if let Err(e) = sinew_analyze::joint_reaction::ReactionRequest::resolve(
-            model,
-            &r.joint,
-            &r.on,
-            &r.express_in,
-        ) {
-            let key = if model.joint_index(&r.joint).is_none() {
-                format!("joint = '{}'", r.joint)
-            } else {
-                format!("in = '{}'", r.express_in)
-            };
-            out.push(Finding {
-                severity: Severity::Error,
-                file: job.study_file.clone(),
-                message: format!("[analyze] joint_reactions[{i}].{key}: {e}"),
-            });
+        if let Err(e) = sinew_analyze::joint_reaction::ReactionRequest::resolve(model, &r.joint, &r.on, &r.express_in) {
+            let key = if model.joint_index(&r.joint).is_none() { format!("joint = '{}'", r.joint) } else { format!("in = '{}'", r.express_in) };
+            out.push(Finding { severity: Severity::Error, file: job.study_file.clone(), message: format!("[analyze] joint_reactions[{i}].{key}: {e}") });
         }
     }
     out
@@ -244,32 +198,21 @@ pub fn run(
         name: name.to_string(),
         prep,
         solve_for_equilibrium: true,
-        accelerations: if spec.accelerations == "motion" {
-            Accelerations::Motion
-        } else {
-            Accelerations::ForwardDynamics
-        },
+        accelerations: if spec.accelerations == "motion" { Accelerations::Motion } else { Accelerations::ForwardDynamics },
         extra_forces,
         replace_force_set: false,
     };
     let result = sinew_analyze::tool::run(model, coordinates, loads, &analyses, &opts)?;
     for o in &result.outputs {
-        crate::finite::check_table(&format!("analyze {}", o.name), &o.table).map_err(|msg| {
-            PipelineError::Output {
-                file: PathBuf::from(format!("{}.sto", o.name)),
-                msg,
-            }
-        })?;
+        crate::finite::check_table(&format!("analyze {}", o.name), &o.table)
+            .map_err(|msg| PipelineError::Output { file: PathBuf::from(format!("{}.sto", o.name)), msg })?;
     }
     let weight_n = model.total_mass_kg() * model.gravity.norm();
     let mut reaction_peaks = Vec::new();
     if let Some(t) = result.output(&format!("{name}_JointReaction_ReactionLoads")) {
         reaction_peaks = peaks(t, weight_n);
     }
-    Ok(AnalyzeStageResult {
-        result,
-        reaction_peaks,
-    })
+    Ok(AnalyzeStageResult { result, reaction_peaks })
 }
 
 /// Write every output table of `r` into `dir` as `<name>.sto` (the names
@@ -296,21 +239,10 @@ pub fn peaks(table: &StorageTable, weight_n: f64) -> Vec<ReactionPeak> {
             Some(k) => stem[..k].to_string(),
             None => stem.to_string(),
         };
-        let norm = |r: &Vec<f64>, k: usize| {
-            (r[k] * r[k] + r[k + 1] * r[k + 1] + r[k + 2] * r[k + 2]).sqrt()
-        };
+        let norm = |r: &Vec<f64>, k: usize| (r[k] * r[k] + r[k + 1] * r[k + 1] + r[k + 2] * r[k + 2]).sqrt();
         let force_n = table.data.iter().map(|r| norm(r, c)).fold(0.0, f64::max);
-        let moment_nm = table
-            .data
-            .iter()
-            .map(|r| norm(r, c + 3))
-            .fold(0.0, f64::max);
-        out.push(ReactionPeak {
-            label,
-            force_n,
-            moment_nm,
-            force_bw: force_n / weight_n,
-        });
+        let moment_nm = table.data.iter().map(|r| norm(r, c + 3)).fold(0.0, f64::max);
+        out.push(ReactionPeak { label, force_n, moment_nm, force_bw: force_n / weight_n });
     }
     out
 }
@@ -333,28 +265,14 @@ pub fn summary_entries(peaks: &[ReactionPeak]) -> Vec<(String, f64)> {
 /// per job and reaction, as a Markdown table; `None` when no job has any.
 pub fn peaks_markdown(summary: &crate::summary::Summary) -> Option<String> {
     const P: &str = "jr_peak_force_n_";
-    let labels: Vec<&str> = summary
-        .header
-        .iter()
-        .filter_map(|h| h.strip_prefix(P))
-        .collect();
+    let labels: Vec<&str> = summary.header.iter().filter_map(|h| h.strip_prefix(P)).collect();
     let col = |k: String| summary.header.iter().position(|h| *h == k);
-    let mut md = String::from(
-        "| job | reaction | peak force (N) | peak force (BW) | peak moment (N·m) |\n|---|---|---|---|---|\n",
-    );
+    let mut md = String::from("| job | reaction | peak force (N) | peak force (BW) | peak moment (N·m) |\n|---|---|---|---|---|\n");
     let mut any = false;
     for r in &summary.rows {
         for l in &labels {
-            let get = |k: String| {
-                col(k)
-                    .and_then(|j| r.get(j))
-                    .and_then(|v| v.parse::<f64>().ok())
-            };
-            if let (Some(f), Some(bw), Some(m)) = (
-                get(format!("{P}{l}")),
-                get(format!("jr_peak_force_bw_{l}")),
-                get(format!("jr_peak_moment_nm_{l}")),
-            ) {
+            let get = |k: String| col(k).and_then(|j| r.get(j)).and_then(|v| v.parse::<f64>().ok());
+            if let (Some(f), Some(bw), Some(m)) = (get(format!("{P}{l}")), get(format!("jr_peak_force_bw_{l}")), get(format!("jr_peak_moment_nm_{l}"))) {
                 md.push_str(&format!("| {} | {l} | {f:.1} | {bw:.2} | {m:.1} |\n", r[0]));
                 any = true;
             }
@@ -376,10 +294,7 @@ mod tests {
     fn validation_names_the_key() {
         assert!(spec("analyses = [\"JointReaction\"]\njoint_reactions = [{ joint = \"knee_r\", on = \"child\", in = \"child\" }]").is_ok());
         let e = spec("analyses = [\"JointReactions\"]").unwrap_err();
-        assert!(
-            e.contains("[analyze] analyses = [\"JointReactions\"]: unknown analysis"),
-            "{e}"
-        );
+        assert!(e.contains("[analyze] analyses = [\"JointReactions\"]: unknown analysis"), "{e}");
         let e = spec("analyses = [\"JointReaction\"]").unwrap_err();
         assert!(e.contains("joint_reactions is empty"), "{e}");
         let e = spec("analyses = [\"JointReaction\"]\njoint_reactions = [{ joint = \"knee_r\", on = \"thigh\" }]").unwrap_err();
@@ -390,9 +305,7 @@ mod tests {
 
     #[test]
     fn peaks_are_row_maxima_of_the_resultants() {
-        let labels = ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"]
-            .map(|s| format!("knee_r_on_tibia_r_in_ground_{s}"))
-            .to_vec();
+        let labels = ["fx", "fy", "fz", "mx", "my", "mz", "px", "py", "pz"].map(|s| format!("knee_r_on_tibia_r_in_ground_{s}")).to_vec();
         let data = vec![
             vec![3.0, 4.0, 0.0, 0.0, 0.0, 2.0, 9.0, 9.0, 9.0],
             vec![0.0, 0.0, -12.0, 1.0, 2.0, 2.0, 0.0, 0.0, 0.0],
@@ -423,16 +336,8 @@ mod tests {
         let summary = crate::summary::Summary {
             header: header.iter().map(|s| s.to_string()).collect(),
             rows: vec![
-                [
-                    "walk", "walk", "", "ok", "1.0", "", "2.5", "1800.26", "40.04",
-                ]
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
-                ["arm", "arm", "", "ok", "1.0", "", "", "", ""]
-                    .iter()
-                    .map(|s| s.to_string())
-                    .collect(),
+                ["walk", "walk", "", "ok", "1.0", "", "2.5", "1800.26", "40.04"].iter().map(|s| s.to_string()).collect(),
+                ["arm", "arm", "", "ok", "1.0", "", "", "", ""].iter().map(|s| s.to_string()).collect(),
             ],
         };
         let md = peaks_markdown(&summary).unwrap();
@@ -440,10 +345,7 @@ mod tests {
             md,
             "| job | reaction | peak force (N) | peak force (BW) | peak moment (N·m) |\n|---|---|---|---|---|\n| walk | knee_r_on_tibia_r | 1800.3 | 2.50 | 40.0 |\n"
         );
-        let none = crate::summary::Summary {
-            header: header[..6].iter().map(|s| s.to_string()).collect(),
-            rows: vec![],
-        };
+        let none = crate::summary::Summary { header: header[..6].iter().map(|s| s.to_string()).collect(), rows: vec![] };
         assert!(peaks_markdown(&none).is_none());
     }
 }
