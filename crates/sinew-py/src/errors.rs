@@ -119,8 +119,17 @@ pub fn scale(py: Python<'_>, e: &sinew_scale::ScaleError) -> PyErr {
 
 pub fn pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
     use sinew_pipeline::PipelineError as E;
-    let (E::Study { file, .. } | E::Input { file, .. } | E::Output { file, .. } | E::Locked { file, .. }) = e;
-    raise::<StudyError>(py, e.to_string(), at_file(file))
+    match e {
+        E::Study { file, .. } | E::Input { file, .. } | E::Output { file, .. } | E::Locked { file, .. } => raise::<StudyError>(py, e.to_string(), at_file(file)),
+        // The lower error keeps its own class (file, line, element).
+        E::Io(i) => io(py, i),
+        E::Model(m) => model(py, m),
+        E::Ik(i) => ik(py, i),
+        E::Id(i) => id(py, i),
+        E::So(s) => so(py, s),
+        E::Context { source, .. } => pipeline(py, source),
+        _ => raise::<StudyError>(py, e.to_string(), At::default()),
+    }
 }
 
 pub fn add_to(m: &Bound<'_, PyModule>) -> PyResult<()> {
