@@ -120,7 +120,9 @@ pub fn scale(py: Python<'_>, e: &sinew_scale::ScaleError) -> PyErr {
 pub fn pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
     use sinew_pipeline::PipelineError as E;
     match e {
-        E::Study { file, .. } | E::Input { file, .. } | E::Output { file, .. } | E::Locked { file, .. } => raise::<StudyError>(py, e.to_string(), at_file(file)),
+        E::Study { file, .. } | E::Input { file, .. } | E::Output { file, .. } | E::Locked { file, .. } => {
+            raise::<StudyError>(py, e.to_string(), at_file(file))
+        }
         // The lower error keeps its own class (file, line, element).
         E::Io(i) => io(py, i),
         E::Model(m) => model(py, m),

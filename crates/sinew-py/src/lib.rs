@@ -30,6 +30,7 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stages::inverse_dynamics, m)?)?;
     m.add_function(wrap_pyfunction!(stages::static_optimization, m)?)?;
     m.add_function(wrap_pyfunction!(study::check_study, m)?)?;
+    m.add_function(wrap_pyfunction!(study::run_study_in_process, m)?)?;
     m.add_function(wrap_pyfunction!(study::study_toml, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -50,3 +50,56 @@ pub fn study_toml(py: Python<'_>, json: String, base_dir: PathBuf) -> PyResult<S
     let value: toml::Value = serde_json::from_str(&json).map_err(|e| PyValueError::new_err(e.to_string()))?;
     toml::to_string(&value).map_err(|e| PyValueError::new_err(e.to_string()))
 }
+
+/// Run a study in this process through the library (`sinew_pipeline::run_study`,
+/// with the stages and reports the command line registers), the GIL released
+/// while the jobs run. `progress(done, total, job, status)` is called after each
+/// job (from the worker threads, with the GIL held for the call). Returns the
+/// summary file, the report and the failed jobs as (name, reason).
+#[pyfunction]
+#[pyo3(signature = (path=None, json=None, base_dir=None, threads=None, resume=false, progress=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_study_in_process<'py>(
+    py: Python<'py>,
+    path: Option<PathBuf>,
+    json: Option<String>,
+    base_dir: Option<PathBuf>,
+    threads: Option<usize>,
+    resume: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use sinew_pipeline::batch::Outcome;
+    use sinew_pipeline::{Isolation, JobEvent, Registry, RunOptions};
+    let study = load(py, path, json, base_dir)?;
+    let callback_error: std::sync::Mutex<Option<PyErr>> = std::sync::Mutex::new(None);
+    let on_event = |e: JobEvent<'_>| {
+        if let (JobEvent::JobFinished { outcome, done, total }, Some(cb)) = (e, progress.as_ref()) {
+            let status = match &outcome.outcome {
+                Outcome::Done(m) => format!("ok in {:.2} s", m.total_seconds),
+                Outcome::Skipped(_) => "up to date (resumed)".into(),
+                Outcome::Failed(e) => format!("FAILED: {e}"),
+            };
+            Python::attach(|py| {
+                if let Err(err) = cb.call1(py, (done, total, outcome.job.name.clone(), status)) {
+                    callback_error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(err);
+                }
+            });
+        }
+    };
+    let registry = Registry::new()
+        .with_stage(sinew_rehab::study_stage::MechanismStage)
+        .with_report(sinew_rehab::study_stage::MechanismTable)
+        .with_report(sinew_rehab::claims_report::ClaimsReport);
+    let opts = RunOptions { threads, resume, shard: None, isolation: Isolation::InProcess, registry, progress: Some(&on_event) };
+    let r = py.detach(|| sinew_pipeline::run_study(&study, &opts)).map_err(|e| errors::pipeline(py, &e))?;
+    if let Some(err) = callback_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(err);
+    }
+    let d = PyDict::new(py);
+    d.set_item("summary_csv", r.summary_csv.display().to_string())?;
+    d.set_item("report", r.report.display().to_string())?;
+    let failed: Vec<(String, String)> =
+        r.failed().map(|o| (o.job.name.clone(), if let Outcome::Failed(e) = &o.outcome { e.clone() } else { String::new() })).collect();
+    d.set_item("failed", failed)?;
+    Ok(d)
+}

@@ -23,7 +23,6 @@ def arm_study(tmp_path):
 
 
 def test_run_study_summary_equals_the_stage_calls(arm_study, tmp_path, monkeypatch):
-    monkeypatch.setenv("SINEW_BIN", str(_cli()))
     seen = []
     r = sinew.run_study(arm_study, threads=1, progress=lambda *a: seen.append(a), base_dir=tmp_path)
     assert len(seen) == 1 and seen[0][:3] == (1, 1, "elbow") and seen[0][3].startswith("ok")

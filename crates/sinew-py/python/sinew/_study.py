@@ -5,9 +5,6 @@ from __future__ import annotations
 import csv
 import json
 import os
-import re
-import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 from typing import Any, Callable, Mapping, Optional, Union
@@ -59,23 +56,15 @@ def check_study(study: Union[str, os.PathLike, Mapping[str, Any]], base_dir=None
     return d
 
 
-def _cli() -> str:
-    exe = os.environ.get("SINEW_BIN") or shutil.which("sinew")
-    if not exe:
-        raise FileNotFoundError("run_study runs the `sinew` command line: put it on PATH "
-                                "(cargo install --path . in the repository) or set SINEW_BIN")
-    return exe
-
-
 def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Optional[int] = None,
               resume: bool = False, progress: Optional[Callable[[int, int, str, str], Any]] = None,
               base_dir=None) -> StudyResult:
     """Run every job of a study (IK → ID → SO and the other stages it names)
     and write its outputs, summary and report, as ``sinew run`` does.
 
-    The study runs in the ``sinew`` command line (``SINEW_BIN`` or ``sinew``
-    on ``PATH``), one worker process per job, so that no job can end the
-    caller's process.
+    The study runs in this process through the library (the jobs on a pool
+    of threads, the GIL released); a job that fails, or panics, is a failed
+    row of the summary and never ends the caller's process.
 
     Parameters
     ----------
@@ -110,26 +99,10 @@ def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Option
         finally:
             os.unlink(path)
     info = check_study(study)
-    cmd = [_cli(), "run", os.fspath(study)]
-    if threads is not None:
-        cmd += ["--threads", str(int(threads))]
-    if resume:
-        cmd.append("--resume")
-    env = dict(os.environ, CI="1")  # plain progress lines, no bar
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    err_lines = []
-    assert proc.stderr is not None
-    for line in proc.stderr:
-        m = _PROGRESS.match(line.strip())
-        if m and progress is not None:
-            progress(int(m["done"]), int(m["total"]), m["job"], m["status"])
-        elif not m:
-            err_lines.append(line)
-    out = proc.stdout.read() if proc.stdout else ""
-    code = proc.wait()
-    summary = Path(info["output_root"]) / "summary.csv"
+    r = _sinew.run_study_in_process(path=os.fspath(study), threads=threads, resume=resume, progress=progress)
+    summary = Path(r["summary_csv"])
     if not summary.is_file():
-        raise _sinew.StudyError(f"{info['file']}: the study did not run (exit code {code}): {''.join(err_lines) or out}")
+        raise _sinew.StudyError(f"{info['file']}: the study wrote no summary")
     with open(summary, newline="") as f:
         rows = list(csv.DictReader(f))
         columns = list(rows[0].keys()) if rows else []
@@ -142,4 +115,3 @@ def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Option
     return StudyResult(info["name"], info["output_root"], rows, columns)
 
 
-_PROGRESS = re.compile(r"^\[(?P<done>\d+)/(?P<total>\d+)\] (?P<job>\S+) (?P<status>.*?)(?: \([0-9.]+ s elapsed\))?$")
