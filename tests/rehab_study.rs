@@ -1,4 +1,4 @@
-//! Seed paper 001's study end to end through `sinew run`: the six Brunnstrom
+//! Han, Feng & Zhu's study end to end through `sinew run`: the six Brunnstrom
 //! movements on `models/das3_simplified.osim`, IK → ID → SO → mechanism
 //! comparison, with the study-level mechanism table and the paper report.
 //! Checks that the files appear, that the summary's mechanism numbers are
@@ -99,7 +99,7 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
     let tables = std::fs::read_to_string(out.join("paper001_tables.md")).unwrap();
     assert_eq!(tables, sinew_metrics::paper001::report());
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.contains("Exoskeleton vs end-effector") && html.contains("Seed paper 001"));
+    assert!(html.contains("Exoskeleton vs end-effector") && html.contains("claims beside this study"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -1,6 +1,6 @@
 //! `sinew dh …`, `sinew trajectory` and `sinew check-rom`: DH chains, joint
 //! trajectory profiles and range-of-motion checks (crate `sinew-dh`, after
-//! seed paper 000).
+//! the upper-limb arm paper).
 
 use std::path::{Path, PathBuf};
 
@@ -26,7 +26,7 @@ pub enum DhCmd {
         #[arg(long)]
         radians: bool,
     },
-    /// Check the printed algebra of seed paper 000 (eqs. 7-21) against the
+    /// Check the printed algebra of the upper-limb arm paper (eqs. 7-21) against the
     /// numerical products of its elementary rotations.
     PaperCheck,
     /// Write the chain as an OpenSim 4 model (.osim).

@@ -1,4 +1,4 @@
-//! `sinew exo`: the lower-limb exoskeleton study (seed paper 002).
+//! `sinew exo`: the lower-limb exoskeleton study (Zhu et al.).
 //!
 //! ```text
 //! sinew exo study [--config studies/exo_load_carriage.toml] [--height-cm 175] [--mass-kg 75]

@@ -1,5 +1,5 @@
 //! `sinew metrics`: trajectory similarity between two time-aligned files,
-//! and the report that recomputes seed paper 001's tables.
+//! and the report that recomputes Han, Feng & Zhu's tables.
 //!
 //! ```text
 //! sinew metrics frechet --reference human.csv --candidate exo.csv --columns hand_x,hand_y
@@ -27,7 +27,7 @@ pub enum MetricsCmd {
     R2(PairArgs),
     /// Root-mean-square error per axis and Euclidean (m).
     Rmse(PairArgs),
-    /// Recompute seed paper 001's Tables 1, 2, 4–9 and print the Markdown report.
+    /// Recompute Han, Feng & Zhu's Tables 1, 2, 4–9 and print the Markdown report.
     #[command(name = "paper001-report")]
     Paper001Report(ReportArgs),
 }

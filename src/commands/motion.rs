@@ -12,7 +12,7 @@
 //! CoordinateSet order.
 //!
 //! Profiles, with `s = t / T`:
-//! * `linear`: `q = q0 + (q1 − q0) s` — seed paper 001's Tables 4–5 (the
+//! * `linear`: `q = q0 + (q1 − q0) s` — Han, Feng & Zhu's Tables 4–5 (the
 //!   angle at 1 s, 3 s and 5 s is 20 %, 60 % and 100 % of the range, a
 //!   constant rate over the 5 s movement);
 //! * `cubic`, `quintic`, `minjerk`: rest-to-rest polynomials of `sinew-dh`
@@ -118,7 +118,7 @@ pub fn run(a: MotionArgs) -> anyhow::Result<()> {
 mod tests {
     use super::*;
 
-    /// The linear profile reproduces seed paper 001's Tables 4–5: the
+    /// The linear profile reproduces Han, Feng & Zhu's Tables 4–5: the
     /// angles printed at 1 s and 3 s of the 5 s movements (2 decimals).
     #[test]
     fn linear_profile_matches_paper001_tables_4_and_5() {

@@ -1,5 +1,5 @@
 //! `sinew rms`: RMS of muscle forces per muscle and per muscle group over a
-//! time window (the measure seed paper 001 ranks movements by, its Table 8),
+//! time window (the measure Han, Feng & Zhu ranks movements by, its Table 8),
 //! as CSV and Markdown.
 
 use std::collections::BTreeMap;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Seed paper 001's Table 8 (muscle-force RMS per movement and muscle group)
+"""Han, Feng & Zhu's Table 8 (muscle-force RMS per movement and muscle group)
 from a `sinew run studies/brunnstrom.toml` output, as Markdown.
 
     python3 tools/brunnstrom/table8_report.py outputs/brunnstrom [OUT.md]

@@ -19,7 +19,7 @@
 //!   ⎣ 0    0       0       1    ⎦
 //!   ```
 //! * **Modified** DH (Craig 2005, *Introduction to Robotics*, eq. 3.6), the
-//!   form of seed paper 000's Table 1 (columns `α_{i−1}, a_{i−1}, d_i, θ_i`):
+//!   form of the upper-limb arm paper's Table 1 (columns `α_{i−1}, a_{i−1}, d_i, θ_i`):
 //!   `Aᵢ = R_x(α_{i−1}) · T_x(a_{i−1}) · R_z(θᵢ) · T_z(dᵢ)`
 //!
 //!   ```text

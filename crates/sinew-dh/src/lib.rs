@@ -1,6 +1,6 @@
 //! Denavit–Hartenberg kinematics, joint range-of-motion checks and
 //! point-to-point trajectory profiles for upper-limb exoskeleton design,
-//! after seed paper 000 ("Design and Modelling of a Human Upper Limb for
+//! after the upper-limb arm paper ("Design and Modelling of a Human Upper Limb for
 //! Rehabilitation Exoskeleton", J. Eng. Sci. Technol. Rev. 17(2), 2024,
 //! doi:10.25103/jestr.172.02).
 //!

@@ -1,4 +1,4 @@
-//! Seed paper 000's 7-angle upper-limb arm, and a numerical check of the
+//! The upper-limb arm paper's 7-angle upper-limb arm, and a numerical check of the
 //! kinematic algebra it prints.
 //!
 //! The paper (J. Eng. Sci. Technol. Rev. 17(2), 2024,
@@ -404,7 +404,7 @@ fn fmt_v(v: &Vector3<f64>) -> String {
 pub fn algebra_report(l: &Lengths) -> String {
     let mut out = String::new();
     let w = &mut out;
-    let _ = writeln!(w, "Seed paper 000 (doi:10.25103/jestr.172.02): check of the printed kinematic algebra");
+    let _ = writeln!(w, "The upper-limb arm paper (doi:10.25103/jestr.172.02): check of the printed kinematic algebra");
     let _ = writeln!(w);
     let _ = writeln!(w, "Each printed matrix is evaluated at {N_SAMPLES} pseudo-random angle sets (every angle in [-180, 180) deg)");
     let _ = writeln!(w, "and compared entry by entry with the product of the paper's elementary rotations;");

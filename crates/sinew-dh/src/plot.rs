@@ -2,7 +2,7 @@
 //! [`sinew_plot`].
 //!
 //! * [`plot_joint`]: one joint's position, velocity and acceleration in
-//!   three stacked panels against time — the layout of seed paper 000's
+//!   three stacked panels against time — the layout of the upper-limb arm paper's
 //!   Figs. 5–11.
 //! * [`plot_overview`]: one quantity for all joints, one line each.
 //!

@@ -1,7 +1,7 @@
 //! Point-to-point joint trajectories: cubic, quintic and minimum-jerk
 //! polynomials, their sampling, and peak velocity and acceleration.
 //!
-//! * **Cubic** (seed paper 000, eqs. 22–27; Craig 2005 §7.3):
+//! * **Cubic** (the upper-limb arm paper, eqs. 22–27; Craig 2005 §7.3):
 //!   `θ(t) = C0 + C1 t + C2 t² + C3 t³` with `θ(0) = θi`, `θ(T) = θf`,
 //!   `θ̇(0) = v0`, `θ̇(T) = vf`:
 //!   `C0 = θi`, `C1 = v0`, `C2 = 3Δ/T² − (2v0 + vf)/T`,

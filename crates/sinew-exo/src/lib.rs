@@ -1,4 +1,4 @@
-//! Lower-limb exoskeleton study (seed paper 002: Zhu et al., "Biomechanical
+//! Lower-limb exoskeleton study (Zhu et al., "Biomechanical
 //! modeling and load-carrying simulation of lower limb exoskeleton"), done
 //! with open, checkable numbers.
 //!

@@ -1,4 +1,4 @@
-//! The paper's muscle law (seed paper 002, §3.3, Eqs. 1–2): a muscle is a
+//! The paper's muscle law (Zhu et al., §3.3, Eqs. 1–2): a muscle is a
 //! PD servo on its own length, towards a desired length recorded from a
 //! reference motion (LifeMOD's "trained" muscles), saturated at the maximum
 //! force and weighted by an output filter.

@@ -10,7 +10,7 @@ use sinew_id::preprocess::{self, PrepOptions};
 /// The study's ID loop (ground reactions sampled per frame, then RNEA) on
 /// the unscaled subject01 reproduces OpenSim 4.6's InverseDynamicsTool
 /// output (6 Hz filter): measured 1.4e-10 of each column's peak; asserted
-/// to 1e-6 (issue 4 asks for 0.5 % with the filter).
+/// to 1e-6 (0.5 % is the tolerance with the filter).
 #[test]
 fn id_loop_matches_opensim() {
     let model = sinew_io::osim::load(&common::repo("tests/data/models/gait10dof18musc/subject01.osim")).unwrap();

@@ -1,5 +1,5 @@
 //! Trajectory similarity and mechanism mobility, and the numerical check of
-//! seed paper 001 ("Design and Analysis of Rehabilitation Training Mechanism
+//! Han, Feng & Zhu ("Design and Analysis of Rehabilitation Training Mechanism
 //! Based on Upper Limb Rehabilitation Movements").
 //!
 //! * [`frechet`]: discrete Fréchet distance (full table and linear memory).

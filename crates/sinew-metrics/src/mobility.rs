@@ -7,8 +7,8 @@
 //! ```
 //!
 //! `N` counts all links **including** the fixed frame; `n = N − 1` is the
-//! number of **moving** links, the convention of seed paper 001's eq. (1)
-//! and of issue 8 (`F = 3n − 2P_L − P_H`, n = moving links). [`planar`]
+//! number of **moving** links, the convention of Han, Feng & Zhu's eq. (1)
+//! and of the mechanism study (`F = 3n − 2P_L − P_H`, n = moving links). [`planar`]
 //! takes `n`. `P_L`: lower pairs (revolute, prismatic: 1 freedom, remove 2);
 //! `P_H`: higher pairs (cam, gear or rolling contact with slip: 2 freedoms,
 //! remove 1).

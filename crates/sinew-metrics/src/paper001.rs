@@ -1,4 +1,4 @@
-//! Seed paper 001 — H. Han, L. Feng, Q. Zhu, "Design and Analysis of
+//! Han, Feng & Zhu — H. Han, L. Feng, Q. Zhu, "Design and Analysis of
 //! Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation
 //! Movements" — its printed tables recomputed from its own numbers.
 //!
@@ -673,7 +673,7 @@ pub fn report() -> String {
     let comps = comparisons();
     let mut s = String::new();
     let n_dis = comps.iter().filter(|c| c.verdict == Verdict::Disagrees).count();
-    let _ = writeln!(s, "# Seed paper 001: its tables recomputed from its own numbers\n");
+    let _ = writeln!(s, "# Han, Feng & Zhu: the paper's tables recomputed from its own numbers\n");
     let _ = writeln!(
         s,
         "Paper: H. Han, L. Feng, Q. Zhu, \"Design and Analysis of Rehabilitation Training Mechanism Based on \

@@ -1,4 +1,4 @@
-//! Seed paper 001's tables recomputed: numbers checked against an
+//! Han, Feng & Zhu's tables recomputed: numbers checked against an
 //! independent NumPy computation on the same transcribed tables, and the
 //! whole report snapshotted.
 //!

@@ -8,7 +8,7 @@
 //! `computeMomentArm` about every coordinate, and the current path (which
 //! wrap objects were touched).
 //!
-//! Tolerances (issue 5): lengths and moment arms within 1e-6 m (m/rad) on
+//! Tolerances: lengths and moment arms within 1e-6 m (m/rad) on
 //! paths OpenSim did not wrap at that pose and 1e-4 m on wrapped paths.
 //! Speeds use the same split. Moment arms are compared in the
 //! `MomentArmConvention::OpenSim` convention (which is what

@@ -199,7 +199,7 @@ pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summ
         sections.push(sinew_viewer::Section { id: "peaks".into(), title: "Peak joint moments".into(), html: peaks.to_html() });
     }
     if let Some(md) = write_group_rms(study, summary, tag)? {
-        let mut h = format!("<p>Seed paper 001's Table 8 measure; <a href=\"group_rms{tag}.csv\">group_rms{tag}.csv</a>. Click a column to sort.</p>");
+        let mut h = format!("<p>Han, Feng & Zhu's Table 8 measure; <a href=\"group_rms{tag}.csv\">group_rms{tag}.csv</a>. Click a column to sort.</p>");
         h.push_str(&md_sortable(&md, "group-rms").to_html());
         sections.push(sinew_viewer::Section { id: "group-rms".into(), title: "Muscle-group RMS forces, jobs ranked by engagement".into(), html: h });
     }

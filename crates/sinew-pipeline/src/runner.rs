@@ -167,6 +167,21 @@ pub fn serve_job_worker(out_dir: &Path, registry: &Registry) -> i32 {
     crate::batch::serve_child_job(out_dir, &runner)
 }
 
+/// The job's actuators beyond the model's: its force-set file, then automatic
+/// reserves on the coordinates no actuator drives, as SO and the analyses
+/// on SO's forces both take them.
+fn extra_actuators(job: &Job, model: &sinew_model::Model) -> Result<Vec<sinew_model::ForceElement>, PipelineError> {
+    let mut extra = Vec::new();
+    if let Some(p) = &job.model.actuators {
+        extra = sinew_io::osim::load_force_set(p, model)?;
+    }
+    if let Some(f) = job.model.auto_reserves {
+        let existing: Vec<sinew_model::ForceElement> = model.forces.iter().chain(&extra).cloned().collect();
+        extra.extend(sinew_so::actuators::reserve_actuators(model, &existing, f)?);
+    }
+    Ok(extra)
+}
+
 fn payloads(job: &Job) -> Vec<Payload> {
     job.payloads
         .iter()
@@ -330,14 +345,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         }
         loads_of_so = so_loads.clone();
         let so_loads = so_loads.as_ref().or(loads.as_ref());
-        let mut extra = Vec::new();
-        if let Some(a) = &job.model.actuators {
-            extra = sinew_io::osim::load_force_set(a, &loaded_model)?;
-        }
-        if let Some(f) = job.model.auto_reserves {
-            let existing: Vec<sinew_model::ForceElement> = loaded_model.forces.iter().chain(&extra).cloned().collect();
-            extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
-        }
+        let extra = extra_actuators(job, &loaded_model)?;
         if allow_unsupported {
             result.unsupported_dropped.extend(sinew_so::tool::unsupported_elements(&loaded_model, &loaded_model, &extra).iter().map(|u| format!("so: {u}")));
         }
@@ -387,14 +395,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         let ik_file = out.join(format!("{stem}_ik.mot"));
         let coordinates = if ik_file.exists() { sinew_io::storage::read(&ik_file)? } else { coords.clone() };
         let so_forces = if a.spec.needs_so_forces() { Some(sinew_io::storage::read(&out.join(format!("{stem}_StaticOptimization_force.sto")))?) } else { None };
-        let mut extra = Vec::new();
-        if let Some(p) = &job.model.actuators {
-            extra = sinew_io::osim::load_force_set(p, &loaded_model)?;
-        }
-        if let Some(f) = job.model.auto_reserves {
-            let existing: Vec<sinew_model::ForceElement> = loaded_model.forces.iter().chain(&extra).cloned().collect();
-            extra.extend(sinew_so::actuators::reserve_actuators(&loaded_model, &existing, f)?);
-        }
+        let extra = extra_actuators(job, &loaded_model)?;
         let stage_loads = loads_of_so.as_ref().or(loads.as_ref());
         let r = crate::stages::analyze::run(&loaded_model, &coordinates, stage_loads, extra, so_forces.as_ref(), &a.spec, stem, prep.clone())?;
         crate::stages::analyze::write_outputs(&r.result, out)?;

@@ -124,7 +124,7 @@ pub enum Stage {
     Ik,
     Id,
     So,
-    /// Seed paper 001's exoskeleton vs end-effector comparison on the
+    /// Han, Feng & Zhu's exoskeleton vs end-effector comparison on the
     /// job's coordinates (settings in the study's `[mechanism]` table).
     Mechanism,
     /// OpenSim's AnalyzeTool analyses on the job's IK motion and SO forces
@@ -327,7 +327,7 @@ pub struct StudySpec {
     #[serde(default)]
     pub analyze: Option<crate::stages::analyze::AnalyzeSpec>,
     /// Study-level reports to write besides the summary, e.g.
-    /// `["paper001"]`: seed paper 001's tables recomputed, and its claims set
+    /// `["paper001"]`: Han, Feng & Zhu's tables recomputed, and its claims set
     /// beside this study's numbers.
     #[serde(default)]
     pub reports: Vec<String>,

@@ -224,7 +224,7 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
     }
     let agree = rows.iter().filter(|r| r[3] == "agrees").count();
     let disagree = rows.iter().filter(|r| r[3].contains("disagrees")).count();
-    let mut md = String::from("# Seed paper 001: its claims beside this study\n\n");
+    let mut md = String::from("# Han, Feng & Zhu: the paper's claims beside this study\n\n");
     let _ = writeln!(
         md,
         "Paper: Han, Feng & Zhu, \"Design and Analysis of Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation Movements\" (seed 001). \
@@ -278,6 +278,6 @@ impl ReportExtension for ClaimsReport {
             }
         }
         // The section title is part of the published report text.
-        Ok(vec![sinew_viewer::Section { id: "paper001".into(), title: "Seed paper 001: claims beside this study".into(), html: h }])
+        Ok(vec![sinew_viewer::Section { id: "paper001".into(), title: "Han, Feng & Zhu: the paper's claims beside this study".into(), html: h }])
     }
 }

@@ -17,7 +17,7 @@ use crate::exoskeleton::{ShoulderCentre, end_points, hinge_centres};
 use crate::fold::fold_generalised_forces;
 use crate::links::{ALUMINIUM_KG_M3, exoskeleton_links, proximal_centre};
 
-/// Seed paper 001's joint-torque safety threshold, N·m (its section 2.4.3).
+/// Han, Feng & Zhu's joint-torque safety threshold, N·m (its section 2.4.3).
 pub const PAPER_THRESHOLD_NM: f64 = 40.0;
 
 /// Settings of the comparison.

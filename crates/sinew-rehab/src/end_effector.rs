@@ -13,7 +13,7 @@
 //! wrist and axial rotation, which a point force at the wrist cannot turn) is
 //! left to the passive joint structures.
 //!
-//! **Working plane.** A planar linkage (the mechanism of seed paper 001,
+//! **Working plane.** A planar linkage (the mechanism of Han, Feng & Zhu,
 //! whose mobility is counted with the planar formula F = 3n − 2P_L − P_H)
 //! moves its end in one plane. The plane set up for an exercise is the
 //! total-least-squares plane of the hand path: through the mean point `p̄`,

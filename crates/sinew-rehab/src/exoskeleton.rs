@@ -16,7 +16,7 @@
 //!
 //! and every strap (cuff) on the arm is displaced from its skin point by the
 //! same `|h − c|` — the misalignment that the cuffs or passive joints of a
-//! real device must absorb (seed paper 001, sections 2.3.1 and 4).
+//! real device must absorb (Han, Feng & Zhu, sections 2.3.1 and 4).
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! Upper-limb rehabilitation mechanisms: seed paper 001's exoskeleton vs
+//! Upper-limb rehabilitation mechanisms: Han, Feng & Zhu's exoskeleton vs
 //! end-effector comparison, on any arm model (e.g. the project's
 //! `models/das3_simplified.osim`).
 //!
