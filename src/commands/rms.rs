@@ -50,7 +50,7 @@ pub fn run(a: RmsArgs) -> anyhow::Result<()> {
         }
     };
     let mut csv = String::from("kind,name,rms_force_n\n");
-    let mut md = format!("| | RMS force (N) |\n|---|---|\n");
+    let mut md = "| | RMS force (N) |\n|---|---|\n".to_string();
     for (g, members) in &groups {
         let missing: Vec<&String> = members.iter().filter(|m| !per.contains_key(*m)).collect();
         if !missing.is_empty() {

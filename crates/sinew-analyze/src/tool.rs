@@ -385,7 +385,7 @@ pub fn run_prepared(
             .iter()
             .map(|a| {
                 let c = a.common();
-                c.on && (f == 0 || f == nf - 1 || row % c.step_interval == 0)
+                c.on && (f == 0 || f == nf - 1 || row.is_multiple_of(c.step_interval))
             })
             .collect();
         if !records.iter().any(|&r| r) {

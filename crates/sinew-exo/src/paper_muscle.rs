@@ -58,7 +58,7 @@ pub fn f_max_from_pcsa(pcsa_m2: f64, max_stress_pa: f64) -> f64 {
 impl PaperMuscle {
     pub fn new(name: impl Into<String>, p_gain_n_per_m: f64, d_gain_ns_per_m: f64, f_max_n: f64, weight: f64) -> Result<Self> {
         let name = name.into();
-        if !(p_gain_n_per_m >= 0.0 && d_gain_ns_per_m >= 0.0) || !p_gain_n_per_m.is_finite() || !d_gain_ns_per_m.is_finite() {
+        if !(p_gain_n_per_m >= 0.0 && d_gain_ns_per_m >= 0.0 && p_gain_n_per_m.is_finite() && d_gain_ns_per_m.is_finite()) {
             return Err(ExoError::Invalid(format!("muscle '{name}': gains must be ≥ 0 (P {p_gain_n_per_m}, D {d_gain_ns_per_m})")));
         }
         if !(f_max_n > 0.0 && f_max_n.is_finite()) {

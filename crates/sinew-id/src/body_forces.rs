@@ -57,13 +57,13 @@ pub fn equivalent_body_force(model: &Model, ws: &Workspace, joint: usize, tau: &
             hv[k] += r_gf.transpose() * col.v;
         }
     }
-    if let Some(a) = ang {
-        if let Some(ainv) = a.try_inverse() {
-            let (w0, v0) = (hw.clone(), hv.clone());
-            for jn in 0..3 {
-                hw[jn] = (0..3).map(|k| w0[k] * ainv[(k, jn)]).sum();
-                hv[jn] = (0..3).map(|k| v0[k] * ainv[(k, jn)]).sum();
-            }
+    if let Some(a) = ang
+        && let Some(ainv) = a.try_inverse()
+    {
+        let (w0, v0) = (hw.clone(), hv.clone());
+        for jn in 0..3 {
+            hw[jn] = (0..3).map(|k| w0[k] * ainv[(k, jn)]).sum();
+            hv[jn] = (0..3).map(|k| v0[k] * ainv[(k, jn)]).sum();
         }
     }
     let f = DVector::from_iterator(nu, coords.iter().map(|&c| tau[c]));
@@ -73,13 +73,11 @@ pub fn equivalent_body_force(model: &Model, ws: &Workspace, joint: usize, tau: &
     let mut fw = pinv_solve(&hwt, &f);
     let gv = &hvt * &fv;
     let gw = &hwt * &fw;
-    if gv.norm() > SIGNIFICANT {
-        if gw.norm() > SIGNIFICANT {
-            if gw.norm() / fw.norm() > gv.norm() / fv.norm() {
-                fv = pinv_solve(&hvt, &(&f - &gw));
-            } else {
-                fw = pinv_solve(&hwt, &(&f - &gv));
-            }
+    if gv.norm() > SIGNIFICANT && gw.norm() > SIGNIFICANT {
+        if gw.norm() / fw.norm() > gv.norm() / fv.norm() {
+            fv = pinv_solve(&hvt, &(&f - &gw));
+        } else {
+            fw = pinv_solve(&hwt, &(&f - &gv));
         }
     }
     let to_g = |x: &DVector<f64>| r_gf * Vector3::new(x[0], x[1], x[2]);

@@ -978,10 +978,8 @@ impl Loader {
             }
             other => return Err(self.err(pe, format!("unsupported path point type '{other}'"))),
         };
-        if !x.rotation.angle().abs().lt(&1e-15) || x.translation.vector.norm() > 0.0 {
-            if matches!(kind, PathPointKind::Moving { .. }) {
-                return Err(self.err(pe, "moving path points on offset frames are not supported"));
-            }
+        if (!x.rotation.angle().abs().lt(&1e-15) || x.translation.vector.norm() > 0.0) && matches!(kind, PathPointKind::Moving { .. }) {
+            return Err(self.err(pe, "moving path points on offset frames are not supported"));
         }
         Ok(PathPoint { name: pe.name_attr().to_string(), body, location_m: x * loc, kind })
     }
@@ -1026,10 +1024,10 @@ impl Loader {
             }
             let mut inner = BTreeMap::new();
             for g in &c.children {
-                if g.children.is_empty() {
-                    if let Ok(v) = g.text.trim().parse::<f64>() {
-                        inner.insert(g.name.clone(), v);
-                    }
+                if g.children.is_empty()
+                    && let Ok(v) = g.text.trim().parse::<f64>()
+                {
+                    inner.insert(g.name.clone(), v);
                 }
             }
             if !inner.is_empty() {
@@ -1040,10 +1038,10 @@ impl Loader {
         for c in &fe.children {
             if is_function_tag(&c.name) && !c.name_attr().is_empty() {
                 functions.insert(c.name_attr().to_string(), self.function(c)?);
-            } else if let [inner] = c.children.as_slice() {
-                if is_function_tag(&inner.name) {
-                    functions.insert(c.name.clone(), self.function(inner)?);
-                }
+            } else if let [inner] = c.children.as_slice()
+                && is_function_tag(&inner.name)
+            {
+                functions.insert(c.name.clone(), self.function(inner)?);
             }
         }
         let applies_force =

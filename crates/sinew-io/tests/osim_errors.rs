@@ -91,7 +91,7 @@ fn duplicate_marker() {
 
 #[test]
 fn unsupported_function() {
-    let t = SAMPLE.replace("<PinJoint name=\"hinge\">", "<PinJoint name=\"hinge\">").replace("<Ground name=\"ground\"/>", "<Ground name=\"ground\"/>");
+    let t = SAMPLE.to_string();
     // A CustomJoint whose axis uses a function Sinew does not know.
     let custom = t.replace(
         "<PinJoint name=\"hinge\">",

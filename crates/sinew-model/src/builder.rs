@@ -83,10 +83,10 @@ impl ModelBuilder {
             }
             parent_of[j.child] = Some(ji);
             for a in &j.axes {
-                if let Some(c) = a.coordinate {
-                    if c >= nq {
-                        return Err(ModelError::Invalid(format!("joint '{}' axis refers to coordinate index {c} out of range", j.name)));
-                    }
+                if let Some(c) = a.coordinate
+                    && c >= nq
+                {
+                    return Err(ModelError::Invalid(format!("joint '{}' axis refers to coordinate index {c} out of range", j.name)));
                 }
             }
         }

@@ -79,21 +79,21 @@ impl Workspace {
                         }
                         match axis.kind {
                             AxisKind::Rotation => {
-                                if let Some(c) = axis.coordinate {
-                                    if df != 0.0 {
-                                        let w = x_gf.rotation * (rot * axis.axis.into_inner()) * df;
-                                        push_col(cols, c, w, Vector3::zeros());
-                                    }
+                                if let Some(c) = axis.coordinate
+                                    && df != 0.0
+                                {
+                                    let w = x_gf.rotation * (rot * axis.axis.into_inner()) * df;
+                                    push_col(cols, c, w, Vector3::zeros());
                                 }
                                 rot *= UnitQuaternion::from_axis_angle(&axis.axis, f);
                             }
                             AxisKind::Translation => {
                                 trans += axis.axis.into_inner() * f;
-                                if let Some(c) = axis.coordinate {
-                                    if df != 0.0 {
-                                        let v = x_gf.rotation * axis.axis.into_inner() * df;
-                                        push_col(cols, c, Vector3::zeros(), v);
-                                    }
+                                if let Some(c) = axis.coordinate
+                                    && df != 0.0
+                                {
+                                    let v = x_gf.rotation * axis.axis.into_inner() * df;
+                                    push_col(cols, c, Vector3::zeros(), v);
                                 }
                             }
                         }

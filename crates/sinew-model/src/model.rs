@@ -158,6 +158,9 @@ pub struct PointConstraint {
 }
 
 /// A point of a muscle or ligament path, in its body's frame.
+// Kept inline (not boxed): path points are read in every path update, and
+// a model has at most a few hundred of them.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum PathPointKind {
     Fixed,

@@ -210,10 +210,10 @@ pub fn check_coordinate_units(model: &Model, table: &StorageTable, file: &Path) 
     let degrees = table.assumed_in_degrees();
     let mut rot_cols = Vec::new();
     for (j, l) in table.labels.iter().enumerate() {
-        if let Some(i) = model.coordinate_index(sinew_io::motion::coordinate_label(l)) {
-            if model.coordinates[i].motion_type == MotionType::Rotational {
-                rot_cols.push(j);
-            }
+        if let Some(i) = model.coordinate_index(sinew_io::motion::coordinate_label(l))
+            && model.coordinates[i].motion_type == MotionType::Rotational
+        {
+            rot_cols.push(j);
         }
     }
     if rot_cols.is_empty() {
@@ -256,14 +256,14 @@ pub fn check_time_overlap(ranges: &[(PathBuf, f64, f64)], requested: Option<[f64
         out.push(finding(Severity::Error, &ranges[0].0, format!("the files do not overlap in time: {list}")));
         return out;
     }
-    if let Some([t0, t1]) = requested {
-        if t0 < lo - 1e-9 || t1 > hi + 1e-9 {
-            out.push(finding(
-                Severity::Error,
-                &ranges[0].0,
-                format!("the requested time range [{t0:.3}, {t1:.3}] s is not covered by all files (common range [{lo:.3}, {hi:.3}] s): {list}"),
-            ));
-        }
+    if let Some([t0, t1]) = requested
+        && (t0 < lo - 1e-9 || t1 > hi + 1e-9)
+    {
+        out.push(finding(
+            Severity::Error,
+            &ranges[0].0,
+            format!("the requested time range [{t0:.3}, {t1:.3}] s is not covered by all files (common range [{lo:.3}, {hi:.3}] s): {list}"),
+        ));
     }
     out
 }

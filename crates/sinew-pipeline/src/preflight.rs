@@ -77,18 +77,14 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     };
     let grf_file: Option<PathBuf> = match (&job.grf, &spec) {
         (Some(g), Some(s)) => {
-            if let Some(d) = s.datafile_path(job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
-                if !same_path(&d, g) {
-                    out.push(Finding {
-                        severity: Severity::Info,
-                        file: g.clone(),
-                        message: format!(
-                            "grf = {} is used; the ExternalLoads file's <datafile> {} is ignored (the study's grf wins)",
-                            g.display(),
-                            d.display()
-                        ),
-                    });
-                }
+            if let Some(d) = s.datafile_path(job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new(".")))
+                && !same_path(&d, g)
+            {
+                out.push(Finding {
+                    severity: Severity::Info,
+                    file: g.clone(),
+                    message: format!("grf = {} is used; the ExternalLoads file's <datafile> {} is ignored (the study's grf wins)", g.display(), d.display()),
+                });
             }
             Some(g.clone())
         }
@@ -148,7 +144,7 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
         let f = job.markers.clone().or(job.coordinates.clone()).unwrap_or_default();
         out.extend(check_filter(job.lowpass_hz, rate, &f));
     }
-    out.sort_by(|a, b| b.severity.cmp(&a.severity));
+    out.sort_by_key(|f| std::cmp::Reverse(f.severity));
     out
 }
 

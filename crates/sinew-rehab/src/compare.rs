@@ -161,10 +161,10 @@ pub fn compare(model: &Model, coordinates: &StorageTable, opts: &MechanismOption
     if !(opts.hand_force_damping_m >= 0.0 && opts.hand_force_damping_m.is_finite()) {
         return Err(RehabError::Option(format!("hand-force damping must be ≥ 0 m, got {}", opts.hand_force_damping_m)));
     }
-    if let Some(k) = opts.cuff_stiffness_n_per_m {
-        if !(k > 0.0 && k.is_finite()) {
-            return Err(RehabError::Option(format!("cuff stiffness must be a positive number of N/m, got {k}")));
-        }
+    if let Some(k) = opts.cuff_stiffness_n_per_m
+        && !(k > 0.0 && k.is_finite())
+    {
+        return Err(RehabError::Option(format!("cuff stiffness must be a positive number of N/m, got {k}")));
     }
     let id_opts = IdOptions { prep: opts.prep.clone(), forces_to_exclude: vec!["Muscles".into()], ..Default::default() };
     let traj = prepare(model, coordinates, &id_opts.prep)?;

@@ -180,9 +180,7 @@ impl SoSolver {
                 p_diag[i] = 2.0 * self.weights[i];
             }
         } else {
-            for i in 0..nt {
-                q[n + i] = self.weights[i];
-            }
+            q[n..n + nt].copy_from_slice(&self.weights[..nt]);
         }
         let sw = self.opts.moment_matching_weight.unwrap_or(self.opts.slack_weight);
         for k in 0..ns {
