@@ -1,14 +1,16 @@
 """IK -> ID -> SO for every trial of a folder, peak joint moments and RMS
 muscle forces collected into one DataFrame: the loop labs write around
-OpenSim's Python API, with Sinew.
+OpenSim's Python API (see opensim_batch.py for that version), with Sinew.
 
-    python examples/python/batch.py [--threads N]
+    python examples/python/batch.py [FOLDER] [--threads N] [--csv OUT]
 
-Runs the bundled gait10dof18musc walk (unloaded and with its payload
-condition repeated as separate trials) from the repository root.
+FOLDER holds the trials' .trc files (all of the gait10dof18musc subject,
+sharing its ground reactions); without it, the windows of the bundled walk
+made by walk_trials.py are written to a temporary folder (--trials N).
 """
 
 import argparse
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -17,38 +19,44 @@ import numpy as np
 import pandas as pd
 
 import sinew
-
-ROOT = Path(__file__).resolve().parents[2]
-DATA = ROOT / "tests" / "data"
+from walk_trials import ACTUATORS, GRF_XML, IK_TASKS, MODEL, make_trials
 
 
-def one_trial(model, trc, grf_xml, tasks, actuators):
-    ik = sinew.ik(model, trc, tasks=tasks)
-    tau = sinew.inverse_dynamics(model, ik, external_loads=grf_xml, lowpass_hz=6.0)
-    so = sinew.static_optimization(model, ik, external_loads=grf_xml, actuators=[actuators], lowpass_hz=6.0, threads=1)
-    row = {"trial": Path(trc).stem, "ik_rms_mm": 1e3 * float(np.mean(ik.marker_error_rms))}
+def one_trial(model, trc):
+    ik = sinew.ik(model, trc, tasks=IK_TASKS)
+    tau = sinew.inverse_dynamics(model, ik, external_loads=GRF_XML, lowpass_hz=6.0)
+    so = sinew.static_optimization(model, ik, external_loads=GRF_XML, actuators=[ACTUATORS], lowpass_hz=6.0, threads=1)
+    row = {"trial": Path(trc).stem}
     row.update({f"peak_{l}": float(np.max(np.abs(tau.values[:, k]))) for k, l in enumerate(tau.labels)})
-    muscles = [k for k, n in enumerate(so.labels) if not n.startswith(("FX", "FY", "FZ", "MX", "MY", "MZ")) and "reserve" not in n]
-    row.update({f"rms_{so.labels[k]}": float(np.sqrt(np.mean(so.forces[:, k] ** 2))) for k in muscles})
+    muscles = set(model.path_names)
+    row.update({f"rms_{l}": float(np.sqrt(np.mean(so.forces[:, k] ** 2))) for k, l in enumerate(so.labels) if l in muscles})
     return row
+
+
+def run_folder(folder, threads: int = 2) -> pd.DataFrame:
+    """Every ``.trc`` of ``folder``, ``threads`` trials at once (each call releases the GIL)."""
+    model = sinew.Model.load(MODEL)
+    trials = sorted(Path(folder).glob("*.trc"))
+    with ThreadPoolExecutor(threads) as pool:
+        rows = list(pool.map(lambda trc: one_trial(model, trc), trials))
+    return pd.DataFrame(rows).set_index("trial")
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--threads", type=int, default=2, help="trials at once (each call releases the GIL)")
-    ap.add_argument("--trials", type=int, default=4)
+    ap.add_argument("folder", nargs="?", help="folder of .trc trials (default: windows of the bundled walk)")
+    ap.add_argument("--threads", type=int, default=2, help="trials at once")
+    ap.add_argument("--trials", type=int, default=4, help="windows of the walk when no folder is given")
+    ap.add_argument("--csv", help="write the table here")
     a = ap.parse_args()
-    model = sinew.Model.load(DATA / "models" / "gait10dof18musc" / "subject01.osim")
-    trc = DATA / "formats" / "subject01_walk.trc"
-    grf = DATA / "id" / "gait10dof18musc" / "subject01_walk_grf.xml"
-    tasks = DATA / "ik" / "gait10dof18musc" / "walk_Setup_IK.xml"
-    act = DATA / "so" / "gait10dof18musc" / "gait10dof_Reserve_Actuators.xml"
     t0 = time.perf_counter()
-    with ThreadPoolExecutor(a.threads) as pool:
-        rows = list(pool.map(lambda _: one_trial(model, trc, grf, tasks, act), range(a.trials)))
-    df = pd.DataFrame(rows)
-    print(df.iloc[:, :8].to_string())
-    print(f"{a.trials} trials in {time.perf_counter() - t0:.2f} s on {a.threads} threads")
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = a.folder or (make_trials(tmp, a.trials) and tmp)
+        df = run_folder(folder, a.threads)
+    if a.csv:
+        df.to_csv(a.csv)
+    print(df.iloc[:, :6].to_string())
+    print(f"{len(df)} trials in {time.perf_counter() - t0:.2f} s on {a.threads} threads")
 
 
 if __name__ == "__main__":

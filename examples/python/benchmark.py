@@ -3,10 +3,12 @@
 
     python examples/python/benchmark.py [--sinew target/release/sinew] [--opensim-python /path/to/python]
 
-Python calls are timed in-process (best of 3, files read inside the call);
-the command line and OpenSim as whole processes (their start-up and file
-writing included) and, for the CLI, by the solve time it prints. A
-benchmark, not a test: it asserts nothing about speed.
+Python calls are timed in-process, with the files read inside the call
+(best of 3) and with inputs already read (best of 5): the latter against
+the solve time the command line prints (best of 5) is the calling
+overhead of the bindings. The command line and OpenSim are also timed as
+whole processes (their start-up and file writing included). A benchmark,
+not a test: it asserts nothing about speed.
 """
 
 import argparse
@@ -76,6 +78,14 @@ def main():
     ap.add_argument("--opensim-python", default="/work/osimvenv/bin/python")
     a = ap.parse_args()
     model = sinew.Model.load(MODEL)
+    # In-memory inputs: the call alone (what the CLI's solve time measures).
+    markers, q = sinew.read_trc(TRC), sinew.read_storage(Q)
+    mem = {
+        "ik": best(lambda: sinew.ik(model, markers, tasks=IK_SETUP, time_range=(0, 2.5)), 5),
+        "id": best(lambda: sinew.inverse_dynamics(model, q, external_loads=GRF, lowpass_hz=6.0, time_range=(0, 2.5)), 5),
+        "so": best(lambda: sinew.static_optimization(model, q, external_loads=GRF, actuators=[ACT], lowpass_hz=6.0,
+                                                      time_range=(0, 2.5)), 5),
+    }
     py = {
         "ik": best(lambda: sinew.ik(model, TRC, tasks=IK_SETUP, time_range=(0, 2.5))),
         "id": best(lambda: sinew.inverse_dynamics(model, Q, external_loads=GRF, lowpass_hz=6.0, time_range=(0, 2.5))),
@@ -86,12 +96,19 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
       if Path(a.sinew).is_file():
         cli["ik"], err = wall([a.sinew, "ik", "--setup", IK_SETUP, "--out", f"{tmp}/q.mot", "--results-dir", tmp])
-        solve["ik"] = float(re.search(r"solved in ([0-9.]+) s", err).group(1))
+        solve["ik"] = min(float(re.search(r"solved in ([0-9.]+) s", wall([a.sinew, "ik", "--setup", IK_SETUP, "--out",
+                          f"{tmp}/q.mot", "--results-dir", tmp])[1]).group(1)) for _ in range(5))
         cli["id"], _ = wall([a.sinew, "id", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF.name,
                              "--lowpass-hz", "6", "--time", "0", "2.5", "--out", f"{tmp}/tau.sto"], cwd=GRF.parent)
-        cli["so"], err = wall([a.sinew, "so", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF,
-                               "--actuators", ACT, "--lowpass-hz", "6", "--time", "0", "2.5", "--out-dir", tmp])
-        solve["so"] = float(re.search(r"actuators in ([0-9.]+) s", err).group(1))
+        so_cmd = [a.sinew, "so", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF, "--actuators", ACT,
+                  "--lowpass-hz", "6", "--time", "0", "2.5", "--out-dir", tmp]
+        cli["so"], err = wall(so_cmd)
+        solve["so"] = min([float(re.search(r"actuators in ([0-9.]+) s", err).group(1))]
+                          + [float(re.search(r"actuators in ([0-9.]+) s", wall(so_cmd)[1]).group(1)) for _ in range(4)])
+        id_cmd = [a.sinew, "id", "--model", MODEL, "--coordinates", Q, "--external-loads", GRF.name, "--lowpass-hz", "6",
+                  "--time", "0", "2.5", "--out", f"{tmp}/tau.sto"]
+        solve["id"] = min(float(re.search(r"coordinates in ([0-9.]+) s", wall(id_cmd, cwd=GRF.parent)[1]).group(1))
+                          for _ in range(5))
       osim = {}
       if Path(a.opensim_python).exists():
         for stage in ("ik", "id", "so"):
@@ -101,11 +118,16 @@ def main():
                 osim[stage] = float(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else float("nan")
                 if r.returncode:
                     print(f"OpenSim {stage} failed: {r.stderr[-500:]}", file=sys.stderr)
-    print(f"{'stage':6} {'python call':>12} {'CLI process':>12} {'CLI solve':>10} {'OpenSim (Python API)':>21}")
+    print(f"{'stage':6} {'python call':>12} {'in memory':>10} {'CLI solve':>10} {'overhead':>9} {'CLI process':>12} "
+          f"{'OpenSim (Python API)':>21}")
     for s in ("ik", "id", "so"):
         sv = f"{solve[s]:10.4f}" if s in solve else f"{'-':>10}"
-        print(f"{s:6} {py[s]:12.4f} {cli.get(s, float('nan')):12.4f} {sv} {osim.get(s, float('nan')):21.4f}")
-    print(f"(seconds; python {sys.version.split()[0]}, sinew {sinew.__version__})")
+        ov = f"{100 * (mem[s] / solve[s] - 1):+8.1f}%" if s in solve else f"{'-':>9}"
+        print(f"{s:6} {py[s]:12.4f} {mem[s]:10.4f} {sv} {ov} {cli.get(s, float('nan')):12.4f} "
+              f"{osim.get(s, float('nan')):21.4f}")
+    print(f"(seconds; python {sys.version.split()[0]}, sinew {sinew.__version__}; 'python call' reads the files inside "
+          "the call, 'in memory' takes read inputs; 'CLI solve' is the time the CLI prints (IK: the solve; ID: model, "
+          "files and solve; SO: the tool run), best of 5; overhead = in memory / CLI solve - 1)")
 
 
 if __name__ == "__main__":

@@ -134,6 +134,27 @@ pub fn pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
     }
 }
 
+pub fn scale_message(py: Python<'_>, message: String) -> PyErr {
+    raise::<ScaleError>(py, message, At::default())
+}
+
+pub fn setting(py: Python<'_>, message: String) -> PyErr {
+    raise::<SettingError>(py, message, At::default())
+}
+
+pub fn exo(py: Python<'_>, e: &sinew_exo::ExoError) -> PyErr {
+    use sinew_exo::ExoError as E;
+    match e {
+        E::Model(m) => model(py, m),
+        E::Io(i) => io(py, i),
+        E::Id(i) => id(py, i),
+        E::Study { path, .. } => raise::<StudyError>(py, e.to_string(), at_file(path)),
+        E::Write { path, .. } => raise::<FileError>(py, e.to_string(), at_file(path)),
+        E::Invalid(_) => raise::<SettingError>(py, e.to_string(), At::default()),
+        _ => raise::<StudyError>(py, e.to_string(), At::default()),
+    }
+}
+
 pub fn add_to(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("SinewError", py.get_type::<SinewError>())?;

@@ -14,6 +14,8 @@ use pyo3::prelude::*;
 mod errors;
 mod files;
 mod model;
+mod papers;
+mod scale;
 mod stages;
 mod study;
 
@@ -32,6 +34,10 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::check_study, m)?)?;
     m.add_function(wrap_pyfunction!(study::run_study_in_process, m)?)?;
     m.add_function(wrap_pyfunction!(study::study_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(scale::scale, m)?)?;
+    m.add_function(wrap_pyfunction!(papers::paper001_report, m)?)?;
+    m.add_function(wrap_pyfunction!(papers::dh_paper_check, m)?)?;
+    m.add_function(wrap_pyfunction!(papers::exo_study, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -194,12 +194,14 @@ pub fn inverse_dynamics<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let coords = table(&coordinates)?;
     let payloads: Vec<Payload> = payloads.iter().map(|s| Payload::parse(s)).collect::<Result<_, _>>().map_err(|e| errors::id(py, &e))?;
-    let m: Model = if payloads.is_empty() {
-        (*model.inner).clone()
+    // The model itself unless payloads are welded on (no copy per call).
+    let m: std::borrow::Cow<'_, Model> = if payloads.is_empty() {
+        std::borrow::Cow::Borrowed(&*model.inner)
     } else {
-        sinew_id::payload::apply_payloads(&model.inner, &payloads).map_err(|e| errors::id(py, &e))?
+        std::borrow::Cow::Owned(sinew_id::payload::apply_payloads(&model.inner, &payloads).map_err(|e| errors::id(py, &e))?)
     };
-    let loads = external_loads.as_deref().map(|p| self::external_loads(py, &m, p)).transpose()?;
+    let m: &Model = &m;
+    let loads = external_loads.as_deref().map(|p| self::external_loads(py, m, p)).transpose()?;
     let mut options = sinew_id::tool::IdOptions {
         prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, ..Default::default() },
         forces_to_exclude: exclude.unwrap_or_else(|| vec!["Muscles".to_string()]),
@@ -212,13 +214,13 @@ pub fn inverse_dynamics<'py>(
         if loads.is_none() {
             return Err(PyValueError::new_err("estimate_loaded_grf needs external loads (ground reactions) to scale"));
         }
-        options.loaded_grf_estimate = Some(LoadedGrfEstimate::new(&m, &payloads).map_err(|e| errors::id(py, &e))?);
+        options.loaded_grf_estimate = Some(LoadedGrfEstimate::new(m, &payloads).map_err(|e| errors::id(py, &e))?);
     }
     for (body, f, p) in body_forces {
         let b = m.body_index(&body).ok_or_else(|| PyValueError::new_err(format!("body_forces: no body '{body}' in model '{}'", m.name)))?;
         options.constant_forces.push((b, f.into(), p.into()));
     }
-    let r = py.detach(|| sinew_id::tool::run(&m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
+    let r = py.detach(|| sinew_id::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
     let d = PyDict::new(py);
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
     d.set_item("labels", r.labels.clone())?;

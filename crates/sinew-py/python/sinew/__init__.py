@@ -1,11 +1,13 @@
 """Sinew: musculoskeletal analysis on OpenSim models, numpy in and out.
 
 Files (``read_trc``, ``read_storage``, ``read_c3d``; :class:`Markers`,
-:class:`Table`, :class:`C3d`), models (:class:`Model`), the stages
-(:func:`ik`, :func:`inverse_dynamics`, :func:`static_optimization`) and
-studies (:func:`run_study`). Every computation runs in Rust with the GIL
-released. Errors are :class:`SinewError` subclasses carrying ``file``,
-``line``, ``element`` and ``message``.
+:class:`Table`, :class:`C3d`), models (:class:`Model`), scaling
+(:func:`scale`), the stages (:func:`ik`, :func:`inverse_dynamics`,
+:func:`static_optimization`), studies (:func:`run_study`) and the source
+papers' tables (:func:`paper001_tables`, :func:`dh_paper_check_table`,
+:func:`exo_study`). Every computation runs in Rust with the GIL released.
+Errors are :class:`SinewError` subclasses carrying ``file``, ``line``,
+``element`` and ``message``.
 
 Units are SI (m, kg, s, rad, N, N·m) everywhere except in coordinate tables
 that declare ``in_degrees`` (as OpenSim's ``.mot`` files do).
@@ -26,6 +28,16 @@ from ._sinew import (
     StudyError,
     UnsupportedError,
 )
+from ._papers import (
+    ExoStudy,
+    dh_paper_check,
+    dh_paper_check_table,
+    exo_study,
+    markdown_tables,
+    paper001_report,
+    paper001_tables,
+)
+from ._scale import ScaleResult, scale
 from ._stages import IdResult, IkResult, SoResult, ik, inverse_dynamics, static_optimization
 from ._study import StudyResult, check_study, run_study
 from ._tables import C3d, Markers, Table, read_c3d, read_storage, read_trc
@@ -34,6 +46,7 @@ __version__ = _sinew.__version__
 
 __all__ = [
     "C3d",
+    "ExoStudy",
     "FileError",
     "FormatError",
     "IdError",
@@ -44,6 +57,7 @@ __all__ = [
     "Model",
     "ModelError",
     "ScaleError",
+    "ScaleResult",
     "SettingError",
     "SinewError",
     "SoError",
@@ -53,11 +67,18 @@ __all__ = [
     "Table",
     "UnsupportedError",
     "check_study",
+    "dh_paper_check",
+    "dh_paper_check_table",
+    "exo_study",
     "ik",
     "inverse_dynamics",
+    "markdown_tables",
+    "paper001_report",
+    "paper001_tables",
     "read_c3d",
     "read_storage",
     "read_trc",
     "run_study",
+    "scale",
     "static_optimization",
 ]

@@ -104,3 +104,17 @@ def check_study(path: Optional[str] = None, json: Optional[str] = None, base_dir
 def run_study_in_process(path: Optional[str] = None, json: Optional[str] = None, base_dir: Optional[str] = None,
                          threads: Optional[int] = None, resume: bool = False,
                          progress: Optional[Callable[[int, int, str, str], Any]] = None) -> dict[str, Any]: ...
+def scale(setup: Optional[str] = None, model: Optional[str] = None, static_trial: Optional[str] = None,
+          mass_kg: Optional[float] = None, measurements: Optional[str] = None, marker_set: Optional[str] = None,
+          time_range: Optional[Tuple[float, float]] = None, preserve_mass_distribution: bool = True,
+          place_markers: bool = True, lenient: bool = False, write: bool = False,
+          out: Optional[str] = None) -> dict[str, Any]:
+    """OpenSim's ScaleTool (``sinew.scale`` documents it): ``model``, ``scaled``, ``factors``,
+    ``measurements``, ``static_pose``, ``static_time_s``, ``marker_errors_m``, ``warnings``, ``notes``, ``written``."""
+def paper001_report() -> str:
+    """Han, Feng & Zhu's tables recomputed (``sinew metrics paper001-report``), Markdown."""
+def dh_paper_check() -> str:
+    """The DH arm paper's algebra check (``sinew dh paper-check``)."""
+def exo_study(config: str, out: str, height_cm: Optional[float] = None, mass_kg: Optional[float] = None,
+              load_kg: Optional[float] = None, kp: Optional[float] = None) -> str:
+    """Run the exoskeleton study (``sinew exo study``) into ``out``; the report's path."""

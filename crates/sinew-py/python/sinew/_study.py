@@ -16,13 +16,30 @@ class StudyResult:
     """A finished study run: ``summary`` (one row per job: status, errors,
     peak moments, RMS muscle forces, ... as ``sinew run`` writes
     ``summary.csv``) as a list of dicts, ``to_pandas()`` / ``to_polars()``,
-    and the output folder."""
+    the reports' tables (``tables()``, ``markdown()``) and the study's output
+    folder (``folder``: where ``summary.csv`` is)."""
 
-    def __init__(self, name: str, output_root: str, summary: list, columns: list):
+    def __init__(self, name: str, output_root: str, summary: list, columns: list, folder: Optional[str] = None):
         self.name = name
         self.output_root = output_root
         self.summary = summary
         self.columns = columns
+        self.folder = folder if folder is not None else output_root
+
+    def tables(self) -> dict:
+        """The study-level tables its reports wrote beside the summary
+        (``group_rms``, ``mechanisms``, ... from their ``.csv`` files), as
+        pandas DataFrames keyed by file stem."""
+        import pandas as pd
+
+        return {p.stem: pd.read_csv(p) for p in sorted(Path(self.folder).glob("*.csv")) if p.stem != "summary"}
+
+    def markdown(self) -> dict:
+        """The study's Markdown reports (``mechanisms.md``, ``paper001_vs_study.md``, ...):
+        ``{stem: {heading: DataFrame}}``, every pipe table read by :func:`markdown_tables`."""
+        from ._papers import markdown_tables
+
+        return {p.stem: markdown_tables(p.read_text()) for p in sorted(Path(self.folder).glob("*.md"))}
 
     def to_pandas(self):
         import pandas as pd
@@ -112,6 +129,6 @@ def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Option
                 r[k] = float(v) if v not in ("", None) else None
             except ValueError:
                 pass
-    return StudyResult(info["name"], info["output_root"], rows, columns)
+    return StudyResult(info["name"], info["output_root"], rows, columns, str(summary.parent))
 
 
