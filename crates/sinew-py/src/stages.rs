@@ -128,10 +128,11 @@ pub fn ik<'py>(
         let (mt, ct) = build_tasks(m, &set, coords.as_ref())?;
         let problem = IkProblem::new(m, &markers.marker_names, &mt, &ct, options).map_err(IkPrep::Ik)?;
         let fr = sinew_ik::frame_range(&markers.times_s, t_range[0], t_range[1]).map_err(IkPrep::Ik)?;
+        let t0 = std::time::Instant::now();
         let result = sinew_ik::solve_trial(m, &problem, &markers.times_s, &markers.positions_m, fr, marker_locations).map_err(IkPrep::Ik)?;
-        Ok((problem, result))
+        Ok((problem, result, t0.elapsed().as_secs_f64()))
     });
-    let (problem, result) = r.map_err(|e| match e {
+    let (problem, result, solve_s) = r.map_err(|e| match e {
         IkPrep::Io(e) => errors::io(py, &e),
         IkPrep::Ik(e) => errors::ik(py, &e),
         IkPrep::Spline { column, msg } => errors::ik_message(py, format!("coordinates column {column}: {msg}")),
@@ -139,6 +140,7 @@ pub fn ik<'py>(
     })?;
     let d = PyDict::new(py);
     let reps = &result.reports;
+    d.set_item("solve_s", solve_s)?;
     d.set_item("times", PyArray1::from_vec(py, result.times_s.clone()))?;
     d.set_item("q", rows_array(py, &result.q, m.nq())?)?;
     d.set_item("total_squared_error", PyArray1::from_vec(py, reps.iter().map(|r| r.total_squared_error_m2).collect()))?;
@@ -220,8 +222,11 @@ pub fn inverse_dynamics<'py>(
         let b = m.body_index(&body).ok_or_else(|| PyValueError::new_err(format!("body_forces: no body '{body}' in model '{}'", m.name)))?;
         options.constant_forces.push((b, f.into(), p.into()));
     }
+    let t0 = std::time::Instant::now();
     let r = py.detach(|| sinew_id::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
+    let solve_s = t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
+    d.set_item("solve_s", solve_s)?;
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
     d.set_item("labels", r.labels.clone())?;
     d.set_item("values", rows_array(py, &r.tau, r.labels.len())?)?;
@@ -276,8 +281,11 @@ pub fn static_optimization<'py>(
         let r = sinew_so::actuators::reserve_actuators(m, &existing, f).map_err(|e| errors::so(py, &e))?;
         options.extra_forces.extend(r);
     }
+    let t0 = std::time::Instant::now();
     let r = py.detach(|| sinew_so::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::so(py, &e))?;
+    let solve_s = t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
+    d.set_item("solve_s", solve_s)?;
     let k = r.names.len();
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
     d.set_item("labels", r.names.clone())?;

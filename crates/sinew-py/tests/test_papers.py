@@ -3,10 +3,9 @@ Feng & Zhu recomputation, the DH arm paper's algebra check, and the
 Brunnstrom study's tables (one movement, to stay quick) run through
 `sinew.run_study` and through `sinew run`."""
 
-import tomllib
+import re
 
 import pandas as pd
-import pytest
 
 import sinew
 from conftest import ROOT
@@ -51,29 +50,23 @@ def test_markdown_tables_reads_cells_and_headings():
     assert t["B (2)"]["k"].tolist() == [4.0]
 
 
-@pytest.fixture(scope="module")
-def brunnstrom_one(tmp_path_factory):
-    """The Brunnstrom study cut to its elbow-flexion movement, with absolute paths."""
-    tmp = tmp_path_factory.mktemp("brunnstrom")
-    study = tomllib.loads((ROOT / "studies" / "brunnstrom.toml").read_text())
-    study["trials"] = [t for t in study["trials"] if t["name"] == "elbow_flexion"]
-    for m in study["models"].values():
-        for k in ("file", "actuators"):
-            m[k] = str((ROOT / "studies" / m[k]).resolve())
-    for t in study["trials"]:
-        t["markers"] = str((ROOT / "studies" / t["markers"]).resolve())
-    return study, tmp
+def one_movement_study(out, movement="elbow_flexion"):
+    """The Brunnstrom study file cut to one movement, its paths absolute, writing into ``out``."""
+    head, *trials = (ROOT / "studies" / "brunnstrom.toml").read_text().split("[[trials]]")
+    keep = [t for t in trials if f'name = "{movement}"' in t]
+    assert len(keep) == 1, movement
+    text = (head + "[[trials]]" + keep[0]).replace('"../', f'"{ROOT}/')
+    text = re.sub(r'(?m)^output_dir = .*$', f'output_dir = "{out}"', text)
+    path = out.parent / f"{out.name}.toml"
+    path.write_text(text)
+    return path
 
 
-def test_brunnstrom_tables_equal_the_cli(brunnstrom_one, sinew_cli):
-    study, tmp = brunnstrom_one
-    py = sinew.run_study(dict(study, output_dir=str(tmp / "py")), threads=1, base_dir=tmp)
-    cli_study = dict(study, output_dir=str(tmp / "cli"))
-    toml = tmp / "cli.toml"
-    toml.write_text(sinew._sinew.study_toml(__import__("json").dumps(cli_study), str(tmp)))
-    sinew_cli("run", toml, "--threads", "1")
-    cli_dir = tmp / "cli" / study["name"]
-    assert py.summary[0]["status"] == "ok"
+def test_brunnstrom_tables_equal_the_cli(tmp_path, sinew_cli):
+    py = sinew.run_study(one_movement_study(tmp_path / "py"), threads=1)
+    sinew_cli("run", one_movement_study(tmp_path / "cli"), "--threads", "1")
+    cli_dir = tmp_path / "cli" / py.name
+    assert py.summary[0]["status"] == "ok" and py.summary[0]["job"] == "elbow_flexion"
     tables = py.tables()
     assert {"group_rms", "mechanisms"} <= set(tables)
     for name in ("group_rms", "mechanisms"):
@@ -85,5 +78,6 @@ def test_brunnstrom_tables_equal_the_cli(brunnstrom_one, sinew_cli):
         assert py.summary[0][c] == summary[c].item()
     md = py.markdown()
     ref = sinew.markdown_tables((cli_dir / "mechanisms.md").read_text())
+    assert ref
     for k in ref:
         pd.testing.assert_frame_equal(md["mechanisms"][k], ref[k])

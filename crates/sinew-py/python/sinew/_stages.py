@@ -71,7 +71,8 @@ class IkResult(_Result):
     ``underdetermined``, ``no_data``, ``cold_start``, ``markers_observed``,
     ``objective``, ``constraint_violation_m``; ``worst_marker`` names the marker
     with the largest error per frame. ``marker_locations`` ``(frames, markers,
-    3)`` m when asked for (markers in ``marker_names`` order).
+    3)`` m when asked for (markers in ``marker_names`` order). ``solve_s``: the
+    time of the solve alone (what ``sinew ik`` prints as "solved in").
     """
 
     def __init__(self, model: "Model", d: dict):
@@ -87,6 +88,7 @@ class IkResult(_Result):
                   "constraint_violation_m"):
             setattr(self, k, d[k])
         self.marker_locations = d.get("marker_locations")
+        self.solve_s = d["solve_s"]
         self._name = "Coordinates"
 
     @property
@@ -126,7 +128,8 @@ class IkResult(_Result):
 
 class IdResult(_Result):
     """Inverse dynamics: ``values`` ``(frames, coordinates)`` N·m / N with labels
-    ``<coordinate>_moment`` / ``_force`` in multibody tree order, as OpenSim's ID."""
+    ``<coordinate>_moment`` / ``_force`` in multibody tree order, as OpenSim's ID.
+    ``solve_s``: the time of the tool run alone (filtering, splines, dynamics)."""
 
     def __init__(self, d: dict):
         self.times = d["times"]
@@ -136,6 +139,7 @@ class IdResult(_Result):
         self.warnings = d["warnings"]
         self.body_force_labels = d["body_force_labels"]
         self.body_forces = d["body_forces"]
+        self.solve_s = d["solve_s"]
         self._name = "Inverse Dynamics"
 
     def __repr__(self) -> str:
@@ -148,7 +152,8 @@ class SoResult(_Result):
 
     Per-frame reports: ``iterations``, ``failed`` (None or the solver's message),
     ``unmet`` ``(frames, len(unmet_labels))``: demand not met per coordinate
-    (τ − A x, N·m or N; 0 where met).
+    (τ − A x, N·m or N; 0 where met). ``solve_s``: the time of the tool run alone
+    (what ``sinew so`` prints).
     """
 
     def __init__(self, d: dict):
@@ -162,6 +167,7 @@ class SoResult(_Result):
         self.unmet_labels = d["unmet_labels"]
         self.unmet = d["unmet"]
         self.notes = d["notes"]
+        self.solve_s = d["solve_s"]
         self._name = "Static Optimization"
 
     def activation_table(self) -> Table:
