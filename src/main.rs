@@ -36,12 +36,12 @@ enum Command {
     Merge(commands::study::MergeArgs),
     /// Coordinates file (.mot) on a model's coordinates from a range-of-motion spec (linear/cubic/quintic).
     Motion(commands::motion::MotionArgs),
-    /// Exoskeleton vs end-effector (paper 001): joint torques, hand force (τ = Jᵀ F), 40 N·m check, endpoint similarity.
+    /// Exoskeleton vs end-effector (Han, Feng & Zhu): joint torques, hand force (τ = Jᵀ F), 40 N·m check, endpoint similarity.
     Mechanism(commands::mechanism::MechanismArgs),
-    /// Trajectory similarity (Fréchet, R², RMSE) and the paper 001 table check.
+    /// Trajectory similarity (Fréchet, R², RMSE) and the check of Han, Feng & Zhu's tables.
     #[command(subcommand)]
     Metrics(commands::metrics::MetricsCmd),
-    /// Denavit-Hartenberg chains: forward kinematics, .osim export, paper 000 algebra check.
+    /// Denavit-Hartenberg chains: forward kinematics, .osim export, the upper-limb arm paper's algebra check.
     #[command(subcommand)]
     Dh(commands::dh::DhCmd),
     /// Joint trajectory profiles (cubic, quintic, minimum jerk) from a range-of-motion spec.

@@ -23,7 +23,7 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn dh_fk_zero_pose_is_the_straight_arm() {
-    let chain = repo("models/paper000_arm.dh.toml");
+    let chain = repo("models/upper_limb_arm.dh.toml");
     let o = sinew(&["dh", "fk", chain.to_str().unwrap(), "--angles", "0,0,0,0,0,0,0"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = stdout(&o);
@@ -57,7 +57,7 @@ fn peak_row(dir: &Path, joint: &str) -> Vec<f64> {
 #[test]
 fn trajectory_then_check_rom() {
     let dir = tmp("traj");
-    let rom = repo("models/paper000_table2_rom.csv");
+    let rom = repo("models/upper_limb_arm_table2_rom.csv");
     let o = sinew(&["trajectory", "--rom", rom.to_str().unwrap(), "--duration", "10", "--profile", "cubic", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["positions.mot", "velocities.mot", "accelerations.mot", "peaks.csv", "peaks.md", "theta1.svg", "theta1.png", "velocities.png"] {

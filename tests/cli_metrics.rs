@@ -1,4 +1,4 @@
-//! End-to-end runs of `sinew metrics` on the bundled paper 001 tables.
+//! End-to-end runs of `sinew metrics` on the bundled tables of Han, Feng & Zhu.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -19,7 +19,7 @@ fn value(out: &Output, key: &str) -> f64 {
 
 #[test]
 fn frechet_r2_rmse_of_table7_end_effector() {
-    let t7 = data("paper001_table7.csv");
+    let t7 = data("han_feng_zhu_table7.csv");
     let common = ["--reference", &t7, "--candidate", &t7, "--columns", "human_x,human_y", "--candidate-columns", "end_x,end_y"];
     let run = |cmd: &str| {
         let mut args = vec!["metrics", cmd];
@@ -43,17 +43,17 @@ fn misaligned_files_are_an_error_naming_both() {
     std::fs::create_dir_all(&dir).unwrap();
     let short = dir.join("short.csv");
     std::fs::write(&short, "time,human_x,human_y\n0,0.55,0\n0.25,0.5499,0.0088\n").unwrap();
-    let t6 = data("paper001_table6.csv");
+    let t6 = data("han_feng_zhu_table6.csv");
     let o = sinew(&["metrics", "frechet", "--reference", &t6, "--candidate", short.to_str().unwrap(), "--columns", "human_x,human_y"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("paper001_table6.csv has 21 rows") && err.contains("short.csv has 2"), "{err}");
+    assert!(err.contains("han_feng_zhu_table6.csv has 21 rows") && err.contains("short.csv has 2"), "{err}");
 }
 
 #[test]
-fn paper001_report_is_written() {
+fn han_feng_zhu_report_is_written() {
     let out = std::env::temp_dir().join(format!("sinew-cli-metrics-report-{}", std::process::id())).join("report.md");
-    let o = sinew(&["metrics", "paper001-report", "--out", out.to_str().unwrap()]);
+    let o = sinew(&["metrics", "han-feng-zhu-report", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let written = std::fs::read_to_string(&out).unwrap();
     assert_eq!(written, String::from_utf8_lossy(&o.stdout));
@@ -61,5 +61,5 @@ fn paper001_report_is_written() {
 }
 
 fn sinew_metrics_report() -> String {
-    sinew_metrics::paper001::report()
+    sinew_metrics::han_feng_zhu::report()
 }

@@ -36,7 +36,7 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
     let log = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert!(o.status.success(), "{log}");
     let out = dir.join("out/brunnstrom");
-    for f in ["mechanisms.md", "mechanisms.csv", "group_rms.md", "paper001_vs_study.md", "paper001_tables.md", "report.html", "summary.csv"] {
+    for f in ["mechanisms.md", "mechanisms.csv", "group_rms.md", "han_feng_zhu_vs_study.md", "han_feng_zhu_tables.md", "report.html", "summary.csv"] {
         assert!(out.join(f).exists(), "{f} missing\n{log}");
     }
     let (h, rows) = summary(&out.join("summary.csv"));
@@ -91,13 +91,13 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
     let fe = rows.iter().find(|r| r[0] == "flexion_extension").unwrap();
     assert!(fe[col("mech_gh_excursion_mm")].parse::<f64>().unwrap() > 10.0);
     // The paper report quotes the summary's numbers and computes every row.
-    let paper = std::fs::read_to_string(out.join("paper001_vs_study.md")).unwrap();
+    let paper = std::fs::read_to_string(out.join("han_feng_zhu_vs_study.md")).unwrap();
     assert!(paper.contains(", 0 not computed."), "{paper}");
     let fe_exo = format!("{:.1} mm", fe[col("mech_exo_frechet_mm")].parse::<f64>().unwrap());
     assert!(paper.contains(&format!("| §3.2 Fréchet distance, exoskeleton, flexion/extension | 2 mm (≤ 2 mm) | {fe_exo} |")), "{paper}");
-    assert!(paper.contains("## Table 8 time series beside this study's") && out.join("paper001_table8_flexion_extension.png").exists(), "{paper}");
-    let tables = std::fs::read_to_string(out.join("paper001_tables.md")).unwrap();
-    assert_eq!(tables, sinew_metrics::paper001::report());
+    assert!(paper.contains("## Table 8 time series beside this study's") && out.join("han_feng_zhu_table8_flexion_extension.png").exists(), "{paper}");
+    let tables = std::fs::read_to_string(out.join("han_feng_zhu_tables.md")).unwrap();
+    assert_eq!(tables, sinew_metrics::han_feng_zhu::report());
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("Exoskeleton vs end-effector") && html.contains("claims beside this study"));
     let _ = std::fs::remove_dir_all(&dir);

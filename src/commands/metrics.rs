@@ -5,7 +5,7 @@
 //! sinew metrics frechet --reference human.csv --candidate exo.csv --columns hand_x,hand_y
 //! sinew metrics r2      --reference human.sto --candidate exo.sto
 //! sinew metrics rmse    --reference a.trc --candidate b.trc --columns Hand.X,Hand.Y,Hand.Z
-//! sinew metrics paper001-report --out outputs/paper001/report.md
+//! sinew metrics han-feng-zhu-report --out outputs/han_feng_zhu/report.md
 //! ```
 //!
 //! Files: CSV with a header row, OpenSim `.sto`/`.mot`, or `.trc` (see
@@ -28,8 +28,8 @@ pub enum MetricsCmd {
     /// Root-mean-square error per axis and Euclidean (m).
     Rmse(PairArgs),
     /// Recompute Han, Feng & Zhu's Tables 1, 2, 4–9 and print the Markdown report.
-    #[command(name = "paper001-report")]
-    Paper001Report(ReportArgs),
+    #[command(name = "han-feng-zhu-report")]
+    HanFengZhuReport(ReportArgs),
 }
 
 #[derive(Args)]
@@ -50,7 +50,7 @@ pub struct PairArgs {
 
 #[derive(Args)]
 pub struct ReportArgs {
-    /// Also write the report to this file (e.g. outputs/paper001/report.md).
+    /// Also write the report to this file (e.g. outputs/han_feng_zhu/report.md).
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -91,8 +91,8 @@ pub fn run(c: MetricsCmd) -> anyhow::Result<()> {
             }
             println!("rmse_m\t{}", e.euclidean);
         }
-        MetricsCmd::Paper001Report(a) => {
-            let text = sinew_metrics::paper001::report();
+        MetricsCmd::HanFengZhuReport(a) => {
+            let text = sinew_metrics::han_feng_zhu::report();
             print!("{text}");
             if let Some(out) = a.out {
                 write_report(&out, &text)?;

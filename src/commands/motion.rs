@@ -46,7 +46,7 @@ pub struct MotionArgs {
     /// Sample rate, Hz.
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
-    /// Time profile: linear (paper 001 Tables 4–5), cubic, quintic or minjerk.
+    /// Time profile: linear (Han, Feng & Zhu, Tables 4–5), cubic, quintic or minjerk.
     #[arg(long, default_value = "linear")]
     pub profile: String,
     /// Output coordinates file (.mot).
@@ -121,10 +121,10 @@ mod tests {
     /// The linear profile reproduces Han, Feng & Zhu's Tables 4–5: the
     /// angles printed at 1 s and 3 s of the 5 s movements (2 decimals).
     #[test]
-    fn linear_profile_matches_paper001_tables_4_and_5() {
+    fn linear_profile_matches_han_feng_zhu_tables_4_and_5() {
         let spec = RomSpec::parse_csv(
             "joint,initial_deg,final_deg\nplane_elv,0,91.3\nelbow_flexion,0,93.5\nshoulder_elv,-30.6,89.1\nflex,0,92.1\nelbow_only,0,91.5\n",
-            "paper001.csv",
+            "han_feng_zhu.csv",
         )
         .unwrap();
         let (t, rows) = spec_motion(&spec, "linear", 5.0, 100.0).unwrap();

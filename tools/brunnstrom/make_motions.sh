@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Brunnstrom movements of seed paper 001 on models/das3_simplified.osim:
+# Brunnstrom movements of Han, Feng & Zhu on models/das3_simplified.osim:
 # ROM spec CSV -> .mot (`sinew motion`, 5 s, linear profile of the paper's
 # Tables 4-5, 100 Hz) -> markers .trc (`sinew fk`, mm).
 # Usage: tools/brunnstrom/make_motions.sh [path/to/sinew]

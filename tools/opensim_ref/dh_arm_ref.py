@@ -30,7 +30,7 @@ written with ``repr`` (shortest round-trip).
 
 Usage (from the repository root)::
 
-    cargo run -- dh to-osim models/paper000_arm.dh.toml models/paper000_arm.osim
+    cargo run -- dh to-osim models/upper_limb_arm.dh.toml models/upper_limb_arm.osim
     cargo run -- dh to-osim tests/data/dh/std_prismatic.dh.toml tests/data/dh/std_prismatic.osim
     /work/osimvenv/bin/python tools/opensim_ref/dh_arm_ref.py [--out-dir DIR]
 """
@@ -48,8 +48,8 @@ N_RANDOM = 12
 # (model, output file name, seed, extra named poses in degrees / metres)
 MODELS = [
     (
-        "models/paper000_arm.osim",
-        "paper000_arm_fk_opensim.json",
+        "models/upper_limb_arm.osim",
+        "upper_limb_arm_fk_opensim.json",
         7,
         {
             "table2_initial": [-50, 0, -45, 0, -80, -40, -30],

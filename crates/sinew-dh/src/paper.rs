@@ -24,7 +24,7 @@
 //! frame that ends its group, i.e. `⁰T = [⁰R, ⁰R·(0,0,L1)]`,
 //! `⁵T = [⁵R, ⁵R·(0,0,L2)]`, `⁷T = [⁷R, ⁷R·(0,0,L3)]` — the humerus along
 //! the internal-rotation axis α2, the forearm along the pronation axis α3.
-//! The bundled chain [`arm_chain`] (`models/paper000_arm.dh.toml`) is the
+//! The bundled chain [`arm_chain`] (`models/upper_limb_arm.dh.toml`) is the
 //! same arm as a modified DH table; tests check that its forward kinematics
 //! equals `⁰T·⁵T·⁷T` composed here.
 
@@ -34,17 +34,17 @@ use nalgebra::{Matrix3, Matrix4, Vector3};
 
 use crate::chain::{Chain, position};
 
-/// The bundled chain file `models/paper000_arm.dh.toml`.
-pub const ARM_CHAIN_TOML: &str = include_str!("../../../models/paper000_arm.dh.toml");
-/// The bundled Table 2 range-of-motion spec `models/paper000_table2_rom.csv`.
-pub const TABLE2_ROM_CSV: &str = include_str!("../../../models/paper000_table2_rom.csv");
+/// The bundled chain file `models/upper_limb_arm.dh.toml`.
+pub const ARM_CHAIN_TOML: &str = include_str!("../../../models/upper_limb_arm.dh.toml");
+/// The bundled Table 2 range-of-motion spec `models/upper_limb_arm_table2_rom.csv`.
+pub const TABLE2_ROM_CSV: &str = include_str!("../../../models/upper_limb_arm_table2_rom.csv");
 
 /// Coordinate names in the paper's order (Table 2 columns).
 pub const ANGLE_NAMES: [&str; 7] = ["theta1", "theta2", "alpha2", "theta3", "alpha3", "theta4", "theta5"];
 
 /// The paper's arm as a DH chain (parsed from the bundled file).
 pub fn arm_chain() -> Chain {
-    Chain::from_toml_str(ARM_CHAIN_TOML, "models/paper000_arm.dh.toml").expect("bundled chain file is valid")
+    Chain::from_toml_str(ARM_CHAIN_TOML, "models/upper_limb_arm.dh.toml").expect("bundled chain file is valid")
 }
 
 /// Link lengths L1 (shoulder–elbow), L2 (elbow–wrist), L3 (wrist–hand), m.

@@ -12,8 +12,8 @@
 //!
 //! `joint`, `initial_deg` and `final_deg` are required; `min_deg`/`max_deg`
 //! (both or neither, per row) give the safe range; where they are absent the
-//! range is `[min(initial, final) − 10°, max(initial, final) + 10°]`, seed
-//! paper 000's Table 2 with its ±10° deviation. `label` (optional) is a
+//! range is `[min(initial, final) − 10°, max(initial, final) + 10°]`, after
+//! the upper-limb arm paper's Table 2 with its ±10° deviation. `label` (optional) is a
 //! human-readable name used in plot titles. Angles are stored in radians.
 
 use std::path::Path;

@@ -21,7 +21,7 @@ fn repo(rel: &str) -> PathBuf {
 
 /// (chain file, committed .osim, OpenSim reference json)
 const CASES: [(&str, &str, &str); 2] = [
-    ("models/paper000_arm.dh.toml", "models/paper000_arm.osim", "tests/data/dh/paper000_arm_fk_opensim.json"),
+    ("models/upper_limb_arm.dh.toml", "models/upper_limb_arm.osim", "tests/data/dh/upper_limb_arm_fk_opensim.json"),
     ("tests/data/dh/std_prismatic.dh.toml", "tests/data/dh/std_prismatic.osim", "tests/data/dh/std_prismatic_fk_opensim.json"),
 ];
 

@@ -27,7 +27,7 @@
 //! SS_tot,k, and is unchanged by any rigid motion applied to both curves.
 //!
 //! **Flattened** (offered because Han, Feng & Zhu appears to use it, see
-//! `paper001`): all `n·d` coordinates are treated as one series with a single
+//! `han_feng_zhu`): all `n·d` coordinates are treated as one series with a single
 //! grand mean `ȳ_all`, `SS_tot,flat = Σ_k Σ_i (y_ik − ȳ_all)²`. Since
 //! `SS_tot,flat = Σ_k SS_tot,k + n Σ_k (ȳ_k − ȳ_all)²`, flattened R² ≥ pooled
 //! R², and it depends on where the coordinate origin is — the gap between the

@@ -7,7 +7,7 @@
 //! * [`mobility`]: Grübler–Kutzbach mobility, planar and spatial.
 //! * [`trajectory`]: trajectories from CSV, `.sto`/`.mot` and `.trc` files,
 //!   with column selection and time alignment checks.
-//! * [`paper001`]: the paper's Tables 1, 2 and 4–9 transcribed, recomputed,
+//! * [`han_feng_zhu`]: the paper's Tables 1, 2 and 4–9 transcribed, recomputed,
 //!   and the Markdown report that sets each claim beside the recomputed value.
 //!
 //! Lengths are metres throughout.
@@ -15,8 +15,8 @@
 pub mod error;
 pub mod fit;
 pub mod frechet;
+pub mod han_feng_zhu;
 pub mod mobility;
-pub mod paper001;
 mod points;
 pub mod trajectory;
 

@@ -327,7 +327,7 @@ pub struct StudySpec {
     #[serde(default)]
     pub analyze: Option<crate::stages::analyze::AnalyzeSpec>,
     /// Study-level reports to write besides the summary, e.g.
-    /// `["paper001"]`: Han, Feng & Zhu's tables recomputed, and its claims set
+    /// `["han_feng_zhu"]`: Han, Feng & Zhu's tables recomputed, and its claims set
     /// beside this study's numbers.
     #[serde(default)]
     pub reports: Vec<String>,
@@ -412,8 +412,8 @@ impl Study {
             a.validate().map_err(err)?;
         }
         for r in &spec.reports {
-            if r != "paper001" {
-                return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"paper001\")")));
+            if r != "han_feng_zhu" {
+                return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"han_feng_zhu\")")));
             }
         }
         let output_root = rel(spec.output_dir.as_deref().unwrap_or(Path::new("outputs"))).join(&spec.name);

@@ -1,10 +1,10 @@
 //! Study-level report for Han, Feng & Zhu, "Design and Analysis of
 //! Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation
-//! Movements" (`reports = ["paper001"]` in a study file), as a
+//! Movements" (`reports = ["han_feng_zhu"]` in a study file), as a
 //! [`sinew_pipeline::ReportExtension`] ([`ClaimsReport`]): the paper's own tables recomputed from its printed data
-//! (`paper001_tables.md`, `sinew_metrics::paper001`), and each of its
+//! (`han_feng_zhu_tables.md`, `sinew_metrics::han_feng_zhu`), and each of its
 //! claims about movements and mechanisms set beside the number this study
-//! computed (`paper001_vs_study.md`). Nothing is tuned to match: a claim the
+//! computed (`han_feng_zhu_vs_study.md`). Nothing is tuned to match: a claim the
 //! study does not reproduce is marked so.
 //!
 //! Movements are found by trial name: `elbow_flexion`,
@@ -14,7 +14,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use sinew_metrics::paper001::{TABLE8_PRINTED_RMS, claims};
+use sinew_metrics::han_feng_zhu::{TABLE8_PRINTED_RMS, claims};
 use sinew_pipeline::study::Study;
 use sinew_pipeline::summary::Summary;
 use sinew_pipeline::{PipelineError, ReportContext, ReportExtension};
@@ -68,9 +68,9 @@ fn show(v: Option<f64>, decimals: usize, unit: &str) -> String {
 /// upper-arm and forearm samples (every 0.25 s) and the study's group RMS at
 /// the same times (linear interpolation of `<trial>_group_forces.sto`),
 /// with the Pearson correlation of the two series and the ratio of their
-/// RMS. Writes `paper001_table8_<trial>.svg/.png`; returns Markdown.
+/// RMS. Writes `han_feng_zhu_table8_<trial>.svg/.png`; returns Markdown.
 fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
-    let t8 = sinew_metrics::paper001::table8();
+    let t8 = sinew_metrics::han_feng_zhu::table8();
     let times = t8.time_s.clone().unwrap_or_default();
     let mut md = String::from(
         "\n## Table 8 time series beside this study's\n\nGroup force at each time = RMS over the group's muscles (the study's `<movement>_group_forces.sto`), the paper's samples as printed. r = Pearson correlation of the two series over the paper's 21 sample times; ratio = RMS(study) / RMS(paper).\n\n| movement | group | r | ratio | paper at 0 / 2.5 / 5 s (N) | this study at 0 / 2.5 / 5 s (N) |\n|---|---|---|---|---|---|\n",
@@ -112,13 +112,13 @@ fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
             any = true;
         }
         if !fig.panels.is_empty() {
-            fig.write_svg_png(&study.output_root.join(format!("paper001_table8_{trial}{tag}")))?;
+            fig.write_svg_png(&study.output_root.join(format!("han_feng_zhu_table8_{trial}{tag}")))?;
         }
     }
     if !any {
         return Ok(String::new());
     }
-    md.push_str("\nFigures: `paper001_table8_<movement>.png`.\n");
+    md.push_str("\nFigures: `han_feng_zhu_table8_<movement>.png`.\n");
     Ok(md)
 }
 
@@ -227,7 +227,7 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
     let mut md = String::from("# Han, Feng & Zhu: the paper's claims beside this study\n\n");
     let _ = writeln!(
         md,
-        "Paper: Han, Feng & Zhu, \"Design and Analysis of Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation Movements\" (seed 001). \
+        "Paper: Han, Feng & Zhu, \"Design and Analysis of Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation Movements\". \
          Study values from `summary.csv` (SO group RMS: RMS over the group's muscles and time; mechanisms: `<movement>_mechanisms.md` of each job). \
          The paper used DAS3 in OpenSim 4.3 and ADAMS mechanism models it does not publish; this study uses `models/das3_simplified.osim` and the \
          mechanism models of `sinew-rehab`, so agreement is not expected everywhere — each row says whether the claim holds here.\n"
@@ -237,22 +237,22 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
     for r in &rows {
         let _ = writeln!(md, "| {} | {} | {} | {} |", r[0], r[1], r[2], r[3]);
     }
-    md.push_str("\nThe paper's own tables recomputed from its printed numbers: `paper001_tables.md`.\n");
+    md.push_str("\nThe paper's own tables recomputed from its printed numbers: `han_feng_zhu_tables.md`.\n");
     (rows, md)
 }
 
-/// Write `paper001_tables.md` and `paper001_vs_study.md` into the study's
+/// Write `han_feng_zhu_tables.md` and `han_feng_zhu_vs_study.md` into the study's
 /// output folder; returns the second path.
 pub fn write(study: &Study, summary: &Summary, tag: &str) -> Result<PathBuf, PipelineError> {
-    sinew_io::write_atomic(&study.output_root.join(format!("paper001_tables{tag}.md")), sinew_metrics::paper001::report().as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("han_feng_zhu_tables{tag}.md")), sinew_metrics::han_feng_zhu::report().as_bytes())?;
     let (_, mut md) = vs_study(summary);
     md.push_str(&table8_series(study, tag)?);
-    let p = study.output_root.join(format!("paper001_vs_study{tag}.md"));
+    let p = study.output_root.join(format!("han_feng_zhu_vs_study{tag}.md"));
     sinew_io::write_atomic(&p, md.as_bytes())?;
     Ok(p)
 }
 
-/// The `paper001` report: `paper001_tables.md`, `paper001_vs_study.md`,
+/// The `han_feng_zhu` report: `han_feng_zhu_tables.md`, `han_feng_zhu_vs_study.md`,
 /// the Table 8 figures and a report section, for studies that list it in
 /// `reports`.
 #[derive(Debug, Clone, Copy, Default)]
@@ -261,23 +261,23 @@ pub struct ClaimsReport;
 impl ReportExtension for ClaimsReport {
     fn sections(&self, cx: &ReportContext<'_>) -> Result<Vec<sinew_viewer::Section>, PipelineError> {
         let (study, tag) = (cx.study, cx.tag);
-        if !study.spec.reports.iter().any(|r| r == "paper001") {
+        if !study.spec.reports.iter().any(|r| r == "han_feng_zhu") {
             return Ok(Vec::new());
         }
         let root = &study.output_root;
         let vs = write(study, cx.summary, tag)?;
         let md = std::fs::read_to_string(&vs).unwrap_or_default();
         let mut h = format!(
-            "<p><a href=\"paper001_vs_study{tag}.md\">paper001_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"paper001_tables{tag}.md\">paper001_tables{tag}.md</a></p>"
+            "<p><a href=\"han_feng_zhu_vs_study{tag}.md\">han_feng_zhu_vs_study{tag}.md</a>, the paper's tables recomputed: <a href=\"han_feng_zhu_tables{tag}.md\">han_feng_zhu_tables{tag}.md</a></p>"
         );
         sinew_pipeline::report::md_table_html(&mut h, &md);
         for trial in ["elbow_flexion", "horizontal_abduction_adduction", "vertical_abduction_adduction", "flexion_extension"] {
-            let f = format!("paper001_table8_{trial}{tag}.png");
+            let f = format!("han_feng_zhu_table8_{trial}{tag}.png");
             if root.join(&f).exists() {
                 let _ = write!(h, "<p><img src=\"{f}\" alt=\"Table 8 vs this study: {trial}\"></p>");
             }
         }
         // The section title is part of the published report text.
-        Ok(vec![sinew_viewer::Section { id: "paper001".into(), title: "Han, Feng & Zhu: the paper's claims beside this study".into(), html: h }])
+        Ok(vec![sinew_viewer::Section { id: "han_feng_zhu".into(), title: "Han, Feng & Zhu: the paper's claims beside this study".into(), html: h }])
     }
 }

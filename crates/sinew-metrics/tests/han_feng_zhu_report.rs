@@ -8,7 +8,7 @@
 //! `np.sqrt((x**2).mean(0))` for Table 8.
 
 use approx::assert_relative_eq;
-use sinew_metrics::paper001::{self, Verdict, fit, table6, table7, table8_rms, table9};
+use sinew_metrics::han_feng_zhu::{self, Verdict, fit, table6, table7, table8_rms, table9};
 
 #[test]
 fn trajectory_fits_match_numpy() {
@@ -50,7 +50,7 @@ fn table8_rms_matches_numpy_and_table9_mobility() {
 #[test]
 fn table7_human_swing() {
     // NumPy: atan2 of the first and last human points, degrees.
-    let s = paper001::table7_swing();
+    let s = han_feng_zhu::table7_swing();
     assert_relative_eq!(s.start_deg, -120.60287114364989, max_relative = 1e-12);
     assert_relative_eq!(s.end_deg, -0.9269004763130627, max_relative = 1e-12);
     assert_relative_eq!(s.progress_1s, 0.1054452979652273, max_relative = 1e-10);
@@ -62,7 +62,7 @@ fn table7_human_swing() {
 fn table6_two_link_fit() {
     // A grid search over L1 (0.1 mm); the NumPy exploration (max-error
     // criterion, 0.5 mm grid) found L1 ≈ 0.302 m and progress 0.105 / 0.701.
-    let t = paper001::table6_two_link();
+    let t = han_feng_zhu::table6_two_link();
     assert!((t.upper_arm_m - 0.302).abs() < 0.005, "{}", t.upper_arm_m);
     assert!((t.progress_1s - 0.105).abs() < 0.01 && (t.progress_3s - 0.701).abs() < 0.01, "{t:?}");
     assert!(t.max_residual_m < 0.01, "{t:?}");
@@ -70,7 +70,7 @@ fn table6_two_link_fit() {
 
 #[test]
 fn disagreements_are_the_expected_ones() {
-    let c = paper001::comparisons();
+    let c = han_feng_zhu::comparisons();
     let disagree = |prefix: &str| c.iter().filter(|x| x.quantity.starts_with(prefix)).map(|x| x.verdict == Verdict::Disagrees).collect::<Vec<_>>();
     assert_eq!(disagree("discrete Fréchet distance"), [true; 4]);
     assert_eq!(disagree("mobility"), [false, true]);
@@ -80,5 +80,5 @@ fn disagreements_are_the_expected_ones() {
 
 #[test]
 fn report_snapshot() {
-    insta::assert_snapshot!("paper001_report", paper001::report());
+    insta::assert_snapshot!("han_feng_zhu_report", han_feng_zhu::report());
 }
