@@ -223,7 +223,8 @@ fn gait10dof18musc_analyses_match_opensim() {
 #[test]
 fn gait2392_joint_reaction_from_sinew_so_forces() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut so = sinew_so::setup::load(&sinew_io::so_setup::read(&root.join("tests/data/so/gait2392/setup_SO.xml")).unwrap(), false).unwrap();
+    let mut so =
+        sinew_pipeline::tools::load_so_setup(&sinew_io::so_setup::read(&root.join("tests/data/so/gait2392/setup_SO.xml")).unwrap(), false, false).unwrap();
     so.options.prep.time_range_s = [0.7, 0.9];
     let forces = so.run().unwrap().force_table();
     // How far the two SO solutions are apart at these frames.

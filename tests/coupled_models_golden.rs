@@ -83,7 +83,7 @@ fn ik_case(case: &str) -> (f64, f64) {
 /// Max |Sinew − OpenSim| over ID columns.
 fn id_case(case: &str) -> f64 {
     let s = sinew_io::id_setup::read(&data(case, "setup_ID.xml")).unwrap();
-    let loaded = sinew_id::tool::load_setup(&s, &[]).unwrap();
+    let loaded = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap();
     let r = loaded.run().unwrap();
     let reference = storage::read(&data(case, "opensim46_ID.sto")).unwrap();
     assert_eq!(r.labels, reference.labels, "{case}: ID columns");
@@ -121,7 +121,7 @@ fn column_rms(names: &[String], got: &[Vec<f64>], want: &StorageTable, keep: &[u
 
 fn so_case(case: &str, tag: &str) -> SoAgreement {
     let s = sinew_io::so_setup::read(&data(case, &format!("setup_SO{tag}.xml"))).unwrap();
-    let loaded = sinew_so::setup::load(&s, false).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap_or_else(|e| panic!("{e}"));
     let r = loaded.run().unwrap();
     let troubled: Vec<_> = r.troubled().collect();
     assert!(troubled.is_empty(), "{case}: frames with unmet demand: {troubled:?}");

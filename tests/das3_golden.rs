@@ -101,7 +101,7 @@ fn fk_matches_opensim() {
 #[test]
 fn id_matches_opensim() {
     let s = sinew_io::id_setup::read(&data("setup_ID.xml")).unwrap();
-    let loaded = sinew_id::tool::load_setup(&s, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap_or_else(|e| panic!("{e}"));
     let r = loaded.run().unwrap();
     let want = storage::read(&data("opensim46_ID_6Hz.sto")).unwrap();
     assert_eq!(r.labels, want.labels, "ID column labels/order");
@@ -150,7 +150,7 @@ fn column_rms(times: &[f64], names: &[String], got: &[Vec<f64>], want: &StorageT
 #[test]
 fn so_matches_opensim() {
     let s = sinew_io::so_setup::read(&data("setup_SO.xml")).unwrap();
-    let loaded = sinew_so::setup::load(&s, false).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap_or_else(|e| panic!("{e}"));
     let r = loaded.run().unwrap();
     let troubled: Vec<_> = r.troubled().collect();
     assert!(troubled.is_empty(), "frames with unmet demand: {troubled:?}");
@@ -184,8 +184,8 @@ fn so_matches_opensim() {
 #[test]
 fn auto_reserves_equal_the_bundled_reserve_file() {
     let s = sinew_io::so_setup::read(&data("setup_SO.xml")).unwrap();
-    let with_file = sinew_so::setup::load(&s, false).unwrap();
-    let mut auto = sinew_so::setup::load(&s, false).unwrap();
+    let with_file = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap();
+    let mut auto = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap();
     auto.options.extra_forces.clear();
     let r = sinew_so::actuators::reserve_actuators(&auto.model, &auto.model.forces, 1.0).unwrap();
     let names: Vec<&str> = r.iter().map(|f| f.name.as_str()).collect();

@@ -154,7 +154,7 @@ fn contact_forces_are_refused_by_name() {
 #[test]
 fn static_optimization_applies_the_elements() {
     let s = sinew_io::so_setup::read(&data("setup_SO_arm26_elements.xml")).unwrap();
-    let r = sinew_so::setup::load(&s, false).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
+    let r = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
     assert!(r.troubled().next().is_none(), "frames with unmet demand");
     let want = sinew_io::storage::read(&data("arm26_elements_StaticOptimization_activation.sto")).unwrap();
     let want_f = sinew_io::storage::read(&data("arm26_elements_StaticOptimization_force.sto")).unwrap();

@@ -66,7 +66,7 @@ fn compare(case: &str, ours: &IdResult, reference: &StorageTable) -> Vec<(String
 
 fn run_setup(setup: &str, payloads: &[Payload]) -> IdResult {
     let s = sinew_io::id_setup::read(&data(setup)).unwrap();
-    let loaded = tool::load_setup(&s, payloads).unwrap();
+    let loaded = sinew_pipeline::tools::load_id_setup(&s, payloads, false).unwrap();
     let r = loaded.run().unwrap();
     assert!(r.warnings.is_empty(), "{setup}: unexpected warnings {:?}", r.warnings);
     r
@@ -74,7 +74,7 @@ fn run_setup(setup: &str, payloads: &[Payload]) -> IdResult {
 
 fn unfiltered(setup: &str, payloads: &[Payload]) -> IdResult {
     let s = sinew_io::id_setup::read(&data(setup)).unwrap();
-    let mut loaded = tool::load_setup(&s, payloads).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_id_setup(&s, payloads, false).unwrap();
     loaded.options.prep.lowpass_hz = None;
     loaded.run().unwrap()
 }
@@ -280,7 +280,7 @@ fn gait10dof18musc_6hz_matches_opensim() {
 #[test]
 fn gait10dof18musc_6hz_from_opensim_ik_matches_opensim() {
     let s = sinew_io::id_setup::read(&data("id/gait10dof18musc/setup_ID_refIK.xml")).unwrap();
-    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap();
     loaded.coordinates = storage::read(&data("id/gait10dof18musc/subject01_walk_IK_os46.mot")).unwrap();
     let r = loaded.run().unwrap();
     let reference = storage::read(&data("id/gait10dof18musc/opensim46_ID_os46IK_6Hz.sto")).unwrap();
@@ -338,7 +338,7 @@ fn torso_payload_matches_opensim_welded_body() {
 #[test]
 fn arm26_tutorial_and_core_test_references() {
     let s = sinew_io::id_setup::read(&data("id/arm26/setup_ID.xml")).unwrap();
-    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap();
     loaded.coordinates = storage::read(&data("id/arm26/arm26_InverseKinematics.mot")).unwrap();
     let r = loaded.run().unwrap();
     let cols =
@@ -497,7 +497,7 @@ fn loaded_grf_estimate_balances_the_payload_force() {
     let payload = Payload::parse("torso:20:-0.15,0.25,0:0.25,0.15,0.3").unwrap();
     let base = run_setup("id/gait10dof18musc/setup_ID_refIK.xml", &[]);
     let s = sinew_io::id_setup::read(&data("id/gait10dof18musc/setup_ID_refIK.xml")).unwrap();
-    let mut loaded = tool::load_setup(&s, std::slice::from_ref(&payload)).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_id_setup(&s, std::slice::from_ref(&payload), false).unwrap();
     loaded.options.loaded_grf_estimate = Some(sinew_id::payload::LoadedGrfEstimate::new(&loaded.model, &[payload]).unwrap());
     let est = loaded.run().unwrap();
     for l in ["pelvis_tx_force", "pelvis_ty_force"] {
@@ -576,7 +576,7 @@ fn coordinate_limit_force_is_applied_as_opensim_does() {
     let ankle = cols.iter().find(|c| c.0 == "ankle_angle_r_moment").unwrap();
     assert!(ankle.1 < 1e-6, "{ankle:?}");
     let s = sinew_io::id_setup::read(&data("id/spring/setup_ID.xml")).unwrap();
-    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap();
     loaded.options.prep.lowpass_hz = None;
     loaded.options.forces_to_exclude.push("AnkleLimitSpringDamper".into());
     let r = loaded.run().unwrap();
@@ -694,7 +694,7 @@ fn body_forces_at_joints_match_opensim() {
     assert!(worst < 1e-6, "{worst}");
     // A joint that is not in the model is an error naming it and the joints.
     let s = sinew_io::id_setup::read(&data("id/body_forces/setup_ID.xml")).unwrap();
-    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap();
     loaded.options.joints_to_report_body_forces = vec!["knee".into()];
     let e = loaded.run().unwrap_err().to_string();
     assert!(e.contains("no joint 'knee'") && e.contains("knee_r"), "{e}");
@@ -706,7 +706,7 @@ fn body_forces_at_joints_match_opensim() {
 #[test]
 fn body_forces_every_joint_type_match_opensim() {
     let s = sinew_io::id_setup::read(&data("id/body_forces/setup_ID_all_joint_types.xml")).unwrap();
-    let mut loaded = tool::load_setup(&s, &[]).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap();
     loaded.options.opensim_ball_joint_rates = true;
     let r = loaded.run().unwrap();
     let ours = r.body_forces_storage().unwrap();

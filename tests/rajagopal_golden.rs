@@ -116,7 +116,7 @@ fn ik_matches_converged_opensim() {
 #[test]
 fn id_matches_opensim_on_identical_kinematics() {
     let s = sinew_io::id_setup::read(&data("id_setup_walk.xml")).unwrap();
-    let r = sinew_id::tool::load_setup(&s, &[]).unwrap_or_else(|e| panic!("{e}")).run().unwrap();
+    let r = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap_or_else(|e| panic!("{e}")).run().unwrap();
     let reference = sinew_io::storage::read(&data("opensim46_id.sto")).unwrap();
     let diffs = max_column_diff(&r.to_storage(), &reference);
     let worst = diffs.iter().cloned().fold((String::new(), 0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
@@ -127,7 +127,7 @@ fn id_matches_opensim_on_identical_kinematics() {
 #[test]
 fn so_matches_opensim() {
     let s = sinew_io::so_setup::read(&data("so_setup_walk.xml")).unwrap();
-    let r = sinew_so::setup::load(&s, false).unwrap_or_else(|e| panic!("{e}")).run().unwrap();
+    let r = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap_or_else(|e| panic!("{e}")).run().unwrap();
     assert_eq!(r.troubled().count(), 0, "frames with unmet demand");
     let mut worst = [(String::new(), 0.0f64), (String::new(), 0.0f64)];
     for (k, (file, ours)) in

@@ -58,7 +58,7 @@ fn cost_check(got_t: &[f64], got_names: &[String], got: &[Vec<f64>], want: &Stor
 
 fn check_case(setup: &str, deprecated: bool, act_ref: &str, force_ref: &str, act_tol: f64, force_tol: f64) {
     let s = sinew_io::so_setup::read(&root().join(setup)).unwrap();
-    let loaded = sinew_so::setup::load(&s, deprecated).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = sinew_pipeline::tools::load_so_setup(&s, deprecated, false).unwrap_or_else(|e| panic!("{e}"));
     let r = loaded.run().unwrap();
     let troubled: Vec<_> = r.troubled().collect();
     assert!(troubled.is_empty(), "frames with unmet demand: {troubled:?}");
@@ -185,7 +185,7 @@ fn arm26_opensim_core_test_case() {
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
     let s = sinew_io::so_setup::read(&root().join("tests/data/so/gait2392/setup_SO.xml")).unwrap();
-    let mut loaded = sinew_so::setup::load(&s, false).unwrap();
+    let mut loaded = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap();
     loaded.options.prep.time_range_s = [0.5, 0.9];
     loaded.options.threads = Some(1);
     let one = loaded.run().unwrap();
@@ -202,7 +202,7 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn options_beyond_opensim() {
     let s = sinew_io::so_setup::read(&root().join("tests/data/so/gait10dof18musc/setup_SO.xml")).unwrap();
-    let mut l = sinew_so::setup::load(&s, false).unwrap();
+    let mut l = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap();
     l.options.prep.time_range_s = [0.6, 1.2];
     let exact = l.run().unwrap();
     let mut mm = l.clone();

@@ -151,7 +151,7 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
             None => None,
             Some(p) => {
                 let spec = sinew_io::external_loads::read(p)?;
-                let table = spec.read_data(p.parent().unwrap_or(std::path::Path::new(".")))?;
+                let table = sinew_io::external_loads::read_data(&spec, p.parent().unwrap_or(std::path::Path::new(".")))?;
                 Some(ExternalLoads::new(&model, &spec, &table)?)
             }
         };

@@ -203,7 +203,7 @@ pub fn run(a: EnvelopeArgs) -> anyhow::Result<()> {
             None => None,
             Some(p) => {
                 let spec = sinew_io::external_loads::read(p)?;
-                let table = spec.read_data(p.parent().unwrap_or(Path::new(".")))?;
+                let table = sinew_io::external_loads::read_data(&spec, p.parent().unwrap_or(Path::new(".")))?;
                 Some(ExternalLoads::new(&model, &spec, &table)?)
             }
         };

@@ -33,7 +33,7 @@ use nalgebra::Vector3;
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::payload::{LoadedGrfEstimate, Payload};
 use sinew_id::preprocess::PrepOptions;
-use sinew_id::tool::{self, IdOptions, IdResult, LoadedSetup};
+use sinew_id::tool::{IdOptions, IdResult, LoadedSetup};
 
 #[derive(Args, Debug, Default)]
 pub struct IdArgs {
@@ -140,7 +140,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
             }
         }
         sinew_io::files::check_output_distinct(&out, &inputs)?;
-        let loaded = tool::load_setup_with(&s, &payloads, a.allow_unsupported)?;
+        let loaded = sinew_pipeline::tools::load_id_setup(&s, &payloads, a.allow_unsupported)?;
         if let Some(c) = &s.coordinates_file {
             let tool_dir = s.path.parent().unwrap_or(Path::new("."));
             let el = s.external_loads_file.as_deref().map(|p| (p, tool_dir));
@@ -174,7 +174,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
             None => None,
             Some(p) => {
                 let spec = sinew_io::external_loads::read(p)?;
-                let table = spec.read_data(Path::new("."))?;
+                let table = sinew_io::external_loads::read_data(&spec, Path::new("."))?;
                 Some(ExternalLoads::new(&model, &spec, &table)?)
             }
         };

@@ -34,7 +34,6 @@ use anyhow::{Context, bail};
 use clap::Args;
 use sinew_id::payload::{LoadedGrfEstimate, Payload};
 use sinew_id::study::{self, Axis, Condition};
-use sinew_id::tool;
 
 #[derive(Args, Debug)]
 pub struct IdStudyArgs {
@@ -71,15 +70,15 @@ pub fn run(a: IdStudyArgs) -> anyhow::Result<()> {
     let mut notes = String::new();
     let mut conditions = Vec::new();
     let unloaded_setup = sinew_io::id_setup::read(&a.setup)?;
-    let unloaded = tool::load_setup(&unloaded_setup, &[])?;
+    let unloaded = sinew_pipeline::tools::load_id_setup(&unloaded_setup, &[], false)?;
     conditions.push(("unloaded".to_string(), unloaded.run()?));
     if let Some(ls) = &a.loaded_setup {
         let s = sinew_io::id_setup::read(ls)?;
-        let loaded = tool::load_setup(&s, &payloads)?;
+        let loaded = sinew_pipeline::tools::load_id_setup(&s, &payloads, false)?;
         conditions.push(("loaded (recorded GRF)".to_string(), loaded.run()?));
         let _ = writeln!(notes, "loaded (recorded GRF): {} with its own ground reactions; payloads {:?}", ls.display(), a.payload);
     } else {
-        let mut loaded = tool::load_setup(&unloaded_setup, &payloads)?;
+        let mut loaded = sinew_pipeline::tools::load_id_setup(&unloaded_setup, &payloads, false)?;
         conditions.push(("loaded (measured GRF)".to_string(), loaded.run()?));
         if loaded.loads.is_none() {
             bail!("{}: no external loads; the loaded-GRF estimate needs ground reactions", a.setup.display());

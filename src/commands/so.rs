@@ -70,7 +70,7 @@ pub struct SoArgs {
 pub fn run(a: SoArgs) -> anyhow::Result<()> {
     let (loaded, name, out_dir) = if let Some(s) = &a.setup {
         let setup = sinew_io::so_setup::read(s)?;
-        let mut l = sinew_so::setup::load_with(&setup, a.deprecated_thelen, a.allow_unsupported)?;
+        let mut l = sinew_pipeline::tools::load_so_setup(&setup, a.deprecated_thelen, a.allow_unsupported)?;
         if let Some(c) = &setup.coordinates_file {
             let tool_dir = setup.path.parent().unwrap_or(std::path::Path::new("."));
             let t = (setup.time_range_s[0].is_finite() || setup.time_range_s[1].is_finite()).then_some(setup.time_range_s);
@@ -106,7 +106,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
             None => None,
             Some(p) => {
                 let spec = sinew_io::external_loads::read(p)?;
-                let table = spec.read_data(p.parent().unwrap_or(std::path::Path::new(".")))?;
+                let table = sinew_io::external_loads::read_data(&spec, p.parent().unwrap_or(std::path::Path::new(".")))?;
                 Some(sinew_id::external_loads::ExternalLoads::new(&model, &spec, &table)?)
             }
         };

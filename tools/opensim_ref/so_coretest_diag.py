@@ -12,7 +12,7 @@ Run from the repository root:
    model's Thelen2003Muscle (minimum_activation 0) is rejected by 4.6; the
    renamed run reproduces the reference exactly.
 2. Prints, at three frames (q, q-dot, q-ddot as Sinew's preprocessing gives
-   them, printed by `cargo run -p sinew-so --example
+   them, printed by `cargo run --release --example
    so_arm26_coretest_diag`), per muscle: length, lengthening speed, moment
    arms about r_shoulder_elev / r_elbow_flex, the SO force per activation
    calcInextensibleTendonActiveFiberForce(s, 1.0), min/max control, and the

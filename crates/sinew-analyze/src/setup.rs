@@ -99,7 +99,7 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
         Some(p) => {
             let spec = sinew_io::external_loads::read(p)?;
             let dir = setup.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            let table = spec.read_data(dir)?;
+            let table = sinew_io::external_loads::read_data(&spec, dir)?;
             Some(ExternalLoads::new(&model, &spec, &table)?)
         }
     };

@@ -54,7 +54,7 @@ impl Trial {
         let coordinates = sinew_io::storage::read(coordinates)?;
         let grf_spec = sinew_io::external_loads::read(external_loads)?;
         let dir = external_loads.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let grf_table = grf_spec.read_data(dir)?;
+        let grf_table = sinew_io::external_loads::read_data(&grf_spec, dir)?;
         Ok(Self { coordinates, grf_spec, grf_table })
     }
 
@@ -112,15 +112,7 @@ impl Trial {
             .find(|(b, _)| b == body)
             .map(|(_, v)| v)
             .ok_or_else(|| ExoError::Invalid(format!("no external force is applied to '{body}' in {}", self.grf_spec.path.display())))?;
-        let t = &self.grf_table.time_s;
-        let mut out = Vec::new();
-        for i in 1..fy.len() {
-            if fy[i - 1] < threshold_n && fy[i] >= threshold_n {
-                let a = (threshold_n - fy[i - 1]) / (fy[i] - fy[i - 1]);
-                out.push(t[i - 1] + a * (t[i] - t[i - 1]));
-            }
-        }
-        Ok(out)
+        Ok(sinew_model::table::rising_crossings(&self.grf_table.time_s, &fy, threshold_n))
     }
 
     /// Vertical forces of the feet by side (`[right, left]`, N) linearly
@@ -151,27 +143,11 @@ pub struct VerticalForces {
 }
 
 impl VerticalForces {
-    fn interp(&self, v: &[f64], x: f64) -> f64 {
-        let t = &self.t;
-        let n = t.len();
-        if n == 0 {
-            return 0.0;
-        }
-        if x <= t[0] {
-            return v[0];
-        }
-        if x >= t[n - 1] {
-            return v[n - 1];
-        }
-        let k = t.partition_point(|s| *s <= x).saturating_sub(1).min(n - 2);
-        v[k] + (v[k + 1] - v[k]) * (x - t[k]) / (t[k + 1] - t[k])
-    }
-
     /// `[w_r, w_l]`: each foot's share of the upward force (negative
     /// values count as 0); `[0, 0]` if neither foot pushes.
     pub fn shares(&self, x: f64) -> [f64; 2] {
-        let r = self.interp(&self.right, x).max(0.0);
-        let l = self.interp(&self.left, x).max(0.0);
+        let r = sinew_model::table::interp_linear(&self.t, &self.right, x).max(0.0);
+        let l = sinew_model::table::interp_linear(&self.t, &self.left, x).max(0.0);
         if r + l <= 1e-9 { [0.0, 0.0] } else { [r / (r + l), l / (r + l)] }
     }
 }

@@ -20,9 +20,9 @@
 //! (`extendConnectToModel`, `implProduceForces`).
 
 use nalgebra::Vector3;
-use sinew_io::external_loads::{ExternalLoadsSpec, columns_for_identifier};
-use sinew_io::storage::StorageTable;
 use sinew_model::Model;
+use sinew_model::loads_spec::{ExternalLoadsSpec, columns_for_identifier};
+use sinew_model::table::StorageTable;
 
 use crate::IdError;
 use crate::rnea::InverseDynamics;

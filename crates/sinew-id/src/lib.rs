@@ -36,8 +36,6 @@ pub use rnea::InverseDynamics;
 pub enum IdError {
     #[error(transparent)]
     Model(#[from] sinew_model::ModelError),
-    #[error(transparent)]
-    Io(#[from] sinew_io::IoError),
     #[error("spline: {0}")]
     Spline(String),
     #[error("filter: {0}")]

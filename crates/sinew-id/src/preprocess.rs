@@ -25,7 +25,7 @@
 //! Because the spline interpolates, `q` at a reported frame is the
 //! (filtered) table value itself; `q̇`, `q̈` are the spline's derivatives.
 
-use sinew_io::storage::StorageTable;
+use sinew_model::table::StorageTable;
 use sinew_model::{Model, MotionType};
 
 use crate::IdError;

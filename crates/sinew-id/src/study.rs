@@ -18,30 +18,7 @@
 use crate::IdError;
 use crate::tool::IdResult;
 
-/// Times at which `f` rises through `threshold` (linear interpolation).
-pub fn heel_strikes(times: &[f64], f: &[f64], threshold: f64) -> Vec<f64> {
-    let mut out = Vec::new();
-    for i in 0..f.len().saturating_sub(1) {
-        if f[i] < threshold && f[i + 1] >= threshold {
-            let a = (threshold - f[i]) / (f[i + 1] - f[i]);
-            out.push(times[i] + a * (times[i + 1] - times[i]));
-        }
-    }
-    out
-}
-
-/// Linear interpolation of `(x, y)` at `t` (clamped to the ends).
-pub fn interp(x: &[f64], y: &[f64], t: f64) -> f64 {
-    let n = x.len();
-    if t <= x[0] {
-        return y[0];
-    }
-    if t >= x[n - 1] {
-        return y[n - 1];
-    }
-    let k = x.partition_point(|v| *v <= t).saturating_sub(1).min(n - 2);
-    y[k] + (y[k + 1] - y[k]) * (t - x[k]) / (x[k + 1] - x[k])
-}
+pub use sinew_model::table::{interp_linear as interp, rising_crossings as heel_strikes};
 
 /// One condition of a comparison.
 #[derive(Debug, Clone)]

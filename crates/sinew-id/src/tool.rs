@@ -28,7 +28,7 @@
 //! `sinew_so::tool::constrained_accelerations`).
 
 use nalgebra::Vector3;
-use sinew_io::storage::StorageTable;
+use sinew_model::table::StorageTable;
 use sinew_model::{Model, MotionType};
 
 use crate::IdError;
@@ -560,48 +560,14 @@ impl IdResult {
     }
 }
 
-/// Everything an `InverseDynamicsTool` setup names, loaded.
+/// Everything an `InverseDynamicsTool` setup names, loaded (by
+/// `sinew_pipeline::tools::load_id_setup`).
 #[derive(Debug, Clone)]
 pub struct LoadedSetup {
     pub model: Model,
     pub coordinates: StorageTable,
     pub loads: Option<ExternalLoads>,
     pub options: IdOptions,
-}
-
-/// Load the model, coordinates and external loads of an ID setup (paths as
-/// resolved by [`sinew_io::id_setup`]); `payloads` are merged into the model
-/// first (they are not part of OpenSim's setup).
-pub fn load_setup(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payload::Payload]) -> Result<LoadedSetup, IdError> {
-    load_setup_with(setup, payloads, false)
-}
-
-/// [`load_setup`]; `allow_unsupported` leaves out model elements Sinew
-/// cannot simulate (recorded in the warnings and the output header)
-/// instead of refusing the run.
-pub fn load_setup_with(setup: &sinew_io::id_setup::IdSetup, payloads: &[crate::payload::Payload], allow_unsupported: bool) -> Result<LoadedSetup, IdError> {
-    let model_file = setup.model_file.as_ref().ok_or_else(|| IdError::Invalid(format!("{}: <model_file> is not set", setup.path.display())))?;
-    let coords_file = setup.coordinates_file.as_ref().ok_or_else(|| IdError::Invalid(format!("{}: <coordinates_file> is not set", setup.path.display())))?;
-    let base = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
-    let model = if payloads.is_empty() { base } else { crate::payload::apply_payloads(&base, payloads)? };
-    let coordinates = sinew_io::storage::read(coords_file)?;
-    let loads = match &setup.external_loads_file {
-        None => None,
-        Some(p) => {
-            let spec = sinew_io::external_loads::read(p)?;
-            let tool_dir = setup.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            let table = spec.read_data(tool_dir)?;
-            Some(ExternalLoads::new(&model, &spec, &table)?)
-        }
-    };
-    let options = IdOptions {
-        prep: PrepOptions { lowpass_hz: setup.lowpass_hz(), time_range_s: setup.time_range_s, ..Default::default() },
-        forces_to_exclude: setup.forces_to_exclude.clone(),
-        joints_to_report_body_forces: setup.joints_to_report_body_forces.clone(),
-        allow_unsupported,
-        ..Default::default()
-    };
-    Ok(LoadedSetup { model, coordinates, loads, options })
 }
 
 impl LoadedSetup {

@@ -50,34 +50,7 @@ use crate::IoError;
 use crate::storage::{self, StorageTable};
 use crate::xml::{Element, parse_document, xml_err};
 
-/// One `ExternalForce` as described in the file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ExternalForceSpec {
-    pub name: String,
-    /// `false` when `appliesForce` is false or `isDisabled` is true.
-    pub enabled: bool,
-    pub applied_to_body: String,
-    pub force_expressed_in_body: String,
-    pub point_expressed_in_body: String,
-    pub force_identifier: Option<String>,
-    pub point_identifier: Option<String>,
-    pub torque_identifier: Option<String>,
-    pub data_source_name: Option<String>,
-    /// 1-based line of the `<ExternalForce>` element.
-    pub line: usize,
-}
-
-/// An `ExternalLoads` file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ExternalLoadsSpec {
-    pub path: PathBuf,
-    pub name: String,
-    pub forces: Vec<ExternalForceSpec>,
-    /// `datafile` as written ("" when absent).
-    pub datafile: String,
-    /// Legacy 3.x kinematics file (not used by OpenSim 4.6).
-    pub legacy_kinematics_file: Option<String>,
-}
+pub use sinew_model::loads_spec::{ExternalForceSpec, ExternalLoadsSpec, columns_for_identifier};
 
 /// Read an ExternalLoads XML file.
 pub fn read(path: &Path) -> Result<ExternalLoadsSpec, IoError> {
@@ -162,41 +135,29 @@ fn force(f: &Element, parent: &Element, path: &Path) -> Result<ExternalForceSpec
     Ok(spec)
 }
 
-impl ExternalLoadsSpec {
-    /// The data file path: relative to `tool_dir` if it exists there, else
-    /// relative to this file's folder (OpenSim's search order).
-    pub fn datafile_path(&self, tool_dir: &Path) -> Option<PathBuf> {
-        if self.datafile.is_empty() {
-            return None;
-        }
-        let p = Path::new(&self.datafile);
-        if p.is_absolute() {
-            return Some(p.to_path_buf());
-        }
-        let in_tool = tool_dir.join(p);
-        if in_tool.is_file() {
-            return Some(in_tool);
-        }
-        let dir = self.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        Some(dir.join(p))
+/// The data file path: relative to `tool_dir` if it exists there, else
+/// relative to this file's folder (OpenSim's search order).
+pub fn datafile_path(spec: &ExternalLoadsSpec, tool_dir: &Path) -> Option<PathBuf> {
+    if spec.datafile.is_empty() {
+        return None;
     }
-
-    /// Read the data file (see [`ExternalLoadsSpec::datafile_path`]).
-    pub fn read_data(&self, tool_dir: &Path) -> Result<StorageTable, IoError> {
-        let p = self
-            .datafile_path(tool_dir)
-            .ok_or_else(|| IoError::Invalid { path: self.path.clone(), msg: "the ExternalLoads file names no <datafile>".into() })?;
-        storage::read(&p)
+    let p = Path::new(&spec.datafile);
+    if p.is_absolute() {
+        return Some(p.to_path_buf());
     }
+    let in_tool = tool_dir.join(p);
+    if in_tool.is_file() {
+        return Some(in_tool);
+    }
+    let dir = spec.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    Some(dir.join(p))
 }
 
-/// Indices of the data columns whose label starts with `identifier`, in
-/// column order (OpenSim's `Storage::getColumnIndicesForIdentifier`).
-pub fn columns_for_identifier(table: &StorageTable, identifier: &str) -> Vec<usize> {
-    if identifier.is_empty() {
-        return Vec::new();
-    }
-    table.labels.iter().enumerate().filter(|(_, l)| l.starts_with(identifier)).map(|(i, _)| i).collect()
+/// Read the data file (see [`datafile_path`]).
+pub fn read_data(spec: &ExternalLoadsSpec, tool_dir: &Path) -> Result<StorageTable, IoError> {
+    let p =
+        datafile_path(spec, tool_dir).ok_or_else(|| IoError::Invalid { path: spec.path.clone(), msg: "the ExternalLoads file names no <datafile>".into() })?;
+    storage::read(&p)
 }
 
 #[cfg(test)]
@@ -245,7 +206,7 @@ mod tests {
         assert!(!p.enabled);
         assert_eq!(p.force_expressed_in_body, "ground");
         assert_eq!(p.point_identifier, None);
-        assert_eq!(s.datafile_path(Path::new("/nonexistent")).unwrap(), Path::new("/x/subject01_walk_grf.mot"));
+        assert_eq!(datafile_path(&s, Path::new("/nonexistent")).unwrap(), Path::new("/x/subject01_walk_grf.mot"));
     }
 
     #[test]

@@ -170,7 +170,7 @@ fn the_ground_reaction_datafile_may_not_be_a_device() {
     .unwrap();
     let spec = sinew_io::external_loads::read(&el).unwrap();
     let t = Instant::now();
-    let e = spec.read_data(&d).unwrap_err().to_string();
+    let e = sinew_io::external_loads::read_data(&spec, &d).unwrap_err().to_string();
     assert!(e.contains("/dev/zero") && e.contains("not a regular file"), "{e}");
     assert!(t.elapsed() < Duration::from_secs(5));
     let _ = std::fs::remove_dir_all(&d);

@@ -137,23 +137,34 @@ pub fn r_squared_axis<P: AsRef<[f64]>, Q: AsRef<[f64]>>(reference: &[P], candida
     if tot > 0.0 { Ok(1.0 - res / tot) } else { Err(MetricsError::ZeroVariance { axis: axis_name(axis) }) }
 }
 
-/// Squared Pearson correlation per axis; `None` where the reference or the
-/// candidate is constant on that axis.
+/// Pearson's correlation coefficient of two equally long series,
+/// `r = Σ(aᵢ−ā)(bᵢ−b̄) / √(Σ(aᵢ−ā)² Σ(bᵢ−b̄)²)`; `None` where either is
+/// constant (or the lengths differ, or both are empty).
+pub fn pearson_r(a: &[f64], b: &[f64]) -> Option<f64> {
+    if a.len() != b.len() || a.is_empty() {
+        return None;
+    }
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        let (da, db) = (x - ma, y - mb);
+        sab += da * db;
+        saa += da * da;
+        sbb += db * db;
+    }
+    (saa > 0.0 && sbb > 0.0).then(|| sab / (saa * sbb).sqrt())
+}
+
+/// Squared Pearson correlation per axis ([`pearson_r`]²); `None` where the
+/// reference or the candidate is constant on that axis.
 pub fn pearson_r2<P: AsRef<[f64]>, Q: AsRef<[f64]>>(reference: &[P], candidate: &[Q]) -> Result<Vec<Option<f64>>, MetricsError> {
     let dim = check_aligned("Pearson r²", reference, candidate)?;
-    let n = reference.len();
     Ok((0..dim)
         .map(|k| {
-            let (my, mc) = (axis_mean(reference, k), axis_mean(candidate, k));
-            let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-            for i in 0..n {
-                let a = reference[i].as_ref()[k] - my;
-                let b = candidate[i].as_ref()[k] - mc;
-                sxy += a * b;
-                sxx += a * a;
-                syy += b * b;
-            }
-            (sxx > 0.0 && syy > 0.0).then(|| sxy * sxy / (sxx * syy))
+            let a: Vec<f64> = reference.iter().map(|p| p.as_ref()[k]).collect();
+            let b: Vec<f64> = candidate.iter().map(|q| q.as_ref()[k]).collect();
+            pearson_r(&a, &b).map(|r| r * r)
         })
         .collect())
 }

@@ -10,10 +10,13 @@ pub mod expression;
 pub mod fk;
 pub mod function;
 pub mod jacobian;
+pub mod loads_spec;
 pub mod model;
+pub mod names;
 pub mod natural_spline;
 pub mod rotation;
 pub mod scapulothoracic;
+pub mod table;
 pub mod velocity;
 
 pub use builder::ModelBuilder;

@@ -25,16 +25,7 @@ use sinew_io::storage::StorageTable;
 use sinew_io::trc::MarkerTable;
 use sinew_model::{Model, MotionType, Workspace};
 
-/// How serious a finding is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Severity {
-    /// Worth knowing; results are still sound.
-    Info,
-    /// Results may be wrong; look at it.
-    Warning,
-    /// The stage would give wrong numbers or fail; fix before running.
-    Error,
-}
+pub use sinew_model::names::{Severity, closest, edit_distance};
 
 /// One problem found in a file.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,41 +37,12 @@ pub struct Finding {
 
 impl fmt::Display for Finding {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let s = match self.severity {
-            Severity::Info => "note",
-            Severity::Warning => "warning",
-            Severity::Error => "error",
-        };
-        write!(f, "{s}: {}: {}", self.file.display(), self.message)
+        write!(f, "{}: {}: {}", self.severity.label(), self.file.display(), self.message)
     }
 }
 
 fn finding(severity: Severity, file: &Path, message: String) -> Finding {
     Finding { severity, file: file.to_path_buf(), message }
-}
-
-/// Levenshtein distance between two strings, case-insensitive.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.to_lowercase().chars().collect();
-    let b: Vec<char> = b.to_lowercase().chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for i in 1..=a.len() {
-        cur[0] = i;
-        for j in 1..=b.len() {
-            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
-            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
-
-/// The closest name in `candidates`, if reasonably close (distance at most
-/// half the name's length).
-pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let best = candidates.into_iter().map(|c| (edit_distance(name, c), c)).min_by_key(|(d, _)| *d)?;
-    (best.0 <= name.chars().count().div_ceil(2)).then_some(best.1)
 }
 
 /// Marker names, units and gaps of a TRC file against a model.
@@ -441,14 +403,6 @@ pub fn check_grf_covers(grf_file: &Path, grf: &StorageTable, motion: (&Path, f64
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn edit_distance_and_closest() {
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("R.ASIS", "r.asis"), 0);
-        assert_eq!(closest("R.Asis", ["L.ASIS", "R.ASIS", "V.Sacral"]), Some("R.ASIS"));
-        assert_eq!(closest("Completely", ["R.ASIS"]), None);
-    }
 
     #[test]
     fn filter_vs_nyquist() {

@@ -110,7 +110,7 @@ fn ground_reactions(job: &Job) -> (Vec<ForceFrames>, Vec<f64>, Vec<f64>) {
     let Ok(spec) = sinew_io::external_loads::read(xml) else { return (forces, right, left) };
     let data = match &job.grf {
         Some(g) => sinew_io::storage::read(g).ok(),
-        None => spec.read_data(xml.parent().unwrap_or(Path::new("."))).ok(),
+        None => sinew_io::external_loads::read_data(&spec, xml.parent().unwrap_or(Path::new("."))).ok(),
     };
     let Some(data) = data else { return (forces, right, left) };
     for f in spec.forces.iter().filter(|f| f.enabled && f.force_expressed_in_body == "ground" && f.point_expressed_in_body == "ground") {

@@ -77,7 +77,7 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     };
     let grf_file: Option<PathBuf> = match (&job.grf, &spec) {
         (Some(g), Some(s)) => {
-            if let Some(d) = s.datafile_path(job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new(".")))
+            if let Some(d) = sinew_io::external_loads::datafile_path(s, job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new(".")))
                 && !same_path(&d, g)
             {
                 out.push(Finding {
@@ -89,13 +89,15 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             Some(g.clone())
         }
         (Some(g), None) => Some(g.clone()),
-        (None, Some(s)) => match s.datafile_path(job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
-            Some(d) => Some(d),
-            None => {
-                out.push(err(&s.path, "the ExternalLoads file names no <datafile> and the trial gives no grf file".into()));
-                None
+        (None, Some(s)) => {
+            match sinew_io::external_loads::datafile_path(s, job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
+                Some(d) => Some(d),
+                None => {
+                    out.push(err(&s.path, "the ExternalLoads file names no <datafile> and the trial gives no grf file".into()));
+                    None
+                }
             }
-        },
+        }
         (None, None) => None,
     };
     if let Some(p) = &grf_file {
@@ -175,7 +177,7 @@ pub fn check_stage_inputs(model: &sinew_model::Model, coordinates: &Path, extern
     }
     if let Some((el, tool_dir)) = external_loads {
         match sinew_io::external_loads::read(el) {
-            Ok(spec) => match spec.datafile_path(tool_dir) {
+            Ok(spec) => match sinew_io::external_loads::datafile_path(&spec, tool_dir) {
                 Some(d) => match sinew_io::storage::read(&d) {
                     Ok(t) => {
                         out.extend(check_grf_weight(model, &t, &d));

@@ -71,13 +71,6 @@ pub fn write_job_plots(model: &Model, dir: &Path, stem: &str) -> Result<(), Pipe
     Ok(())
 }
 
-/// Linear interpolation of `y(t)` at `x` (t ascending, at least 2 samples).
-pub fn interp(t: &[f64], y: &[f64], x: f64) -> f64 {
-    let i = t.partition_point(|v| *v < x).clamp(1, t.len() - 1);
-    let a = (x - t[i - 1]) / (t[i] - t[i - 1]);
-    y[i - 1] + a * (y[i] - y[i - 1])
-}
-
 pub fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }

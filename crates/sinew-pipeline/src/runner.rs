@@ -280,7 +280,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
             let spec = sinew_io::external_loads::read(p)?;
             let table = match &job.grf {
                 Some(g) => sinew_io::storage::read(g)?,
-                None => spec.read_data(p.parent().unwrap_or(Path::new(".")))?,
+                None => sinew_io::external_loads::read_data(&spec, p.parent().unwrap_or(Path::new(".")))?,
             };
             Some(sinew_id::external_loads::ExternalLoads::new(&loaded_model, &spec, &table)?)
         }

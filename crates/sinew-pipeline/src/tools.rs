@@ -1,8 +1,21 @@
 //! OpenSim tool inputs as solver inputs: the tasks of an IK setup or task
 //! set as IK marker and coordinate tasks (used by `sinew ik --setup` and by
-//! a study's IK stage alike).
+//! a study's IK stage alike), and the files an `InverseDynamicsTool` or a
+//! static-optimisation setup names, loaded into the solvers' in-memory
+//! inputs ([`load_id_setup`], [`load_so_setup`]). The solver crates know no
+//! files; this is where OpenSim's setups meet them.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use sinew_id::external_loads::ExternalLoads;
+use sinew_id::payload::Payload;
+use sinew_id::preprocess::PrepOptions;
+use sinew_id::tool::{IdOptions, LoadedSetup};
+use sinew_io::id_setup::IdSetup;
+use sinew_io::so_setup::SoSetup;
+use sinew_so::SoOptions;
+use sinew_so::setup::LoadedSo;
+use sinew_so::tool::SoToolOptions;
 
 use sinew_ik::{CoordinateTarget, CoordinateTask, MarkerTask};
 use sinew_io::ik_setup::{IkTaskSet, IkValueType};
@@ -56,4 +69,89 @@ pub fn ik_tasks(model: &Model, tasks: &IkTaskSet, coordinate_file: Option<&Path>
         coordinate_tasks.push(CoordinateTask { name: t.name.clone(), apply: t.apply, weight: t.weight, target });
     }
     Ok((marker_tasks, coordinate_tasks))
+}
+
+/// The folder a setup's relative paths resolve against (OpenSim's tool
+/// directory): the setup file's folder.
+fn tool_dir(setup_path: &Path) -> &Path {
+    setup_path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."))
+}
+
+/// The external loads a setup names: the ExternalLoads file, its data
+/// table (found as OpenSim finds it: the tool folder, then the file's own),
+/// applied to `model`.
+fn load_external_loads(model: &Model, file: &Path, setup_path: &Path) -> Result<ExternalLoads, PipelineError> {
+    let spec = sinew_io::external_loads::read(file)?;
+    let table = sinew_io::external_loads::read_data(&spec, tool_dir(setup_path))?;
+    Ok(ExternalLoads::new(model, &spec, &table)?)
+}
+
+fn required<'a>(setup_path: &Path, value: &'a Option<PathBuf>, element: &str) -> Result<&'a PathBuf, PipelineError> {
+    value.as_ref().ok_or_else(|| PipelineError::Input { file: setup_path.to_path_buf(), msg: format!("<{element}> is not set") })
+}
+
+/// Load the model, coordinates and external loads of an ID setup (paths as
+/// resolved by [`sinew_io::id_setup`]); `payloads` are merged into the model
+/// first (they are not part of OpenSim's setup). `allow_unsupported` leaves
+/// out model elements Sinew cannot simulate (recorded in the warnings and
+/// the output header) instead of refusing the run.
+pub fn load_id_setup(setup: &IdSetup, payloads: &[Payload], allow_unsupported: bool) -> Result<LoadedSetup, PipelineError> {
+    let model_file = required(&setup.path, &setup.model_file, "model_file")?;
+    let coords_file = required(&setup.path, &setup.coordinates_file, "coordinates_file")?;
+    let base = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
+    let model = if payloads.is_empty() { base } else { sinew_id::payload::apply_payloads(&base, payloads)? };
+    let coordinates = sinew_io::storage::read(coords_file)?;
+    let loads = match &setup.external_loads_file {
+        None => None,
+        Some(p) => Some(load_external_loads(&model, p, &setup.path)?),
+    };
+    let options = IdOptions {
+        prep: PrepOptions { lowpass_hz: setup.lowpass_hz(), time_range_s: setup.time_range_s, ..Default::default() },
+        forces_to_exclude: setup.forces_to_exclude.clone(),
+        joints_to_report_body_forces: setup.joints_to_report_body_forces.clone(),
+        allow_unsupported,
+        ..Default::default()
+    };
+    Ok(LoadedSetup { model, coordinates, loads, options })
+}
+
+/// Load a static-optimisation setup's files. `deprecated_thelen` reads
+/// `Thelen2003Muscle` as OpenSim's `Thelen2003Muscle_Deprecated` (OpenSim's
+/// `Object::renameType`), as the arm26 tutorial references and
+/// opensim-core's `testStaticOptimization` do; OpenSim 4.6 can only run its
+/// 3.0-format arm26 test model (`minimum_activation` 0) that way.
+/// `allow_unsupported` leaves out model elements Sinew cannot simulate
+/// (recorded in the notes and output headers) instead of refusing the run.
+pub fn load_so_setup(setup: &SoSetup, deprecated_thelen: bool, allow_unsupported: bool) -> Result<LoadedSo, PipelineError> {
+    let model_file = required(&setup.path, &setup.model_file, "model_file")?;
+    let coords_file = required(&setup.path, &setup.coordinates_file, "coordinates_file")?;
+    let model = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
+    let coordinates = sinew_io::storage::read(coords_file)?;
+    let mut extra = Vec::new();
+    for f in &setup.force_set_files {
+        extra.extend(sinew_io::osim::load_force_set(f, &model)?);
+    }
+    let loads = match &setup.external_loads_file {
+        None => None,
+        Some(p) => Some(load_external_loads(&model, p, &setup.path)?),
+    };
+    if !setup.use_muscle_physiology {
+        return Err(PipelineError::Input {
+            file: setup.path.clone(),
+            msg: "use_muscle_physiology = false is not supported yet (Sinew always uses the force-length-velocity muscle strength)".into(),
+        });
+    }
+    let options = SoToolOptions {
+        prep: PrepOptions { lowpass_hz: setup.lowpass_hz, time_range_s: setup.time_range_s, accelerations_from_speed_spline: true },
+        qp: SoOptions { exponent: setup.activation_exponent, ..Default::default() },
+        extra_forces: extra,
+        replace_force_set: setup.replace_force_set,
+        deprecated_thelen,
+        step_interval: setup.step_interval,
+        threads: None,
+        include_passive_fiber_force: false,
+        volume_weighted: false,
+        allow_unsupported,
+    };
+    Ok(LoadedSo { model, coordinates, loads, options })
 }

@@ -80,7 +80,7 @@ fn study_runs_as_a_library_call_with_the_stage_tools_numbers() {
     // SO: the setup path of `sinew so --setup` on the same model, motion,
     // filter and time range.
     let setup = sinew_io::so_setup::read(&root.join("tests/data/so/arm26/setup_SO.xml")).unwrap();
-    let so = sinew_so::setup::load(&setup, false).unwrap().run().unwrap();
+    let so = sinew_pipeline::tools::load_so_setup(&setup, false, false).unwrap().run().unwrap();
     let act_job = sinew_io::storage::read(&job_dir.join("elbow_StaticOptimization_activation.sto")).unwrap();
     let act_tool = so.activation_table();
     assert_eq!(act_job.labels, act_tool.labels);

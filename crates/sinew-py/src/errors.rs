@@ -90,15 +90,18 @@ pub fn id(py: Python<'_>, e: &sinew_id::IdError) -> PyErr {
     use sinew_id::IdError as E;
     match e {
         E::Model(m) => model(py, m),
-        E::Io(i) => io(py, i),
         E::Unsupported { .. } => raise::<UnsupportedError>(py, e.to_string(), At::default()),
         _ => raise::<IdError>(py, e.to_string(), At::default()),
     }
 }
 
 pub fn so(py: Python<'_>, e: &sinew_so::SoError) -> PyErr {
+    use sinew_so::SoError as E;
     match e {
-        sinew_so::SoError::Unsupported { .. } => raise::<UnsupportedError>(py, e.to_string(), At::default()),
+        E::Unsupported { .. } => raise::<UnsupportedError>(py, e.to_string(), At::default()),
+        E::Model(m) => model(py, m),
+        E::Id(i) => id(py, i),
+        E::Path(p) => path(py, p),
         _ => raise::<SoError>(py, e.to_string(), At::default()),
     }
 }

@@ -164,13 +164,13 @@ pub fn ik<'py>(
 /// External loads from an ExternalLoads XML (its data file found beside it,
 /// or at `data` when given) for `model`.
 fn external_loads(py: Python<'_>, model: &Model, path: &Path) -> PyResult<ExternalLoads> {
-    let r = py.detach(|| -> Result<ExternalLoads, sinew_id::IdError> {
+    let r = py.detach(|| -> Result<ExternalLoads, sinew_pipeline::PipelineError> {
         let spec = sinew_io::external_loads::read(path)?;
         let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let table = spec.read_data(dir)?;
-        ExternalLoads::new(model, &spec, &table)
+        let table = sinew_io::external_loads::read_data(&spec, dir)?;
+        Ok(ExternalLoads::new(model, &spec, &table)?)
     });
-    r.map_err(|e| errors::id(py, &e))
+    r.map_err(|e| errors::pipeline(py, &e))
 }
 
 /// Inverse dynamics of a coordinates table. Returns a dict of arrays; see

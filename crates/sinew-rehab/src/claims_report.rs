@@ -88,9 +88,9 @@ fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
             if column.len() < 2 {
                 continue;
             }
-            let ours: Vec<f64> = times.iter().map(|&t| sinew_pipeline::report::interp(&table.time_s, &column, t)).collect();
+            let ours: Vec<f64> = times.iter().map(|&t| sinew_model::table::interp_linear(&table.time_s, &column, t)).collect();
             let paper: Vec<f64> = t8.rows.iter().map(|r| r[k]).collect();
-            let r = pearson(&paper, &ours);
+            let r = sinew_metrics::fit::pearson_r(&paper, &ours);
             let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
             let at = |v: &[f64]| {
                 [0.0, 2.5, 5.0].map(|t| times.iter().position(|x| (x - t).abs() < 1e-9).map(|i| format!("{:.1}", v[i])).unwrap_or_default()).join(" / ")
@@ -120,14 +120,6 @@ fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
     }
     md.push_str("\nFigures: `han_feng_zhu_table8_<movement>.png`.\n");
     Ok(md)
-}
-
-fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
-    let (va, vb): (f64, f64) = (a.iter().map(|x| (x - ma).powi(2)).sum(), b.iter().map(|y| (y - mb).powi(2)).sum());
-    (va > 0.0 && vb > 0.0).then(|| cov / (va * vb).sqrt())
 }
 
 /// The comparison rows (quantity, paper, study, verdict) and the report text.

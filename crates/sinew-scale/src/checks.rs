@@ -23,14 +23,7 @@ use crate::scale_set::ScalingStep;
 use crate::static_trial::MarkerFrames;
 use sinew_model::Model;
 
-/// How serious a finding is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Severity {
-    Info,
-    Warning,
-    /// Scaling would fail or give wrong numbers.
-    Error,
-}
+pub use sinew_model::names::Severity;
 
 /// One finding: where (the item's origin) and what.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,12 +35,7 @@ pub struct Finding {
 
 impl fmt::Display for Finding {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let s = match self.severity {
-            Severity::Info => "note",
-            Severity::Warning => "warning",
-            Severity::Error => "error",
-        };
-        write!(f, "{s}: {}{}", at(&self.origin), self.message)
+        write!(f, "{}: {}{}", self.severity.label(), at(&self.origin), self.message)
     }
 }
 

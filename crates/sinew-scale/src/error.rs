@@ -100,32 +100,8 @@ fn hint(closest: &Option<String>) -> String {
     }
 }
 
-/// The candidate closest to `name` by edit distance (case-insensitive), if
-/// it is close enough to be a likely typo.
 pub(crate) fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
-    let limit = (name.len() / 3).max(2);
-    candidates
-        .into_iter()
-        .map(|c| (edit_distance(name, c), c))
-        .filter(|(d, _)| *d <= limit)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c.to_string())
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.to_lowercase().chars().collect();
-    let b: Vec<char> = b.to_lowercase().chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for i in 1..=a.len() {
-        cur[0] = i;
-        for j in 1..=b.len() {
-            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
-            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
+    sinew_model::names::closest(name, candidates).map(str::to_string)
 }
 
 #[cfg(test)]
@@ -134,8 +110,6 @@ mod tests {
 
     #[test]
     fn closest_names() {
-        assert_eq!(closest("femur_R", ["femur_r", "tibia_r"]), Some("femur_r".into()));
-        assert_eq!(closest("patella_r", ["femur_r", "tibia_r", "pelvis"]), None);
         let e = ScaleError::UnknownBody {
             origin: "setup.xml: <BodyScale> (line 3)".into(),
             measurement: "thigh".into(),

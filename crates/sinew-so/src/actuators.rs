@@ -52,6 +52,10 @@ fn vec3(f: &ForceElement, key: &str, default: Vector3<f64>) -> Vector3<f64> {
     f.vectors.get(key).filter(|v| v.len() == 3).map(|v| Vector3::new(v[0], v[1], v[2])).unwrap_or(default)
 }
 
+fn incomplete(f: &ForceElement, what: &'static str) -> SoError {
+    SoError::Incomplete { type_name: f.type_name.clone(), actuator: f.name.clone(), what }
+}
+
 fn body_by_text(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<usize>, SoError> {
     for k in keys {
         if let Some(t) = f.texts.get(*k) {
@@ -59,7 +63,7 @@ fn body_by_text(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option
             if name.is_empty() {
                 continue;
             }
-            return model.body_index(name).map(Some).ok_or_else(|| SoError::Model(format!("actuator '{}': body '{name}' is not in the model", f.name)));
+            return model.body_index(name).map(Some).ok_or_else(|| SoError::UnknownBody { actuator: f.name.clone(), body: name.to_string() });
         }
     }
     Ok(None)
@@ -87,7 +91,7 @@ pub fn muscle_volume(e: &ActuatorEntry) -> Option<f64> {
 /// what the bundled reserve files use).
 pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force_nm: f64) -> Result<Vec<ForceElement>, SoError> {
     if !(optimal_force_nm > 0.0 && optimal_force_nm.is_finite()) {
-        return Err(SoError::Model(format!("reserve optimal force must be a positive number, got {optimal_force_nm}")));
+        return Err(SoError::ReserveForce(optimal_force_nm));
     }
     let dependent: Vec<usize> = model.couplers.iter().map(|c| c.dependent).collect();
     let actuated: Vec<usize> = existing.iter().filter(|f| f.type_name == "CoordinateActuator").filter_map(|f| f.coordinate).collect();
@@ -160,8 +164,8 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
         if sinew_muscle::hill::is_supported_muscle(t) {
             let kind =
                 if deprecated_thelen && t == "Thelen2003Muscle" { MuscleKind::Thelen2003Deprecated } else { MuscleKind::from_type_name(t).expect("supported") };
-            let m = Muscle::from_force_element_as(f, kind).map_err(|e| SoError::Model(format!("muscle '{}': {e}", f.name)))?;
-            let path = MusclePath::new(model, f).map_err(|e| SoError::Model(e.to_string()))?;
+            let m = Muscle::from_force_element_as(f, kind).map_err(|source| SoError::Muscle { muscle: f.name.clone(), source })?;
+            let path = MusclePath::new(model, f)?;
             let (lower, upper) = m.control_bounds();
             push_unique(
                 &mut acts,
@@ -174,19 +178,17 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
         let optimal_force = scalar(f, "optimal_force", 1.0);
         let actuator = match t {
             "CoordinateActuator" => {
-                let coord = f.coordinate.ok_or_else(|| SoError::Model(format!("CoordinateActuator '{}' names no coordinate", f.name)))?;
+                let coord = f.coordinate.ok_or_else(|| incomplete(f, "coordinate"))?;
                 Actuator::Coordinate { coord, optimal_force }
             }
             "PathActuator" => {
-                let path = MusclePath::new(model, f).map_err(|e| SoError::Model(e.to_string()))?;
+                let path = MusclePath::new(model, f)?;
                 Actuator::Path { path, work: PathWorkspace::new(), optimal_force }
             }
             "PointActuator" => {
                 let body = match f.bodies.first() {
                     Some(b) => *b,
-                    None => {
-                        body_by_text(model, f, &["body", "socket_body"])?.ok_or_else(|| SoError::Model(format!("PointActuator '{}' names no body", f.name)))?
-                    }
+                    None => body_by_text(model, f, &["body", "socket_body"])?.ok_or_else(|| incomplete(f, "body"))?,
                 };
                 Actuator::Point {
                     body,
@@ -198,8 +200,7 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
                 }
             }
             "TorqueActuator" => {
-                let body_a =
-                    body_by_text(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(|| SoError::Model(format!("TorqueActuator '{}' names no bodyA", f.name)))?;
+                let body_a = body_by_text(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(|| incomplete(f, "bodyA"))?;
                 let body_b = body_by_text(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(0);
                 Actuator::Torque { body_a, body_b, axis: vec3(f, "axis", Vector3::x()), torque_is_global: flag(f, "torque_is_global", true), optimal_force }
             }
@@ -214,7 +215,7 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
         };
         push_unique(&mut acts, &mut ignored, ActuatorEntry { name: f.name.clone(), lower, upper, actuator });
     }
-    let passive = PassiveForces::from_elements(model, passive).map_err(|e| SoError::Model(e.to_string()))?;
+    let passive = PassiveForces::from_elements(model, passive)?;
     Ok((acts, passive, ignored))
 }
 

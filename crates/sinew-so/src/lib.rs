@@ -27,8 +27,10 @@ pub mod tool;
 
 pub use qp::{SoOptions, SoSolution, SoSolver, SoStatus};
 
-/// Errors from setting up a problem (never from a single frame's data).
-#[derive(Debug, thiserror::Error, PartialEq)]
+/// Errors from setting up a problem (never from a single frame's data:
+/// a frame that does not converge is recorded in its [`SoStatus`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SoError {
     #[error("bounds for actuator {index}: lower {lower} > upper {upper}")]
     Bounds { index: usize, lower: f64, upper: f64 },
@@ -36,10 +38,35 @@ pub enum SoError {
     Exponent(f64),
     #[error("matrix is {rows}×{cols}, problem needs {expected_rows}×{expected_cols}")]
     Shape { rows: usize, cols: usize, expected_rows: usize, expected_cols: usize },
-    #[error("solver set-up failed: {0}")]
-    Setup(String),
-    #[error("{0}")]
-    Model(String),
+    #[error("{given} cost weights for {actuators} actuators; there must be one per actuator, all positive")]
+    Weights { given: usize, actuators: usize },
+    /// The convex solver refused the problem's data or settings.
+    #[error("the QP solver could not be set up")]
+    Solver(#[source] clarabel::solver::SolverError),
+    #[error("reserve optimal force must be a positive number, got {0}")]
+    ReserveForce(f64),
+    /// An actuator names a body the model does not have.
+    #[error("actuator '{actuator}': body '{body}' is not in the model")]
+    UnknownBody { actuator: String, body: String },
+    /// An actuator lacks the coordinate or body its type needs.
+    #[error("{type_name} '{actuator}' names no {what}")]
+    Incomplete { type_name: String, actuator: String, what: &'static str },
+    /// A muscle's parameters are invalid.
+    #[error("muscle '{muscle}'")]
+    Muscle {
+        muscle: String,
+        #[source]
+        source: sinew_muscle::hill::HillError,
+    },
+    #[error(transparent)]
+    Path(#[from] sinew_muscle::path::PathError),
+    /// Coordinates, passive forces or inverse dynamics of the problem.
+    #[error(transparent)]
+    Id(#[from] sinew_id::IdError),
+    #[error(transparent)]
+    Model(#[from] sinew_model::ModelError),
+    #[error("worker threads could not be started")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
     /// Forces Sinew's SO cannot model (refused unless allowed,
     /// [`tool::SoToolOptions::allow_unsupported`]).
     #[error("{} element(s) of model '{model}' Sinew cannot simulate faithfully in static optimisation: {}; allow unsupported elements (--allow-unsupported, or allow_unsupported = true in a study's model) to run without them", elements.len(), elements.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]

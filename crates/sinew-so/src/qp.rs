@@ -142,7 +142,7 @@ impl SoSolver {
     /// OpenSim (e.g. muscle-volume weighting).
     pub fn with_weights(mut self, weights: Vec<f64>) -> Result<Self, SoError> {
         if weights.len() != self.n_x || weights.iter().any(|w| !(*w > 0.0 && w.is_finite())) {
-            return Err(SoError::Setup(format!("{} cost weights for {} actuators, all must be positive", weights.len(), self.n_x)));
+            return Err(SoError::Weights { given: weights.len(), actuators: self.n_x });
         }
         self.weights = weights;
         self.main = None;
@@ -407,7 +407,7 @@ impl SoSolver {
         }
         if exact && self.main.is_none() {
             let (p, q, amat, b, cones) = self.build(a, tau, false);
-            let s = DefaultSolver::new(&p, &q, &amat, &b, &cones, self.settings()).map_err(|e| SoError::Setup(format!("{e:?}")))?;
+            let s = DefaultSolver::new(&p, &q, &amat, &b, &cones, self.settings()).map_err(SoError::Solver)?;
             self.main = Some(s);
         }
         let (ok, x, iterations) = if exact {
@@ -433,7 +433,7 @@ impl SoSolver {
         }
         // Infeasible or inaccurate: penalised slack on every equality.
         let (p, q, amat, b, cones) = self.build(a, tau, true);
-        let mut relaxed = DefaultSolver::new(&p, &q, &amat, &b, &cones, self.settings()).map_err(|e| SoError::Setup(format!("{e:?}")))?;
+        let mut relaxed = DefaultSolver::new(&p, &q, &amat, &b, &cones, self.settings()).map_err(SoError::Solver)?;
         relaxed.solve();
         let rs = &relaxed.solution;
         let x: Vec<f64> = rs.x[..n].to_vec();

@@ -16,7 +16,7 @@ use sinew_id::InverseDynamics;
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::force_elements::{ElementState, GeneralizedForceSink};
 use sinew_id::preprocess::{self, PrepOptions};
-use sinew_io::storage::StorageTable;
+use sinew_model::table::StorageTable;
 use sinew_model::{ForceElement, Model, Workspace};
 
 use crate::SoError;
@@ -133,7 +133,7 @@ pub fn unsupported_elements(model: &Model, forces_of: &Model, extra: &[ForceElem
 
 /// Run static optimisation over a coordinates table.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &SoToolOptions) -> Result<SoResult, SoError> {
-    let traj = preprocess::prepare(model, coords, &opts.prep).map_err(|e| SoError::Model(e.to_string()))?;
+    let traj = preprocess::prepare(model, coords, &opts.prep)?;
     let base;
     let model_for_forces = if opts.replace_force_set {
         let mut m = model.clone();
@@ -171,7 +171,7 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     let parts: Vec<Result<Vec<_>, SoError>> = match opts.threads {
         Some(1) => chunks.iter().map(solve).collect(),
         Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| SoError::Setup(e.to_string()))?;
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build()?;
             pool.install(|| chunks.par_iter().map(solve).collect())
         }
         None => chunks.par_iter().map(solve).collect(),
@@ -317,13 +317,13 @@ impl<'a> FrameSolver<'a> {
         let q = &self.q[..];
         let id = &mut self.id;
         let tau = &mut self.tau;
-        id.set_state(model, q, qd, &self.qdd).map_err(|e| SoError::Model(e.to_string()))?;
+        id.set_state(model, q, qd, &self.qdd)?;
         id.clear_loads();
         if let Some(l) = self.loads {
             l.apply(t, id);
         }
         id.solve(model, tau);
-        self.ws.forward_kinematics(model, q).map_err(|e| SoError::Model(e.to_string()))?;
+        self.ws.forward_kinematics(model, q)?;
         if !self.passive.is_empty() {
             // The passive elements' generalised forces are known forces.
             self.passive_tau.iter_mut().for_each(|v| *v = 0.0);

@@ -1,7 +1,7 @@
 //! Inverse-dynamics speed benchmark.
 //!
 //! ```text
-//! cargo run --release -p sinew-id --example bench_id            # from the repository root
+//! cargo run --release --example bench_id           # from the repository root
 //! ```
 //!
 //! Measures
@@ -29,11 +29,11 @@ use nalgebra::DMatrix;
 use sinew_id::InverseDynamics;
 use sinew_id::crba::mass_matrix;
 use sinew_id::preprocess::PrepOptions;
-use sinew_id::tool::{self, IdOptions, LoadedSetup};
+use sinew_id::tool::{IdOptions, LoadedSetup};
 use sinew_model::velocity::MotionWorkspace;
 
 fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
 fn lcg(seed: &mut u64) -> f64 {
@@ -100,14 +100,14 @@ fn main() {
     let out = std::env::temp_dir().join(format!("sinew_bench_id_{}.sto", std::process::id()));
     let gait_setup = repo("tests/data/id/gait10dof18musc/setup_ID_refIK.xml");
     let setup = sinew_io::id_setup::read(&gait_setup).unwrap();
-    let loaded = tool::load_setup(&setup, &[]).unwrap();
+    let loaded = sinew_pipeline::tools::load_id_setup(&setup, &[], false).unwrap();
     let frames = loaded.run().unwrap().times_s.len();
     let solve = best(20, || {
         sink += loaded.run().unwrap().tau[0][0];
     });
     let total = best(10, || {
         let s = sinew_io::id_setup::read(&gait_setup).unwrap();
-        let l = tool::load_setup(&s, &[]).unwrap();
+        let l = sinew_pipeline::tools::load_id_setup(&s, &[], false).unwrap();
         let r = l.run().unwrap();
         sinew_io::storage::write(&out, &r.to_storage()).unwrap();
     });

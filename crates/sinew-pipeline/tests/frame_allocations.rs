@@ -43,7 +43,7 @@ fn allocations() -> usize {
 fn setup(rel: &str) -> sinew_so::setup::LoadedSo {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let s = sinew_io::so_setup::read(&root.join(rel)).expect("setup");
-    sinew_so::setup::load(&s, false).expect("load")
+    sinew_pipeline::tools::load_so_setup(&s, false, false).expect("load")
 }
 
 const WARM_UP: usize = 3;

@@ -6,7 +6,7 @@
 //! model's `Thelen2003Muscle` either as itself or as
 //! `Thelen2003Muscle_Deprecated`.
 //!
-//! `cargo run -p sinew-so --example so_arm26_coretest_diag [frame ...]`
+//! `cargo run --release --example so_arm26_coretest_diag [frame ...]`
 
 use std::path::Path;
 
@@ -17,14 +17,14 @@ use sinew_muscle::hill::{Muscle, MuscleKind};
 use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf();
     let setup = sinew_io::so_setup::read(&root.join("tests/data/so/arm26/setup_SO_coretest.xml")).unwrap();
     let act_ref = sinew_io::storage::read(&root.join("tests/data/so/arm26/opensim46_coretest_activation.sto")).unwrap();
     let frames: Vec<usize> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let frames = if frames.is_empty() { vec![0, 30, 60] } else { frames };
 
     for deprecated in [false, true] {
-        let loaded = sinew_so::setup::load(&setup, deprecated).unwrap();
+        let loaded = sinew_pipeline::tools::load_so_setup(&setup, deprecated, false).unwrap();
         let r = loaded.run().unwrap();
         let mut worst = f64::NEG_INFINITY;
         for (row, t) in act_ref.time_s.iter().enumerate() {
@@ -37,7 +37,7 @@ fn main() {
         println!("deprecated_thelen = {deprecated}: largest relative cost excess over OpenSim {worst:.3e}");
     }
 
-    let loaded = sinew_so::setup::load(&setup, false).unwrap();
+    let loaded = sinew_pipeline::tools::load_so_setup(&setup, false, false).unwrap();
     let model = &loaded.model;
     let traj = preprocess::prepare(model, &loaded.coordinates, &loaded.options.prep).unwrap();
     let mut ws = Workspace::new(model);
