@@ -16,6 +16,8 @@
 //! * **filter cutoff** vs the Nyquist frequency of the data;
 //! * **GRF vs body weight**: mean total vertical ground force over the
 //!   trial against the model's weight.
+//! * **lab vertical** of C3D data vs the model's (a Z-up lab not rotated
+//!   into OpenSim's Y-up frame), from the plates' force or the markers.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -436,6 +438,113 @@ pub fn check_grf_covers(grf_file: &Path, grf: &StorageTable, motion: (&Path, f64
     } else {
         vec![]
     }
+}
+
+/// Where the data's vertical is, against the model's: the summed ground
+/// force of the plates (when there are any) or, without plates, the axis
+/// along which the markers spread most in a frame (a standing or walking
+/// body is taller than it is wide or long). A C3D lab is usually Z-up and
+/// OpenSim's models Y-up; data left in the lab frame give meaningless
+/// inverse dynamics. With plates, a vertical along another axis than the
+/// model's (or pointing down) is an error; from the markers alone, a
+/// warning. The message gives the `lab_to_opensim` that fixes it (on top of
+/// `rotation`, the one already applied).
+pub fn check_lab_vertical(model: &Model, markers: &MarkerTable, grf: Option<&StorageTable>, file: &Path, rotation: Option<&str>) -> Vec<Finding> {
+    const AXES: [&str; 3] = ["X", "Y", "Z"];
+    let g = model.gravity;
+    let k = (0..3).max_by(|a, b| g[*a].abs().partial_cmp(&g[*b].abs()).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(1);
+    if g[k] == 0.0 {
+        return vec![];
+    }
+    let up = -g[k].signum();
+    let (what, severity, d, sign, evidence) = if let Some(t) = grf.filter(|t| t.n_rows() > 0) {
+        let mut sum = Vector3::zeros();
+        for (j, l) in t.labels.iter().enumerate() {
+            if let Some(stem) = l.strip_suffix("force_vx")
+                && let (Some(y), Some(z)) = (
+                    t.labels.iter().position(|c| c.strip_suffix("force_vy") == Some(stem)),
+                    t.labels.iter().position(|c| c.strip_suffix("force_vz") == Some(stem)),
+                )
+            {
+                for r in &t.data {
+                    let f = Vector3::new(r[j], r[y], r[z]);
+                    if f.iter().all(|v| v.is_finite()) {
+                        sum += f;
+                    }
+                }
+            }
+        }
+        let mean = sum / t.n_rows() as f64;
+        let d = mean.iamax();
+        if mean[d].abs() < 1.0 {
+            return vec![];
+        }
+        let others: Vec<String> = (0..3).filter(|&a| a != d).map(|a| format!("{:.0} N along {}", mean[a], AXES[a])).collect();
+        ("the force plates' ground reaction", Severity::Error, d, mean[d].signum(), format!("mean {:.0} N along {}, {}", mean[d], AXES[d], others.join(", ")))
+    } else {
+        let mut spread: [Vec<f64>; 3] = Default::default();
+        for f in &markers.positions_m {
+            let pts: Vec<&Vector3<f64>> = f.iter().filter(|p| p.iter().all(|v| v.is_finite())).collect();
+            if pts.len() < 3 {
+                continue;
+            }
+            for (a, s) in spread.iter_mut().enumerate() {
+                let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[a]), hi.max(p[a])));
+                s.push(hi - lo);
+            }
+        }
+        if spread[0].is_empty() {
+            return vec![];
+        }
+        let med: Vec<f64> = spread
+            .iter_mut()
+            .map(|s| {
+                s.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+                s[s.len() / 2]
+            })
+            .collect();
+        let d = (0..3).max_by(|a, b| med[*a].partial_cmp(&med[*b]).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(k);
+        // Only a clear difference counts (a long stride can be nearly as long
+        // as the body is tall).
+        if d == k || med[d] < 1.2 * med[k] {
+            return vec![];
+        }
+        let ext = (0..3).map(|a| format!("{:.2} m along {}", med[a], AXES[a])).collect::<Vec<_>>().join(", ");
+        ("the markers' largest spread in a frame", Severity::Warning, d, up, format!("median extent {ext}"))
+    };
+    if d == k && sign == up {
+        return vec![];
+    }
+    // The elementary rotation taking the data's up (sign·e_d) to the model's.
+    let target = Vector3::ith(k, up);
+    let from = Vector3::ith(d, sign);
+    let fix = ["x:-90", "x:90", "y:-90", "y:90", "z:-90", "z:90", "x:180", "z:180", "y:180"]
+        .into_iter()
+        .find(|r| sinew_io::frame::Rotation::parse(r, "").is_ok_and(|m| (m.matrix * from - target).norm() < 1e-12));
+    let fix = match (fix, rotation.filter(|r| !r.trim().is_empty())) {
+        (Some(f), Some(r)) => format!("lab_to_opensim = \"{r},{f}\""),
+        (Some(f), None) => format!("lab_to_opensim = \"{f}\""),
+        (None, _) => "a lab_to_opensim rotation".to_string(),
+    };
+    let sgn = |s: f64| if s > 0.0 { "+" } else { "-" };
+    let now = match rotation.filter(|r| !r.trim().is_empty()) {
+        Some(r) => format!("after lab_to_opensim = \"{r}\" "),
+        None => "with no lab_to_opensim (the lab frame as recorded) ".to_string(),
+    };
+    let looks = if d == 2 && sign > 0.0 { "the data look Z-up" } else { "the data's vertical is not the model's" };
+    vec![finding(
+        severity,
+        file,
+        format!(
+            "{now}{what} points along {}{} ({evidence}) but model '{}' has its vertical along {}{} (gravity {:?}): {looks}; set {fix} on the trial or in [defaults] (the rotation of `sinew c3d convert --rotate`)",
+            sgn(sign),
+            AXES[d],
+            model.name,
+            sgn(up),
+            AXES[k],
+            [g.x, g.y, g.z]
+        ),
+    )]
 }
 
 #[cfg(test)]

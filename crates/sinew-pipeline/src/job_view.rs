@@ -103,12 +103,12 @@ fn side(body: &str, name: &str) -> Option<bool> {
 
 /// The ground reactions of a job (force and centre of pressure of each
 /// external force given in ground) and the heel strikes of each foot.
-fn ground_reactions(job: &Job) -> (Vec<ForceFrames>, Vec<f64>, Vec<f64>) {
+fn ground_reactions(files: &crate::trial_input::TrialFiles) -> (Vec<ForceFrames>, Vec<f64>, Vec<f64>) {
     let mut forces = Vec::new();
     let (mut right, mut left) = (Vec::new(), Vec::new());
-    let Some(xml) = &job.external_loads else { return (forces, right, left) };
+    let Some(xml) = &files.external_loads else { return (forces, right, left) };
     let Ok(spec) = sinew_io::external_loads::read(xml) else { return (forces, right, left) };
-    let data = match &job.grf {
+    let data = match &files.grf {
         Some(g) => sinew_io::storage::read(g).ok(),
         None => spec.read_data(xml.parent().unwrap_or(Path::new("."))).ok(),
     };
@@ -223,13 +223,15 @@ pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityTh
             table: Table { times_s: t.time_s.clone(), names: vec!["RMS".into()], rows: rms.iter().map(|v| vec![v * 1e3]).collect() },
         });
     }
-    let (forces, right, left) = ground_reactions(job);
+    // The files the stages read (a C3D trial's converted ones in `dir`).
+    let files = crate::trial_input::stage_files(job, dir);
+    let (forces, right, left) = ground_reactions(&files);
     r.strikes_right_s = right;
     r.strikes_left_s = left;
     // The scene.
     if let Some((t, p)) = &q_table {
         let motion = sinew_io::motion::motion_from_table(model, t, p)?;
-        let experimental_markers = job.markers.as_ref().and_then(|m| sinew_io::markers::read_any(m).ok()).map(|m| MarkerFrames {
+        let experimental_markers = files.markers.as_ref().and_then(|m| sinew_io::markers::read_any(m).ok()).map(|m| MarkerFrames {
             times_s: m.times_s,
             names: m.marker_names,
             positions_m: m.positions_m,

@@ -23,6 +23,7 @@ pub mod summary;
 #[cfg(feature = "parquet")]
 pub mod summary_parquet;
 pub mod tools;
+pub mod trial_input;
 
 use std::path::PathBuf;
 

@@ -43,6 +43,34 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             Err(e) => out.push(err(p, format!("cannot read the markers: {e}"))),
         }
     }
+    // A C3D trial: its markers as the markers, its plates as the ground
+    // reactions (rotated into OpenSim's frame as the stages get them).
+    let mut c3d_grf = None;
+    if let Some(c) = &job.c3d {
+        match crate::trial_input::read_c3d(job, c) {
+            Ok(d) => {
+                let t = &d.markers;
+                if let (Some(a), Some(b)) = (t.times_s.first(), t.times_s.last()) {
+                    ranges.push((c.file.clone(), *a, *b));
+                    if job.stages.contains(&Stage::Ik) {
+                        motion_range = Some((c.file.clone(), *a, *b));
+                    }
+                }
+                marker_rate = Some(t.header.data_rate_hz);
+                if let Some(m) = &model {
+                    out.extend(check_markers(m, t, &c.file));
+                    out.extend(check_lab_vertical(m, t, d.grf.as_ref(), &c.file, c.lab_to_opensim.as_deref()));
+                }
+                if c.loads_from_plates {
+                    c3d_grf = Some((d.grf, d.loads, d.n_plates));
+                }
+            }
+            // The study's or the ExternalLoads file's own errors as they
+            // are; the C3D file's as unreadable.
+            Err(crate::PipelineError::Study { file, msg } | crate::PipelineError::Input { file, msg }) => out.push(err(&file, msg)),
+            Err(e) => out.push(err(&c.file, format!("cannot read the C3D trial: {e}"))),
+        }
+    }
     if let Some(p) = &job.coordinates {
         match sinew_io::storage::read(p) {
             Ok(t) => {
@@ -65,15 +93,16 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     // Ground reactions: the study's `grf` file wins over the ExternalLoads
     // file's own <datafile> (as in `sinew run`); without `grf` the
     // <datafile> is read and checked.
+    let plates = job.c3d.as_ref().is_some_and(|c| c.loads_from_plates);
     let spec = match &job.external_loads {
-        Some(p) => match sinew_io::external_loads::read(p) {
+        Some(p) if !plates => match sinew_io::external_loads::read(p) {
             Ok(s) => Some(s),
             Err(e) => {
                 out.push(err(p, format!("cannot read the external loads: {e}")));
                 None
             }
         },
-        None => None,
+        _ => None,
     };
     let grf_file: Option<PathBuf> = match (&job.grf, &spec) {
         (Some(g), Some(s)) => {
@@ -115,10 +144,13 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             }
             Err(e) => out.push(err(p, format!("cannot read the ground reactions: {e}"))),
         }
+    } else if let Some((grf, loads, n_plates)) = &c3d_grf {
+        let file = job.c3d.as_ref().map(|c| c.file.clone()).unwrap_or_default();
+        out.extend(check_c3d_loads(job, model.as_ref(), grf.as_ref(), loads.as_ref(), *n_plates, &file, motion_range.as_ref(), &mut ranges));
     } else if job.stages.iter().any(|s| matches!(s, Stage::Id | Stage::So)) {
         out.push(Finding {
             severity: Severity::Info,
-            file: job.markers.clone().or(job.coordinates.clone()).unwrap_or_default(),
+            file: job.markers.clone().or(job.c3d.as_ref().map(|c| c.file.clone())).or(job.coordinates.clone()).unwrap_or_default(),
             message: "no ground reaction file: ID and SO run without external loads (for a model with a free-floating base, its residuals then carry the body weight)".into(),
         });
     }
@@ -141,10 +173,79 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     }
     out.extend(check_time_overlap(&ranges, job.time));
     if let (Some(rate), true) = (marker_rate, job.lowpass_hz > 0.0) {
-        let f = job.markers.clone().or(job.coordinates.clone()).unwrap_or_default();
+        let f = job.markers.clone().or(job.c3d.as_ref().map(|c| c.file.clone())).or(job.coordinates.clone()).unwrap_or_default();
         out.extend(check_filter(job.lowpass_hz, rate, &f));
     }
     out.sort_by_key(|f| std::cmp::Reverse(f.severity));
+    out
+}
+
+/// The ground reactions of a C3D trial's plates: body weight, COP units,
+/// time cover, and the plate → body assignment against the model.
+#[allow(clippy::too_many_arguments)]
+fn check_c3d_loads(
+    job: &Job,
+    model: Option<&sinew_model::Model>,
+    grf: Option<&sinew_io::storage::StorageTable>,
+    loads: Option<&sinew_io::external_loads::ExternalLoadsSpec>,
+    n_plates: usize,
+    file: &Path,
+    motion_range: Option<&(PathBuf, f64, f64)>,
+    ranges: &mut Vec<(PathBuf, f64, f64)>,
+) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let dynamics = job.stages.iter().any(|s| matches!(s, Stage::Id | Stage::So));
+    let Some(t) = grf else {
+        if dynamics {
+            out.push(Finding {
+                severity: Severity::Info,
+                file: file.to_path_buf(),
+                message: "the C3D file has no force plates: ID and SO run without external loads (for a model with a free-floating base, its residuals then carry the body weight)".into(),
+            });
+        }
+        return out;
+    };
+    if let (Some(a), Some(b)) = (t.time_s.first(), t.time_s.last()) {
+        ranges.push((file.to_path_buf(), *a, *b));
+    }
+    if let Some(m) = model {
+        out.extend(check_grf_weight(m, t, file));
+    }
+    let points: Vec<String> = loads.iter().flat_map(|s| s.forces.iter().filter_map(|f| f.point_identifier.clone())).collect();
+    out.extend(check_cop_units(t, &points, file));
+    if let Some((mf, m0, m1)) = motion_range {
+        out.extend(check_grf_covers(file, t, (mf.as_path(), *m0, *m1), job.time));
+    }
+    match (loads, model) {
+        (None, _) if dynamics => out.push(Finding {
+            severity: Severity::Warning,
+            file: file.to_path_buf(),
+            message: format!(
+                "the file has {n_plates} force plate(s) but the trial does not say which body each loads: ID and SO run without ground reactions; add force_plates = [{{ plate = 1, body = \"calcn_r\" }}, …] (or external_loads) to the trial"
+            ),
+        }),
+        (Some(s), Some(m)) => {
+            for f in s.forces.iter().filter(|f| f.enabled) {
+                if m.body_index(&f.applied_to_body).is_none() {
+                    let names: Vec<&str> = m.bodies.iter().map(|b| b.name.as_str()).collect();
+                    let hint = closest(&f.applied_to_body, names.iter().copied()).map(|c| format!("did you mean '{c}'? ")).unwrap_or_default();
+                    let what = format!("body '{}', which model '{}' does not have; {hint}(bodies: {})", f.applied_to_body, m.name, names.join(", "));
+                    // Where the assignment is written: the ExternalLoads
+                    // file, or the trial's force_plates in the study file.
+                    let (file, message) = match (&job.external_loads, &job.c3d) {
+                        (Some(x), _) => (x.clone(), format!("line {}: ExternalForce '{}' is applied to {what}", f.line, f.name)),
+                        (None, Some(c)) => {
+                            let plate = f.name.strip_prefix("plate").unwrap_or(&f.name);
+                            (c.study_file.clone(), format!("trial '{}': force_plates plate {plate} is applied to {what}", job.trial))
+                        }
+                        (None, None) => (file.to_path_buf(), format!("force plate '{}' is applied to {what}", f.name)),
+                    };
+                    out.push(Finding { severity: Severity::Error, file, message });
+                }
+            }
+        }
+        _ => {}
+    }
     out
 }
 

@@ -225,9 +225,12 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
     let pl = payloads(job);
     let loaded_model = if pl.is_empty() { base.clone() } else { sinew_id::payload::apply_payloads(&base, &pl)? };
     let stem = &job.trial;
+    // The files the stages read: the trial's own, or those converted from
+    // its C3D file into the job's folder.
+    let files = crate::trial_input::prepare(job, out)?;
     // ---- IK -------------------------------------------------------------
     let coords: StorageTable = if job.stages.contains(&Stage::Ik)
-        && let Some(mp) = job.markers.as_ref()
+        && let Some(mp) = files.markers.as_ref()
     {
         let t = Instant::now();
         let mut markers = sinew_io::markers::read_any_with(mp, &sinew_io::trc::TrcOptions { allow_ragged: job.allow_ragged_trc })?;
@@ -274,11 +277,11 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         sinew_io::storage::read(p)?
     };
     // ---- external loads ---------------------------------------------------
-    let loads = match &job.external_loads {
+    let loads = match &files.external_loads {
         None => None,
         Some(p) => {
             let spec = sinew_io::external_loads::read(p)?;
-            let table = match &job.grf {
+            let table = match &files.grf {
                 Some(g) => sinew_io::storage::read(g)?,
                 None => spec.read_data(p.parent().unwrap_or(Path::new(".")))?,
             };

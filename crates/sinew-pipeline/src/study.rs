@@ -44,6 +44,47 @@
 //!
 //! Each (trial, condition) pair is a [`Job`], named `<trial>` or
 //! `<trial>__<condition>` when the trial has several conditions.
+//!
+//! # C3D trials
+//!
+//! `c3d = "walk.c3d"` gives a trial's markers and force plates in one file,
+//! read directly (no separate `sinew c3d convert`); `markers = "walk.c3d"`
+//! means the same. The plates' columns are named as `sinew c3d convert`
+//! names them (`<n>_ground_force_v*`, `<n>_ground_force_p*`,
+//! `<n>_ground_torque_*`, plate `n` from 1 in `FORCE_PLATFORM` order):
+//!
+//! ```toml
+//! [defaults]
+//! lab_to_opensim = "x:-90"      # Z-up lab → OpenSim's Y-up (default: none)
+//! min_vertical_force_n = 20.0   # a plate below this is unloaded (default 20 N)
+//!
+//! [[trials]]
+//! name = "walk"
+//! model = "gait"
+//! c3d = "../motions/walk.c3d"
+//! force_plates = [{ plate = 1, body = "calcn_l" }, { plate = 2, body = "calcn_r" }]
+//! # or: external_loads = "walk_grf.xml"  (its <datafile> is ignored)
+//! # lab_to_opensim = "x:-90"      # the trial's own; "" = no rotation
+//! # min_vertical_force_n = 20.0
+//! ```
+//!
+//! * `lab_to_opensim` (the syntax of `sinew c3d convert --rotate`:
+//!   `AXIS:DEG[,AXIS:DEG…]`, applied in order) rotates markers, forces,
+//!   centres of pressure and torques alike; lengths are converted from
+//!   `POINT:UNITS` to metres when the file is read.
+//! * `force_plates` builds the ExternalLoads in memory: each plate's force,
+//!   point and torque applied to its body, expressed in ground. Plates not
+//!   listed load nothing. `external_loads` instead takes an ExternalLoads
+//!   file naming the plates' columns (as `sinew c3d convert` writes its
+//!   template). With neither, ID and SO run without ground reactions.
+//! * With `grf = "x.mot"` only the markers are read from the C3D file and
+//!   the ground reactions come from `grf` and `external_loads` as for a
+//!   `.trc` trial.
+//! * The job writes `<trial>.trc`, `<trial>_grf.mot` and `<trial>_grf.xml`
+//!   (what `sinew c3d convert --rotate` would write, with the bodies set)
+//!   into its folder, and its stages read them: see
+//!   [`crate::trial_input`]. The low-pass `lowpass_hz` applies to the
+//!   coordinates as for any trial; ground reactions are used as measured.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -116,6 +157,18 @@ pub struct TrialSpec {
     pub time: Option<[f64; 2]>,
     #[serde(default)]
     pub stages: Option<Vec<Stage>>,
+    /// Markers and force plates from one C3D file (see "C3D trials").
+    #[serde(default)]
+    pub c3d: Option<PathBuf>,
+    /// Lab frame → OpenSim's, e.g. `x:-90` (overrides the default's).
+    #[serde(default)]
+    pub lab_to_opensim: Option<String>,
+    /// Which body each force plate of the C3D file loads.
+    #[serde(default)]
+    pub force_plates: Option<Vec<crate::trial_input::PlateLoad>>,
+    /// Vertical force below which a plate is unloaded, N.
+    #[serde(default)]
+    pub min_vertical_force_n: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, Hash)]
@@ -290,6 +343,17 @@ pub struct Defaults {
     /// these are errors: the marks of a truncated file).
     #[serde(default)]
     pub allow_ragged_trc: bool,
+    /// C3D trials: the rotation of the lab frame into OpenSim's (see
+    /// "C3D trials"); `None`: none.
+    #[serde(default)]
+    pub lab_to_opensim: Option<String>,
+    /// C3D trials: the plate unloaded threshold, N.
+    #[serde(default = "default_min_vertical_force")]
+    pub min_vertical_force_n: f64,
+}
+
+fn default_min_vertical_force() -> f64 {
+    crate::trial_input::DEFAULT_MIN_VERTICAL_FORCE_N
 }
 
 fn default_stages() -> Vec<Stage> {
@@ -298,7 +362,15 @@ fn default_stages() -> Vec<Stage> {
 
 impl Default for Defaults {
     fn default() -> Self {
-        Self { stages: default_stages(), lowpass_hz: 0.0, time: None, fill_gaps_frames: 0, allow_ragged_trc: false }
+        Self {
+            stages: default_stages(),
+            lowpass_hz: 0.0,
+            time: None,
+            fill_gaps_frames: 0,
+            allow_ragged_trc: false,
+            lab_to_opensim: None,
+            min_vertical_force_n: default_min_vertical_force(),
+        }
     }
 }
 
@@ -364,6 +436,10 @@ pub struct Job {
     /// Settings of the `analyze` stage (only when the job runs it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub analyze: Option<crate::stages::analyze::AnalyzeJob>,
+    /// The trial's C3D file and how to read it (its markers then are not
+    /// in `markers`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c3d: Option<crate::trial_input::C3dInput>,
 }
 
 impl Job {
@@ -372,6 +448,7 @@ impl Job {
         let mut v = vec![self.model.file.clone()];
         v.extend(self.model.ik_tasks.clone());
         v.extend(self.model.actuators.clone());
+        v.extend(self.c3d.as_ref().map(|c| c.file.clone()));
         v.extend(self.markers.clone());
         v.extend(self.coordinates.clone());
         v.extend(self.grf.clone());
@@ -408,6 +485,9 @@ impl Study {
             m.validate().map_err(err)?;
         }
         spec.so.validate().map_err(err)?;
+        if let Some(r) = &spec.defaults.lab_to_opensim {
+            crate::trial_input::parse_rotation(r, "[defaults] lab_to_opensim").map_err(err)?;
+        }
         if let Some(a) = &spec.analyze {
             a.validate().map_err(err)?;
         }
@@ -424,6 +504,7 @@ impl Study {
             for c in &t.conditions {
                 check_name("condition", c).map_err(err)?;
             }
+            let c3d = crate::trial_input::c3d_input(t, &spec.defaults, file, &rel).map_err(err)?;
             let m = spec.models.get(&t.model).ok_or_else(|| {
                 err(format!(
                     "trial '{}' uses model '{}', which [models] does not define (defined: {:?})",
@@ -457,7 +538,7 @@ impl Study {
                     return Err(err(format!("two jobs would be called '{name}': trial names must be unique")));
                 }
                 let stages = t.stages.clone().unwrap_or_else(|| spec.defaults.stages.clone());
-                if stages.contains(&Stage::Ik) && t.markers.is_none() && t.coordinates.is_none() {
+                if stages.contains(&Stage::Ik) && t.markers.is_none() && c3d.is_none() && t.coordinates.is_none() {
                     return Err(err(format!("trial '{}' runs IK but gives no markers file", t.name)));
                 }
                 let analyze = if stages.contains(&Stage::Analyze) {
@@ -476,7 +557,7 @@ impl Study {
                     condition: c,
                     model_name: t.model.clone(),
                     model: model.clone(),
-                    markers: t.markers.as_deref().map(rel),
+                    markers: if c3d.is_some() { None } else { t.markers.as_deref().map(rel) },
                     coordinates: t.coordinates.as_deref().map(rel),
                     grf: t.grf.as_deref().map(rel),
                     external_loads: t.external_loads.as_deref().map(rel),
@@ -491,6 +572,7 @@ impl Study {
                     mechanism: spec.mechanism.clone().unwrap_or_default(),
                     so: spec.so.clone(),
                     analyze,
+                    c3d: c3d.clone(),
                 });
             }
         }
