@@ -101,8 +101,10 @@ fn c3d_trial_equals_the_converted_files() {
         &format!(
             "[[trials]]\nname = \"walk\"\nmodel = \"feet\"\nc3d = \"{c}\"\nlab_to_opensim = \"x:-90\"\n{PLATES}\n\
              [[trials]]\nname = \"bare\"\nmodel = \"feet\"\nc3d = \"{c}\"\nlab_to_opensim = \"x:-90\"\n\
-             [[trials]]\nname = \"xml\"\nmodel = \"feet\"\nc3d = \"{c}\"\nlab_to_opensim = \"x:-90\"\nexternal_loads = \"{}\"\n",
+             [[trials]]\nname = \"xml\"\nmodel = \"feet\"\nc3d = \"{c}\"\nlab_to_opensim = \"x:-90\"\nexternal_loads = \"{}\"\n\
+             [[trials]]\nname = \"split\"\nmodel = \"feet\"\nmarkers = \"{}\"\ngrf = \"{c}\"\nlab_to_opensim = \"x:-90\"\n{PLATES}\n",
             conv.join("Qualisys_grf.xml").display(),
+            conv.join("Qualisys.trc").display(),
             c = c.display()
         ),
     );
@@ -130,8 +132,13 @@ fn c3d_trial_equals_the_converted_files() {
     for want in ["walk_ik.mot", "walk_ik_marker_errors.sto", "walk_id.sto"] {
         assert!(compared.iter().any(|n| n == want), "{want} not compared: {compared:?}");
     }
-    // The ExternalLoads file variant gives the same moments too.
+    // The ExternalLoads file variant gives the same moments too, and so do
+    // the converted markers with the plates of the C3D file (`grf = "x.c3d"`).
     assert_eq!(std::fs::read(b.join("walk_id.sto")).unwrap(), std::fs::read(direct.output_root.join("xml/xml_id.sto")).unwrap());
+    for (f, g) in [("walk_id.sto", "split_id.sto"), ("walk_ik.mot", "split_ik.mot")] {
+        assert_eq!(std::fs::read(b.join(f)).unwrap(), std::fs::read(direct.output_root.join("split").join(g)).unwrap(), "{g}");
+    }
+    assert!(!direct.output_root.join("split/split.trc").exists());
 
     // The job's derived files: the convert command's markers and rotated
     // ground reactions, number for number.

@@ -50,15 +50,20 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
         match crate::trial_input::read_c3d(job, c) {
             Ok(d) => {
                 let t = &d.markers;
-                if let (Some(a), Some(b)) = (t.times_s.first(), t.times_s.last()) {
-                    ranges.push((c.file.clone(), *a, *b));
-                    if job.stages.contains(&Stage::Ik) {
-                        motion_range = Some((c.file.clone(), *a, *b));
+                if c.markers_from_c3d {
+                    if let (Some(a), Some(b)) = (t.times_s.first(), t.times_s.last()) {
+                        ranges.push((c.file.clone(), *a, *b));
+                        if job.stages.contains(&Stage::Ik) {
+                            motion_range = Some((c.file.clone(), *a, *b));
+                        }
                     }
+                    marker_rate = Some(t.header.data_rate_hz);
                 }
-                marker_rate = Some(t.header.data_rate_hz);
                 if let Some(m) = &model {
-                    out.extend(check_markers(m, t, &c.file));
+                    if c.markers_from_c3d {
+                        out.extend(check_markers(m, t, &c.file));
+                    }
+                    // The file's own markers, in its (rotated) lab frame.
                     out.extend(check_lab_vertical(m, t, d.grf.as_ref(), &c.file, c.lab_to_opensim.as_deref()));
                 }
                 if c.loads_from_plates {

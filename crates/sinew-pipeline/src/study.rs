@@ -79,7 +79,9 @@
 //!   template). With neither, ID and SO run without ground reactions.
 //! * With `grf = "x.mot"` only the markers are read from the C3D file and
 //!   the ground reactions come from `grf` and `external_loads` as for a
-//!   `.trc` trial.
+//!   `.trc` trial. Conversely `grf = "walk.c3d"` beside `markers =
+//!   "walk.trc"` takes only the plates from the C3D file (the `.trc` must
+//!   already be in OpenSim's frame; `lab_to_opensim` turns the plates).
 //! * The job writes `<trial>.trc`, `<trial>_grf.mot` and `<trial>_grf.xml`
 //!   (what `sinew c3d convert --rotate` would write, with the bodies set)
 //!   into its folder, and its stages read them: see
@@ -538,7 +540,7 @@ impl Study {
                     return Err(err(format!("two jobs would be called '{name}': trial names must be unique")));
                 }
                 let stages = t.stages.clone().unwrap_or_else(|| spec.defaults.stages.clone());
-                if stages.contains(&Stage::Ik) && t.markers.is_none() && c3d.is_none() && t.coordinates.is_none() {
+                if stages.contains(&Stage::Ik) && t.markers.is_none() && !c3d.as_ref().is_some_and(|c| c.markers_from_c3d) && t.coordinates.is_none() {
                     return Err(err(format!("trial '{}' runs IK but gives no markers file", t.name)));
                 }
                 let analyze = if stages.contains(&Stage::Analyze) {
@@ -557,9 +559,9 @@ impl Study {
                     condition: c,
                     model_name: t.model.clone(),
                     model: model.clone(),
-                    markers: if c3d.is_some() { None } else { t.markers.as_deref().map(rel) },
+                    markers: if c3d.as_ref().is_some_and(|c| c.markers_from_c3d) { None } else { t.markers.as_deref().map(rel) },
                     coordinates: t.coordinates.as_deref().map(rel),
-                    grf: t.grf.as_deref().map(rel),
+                    grf: t.grf.as_deref().filter(|g| !crate::trial_input::is_c3d_path(g)).map(rel),
                     external_loads: t.external_loads.as_deref().map(rel),
                     payloads: cond.payloads.clone(),
                     estimate_loaded_grf: cond.estimate_loaded_grf,

@@ -67,6 +67,9 @@ pub struct C3dInput {
     /// The ground reactions come from the plates (false when the trial
     /// gives its own `grf` file: then only the markers are read).
     pub loads_from_plates: bool,
+    /// The markers come from the C3D file (false for `grf = "x.c3d"` with
+    /// `markers = "x.trc"`: then only the plates are read).
+    pub markers_from_c3d: bool,
 }
 
 /// The default plate unloaded threshold, N (as `sinew c3d convert`).
@@ -81,15 +84,35 @@ pub fn parse_rotation(spec: &str, what: &str) -> Result<Rotation, String> {
     Rotation::parse(spec, what).map_err(|e| e.to_string())
 }
 
-/// The C3D input of a trial, with paths resolved by `rel`: from `c3d`, or
-/// from `markers` when that names a `.c3d` file. `Ok(None)` for a trial
-/// without one (then the C3D keys are refused).
+/// True when `p` names a C3D file (by its extension).
+pub fn is_c3d_path(p: &Path) -> bool {
+    is_c3d(p)
+}
+
+/// The C3D input of a trial, with paths resolved by `rel`: from `c3d`, from
+/// `markers` when that names a `.c3d` file (markers and plates), or from
+/// `grf` when that does (its plates only; the markers from `markers`).
+/// `Ok(None)` for a trial without one (then the C3D keys are refused).
 pub fn c3d_input(t: &TrialSpec, defaults: &Defaults, study_file: &Path, rel: &dyn Fn(&Path) -> PathBuf) -> Result<Option<C3dInput>, String> {
     let name = &t.name;
     if t.c3d.is_some() && t.markers.is_some() {
         return Err(format!("trial '{name}' gives both c3d and markers; the c3d file supplies the markers: remove markers"));
     }
-    let Some(file) = t.c3d.as_deref().or(t.markers.as_deref().filter(|p| is_c3d(p))) else {
+    let markers_c3d = t.c3d.as_deref().or(t.markers.as_deref().filter(|p| is_c3d(p)));
+    let grf_c3d = t.grf.as_deref().filter(|p| is_c3d(p));
+    if let (Some(m), Some(g)) = (markers_c3d, grf_c3d)
+        && rel(m) != rel(g)
+    {
+        return Err(format!(
+            "trial '{name}' takes its markers from {} and its ground reactions from another C3D file, {}; one C3D file gives both (c3d = \"…\"), or give the markers as a .trc",
+            m.display(),
+            g.display()
+        ));
+    }
+    // The ground reactions come from the C3D file unless `grf` names
+    // another (OpenSim storage) file.
+    let grf_own = t.grf.is_some() && grf_c3d.is_none();
+    let Some(file) = markers_c3d.or(grf_c3d) else {
         for (key, given) in [
             ("force_plates", t.force_plates.is_some()),
             ("lab_to_opensim", t.lab_to_opensim.is_some()),
@@ -106,7 +129,7 @@ pub fn c3d_input(t: &TrialSpec, defaults: &Defaults, study_file: &Path, rel: &dy
     if t.force_plates.is_some() && t.external_loads.is_some() {
         return Err(format!("trial '{name}' gives both force_plates and external_loads; say which body each plate loads in one of them"));
     }
-    if t.force_plates.is_some() && t.grf.is_some() {
+    if t.force_plates.is_some() && grf_own {
         return Err(format!("trial '{name}' gives both force_plates and grf; force_plates applies the C3D file's plates: remove grf"));
     }
     let lab_to_opensim = t.lab_to_opensim.clone().or_else(|| defaults.lab_to_opensim.clone());
@@ -137,7 +160,8 @@ pub fn c3d_input(t: &TrialSpec, defaults: &Defaults, study_file: &Path, rel: &dy
         lab_to_opensim,
         force_plates,
         min_vertical_force_n,
-        loads_from_plates: t.grf.is_none(),
+        loads_from_plates: !grf_own,
+        markers_from_c3d: markers_c3d.is_some(),
     }))
 }
 
@@ -264,7 +288,7 @@ pub struct TrialFiles {
 pub fn stage_files(job: &Job, dir: &Path) -> TrialFiles {
     let own = TrialFiles { markers: job.markers.clone(), grf: job.grf.clone(), external_loads: job.external_loads.clone() };
     let Some(c) = &job.c3d else { return own };
-    let markers = Some(dir.join(format!("{}.trc", job.trial)));
+    let markers = if c.markers_from_c3d { Some(dir.join(format!("{}.trc", job.trial))) } else { own.markers.clone() };
     if !c.loads_from_plates {
         return TrialFiles { markers, ..own };
     }
@@ -279,9 +303,12 @@ pub fn prepare(job: &Job, out: &Path) -> Result<TrialFiles, PipelineError> {
         return Ok(TrialFiles { markers: job.markers.clone(), grf: job.grf.clone(), external_loads: job.external_loads.clone() });
     };
     let data = read_c3d(job, c)?;
-    let trc = out.join(format!("{}.trc", job.trial));
-    sinew_io::trc::write(&trc, &data.markers, data.markers.header.units)?;
-    let mut files = TrialFiles { markers: Some(trc), grf: job.grf.clone(), external_loads: job.external_loads.clone() };
+    let mut files = TrialFiles { markers: job.markers.clone(), grf: job.grf.clone(), external_loads: job.external_loads.clone() };
+    if c.markers_from_c3d {
+        let trc = out.join(format!("{}.trc", job.trial));
+        sinew_io::trc::write(&trc, &data.markers, data.markers.header.units)?;
+        files.markers = Some(trc);
+    }
     if c.loads_from_plates {
         files.external_loads = None;
         if let Some(g) = &data.grf {
@@ -321,7 +348,13 @@ mod tests {
         // `markers` naming a .c3d is the same input; with `grf` only its markers are used.
         let c = input("markers = \"w.C3D\"\ngrf = \"g.mot\"").unwrap().unwrap();
         assert_eq!(c.file, Path::new("/d/w.C3D"));
-        assert!(!c.loads_from_plates);
+        assert!(!c.loads_from_plates && c.markers_from_c3d);
+        // `grf` naming a .c3d: its plates, the markers from the .trc.
+        let c = input("markers = \"w.trc\"\ngrf = \"w.c3d\"\nforce_plates = [{ plate = 2, body = \"calcn_l\" }]").unwrap().unwrap();
+        assert_eq!(c.file, Path::new("/d/w.c3d"));
+        assert!(c.loads_from_plates && !c.markers_from_c3d);
+        let c = input("c3d = \"w.c3d\"\ngrf = \"w.c3d\"").unwrap().unwrap();
+        assert!(c.loads_from_plates && c.markers_from_c3d);
         assert_eq!(input("markers = \"w.trc\"").unwrap(), None);
         // The study's default rotation, the trial's own winning.
         let d = Defaults { lab_to_opensim: Some("x:-90".into()), ..Defaults::default() };
@@ -341,6 +374,7 @@ mod tests {
             ("c3d = \"w.c3d\"\nforce_plates = [{ plate = 2, body = \"b\" }, { plate = 2, body = \"c\" }]", "plate 2 twice"),
             ("c3d = \"w.c3d\"\nforce_plates = [{ plate = 1, body = \"b\" }]\nexternal_loads = \"e.xml\"", "both force_plates and external_loads"),
             ("c3d = \"w.c3d\"\nforce_plates = [{ plate = 1, body = \"b\" }]\ngrf = \"g.mot\"", "both force_plates and grf"),
+            ("markers = \"a.c3d\"\ngrf = \"b.c3d\"", "another C3D file, b.c3d"),
             ("c3d = \"w.c3d\"\nmin_vertical_force_n = -1.0", "min_vertical_force_n = -1"),
             ("markers = \"w.trc\"\nlab_to_opensim = \"x:-90\"", "lab_to_opensim applies to a C3D file"),
             ("markers = \"w.trc\"\nforce_plates = [{ plate = 1, body = \"b\" }]", "force_plates applies to a C3D file"),
