@@ -80,7 +80,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                 study.output_root.display()
             );
             if !a.skip_check {
-                let errors = super::study::report_checks(jobs);
+                let errors = super::study::report_checks(study, jobs);
                 if errors > 0 {
                     println!("pre-flight: {errors} error(s); the jobs concerned are expected to fail (their reasons are in the summary)");
                 }
@@ -106,6 +106,16 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                     b.inc(1);
                 }
                 None => eprintln!("[{n}/{total}] {} {status} ({:.1} s elapsed)", o.job.name, t0.elapsed().as_secs_f64()),
+            }
+        }
+        JobEvent::SubjectFinished { subject, outcome } => {
+            use sinew_pipeline::stages::scale::SubjectOutcome as S;
+            let numbers = outcome.manifest().map(sinew_pipeline::stages::scale::describe).unwrap_or_default();
+            match outcome {
+                S::Done(m) => eprintln!("subject {subject}: scaled in {:.2} s{numbers}", m.total_seconds),
+                S::Skipped(_) => eprintln!("subject {subject}: scale up to date (resumed){numbers}"),
+                // The reason names the subject.
+                S::Failed(e) => eprintln!("scale FAILED: {e}"),
             }
         }
         _ => {}

@@ -31,21 +31,13 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::Args;
-use nalgebra::Vector3;
-use sinew_ik::{CoordinateTarget, CoordinateTask, MarkerTask};
-use sinew_io::ik_setup::{IkTaskSet, IkValueType};
-use sinew_io::osim_write::{SourceDocument, WriteOptions};
-use sinew_io::scale_setup::{MarkerPlacerSpec, MeasurementSpec, ModelScalerSpec, ScaleSetup, ScaleSpec, ScalingStepSpec};
-use sinew_io::trc::MarkerTable;
-use sinew_model::natural_spline::NaturalSplineSet;
-use sinew_model::{Function, Model};
-use sinew_scale::checks::{self, CheckLimits, Finding, Severity};
-use sinew_scale::tool::{ScaleToolInput, ScaleToolOptions, ScaleToolOutput};
-use sinew_scale::{
-    BodyScale, ManualScale, MarkerFrames, MarkerPlacerOptions, MarkerSpec, Measurement, MeasurementOptions, ModelScalerOptions, ScaleModelOptions, ScalingStep,
-};
+use sinew_io::scale_setup::ScaleSetup;
+use sinew_model::Model;
+use sinew_pipeline::stages::scale::{self as scale_stage, GenericScale, ScaleInputs, ScalePlan};
+use sinew_scale::checks::{self, Finding, Severity};
+use sinew_scale::tool::{ScaleToolInput, ScaleToolOutput};
 
 #[derive(Args, Debug, Default)]
 pub struct ScaleArgs {
@@ -106,25 +98,7 @@ pub struct ScaleArgs {
     pub timing: bool,
 }
 
-/// Everything one run needs.
-struct Job {
-    label: String,
-    model_file: PathBuf,
-    marker_set_file: Option<PathBuf>,
-    options: ScaleToolOptions,
-    scaler_trial: Option<PathBuf>,
-    placer_trial: Option<PathBuf>,
-    placer_coordinate_file: Option<PathBuf>,
-    placer_coordinate_tasks: Vec<(sinew_io::ik_setup::IkCoordinateTaskSpec, String)>,
-    /// `max_marker_movement` in the placer trial's units (negative: none).
-    max_marker_movement: f64,
-    auto_measurements: bool,
-    out_scaled: Option<PathBuf>,
-    out_scale_file: Option<PathBuf>,
-    out_placed: Option<PathBuf>,
-    out_motion: Option<PathBuf>,
-    out_marker_file: Option<PathBuf>,
-}
+type Job = ScalePlan;
 
 pub fn run(a: ScaleArgs) -> anyhow::Result<()> {
     let t_start = Instant::now();
@@ -141,104 +115,22 @@ pub fn run_setup(setup: &Path) -> anyhow::Result<()> {
     run(a)
 }
 
-fn measurement(m: &MeasurementSpec) -> Measurement {
-    Measurement {
-        name: m.name.clone(),
-        apply: m.apply,
-        marker_pairs: m.marker_pairs.iter().map(|p| p.markers.clone()).collect(),
-        body_scales: m.body_scales.iter().map(|b| BodyScale { body: b.body.clone(), axes: b.axes, origin: b.origin.clone() }).collect(),
-        origin: m.origin.clone(),
-    }
-}
-
-fn manual(s: &ScaleSpec) -> ManualScale {
-    ManualScale { body: s.segment.clone(), factors: s.scales, apply: s.apply, origin: s.origin.clone() }
-}
-
-fn marker_tasks(t: &IkTaskSet) -> Vec<MarkerTask> {
-    t.marker_tasks.iter().map(|t| MarkerTask { name: t.name.clone(), apply: t.apply, weight: t.weight }).collect()
-}
-
-fn scaler_options(s: &ModelScalerSpec, mass_kg: Option<f64>, lenient: bool) -> ModelScalerOptions {
-    ModelScalerOptions {
-        scaling_order: s
-            .scaling_order
-            .iter()
-            .map(|x| match x {
-                ScalingStepSpec::Measurements => ScalingStep::Measurements,
-                ScalingStepSpec::ManualScale => ScalingStep::ManualScale,
-            })
-            .collect(),
-        measurements: s.measurements.iter().map(measurement).collect(),
-        manual_scales: s.scales.iter().map(manual).collect(),
-        time_range_s: s.time_range_s,
-        time_range_origin: s.time_range_origin.clone(),
-        scale: ScaleModelOptions { preserve_mass_distribution: s.preserve_mass_distribution, subject_mass_kg: mass_kg },
-        measurement: MeasurementOptions { lenient },
-    }
-}
-
-fn placer_options(p: &MarkerPlacerSpec) -> MarkerPlacerOptions {
-    MarkerPlacerOptions {
-        marker_tasks: marker_tasks(&p.tasks),
-        coordinate_tasks: Vec::new(),
-        time_range_s: p.time_range_s,
-        time_range_origin: p.time_range_origin.clone(),
-        ..Default::default()
-    }
-}
-
 fn job_from_setup(s: ScaleSetup, a: &ScaleArgs) -> anyhow::Result<Job> {
-    let setup = s.path.display().to_string();
-    let Some(g) = &s.generic_model_maker else { bail!("{setup}: no <GenericModelMaker>: the setup names no model to scale (OpenSim stops here too)") };
-    let Some(model_file) = g.model_file.clone() else { bail!("{}: no <model_file>", g.origin) };
-    let mass_kg = a.mass_kg.or(s.mass_kg);
-    let scaler = s.model_scaler.as_ref().filter(|m| m.apply);
-    let placer = s.marker_placer.as_ref().filter(|m| m.apply);
-    if let Some(m) = scaler {
-        let uses = m.scaling_order.contains(&ScalingStepSpec::Measurements) && m.measurements.iter().any(|x| x.apply);
-        if uses && m.marker_file.is_none() {
-            bail!("{}: measurements are used but no <marker_file> (static trial) is given", m.origin);
-        }
+    let time = a.time.as_ref().map(|t| ([t[0], t[1]], "--time"));
+    let mut job = ScalePlan::from_setup(&s, a.mass_kg, time, None, a.lenient)?;
+    if a.scaled_only.is_some() {
+        job.out_scaled = a.scaled_only.clone();
     }
-    if let Some(p) = placer
-        && p.marker_file.is_none()
-    {
-        bail!("{}: the marker placer applies but no <marker_file> (static trial) is given", p.origin);
+    if a.scale_file.is_some() {
+        job.out_scale_file = a.scale_file.clone();
     }
-    let time = a.time.as_ref().map(|t| [t[0], t[1]]);
-    let mut options = ScaleToolOptions {
-        model_name: Some(s.name.clone()).filter(|n| !n.is_empty()),
-        scaler: scaler.map(|m| scaler_options(m, mass_kg, a.lenient)),
-        placer: placer.map(placer_options),
-    };
-    if let Some(t) = time {
-        if let Some(o) = options.scaler.as_mut() {
-            o.time_range_s = t;
-            o.time_range_origin = "--time".into();
-        }
-        if let Some(o) = options.placer.as_mut() {
-            o.time_range_s = t;
-            o.time_range_origin = "--time".into();
-        }
+    if a.out.is_some() {
+        job.out_placed = a.out.clone();
     }
-    Ok(Job {
-        label: setup,
-        model_file,
-        marker_set_file: g.marker_set_file.clone(),
-        options,
-        scaler_trial: scaler.and_then(|m| m.marker_file.clone()),
-        placer_trial: placer.and_then(|p| p.marker_file.clone()),
-        placer_coordinate_file: placer.and_then(|p| p.coordinate_file.clone()),
-        placer_coordinate_tasks: placer.map(|p| p.tasks.coordinate_tasks.iter().map(|t| (t.clone(), p.origin.clone())).collect()).unwrap_or_default(),
-        max_marker_movement: placer.map_or(-1.0, |p| p.max_marker_movement),
-        auto_measurements: false,
-        out_scaled: a.scaled_only.clone().or_else(|| scaler.and_then(|m| m.output_model_file.clone())),
-        out_scale_file: a.scale_file.clone().or_else(|| scaler.and_then(|m| m.output_scale_file.clone())),
-        out_placed: a.out.clone().or_else(|| placer.and_then(|p| p.output_model_file.clone())),
-        out_motion: a.static_pose.clone().or_else(|| placer.and_then(|p| p.output_motion_file.clone())),
-        out_marker_file: placer.and_then(|p| p.output_marker_file.clone()),
-    })
+    if a.static_pose.is_some() {
+        job.out_motion = a.static_pose.clone();
+    }
+    Ok(job)
 }
 
 fn job_from_flags(a: &ScaleArgs) -> anyhow::Result<Job> {
@@ -253,154 +145,31 @@ fn job_from_flags(a: &ScaleArgs) -> anyhow::Result<Job> {
     if a.out.is_none() && !a.check {
         bail!("--out SCALED.osim is required without --setup");
     }
-    let time = a.time.as_ref().map_or([f64::NEG_INFINITY, f64::INFINITY], |t| [t[0], t[1]]);
-    let (measurements, auto) = match &a.measurements {
-        Some(f) => (sinew_io::scale_setup::read_measurement_set(f)?.iter().map(measurement).collect(), false),
-        None => (Vec::new(), true),
-    };
-    let scaler = ModelScalerOptions {
-        scaling_order: vec![ScalingStep::Measurements],
-        measurements,
-        manual_scales: Vec::new(),
-        time_range_s: time,
-        time_range_origin: if a.time.is_some() { "--time".into() } else { String::new() },
-        scale: ScaleModelOptions { preserve_mass_distribution: !a.scale_mass_distribution, subject_mass_kg: Some(mass) },
-        measurement: MeasurementOptions { lenient: a.lenient },
-    };
-    let placer =
-        (!a.no_place_markers).then(|| MarkerPlacerOptions { time_range_s: time, time_range_origin: scaler.time_range_origin.clone(), ..Default::default() });
     let placed = !a.no_place_markers;
-    Ok(Job {
-        label: model_file.display().to_string(),
-        model_file,
-        marker_set_file: a.marker_set.clone(),
-        options: ScaleToolOptions { model_name: None, scaler: Some(scaler), placer },
-        scaler_trial: Some(trial.clone()),
-        placer_trial: placed.then(|| trial.clone()),
-        placer_coordinate_file: None,
-        placer_coordinate_tasks: Vec::new(),
-        max_marker_movement: -1.0,
-        auto_measurements: auto,
-        out_scaled: if placed { a.scaled_only.clone() } else { a.out.clone() },
-        out_scale_file: a.scale_file.clone(),
-        out_placed: if placed { a.out.clone() } else { None },
-        out_motion: a.static_pose.clone(),
-        out_marker_file: None,
-    })
-}
-
-fn read_trial(path: &Path) -> anyhow::Result<MarkerTable> {
-    Ok(sinew_io::markers::read_any(path)?)
-}
-
-fn frames(t: &MarkerTable) -> anyhow::Result<MarkerFrames<'_>> {
-    Ok(MarkerFrames::new(&t.marker_names, &t.times_s, &t.positions_m)?)
-}
-
-/// Coordinate tasks of the marker placer: `from_file` targets are the
-/// interpolating quintic splines OpenSim's `GCVSplineSet(5, …)` builds.
-fn coordinate_tasks(model: &Model, job: &Job) -> anyhow::Result<Vec<CoordinateTask>> {
-    let needs_file = job.placer_coordinate_tasks.iter().any(|(t, _)| t.apply && t.value_type == IkValueType::FromFile);
-    let motion = match (&job.placer_coordinate_file, needs_file) {
-        (Some(f), true) => {
-            let table = sinew_io::storage::read(f)?;
-            Some((sinew_io::motion::motion_from_table(model, &table, f)?, f.clone()))
-        }
-        (None, true) => {
-            bail!("a marker placer coordinate task takes its value from_file, but no <coordinate_file> is given")
-        }
-        _ => None,
-    };
-    let mut out = Vec::new();
-    for (t, origin) in &job.placer_coordinate_tasks {
-        if model.coordinate_index(&t.name).is_none() {
-            bail!("{origin}: IKCoordinateTask '{}' names a coordinate the model does not have", t.name);
-        }
-        let target = match t.value_type {
-            IkValueType::DefaultValue => CoordinateTarget::DefaultValue,
-            IkValueType::ManualValue => CoordinateTarget::Value(t.value),
-            IkValueType::FromFile if !t.apply => CoordinateTarget::DefaultValue,
-            IkValueType::FromFile => {
-                let (m, f) = motion.as_ref().expect("read above");
-                let k = model.coordinate_index(&t.name).expect("checked");
-                if m.missing.contains(&t.name) {
-                    bail!("{}: no column for coordinate '{}' (IKCoordinateTask from_file)", f.display(), t.name);
-                }
-                let y: Vec<f64> = m.q.iter().map(|row| row[k]).collect();
-                let spline = NaturalSplineSet::fit(3, &m.time_s, &[y.as_slice()]).map_err(|e| anyhow::anyhow!("{}: column {}: {e}", f.display(), t.name))?;
-                CoordinateTarget::Function(Function::Gcv(Box::new(spline)))
-            }
-        };
-        out.push(CoordinateTask { name: t.name.clone(), apply: t.apply, weight: t.weight, target });
-    }
-    Ok(out)
-}
-
-/// The loaded inputs.
-struct Inputs {
-    source: SourceDocument,
-    marker_set: Vec<MarkerSpec>,
-    scaler_trial: Option<MarkerTable>,
-    placer_trial: Option<MarkerTable>,
-}
-
-/// Read the model, marker set and trials (each file in its own thread).
-fn load(job: &Job) -> anyhow::Result<Inputs> {
-    let marker_set = |f: &Path| -> anyhow::Result<Vec<MarkerSpec>> {
-        Ok(sinew_io::scale_setup::read_marker_set(f)?
-            .into_iter()
-            .map(|m| MarkerSpec { name: m.name, body: m.body, location_m: m.location_m, fixed: m.fixed, origin: m.origin })
-            .collect())
-    };
-    let placer_path = match (&job.placer_trial, &job.scaler_trial) {
-        (Some(p), Some(s)) if p == s => None,
-        (p, _) => p.clone(),
-    };
-    std::thread::scope(|sc| {
-        let source = sc.spawn(|| SourceDocument::read(&job.model_file).with_context(|| format!("loading the generic model {}", job.model_file.display())));
-        let ms = sc.spawn(|| job.marker_set_file.as_deref().map(marker_set).transpose());
-        let st = sc.spawn(|| job.scaler_trial.as_deref().map(read_trial).transpose());
-        let pt = placer_path.as_deref().map(read_trial).transpose();
-        let join = |e| anyhow::anyhow!("reader thread panicked: {e:?}");
-        Ok(Inputs {
-            source: source.join().map_err(join)??,
-            marker_set: ms.join().map_err(join)??.unwrap_or_default(),
-            scaler_trial: st.join().map_err(join)??,
-            placer_trial: pt?,
-        })
-    })
+    let mut job = ScalePlan::from_generic(&GenericScale {
+        model: model_file,
+        static_trial: trial,
+        mass_kg: mass,
+        measurements: a.measurements.clone(),
+        marker_set: a.marker_set.clone(),
+        time: a.time.as_ref().map(|t| [t[0], t[1]]),
+        time_origin: "--time".into(),
+        scale_mass_distribution: a.scale_mass_distribution,
+        place_markers: placed,
+        lenient: a.lenient,
+    })?;
+    job.out_scaled = if placed { a.scaled_only.clone() } else { a.out.clone() };
+    job.out_scale_file = a.scale_file.clone();
+    job.out_placed = if placed { a.out.clone() } else { None };
+    job.out_motion = a.static_pose.clone();
+    Ok(job)
 }
 
 fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> {
-    let inputs = load(&job)?;
+    let inputs = ScaleInputs::load(&job)?;
     let t_loaded = Instant::now();
-    let generic = &inputs.source.model;
-    let scaler_table = inputs.scaler_trial.as_ref();
-    let placer_table = inputs.placer_trial.as_ref().or(if job.placer_trial.is_some() { scaler_table } else { None });
-    let scaler_frames = scaler_table.map(frames).transpose()?;
-    let placer_frames = placer_table.map(frames).transpose()?;
-    // The model with the marker set, for task and measurement preparation.
-    let with_markers = sinew_scale::update_marker_set(generic, &inputs.marker_set).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut notes = Vec::new();
-    if job.auto_measurements {
-        let names = scaler_table.map(|t| t.marker_names.clone()).unwrap_or_default();
-        let (m, n) = sinew_scale::auto_measurements(&with_markers, &names, 0.02).map_err(|e| anyhow::anyhow!("{e}"))?;
-        if m.is_empty() {
-            bail!("{}: no body carries two markers of the static trial: no automatic measurement possible; give --measurements", job.label);
-        }
-        notes.extend(n);
-        if let Some(s) = job.options.scaler.as_mut() {
-            s.measurements = m;
-        }
-    }
-    let coord_tasks = coordinate_tasks(&with_markers, &job)?;
-    if let (Some(p), Some(t)) = (job.options.placer.as_mut(), placer_table) {
-        p.coordinate_tasks = coord_tasks;
-        if job.max_marker_movement > 0.0 {
-            p.max_marker_movement_m = Some(t.header.units.to_metres(job.max_marker_movement));
-        }
-    }
-    let input = ScaleToolInput { generic, marker_set: &inputs.marker_set, scaler_trial: scaler_frames, placer_trial: placer_frames };
+    let (with_markers, notes) = scale_stage::prepare(&mut job, &inputs)?;
+    let input = inputs.tool_input(&job)?;
 
     if a.check {
         return run_check(&job, &with_markers, input, a);
@@ -409,7 +178,10 @@ fn run_job(mut job: Job, a: &ScaleArgs, t_start: Instant) -> anyhow::Result<()> 
     let t_run = Instant::now();
     report(&out, &notes);
     // Render every output, then write them (nothing is written on error).
-    let files = render(&job, &inputs, &out)?;
+    let (files, render_notes) = scale_stage::render(&job, &inputs, &out)?;
+    for n in &render_notes {
+        eprintln!("note: {n}");
+    }
     let t_rendered = Instant::now();
     for (path, _) in &files {
         refuse_inputs(path, &job)?;
@@ -503,89 +275,7 @@ fn report(out: &ScaleToolOutput, notes: &[String]) {
     }
 }
 
-/// Every output file's path and bytes.
-fn render(job: &Job, inputs: &Inputs, out: &ScaleToolOutput) -> anyhow::Result<Vec<(PathBuf, Vec<u8>)>> {
-    let mut files = Vec::new();
-    let model_text = |m: &Model, scale: Option<&[Vector3<f64>]>| -> anyhow::Result<Vec<u8>> {
-        let w = sinew_io::osim_write::to_osim(m, Some(&inputs.source), &WriteOptions { geometry_scale: scale })?;
-        for n in w.notes.iter().skip(1) {
-            eprintln!("note: {n}");
-        }
-        Ok(w.text.into_bytes())
-    };
-    let scale = out.scaled.as_ref().map(|(f, _)| f.scale_set.factors.as_slice());
-    // The placed model's text is made in a second thread.
-    let placed_text = std::thread::scope(|sc| -> anyhow::Result<Option<Vec<u8>>> {
-        let h = match (&out.placed, &job.out_placed) {
-            (Some(placed), Some(_)) => Some(sc.spawn(|| model_text(&placed.model, scale))),
-            _ => None,
-        };
-        if let (Some(p), Some((_, s))) = (&job.out_scaled, &out.scaled) {
-            files.push((p.clone(), model_text(&s.model, scale)?));
-        }
-        h.map(|h| h.join().map_err(|e| anyhow::anyhow!("writer thread panicked: {e:?}"))?).transpose()
-    })?;
-    if let (Some(p), Some((f, _))) = (&job.out_scale_file, &out.scaled) {
-        let scales: Vec<(String, Vector3<f64>)> = f.scale_set.bodies.iter().cloned().zip(f.scale_set.factors.iter().copied()).collect();
-        files.push((p.clone(), sinew_io::scale_setup::scale_set_text(&scales).into_bytes()));
-    }
-    if let Some(placed) = &out.placed {
-        if let (Some(p), Some(text)) = (&job.out_placed, placed_text) {
-            files.push((p.clone(), text));
-        }
-        if let Some(p) = &job.out_motion {
-            files.push((p.clone(), static_pose_text(&placed.model, placed.time_s, &placed.q).into_bytes()));
-        }
-        if let Some(p) = &job.out_marker_file {
-            let m = &placed.model;
-            let markers: Vec<_> = m.markers.iter().map(|k| (k.name.clone(), m.bodies[k.body].name.clone(), k.location_m, k.fixed)).collect();
-            files.push((p.clone(), sinew_io::scale_setup::marker_set_text("markerset", &markers).into_bytes()));
-        }
-    } else if job.out_scaled.is_none()
-        && let (Some(p), Some((_, s))) = (&job.out_placed, &out.scaled)
-    {
-        files.push((p.clone(), model_text(&s.model, scale)?));
-    }
-    Ok(files)
-}
-
-/// The static pose as OpenSim's MarkerPlacer writes it: one row of states
-/// (`/jointset/<joint>/<coordinate>/value` and `/speed`, radians and m,
-/// speeds 0), then the activation and fibre length of each Thelen or
-/// Millard muscle at its defaults.
-fn static_pose_text(m: &Model, time_s: f64, q: &[f64]) -> String {
-    let mut labels = Vec::new();
-    let mut row = Vec::new();
-    for (k, c) in m.coordinates.iter().enumerate() {
-        let j = &m.joints[c.joint].name;
-        labels.push(format!("/jointset/{j}/{}/value", c.name));
-        row.push(q[k]);
-        labels.push(format!("/jointset/{j}/{}/speed", c.name));
-        row.push(0.0);
-    }
-    for f in &m.forces {
-        let (act, fib) = match f.type_name.as_str() {
-            "Thelen2003Muscle" => (true, true),
-            "Millard2012EquilibriumMuscle" => {
-                (f.texts.get("ignore_activation_dynamics").is_none_or(|t| t != "true"), f.texts.get("ignore_tendon_compliance").is_none_or(|t| t != "true"))
-            }
-            _ => (false, false),
-        };
-        if act {
-            labels.push(format!("/forceset/{}/activation", f.name));
-            row.push(f.scalars.get("default_activation").copied().unwrap_or(0.05));
-        }
-        if fib {
-            labels.push(format!("/forceset/{}/fiber_length", f.name));
-            row.push(f.scalars.get("default_fiber_length").copied().unwrap_or(0.1));
-        }
-    }
-    let t = sinew_io::storage::StorageTable::new("static pose", false, labels, vec![time_s], vec![row]);
-    sinew_io::storage::to_string(&t)
-}
-
 fn run_check(job: &Job, with_markers: &Model, input: ScaleToolInput, a: &ScaleArgs) -> anyhow::Result<()> {
-    let limits = CheckLimits::default();
     let mut findings: Vec<Finding> = Vec::new();
     if let Some(s) = &job.options.scaler {
         findings.extend(checks::check_inputs(with_markers, input.scaler_trial.as_ref(), s));
@@ -593,41 +283,7 @@ fn run_check(job: &Job, with_markers: &Model, input: ScaleToolInput, a: &ScaleAr
     let blocking = findings.iter().any(|f| f.severity == Severity::Error);
     if !blocking {
         match sinew_scale::tool::run(input, &job.options) {
-            Ok(out) => {
-                if let Some((f, s)) = &out.scaled {
-                    // (What a lenient run skipped, check_inputs reported already.)
-                    findings.extend(checks::check_factors(f, &limits));
-                    if !a.grf.is_empty() {
-                        let mass = s.model.total_mass_kg();
-                        let g = s.model.gravity;
-                        let axis = (0..3).max_by(|x, y| g[*x].abs().total_cmp(&g[*y].abs())).unwrap_or(1);
-                        let suffix = format!("force_v{}", ["x", "y", "z"][axis]);
-                        let mut trials = Vec::new();
-                        for f in &a.grf {
-                            let t = sinew_io::storage::read(f)?;
-                            let cols: Vec<usize> = t.labels.iter().enumerate().filter(|(_, l)| l.ends_with(&suffix)).map(|(j, _)| j).collect();
-                            if cols.is_empty() {
-                                findings.push(Finding {
-                                    severity: Severity::Warning,
-                                    origin: f.display().to_string(),
-                                    message: format!("no columns ending in '{suffix}': cannot compare with the subject mass"),
-                                });
-                                continue;
-                            }
-                            let up = -g[axis].signum();
-                            let total: Vec<f64> = t.data.iter().map(|r| cols.iter().map(|&j| r[j]).filter(|v| v.is_finite()).sum::<f64>() * up).collect();
-                            trials.push((f.display().to_string(), total));
-                        }
-                        findings.extend(checks::check_subject_mass(mass, g.norm(), &trials, &limits));
-                    }
-                }
-                if let Some(p) = &out.placed {
-                    findings.extend(checks::check_marker_placer(p, &limits));
-                    for w in &p.warnings {
-                        findings.push(Finding { severity: Severity::Warning, origin: String::new(), message: w.clone() });
-                    }
-                }
-            }
+            Ok(out) => findings.extend(scale_stage::check_output(&out, &a.grf)),
             Err(e) => findings.push(Finding { severity: Severity::Error, origin: String::new(), message: e.to_string() }),
         }
     }

@@ -36,17 +36,33 @@ pub fn check(a: CheckArgs) -> anyhow::Result<()> {
         }
         None => study.jobs.clone(),
     };
-    let errors = report_checks(&jobs);
+    let errors = report_checks(&study, &jobs);
     if errors > 0 {
         anyhow::bail!("{errors} error(s) found in {}; fix them before running", a.study.display());
     }
-    println!("{}: {} job(s) checked, no errors", a.study.display(), jobs.len());
+    let subjects = study.subjects.iter().filter(|s| jobs.iter().any(|j| j.subject.as_deref() == Some(s.name.as_str()))).count();
+    let subjects = if subjects > 0 { format!(" and {subjects} subject(s)") } else { String::new() };
+    println!("{}: {} job(s){subjects} checked, no errors", a.study.display(), jobs.len());
     Ok(())
 }
 
-/// Print the findings of each job; returns the number of errors.
-pub fn report_checks(jobs: &[sinew_pipeline::study::Job]) -> usize {
+/// Print the findings of each subject the jobs use (scaling) and of each
+/// job; returns the number of errors.
+pub fn report_checks(study: &Study, jobs: &[sinew_pipeline::study::Job]) -> usize {
     let mut errors = 0;
+    for s in study.subjects.iter().filter(|s| jobs.iter().any(|j| j.subject.as_deref() == Some(s.name.as_str()))) {
+        let f = sinew_pipeline::stages::scale::check_subject(s, jobs, &study.output_root);
+        if f.is_empty() {
+            continue;
+        }
+        println!("subject {} (scale):", s.name);
+        for x in &f {
+            println!("  {x}");
+            if x.severity == Severity::Error {
+                errors += 1;
+            }
+        }
+    }
     for job in jobs {
         let f = sinew_pipeline::preflight::check_job(job);
         if f.is_empty() {

@@ -74,6 +74,9 @@ pub enum PipelineError {
     /// An error of a stage or report extension.
     #[error(transparent)]
     Extension(Box<dyn std::error::Error + Send + Sync>),
+    /// The scale stage (`sinew-scale`) failed.
+    #[error(transparent)]
+    Scale(#[from] sinew_scale::ScaleError),
     /// An analysis of the `analyze` stage failed.
     #[error(transparent)]
     Analyze(#[from] sinew_analyze::AnalyzeError),

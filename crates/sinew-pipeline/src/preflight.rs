@@ -14,6 +14,9 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     let err = |file: &PathBuf, msg: String| Finding { severity: Severity::Error, file: file.clone(), message: msg };
     let opts = sinew_io::osim::LoadOptions { allow_unsupported: job.model.allow_unsupported };
     let model = match sinew_io::osim::load_with(&job.model.file, &opts) {
+        // A subject's scaled model is made by the scale stage: until then
+        // the subject's own checks (`check_subject`) stand for the model's.
+        Err(_) if job.subject.is_some() && !job.model.file.exists() => None,
         Ok(m) => Some(m),
         Err(e) => {
             out.push(err(&job.model.file, format!("cannot load the model: {e}")));

@@ -48,6 +48,9 @@ pub enum JobEvent<'a> {
     /// A job finished: `done` of `total` jobs are finished (from a worker
     /// thread).
     JobFinished { outcome: &'a JobOutcome, done: usize, total: usize },
+    /// A subject's scale stage finished (done, skipped by resume, or
+    /// failed), before the subject's trials start (from a worker thread).
+    SubjectFinished { subject: &'a str, outcome: &'a crate::stages::scale::SubjectOutcome },
 }
 
 /// Receives the [`JobEvent`]s of a run; any `Fn(JobEvent) + Sync` is one.
@@ -89,6 +92,8 @@ pub struct StudyResult {
     pub report: PathBuf,
     /// `_shard_K_of_N` for a shard run, "" otherwise.
     pub tag: String,
+    /// The scale stage of each subject the run's jobs use, in study order.
+    pub subjects: Vec<(String, crate::stages::scale::SubjectOutcome)>,
 }
 
 impl StudyResult {
@@ -139,12 +144,39 @@ pub fn run_study(study: &Study, opts: &RunOptions<'_>) -> Result<StudyResult, Pi
         Isolation::InProcess => None,
         Isolation::Worker(c) => Some(c.clone()),
     };
-    let outcomes = run_jobs(
+    // The scale stage, once per subject, before the subjects' trials; the
+    // trials of a subject that failed fail with its reason, unrun.
+    let subjects = run_subjects(study, &jobs, opts.resume, threads, opts.progress)?;
+    let failed_subject = |j: &Job| -> Option<String> {
+        let s = j.subject.as_deref()?;
+        match subjects.iter().find(|(n, _)| n == s).map(|(_, o)| o) {
+            Some(crate::stages::scale::SubjectOutcome::Failed(e)) => Some(format!("the scale stage failed: {e}")),
+            _ => None,
+        }
+    };
+    let runnable: Vec<Job> = jobs.iter().filter(|j| failed_subject(j).is_none()).cloned().collect();
+    let mut ran = run_jobs(
         &study.output_root,
-        &jobs,
+        &runnable,
         &runner,
         &BatchOptions { threads: Some(threads), resume: opts.resume, isolate, on_start: Some(&on_start), on_done: Some(&on_done) },
-    )?;
+    )?
+    .into_iter();
+    let mut outcomes = Vec::with_capacity(jobs.len());
+    for j in &jobs {
+        match failed_subject(j) {
+            Some(e) => {
+                // Nothing of the job is written; its old folder (if any) is
+                // no longer the subject's result, so it goes.
+                let dir = study.output_root.join(&j.name);
+                let _ = std::fs::remove_dir_all(&dir);
+                let o = JobOutcome { job: j.clone(), dir, outcome: Outcome::Failed(e) };
+                on_done(&o);
+                outcomes.push(o);
+            }
+            None => outcomes.extend(ran.next()),
+        }
+    }
     let summary = Summary::from_outcomes(&outcomes);
     let tag = shard_tag(opts.shard);
     let summary_csv = study.output_root.join(format!("summary{tag}.csv"));
@@ -156,7 +188,39 @@ pub fn run_study(study: &Study, opts: &RunOptions<'_>) -> Result<StudyResult, Pi
         crate::summary::ShardInfo { study_file, shard: k, of: n, jobs: jobs.iter().map(|j| j.name.clone()).collect() }.write(&study.output_root)?;
     }
     let report = crate::report::write_study_report(study, &outcomes, &summary, &tag, registry)?;
-    Ok(StudyResult { outcomes, summary, summary_csv, report, tag })
+    Ok(StudyResult { outcomes, summary, summary_csv, report, tag, subjects })
+}
+
+/// The scale stage of every subject `jobs` use (in parallel, at most
+/// `threads` at once), into `<output>/subjects/<subject>/`.
+fn run_subjects(
+    study: &Study,
+    jobs: &[Job],
+    resume: bool,
+    threads: usize,
+    progress: Option<&dyn Progress>,
+) -> Result<Vec<(String, crate::stages::scale::SubjectOutcome)>, PipelineError> {
+    use rayon::prelude::*;
+    let used: Vec<&crate::study::SubjectJob> = study.subjects.iter().filter(|s| jobs.iter().any(|j| j.subject.as_deref() == Some(s.name.as_str()))).collect();
+    if used.is_empty() {
+        return Ok(Vec::new());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.min(used.len()).max(1))
+        .stack_size(crate::batch::WORKER_STACK_BYTES)
+        .build()
+        .map_err(|e| PipelineError::Output { file: study.output_root.clone(), msg: e.to_string() })?;
+    Ok(pool.install(|| {
+        used.par_iter()
+            .map(|s| {
+                let o = crate::stages::scale::run_subject(s, &study.output_root, resume);
+                if let Some(p) = progress {
+                    p.event(JobEvent::SubjectFinished { subject: &s.name, outcome: &o });
+                }
+                (s.name.clone(), o)
+            })
+            .collect()
+    }))
 }
 
 /// The worker side of [`Isolation::Worker`]: read the job from standard
@@ -219,6 +283,13 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         }
     }
     let mut result = JobResult::default();
+    // The subject's scale factors and static-pose marker error, from the
+    // scale stage's manifest beside the scaled model.
+    if job.subject.is_some()
+        && let Some(m) = job.model.file.parent().and_then(crate::manifest::read_manifest)
+    {
+        result.summary.extend(m.summary.iter().map(|(k, v)| (k.clone(), *v)));
+    }
     let allow_unsupported = job.model.allow_unsupported;
     let base = sinew_io::osim::load_with(&job.model.file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
     result.unsupported_dropped.extend(base.dropped.iter().map(|d| format!("model: {d}")));

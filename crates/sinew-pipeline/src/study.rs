@@ -44,6 +44,36 @@
 //!
 //! Each (trial, condition) pair is a [`Job`], named `<trial>` or
 //! `<trial>__<condition>` when the trial has several conditions.
+//!
+//! Subjects: a trial may name a `[[subjects]]` entry instead of a model.
+//! The subject's model is scaled from a generic one by the `scale` stage
+//! (OpenSim's ScaleTool, see `stages::scale`), once per run, before the
+//! subject's trials, into `<output>/subjects/<subject>/`:
+//!
+//! ```toml
+//! [[subjects]]
+//! name = "subject01"
+//! mass_kg = 72.6                # overrides the setup's <mass>
+//! height_m = 1.8034             # recorded only, as OpenSim's <height>
+//! scale_setup = "subject01_Setup_Scale.xml"   # an OpenSim ScaleTool setup
+//! # static_trial = "static.trc" # replaces the setup's <marker_file>s
+//! # Or, without a setup: generic_model = "gait2392.osim", static_trial,
+//! # mass_kg, measurements = "measurements.xml" (default: one measurement
+//! # per body from its markers), marker_set = "markers.xml",
+//! # marker_placer = true.
+//! # time = [1.0, 2.0]           # static-trial window (default: the setup's)
+//! # lenient = true              # skip what OpenSim skips (as warnings)
+//! ik_tasks = "subject01_Setup_IK.xml"         # as for [models.*]
+//! actuators = "residuals.xml"
+//!
+//! [[trials]]
+//! name = "walk"
+//! subject = "subject01"         # runs on the subject's scaled model
+//! markers = "walk.trc"
+//! ```
+//!
+//! A subject whose scaling fails fails its trials (with the reason); the
+//! other subjects' trials still run.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -100,7 +130,12 @@ pub struct ModelSpec {
 #[serde(deny_unknown_fields)]
 pub struct TrialSpec {
     pub name: String,
-    pub model: String,
+    /// A `[models.*]` entry; or give `subject`.
+    #[serde(default)]
+    pub model: Option<String>,
+    /// A `[[subjects]]` entry: the trial runs on the subject's scaled model.
+    #[serde(default)]
+    pub subject: Option<String>,
     #[serde(default)]
     pub markers: Option<PathBuf>,
     /// Coordinates instead of (or besides) markers: IK is skipped when given.
@@ -302,6 +337,82 @@ impl Default for Defaults {
     }
 }
 
+/// `[[subjects]]`: a subject scaled from a generic model by the `scale`
+/// stage, once, before the subject's trials (see the module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubjectSpec {
+    pub name: String,
+    /// Subject mass, kg: required with `generic_model`; with `scale_setup`
+    /// it overrides the setup's `<mass>`.
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+    /// Height, m: recorded, not used by scaling (as OpenSim's `<height>`).
+    #[serde(default)]
+    pub height_m: Option<f64>,
+    /// Static trial (.trc or .c3d): required with `generic_model`; with
+    /// `scale_setup` it replaces the setup's `<marker_file>`s.
+    #[serde(default)]
+    pub static_trial: Option<PathBuf>,
+    /// An OpenSim ScaleTool setup (its paths relative to its own folder).
+    #[serde(default)]
+    pub scale_setup: Option<PathBuf>,
+    /// Or: the generic model (.osim) …
+    #[serde(default)]
+    pub generic_model: Option<PathBuf>,
+    /// … a MeasurementSet file (or a setup holding one; default: one
+    /// automatic measurement per body from the markers on it) …
+    #[serde(default)]
+    pub measurements: Option<PathBuf>,
+    /// … a marker set replacing or adding to the model's markers …
+    #[serde(default)]
+    pub marker_set: Option<PathBuf>,
+    /// … and whether the marker placer runs (every marker at weight 1).
+    #[serde(default = "default_true")]
+    pub marker_placer: bool,
+    /// Time range of the static trial, s (default: the setup's, or the
+    /// whole trial).
+    #[serde(default)]
+    pub time: Option<[f64; 2]>,
+    /// Do as OpenSim where a measurement marker is missing or a body scale
+    /// names a body the model lacks: skip or ignore it (recorded as a
+    /// warning); by default an error.
+    #[serde(default)]
+    pub lenient: bool,
+    /// IK tasks, SO actuators and reserves of the subject's trials, as for
+    /// `[models.*]`.
+    #[serde(default)]
+    pub ik_tasks: Option<PathBuf>,
+    #[serde(default)]
+    pub actuators: Option<PathBuf>,
+    #[serde(default)]
+    pub auto_reserves: Option<f64>,
+    #[serde(default)]
+    pub allow_unsupported: bool,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// A subject with every path resolved: what the scale stage runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SubjectJob {
+    pub name: String,
+    pub mass_kg: Option<f64>,
+    pub height_m: Option<f64>,
+    pub static_trial: Option<PathBuf>,
+    pub scale_setup: Option<PathBuf>,
+    pub generic_model: Option<PathBuf>,
+    pub measurements: Option<PathBuf>,
+    pub marker_set: Option<PathBuf>,
+    pub marker_placer: bool,
+    pub time: Option<[f64; 2]>,
+    pub lenient: bool,
+    /// The study file (for messages).
+    pub study_file: PathBuf,
+}
+
 /// The parsed study file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -311,7 +422,11 @@ pub struct StudySpec {
     pub output_dir: Option<PathBuf>,
     #[serde(default)]
     pub defaults: Defaults,
+    #[serde(default)]
     pub models: BTreeMap<String, ModelSpec>,
+    /// Subjects scaled by the `scale` stage.
+    #[serde(default)]
+    pub subjects: Vec<SubjectSpec>,
     #[serde(default)]
     pub conditions: BTreeMap<String, ConditionSpec>,
     pub trials: Vec<TrialSpec>,
@@ -341,6 +456,10 @@ pub struct Job {
     pub condition: Option<String>,
     pub model_name: String,
     pub model: ModelSpec,
+    /// The subject whose scaled model (`model.file`, made by the scale
+    /// stage) the job runs on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subject: Option<String>,
     pub markers: Option<PathBuf>,
     pub coordinates: Option<PathBuf>,
     pub grf: Option<PathBuf>,
@@ -387,6 +506,8 @@ pub struct Study {
     pub file: PathBuf,
     pub output_root: PathBuf,
     pub jobs: Vec<Job>,
+    /// The subjects, in study order.
+    pub subjects: Vec<SubjectJob>,
 }
 
 impl Study {
@@ -417,6 +538,61 @@ impl Study {
             }
         }
         let output_root = rel(spec.output_dir.as_deref().unwrap_or(Path::new("outputs"))).join(&spec.name);
+        let mut subjects = Vec::new();
+        for s in &spec.subjects {
+            check_name("subject", &s.name).map_err(err)?;
+            if subjects.iter().any(|x: &SubjectJob| x.name == s.name) {
+                return Err(err(format!("two [[subjects]] are called '{}': subject names must be unique", s.name)));
+            }
+            let what = format!("[[subjects]] '{}'", s.name);
+            match (&s.scale_setup, &s.generic_model) {
+                (Some(_), Some(_)) => {
+                    return Err(err(format!(
+                        "{what} gives both scale_setup and generic_model; give one (a ScaleTool setup, or a generic model with measurements)"
+                    )));
+                }
+                (None, None) => return Err(err(format!("{what} gives neither scale_setup nor generic_model: nothing to scale"))),
+                (None, Some(_)) => {
+                    if s.static_trial.is_none() {
+                        return Err(err(format!("{what}: generic_model needs static_trial (the static .trc)")));
+                    }
+                    if s.mass_kg.is_none() {
+                        return Err(err(format!("{what}: generic_model needs mass_kg")));
+                    }
+                }
+                (Some(_), None) => {
+                    if s.measurements.is_some() || s.marker_set.is_some() {
+                        return Err(err(format!("{what}: measurements and marker_set go with generic_model; a scale_setup names its own")));
+                    }
+                }
+            }
+            for (key, v) in [("mass_kg", s.mass_kg), ("height_m", s.height_m)] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v > 0.0)
+                {
+                    return Err(err(format!("{what}: {key} = {v}: expected a positive number")));
+                }
+            }
+            if let Some([t0, t1]) = s.time
+                && !(t0 <= t1)
+            {
+                return Err(err(format!("{what}: time = [{t0}, {t1}]: the start is after the end")));
+            }
+            subjects.push(SubjectJob {
+                name: s.name.clone(),
+                mass_kg: s.mass_kg,
+                height_m: s.height_m,
+                static_trial: s.static_trial.as_deref().map(rel),
+                scale_setup: s.scale_setup.as_deref().map(rel),
+                generic_model: s.generic_model.as_deref().map(rel),
+                measurements: s.measurements.as_deref().map(rel),
+                marker_set: s.marker_set.as_deref().map(rel),
+                marker_placer: s.marker_placer,
+                time: s.time,
+                lenient: s.lenient,
+                study_file: file.to_path_buf(),
+            });
+        }
         let mut jobs = Vec::new();
         let mut seen = std::collections::BTreeSet::new();
         for t in &spec.trials {
@@ -424,20 +600,44 @@ impl Study {
             for c in &t.conditions {
                 check_name("condition", c).map_err(err)?;
             }
-            let m = spec.models.get(&t.model).ok_or_else(|| {
-                err(format!(
-                    "trial '{}' uses model '{}', which [models] does not define (defined: {:?})",
-                    t.name,
-                    t.model,
-                    spec.models.keys().collect::<Vec<_>>()
-                ))
-            })?;
-            let model = ModelSpec {
-                file: rel(&m.file),
-                ik_tasks: m.ik_tasks.as_deref().map(rel),
-                actuators: m.actuators.as_deref().map(rel),
-                auto_reserves: m.auto_reserves,
-                allow_unsupported: m.allow_unsupported,
+            let (model_name, model, subject) = match (&t.model, &t.subject) {
+                (Some(name), None) => {
+                    let m = spec.models.get(name).ok_or_else(|| {
+                        err(format!(
+                            "trial '{}' uses model '{}', which [models] does not define (defined: {:?})",
+                            t.name,
+                            name,
+                            spec.models.keys().collect::<Vec<_>>()
+                        ))
+                    })?;
+                    let model = ModelSpec {
+                        file: rel(&m.file),
+                        ik_tasks: m.ik_tasks.as_deref().map(rel),
+                        actuators: m.actuators.as_deref().map(rel),
+                        auto_reserves: m.auto_reserves,
+                        allow_unsupported: m.allow_unsupported,
+                    };
+                    (name.clone(), model, None)
+                }
+                (None, Some(name)) => {
+                    let s = spec.subjects.iter().find(|s| &s.name == name).ok_or_else(|| {
+                        err(format!(
+                            "trial '{}' names subject '{name}', which [[subjects]] does not define (defined: {:?})",
+                            t.name,
+                            spec.subjects.iter().map(|s| s.name.as_str()).collect::<Vec<_>>()
+                        ))
+                    })?;
+                    let model = ModelSpec {
+                        file: crate::stages::scale::scaled_model_path(&output_root, &s.name),
+                        ik_tasks: s.ik_tasks.as_deref().map(rel),
+                        actuators: s.actuators.as_deref().map(rel),
+                        auto_reserves: s.auto_reserves,
+                        allow_unsupported: s.allow_unsupported,
+                    };
+                    (format!("subject:{name}"), model, Some(name.clone()))
+                }
+                (Some(_), Some(_)) => return Err(err(format!("trial '{}' gives both model and subject; give one", t.name))),
+                (None, None) => return Err(err(format!("trial '{}' gives neither model (a [models] entry) nor subject (a [[subjects]] entry)", t.name))),
             };
             let conds: Vec<Option<String>> = if t.conditions.is_empty() { vec![None] } else { t.conditions.iter().cloned().map(Some).collect() };
             for c in conds {
@@ -474,8 +674,9 @@ impl Study {
                     name,
                     trial: t.name.clone(),
                     condition: c,
-                    model_name: t.model.clone(),
+                    model_name: model_name.clone(),
                     model: model.clone(),
+                    subject: subject.clone(),
                     markers: t.markers.as_deref().map(rel),
                     coordinates: t.coordinates.as_deref().map(rel),
                     grf: t.grf.as_deref().map(rel),
@@ -494,7 +695,12 @@ impl Study {
                 });
             }
         }
-        Ok(Self { spec, file: file.to_path_buf(), output_root, jobs })
+        if !subjects.is_empty()
+            && let Some(j) = jobs.iter().find(|j| j.name == "subjects")
+        {
+            return Err(err(format!("job '{}': the folder 'subjects' holds the [[subjects]]' scaled models; rename the trial", j.name)));
+        }
+        Ok(Self { spec, file: file.to_path_buf(), output_root, jobs, subjects })
     }
 }
 
@@ -558,6 +764,43 @@ name = "run"
 model = "gait"
 markers = "r.trc"
 "#;
+
+    const SUBJECTS: &str = r#"
+name = "t"
+[[subjects]]
+name = "s01"
+mass_kg = 72.6
+scale_setup = "setup.xml"
+ik_tasks = "ik.xml"
+[[trials]]
+name = "walk"
+subject = "s01"
+markers = "w.trc"
+"#;
+
+    #[test]
+    fn subjects_and_their_trials() {
+        let s = Study::parse(SUBJECTS, Path::new("/data/study.toml")).unwrap();
+        assert_eq!(s.subjects.len(), 1);
+        assert_eq!(s.subjects[0].scale_setup.as_deref(), Some(Path::new("/data/setup.xml")));
+        let j = &s.jobs[0];
+        assert_eq!(j.subject.as_deref(), Some("s01"));
+        assert_eq!(j.model.file, Path::new("/data/outputs/t/subjects/s01/s01_scaled.osim"));
+        assert_eq!(j.model.ik_tasks.as_deref(), Some(Path::new("/data/ik.xml")));
+        let bad = |from: &str, to: &str, needle: &str| {
+            let text = SUBJECTS.replacen(from, to, 1);
+            let e = Study::parse(&text, Path::new("/data/study.toml")).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e}");
+        };
+        bad("subject = \"s01\"", "subject = \"s02\"", "names subject 's02', which [[subjects]] does not define");
+        bad("subject = \"s01\"", "subject = \"s01\"\nmodel = \"m\"", "gives both model and subject");
+        bad("subject = \"s01\"", "", "gives neither model");
+        bad("scale_setup = \"setup.xml\"", "generic_model = \"g.osim\"", "generic_model needs static_trial");
+        bad("scale_setup = \"setup.xml\"", "scale_setup = \"setup.xml\"\ngeneric_model = \"g.osim\"", "gives both scale_setup and generic_model");
+        bad("mass_kg = 72.6", "mass_kg = -1.0", "mass_kg = -1: expected a positive number");
+        bad("name = \"walk\"", "name = \"subjects\"", "the folder 'subjects'");
+        bad("[[trials]]", "[[subjects]]\nname = \"s01\"\nscale_setup = \"b.xml\"\n[[trials]]", "two [[subjects]] are called 's01'");
+    }
 
     #[test]
     fn jobs_and_paths() {
