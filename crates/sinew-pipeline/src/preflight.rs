@@ -14,6 +14,9 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
     let err = |file: &PathBuf, msg: String| Finding { severity: Severity::Error, file: file.clone(), message: msg };
     let opts = sinew_io::osim::LoadOptions { allow_unsupported: job.model.allow_unsupported };
     let model = match sinew_io::osim::load_with(&job.model.file, &opts) {
+        // A subject's scaled model is made by the scale stage: until then
+        // the subject's own checks (`check_subject`) stand for the model's.
+        Err(_) if job.subject.is_some() && !job.model.file.exists() => None,
         Ok(m) => Some(m),
         Err(e) => {
             out.push(err(&job.model.file, format!("cannot load the model: {e}")));
@@ -123,15 +126,13 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
             Some(g.clone())
         }
         (Some(g), None) => Some(g.clone()),
-        (None, Some(s)) => {
-            match sinew_io::external_loads::datafile_path(s, job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
-                Some(d) => Some(d),
-                None => {
-                    out.push(err(&s.path, "the ExternalLoads file names no <datafile> and the trial gives no grf file".into()));
-                    None
-                }
+        (None, Some(s)) => match sinew_io::external_loads::datafile_path(s, job.external_loads.as_deref().and_then(|p| p.parent()).unwrap_or(Path::new("."))) {
+            Some(d) => Some(d),
+            None => {
+                out.push(err(&s.path, "the ExternalLoads file names no <datafile> and the trial gives no grf file".into()));
+                None
             }
-        }
+        },
         (None, None) => None,
     };
     if let Some(p) = &grf_file {
