@@ -16,6 +16,8 @@
 //! * **filter cutoff** vs the Nyquist frequency of the data;
 //! * **GRF vs body weight**: mean total vertical ground force over the
 //!   trial against the model's weight.
+//! * **lab vertical** of C3D data vs the model's (a Z-up lab not rotated
+//!   into OpenSim's Y-up frame), from the plates' force or the markers.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -25,16 +27,7 @@ use sinew_io::storage::StorageTable;
 use sinew_io::trc::MarkerTable;
 use sinew_model::{Model, MotionType, Workspace};
 
-/// How serious a finding is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Severity {
-    /// Worth knowing; results are still sound.
-    Info,
-    /// Results may be wrong; look at it.
-    Warning,
-    /// The stage would give wrong numbers or fail; fix before running.
-    Error,
-}
+pub use sinew_model::names::{Severity, closest, edit_distance};
 
 /// One problem found in a file.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,41 +39,12 @@ pub struct Finding {
 
 impl fmt::Display for Finding {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let s = match self.severity {
-            Severity::Info => "note",
-            Severity::Warning => "warning",
-            Severity::Error => "error",
-        };
-        write!(f, "{s}: {}: {}", self.file.display(), self.message)
+        write!(f, "{}: {}: {}", self.severity.label(), self.file.display(), self.message)
     }
 }
 
 fn finding(severity: Severity, file: &Path, message: String) -> Finding {
     Finding { severity, file: file.to_path_buf(), message }
-}
-
-/// Levenshtein distance between two strings, case-insensitive.
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.to_lowercase().chars().collect();
-    let b: Vec<char> = b.to_lowercase().chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for i in 1..=a.len() {
-        cur[0] = i;
-        for j in 1..=b.len() {
-            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
-            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
-
-/// The closest name in `candidates`, if reasonably close (distance at most
-/// half the name's length).
-pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let best = candidates.into_iter().map(|c| (edit_distance(name, c), c)).min_by_key(|(d, _)| *d)?;
-    (best.0 <= name.chars().count().div_ceil(2)).then_some(best.1)
 }
 
 /// Marker names, units and gaps of a TRC file against a model.
@@ -438,17 +402,116 @@ pub fn check_grf_covers(grf_file: &Path, grf: &StorageTable, motion: (&Path, f64
     }
 }
 
+/// Where the data's vertical is, against the model's: the summed ground
+/// force of the plates (when there are any) or, without plates, the axis
+/// along which the markers spread most in a frame (a standing or walking
+/// body is taller than it is wide or long). A C3D lab is usually Z-up and
+/// OpenSim's models Y-up; data left in the lab frame give meaningless
+/// inverse dynamics. With plates, a vertical along another axis than the
+/// model's (or pointing down) is an error; from the markers alone, a
+/// warning. The message gives the `lab_to_opensim` that fixes it (on top of
+/// `rotation`, the one already applied).
+pub fn check_lab_vertical(model: &Model, markers: &MarkerTable, grf: Option<&StorageTable>, file: &Path, rotation: Option<&str>) -> Vec<Finding> {
+    const AXES: [&str; 3] = ["X", "Y", "Z"];
+    let g = model.gravity;
+    let k = (0..3).max_by(|a, b| g[*a].abs().partial_cmp(&g[*b].abs()).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(1);
+    if g[k] == 0.0 {
+        return vec![];
+    }
+    let up = -g[k].signum();
+    let (what, severity, d, sign, evidence) = if let Some(t) = grf.filter(|t| t.n_rows() > 0) {
+        let mut sum = Vector3::zeros();
+        for (j, l) in t.labels.iter().enumerate() {
+            if let Some(stem) = l.strip_suffix("force_vx")
+                && let (Some(y), Some(z)) = (
+                    t.labels.iter().position(|c| c.strip_suffix("force_vy") == Some(stem)),
+                    t.labels.iter().position(|c| c.strip_suffix("force_vz") == Some(stem)),
+                )
+            {
+                for r in &t.data {
+                    let f = Vector3::new(r[j], r[y], r[z]);
+                    if f.iter().all(|v| v.is_finite()) {
+                        sum += f;
+                    }
+                }
+            }
+        }
+        let mean = sum / t.n_rows() as f64;
+        let d = mean.iamax();
+        if mean[d].abs() < 1.0 {
+            return vec![];
+        }
+        let others: Vec<String> = (0..3).filter(|&a| a != d).map(|a| format!("{:.0} N along {}", mean[a], AXES[a])).collect();
+        ("the force plates' ground reaction", Severity::Error, d, mean[d].signum(), format!("mean {:.0} N along {}, {}", mean[d], AXES[d], others.join(", ")))
+    } else {
+        let mut spread: [Vec<f64>; 3] = Default::default();
+        for f in &markers.positions_m {
+            let pts: Vec<&Vector3<f64>> = f.iter().filter(|p| p.iter().all(|v| v.is_finite())).collect();
+            if pts.len() < 3 {
+                continue;
+            }
+            for (a, s) in spread.iter_mut().enumerate() {
+                let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[a]), hi.max(p[a])));
+                s.push(hi - lo);
+            }
+        }
+        if spread[0].is_empty() {
+            return vec![];
+        }
+        let med: Vec<f64> = spread
+            .iter_mut()
+            .map(|s| {
+                s.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+                s[s.len() / 2]
+            })
+            .collect();
+        let d = (0..3).max_by(|a, b| med[*a].partial_cmp(&med[*b]).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(k);
+        // Only a clear difference counts (a long stride can be nearly as long
+        // as the body is tall).
+        if d == k || med[d] < 1.2 * med[k] {
+            return vec![];
+        }
+        let ext = (0..3).map(|a| format!("{:.2} m along {}", med[a], AXES[a])).collect::<Vec<_>>().join(", ");
+        ("the markers' largest spread in a frame", Severity::Warning, d, up, format!("median extent {ext}"))
+    };
+    if d == k && sign == up {
+        return vec![];
+    }
+    // The elementary rotation taking the data's up (sign·e_d) to the model's.
+    let target = Vector3::ith(k, up);
+    let from = Vector3::ith(d, sign);
+    let fix = ["x:-90", "x:90", "y:-90", "y:90", "z:-90", "z:90", "x:180", "z:180", "y:180"]
+        .into_iter()
+        .find(|r| sinew_io::frame::Rotation::parse(r, "").is_ok_and(|m| (m.matrix * from - target).norm() < 1e-12));
+    let fix = match (fix, rotation.filter(|r| !r.trim().is_empty())) {
+        (Some(f), Some(r)) => format!("lab_to_opensim = \"{r},{f}\""),
+        (Some(f), None) => format!("lab_to_opensim = \"{f}\""),
+        (None, _) => "a lab_to_opensim rotation".to_string(),
+    };
+    let sgn = |s: f64| if s > 0.0 { "+" } else { "-" };
+    let now = match rotation.filter(|r| !r.trim().is_empty()) {
+        Some(r) => format!("after lab_to_opensim = \"{r}\" "),
+        None => "with no lab_to_opensim (the lab frame as recorded) ".to_string(),
+    };
+    let looks = if d == 2 && sign > 0.0 { "the data look Z-up" } else { "the data's vertical is not the model's" };
+    vec![finding(
+        severity,
+        file,
+        format!(
+            "{now}{what} points along {}{} ({evidence}) but model '{}' has its vertical along {}{} (gravity {:?}): {looks}; set {fix} on the trial or in [defaults] (the rotation of `sinew c3d convert --rotate`)",
+            sgn(sign),
+            AXES[d],
+            model.name,
+            sgn(up),
+            AXES[k],
+            [g.x, g.y, g.z]
+        ),
+    )]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn edit_distance_and_closest() {
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("R.ASIS", "r.asis"), 0);
-        assert_eq!(closest("R.Asis", ["L.ASIS", "R.ASIS", "V.Sacral"]), Some("R.ASIS"));
-        assert_eq!(closest("Completely", ["R.ASIS"]), None);
-    }
 
     #[test]
     fn filter_vs_nyquist() {

@@ -23,6 +23,7 @@ pub mod summary;
 #[cfg(feature = "parquet")]
 pub mod summary_parquet;
 pub mod tools;
+pub mod trial_input;
 
 use std::path::PathBuf;
 
@@ -74,6 +75,9 @@ pub enum PipelineError {
     /// An error of a stage or report extension.
     #[error(transparent)]
     Extension(Box<dyn std::error::Error + Send + Sync>),
+    /// The scale stage (`sinew-scale`) failed.
+    #[error(transparent)]
+    Scale(#[from] sinew_scale::ScaleError),
     /// An analysis of the `analyze` stage failed.
     #[error(transparent)]
     Analyze(#[from] sinew_analyze::AnalyzeError),

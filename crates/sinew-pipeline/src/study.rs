@@ -44,6 +44,79 @@
 //!
 //! Each (trial, condition) pair is a [`Job`], named `<trial>` or
 //! `<trial>__<condition>` when the trial has several conditions.
+//!
+//! # C3D trials
+//!
+//! `c3d = "walk.c3d"` gives a trial's markers and force plates in one file,
+//! read directly (no separate `sinew c3d convert`); `markers = "walk.c3d"`
+//! means the same. The plates' columns are named as `sinew c3d convert`
+//! names them (`<n>_ground_force_v*`, `<n>_ground_force_p*`,
+//! `<n>_ground_torque_*`, plate `n` from 1 in `FORCE_PLATFORM` order):
+//!
+//! ```toml
+//! [defaults]
+//! lab_to_opensim = "x:-90"      # Z-up lab → OpenSim's Y-up (default: none)
+//! min_vertical_force_n = 20.0   # a plate below this is unloaded (default 20 N)
+//!
+//! [[trials]]
+//! name = "walk"
+//! model = "gait"
+//! c3d = "../motions/walk.c3d"
+//! force_plates = [{ plate = 1, body = "calcn_l" }, { plate = 2, body = "calcn_r" }]
+//! # or: external_loads = "walk_grf.xml"  (its <datafile> is ignored)
+//! # lab_to_opensim = "x:-90"      # the trial's own; "" = no rotation
+//! # min_vertical_force_n = 20.0
+//! ```
+//!
+//! * `lab_to_opensim` (the syntax of `sinew c3d convert --rotate`:
+//!   `AXIS:DEG[,AXIS:DEG…]`, applied in order) rotates markers, forces,
+//!   centres of pressure and torques alike; lengths are converted from
+//!   `POINT:UNITS` to metres when the file is read.
+//! * `force_plates` builds the ExternalLoads in memory: each plate's force,
+//!   point and torque applied to its body, expressed in ground. Plates not
+//!   listed load nothing. `external_loads` instead takes an ExternalLoads
+//!   file naming the plates' columns (as `sinew c3d convert` writes its
+//!   template). With neither, ID and SO run without ground reactions.
+//! * With `grf = "x.mot"` only the markers are read from the C3D file and
+//!   the ground reactions come from `grf` and `external_loads` as for a
+//!   `.trc` trial. Conversely `grf = "walk.c3d"` beside `markers =
+//!   "walk.trc"` takes only the plates from the C3D file (the `.trc` must
+//!   already be in OpenSim's frame; `lab_to_opensim` turns the plates).
+//! * The job writes `<trial>.trc`, `<trial>_grf.mot` and `<trial>_grf.xml`
+//!   (what `sinew c3d convert --rotate` would write, with the bodies set)
+//!   into its folder, and its stages read them: see
+//!   [`crate::trial_input`]. The low-pass `lowpass_hz` applies to the
+//!   coordinates as for any trial; ground reactions are used as measured.
+//!
+//! Subjects: a trial may name a `[[subjects]]` entry instead of a model.
+//! The subject's model is scaled from a generic one by the `scale` stage
+//! (OpenSim's ScaleTool, see `stages::scale`), once per run, before the
+//! subject's trials, into `<output>/subjects/<subject>/`:
+//!
+//! ```toml
+//! [[subjects]]
+//! name = "subject01"
+//! mass_kg = 72.6                # overrides the setup's <mass>
+//! height_m = 1.8034             # recorded only, as OpenSim's <height>
+//! scale_setup = "subject01_Setup_Scale.xml"   # an OpenSim ScaleTool setup
+//! # static_trial = "static.trc" # replaces the setup's <marker_file>s
+//! # Or, without a setup: generic_model = "gait2392.osim", static_trial,
+//! # mass_kg, measurements = "measurements.xml" (default: one measurement
+//! # per body from its markers), marker_set = "markers.xml",
+//! # marker_placer = true.
+//! # time = [1.0, 2.0]           # static-trial window (default: the setup's)
+//! # lenient = true              # skip what OpenSim skips (as warnings)
+//! ik_tasks = "subject01_Setup_IK.xml"         # as for [models.*]
+//! actuators = "residuals.xml"
+//!
+//! [[trials]]
+//! name = "walk"
+//! subject = "subject01"         # runs on the subject's scaled model
+//! markers = "walk.trc"
+//! ```
+//!
+//! A subject whose scaling fails fails its trials (with the reason); the
+//! other subjects' trials still run.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -100,7 +173,12 @@ pub struct ModelSpec {
 #[serde(deny_unknown_fields)]
 pub struct TrialSpec {
     pub name: String,
-    pub model: String,
+    /// A `[models.*]` entry; or give `subject`.
+    #[serde(default)]
+    pub model: Option<String>,
+    /// A `[[subjects]]` entry: the trial runs on the subject's scaled model.
+    #[serde(default)]
+    pub subject: Option<String>,
     #[serde(default)]
     pub markers: Option<PathBuf>,
     /// Coordinates instead of (or besides) markers: IK is skipped when given.
@@ -116,6 +194,18 @@ pub struct TrialSpec {
     pub time: Option<[f64; 2]>,
     #[serde(default)]
     pub stages: Option<Vec<Stage>>,
+    /// Markers and force plates from one C3D file (see "C3D trials").
+    #[serde(default)]
+    pub c3d: Option<PathBuf>,
+    /// Lab frame → OpenSim's, e.g. `x:-90` (overrides the default's).
+    #[serde(default)]
+    pub lab_to_opensim: Option<String>,
+    /// Which body each force plate of the C3D file loads.
+    #[serde(default)]
+    pub force_plates: Option<Vec<crate::trial_input::PlateLoad>>,
+    /// Vertical force below which a plate is unloaded, N.
+    #[serde(default)]
+    pub min_vertical_force_n: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, Hash)]
@@ -290,6 +380,17 @@ pub struct Defaults {
     /// these are errors: the marks of a truncated file).
     #[serde(default)]
     pub allow_ragged_trc: bool,
+    /// C3D trials: the rotation of the lab frame into OpenSim's (see
+    /// "C3D trials"); `None`: none.
+    #[serde(default)]
+    pub lab_to_opensim: Option<String>,
+    /// C3D trials: the plate unloaded threshold, N.
+    #[serde(default = "default_min_vertical_force")]
+    pub min_vertical_force_n: f64,
+}
+
+fn default_min_vertical_force() -> f64 {
+    crate::trial_input::DEFAULT_MIN_VERTICAL_FORCE_N
 }
 
 fn default_stages() -> Vec<Stage> {
@@ -298,8 +399,92 @@ fn default_stages() -> Vec<Stage> {
 
 impl Default for Defaults {
     fn default() -> Self {
-        Self { stages: default_stages(), lowpass_hz: 0.0, time: None, fill_gaps_frames: 0, allow_ragged_trc: false }
+        Self {
+            stages: default_stages(),
+            lowpass_hz: 0.0,
+            time: None,
+            fill_gaps_frames: 0,
+            allow_ragged_trc: false,
+            lab_to_opensim: None,
+            min_vertical_force_n: default_min_vertical_force(),
+        }
     }
+}
+
+/// `[[subjects]]`: a subject scaled from a generic model by the `scale`
+/// stage, once, before the subject's trials (see the module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubjectSpec {
+    pub name: String,
+    /// Subject mass, kg: required with `generic_model`; with `scale_setup`
+    /// it overrides the setup's `<mass>`.
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+    /// Height, m: recorded, not used by scaling (as OpenSim's `<height>`).
+    #[serde(default)]
+    pub height_m: Option<f64>,
+    /// Static trial (.trc or .c3d): required with `generic_model`; with
+    /// `scale_setup` it replaces the setup's `<marker_file>`s.
+    #[serde(default)]
+    pub static_trial: Option<PathBuf>,
+    /// An OpenSim ScaleTool setup (its paths relative to its own folder).
+    #[serde(default)]
+    pub scale_setup: Option<PathBuf>,
+    /// Or: the generic model (.osim) …
+    #[serde(default)]
+    pub generic_model: Option<PathBuf>,
+    /// … a MeasurementSet file (or a setup holding one; default: one
+    /// automatic measurement per body from the markers on it) …
+    #[serde(default)]
+    pub measurements: Option<PathBuf>,
+    /// … a marker set replacing or adding to the model's markers …
+    #[serde(default)]
+    pub marker_set: Option<PathBuf>,
+    /// … and whether the marker placer runs (every marker at weight 1).
+    #[serde(default = "default_true")]
+    pub marker_placer: bool,
+    /// Time range of the static trial, s (default: the setup's, or the
+    /// whole trial).
+    #[serde(default)]
+    pub time: Option<[f64; 2]>,
+    /// Do as OpenSim where a measurement marker is missing or a body scale
+    /// names a body the model lacks: skip or ignore it (recorded as a
+    /// warning); by default an error.
+    #[serde(default)]
+    pub lenient: bool,
+    /// IK tasks, SO actuators and reserves of the subject's trials, as for
+    /// `[models.*]`.
+    #[serde(default)]
+    pub ik_tasks: Option<PathBuf>,
+    #[serde(default)]
+    pub actuators: Option<PathBuf>,
+    #[serde(default)]
+    pub auto_reserves: Option<f64>,
+    #[serde(default)]
+    pub allow_unsupported: bool,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// A subject with every path resolved: what the scale stage runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SubjectJob {
+    pub name: String,
+    pub mass_kg: Option<f64>,
+    pub height_m: Option<f64>,
+    pub static_trial: Option<PathBuf>,
+    pub scale_setup: Option<PathBuf>,
+    pub generic_model: Option<PathBuf>,
+    pub measurements: Option<PathBuf>,
+    pub marker_set: Option<PathBuf>,
+    pub marker_placer: bool,
+    pub time: Option<[f64; 2]>,
+    pub lenient: bool,
+    /// The study file (for messages).
+    pub study_file: PathBuf,
 }
 
 /// The parsed study file.
@@ -311,7 +496,11 @@ pub struct StudySpec {
     pub output_dir: Option<PathBuf>,
     #[serde(default)]
     pub defaults: Defaults,
+    #[serde(default)]
     pub models: BTreeMap<String, ModelSpec>,
+    /// Subjects scaled by the `scale` stage.
+    #[serde(default)]
+    pub subjects: Vec<SubjectSpec>,
     #[serde(default)]
     pub conditions: BTreeMap<String, ConditionSpec>,
     pub trials: Vec<TrialSpec>,
@@ -327,7 +516,7 @@ pub struct StudySpec {
     #[serde(default)]
     pub analyze: Option<crate::stages::analyze::AnalyzeSpec>,
     /// Study-level reports to write besides the summary, e.g.
-    /// `["paper001"]`: Han, Feng & Zhu's tables recomputed, and its claims set
+    /// `["han_feng_zhu"]`: Han, Feng & Zhu's tables recomputed, and its claims set
     /// beside this study's numbers.
     #[serde(default)]
     pub reports: Vec<String>,
@@ -341,6 +530,10 @@ pub struct Job {
     pub condition: Option<String>,
     pub model_name: String,
     pub model: ModelSpec,
+    /// The subject whose scaled model (`model.file`, made by the scale
+    /// stage) the job runs on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub subject: Option<String>,
     pub markers: Option<PathBuf>,
     pub coordinates: Option<PathBuf>,
     pub grf: Option<PathBuf>,
@@ -364,6 +557,10 @@ pub struct Job {
     /// Settings of the `analyze` stage (only when the job runs it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub analyze: Option<crate::stages::analyze::AnalyzeJob>,
+    /// The trial's C3D file and how to read it (its markers then are not
+    /// in `markers`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c3d: Option<crate::trial_input::C3dInput>,
 }
 
 impl Job {
@@ -372,6 +569,7 @@ impl Job {
         let mut v = vec![self.model.file.clone()];
         v.extend(self.model.ik_tasks.clone());
         v.extend(self.model.actuators.clone());
+        v.extend(self.c3d.as_ref().map(|c| c.file.clone()));
         v.extend(self.markers.clone());
         v.extend(self.coordinates.clone());
         v.extend(self.grf.clone());
@@ -387,6 +585,8 @@ pub struct Study {
     pub file: PathBuf,
     pub output_root: PathBuf,
     pub jobs: Vec<Job>,
+    /// The subjects, in study order.
+    pub subjects: Vec<SubjectJob>,
 }
 
 impl Study {
@@ -408,15 +608,73 @@ impl Study {
             m.validate().map_err(err)?;
         }
         spec.so.validate().map_err(err)?;
+        if let Some(r) = &spec.defaults.lab_to_opensim {
+            crate::trial_input::parse_rotation(r, "[defaults] lab_to_opensim").map_err(err)?;
+        }
         if let Some(a) = &spec.analyze {
             a.validate().map_err(err)?;
         }
         for r in &spec.reports {
-            if r != "paper001" {
-                return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"paper001\")")));
+            if r != "han_feng_zhu" {
+                return Err(err(format!("reports = [\"{r}\"]: unknown report (known: \"han_feng_zhu\")")));
             }
         }
         let output_root = rel(spec.output_dir.as_deref().unwrap_or(Path::new("outputs"))).join(&spec.name);
+        let mut subjects = Vec::new();
+        for s in &spec.subjects {
+            check_name("subject", &s.name).map_err(err)?;
+            if subjects.iter().any(|x: &SubjectJob| x.name == s.name) {
+                return Err(err(format!("two [[subjects]] are called '{}': subject names must be unique", s.name)));
+            }
+            let what = format!("[[subjects]] '{}'", s.name);
+            match (&s.scale_setup, &s.generic_model) {
+                (Some(_), Some(_)) => {
+                    return Err(err(format!(
+                        "{what} gives both scale_setup and generic_model; give one (a ScaleTool setup, or a generic model with measurements)"
+                    )));
+                }
+                (None, None) => return Err(err(format!("{what} gives neither scale_setup nor generic_model: nothing to scale"))),
+                (None, Some(_)) => {
+                    if s.static_trial.is_none() {
+                        return Err(err(format!("{what}: generic_model needs static_trial (the static .trc)")));
+                    }
+                    if s.mass_kg.is_none() {
+                        return Err(err(format!("{what}: generic_model needs mass_kg")));
+                    }
+                }
+                (Some(_), None) => {
+                    if s.measurements.is_some() || s.marker_set.is_some() {
+                        return Err(err(format!("{what}: measurements and marker_set go with generic_model; a scale_setup names its own")));
+                    }
+                }
+            }
+            for (key, v) in [("mass_kg", s.mass_kg), ("height_m", s.height_m)] {
+                if let Some(v) = v
+                    && !(v.is_finite() && v > 0.0)
+                {
+                    return Err(err(format!("{what}: {key} = {v}: expected a positive number")));
+                }
+            }
+            if let Some([t0, t1]) = s.time
+                && !(t0 <= t1)
+            {
+                return Err(err(format!("{what}: time = [{t0}, {t1}]: the start is after the end")));
+            }
+            subjects.push(SubjectJob {
+                name: s.name.clone(),
+                mass_kg: s.mass_kg,
+                height_m: s.height_m,
+                static_trial: s.static_trial.as_deref().map(rel),
+                scale_setup: s.scale_setup.as_deref().map(rel),
+                generic_model: s.generic_model.as_deref().map(rel),
+                measurements: s.measurements.as_deref().map(rel),
+                marker_set: s.marker_set.as_deref().map(rel),
+                marker_placer: s.marker_placer,
+                time: s.time,
+                lenient: s.lenient,
+                study_file: file.to_path_buf(),
+            });
+        }
         let mut jobs = Vec::new();
         let mut seen = std::collections::BTreeSet::new();
         for t in &spec.trials {
@@ -424,20 +682,45 @@ impl Study {
             for c in &t.conditions {
                 check_name("condition", c).map_err(err)?;
             }
-            let m = spec.models.get(&t.model).ok_or_else(|| {
-                err(format!(
-                    "trial '{}' uses model '{}', which [models] does not define (defined: {:?})",
-                    t.name,
-                    t.model,
-                    spec.models.keys().collect::<Vec<_>>()
-                ))
-            })?;
-            let model = ModelSpec {
-                file: rel(&m.file),
-                ik_tasks: m.ik_tasks.as_deref().map(rel),
-                actuators: m.actuators.as_deref().map(rel),
-                auto_reserves: m.auto_reserves,
-                allow_unsupported: m.allow_unsupported,
+            let c3d = crate::trial_input::c3d_input(t, &spec.defaults, file, &rel).map_err(err)?;
+            let (model_name, model, subject) = match (&t.model, &t.subject) {
+                (Some(name), None) => {
+                    let m = spec.models.get(name).ok_or_else(|| {
+                        err(format!(
+                            "trial '{}' uses model '{}', which [models] does not define (defined: {:?})",
+                            t.name,
+                            name,
+                            spec.models.keys().collect::<Vec<_>>()
+                        ))
+                    })?;
+                    let model = ModelSpec {
+                        file: rel(&m.file),
+                        ik_tasks: m.ik_tasks.as_deref().map(rel),
+                        actuators: m.actuators.as_deref().map(rel),
+                        auto_reserves: m.auto_reserves,
+                        allow_unsupported: m.allow_unsupported,
+                    };
+                    (name.clone(), model, None)
+                }
+                (None, Some(name)) => {
+                    let s = spec.subjects.iter().find(|s| &s.name == name).ok_or_else(|| {
+                        err(format!(
+                            "trial '{}' names subject '{name}', which [[subjects]] does not define (defined: {:?})",
+                            t.name,
+                            spec.subjects.iter().map(|s| s.name.as_str()).collect::<Vec<_>>()
+                        ))
+                    })?;
+                    let model = ModelSpec {
+                        file: crate::stages::scale::scaled_model_path(&output_root, &s.name),
+                        ik_tasks: s.ik_tasks.as_deref().map(rel),
+                        actuators: s.actuators.as_deref().map(rel),
+                        auto_reserves: s.auto_reserves,
+                        allow_unsupported: s.allow_unsupported,
+                    };
+                    (format!("subject:{name}"), model, Some(name.clone()))
+                }
+                (Some(_), Some(_)) => return Err(err(format!("trial '{}' gives both model and subject; give one", t.name))),
+                (None, None) => return Err(err(format!("trial '{}' gives neither model (a [models] entry) nor subject (a [[subjects]] entry)", t.name))),
             };
             let conds: Vec<Option<String>> = if t.conditions.is_empty() { vec![None] } else { t.conditions.iter().cloned().map(Some).collect() };
             for c in conds {
@@ -457,7 +740,7 @@ impl Study {
                     return Err(err(format!("two jobs would be called '{name}': trial names must be unique")));
                 }
                 let stages = t.stages.clone().unwrap_or_else(|| spec.defaults.stages.clone());
-                if stages.contains(&Stage::Ik) && t.markers.is_none() && t.coordinates.is_none() {
+                if stages.contains(&Stage::Ik) && t.markers.is_none() && !c3d.as_ref().is_some_and(|c| c.markers_from_c3d) && t.coordinates.is_none() {
                     return Err(err(format!("trial '{}' runs IK but gives no markers file", t.name)));
                 }
                 let analyze = if stages.contains(&Stage::Analyze) {
@@ -474,11 +757,12 @@ impl Study {
                     name,
                     trial: t.name.clone(),
                     condition: c,
-                    model_name: t.model.clone(),
+                    model_name: model_name.clone(),
                     model: model.clone(),
-                    markers: t.markers.as_deref().map(rel),
+                    subject: subject.clone(),
+                    markers: if c3d.as_ref().is_some_and(|c| c.markers_from_c3d) { None } else { t.markers.as_deref().map(rel) },
                     coordinates: t.coordinates.as_deref().map(rel),
-                    grf: t.grf.as_deref().map(rel),
+                    grf: t.grf.as_deref().filter(|g| !crate::trial_input::is_c3d_path(g)).map(rel),
                     external_loads: t.external_loads.as_deref().map(rel),
                     payloads: cond.payloads.clone(),
                     estimate_loaded_grf: cond.estimate_loaded_grf,
@@ -491,10 +775,16 @@ impl Study {
                     mechanism: spec.mechanism.clone().unwrap_or_default(),
                     so: spec.so.clone(),
                     analyze,
+                    c3d: c3d.clone(),
                 });
             }
         }
-        Ok(Self { spec, file: file.to_path_buf(), output_root, jobs })
+        if !subjects.is_empty()
+            && let Some(j) = jobs.iter().find(|j| j.name == "subjects")
+        {
+            return Err(err(format!("job '{}': the folder 'subjects' holds the [[subjects]]' scaled models; rename the trial", j.name)));
+        }
+        Ok(Self { spec, file: file.to_path_buf(), output_root, jobs, subjects })
     }
 }
 
@@ -558,6 +848,43 @@ name = "run"
 model = "gait"
 markers = "r.trc"
 "#;
+
+    const SUBJECTS: &str = r#"
+name = "t"
+[[subjects]]
+name = "s01"
+mass_kg = 72.6
+scale_setup = "setup.xml"
+ik_tasks = "ik.xml"
+[[trials]]
+name = "walk"
+subject = "s01"
+markers = "w.trc"
+"#;
+
+    #[test]
+    fn subjects_and_their_trials() {
+        let s = Study::parse(SUBJECTS, Path::new("/data/study.toml")).unwrap();
+        assert_eq!(s.subjects.len(), 1);
+        assert_eq!(s.subjects[0].scale_setup.as_deref(), Some(Path::new("/data/setup.xml")));
+        let j = &s.jobs[0];
+        assert_eq!(j.subject.as_deref(), Some("s01"));
+        assert_eq!(j.model.file, Path::new("/data/outputs/t/subjects/s01/s01_scaled.osim"));
+        assert_eq!(j.model.ik_tasks.as_deref(), Some(Path::new("/data/ik.xml")));
+        let bad = |from: &str, to: &str, needle: &str| {
+            let text = SUBJECTS.replacen(from, to, 1);
+            let e = Study::parse(&text, Path::new("/data/study.toml")).unwrap_err().to_string();
+            assert!(e.contains(needle), "{e}");
+        };
+        bad("subject = \"s01\"", "subject = \"s02\"", "names subject 's02', which [[subjects]] does not define");
+        bad("subject = \"s01\"", "subject = \"s01\"\nmodel = \"m\"", "gives both model and subject");
+        bad("subject = \"s01\"", "", "gives neither model");
+        bad("scale_setup = \"setup.xml\"", "generic_model = \"g.osim\"", "generic_model needs static_trial");
+        bad("scale_setup = \"setup.xml\"", "scale_setup = \"setup.xml\"\ngeneric_model = \"g.osim\"", "gives both scale_setup and generic_model");
+        bad("mass_kg = 72.6", "mass_kg = -1.0", "mass_kg = -1: expected a positive number");
+        bad("name = \"walk\"", "name = \"subjects\"", "the folder 'subjects'");
+        bad("[[trials]]", "[[subjects]]\nname = \"s01\"\nscale_setup = \"b.xml\"\n[[trials]]", "two [[subjects]] are called 's01'");
+    }
 
     #[test]
     fn jobs_and_paths() {
