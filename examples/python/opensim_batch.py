@@ -2,7 +2,9 @@
 every trial of a folder, peak joint moments and RMS muscle forces in one
 DataFrame, as an OpenSim user writes it (InverseKinematicsTool,
 InverseDynamicsTool, AnalyzeTool with a StaticOptimization analysis, the
-results read back from the .mot/.sto files the tools write).
+results read back from the .mot/.sto files the tools write). The time
+inside each tool's ``run()`` is recorded per trial (``seconds_ik``,
+``seconds_id``, ``seconds_so``).
 
     /path/to/opensim/python examples/python/opensim_batch.py FOLDER [--csv OUT]
 
@@ -41,7 +43,10 @@ def one_trial(trc, out):
     ik.setEndTime(t1)
     ik.setResultsDir(str(out))
     ik.setOutputMotionFileName(str(out / f"{name}_ik.mot"))
+    solve = {}
+    t = time.perf_counter()
     ik.run()
+    solve["ik"] = time.perf_counter() - t
 
     id_tool = osim.InverseDynamicsTool()
     id_tool.setModel(model)
@@ -55,7 +60,9 @@ def one_trial(trc, out):
     id_tool.setExcludedForces(excluded)
     id_tool.setResultsDir(str(out))
     id_tool.setOutputGenForceFileName(f"{name}_id.sto")
+    t = time.perf_counter()
     id_tool.run()
+    solve["id"] = time.perf_counter() - t
 
     so = osim.StaticOptimization()
     so.setUseModelForceSet(True)
@@ -79,9 +86,13 @@ def one_trial(trc, out):
     analyze.setResultsDir(str(out))
     setup = out / f"{name}_setup_SO.xml"
     analyze.printToXML(str(setup))
-    osim.AnalyzeTool(str(setup)).run()  # loads the model and its reserve actuators from the setup
+    so_tool = osim.AnalyzeTool(str(setup))  # loads the model and its reserve actuators from the setup
+    t = time.perf_counter()
+    so_tool.run()
+    solve["so"] = time.perf_counter() - t
 
-    row = {"trial": name}
+    # The time inside the tools' run() calls (what Sinew's manifests record per stage).
+    row = {"trial": name, **{f"seconds_{k}": v for k, v in solve.items()}}
     labels, tau = read_sto(out / f"{name}_id.sto")
     row.update({f"peak_{l}": float(np.max(np.abs(tau[:, k]))) for k, l in enumerate(labels)})
     muscles = {model.getMuscles().get(i).getName() for i in range(model.getMuscles().getSize())}

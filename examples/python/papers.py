@@ -8,7 +8,7 @@ line reproduces, through the same library calls.
   movements on das3_simplified), its Table 8 (muscle-group RMS force per
   movement, ranked by upper-arm engagement, beside the paper's row), the
   exoskeleton vs end-effector table, the paper's claims beside the study,
-  and the paper's own tables recomputed (`sinew metrics paper001-report`).
+  and the paper's own tables recomputed (`sinew metrics han-feng-zhu-report`).
 * The upper-limb DH arm paper: its printed algebra checked against the
   products of its rotations (`sinew dh paper-check`).
 * Zhu et al. (lower-limb exoskeleton, load carriage): the study of
@@ -55,7 +55,7 @@ def brunnstrom(out: Path, trials=None) -> dict:
         "table8": table8,
         "group_rms": tables.get("group_rms"),
         "mechanisms": tables.get("mechanisms"),
-        "claims": md.get("paper001_vs_study", {}),
+        "claims": md.get("han_feng_zhu_vs_study", {}),
     }
 
 
@@ -73,14 +73,17 @@ def main():
     print(b["table8"].round(3).to_string())
     print("\n== Exoskeleton vs end-effector ==")
     print(b["mechanisms"].round(3).to_string())
-    paper = sinew.paper001_tables()
+    paper = sinew.han_feng_zhu_tables()
     claims = next(iter(paper.values()))
     verdicts = claims["Verdict"].str.contains("agrees").sum()
     print(f"\n== The paper's own tables recomputed: {len(claims)} comparisons, {verdicts} agree ==")
     print(claims[["#", "Where", "Paper", "Recomputed (Sinew)", "Verdict"]].head(12).to_string(index=False))
+    fits = sinew.han_feng_zhu_results()["fits"]
+    print("\n== Trajectory fits at full precision (Tables 6, 7) ==")
+    print(fits[["table", "mechanism", "r2_pooled", "r2_x", "r2_y", "frechet_m", "rmse_m"]].to_string(index=False))
 
-    dh = sinew.dh_paper_check_table()
-    print("\n== DH arm paper: printed algebra vs composed rotations ==")
+    dh = sinew.upper_limb_arm_check_table()
+    print("\n== Upper-limb arm paper: printed algebra vs composed rotations ==")
     print(dh.attrs["summary"].to_string(index=False))
 
     if not a.skip_exo:

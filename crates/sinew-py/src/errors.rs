@@ -132,13 +132,22 @@ pub fn pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
         E::Ik(i) => ik(py, i),
         E::Id(i) => id(py, i),
         E::So(s) => so(py, s),
+        E::Scale(s) => scale(py, s),
         E::Context { source, .. } => pipeline(py, source),
         _ => raise::<StudyError>(py, e.to_string(), At::default()),
     }
 }
 
-pub fn scale_message(py: Python<'_>, message: String) -> PyErr {
-    raise::<ScaleError>(py, message, At::default())
+/// A scaling run's error: the file it names (setup, model, trial) with
+/// `ScaleError`, the lower errors with their own classes.
+pub fn scale_pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
+    use sinew_pipeline::PipelineError as E;
+    match e {
+        E::Study { file, .. } | E::Input { file, .. } | E::Output { file, .. } => raise::<ScaleError>(py, e.to_string(), at_file(file)),
+        E::Context { source, .. } => scale_pipeline(py, source),
+        E::Scale(s) => scale(py, s),
+        _ => pipeline(py, e),
+    }
 }
 
 pub fn setting(py: Python<'_>, message: String) -> PyErr {

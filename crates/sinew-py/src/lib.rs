@@ -35,8 +35,10 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study::run_study_in_process, m)?)?;
     m.add_function(wrap_pyfunction!(study::study_toml, m)?)?;
     m.add_function(wrap_pyfunction!(scale::scale, m)?)?;
-    m.add_function(wrap_pyfunction!(papers::paper001_report, m)?)?;
-    m.add_function(wrap_pyfunction!(papers::dh_paper_check, m)?)?;
+    m.add_function(wrap_pyfunction!(papers::han_feng_zhu_report, m)?)?;
+    m.add_function(wrap_pyfunction!(papers::upper_limb_arm_check, m)?)?;
+    m.add_function(wrap_pyfunction!(papers::han_feng_zhu_data, m)?)?;
+    m.add_function(wrap_pyfunction!(papers::upper_limb_arm_algebra, m)?)?;
     m.add_function(wrap_pyfunction!(papers::exo_study, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -104,10 +104,14 @@ pub fn ik<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let markers = marker_table(&times, labels, &values, 0.0)?;
     let coords = coordinates.as_ref().map(table).transpose()?;
+    // The library's time inside the call: reading the task set, then the
+    // tasks, problem and solve.
+    let t_read = std::time::Instant::now();
     let mut set = match &tasks {
         Some(p) => py.detach(|| sinew_io::ik_setup::read_task_set(p)).map_err(|e| errors::io(py, &e))?,
         None => IkTaskSet::default(),
     };
+    let read_s = t_read.elapsed().as_secs_f64();
     if let Some(w) = marker_weights {
         if tasks.is_some() {
             return Err(PyValueError::new_err("give tasks (a task-set file) or marker_weights, not both"));
@@ -125,12 +129,12 @@ pub fn ik<'py>(
     let t_range = range(time_range)?;
     let m = &model.inner;
     let r = py.detach(|| -> Result<_, IkPrep> {
+        let t0 = std::time::Instant::now();
         let (mt, ct) = build_tasks(m, &set, coords.as_ref())?;
         let problem = IkProblem::new(m, &markers.marker_names, &mt, &ct, options).map_err(IkPrep::Ik)?;
         let fr = sinew_ik::frame_range(&markers.times_s, t_range[0], t_range[1]).map_err(IkPrep::Ik)?;
-        let t0 = std::time::Instant::now();
         let result = sinew_ik::solve_trial(m, &problem, &markers.times_s, &markers.positions_m, fr, marker_locations).map_err(IkPrep::Ik)?;
-        Ok((problem, result, t0.elapsed().as_secs_f64()))
+        Ok((problem, result, read_s + t0.elapsed().as_secs_f64()))
     });
     let (problem, result, solve_s) = r.map_err(|e| match e {
         IkPrep::Io(e) => errors::io(py, &e),
@@ -203,7 +207,10 @@ pub fn inverse_dynamics<'py>(
         std::borrow::Cow::Owned(sinew_id::payload::apply_payloads(&model.inner, &payloads).map_err(|e| errors::id(py, &e))?)
     };
     let m: &Model = &m;
+    // The library's time inside the call: the external loads read, then the tool.
+    let t_read = std::time::Instant::now();
     let loads = external_loads.as_deref().map(|p| self::external_loads(py, m, p)).transpose()?;
+    let read_s = t_read.elapsed().as_secs_f64();
     let mut options = sinew_id::tool::IdOptions {
         prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, ..Default::default() },
         forces_to_exclude: exclude.unwrap_or_else(|| vec!["Muscles".to_string()]),
@@ -224,7 +231,7 @@ pub fn inverse_dynamics<'py>(
     }
     let t0 = std::time::Instant::now();
     let r = py.detach(|| sinew_id::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
-    let solve_s = t0.elapsed().as_secs_f64();
+    let solve_s = read_s + t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
     d.set_item("solve_s", solve_s)?;
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
@@ -260,11 +267,14 @@ pub fn static_optimization<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let coords = table(&coordinates)?;
     let m = &model.inner;
+    // The library's time inside the call: the files read, then the tool.
+    let t_read = std::time::Instant::now();
     let mut extra = Vec::new();
     for f in &actuators {
         extra.extend(py.detach(|| sinew_io::osim::load_force_set(f, m)).map_err(|e| errors::io(py, &e))?);
     }
     let loads = external_loads.as_deref().map(|p| self::external_loads(py, m, p)).transpose()?;
+    let read_s = t_read.elapsed().as_secs_f64();
     let mut options = sinew_so::tool::SoToolOptions {
         prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, accelerations_from_speed_spline: true },
         qp: sinew_so::SoOptions { exponent, moment_matching_weight: moment_matching, ..Default::default() },
@@ -283,7 +293,7 @@ pub fn static_optimization<'py>(
     }
     let t0 = std::time::Instant::now();
     let r = py.detach(|| sinew_so::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::so(py, &e))?;
-    let solve_s = t0.elapsed().as_secs_f64();
+    let solve_s = read_s + t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
     d.set_item("solve_s", solve_s)?;
     let k = r.names.len();

@@ -4,8 +4,8 @@ Files (``read_trc``, ``read_storage``, ``read_c3d``; :class:`Markers`,
 :class:`Table`, :class:`C3d`), models (:class:`Model`), scaling
 (:func:`scale`), the stages (:func:`ik`, :func:`inverse_dynamics`,
 :func:`static_optimization`), studies (:func:`run_study`) and the source
-papers' tables (:func:`paper001_tables`, :func:`dh_paper_check_table`,
-:func:`exo_study`). Every computation runs in Rust with the GIL released.
+papers' tables (:func:`han_feng_zhu_results`, :func:`han_feng_zhu_tables`,
+:func:`upper_limb_arm_check_table`, :func:`exo_study`). Every computation runs in Rust with the GIL released.
 Errors are :class:`SinewError` subclasses carrying ``file``, ``line``,
 ``element`` and ``message``.
 
@@ -30,12 +30,13 @@ from ._sinew import (
 )
 from ._papers import (
     ExoStudy,
-    dh_paper_check,
-    dh_paper_check_table,
+    upper_limb_arm_check,
+    upper_limb_arm_check_table,
     exo_study,
     markdown_tables,
-    paper001_report,
-    paper001_tables,
+    han_feng_zhu_report,
+    han_feng_zhu_results,
+    han_feng_zhu_tables,
 )
 from ._scale import ScaleResult, scale
 from ._stages import IdResult, IkResult, SoResult, ik, inverse_dynamics, static_optimization
@@ -67,14 +68,15 @@ __all__ = [
     "Table",
     "UnsupportedError",
     "check_study",
-    "dh_paper_check",
-    "dh_paper_check_table",
+    "upper_limb_arm_check",
+    "upper_limb_arm_check_table",
     "exo_study",
     "ik",
     "inverse_dynamics",
     "markdown_tables",
-    "paper001_report",
-    "paper001_tables",
+    "han_feng_zhu_report",
+    "han_feng_zhu_results",
+    "han_feng_zhu_tables",
     "read_c3d",
     "read_storage",
     "read_trc",

@@ -7,7 +7,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Sequence
 
 from . import _sinew
 
@@ -52,46 +52,78 @@ def markdown_tables(text: str) -> Dict[str, "object"]:
     return out
 
 
-def paper001_report() -> str:
+def han_feng_zhu_report() -> str:
     """Han, Feng & Zhu's Tables 1, 2, 4–9 recomputed from the paper's own
-    numbers beside the printed values, as ``sinew metrics paper001-report``
+    numbers beside the printed values, as ``sinew metrics han-feng-zhu-report``
     prints it (Markdown)."""
-    return _sinew.paper001_report()
+    return _sinew.han_feng_zhu_report()
 
 
-def paper001_tables() -> Dict[str, "object"]:
-    """:func:`paper001_report`'s tables as DataFrames, keyed by section."""
-    return markdown_tables(paper001_report())
+def han_feng_zhu_tables() -> Dict[str, "object"]:
+    """:func:`han_feng_zhu_report`'s tables as DataFrames, keyed by section."""
+    return markdown_tables(han_feng_zhu_report())
 
 
-def dh_paper_check() -> str:
+def upper_limb_arm_check() -> str:
     """The upper-limb DH arm paper's printed algebra (eqs. 7–21) checked against
     the products of its elementary rotations, as ``sinew dh paper-check`` prints it."""
-    return _sinew.dh_paper_check()
+    return _sinew.upper_limb_arm_check()
 
 
-def dh_paper_check_table():
-    """:func:`dh_paper_check` as a DataFrame: one row per printed matrix
-    entry that disagrees with the composed product (``check``, ``comparison``,
-    ``entry``, ``printed``, ``composed``, ``max_abs_diff``), and the count of
-    agreeing entries per comparison in ``.attrs["summary"]`` (a DataFrame:
-    ``check``, ``comparison``, ``agree``, ``entries``)."""
+def han_feng_zhu_results() -> Dict[str, "object"]:
+    """Han, Feng & Zhu's numbers recomputed from the paper's own tables, at
+    full precision, as DataFrames:
+
+    * ``fits``: per trajectory table (6, 7) and mechanism (exoskeleton,
+      end-effector) against the human hand: ``r2_pooled`` (eq. 2 pooled over
+      x, y), ``r2_flattened``, ``r2_x``, ``r2_y``, ``pearson_r2_x/_y``,
+      ``rmse_m``, ``frechet_m`` (discrete Fréchet distance), its linear-memory
+      value, ``endpoint_bound_m``, ``max_distance_m``, ``mean_distance_m``.
+    * ``table8_rms``: per Table 8 column the printed RMS and eq. 3 over its
+      21 samples (``recomputed``).
+    * ``table9``: the mobility ``F = 3n − 2P_L − P_H`` beside the printed F.
+    * ``table7_swing``, ``table6_two_link``: one-row frames (the human hand
+      as a shoulder swing; Table 6 fitted by a planar two-link arm).
+    * ``profiles``: Tables 4/5 against a uniform ramp through the Table 2
+      range (``max_deviation_deg``).
+    * ``comparisons``: every claim beside the recomputed value (the report's
+      first table), ``agrees`` a bool.
+    """
+    import pandas as pd
+
+    d = _sinew.han_feng_zhu_data()
+    return {
+        "fits": pd.DataFrame(d["fits"]),
+        "table8_rms": pd.DataFrame(d["table8_rms"], columns=["column", "printed_text", "printed", "recomputed"]),
+        "table9": pd.DataFrame(d["table9"], columns=["mechanism", "moving_links", "lower_pairs", "higher_pairs",
+                                                      "printed_f", "recomputed_f"]),
+        "table7_swing": pd.DataFrame([d["table7_swing"]]),
+        "table6_two_link": pd.DataFrame([d["table6_two_link"]]),
+        "profiles": pd.DataFrame(d["profiles"], columns=["table", "joint", "movement", "rom_start_deg", "rom_end_deg",
+                                                          "max_deviation_deg"]),
+        "comparisons": pd.DataFrame(d["comparisons"], columns=["source", "quantity", "paper", "sinew", "difference",
+                                                                "agrees"]),
+    }
+
+
+def upper_limb_arm_check_table():
+    """The upper-limb arm paper's algebra check (:func:`upper_limb_arm_check`)
+    as a DataFrame at full precision: one row per printed matrix entry that
+    disagrees with the composed product (``check`` (1-based, as the report
+    numbers them), ``comparison``, ``row``, ``col``, ``printed``,
+    ``composed``, ``max_abs_diff`` over the report's angle sets), and the
+    count of agreeing entries per comparison in ``.attrs["summary"]`` (a
+    DataFrame: ``check``, ``comparison``, ``agree``, ``entries``)."""
     import pandas as pd
 
     summary: List[dict] = []
     rows: List[dict] = []
-    check, title = None, ""
-    for line in dh_paper_check().splitlines():
-        m = re.match(r"\[(\d+)\]\s+(.*):\s+(\d+)/(\d+) entries agree", line)
-        if m:
-            check, title = int(m.group(1)), m.group(2).strip()
-            summary.append({"check": check, "comparison": title, "agree": int(m.group(3)), "entries": int(m.group(4))})
-            continue
-        m = re.match(r"\s+\((\d+),(\d+)\)\s+(?:printed (.*?)\s{3}composed (.*?)\s{3})?max \|diff\| = ([0-9.eE+-]+)", line)
-        if m and check is not None:
-            rows.append({"check": check, "comparison": title, "entry": f"({m.group(1)},{m.group(2)})",
-                         "printed": m.group(3) or "", "composed": m.group(4) or "", "max_abs_diff": float(m.group(5))})
-    df = pd.DataFrame(rows, columns=["check", "comparison", "entry", "printed", "composed", "max_abs_diff"])
+    for k, (title, n, diffs) in enumerate(_sinew.upper_limb_arm_algebra(), start=1):
+        summary.append({"check": k, "comparison": title, "agree": n - len(diffs), "entries": n})
+        for r, c, printed, composed, diff in diffs:
+            rows.append({"check": k, "comparison": title, "row": r, "col": c, "printed": printed,
+                         "composed": composed, "max_abs_diff": diff})
+    df = pd.DataFrame(rows, columns=["check", "comparison", "row", "col", "printed", "composed", "max_abs_diff"])
     df.attrs["summary"] = pd.DataFrame(summary, columns=["check", "comparison", "agree", "entries"])
     return df
 
@@ -115,11 +147,17 @@ class ExoStudy:
 
 
 def exo_study(config, out, height_cm: Optional[float] = None, mass_kg: Optional[float] = None,
-              load_kg: Optional[float] = None, kp: Optional[float] = None) -> ExoStudy:
+              load_kg: Optional[float] = None, kp: Optional[float] = None,
+              sweep_kp: Optional[Sequence[float]] = None, bisection_steps: Optional[int] = None,
+              plot_kp: Optional[Sequence[float]] = None) -> ExoStudy:
     """Run the lower-limb exoskeleton load-carriage study of ``config`` (e.g.
     ``studies/exo_load_carriage.toml``) into the folder ``out``, as
-    ``sinew exo study --config CONFIG --out OUT`` (the keyword arguments
+    ``sinew exo study --config CONFIG --out OUT``. The keyword arguments
     override the file's subject stature and mass, load mass and controller
-    gain, as the flags do). Runs with the GIL released."""
-    r = _sinew.exo_study(os.fspath(config), os.fspath(out), height_cm, mass_kg, load_kg, kp)
+    gain (as the flags do), and its ``[controller]`` gain sweep
+    (``sweep_kp``, ``bisection_steps``, ``plot_kp``). Runs with the GIL
+    released."""
+    r = _sinew.exo_study(os.fspath(config), os.fspath(out), height_cm, mass_kg, load_kg, kp,
+                         None if sweep_kp is None else [float(k) for k in sweep_kp], bisection_steps,
+                         None if plot_kp is None else [float(k) for k in plot_kp])
     return ExoStudy(Path(out), Path(r))

@@ -64,7 +64,8 @@ def scale(model=None, static=None, mass_kg: Optional[float] = None, setup=None, 
     model : path, optional
         Generic model, without ``setup``.
     static : path, optional
-        Static trial, without ``setup``.
+        Static trial (``.trc`` or ``.c3d``); with ``setup`` it replaces the
+        ``marker_file`` of both steps.
     mass_kg : float, optional
         Subject mass (required without ``setup``).
     setup : path, optional
@@ -94,8 +95,10 @@ def scale(model=None, static=None, mass_kg: Optional[float] = None, setup=None, 
         Also write the final model (``.osim``) here. Files are written whole or
         not at all, never over an input.
 
-    Raises :class:`ScaleError` (or the :class:`FileError` / :class:`FormatError`
-    of the file at fault) naming the setup element or marker.
+    Raises :class:`SettingError` for a wrong combination of arguments,
+    :class:`ScaleError` (its ``file`` set where one is at fault) naming the
+    setup element, measurement or marker, or the :class:`FileError` /
+    :class:`FormatError` of an unreadable file.
     """
     if time_range is not None:
         a, b = time_range

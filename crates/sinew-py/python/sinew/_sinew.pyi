@@ -111,10 +111,15 @@ def scale(setup: Optional[str] = None, model: Optional[str] = None, static_trial
           out: Optional[str] = None) -> dict[str, Any]:
     """OpenSim's ScaleTool (``sinew.scale`` documents it): ``model``, ``scaled``, ``factors``,
     ``measurements``, ``static_pose``, ``static_time_s``, ``marker_errors_m``, ``warnings``, ``notes``, ``written``."""
-def paper001_report() -> str:
-    """Han, Feng & Zhu's tables recomputed (``sinew metrics paper001-report``), Markdown."""
-def dh_paper_check() -> str:
-    """The DH arm paper's algebra check (``sinew dh paper-check``)."""
+def han_feng_zhu_report() -> str:
+    """Han, Feng & Zhu's tables recomputed (``sinew metrics han-feng-zhu-report``), Markdown."""
+def han_feng_zhu_data() -> dict[str, Any]:
+    """Han, Feng & Zhu's recomputed numbers at full precision (``sinew.han_feng_zhu_results`` documents them)."""
+def upper_limb_arm_check() -> str:
+    """The upper-limb arm paper's algebra check (``sinew dh paper-check``)."""
+def upper_limb_arm_algebra() -> list[Tuple[str, int, list[Tuple[int, int, str, str, float]]]]:
+    """The algebra check per printed matrix: (title, entries, disagreeing (row, col, printed, composed, max |diff|))."""
 def exo_study(config: str, out: str, height_cm: Optional[float] = None, mass_kg: Optional[float] = None,
-              load_kg: Optional[float] = None, kp: Optional[float] = None) -> str:
+              load_kg: Optional[float] = None, kp: Optional[float] = None, sweep_kp: Optional[list[float]] = None,
+              bisection_steps: Optional[int] = None, plot_kp: Optional[list[float]] = None) -> str:
     """Run the exoskeleton study (``sinew exo study``) into ``out``; the report's path."""

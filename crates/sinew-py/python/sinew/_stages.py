@@ -72,7 +72,8 @@ class IkResult(_Result):
     ``objective``, ``constraint_violation_m``; ``worst_marker`` names the marker
     with the largest error per frame. ``marker_locations`` ``(frames, markers,
     3)`` m when asked for (markers in ``marker_names`` order). ``solve_s``: the
-    time of the solve alone (what ``sinew ik`` prints as "solved in").
+    library's time inside the call (the task set read, tasks, problem and
+    solve; the Python side's argument and result conversion excluded).
     """
 
     def __init__(self, model: "Model", d: dict):
@@ -129,7 +130,8 @@ class IkResult(_Result):
 class IdResult(_Result):
     """Inverse dynamics: ``values`` ``(frames, coordinates)`` N·m / N with labels
     ``<coordinate>_moment`` / ``_force`` in multibody tree order, as OpenSim's ID.
-    ``solve_s``: the time of the tool run alone (filtering, splines, dynamics)."""
+    ``solve_s``: the library's time inside the call (the external loads read,
+    then the tool: filtering, splines, dynamics)."""
 
     def __init__(self, d: dict):
         self.times = d["times"]
@@ -152,8 +154,8 @@ class SoResult(_Result):
 
     Per-frame reports: ``iterations``, ``failed`` (None or the solver's message),
     ``unmet`` ``(frames, len(unmet_labels))``: demand not met per coordinate
-    (τ − A x, N·m or N; 0 where met). ``solve_s``: the time of the tool run alone
-    (what ``sinew so`` prints).
+    (τ − A x, N·m or N; 0 where met). ``solve_s``: the library's time inside the
+    call (the actuator and external-load files read, then the tool).
     """
 
     def __init__(self, d: dict):

@@ -35,7 +35,7 @@ class StudyResult:
         return {p.stem: pd.read_csv(p) for p in sorted(Path(self.folder).glob("*.csv")) if p.stem != "summary"}
 
     def markdown(self) -> dict:
-        """The study's Markdown reports (``mechanisms.md``, ``paper001_vs_study.md``, ...):
+        """The study's Markdown reports (``mechanisms.md``, ``han_feng_zhu_vs_study.md``, ...):
         ``{stem: {heading: DataFrame}}``, every pipe table read by :func:`markdown_tables`."""
         from ._papers import markdown_tables
 
