@@ -91,11 +91,14 @@ pub fn run_study_in_process<'py>(
         .with_report(sinew_rehab::study_stage::MechanismTable)
         .with_report(sinew_rehab::claims_report::ClaimsReport);
     let opts = RunOptions { threads, resume, shard: None, isolation: Isolation::InProcess, registry, progress: Some(&on_event) };
+    let t0 = std::time::Instant::now();
     let r = py.detach(|| sinew_pipeline::run_study(&study, &opts)).map_err(|e| errors::pipeline(py, &e))?;
+    let run_s = t0.elapsed().as_secs_f64();
     if let Some(err) = callback_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(err);
     }
     let d = PyDict::new(py);
+    d.set_item("run_s", run_s)?;
     d.set_item("summary_csv", r.summary_csv.display().to_string())?;
     d.set_item("report", r.report.display().to_string())?;
     let failed: Vec<(String, String)> =

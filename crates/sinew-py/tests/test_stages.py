@@ -182,3 +182,25 @@ def test_gil_is_released_during_a_call(so_inputs):
     during = spin(done.is_set) / (time.perf_counter() - t1)
     t.join()
     assert during > 0.2 * solo, (during, solo)
+
+
+def test_solve_s_is_the_library_time_inside_the_call(data, walk_ik):
+    """`solve_s` (the library's time in a call) lies within the call's wall time."""
+    import time
+
+    model, _ = walk_ik
+    markers = sinew.read_trc(data / WALK_TRC)
+    t0 = time.perf_counter()
+    r = sinew.ik(model, markers, tasks=data / "ik" / "gait10dof18musc" / "walk_Setup_IK.xml")
+    wall = time.perf_counter() - t0
+    assert 0 < r.solve_s <= wall
+    d = data / "id" / "gait10dof18musc"
+    t0 = time.perf_counter()
+    tau = sinew.inverse_dynamics(model, r, external_loads=d / "subject01_walk_grf.xml", lowpass_hz=6.0)
+    wall = time.perf_counter() - t0
+    assert 0 < tau.solve_s <= wall
+    t0 = time.perf_counter()
+    so = sinew.static_optimization(model, r, external_loads=d / "subject01_walk_grf.xml", lowpass_hz=6.0,
+                                   actuators=[data / "so" / "gait10dof18musc" / "gait10dof_Reserve_Actuators.xml"])
+    wall = time.perf_counter() - t0
+    assert 0 < so.solve_s <= wall

@@ -29,6 +29,8 @@ def test_run_study_summary_equals_the_stage_calls(arm_study, tmp_path, monkeypat
     df = r.to_pandas() if _has_pandas() else None
     row = r.summary[0]
     assert row["status"] == "ok"
+    # The library's run covers the job (its seconds, printed to 1 ms).
+    assert r.run_s >= row["seconds"] - 5e-4 and row["seconds"] > 0
     model = sinew.Model.load(ROOT / "models" / "arm26.osim")
     ik = sinew.ik(model, ROOT / "motions" / "arm26_elbow_flex.trc")
     assert row["ik_mean_marker_rms_mm"] == 1e3 * (seq_sum(ik.marker_error_rms) / len(ik.times))

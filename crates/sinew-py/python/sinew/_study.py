@@ -16,11 +16,15 @@ class StudyResult:
     """A finished study run: ``summary`` (one row per job: status, errors,
     peak moments, RMS muscle forces, ... as ``sinew run`` writes
     ``summary.csv``) as a list of dicts, ``to_pandas()`` / ``to_polars()``,
-    the reports' tables (``tables()``, ``markdown()``) and the study's output
-    folder (``folder``: where ``summary.csv`` is)."""
+    the reports' tables (``tables()``, ``markdown()``), the study's output
+    folder (``folder``: where ``summary.csv`` is) and ``run_s``, the time of
+    the run in the library (the GIL released; reading the study and the
+    summary excluded)."""
 
-    def __init__(self, name: str, output_root: str, summary: list, columns: list, folder: Optional[str] = None):
+    def __init__(self, name: str, output_root: str, summary: list, columns: list, folder: Optional[str] = None,
+                 run_s: Optional[float] = None):
         self.name = name
+        self.run_s = run_s
         self.output_root = output_root
         self.summary = summary
         self.columns = columns
@@ -117,7 +121,7 @@ def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Option
             os.unlink(path)
     info = check_study(study)
     r = _sinew.run_study_in_process(path=os.fspath(study), threads=threads, resume=resume, progress=progress)
-    summary = Path(r["summary_csv"])
+    summary, run_s = Path(r["summary_csv"]), r["run_s"]
     if not summary.is_file():
         raise _sinew.StudyError(f"{info['file']}: the study wrote no summary")
     with open(summary, newline="") as f:
@@ -129,6 +133,6 @@ def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Option
                 r[k] = float(v) if v not in ("", None) else None
             except ValueError:
                 pass
-    return StudyResult(info["name"], info["output_root"], rows, columns, str(summary.parent))
+    return StudyResult(info["name"], info["output_root"], rows, columns, str(summary.parent), run_s)
 
 
