@@ -4,9 +4,10 @@
     python examples/python/benchmark.py [--sinew target/release/sinew] [--opensim-python /path/to/python]
 
 Python calls are timed in-process, with the files read inside the call
-(best of 3) and with inputs already read (best of 5): the latter against
-the solve time the command line prints (best of 5) is the calling
-overhead of the bindings. The command line and OpenSim are also timed as
+(best of 3) and with inputs already read (medians of 30 calls): the
+latter against the library's time inside the same call (``solve_s``) is
+the calling overhead of the bindings. The solve time the command line
+prints is shown beside it (best of 5). The command line and OpenSim are also timed as
 whole processes (their start-up and file writing included). A benchmark,
 not a test: it asserts nothing about speed.
 """
@@ -31,6 +32,19 @@ GRF = D / "id/gait10dof18musc/subject01_walk_grf.xml"
 Q = D / "id/gait10dof18musc/subject01_walk_IK_os46.mot"
 ACT = D / "so/gait10dof18musc/gait10dof_Reserve_Actuators.xml"
 SO_SETUP = D / "so/gait10dof18musc/setup_SO.xml"
+
+
+def medians(f, n=30):
+    """Median wall time of ``n`` calls and the median library time inside them (``solve_s``)."""
+    import statistics
+
+    walls, libs = [], []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        r = f()
+        walls.append(time.perf_counter() - t0)
+        libs.append(r.solve_s)
+    return statistics.median(walls), statistics.median(libs), statistics.median(w - s for w, s in zip(walls, libs))
 
 
 def best(f, n=3):
@@ -81,10 +95,10 @@ def main():
     # In-memory inputs: the call alone (what the CLI's solve time measures).
     markers, q = sinew.read_trc(TRC), sinew.read_storage(Q)
     mem = {
-        "ik": best(lambda: sinew.ik(model, markers, tasks=IK_SETUP, time_range=(0, 2.5)), 5),
-        "id": best(lambda: sinew.inverse_dynamics(model, q, external_loads=GRF, lowpass_hz=6.0, time_range=(0, 2.5)), 5),
-        "so": best(lambda: sinew.static_optimization(model, q, external_loads=GRF, actuators=[ACT], lowpass_hz=6.0,
-                                                      time_range=(0, 2.5)), 5),
+        "ik": medians(lambda: sinew.ik(model, markers, tasks=IK_SETUP, time_range=(0, 2.5))),
+        "id": medians(lambda: sinew.inverse_dynamics(model, q, external_loads=GRF, lowpass_hz=6.0, time_range=(0, 2.5))),
+        "so": medians(lambda: sinew.static_optimization(model, q, external_loads=GRF, actuators=[ACT], lowpass_hz=6.0,
+                                                         time_range=(0, 2.5))),
     }
     py = {
         "ik": best(lambda: sinew.ik(model, TRC, tasks=IK_SETUP, time_range=(0, 2.5))),
@@ -118,16 +132,18 @@ def main():
                 osim[stage] = float(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else float("nan")
                 if r.returncode:
                     print(f"OpenSim {stage} failed: {r.stderr[-500:]}", file=sys.stderr)
-    print(f"{'stage':6} {'python call':>12} {'in memory':>10} {'CLI solve':>10} {'overhead':>9} {'CLI process':>12} "
-          f"{'OpenSim (Python API)':>21}")
+    print(f"{'stage':6} {'python call':>12} {'in memory':>10} {'library':>10} {'overhead':>9} {'CLI solve':>10} "
+          f"{'CLI process':>12} {'OpenSim (Python API)':>21}")
     for s in ("ik", "id", "so"):
+        w, lib, diff = mem[s]
         sv = f"{solve[s]:10.4f}" if s in solve else f"{'-':>10}"
-        ov = f"{100 * (mem[s] / solve[s] - 1):+8.1f}%" if s in solve else f"{'-':>9}"
-        print(f"{s:6} {py[s]:12.4f} {mem[s]:10.4f} {sv} {ov} {cli.get(s, float('nan')):12.4f} "
+        print(f"{s:6} {py[s]:12.4f} {w:10.4f} {lib:10.4f} {100 * diff / lib:+8.1f}% {sv} {cli.get(s, float('nan')):12.4f} "
               f"{osim.get(s, float('nan')):21.4f}")
     print(f"(seconds; python {sys.version.split()[0]}, sinew {sinew.__version__}; 'python call' reads the files inside "
-          "the call, 'in memory' takes read inputs; 'CLI solve' is the time the CLI prints (IK: the solve; ID: model, "
-          "files and solve; SO: the tool run), best of 5; overhead = in memory / CLI solve - 1)")
+          "the call (best of 3); 'in memory' takes read inputs and 'library' is the library's time inside that call "
+          "(solve_s), medians of 30 calls; overhead = median(call - library) / library, the Python side's share; "
+          "'CLI solve' is the time the CLI prints (IK: the solve; ID: model, files and solve; SO: the tool run), "
+          "best of 5)")
 
 
 if __name__ == "__main__":

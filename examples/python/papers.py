@@ -9,7 +9,7 @@ line reproduces, through the same library calls.
   movement, ranked by upper-arm engagement, beside the paper's row), the
   exoskeleton vs end-effector table, the paper's claims beside the study,
   and the paper's own tables recomputed (`sinew metrics han-feng-zhu-report`).
-* The upper-limb DH arm paper: its printed algebra checked against the
+* The upper-limb arm paper (a 7-angle DH arm): its printed algebra checked against the
   products of its rotations (`sinew dh paper-check`).
 * Zhu et al. (lower-limb exoskeleton, load carriage): the study of
   studies/exo_load_carriage.toml (`sinew exo study`); about a minute.

@@ -19,11 +19,11 @@ trial k = frames k..k+90, 1.5 s at 60 Hz), every one different. Measured:
   --in-process --skip-check`` (the same work: jobs on threads of one
   process, no pre-flight) as a whole process, on the same study and thread
   count; and per stage call, the call's wall time against the library's
-  time inside it (``solve_s``, in-memory inputs, best of 5). Plain ``sinew
+  time inside it (``solve_s``, in-memory inputs, medians of 30 calls). Plain ``sinew
   run`` (each job in a worker process, pre-flight checks) is timed too.
 
-Sinew runs --repeats times per setting (the best is reported); OpenSim runs
-once (its loop takes minutes). A benchmark, not a test: it asserts nothing
+Sinew runs --repeats times per setting, the settings taking turns (the
+best of each is reported); OpenSim runs once (its loop takes minutes). A benchmark, not a test: it asserts nothing
 about speed.
 """
 
@@ -79,8 +79,10 @@ def machine() -> str:
     return f"{os.cpu_count()} cores ({cpu}), load average {load:.1f} at the end, Python {platform.python_version()}"
 
 
-def call_overhead(trc: Path) -> dict:
-    """Per stage: (best call wall time, its solve_s) over 5 calls on in-memory inputs."""
+def call_overhead(trc: Path, calls_per_stage: int = 30) -> dict:
+    """Per stage, over ``calls_per_stage`` calls on in-memory inputs: the median
+    wall time of the call, the median library time inside it (``solve_s``)
+    and the median of their difference (the Python side's time)."""
     model = sinew.Model.load(MODEL)
     markers = sinew.read_trc(trc)
     q = sinew.ik(model, markers, tasks=IK_TASKS).coordinates()
@@ -92,14 +94,14 @@ def call_overhead(trc: Path) -> dict:
     }
     out = {}
     for stage, f in calls.items():
-        best = None
-        for _ in range(5):
+        walls, libs = [], []
+        for _ in range(calls_per_stage):
             t0 = time.perf_counter()
             r = f()
-            w = time.perf_counter() - t0
-            if best is None or w < best[0]:
-                best = (w, r.solve_s)
-        out[stage] = best
+            walls.append(time.perf_counter() - t0)
+            libs.append(r.solve_s)
+        w, s = np.array(walls), np.array(libs)
+        out[stage] = (float(np.median(w)), float(np.median(s)), float(np.median(w - s)))
     return out
 
 
@@ -127,36 +129,37 @@ def main():
     ap.add_argument("--opensim-python", default="/work/osimvenv/bin/python")
     ap.add_argument("--skip-opensim", action="store_true")
     ap.add_argument("--md", help="write the Markdown table here")
+    ap.add_argument("--tmp", help="folder for the trials and outputs (e.g. /dev/shm: no disk in the timings)")
     a = ap.parse_args()
     a.sinew = os.path.abspath(a.sinew)
     a.opensim_python = os.path.abspath(a.opensim_python)  # not resolved: a venv's python is a symlink
     py = sys.executable
     n = a.trials
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory(dir=a.tmp) as tmp:
         tmp = Path(tmp)
         trials = make_trials(tmp / "trials", n)
         out = tmp / "out"
         toml = write_toml(tmp / "trials", out, tmp / "walk_batch.toml")
         root = out / "walk_batch"
         res = {}
-        for threads in sorted({1, a.threads}):
-            for who in ("python", "cli", "cli-in-process"):
-                best = None
-                for _ in range(a.repeats):
-                    shutil.rmtree(out, ignore_errors=True)
-                    if who == "python":
-                        tj = tmp / "timing.json"
-                        w = wall([py, HERE / "study_batch.py", "--study", toml, "--threads", threads,
-                                  "--timing-json", tj], cwd=HERE)
-                        t = json.loads(tj.read_text())
-                    else:
-                        extra = ["--in-process", "--skip-check"] if who == "cli-in-process" else []
-                        w = wall([a.sinew, "run", toml, "--threads", threads, *extra], cwd=tmp)
-                        t = {}
-                    if best is None or w < best["wall"]:
-                        best = {"wall": w, **t, "stages": stage_seconds(root),
-                                "summary": pd.read_csv(root / "summary.csv")}
-                res[(who, threads)] = best
+        configs = [(who, threads) for threads in sorted({1, a.threads}) for who in ("python", "cli", "cli-in-process")]
+        # The settings take turns, so that the machine's load falls on all alike.
+        for _ in range(a.repeats):
+            for who, threads in configs:
+                shutil.rmtree(out, ignore_errors=True)
+                if who == "python":
+                    tj = tmp / "timing.json"
+                    w = wall([py, HERE / "study_batch.py", "--study", toml, "--threads", threads, "--timing-json", tj],
+                             cwd=HERE)
+                    t = json.loads(tj.read_text())
+                else:
+                    extra = ["--in-process", "--skip-check"] if who == "cli-in-process" else []
+                    w = wall([a.sinew, "run", toml, "--threads", threads, *extra], cwd=tmp)
+                    t = {}
+                best = res.get((who, threads))
+                if best is None or w < best["wall"]:
+                    res[(who, threads)] = {"wall": w, **t, "stages": stage_seconds(root),
+                                           "summary": pd.read_csv(root / "summary.csv")}
         overhead = call_overhead(trials[0])
         osim = None
         if not a.skip_opensim and Path(a.opensim_python).exists():
@@ -195,14 +198,14 @@ def main():
                      f"{100 * (p['run_study_s'] / p['run_s'] - 1):+.1f} % | {c['wall']:.3f} | "
                      f"{100 * (p['run_study_s'] / c['wall'] - 1):+.1f} % | {p['import_s']:.3f} |")
     lines.append("")
-    lines.append("Per call (one trial, inputs in memory, best of 5): wall time of the call against the library's "
-                 "time inside it (`solve_s`):")
+    lines.append("Per call (one trial, inputs in memory, medians of 30 calls): wall time of the call, the library's "
+                 "time inside it (`solve_s`) and the difference (argument and result conversion, the Python wrappers):")
     lines.append("")
-    lines.append("| call | wall (ms) | library (ms) | overhead |")
-    lines.append("|---|---|---|---|")
-    for stage, (w, s) in overhead.items():
+    lines.append("| call | wall (ms) | library (ms) | Python side (ms) | overhead |")
+    lines.append("|---|---|---|---|---|")
+    for stage, (w, s, d) in overhead.items():
         name = {"ik": "`sinew.ik`", "id": "`sinew.inverse_dynamics`", "so": "`sinew.static_optimization`"}[stage]
-        lines.append(f"| {name} | {1e3 * w:.2f} | {1e3 * s:.2f} | {100 * (w / s - 1):+.2f} % |")
+        lines.append(f"| {name} | {1e3 * w:.2f} | {1e3 * s:.2f} | {1e3 * d:.3f} | {100 * d / s:+.2f} % |")
     if osim:
         ag = agreement(one["summary"], osim["table"])
         pk, rms = ag["peak_"], ag["rms_"]
@@ -210,9 +213,10 @@ def main():
                   f"{pk[0]:.3g} N·m ({100 * pk[1]:.2g} % of the column's largest); RMS muscle forces ({rms[2]} "
                   f"muscles) within {rms[0]:.3g} N ({100 * rms[1]:.2g} % of the column's largest)."]
     same = all(res[k]["summary"].drop(columns=["seconds"]).equals(one["summary"].drop(columns=["seconds"])) for k in res)
+    tmp_note = f" --tmp {a.tmp}" if a.tmp else ""
     lines += ["", f"Sinew's summaries (Python and CLI, 1 and {a.threads} threads) are "
               f"{'identical' if same else 'NOT identical'} apart from the timing column.", "",
-              f"`examples/python/study_vs_opensim.py --trials {n} --threads {a.threads} --repeats {a.repeats}`; "
+              f"`examples/python/study_vs_opensim.py --trials {n} --threads {a.threads} --repeats {a.repeats}{tmp_note}`; "
               f"{machine()}; sinew {sinew.__version__}."]
     text = "\n".join(lines) + "\n"
     print(text)

@@ -1,8 +1,10 @@
 //! The source papers' tables, as the command line makes them: the Han, Feng
-//! & Zhu recomputation (`sinew metrics han-feng-zhu-report`), the DH arm
-//! paper's algebra check (`sinew dh paper-check`) and the lower-limb
+//! & Zhu recomputation (`sinew metrics han-feng-zhu-report`), the upper-limb
+//! arm paper's algebra check (`sinew dh paper-check`) and the lower-limb
 //! exoskeleton study (`sinew exo study`). The reports are the library's
-//! Markdown text; the Python half reads their tables into DataFrames.
+//! Markdown text, which the Python half reads into DataFrames; the numbers
+//! behind them also cross at full precision (`han_feng_zhu_data`,
+//! `upper_limb_arm_algebra`).
 
 use std::path::PathBuf;
 
@@ -109,7 +111,7 @@ pub fn upper_limb_arm_algebra(py: Python<'_>) -> Vec<(String, usize, Vec<(usize,
         .collect()
 }
 
-/// The DH arm paper's printed algebra (eqs. 7–21) against the products of
+/// The upper-limb arm paper's printed algebra (eqs. 7–21) against the products of
 /// its elementary rotations on the bundled chain (`sinew dh paper-check`),
 /// as Markdown.
 #[pyfunction]

@@ -65,7 +65,7 @@ def han_feng_zhu_tables() -> Dict[str, "object"]:
 
 
 def upper_limb_arm_check() -> str:
-    """The upper-limb DH arm paper's printed algebra (eqs. 7–21) checked against
+    """The upper-limb arm paper's printed algebra (eqs. 7–21) checked against
     the products of its elementary rotations, as ``sinew dh paper-check`` prints it."""
     return _sinew.upper_limb_arm_check()
 
