@@ -147,11 +147,10 @@ impl ExternalLoads {
             let body = if f.applied_to_body == "ground" {
                 0
             } else {
-                model.body_index(&f.applied_to_body).ok_or_else(|| {
-                    IdError::ExternalLoads(format!(
-                        "{file} line {}: ExternalForce '{}': applied_to_body '{}' is not a body of model '{}'",
-                        f.line, f.name, f.applied_to_body, model.name
-                    ))
+                model.body_index(&f.applied_to_body).ok_or_else(|| IdError::UnknownBody {
+                    context: format!("external loads: {file} line {}: ExternalForce '{}': applied_to_body", f.line, f.name),
+                    body: f.applied_to_body.clone(),
+                    model: model.name.clone(),
                 })?
             };
             let force_frame = body_or_ground(&f.force_expressed_in_body, "force", &f.name, &mut warnings);

@@ -31,13 +31,31 @@ pub mod tool;
 
 pub use rnea::InverseDynamics;
 
-/// Errors of the inverse dynamics crate.
+/// Errors of the inverse dynamics crate. Lower crates' errors are kept as
+/// sources (`Model`, `Path`, `Expression`), so a caller can match on them.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum IdError {
     #[error(transparent)]
     Model(#[from] sinew_model::ModelError),
-    #[error("spline: {0}")]
-    Spline(String),
+    /// A payload or an external force names a body the model lacks.
+    #[error("{context}: body '{body}' is not in model '{model}'")]
+    UnknownBody { context: String, body: String, model: String },
+    /// A path force's geometry (points, wrapping) cannot be built.
+    #[error("forces: {type_name} '{force}': {source}")]
+    Path {
+        type_name: String,
+        force: String,
+        #[source]
+        source: sinew_muscle::path::PathError,
+    },
+    /// An expression-based force's expression does not parse.
+    #[error("forces: {element}: {source}")]
+    Expression {
+        element: String,
+        #[source]
+        source: sinew_model::expression::ExpressionError,
+    },
     #[error("filter: {0}")]
     Filter(String),
     #[error("coordinates: {0}")]

@@ -116,7 +116,7 @@ pub fn apply_payloads(model: &Model, payloads: &[Payload]) -> Result<Model, IdEr
     let mut m = model.clone();
     for p in payloads {
         p.check()?;
-        let bi = m.body_index(&p.body).ok_or_else(|| IdError::Payload(format!("body '{}' is not in model '{}'", p.body, model.name)))?;
+        let bi = m.body_index(&p.body).ok_or_else(|| IdError::UnknownBody { context: "payload".into(), body: p.body.clone(), model: model.name.clone() })?;
         if bi == 0 {
             return Err(IdError::Payload("a payload on ground has no effect; name a moving body".into()));
         }
@@ -145,7 +145,8 @@ impl LoadedGrfEstimate {
     pub fn new(model: &Model, payloads: &[Payload]) -> Result<Self, IdError> {
         let mut out = Vec::new();
         for p in payloads {
-            let bi = model.body_index(&p.body).ok_or_else(|| IdError::Payload(format!("body '{}' is not in model '{}'", p.body, model.name)))?;
+            let bi =
+                model.body_index(&p.body).ok_or_else(|| IdError::UnknownBody { context: "payload".into(), body: p.body.clone(), model: model.name.clone() })?;
             out.push((bi, p.mass_kg, p.com_m));
         }
         Ok(Self { payloads: out })

@@ -110,7 +110,10 @@ impl Bushing {
                     (None, Some(v)) => v.to_string(),
                     (None, None) => "0.0".into(),
                 };
-                ex.push(Expression::parse(&text, &vars).map_err(|e| IdError::Forces(format!("ExpressionBasedBushingForce '{}' <{k}>: {e}", f.name)))?);
+                ex.push(
+                    Expression::parse(&text, &vars)
+                        .map_err(|source| IdError::Expression { element: format!("ExpressionBasedBushingForce '{}' <{k}>", f.name), source })?,
+                );
             }
             let ex: [Expression; 6] = ex.try_into().expect("six expressions");
             Stiffness::Expressions(Box::new(ex))

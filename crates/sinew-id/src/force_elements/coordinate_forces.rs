@@ -58,7 +58,8 @@ impl ExpressionCoordinate {
             (None, Some(v)) => v.to_string(),
             (None, None) => "0.0".into(),
         };
-        let expression = Expression::parse(&text, &["q", "qdot"]).map_err(|e| IdError::Forces(format!("ExpressionBasedCoordinateForce '{}': {e}", f.name)))?;
+        let expression = Expression::parse(&text, &["q", "qdot"])
+            .map_err(|source| IdError::Expression { element: format!("ExpressionBasedCoordinateForce '{}'", f.name), source })?;
         Ok(Self { name: f.name.clone(), coord: coordinate(f)?, expression })
     }
 

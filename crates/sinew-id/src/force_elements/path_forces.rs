@@ -30,7 +30,7 @@ pub struct PathForce {
 
 impl PathForce {
     pub fn from_force_element(model: &Model, f: &ForceElement) -> Result<Self, IdError> {
-        let path = MusclePath::new(model, f).map_err(|e| IdError::Forces(e.to_string()))?;
+        let path = MusclePath::new(model, f).map_err(|source| IdError::Path { type_name: f.type_name.clone(), force: f.name.clone(), source })?;
         let s = |k: &str, d: f64| f.scalars.get(k).copied().unwrap_or(d);
         let law = if f.type_name == "Ligament" {
             let curve = f
