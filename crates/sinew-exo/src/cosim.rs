@@ -35,7 +35,7 @@
 //!   exoskeleton joint.
 //!
 //! The exoskeleton's free coordinates move by forward dynamics with the
-//! back frame prescribed ([`crate::fd::ForwardDynamics::with_prescribed`]);
+//! back frame prescribed ([`sinew_id::forward_dynamics::ForwardDynamics::with_prescribed`]);
 //! the state is `(q, q̇)` of the six leg joints, the four sensor states and
 //! the four actuators' `(a, ȧ)` — 24 in all — integrated with Dormand–Prince
 //! 5(4).
@@ -59,10 +59,11 @@ use sinew_model::velocity::MotionWorkspace;
 use sinew_model::{AxisKind, Body, Coordinate, Function, Joint, JointKind, Model, ModelBuilder, MotionType, TransformAxis};
 
 use crate::anthropometry::Anthropometric;
-use crate::fd::{Dopri5, Flow, ForwardDynamics, OdeSystem};
 use crate::gait::VerticalForces;
 use crate::stability::{ControlHardware, Gains, SingleJoint};
 use crate::{ExoError, Result};
+use sinew_id::forward_dynamics::ForwardDynamics;
+use sinew_id::integrators::{Dopri5, Flow, OdeSystem};
 
 /// Interaction torque (N·m) beyond which a run counts as diverged.
 pub const DIVERGED_NM: f64 = 2000.0;
@@ -761,6 +762,8 @@ impl Exoskeleton {
 }
 
 impl OdeSystem for CoSim<'_> {
+    type Error = ExoError;
+
     fn dim(&self) -> usize {
         2 * self.nj() + 3 * self.na()
     }
@@ -778,7 +781,7 @@ pub struct RunResult {
     /// The run stopped because it diverged (or the integrator failed).
     pub diverged: bool,
     pub message: Option<String>,
-    pub stats: crate::fd::IntegrationStats,
+    pub stats: sinew_id::integrators::IntegrationStats,
 }
 
 /// Integrator settings for the co-simulation.
@@ -812,7 +815,7 @@ pub fn run(human: &Model, motion: &HumanMotion, exo: &Exoskeleton, shares: &Grou
         Ok(s) => (s, None),
         Err(e) => {
             diverged = true;
-            (crate::fd::IntegrationStats::default(), Some(e.to_string()))
+            (sinew_id::integrators::IntegrationStats::default(), Some(e.to_string()))
         }
     };
     let mut samples = Vec::with_capacity(states.len());

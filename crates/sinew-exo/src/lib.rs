@@ -7,8 +7,8 @@
 //!   uniform scaling of an OpenSim model for comparison; [`osim_export`]
 //!   writes such models as `.osim` files.
 //! * [`paper_muscle`]: the paper's muscle law (Eqs. 1–2).
-//! * [`fd`]: forward dynamics `q̈ = M⁻¹(τ − b)` (CRBA + Cholesky) with a
-//!   fixed-step RK4 and an error-controlled Dormand–Prince 5(4) integrator.
+//! * Forward dynamics and its integrators are the dynamics crate's
+//!   ([`sinew_id::forward_dynamics`], [`sinew_id::integrators`]).
 //! * [`stability`]: the linearised single-joint human–exoskeleton model
 //!   (the paper's Fig. 11–12, Eq. 3) and its critical gain.
 //! * [`cosim`]: human joint angles prescribed from gait data, an
@@ -38,7 +38,6 @@
 
 pub mod anthropometry;
 pub mod cosim;
-pub mod fd;
 pub mod gait;
 pub mod load_carriage;
 pub mod osim_export;
@@ -61,12 +60,6 @@ pub enum ExoError {
     Id(#[from] sinew_id::IdError),
     #[error(transparent)]
     Plot(#[from] sinew_plot::PlotError),
-    /// The joint-space mass matrix is not positive definite.
-    #[error("model '{model}': the mass matrix of coordinates [{coordinates}] is not positive definite (massless chain or locked mechanism?)")]
-    SingularMassMatrix { model: String, coordinates: String },
-    /// The integrator failed (step size underflow, too many steps, NaN).
-    #[error("integration failed at t = {t_s} s: {msg}")]
-    Integration { t_s: f64, msg: String },
     /// A parameter is out of its valid range.
     #[error("{0}")]
     Invalid(String),

@@ -438,8 +438,9 @@ pub struct MuscleDemo {
 }
 
 pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
-    use crate::fd::{Dopri5, Flow, MultibodySystem};
     use crate::paper_muscle::{LinearPathMuscle, PaperMuscle, f_max_from_pcsa};
+    use sinew_id::forward_dynamics::MultibodySystem;
+    use sinew_id::integrators::{Dopri5, Flow};
     let d = &p.deleva;
     let hm = &d.model;
     // A pendulum model: shank + foot rigidly, about the knee (thigh vertical and fixed).

@@ -6,9 +6,9 @@
 mod common;
 
 use sinew_exo::cosim::{self, CoSim, GroundShares, HumanMotion};
-use sinew_exo::fd::{self, Flow};
 use sinew_exo::stability::Gains;
 use sinew_id::InverseDynamics;
+use sinew_id::integrators::{self, Flow};
 
 /// `T_hm` of every exoskeleton coordinate equals minus the change of the
 /// exoskeleton's inverse dynamics when the cuff forces are applied
@@ -76,7 +76,7 @@ fn integrators_agree() {
     let mut sim = CoSim::new(&p.deleva_setup.model, &motion, &exo, &shares, g).unwrap();
     let y0 = sim.aligned_state(t0).unwrap();
     let mut a = Vec::new();
-    fd::rk4(&mut sim, t0, &y0, t1, 1e-4, &[], |_, y| {
+    integrators::rk4(&mut sim, t0, &y0, t1, 1e-4, &[], |_, y| {
         a = y.to_vec();
         Flow::Continue
     })

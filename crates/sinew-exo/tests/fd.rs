@@ -4,8 +4,9 @@
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
-use sinew_exo::fd::{self, Dopri5, Flow, ForwardDynamics, MultibodySystem, OdeSystem};
 use sinew_id::InverseDynamics;
+use sinew_id::forward_dynamics::{self as fd, ForwardDynamics, MultibodySystem};
+use sinew_id::integrators::{self, Dopri5, Flow, OdeSystem};
 use sinew_model::*;
 
 fn data(p: &str) -> PathBuf {
@@ -295,7 +296,7 @@ fn measure_period<S: OdeSystem>(sys: &mut S, y0: &[f64], t_end: f64) -> f64 {
         })
         .unwrap();
     let mut crossings = Vec::new();
-    let mut scratch = fd::Dopri5Scratch::new(2);
+    let mut scratch = integrators::Dopri5Scratch::new(2);
     for w in hist.windows(2) {
         let (ta, ya) = (&w[0].0, &w[0].1);
         let (tb, yb) = (&w[1].0, &w[1].1);
@@ -306,7 +307,7 @@ fn measure_period<S: OdeSystem>(sys: &mut S, y0: &[f64], t_end: f64) -> f64 {
                 let mut k1 = vec![0.0; 2];
                 sys.rhs(*ta, ya, &mut k1).unwrap();
                 scratch.set_k1(&k1);
-                fd::dopri5_step(sys, *ta, ya, d, &mut scratch, &mut out).unwrap();
+                integrators::dopri5_step(sys, *ta, ya, d, &mut scratch, &mut out).unwrap();
                 out[1]
             };
             let (mut d0, mut d1) = (0.0, tb - ta);
@@ -368,7 +369,7 @@ fn rk4_is_fourth_order() {
         .unwrap();
     let mut err = |h: f64| {
         let mut last = 0.0;
-        fd::rk4(&mut sys, 0.0, &y0, 2.0, h, &[], |_, y| {
+        integrators::rk4(&mut sys, 0.0, &y0, 2.0, h, &[], |_, y| {
             last = y[0];
             Flow::Continue
         })

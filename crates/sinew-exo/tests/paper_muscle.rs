@@ -3,8 +3,9 @@
 //! equilibrium says, and saturates at w·r·F_max.
 
 use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
-use sinew_exo::fd::{Dopri5, Flow, MultibodySystem};
 use sinew_exo::paper_muscle::{LinearPathMuscle, PaperMuscle, f_max_from_pcsa};
+use sinew_id::forward_dynamics::MultibodySystem;
+use sinew_id::integrators::{Dopri5, Flow};
 use sinew_model::*;
 
 fn pair(p: f64, d: f64, f_max: f64, w: f64, r: f64) -> (LinearPathMuscle, LinearPathMuscle) {

@@ -3,8 +3,8 @@
 //! simulation of the same loop written directly as an ODE.
 
 use nalgebra::Complex;
-use sinew_exo::fd::{Dopri5, Flow, OdeSystem};
 use sinew_exo::stability::{ControlHardware, Gains, SingleJoint, paper_eq3};
+use sinew_id::integrators::{Dopri5, Flow, OdeSystem};
 
 fn knee(with_lags: bool) -> SingleJoint {
     SingleJoint {
@@ -68,6 +68,7 @@ struct Loop {
 }
 
 impl OdeSystem for Loop {
+    type Error = sinew_exo::ExoError;
     fn dim(&self) -> usize {
         5
     }

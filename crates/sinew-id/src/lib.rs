@@ -21,6 +21,8 @@ pub mod external_loads;
 pub mod filter;
 pub mod force_elements;
 pub mod forces;
+pub mod forward_dynamics;
+pub mod integrators;
 pub mod passive;
 pub mod payload;
 pub mod preprocess;
@@ -56,6 +58,13 @@ pub enum IdError {
         #[source]
         source: sinew_model::expression::ExpressionError,
     },
+    /// The joint-space mass matrix is not positive definite.
+    #[error("model '{model}': the mass matrix of coordinates [{coordinates}] is not positive definite (massless chain or locked mechanism?)")]
+    SingularMassMatrix { model: String, coordinates: String },
+    /// A time integration failed (step-size underflow, too many steps, a
+    /// non-finite state).
+    #[error("integration failed at t = {t_s} s: {msg}")]
+    Integration { t_s: f64, msg: String },
     #[error("filter: {0}")]
     Filter(String),
     #[error("coordinates: {0}")]
