@@ -208,61 +208,26 @@ fn gait10dof18musc_analyses_match_opensim() {
     check_outputs("gait10dof", &r, "gait10dof18musc/opensim-4.6", |n| if n.contains("JointReaction") { Abs(1e-6) } else { tolerance(n) });
 }
 
-/// The gait2392 joint reactions with Sinew's own static optimisation
-/// instead of OpenSim's.
-///
-/// The target was 1e-3 of each reaction's peak; measured 4.8e-3 (hip_l, ~9 N
-/// of 1870 N). The joint reactions themselves are exact (6.8e-12 N given
-/// OpenSim's SO forces, above): the difference is the SO solutions', up to
-/// 3.1 N per muscle here, because OpenSim's IPOPT stops at its 1e-4
-/// convergence tolerance while Sinew solves to optimality (its cost is never
-/// above OpenSim's, `so_golden.rs`). A tighter OpenSim reference could not be
-/// made: with `optimizer_convergence_criterion` 1e-6 or 1e-8 OpenSim 4.6's
-/// IPOPT fails (restoration failure / iteration limit) at nearly every frame
-/// of this window. Held at 6e-3 to catch regressions.
-#[test]
-fn gait2392_joint_reaction_from_sinew_so_forces() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut so = sinew_so::setup::load(&sinew_io::so_setup::read(&root.join("tests/data/so/gait2392/setup_SO.xml")).unwrap(), false).unwrap();
-    so.options.prep.time_range_s = [0.7, 0.9];
-    let forces = so.run().unwrap().force_table();
-    // How far the two SO solutions are apart at these frames.
-    let os_forces = sinew_io::storage::read(&root.join("tests/data/so/gait2392/subject01_StaticOptimization_force.sto")).unwrap();
-    let mut worst_muscle = (String::new(), 0.0f64);
-    for (c, l) in forces.labels.iter().enumerate() {
-        let k = os_forces.column(l).unwrap_or_else(|| panic!("OpenSim's SO has no column {l}"));
-        for (r, t) in forces.time_s.iter().enumerate() {
-            let Some(row) = os_forces.time_s.iter().position(|x| (x - t).abs() < 1e-6) else {
-                continue;
-            };
-            let d = (forces.data[r][c] - os_forces.data[row][k]).abs();
-            if d > worst_muscle.1 {
-                worst_muscle = (l.clone(), d);
-            }
-        }
-    }
-    eprintln!("Sinew's vs OpenSim's SO forces over the window: max |Δ| {:.2} N ({})", worst_muscle.1, worst_muscle.0);
-    let s = sinew_io::analyze_setup::read(&data("gait2392/jointreaction/setup.xml")).unwrap();
-    let mut l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap();
-    for a in &mut l.analyses {
-        if let sinew_analyze::tool::Analysis::JointReaction { forces: f, .. } = a {
-            *f = Some(forces.clone());
-        }
-    }
-    let r = l.run().unwrap();
-    let ours = r.output("subject01_JointReaction_ReactionLoads").unwrap();
-    let theirs = sinew_io::storage::read(&data("gait2392/jointreaction/subject01_JointReaction_ReactionLoads.sto")).unwrap();
+/// Worst error of `ours` against `theirs` over the reactions (labels
+/// `*_fx`), at the rows of `theirs` whose time passes `keep`: force as a
+/// fraction of the reaction's peak |F|, moment of max(peak |M|, 1 N·m).
+/// Returns `((reaction, force error), (reaction, moment error))`.
+fn reaction_errors(ours: &StorageTable, theirs: &StorageTable, keep: impl Fn(f64) -> bool) -> ((String, f64), (String, f64)) {
     let (mut worst_f, mut worst_m) = ((String::new(), 0.0f64), (String::new(), 0.0f64));
-    for c in (0..theirs.labels.len()).step_by(9) {
+    let norm = |t: &StorageTable, r: usize, j: usize| (t.data[r][j].powi(2) + t.data[r][j + 1].powi(2) + t.data[r][j + 2].powi(2)).sqrt();
+    for c in (0..theirs.labels.len()).filter(|&c| theirs.labels[c].ends_with("_fx")) {
         let base = theirs.labels[c].trim_end_matches("_fx").to_string();
-        let k = ours.column(&theirs.labels[c]).unwrap();
-        let norm = |t: &StorageTable, r: usize, j: usize| (t.data[r][j].powi(2) + t.data[r][j + 1].powi(2) + t.data[r][j + 2].powi(2)).sqrt();
-        let peak_f = (0..theirs.n_rows()).map(|r| norm(&theirs, r, c)).fold(0.0, f64::max);
-        let peak_m = (0..theirs.n_rows()).map(|r| norm(&theirs, r, c + 3)).fold(0.0, f64::max);
+        let k = ours.column(&theirs.labels[c]).unwrap_or_else(|| panic!("Sinew has no column {}", theirs.labels[c]));
+        let peak_f = (0..theirs.n_rows()).map(|r| norm(theirs, r, c)).fold(0.0, f64::max);
+        let peak_m = (0..theirs.n_rows()).map(|r| norm(theirs, r, c + 3)).fold(0.0, f64::max);
         for r in 0..theirs.n_rows() {
+            if !keep(theirs.time_s[r]) {
+                continue;
+            }
+            let o = ours.time_s.iter().position(|t| (t - theirs.time_s[r]).abs() < 1e-9).unwrap_or_else(|| panic!("Sinew has no row at {} s", theirs.time_s[r]));
             for d in 0..3 {
-                let ef = (ours.data[r][k + d] - theirs.data[r][c + d]).abs() / peak_f;
-                let em = (ours.data[r][k + 3 + d] - theirs.data[r][c + 3 + d]).abs() / peak_m.max(1.0);
+                let ef = (ours.data[o][k + d] - theirs.data[r][c + d]).abs() / peak_f;
+                let em = (ours.data[o][k + 3 + d] - theirs.data[r][c + 3 + d]).abs() / peak_m.max(1.0);
                 if ef > worst_f.1 {
                     worst_f = (base.clone(), ef);
                 }
@@ -272,7 +237,126 @@ fn gait2392_joint_reaction_from_sinew_so_forces() {
             }
         }
     }
-    eprintln!("gait2392 JR from Sinew's SO: force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})", worst_f.1, worst_f.0, worst_m.1, worst_m.0);
-    assert!(worst_f.1 < 6e-3, "{worst_f:?}");
-    assert!(worst_m.1 < 6e-3, "{worst_m:?}");
+    (worst_f, worst_m)
+}
+
+/// Max |Δ| between two SO force tables over the actuators of `ours`, at the
+/// rows of `theirs` whose time passes `keep`: (actuator, N, time).
+fn so_force_difference(ours: &StorageTable, theirs: &StorageTable, keep: impl Fn(f64) -> bool) -> (String, f64, f64) {
+    let mut worst = (String::new(), 0.0f64, 0.0);
+    for (c, l) in ours.labels.iter().enumerate() {
+        let k = theirs.column(l).unwrap_or_else(|| panic!("OpenSim's SO has no column {l}"));
+        for (r, t) in ours.time_s.iter().enumerate() {
+            let Some(row) = theirs.time_s.iter().position(|x| (x - t).abs() < 1e-6) else {
+                continue;
+            };
+            if !keep(*t) {
+                continue;
+            }
+            let d = (ours.data[r][c] - theirs.data[row][k]).abs();
+            if d > worst.1 {
+                worst = (l.clone(), d, *t);
+            }
+        }
+    }
+    worst
+}
+
+/// OpenSim's per-frame SO status (`so_status.csv` of
+/// `tools/opensim_ref/jr_tight_so_ref.py`): (time, converged, performance).
+fn so_status(path: &Path) -> Vec<(f64, bool, f64)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("time_s"))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[1] == "true", f[2].parse().unwrap())
+        })
+        .collect()
+}
+
+/// The gait2392 joint reactions with Sinew's own static optimisation
+/// instead of OpenSim's, against two OpenSim references.
+///
+/// The joint reactions themselves are exact (6.8e-12 N given OpenSim's SO
+/// forces, above); what differs is the SO solution.
+///
+/// * **Tight reference** (`jointreaction/so_tol_1e-5/`,
+///   `tools/opensim_ref/jr_tight_so_ref.py`): OpenSim 4.6's SO with
+///   `optimizer_convergence_criterion` 1e-5, then OpenSim's JointReaction on
+///   those forces. 1e-5 is the tightest criterion OpenSim's IPOPT reaches
+///   here: at 1e-6 and 1e-8 it ends in "restoration failure" at nearly every
+///   frame; at 1e-5 it converges at 19 of the 21 frames (fails at 0.70 and
+///   0.72 s, status recorded in `so_status.csv`). At the converged frames
+///   Sinew is held to the target, 1e-3 of each reaction's peak. Measured:
+///   forces 6.1e-4 of peak (hip_l), moments 8.3e-4 (knee_r on femur_r);
+///   the SO forces differ by up to 0.71 N (glut_med3_l) and Sinew's cost
+///   Σ a² is at or below OpenSim's logged performance at every converged
+///   frame (by up to 2.2e-6 relative): what remains is OpenSim's IPOPT
+///   stopping at 1e-5, not a different problem (same activation and force
+///   definitions, residuals and external loads).
+/// * **Default reference** (`jointreaction/`, OpenSim's SO at its default
+///   1e-4): IPOPT stops early, up to ~3 N per muscle from the optimum, and
+///   the reactions differ by 4.8e-3 of peak (hip_l, ~9 N of 1870 N;
+///   moments 5.5e-3); held at 6e-3 to catch regressions. Sinew's cost is never above OpenSim's
+///   (`so_golden.rs`).
+#[test]
+fn gait2392_joint_reaction_from_sinew_so_forces() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut so = sinew_so::setup::load(&sinew_io::so_setup::read(&root.join("tests/data/so/gait2392/setup_SO.xml")).unwrap(), false).unwrap();
+    so.options.prep.time_range_s = [0.7, 0.9];
+    let so_result = so.run().unwrap();
+    let forces = so_result.force_table();
+    let s = sinew_io::analyze_setup::read(&data("gait2392/jointreaction/setup.xml")).unwrap();
+    let mut l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap();
+    for a in &mut l.analyses {
+        if let sinew_analyze::tool::Analysis::JointReaction { forces: f, .. } = a {
+            *f = Some(forces.clone());
+        }
+    }
+    let r = l.run().unwrap();
+    let ours = r.output("subject01_JointReaction_ReactionLoads").unwrap();
+
+    // Tight reference, at the frames where OpenSim's SO converged.
+    let tight = data("gait2392/jointreaction/so_tol_1e-5");
+    let status = so_status(&tight.join("so_status.csv"));
+    assert_eq!(status.len(), 21);
+    let converged = |t: f64| status.iter().any(|s| (s.0 - t).abs() < 1e-9 && s.1);
+    // Sinew's cost Σ a² against OpenSim's logged performance per frame.
+    let mut worst_cost = (0.0, 0.0f64);
+    for (t, ok, perf) in &status {
+        let Some(f) = so_result.times_s.iter().position(|x| (x - t).abs() < 1e-9) else {
+            panic!("Sinew's SO has no frame at {t} s");
+        };
+        let cost: f64 = so_result.activations[f].iter().map(|a| a * a).sum();
+        if *ok {
+            let rel = (cost - perf) / perf;
+            assert!(rel < 1e-7, "Sinew's SO cost {cost} above OpenSim's {perf} at {t} s");
+            if rel.abs() > worst_cost.1.abs() {
+                worst_cost = (*t, rel);
+            }
+        }
+    }
+    eprintln!("Sinew's SO cost vs OpenSim's (criterion 1e-5, converged frames): largest (ours − theirs)/theirs {:+.2e} at {} s", worst_cost.1, worst_cost.0);
+    let os_tight = sinew_io::storage::read(&tight.join("subject01_StaticOptimization_force.sto")).unwrap();
+    let d = so_force_difference(&forces, &os_tight, converged);
+    eprintln!("Sinew's vs OpenSim's SO forces (criterion 1e-5, converged frames): max |Δ| {:.3} N ({} at {} s)", d.1, d.0, d.2);
+    let theirs = sinew_io::storage::read(&tight.join("subject01_JointReaction_ReactionLoads.sto")).unwrap();
+    let (wf, wm) = reaction_errors(ours, &theirs, converged);
+    eprintln!("JR from Sinew's SO vs OpenSim (criterion 1e-5, converged frames): force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})", wf.1, wf.0, wm.1, wm.0);
+    let (wf_all, wm_all) = reaction_errors(ours, &theirs, |_| true);
+    eprintln!("  all 21 frames (incl. the two where OpenSim's IPOPT failed): force {:.2e} ({}), moment {:.2e} ({})", wf_all.1, wf_all.0, wm_all.1, wm_all.0);
+    assert!(wf.1 < 1e-3, "{wf:?}");
+    assert!(wm.1 < 1e-3, "{wm:?}");
+
+    // Default-convergence reference, all frames.
+    let os_default = sinew_io::storage::read(&root.join("tests/data/so/gait2392/subject01_StaticOptimization_force.sto")).unwrap();
+    let d = so_force_difference(&forces, &os_default, |_| true);
+    eprintln!("Sinew's vs OpenSim's SO forces (criterion 1e-4): max |Δ| {:.2} N ({} at {} s)", d.1, d.0, d.2);
+    let theirs = sinew_io::storage::read(&data("gait2392/jointreaction/subject01_JointReaction_ReactionLoads.sto")).unwrap();
+    let (wf, wm) = reaction_errors(ours, &theirs, |_| true);
+    eprintln!("JR from Sinew's SO vs OpenSim (criterion 1e-4): force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})", wf.1, wf.0, wm.1, wm.0);
+    assert!(wf.1 < 6e-3, "{wf:?}");
+    assert!(wm.1 < 6e-3, "{wm:?}");
 }
