@@ -224,7 +224,8 @@ fn reaction_errors(ours: &StorageTable, theirs: &StorageTable, keep: impl Fn(f64
             if !keep(theirs.time_s[r]) {
                 continue;
             }
-            let o = ours.time_s.iter().position(|t| (t - theirs.time_s[r]).abs() < 1e-9).unwrap_or_else(|| panic!("Sinew has no row at {} s", theirs.time_s[r]));
+            let o =
+                ours.time_s.iter().position(|t| (t - theirs.time_s[r]).abs() < 1e-9).unwrap_or_else(|| panic!("Sinew has no row at {} s", theirs.time_s[r]));
             for d in 0..3 {
                 let ef = (ours.data[o][k + d] - theirs.data[r][c + d]).abs() / peak_f;
                 let em = (ours.data[o][k + 3 + d] - theirs.data[r][c + 3 + d]).abs() / peak_m.max(1.0);
@@ -344,7 +345,10 @@ fn gait2392_joint_reaction_from_sinew_so_forces() {
     eprintln!("Sinew's vs OpenSim's SO forces (criterion 1e-5, converged frames): max |Δ| {:.3} N ({} at {} s)", d.1, d.0, d.2);
     let theirs = sinew_io::storage::read(&tight.join("subject01_JointReaction_ReactionLoads.sto")).unwrap();
     let (wf, wm) = reaction_errors(ours, &theirs, converged);
-    eprintln!("JR from Sinew's SO vs OpenSim (criterion 1e-5, converged frames): force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})", wf.1, wf.0, wm.1, wm.0);
+    eprintln!(
+        "JR from Sinew's SO vs OpenSim (criterion 1e-5, converged frames): force {:.2e} of peak ({}), moment {:.2e} of max(peak, 1 N·m) ({})",
+        wf.1, wf.0, wm.1, wm.0
+    );
     let (wf_all, wm_all) = reaction_errors(ours, &theirs, |_| true);
     eprintln!("  all 21 frames (incl. the two where OpenSim's IPOPT failed): force {:.2e} ({}), moment {:.2e} ({})", wf_all.1, wf_all.0, wm_all.1, wm_all.0);
     assert!(wf.1 < 1e-3, "{wf:?}");

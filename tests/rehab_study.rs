@@ -82,6 +82,19 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
                 assert!(p.exoskeleton_nm > p.human_nm, "{m}: {p:?}");
             }
         }
+        // The muscles' bearing loads are JointReaction on the job's own SO
+        // forces (as written: shortest round-trip numbers).
+        let so = sinew_io::storage::read(&out.join(m).join(format!("{m}_StaticOptimization_force.sto"))).unwrap();
+        let cs = sinew_rehab::compare_with_so(&model, &ik, Some(&sinew_rehab::SoForces { model: &model, forces: &so, loads: None }), &opts).unwrap();
+        assert_eq!(cs.bearing.len(), 4, "{m}");
+        for b in &cs.bearing {
+            let mu = b.muscles.as_ref().unwrap();
+            for (key, want) in [("force_n", mu.peak_force_n()), ("moment_nm", mu.peak_moment_nm())] {
+                let got = v(&format!("mech_muscles_bearing_peak_{key}_{}", b.joint));
+                assert!((got - want).abs() <= 1e-9 * want, "{m} {} {key}: summary {got} vs {want}", b.joint);
+            }
+            assert!(mu.peak_force_n() > b.exoskeleton.peak_force_n(), "{m} {}", b.joint);
+        }
         // A hinge fixed at the start posture: the exoskeleton's end is off by
         // the glenohumeral excursion, and the Fréchet distance cannot exceed it.
         assert!(c.exoskeleton_fit.frechet_m <= c.gh_excursion_m() + 1e-12, "{m}");

@@ -10,6 +10,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use sinew_id::external_loads::ExternalLoads;
 use sinew_id::preprocess::PrepOptions;
 use sinew_io::storage::StorageTable;
 use sinew_model::Model;
@@ -32,6 +33,12 @@ pub struct JobContext<'a> {
     pub coordinates: &'a StorageTable,
     /// The coordinate preparation (filter, time range) ID and SO used.
     pub prep: &'a PrepOptions,
+    /// The SO stage's forces (`<trial>_StaticOptimization_force.sto`, on
+    /// `loaded_model`), when the job ran it.
+    pub so_forces: Option<&'a StorageTable>,
+    /// The external loads SO balanced (the job's ground reactions, or their
+    /// loaded estimate), if any.
+    pub so_loads: Option<&'a ExternalLoads>,
 }
 
 /// A stage a study crate adds (run after IK, ID and SO, in registration

@@ -323,6 +323,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
     // The ground reactions SO took (the loaded ones with an estimate), for
     // the analyses on its forces.
     let mut loads_of_so = None;
+    let mut so_forces = None;
     // ---- SO ---------------------------------------------------------------
     if job.stages.contains(&Stage::So) {
         let t = Instant::now();
@@ -360,8 +361,10 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         };
         let r = sinew_so::tool::run(&loaded_model, &coords, so_loads, &opts)?;
         finite("SO activations", &r.activation_table())?;
-        finite("SO forces", &r.force_table())?;
+        let force_table = r.force_table();
+        finite("SO forces", &force_table)?;
         write_so_outputs(&r, out, stem)?;
+        so_forces = Some(force_table);
         let mut rec = StageRecord { stage: "so".into(), frames: r.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
         rec.warnings.extend(r.notes.iter().cloned());
         if estimate && loads.is_some() {
@@ -407,7 +410,9 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         result.stages.push(rec);
     }
     // ---- extension stages -------------------------------------------------
-    let cx = JobContext { job, out_dir: out, model: &base, loaded_model: &loaded_model, coordinates: &coords, prep: &prep };
+    let so_loads = if so_forces.is_some() { loads_of_so.as_ref().or(loads.as_ref()) } else { None };
+    let cx =
+        JobContext { job, out_dir: out, model: &base, loaded_model: &loaded_model, coordinates: &coords, prep: &prep, so_forces: so_forces.as_ref(), so_loads };
     for ext in registry.stages() {
         if job.stages.contains(&ext.stage()) {
             ext.run(&cx, &mut result)?;

@@ -12,6 +12,7 @@ use sinew_model::jacobian::{fold_couplers, point_jacobian};
 use sinew_model::{Model, Workspace};
 
 use crate::RehabError;
+use crate::bearing::{BearingInputs, JointBearing, SoForces, bearing_loads};
 use crate::end_effector::{WorkingPlane, hand_force};
 use crate::exoskeleton::{ShoulderCentre, end_points, hinge_centres};
 use crate::fold::fold_generalised_forces;
@@ -133,6 +134,9 @@ pub struct MechanismComparison {
     pub end_effector_fit: TrajectoryFit,
     pub threshold_nm: f64,
     pub cuff_stiffness_n_per_m: Option<f64>,
+    /// Bearing loads (joint reactions) of the joints from the upper arm to
+    /// the hand, proximal first ([`crate::bearing`]).
+    pub bearing: Vec<JointBearing>,
     /// Notes and warnings from ID and from the comparison.
     pub notes: Vec<String>,
 }
@@ -150,10 +154,38 @@ fn peak(rows: &[Vec<f64>], k: usize) -> f64 {
     rows.iter().map(|r| r[k].abs()).fold(0.0, f64::max)
 }
 
+/// The joints from `upper_arm` down to `hand` (each body's joint from its
+/// parent), proximal first; empty when `hand` is not below `upper_arm`.
+pub fn arm_chain(model: &Model, upper_arm: usize, hand: usize) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut b = hand;
+    while let Some(j) = model.joints.iter().position(|j| j.child == b) {
+        out.push(j);
+        if b == upper_arm {
+            out.reverse();
+            return out;
+        }
+        b = model.joints[j].parent;
+    }
+    Vec::new()
+}
+
 /// Both mechanisms on the movement `coordinates` (a .mot/.sto table of the
 /// model's coordinates, e.g. IK output) of the arm `model`. Muscles are
-/// excluded: the arm is passive.
+/// excluded: the arm is passive. Bearing loads without muscles; see
+/// [`compare_with_so`].
 pub fn compare(model: &Model, coordinates: &StorageTable, opts: &MechanismOptions) -> Result<MechanismComparison, RehabError> {
+    compare_with_so(model, coordinates, None, opts)
+}
+
+/// [`compare`], with the bearing loads of the arm moving itself from the
+/// static-optimisation forces `so` as well ([`crate::bearing`]).
+pub fn compare_with_so(
+    model: &Model,
+    coordinates: &StorageTable,
+    so: Option<&SoForces<'_>>,
+    opts: &MechanismOptions,
+) -> Result<MechanismComparison, RehabError> {
     let hand = model.body_index(&opts.hand_body).ok_or_else(|| RehabError::NoBody(opts.hand_body.clone()))?;
     let ua = model.body_index(&opts.upper_arm_body).ok_or_else(|| RehabError::NoBody(opts.upper_arm_body.clone()))?;
     let gh_local = proximal_centre(model, ua).ok_or_else(|| RehabError::NoProximalJoint(opts.upper_arm_body.clone()))?;
@@ -239,6 +271,20 @@ pub fn compare(model: &Model, coordinates: &StorageTable, opts: &MechanismOption
         Some(pl) => hand_m.iter().map(|p| pl.project(p)).collect(),
         None => hand_m.clone(),
     };
+    let chain = arm_chain(model, ua, hand);
+    let bearing = bearing_loads(
+        &BearingInputs {
+            model,
+            exo_model: &exo_model,
+            traj: &traj,
+            joints: &chain,
+            hand_body: hand,
+            hand_point_m: hand_point,
+            hand_force_n: &hand_force_n,
+            so,
+        },
+        &mut notes,
+    )?;
     let exoskeleton_fit = fit(&hand_m, &exoskeleton_end_m)?;
     let end_effector_fit = fit(&hand_m, &end_effector_end_m)?;
     if exoskeleton_fit.r2.is_none() {
@@ -265,6 +311,7 @@ pub fn compare(model: &Model, coordinates: &StorageTable, opts: &MechanismOption
         end_effector_fit,
         threshold_nm: opts.threshold_nm,
         cuff_stiffness_n_per_m: opts.cuff_stiffness_n_per_m,
+        bearing,
         notes,
     })
 }
@@ -314,6 +361,16 @@ impl MechanismComparison {
         self.hand_force_n.iter().map(|f| f.norm()).fold(0.0, f64::max)
     }
 
+    /// The bearing-load series of a joint with their CSV tags: `exo`, `ee`
+    /// and, with SO forces, `muscles`.
+    fn bearing_sources<'a>(&self, b: &'a JointBearing) -> Vec<(&'static str, &'a crate::bearing::ReactionSeries)> {
+        let mut v = vec![("exo", &b.exoskeleton), ("ee", &b.end_effector)];
+        if let Some(m) = &b.muscles {
+            v.push(("muscles", m));
+        }
+        v
+    }
+
     /// Per-frame table (CSV, SI units in the column names).
     pub fn to_csv(&self) -> String {
         let mut s = String::from("time_s");
@@ -323,6 +380,13 @@ impl MechanismComparison {
         s.push_str(",hand_force_x_n,hand_force_y_n,hand_force_z_n");
         for c in &self.coordinates {
             let _ = write!(s, ",{c}_human_nm,{c}_exo_nm,{c}_ee_nm,{c}_ee_unsupplied_nm");
+        }
+        for b in &self.bearing {
+            for src in self.bearing_sources(b) {
+                for a in ["fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"] {
+                    let _ = write!(s, ",{}_{}_bearing_{a}", b.joint, src.0);
+                }
+            }
         }
         s.push('\n');
         for f in 0..self.times_s.len() {
@@ -334,6 +398,12 @@ impl MechanismComparison {
             }
             for k in 0..self.coordinates.len() {
                 let _ = write!(s, ",{},{},{},{}", self.human_nm[f][k], self.exoskeleton_nm[f][k], self.end_effector_nm[f][k], self.unsupplied_nm[f][k]);
+            }
+            for b in &self.bearing {
+                for (_, r) in self.bearing_sources(b) {
+                    let (fo, mo) = (&r.force_n[f], &r.moment_nm[f]);
+                    let _ = write!(s, ",{},{},{},{},{},{}", fo.x, fo.y, fo.z, mo.x, mo.y, mo.z);
+                }
             }
             s.push('\n');
         }
@@ -370,6 +440,46 @@ impl MechanismComparison {
             );
         }
         let p = &self.hand_point_m;
+        let _ = writeln!(
+            md,
+            "\nThese torques are generalised forces of inverse dynamics (about each coordinate): what the exoskeleton's hinge actuators, or the end-effector's hand force through Jᵀ F, must supply — actuation, not the load on the joint."
+        );
+        if !self.bearing.is_empty() {
+            let so = self.bearing.iter().any(|b| b.muscles.is_some());
+            let _ = writeln!(
+                md,
+                "\nBearing loads: the whole force and moment each joint transmits between its bodies (joint reaction on the child body, in ground, about the child frame's origin; OpenSim's JointReaction with the motion's accelerations). Exoskeleton: arm and links, no muscle force. End-effector: the arm with the hand force. {}\n",
+                if so {
+                    "Muscles: the arm moving itself with the static-optimisation forces (every muscle's pull on the bones)."
+                } else {
+                    "No static-optimisation forces in this job: the muscles' share is not computed."
+                }
+            );
+            let mut head = String::from("| joint (on body) | exoskeleton peak force (N) | end-effector peak force (N) |");
+            let mut rule = String::from("|---|---|---|");
+            if so {
+                head.push_str(" muscles peak force (N) |");
+                rule.push_str("---|");
+            }
+            head.push_str(" exoskeleton peak moment (N·m) | end-effector peak moment (N·m) |");
+            rule.push_str("---|---|");
+            if so {
+                head.push_str(" muscles peak moment (N·m) |");
+                rule.push_str("---|");
+            }
+            let _ = writeln!(md, "{head}\n{rule}");
+            for b in &self.bearing {
+                let mut row = format!("| {} ({}) | {:.2} | {:.2} |", b.joint, b.child_body, b.exoskeleton.peak_force_n(), b.end_effector.peak_force_n());
+                if let Some(m) = &b.muscles {
+                    let _ = write!(row, " {:.2} |", m.peak_force_n());
+                }
+                let _ = write!(row, " {:.3} | {:.3} |", b.exoskeleton.peak_moment_nm(), b.end_effector.peak_moment_nm());
+                if let Some(m) = &b.muscles {
+                    let _ = write!(row, " {:.3} |", m.peak_moment_nm());
+                }
+                let _ = writeln!(md, "{row}");
+            }
+        }
         let _ = writeln!(
             md,
             "\nPeak |torque| over the movement. End-effector: traction at ({:.4}, {:.4}, {:.4}) m in the hand frame, largest hand force {:.2} N (damped least squares, λ = {} m).\n",

@@ -29,6 +29,7 @@
 //! Coordinates coupled by CoordinateCouplerConstraints (the rhythm) are
 //! folded onto their independent coordinates by virtual work ([`fold`]).
 
+pub mod bearing;
 pub mod claims_report;
 pub mod compare;
 pub mod end_effector;
@@ -37,7 +38,8 @@ pub mod fold;
 pub mod links;
 pub mod study_stage;
 
-pub use compare::{MechanismComparison, MechanismOptions, compare};
+pub use bearing::SoForces;
+pub use compare::{MechanismComparison, MechanismOptions, compare, compare_with_so};
 
 /// Errors of the mechanism comparison.
 #[derive(Debug, thiserror::Error)]
@@ -53,12 +55,17 @@ pub enum RehabError {
     Frames { matched: usize, frames: usize },
     #[error("invalid option: {0}")]
     Option(String),
+    /// Static-optimisation forces that do not fit the arm model.
+    #[error("static-optimisation forces: {0}")]
+    SoForces(String),
     #[error("exoskeleton shoulder '{0}': expected start, mean or follow")]
     Shoulder(String),
     #[error(transparent)]
     Model(#[from] sinew_model::ModelError),
     #[error(transparent)]
     Id(#[from] sinew_id::IdError),
+    #[error(transparent)]
+    Analyze(#[from] sinew_analyze::AnalyzeError),
     #[error(transparent)]
     Metrics(#[from] sinew_metrics::MetricsError),
 }

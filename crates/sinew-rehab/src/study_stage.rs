@@ -86,8 +86,9 @@ pub fn write_outputs(c: &MechanismComparison, out: &Path, stem: &str) -> Result<
 }
 
 /// The `mechanism` stage: the comparison on the job's coordinates (the
-/// model without payloads), `<trial>_mechanisms.*` and the `mech_*`
-/// summary values.
+/// model without payloads), with the muscles' bearing loads from the job's
+/// SO forces when it ran SO (on the model with payloads, as SO was),
+/// `<trial>_mechanisms.*` and the `mech_*` summary values.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct MechanismStage;
 
@@ -104,7 +105,8 @@ impl StageExtension for MechanismStage {
         let t = Instant::now();
         let ext = |e: RehabError| PipelineError::Extension(Box::new(e));
         let opts = mechanism_options(&cx.job.mechanism, cx.prep.clone()).map_err(ext)?;
-        let c = crate::compare(cx.model, cx.coordinates, &opts).map_err(|e| ext(e).context("mechanism comparison"))?;
+        let so = cx.so_forces.map(|forces| crate::bearing::SoForces { model: cx.loaded_model, forces, loads: cx.so_loads });
+        let c = crate::compare_with_so(cx.model, cx.coordinates, so.as_ref(), &opts).map_err(|e| ext(e).context("mechanism comparison"))?;
         let series = [("human", &c.human_nm), ("exoskeleton", &c.exoskeleton_nm), ("end-effector", &c.end_effector_nm)];
         for (what, rows) in series {
             if let Some((i, _)) = rows.iter().enumerate().find(|(_, r)| r.iter().any(|v| !v.is_finite())) {
@@ -117,12 +119,34 @@ impl StageExtension for MechanismStage {
         if let Some(i) = c.hand_force_n.iter().position(|f| !f.iter().all(|v| v.is_finite())) {
             return Err(PipelineError::NonFinite(format!("mechanism: non-finite hand force at t = {} s", c.times_s.get(i).copied().unwrap_or(f64::NAN))));
         }
+        for b in &c.bearing {
+            for (what, r) in [("exoskeleton", Some(&b.exoskeleton)), ("end-effector", Some(&b.end_effector)), ("muscles", b.muscles.as_ref())] {
+                let Some(r) = r else { continue };
+                if let Some(i) = r.force_n.iter().zip(&r.moment_nm).position(|(f, m)| !(f.iter().chain(m.iter()).all(|v| v.is_finite()))) {
+                    return Err(PipelineError::NonFinite(format!(
+                        "mechanism: non-finite {what} bearing load at joint {} at t = {} s",
+                        b.joint,
+                        c.times_s.get(i).copied().unwrap_or(f64::NAN)
+                    )));
+                }
+            }
+        }
         write_outputs(&c, cx.out_dir, &cx.job.trial)?;
         let mut rec = StageRecord { stage: "mechanism".into(), frames: c.times_s.len(), seconds: t.elapsed().as_secs_f64(), ..Default::default() };
         rec.warnings.extend(c.notes.iter().cloned());
         for p in c.peaks() {
             result.summary.insert(format!("mech_exo_peak_abs_nm_{}", p.coordinate), p.exoskeleton_nm);
             result.summary.insert(format!("mech_ee_peak_abs_nm_{}", p.coordinate), p.end_effector_nm);
+        }
+        for b in &c.bearing {
+            result.summary.insert(format!("mech_exo_bearing_peak_force_n_{}", b.joint), b.exoskeleton.peak_force_n());
+            result.summary.insert(format!("mech_ee_bearing_peak_force_n_{}", b.joint), b.end_effector.peak_force_n());
+            result.summary.insert(format!("mech_exo_bearing_peak_moment_nm_{}", b.joint), b.exoskeleton.peak_moment_nm());
+            result.summary.insert(format!("mech_ee_bearing_peak_moment_nm_{}", b.joint), b.end_effector.peak_moment_nm());
+            if let Some(m) = &b.muscles {
+                result.summary.insert(format!("mech_muscles_bearing_peak_force_n_{}", b.joint), m.peak_force_n());
+                result.summary.insert(format!("mech_muscles_bearing_peak_moment_nm_{}", b.joint), m.peak_moment_nm());
+            }
         }
         let (over_x, over_e) = c.over_threshold();
         result.summary.insert("mech_exo_joints_over_threshold".into(), over_x.len() as f64);

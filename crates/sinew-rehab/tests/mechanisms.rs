@@ -235,3 +235,137 @@ fn arm26_forearm_link_ends_at_the_hand() {
         assert!(p.exoskeleton_nm > p.human_nm, "{p:?}");
     }
 }
+
+/// Bodies in the subtree of `root` (itself and everything below it).
+fn subtree(m: &Model, root: usize) -> Vec<usize> {
+    (0..m.bodies.len())
+        .filter(|&b| {
+            let mut x = b;
+            loop {
+                if x == root {
+                    return true;
+                }
+                match m.joints.iter().find(|j| j.child == x) {
+                    Some(j) => x = j.parent,
+                    None => return false,
+                }
+            }
+        })
+        .collect()
+}
+
+/// Bearing loads against closed forms. Without links the exoskeleton's
+/// bearing force at each joint of the arm is Newton's second law for the
+/// subtree it carries, `F = Σ m (a_c − g)`, with the mass centres'
+/// accelerations from central differences of their positions (forward
+/// kinematics of the prepared coordinates, 100 Hz; O(h²) error); the
+/// end-effector's is the same less the hand force, with moment less
+/// `(p − o) × F` about the joint's child-frame origin `o`. The joints are the
+/// chain from the humerus to the hand.
+#[test]
+fn bearing_loads_obey_newton_for_the_carried_subtree() {
+    let m = das3();
+    let table = movement("flexion_extension");
+    let o = MechanismOptions { link_density_kg_m3: 0.0, ..opts() };
+    let c = compare(&m, &table, &o).unwrap();
+    let names: Vec<&str> = c.bearing.iter().map(|b| b.joint.as_str()).collect();
+    let chain: Vec<String> = sinew_rehab::compare::arm_chain(&m, m.body_index("humerus").unwrap(), m.body_index("hand").unwrap())
+        .iter()
+        .map(|&j| m.joints[j].name.clone())
+        .collect();
+    assert_eq!(names, chain);
+    assert!(names.len() >= 3, "{names:?}");
+    assert!(c.bearing.iter().all(|b| b.muscles.is_none()));
+    let traj = sinew_id::preprocess::prepare(&m, &table, &o.prep).unwrap();
+    let mut ws = Workspace::new(&m);
+    let com: Vec<Vec<Vector3<f64>>> = traj
+        .q
+        .iter()
+        .map(|q| {
+            let mut q = q.clone();
+            m.apply_couplers(&mut q);
+            ws.forward_kinematics(&m, &q).unwrap();
+            (0..m.bodies.len()).map(|b| ws.point_in_ground(b, &m.bodies[b].mass_center_m)).collect()
+        })
+        .collect();
+    let n = traj.times_s.len();
+    let hand = m.body_index("hand").unwrap();
+    let (mut worst_newton, mut worst_ee) = (0.0f64, 0.0f64);
+    let mut weight = 0.0f64;
+    for b in &c.bearing {
+        let j = m.joint_index(&b.joint).unwrap();
+        let sub = subtree(&m, m.joints[j].child);
+        assert!(sub.contains(&hand));
+        weight = weight.max(sub.iter().map(|&k| m.bodies[k].mass_kg).sum::<f64>() * m.gravity.norm());
+        for f in 1..n - 1 {
+            let h = traj.times_s[f + 1] - traj.times_s[f];
+            assert!((traj.times_s[f] - traj.times_s[f - 1] - h).abs() < 1e-9);
+            let expect: Vector3<f64> =
+                sub.iter().map(|&k| m.bodies[k].mass_kg * ((com[f + 1][k] - 2.0 * com[f][k] + com[f - 1][k]) / (h * h) - m.gravity)).sum();
+            worst_newton = worst_newton.max((b.exoskeleton.force_n[f] - expect).norm());
+        }
+        // The hand force's share, at every frame.
+        for f in 0..n {
+            let mut q = traj.q[f].clone();
+            m.apply_couplers(&mut q);
+            ws.forward_kinematics(&m, &q).unwrap();
+            let p = ws.point_in_ground(hand, &c.hand_point_m);
+            let origin = ws.point_in_ground(m.joints[j].child, &m.joints[j].x_child_m.translation.vector);
+            let fh = c.hand_force_n[f];
+            let df = b.end_effector.force_n[f] - (b.exoskeleton.force_n[f] - fh);
+            let dm = b.end_effector.moment_nm[f] - (b.exoskeleton.moment_nm[f] - (p - origin).cross(&fh));
+            worst_ee = worst_ee.max(df.norm()).max(dm.norm());
+        }
+    }
+    eprintln!("bearing force vs Σ m (a_c − g): max |Δ| {worst_newton:.3e} N (carried weight up to {weight:.1} N); end-effector identity {worst_ee:.1e}");
+    assert!(worst_newton < 1e-3 * weight, "{worst_newton} N");
+    assert!(worst_ee < 1e-9, "{worst_ee}");
+}
+
+/// The muscles' bearing loads against OpenSim 4.6's JointReaction with the
+/// same static-optimisation forces: OpenSim's SO of the das3 movement (IPOPT
+/// tolerance 1e-8, reserves included) fed to both, the glenohumeral, elbow,
+/// radioulnar and wrist reactions on the child in ground
+/// (tests/data/das3/opensim46_JR_SO_ReactionLoads.sto,
+/// tools/opensim_ref/bearing_refs.py). OpenSim's accelerations are forward
+/// dynamics of those forces, Sinew's the motion's: they agree as far as SO
+/// meets the equations of motion.
+#[test]
+fn muscle_bearing_loads_match_opensim_joint_reaction_on_so_forces() {
+    let m = das3();
+    let data = root().join("tests/data/das3");
+    let coords = sinew_io::storage::read(&data.join("das3_movement.mot")).unwrap();
+    let so = sinew_io::storage::read(&data.join("opensim46_SO_force.sto")).unwrap();
+    let reference = sinew_io::storage::read(&data.join("opensim46_JR_SO_ReactionLoads.sto")).unwrap();
+    let c = sinew_rehab::compare_with_so(&m, &coords, Some(&sinew_rehab::SoForces { model: &m, forces: &so, loads: None }), &opts()).unwrap();
+    assert_eq!(c.bearing.iter().map(|b| b.joint.as_str()).collect::<Vec<_>>(), ["glenohumeral", "elbow", "radioulnar", "wrist"]);
+    assert_eq!(c.times_s.len(), reference.n_rows());
+    for (t, r) in c.times_s.iter().zip(&reference.time_s) {
+        assert!((t - r).abs() < 1e-9, "{t} vs {r}");
+    }
+    for b in &c.bearing {
+        let mu = b.muscles.as_ref().unwrap();
+        let label = format!("{}_on_{}_in_ground", b.joint, b.child_body);
+        let col = |a: &str| reference.column(&format!("{label}_{a}")).unwrap_or_else(|| panic!("{label}_{a}"));
+        let (fc, mc) = (["fx", "fy", "fz"].map(col), ["mx", "my", "mz"].map(col));
+        let (mut peak_f, mut peak_m, mut err_f, mut err_m) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for (f, row) in reference.data.iter().enumerate() {
+            let rf = Vector3::new(row[fc[0]], row[fc[1]], row[fc[2]]);
+            let rm = Vector3::new(row[mc[0]], row[mc[1]], row[mc[2]]);
+            peak_f = peak_f.max(rf.norm());
+            peak_m = peak_m.max(rm.norm());
+            err_f = err_f.max((mu.force_n[f] - rf).norm());
+            err_m = err_m.max((mu.moment_nm[f] - rm).norm());
+        }
+        eprintln!(
+            "{label}: peak |F| {peak_f:.1} N, max |ΔF| {err_f:.3e} N ({:.1e}); peak |M| {peak_m:.3} N·m, max |ΔM| {err_m:.3e} N·m ({:.1e})",
+            err_f / peak_f,
+            err_m / peak_m
+        );
+        assert!(err_f < 1e-5 * peak_f, "{label}: |ΔF| {err_f} N of peak {peak_f} N");
+        assert!(err_m < 1e-5 * peak_m, "{label}: |ΔM| {err_m} N·m of peak {peak_m} N·m");
+        // The muscles press the joint together: more than the passive arm
+        // with the exoskeleton's links carries.
+        assert!(peak_f > 2.0 * b.exoskeleton.peak_force_n(), "{label}: {peak_f} vs {}", b.exoskeleton.peak_force_n());
+    }
+}
