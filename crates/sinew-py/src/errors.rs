@@ -132,7 +132,37 @@ pub fn pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
         E::Ik(i) => ik(py, i),
         E::Id(i) => id(py, i),
         E::So(s) => so(py, s),
+        E::Scale(s) => scale(py, s),
         E::Context { source, .. } => pipeline(py, source),
+        _ => raise::<StudyError>(py, e.to_string(), At::default()),
+    }
+}
+
+/// A scaling run's error: the file it names (setup, model, trial) with
+/// `ScaleError`, the lower errors with their own classes.
+pub fn scale_pipeline(py: Python<'_>, e: &sinew_pipeline::PipelineError) -> PyErr {
+    use sinew_pipeline::PipelineError as E;
+    match e {
+        E::Study { file, .. } | E::Input { file, .. } | E::Output { file, .. } => raise::<ScaleError>(py, e.to_string(), at_file(file)),
+        E::Context { source, .. } => scale_pipeline(py, source),
+        E::Scale(s) => scale(py, s),
+        _ => pipeline(py, e),
+    }
+}
+
+pub fn setting(py: Python<'_>, message: String) -> PyErr {
+    raise::<SettingError>(py, message, At::default())
+}
+
+pub fn exo(py: Python<'_>, e: &sinew_exo::ExoError) -> PyErr {
+    use sinew_exo::ExoError as E;
+    match e {
+        E::Model(m) => model(py, m),
+        E::Io(i) => io(py, i),
+        E::Id(i) => id(py, i),
+        E::Study { path, .. } => raise::<StudyError>(py, e.to_string(), at_file(path)),
+        E::Write { path, .. } => raise::<FileError>(py, e.to_string(), at_file(path)),
+        E::Invalid(_) => raise::<SettingError>(py, e.to_string(), At::default()),
         _ => raise::<StudyError>(py, e.to_string(), At::default()),
     }
 }

@@ -104,10 +104,14 @@ pub fn ik<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let markers = marker_table(&times, labels, &values, 0.0)?;
     let coords = coordinates.as_ref().map(table).transpose()?;
+    // The library's time inside the call: reading the task set, then the
+    // tasks, problem and solve.
+    let t_read = std::time::Instant::now();
     let mut set = match &tasks {
         Some(p) => py.detach(|| sinew_io::ik_setup::read_task_set(p)).map_err(|e| errors::io(py, &e))?,
         None => IkTaskSet::default(),
     };
+    let read_s = t_read.elapsed().as_secs_f64();
     if let Some(w) = marker_weights {
         if tasks.is_some() {
             return Err(PyValueError::new_err("give tasks (a task-set file) or marker_weights, not both"));
@@ -125,13 +129,14 @@ pub fn ik<'py>(
     let t_range = range(time_range)?;
     let m = &model.inner;
     let r = py.detach(|| -> Result<_, IkPrep> {
+        let t0 = std::time::Instant::now();
         let (mt, ct) = build_tasks(m, &set, coords.as_ref())?;
         let problem = IkProblem::new(m, &markers.marker_names, &mt, &ct, options).map_err(IkPrep::Ik)?;
         let fr = sinew_ik::frame_range(&markers.times_s, t_range[0], t_range[1]).map_err(IkPrep::Ik)?;
         let result = sinew_ik::solve_trial(m, &problem, &markers.times_s, &markers.positions_m, fr, marker_locations).map_err(IkPrep::Ik)?;
-        Ok((problem, result))
+        Ok((problem, result, read_s + t0.elapsed().as_secs_f64()))
     });
-    let (problem, result) = r.map_err(|e| match e {
+    let (problem, result, solve_s) = r.map_err(|e| match e {
         IkPrep::Io(e) => errors::io(py, &e),
         IkPrep::Ik(e) => errors::ik(py, &e),
         IkPrep::Spline { column, msg } => errors::ik_message(py, format!("coordinates column {column}: {msg}")),
@@ -139,6 +144,7 @@ pub fn ik<'py>(
     })?;
     let d = PyDict::new(py);
     let reps = &result.reports;
+    d.set_item("solve_s", solve_s)?;
     d.set_item("times", PyArray1::from_vec(py, result.times_s.clone()))?;
     d.set_item("q", rows_array(py, &result.q, m.nq())?)?;
     d.set_item("total_squared_error", PyArray1::from_vec(py, reps.iter().map(|r| r.total_squared_error_m2).collect()))?;
@@ -194,12 +200,17 @@ pub fn inverse_dynamics<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let coords = table(&coordinates)?;
     let payloads: Vec<Payload> = payloads.iter().map(|s| Payload::parse(s)).collect::<Result<_, _>>().map_err(|e| errors::id(py, &e))?;
-    let m: Model = if payloads.is_empty() {
-        (*model.inner).clone()
+    // The model itself unless payloads are welded on (no copy per call).
+    let m: std::borrow::Cow<'_, Model> = if payloads.is_empty() {
+        std::borrow::Cow::Borrowed(&*model.inner)
     } else {
-        sinew_id::payload::apply_payloads(&model.inner, &payloads).map_err(|e| errors::id(py, &e))?
+        std::borrow::Cow::Owned(sinew_id::payload::apply_payloads(&model.inner, &payloads).map_err(|e| errors::id(py, &e))?)
     };
-    let loads = external_loads.as_deref().map(|p| self::external_loads(py, &m, p)).transpose()?;
+    let m: &Model = &m;
+    // The library's time inside the call: the external loads read, then the tool.
+    let t_read = std::time::Instant::now();
+    let loads = external_loads.as_deref().map(|p| self::external_loads(py, m, p)).transpose()?;
+    let read_s = t_read.elapsed().as_secs_f64();
     let mut options = sinew_id::tool::IdOptions {
         prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, ..Default::default() },
         forces_to_exclude: exclude.unwrap_or_else(|| vec!["Muscles".to_string()]),
@@ -212,14 +223,17 @@ pub fn inverse_dynamics<'py>(
         if loads.is_none() {
             return Err(PyValueError::new_err("estimate_loaded_grf needs external loads (ground reactions) to scale"));
         }
-        options.loaded_grf_estimate = Some(LoadedGrfEstimate::new(&m, &payloads).map_err(|e| errors::id(py, &e))?);
+        options.loaded_grf_estimate = Some(LoadedGrfEstimate::new(m, &payloads).map_err(|e| errors::id(py, &e))?);
     }
     for (body, f, p) in body_forces {
         let b = m.body_index(&body).ok_or_else(|| PyValueError::new_err(format!("body_forces: no body '{body}' in model '{}'", m.name)))?;
         options.constant_forces.push((b, f.into(), p.into()));
     }
-    let r = py.detach(|| sinew_id::tool::run(&m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
+    let t0 = std::time::Instant::now();
+    let r = py.detach(|| sinew_id::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
+    let solve_s = read_s + t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
+    d.set_item("solve_s", solve_s)?;
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
     d.set_item("labels", r.labels.clone())?;
     d.set_item("values", rows_array(py, &r.tau, r.labels.len())?)?;
@@ -253,11 +267,14 @@ pub fn static_optimization<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let coords = table(&coordinates)?;
     let m = &model.inner;
+    // The library's time inside the call: the files read, then the tool.
+    let t_read = std::time::Instant::now();
     let mut extra = Vec::new();
     for f in &actuators {
         extra.extend(py.detach(|| sinew_io::osim::load_force_set(f, m)).map_err(|e| errors::io(py, &e))?);
     }
     let loads = external_loads.as_deref().map(|p| self::external_loads(py, m, p)).transpose()?;
+    let read_s = t_read.elapsed().as_secs_f64();
     let mut options = sinew_so::tool::SoToolOptions {
         prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, accelerations_from_speed_spline: true },
         qp: sinew_so::SoOptions { exponent, moment_matching_weight: moment_matching, ..Default::default() },
@@ -274,8 +291,11 @@ pub fn static_optimization<'py>(
         let r = sinew_so::actuators::reserve_actuators(m, &existing, f).map_err(|e| errors::so(py, &e))?;
         options.extra_forces.extend(r);
     }
+    let t0 = std::time::Instant::now();
     let r = py.detach(|| sinew_so::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::so(py, &e))?;
+    let solve_s = read_s + t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
+    d.set_item("solve_s", solve_s)?;
     let k = r.names.len();
     d.set_item("times", PyArray1::from_vec(py, r.times_s.clone()))?;
     d.set_item("labels", r.names.clone())?;

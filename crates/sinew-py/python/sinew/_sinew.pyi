@@ -104,3 +104,22 @@ def check_study(path: Optional[str] = None, json: Optional[str] = None, base_dir
 def run_study_in_process(path: Optional[str] = None, json: Optional[str] = None, base_dir: Optional[str] = None,
                          threads: Optional[int] = None, resume: bool = False,
                          progress: Optional[Callable[[int, int, str, str], Any]] = None) -> dict[str, Any]: ...
+def scale(setup: Optional[str] = None, model: Optional[str] = None, static_trial: Optional[str] = None,
+          mass_kg: Optional[float] = None, measurements: Optional[str] = None, marker_set: Optional[str] = None,
+          time_range: Optional[Tuple[float, float]] = None, preserve_mass_distribution: bool = True,
+          place_markers: bool = True, lenient: bool = False, write: bool = False,
+          out: Optional[str] = None) -> dict[str, Any]:
+    """OpenSim's ScaleTool (``sinew.scale`` documents it): ``model``, ``scaled``, ``factors``,
+    ``measurements``, ``static_pose``, ``static_time_s``, ``marker_errors_m``, ``warnings``, ``notes``, ``written``."""
+def han_feng_zhu_report() -> str:
+    """Han, Feng & Zhu's tables recomputed (``sinew metrics han-feng-zhu-report``), Markdown."""
+def han_feng_zhu_data() -> dict[str, Any]:
+    """Han, Feng & Zhu's recomputed numbers at full precision (``sinew.han_feng_zhu_results`` documents them)."""
+def upper_limb_arm_check() -> str:
+    """The upper-limb arm paper's algebra check (``sinew dh paper-check``)."""
+def upper_limb_arm_algebra() -> list[Tuple[str, int, list[Tuple[int, int, str, str, float]]]]:
+    """The algebra check per printed matrix: (title, entries, disagreeing (row, col, printed, composed, max |diff|))."""
+def exo_study(config: str, out: str, height_cm: Optional[float] = None, mass_kg: Optional[float] = None,
+              load_kg: Optional[float] = None, kp: Optional[float] = None, sweep_kp: Optional[list[float]] = None,
+              bisection_steps: Optional[int] = None, plot_kp: Optional[list[float]] = None) -> str:
+    """Run the exoskeleton study (``sinew exo study``) into ``out``; the report's path."""
