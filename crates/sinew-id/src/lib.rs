@@ -21,6 +21,8 @@ pub mod external_loads;
 pub mod filter;
 pub mod force_elements;
 pub mod forces;
+pub mod forward_dynamics;
+pub mod integrators;
 pub mod passive;
 pub mod payload;
 pub mod preprocess;
@@ -31,13 +33,38 @@ pub mod tool;
 
 pub use rnea::InverseDynamics;
 
-/// Errors of the inverse dynamics crate.
+/// Errors of the inverse dynamics crate. Lower crates' errors are kept as
+/// sources (`Model`, `Path`, `Expression`), so a caller can match on them.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum IdError {
     #[error(transparent)]
     Model(#[from] sinew_model::ModelError),
-    #[error("spline: {0}")]
-    Spline(String),
+    /// A payload or an external force names a body the model lacks.
+    #[error("{context}: body '{body}' is not in model '{model}'")]
+    UnknownBody { context: String, body: String, model: String },
+    /// A path force's geometry (points, wrapping) cannot be built.
+    #[error("forces: {type_name} '{force}': {source}")]
+    Path {
+        type_name: String,
+        force: String,
+        #[source]
+        source: sinew_muscle::path::PathError,
+    },
+    /// An expression-based force's expression does not parse.
+    #[error("forces: {element}: {source}")]
+    Expression {
+        element: String,
+        #[source]
+        source: sinew_model::expression::ExpressionError,
+    },
+    /// The joint-space mass matrix is not positive definite.
+    #[error("model '{model}': the mass matrix of coordinates [{coordinates}] is not positive definite (massless chain or locked mechanism?)")]
+    SingularMassMatrix { model: String, coordinates: String },
+    /// A time integration failed (step-size underflow, too many steps, a
+    /// non-finite state).
+    #[error("integration failed at t = {t_s} s: {msg}")]
+    Integration { t_s: f64, msg: String },
     #[error("filter: {0}")]
     Filter(String),
     #[error("coordinates: {0}")]
