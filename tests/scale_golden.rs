@@ -33,6 +33,9 @@ use serde_json::Value;
 use sinew_model::{Model, PathPointKind, Workspace};
 use sinew_muscle::path::{MusclePath, PathWorkspace};
 
+mod common;
+use common::log_factors;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -73,22 +76,6 @@ fn f64s(v: &Value) -> Vec<f64> {
 
 fn load(p: &Path) -> Model {
     sinew_io::osim::load(p).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// Measurement factors from OpenSim's log (`overall scale factor = …`).
-fn log_factors(p: &Path) -> Vec<(String, f64)> {
-    let text = std::fs::read_to_string(p).unwrap();
-    let mut out = Vec::new();
-    let mut name = String::new();
-    for l in text.lines() {
-        if let Some(r) = l.split("Measurement '").nth(1) {
-            name = r.trim_end_matches('\'').to_string();
-        }
-        if let Some(v) = l.split("overall scale factor = ").nth(1) {
-            out.push((name.clone(), v.trim().parse().unwrap()));
-        }
-    }
-    out
 }
 
 /// Largest differences of two models with the same parts: (masses rel,

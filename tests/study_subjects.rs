@@ -26,6 +26,9 @@ use std::process::Command;
 
 use sinew_io::storage::StorageTable;
 
+mod common;
+use common::log_factors;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -109,22 +112,6 @@ fn worst(got: &StorageTable, want: &StorageTable) -> (f64, String) {
         }
     }
     w
-}
-
-/// Measurement factors from OpenSim's log (`overall scale factor = …`).
-fn log_factors(p: &Path) -> Vec<(String, f64)> {
-    let text = std::fs::read_to_string(p).unwrap();
-    let mut out = Vec::new();
-    let mut name = String::new();
-    for l in text.lines() {
-        if let Some(r) = l.split("Measurement '").nth(1) {
-            name = r.trim_end_matches('\'').to_string();
-        }
-        if let Some(v) = l.split("overall scale factor = ").nth(1) {
-            out.push((name.clone(), v.trim().parse().unwrap()));
-        }
-    }
-    out
 }
 
 fn manifest(p: &Path) -> serde_json::Value {
