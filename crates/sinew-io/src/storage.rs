@@ -51,7 +51,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use crate::IoError;
-use crate::text::{numbered_lines, parse_err, push_f64, read_text, show, split_cells_trimmed, split_cells_trimmed_into};
+use crate::text::{numbered_lines, parse_ascii_row, parse_err, parse_f64, push_f64, read_text, show, split_cells_trimmed, split_cells_trimmed_into};
 
 /// A time series table from a `.mot`/`.sto` file.
 #[derive(Debug, Clone, PartialEq)]
@@ -268,7 +268,37 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
     let mut time_s = Vec::with_capacity(lines.len() - end);
     let mut data = Vec::with_capacity(lines.len() - end);
     let mut cells = Vec::with_capacity(n_cols);
+    let mut values = Vec::with_capacity(n_cols);
     for &(ln, line) in rest {
+        if line.is_ascii() {
+            // One pass over the line (the same cells and numbers as below).
+            let r = parse_ascii_row(line, &mut values);
+            if r.cells != n_cols {
+                return Err(parse_err(
+                    path,
+                    ln,
+                    format!("found {} columns but the labels define {n_cols} ({} and {} data columns)", r.cells, all_labels[0], n_cols - 1),
+                ));
+            }
+            // The errors of the cell-by-cell loop below, in its order.
+            let bad = |(c, lo, hi): (usize, usize, usize)| {
+                parse_err(path, ln, format!("column {} ({}): expected a number, found {}", c + 1, all_labels[c], show(&line[lo..hi])))
+            };
+            if let Some(b) = r.bad.filter(|b| b.0 == 0) {
+                return Err(bad(b));
+            }
+            if !values[0].is_finite() {
+                let mut cells = Vec::new();
+                split_cells_trimmed_into(line, &mut cells);
+                return Err(parse_err(path, ln, format!("column 1 ({}): time must be finite, found {}", all_labels[0], show(cells[0]))));
+            }
+            if let Some(b) = r.bad {
+                return Err(bad(b));
+            }
+            time_s.push(values[0]);
+            data.push(values[1..].to_vec());
+            continue;
+        }
         split_cells_trimmed_into(line, &mut cells);
         if cells.len() != n_cols {
             return Err(parse_err(
@@ -280,7 +310,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
         let mut row = Vec::with_capacity(n_cols - 1);
         for (c, cell) in cells.iter().enumerate() {
             let v: f64 =
-                cell.parse().map_err(|_| parse_err(path, ln, format!("column {} ({}): expected a number, found {}", c + 1, all_labels[c], show(cell))))?;
+                parse_f64(cell).map_err(|_| parse_err(path, ln, format!("column {} ({}): expected a number, found {}", c + 1, all_labels[c], show(cell))))?;
             if c == 0 {
                 if !v.is_finite() {
                     return Err(parse_err(path, ln, format!("column 1 ({}): time must be finite, found {}", all_labels[0], show(cell))));
@@ -312,6 +342,13 @@ pub fn parse(text: &str, path: &Path) -> Result<StorageTable, IoError> {
 /// or with non-finite values, or labels that are empty, repeated or contain
 /// tabs or line breaks.
 pub fn write(path: &Path, table: &StorageTable) -> Result<(), IoError> {
+    crate::write_atomic(path, render(path, table)?.as_bytes())
+}
+
+/// The text [`write`] writes to `path`, with its checks (errors name
+/// `path`): for callers that format several tables at once and write the
+/// files themselves ([`crate::write_atomic`]).
+pub fn render(path: &Path, table: &StorageTable) -> Result<String, IoError> {
     let invalid = |msg: String| IoError::Invalid { path: path.to_path_buf(), msg };
     let mut seen = HashMap::new();
     for (c, l) in std::iter::once(&table.time_label).chain(&table.labels).enumerate() {
@@ -338,7 +375,7 @@ pub fn write(path: &Path, table: &StorageTable) -> Result<(), IoError> {
     if let Some(i) = table.data.iter().position(|r| r.len() != table.labels.len()) {
         return Err(invalid(format!("row {} has {} values for {} labels", i + 1, table.data[i].len(), table.labels.len())));
     }
-    crate::write_atomic(path, to_string(table).as_bytes())
+    Ok(to_string(table))
 }
 
 /// The text [`write`] would write. Never fails: missing values are written

@@ -51,7 +51,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::IoError;
-use crate::text::{fmt_f64, fmt_scaled, numbered_lines, parse_err, read_text, show, split_cells, split_cells_into};
+use crate::text::{fmt_f64, fmt_scaled, numbered_lines, parse_err, parse_f64, read_text, show, split_cells, split_cells_into};
 
 /// Length unit of the coordinates in a `.trc` file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -394,7 +394,7 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
                     gap = true;
                     continue;
                 }
-                let v: f64 = cell.parse().map_err(|_| {
+                let v: f64 = parse_f64(cell).map_err(|_| {
                     parse_err(path, ln, format!("column {} ({axis}{} of marker {}): expected a number, found {}", col + 1, m + 1, show(name), show(cell)))
                 })?;
                 if v.is_nan() {
