@@ -123,6 +123,7 @@ impl BandLu {
         true
     }
 
+    #[cfg(test)]
     fn solve(&self, b: &mut [f64]) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         for k in 0..n {
@@ -143,6 +144,48 @@ impl BandLu {
                 s -= self.get(i, j) * b[j];
             }
             b[i] = s / self.get(i, i);
+        }
+    }
+}
+
+impl BandLu {
+    /// [`BandLu::solve`] of `nc` right-hand sides at once, `b` row-major
+    /// (`b[i · nc + c]`): each column sees exactly the operations `solve`
+    /// does, in the same order.
+    fn solve_columns(&self, b: &mut [f64], nc: usize) {
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        for k in 0..n {
+            let p = self.piv[k];
+            if p != k {
+                for c in 0..nc {
+                    b.swap(k * nc + c, p * nc + c);
+                }
+            }
+            for i in k + 1..=(k + kl).min(n - 1) {
+                let l = self.get(i, k);
+                let (head, tail) = b.split_at_mut(i * nc);
+                let bk = &head[k * nc..(k + 1) * nc];
+                for (bi, &bkc) in tail[..nc].iter_mut().zip(bk) {
+                    if bkc != 0.0 {
+                        *bi -= l * bkc;
+                    }
+                }
+            }
+        }
+        for i in (0..n).rev() {
+            let (head, tail) = b.split_at_mut((i + 1) * nc);
+            let bi = &mut head[i * nc..];
+            for j in i + 1..=(i + kl + ku).min(n - 1) {
+                let a = self.get(i, j);
+                let bj = &tail[(j - i - 1) * nc..(j - i) * nc];
+                for (s, &v) in bi.iter_mut().zip(bj) {
+                    *s -= a * v;
+                }
+            }
+            let d = self.get(i, i);
+            for s in bi.iter_mut() {
+                *s /= d;
+            }
         }
     }
 }
@@ -236,11 +279,32 @@ fn basis_derivs(u: &[f64], p: usize, s: usize, t: f64, nd: usize, out: &mut [[f6
 pub struct NaturalSplineSet {
     m: usize,
     x: Vec<f64>,
-    /// Knot vectors of the spline and of its derivative splines: `knots[r]`
-    /// belongs to the r-th derivative (degree `2m − 1 − r`).
-    knots: Vec<Vec<f64>>,
-    /// `coefs[col][r]`: B-spline coefficients of the r-th derivative.
-    coefs: Vec<Vec<Vec<f64>>>,
+    /// Knot vector of the spline (`n + 4m − 2` knots); the r-th derivative
+    /// spline (degree `2m − 1 − r`) has the knots `u[r .. len − r]`.
+    u: Vec<f64>,
+    n_cols: usize,
+    /// `coefs[r][i · n_cols + c]`: B-spline coefficient `i` of the r-th
+    /// derivative of column `c`, for the orders every evaluation path uses
+    /// (`r ≤ max(2, m − 1)`: values, first and second derivatives, and the
+    /// natural extension); higher orders are derived when asked for.
+    coefs: Vec<Vec<f64>>,
+}
+
+/// The B-spline coefficients of the derivative of a spline of degree `pr`
+/// on the knots `ur` (`n_cols` columns interleaved):
+/// `c'_i = pr (c_{i+1} − c_i) / (u_{i+pr+1} − u_{i+1})` (de Boor 1978, ch. X).
+fn derivative_coefs(prev: &[f64], ur: &[f64], pr: usize, n_cols: usize) -> Vec<f64> {
+    let nb = prev.len() / n_cols.max(1);
+    let deg = pr as f64;
+    let mut next = vec![0.0; (nb - 1) * n_cols];
+    for i in 0..nb - 1 {
+        let den = ur[i + pr + 1] - ur[i + 1];
+        let (lo, hi) = (&prev[i * n_cols..(i + 1) * n_cols], &prev[(i + 1) * n_cols..(i + 2) * n_cols]);
+        for ((o, a), b) in next[i * n_cols..(i + 1) * n_cols].iter_mut().zip(lo).zip(hi) {
+            *o = if den > 0.0 { deg * (b - a) / den } else { 0.0 };
+        }
+    }
+    next
 }
 
 impl NaturalSplineSet {
@@ -308,41 +372,30 @@ impl NaturalSplineSet {
             return Err(ModelError::BadFunction("singular spline collocation system".into()));
         }
 
-        // Knot vectors of the derivative splines: drop one knot at each end per order.
-        let knots: Vec<Vec<f64>> = (0..k).map(|r| u[r..u.len() - r].to_vec()).collect();
-        let mut coefs = Vec::with_capacity(ys.len());
-        let mut rhs = vec![0.0; nb];
-        for y in ys {
-            rhs.fill(0.0);
-            rhs[0] = y[0];
+        // Every column's right-hand side at once, row-major (`[row][column]`):
+        // the natural-condition rows are zero.
+        let nc = ys.len();
+        let mut rhs = vec![0.0; nb * nc];
+        for (c, y) in ys.iter().enumerate() {
+            rhs[c] = y[0];
             for i in 1..n - 1 {
-                rhs[m + i - 1] = y[i];
+                rhs[(m + i - 1) * nc + c] = y[i];
             }
-            rhs[nb - 1] = y[n - 1];
-            lu.solve(&mut rhs);
-            let mut per_order = Vec::with_capacity(k);
-            per_order.push(rhs.clone());
-            // c'_i = (p − r + 1)(c_{i+1} − c_i)/(u_{i+p−r+1} − u_{i})   on knots[r−1].
-            for r in 1..k {
-                let prev: &Vec<f64> = &per_order[r - 1];
-                let ur = &knots[r - 1];
-                let deg = (p - (r - 1)) as f64;
-                let pr = p - (r - 1);
-                let next: Vec<f64> = (0..prev.len() - 1)
-                    .map(|i| {
-                        let den = ur[i + pr + 1] - ur[i + 1];
-                        if den > 0.0 { deg * (prev[i + 1] - prev[i]) / den } else { 0.0 }
-                    })
-                    .collect();
-                per_order.push(next);
-            }
-            coefs.push(per_order);
+            rhs[(nb - 1) * nc + c] = y[n - 1];
         }
-        Ok(Self { m, x: x.to_vec(), knots, coefs })
+        lu.solve_columns(&mut rhs, nc);
+        let stored = 2.max(m - 1).min(k - 1) + 1;
+        let mut coefs = Vec::with_capacity(stored);
+        coefs.push(rhs);
+        for r in 1..stored {
+            let next = derivative_coefs(&coefs[r - 1], &u[r - 1..u.len() - (r - 1)], p - (r - 1), nc);
+            coefs.push(next);
+        }
+        Ok(Self { m, x: x.to_vec(), u, n_cols: nc, coefs })
     }
 
     pub fn n_columns(&self) -> usize {
-        self.coefs.len()
+        self.n_cols
     }
 
     /// The half order `m` (degree `2m − 1`).
@@ -353,6 +406,11 @@ impl NaturalSplineSet {
     /// The abscissae (knots) of the fit.
     pub fn x(&self) -> &[f64] {
         &self.x
+    }
+
+    /// Knots of the r-th derivative spline.
+    fn knots(&self, r: usize) -> &[f64] {
+        &self.u[r..self.u.len() - r]
     }
 
     /// The `order`-th derivative of column `col` at `t` (order 0 = value).
@@ -394,16 +452,17 @@ impl NaturalSplineSet {
     /// found once.
     pub fn eval_columns(&self, order: usize, t: f64, out: &mut [f64]) {
         let n = self.x.len();
-        if order >= 2 * self.m || t < self.x[0] || t > self.x[n - 1] {
-            for (col, o) in out.iter_mut().enumerate().take(self.coefs.len()) {
+        if order >= self.coefs.len() || t < self.x[0] || t > self.x[n - 1] {
+            for (col, o) in out.iter_mut().enumerate().take(self.n_cols) {
                 *o = self.eval(col, order, t);
             }
             return;
         }
         let p = 2 * self.m - 1 - order;
-        let u = &self.knots[order];
-        let Some(first) = self.coefs.first() else { return };
-        let nb = first[order].len();
+        let u = self.knots(order);
+        let nc = self.n_cols;
+        let c = &self.coefs[order];
+        let nb = c.len() / nc.max(1);
         let s = find_span(u, p, nb, t);
         // alpha[r][j], as eval_inside computes it for every column.
         let mut alpha = [[0.0f64; KMAX]; KMAX];
@@ -414,30 +473,66 @@ impl NaturalSplineSet {
                 *a = if hi > lo { (t - lo) / (hi - lo) } else { 0.0 };
             }
         }
-        for (o, coefs) in out.iter_mut().zip(&self.coefs) {
-            let c = &coefs[order];
-            let mut d = [0.0f64; KMAX];
-            d[..=p].copy_from_slice(&c[s - p..=s]);
+        // De Boor on up to LANES columns side by side (each column sees the
+        // operations of eval_inside, in the same order).
+        const LANES: usize = 32;
+        let block = &c[(s - p) * nc..(s + 1) * nc];
+        let mut c0 = 0;
+        while c0 < nc.min(out.len()) {
+            let w = LANES.min(nc.min(out.len()) - c0);
+            let mut d = [[0.0f64; LANES]; KMAX];
+            for (j, dj) in d.iter_mut().enumerate().take(p + 1) {
+                dj[..w].copy_from_slice(&block[j * nc + c0..j * nc + c0 + w]);
+            }
             for (r, row) in alpha.iter().enumerate().take(p + 1).skip(1) {
                 for j in (r..=p).rev() {
                     let a = row[j];
-                    d[j] = (1.0 - a) * d[j - 1] + a * d[j];
+                    let (lo, hi) = d.split_at_mut(j);
+                    for (x, &y) in hi[0][..w].iter_mut().zip(&lo[j - 1][..w]) {
+                        *x = (1.0 - a) * y + a * *x;
+                    }
                 }
             }
-            *o = d[p];
+            out[c0..c0 + w].copy_from_slice(&d[p][..w]);
+            c0 += w;
         }
+    }
+
+    /// The B-spline coefficients of column `col`'s `order`-th derivative
+    /// (derived from the highest stored order when not stored).
+    fn column_coefs(&self, col: usize, order: usize) -> std::borrow::Cow<'_, [f64]> {
+        let nc = self.n_cols;
+        if order < self.coefs.len() && nc == 1 {
+            return std::borrow::Cow::Borrowed(&self.coefs[order]);
+        }
+        let top = order.min(self.coefs.len() - 1);
+        let mut c: Vec<f64> = self.coefs[top].iter().skip(col).step_by(nc).copied().collect();
+        let p = 2 * self.m - 1;
+        for r in top + 1..=order {
+            c = derivative_coefs(&c, self.knots(r - 1), p - (r - 1), 1);
+        }
+        std::borrow::Cow::Owned(c)
     }
 
     fn eval_inside(&self, col: usize, order: usize, t: f64) -> f64 {
         let p = 2 * self.m - 1 - order;
-        let u = &self.knots[order];
-        let c = &self.coefs[col][order];
-        let nb = c.len();
+        let u = self.knots(order);
+        let nc = self.n_cols;
+        let (stride, base, owned);
+        let c: &[f64] = if order < self.coefs.len() {
+            (stride, base) = (nc, col);
+            &self.coefs[order]
+        } else {
+            (stride, base) = (1, 0);
+            owned = self.column_coefs(col, order);
+            &owned
+        };
+        let nb = c.len() / stride;
         let s = find_span(u, p, nb, t);
         // de Boor.
         let mut d = [0.0f64; KMAX];
         for j in 0..=p {
-            d[j] = c[s - p + j];
+            d[j] = c[(s - p + j) * stride + base];
         }
         for r in 1..=p {
             for j in (r..=p).rev() {
@@ -455,13 +550,215 @@ impl NaturalSplineSet {
 mod tests {
     use super::*;
 
+    /// The implementation before the columns were solved and stored
+    /// together (one right-hand side and one coefficient vector per column,
+    /// every derivative order stored): the reference the current one must
+    /// equal bit for bit.
+    mod reference {
+        use super::super::{BandLu, KMAX, basis_derivs, find_span};
+        use crate::ModelError;
+
+        /// Interpolating natural splines of degree `2m − 1` through several data
+        /// columns sampled at the same `x`.
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct OldSet {
+            m: usize,
+            x: Vec<f64>,
+            /// Knot vectors of the spline and of its derivative splines: `knots[r]`
+            /// belongs to the r-th derivative (degree `2m − 1 − r`).
+            knots: Vec<Vec<f64>>,
+            /// `coefs[col][r]`: B-spline coefficients of the r-th derivative.
+            coefs: Vec<Vec<Vec<f64>>>,
+        }
+
+        impl OldSet {
+            /// Fit natural splines of degree `2m − 1` (`m` = half order: 3 for
+            /// OpenSim's quintic coordinate splines, 2 for cubic load splines) to
+            /// the columns `ys` (each as long as `x`). `x` must be strictly
+            /// increasing with at least `2m` points (GCVSPL's requirement).
+            pub fn fit(m: usize, x: &[f64], ys: &[&[f64]]) -> Result<Self, ModelError> {
+                if m == 0 || m > 4 {
+                    return Err(ModelError::BadFunction(format!("half order {m} not supported (1..=4)")));
+                }
+                let n = x.len();
+                if n < 2 * m {
+                    return Err(ModelError::BadFunction(format!("a degree-{} spline needs at least {} samples, got {n}", 2 * m - 1, 2 * m)));
+                }
+                if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(ModelError::BadFunction(format!("abscissa {} is not finite ({})", i + 1, x[i])));
+                }
+                if let Some(i) = x.windows(2).position(|w| w[1] <= w[0]) {
+                    return Err(ModelError::BadFunction(format!("abscissae must be strictly increasing: x[{}] = {} is followed by {}", i + 1, x[i], x[i + 1])));
+                }
+                for (c, y) in ys.iter().enumerate() {
+                    if y.len() != n {
+                        return Err(ModelError::BadFunction(format!("column {} has {} values for {n} abscissae", c + 1, y.len())));
+                    }
+                    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+                        return Err(ModelError::BadFunction(format!("column {} value {} is not finite ({})", c + 1, i + 1, y[i])));
+                    }
+                }
+                let k = 2 * m;
+                let p = k - 1;
+                let nb = n + k - 2;
+                let mut u = Vec::with_capacity(nb + k);
+                u.extend(std::iter::repeat_n(x[0], k));
+                u.extend_from_slice(&x[1..n - 1]);
+                u.extend(std::iter::repeat_n(x[n - 1], k));
+
+                // Collocation rows (see module docs).
+                let band = m - 1;
+                let mut lu = BandLu::new(nb, band, band);
+                let mut d = [[0.0f64; KMAX]; KMAX];
+                let mut put_row = |lu: &mut BandLu, row: usize, t: f64, order: usize| {
+                    let s = find_span(&u, p, nb, t);
+                    basis_derivs(&u, p, s, t, order, &mut d);
+                    for j in 0..=p {
+                        let col = s - p + j;
+                        let v = d[order][j];
+                        if v != 0.0 {
+                            lu.set(row, col, v);
+                        }
+                    }
+                };
+                put_row(&mut lu, 0, x[0], 0);
+                for r in 1..m {
+                    put_row(&mut lu, r, x[0], m + r - 1);
+                }
+                for i in 1..n - 1 {
+                    put_row(&mut lu, m + i - 1, x[i], 0);
+                }
+                for r in 1..m {
+                    put_row(&mut lu, nb - 1 - r, x[n - 1], m + r - 1);
+                }
+                put_row(&mut lu, nb - 1, x[n - 1], 0);
+                if !lu.factor() {
+                    return Err(ModelError::BadFunction("singular spline collocation system".into()));
+                }
+
+                // Knot vectors of the derivative splines: drop one knot at each end per order.
+                let knots: Vec<Vec<f64>> = (0..k).map(|r| u[r..u.len() - r].to_vec()).collect();
+                let mut coefs = Vec::with_capacity(ys.len());
+                let mut rhs = vec![0.0; nb];
+                for y in ys {
+                    rhs.fill(0.0);
+                    rhs[0] = y[0];
+                    for i in 1..n - 1 {
+                        rhs[m + i - 1] = y[i];
+                    }
+                    rhs[nb - 1] = y[n - 1];
+                    lu.solve(&mut rhs);
+                    let mut per_order = Vec::with_capacity(k);
+                    per_order.push(rhs.clone());
+                    // c'_i = (p − r + 1)(c_{i+1} − c_i)/(u_{i+p−r+1} − u_{i})   on knots[r−1].
+                    for r in 1..k {
+                        let prev: &Vec<f64> = &per_order[r - 1];
+                        let ur = &knots[r - 1];
+                        let deg = (p - (r - 1)) as f64;
+                        let pr = p - (r - 1);
+                        let next: Vec<f64> = (0..prev.len() - 1)
+                            .map(|i| {
+                                let den = ur[i + pr + 1] - ur[i + 1];
+                                if den > 0.0 { deg * (prev[i + 1] - prev[i]) / den } else { 0.0 }
+                            })
+                            .collect();
+                        per_order.push(next);
+                    }
+                    coefs.push(per_order);
+                }
+                Ok(Self { m, x: x.to_vec(), knots, coefs })
+            }
+
+            /// The `order`-th derivative of column `col` at `t` (order 0 = value).
+            pub fn eval(&self, col: usize, order: usize, t: f64) -> f64 {
+                let k = 2 * self.m;
+                if order >= k {
+                    return 0.0;
+                }
+                let n = self.x.len();
+                let (x0, x1) = (self.x[0], self.x[n - 1]);
+                if t < x0 || t > x1 {
+                    // Natural extension: polynomial of degree m − 1 through the end
+                    // derivatives.
+                    let e = if t < x0 { x0 } else { x1 };
+                    let h = t - e;
+                    let mut sum = 0.0;
+                    let mut fact = 1.0;
+                    let mut hp = 1.0;
+                    for r in order..self.m {
+                        if r > order {
+                            fact *= (r - order) as f64;
+                            hp *= h;
+                        }
+                        sum += self.eval_inside(col, r, e) * hp / fact;
+                    }
+                    return sum;
+                }
+                self.eval_inside(col, order, t)
+            }
+
+            fn eval_inside(&self, col: usize, order: usize, t: f64) -> f64 {
+                let p = 2 * self.m - 1 - order;
+                let u = &self.knots[order];
+                let c = &self.coefs[col][order];
+                let nb = c.len();
+                let s = find_span(u, p, nb, t);
+                // de Boor.
+                let mut d = [0.0f64; KMAX];
+                for j in 0..=p {
+                    d[j] = c[s - p + j];
+                }
+                for r in 1..=p {
+                    for j in (r..=p).rev() {
+                        let lo = u[s - p + j];
+                        let hi = u[s + 1 + j - r];
+                        let alpha = if hi > lo { (t - lo) / (hi - lo) } else { 0.0 };
+                        d[j] = (1.0 - alpha) * d[j - 1] + alpha * d[j];
+                    }
+                }
+                d[p]
+            }
+        }
+    }
+
+    /// Fit and evaluation equal the reference implementation bit for bit:
+    /// several columns, half orders 1–4, every derivative order, inside, on
+    /// the knots and outside the data.
+    #[test]
+    fn equals_the_per_column_implementation_bit_for_bit() {
+        let x: Vec<f64> = (0..57).map(|i| 0.01 * i as f64 + 1e-3 * ((i * 7) % 5) as f64).collect();
+        let cols: Vec<Vec<f64>> =
+            (0..5).map(|c| x.iter().map(|t| (3.0 * t + c as f64).sin() * (1.0 + c as f64) + if c == 4 { 0.0 } else { t * t }).collect()).collect();
+        let refs: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+        for m in 1..=4 {
+            let new = NaturalSplineSet::fit(m, &x, &refs).unwrap();
+            let one: Vec<NaturalSplineSet> = refs.iter().map(|c| NaturalSplineSet::fit(m, &x, &[c]).unwrap()).collect();
+            let old = reference::OldSet::fit(m, &x, &refs).unwrap();
+            let mut out = vec![0.0; refs.len()];
+            for k in 0..300 {
+                let t = -0.05 + 0.7 * k as f64 / 299.0;
+                let t = if k % 13 == 0 { x[k % x.len()] } else { t };
+                for order in 0..2 * m + 1 {
+                    new.eval_columns(order, t, &mut out);
+                    for c in 0..refs.len() {
+                        let want = old.eval(c, order, t).to_bits();
+                        assert_eq!(new.eval(c, order, t).to_bits(), want, "m {m} col {c} order {order} t {t}");
+                        assert_eq!(out[c].to_bits(), want, "m {m} col {c} order {order} t {t} (all columns)");
+                        assert_eq!(one[c].eval(0, order, t).to_bits(), want, "m {m} col {c} order {order} t {t} (alone)");
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn all_columns_at_once_equal_each_column_bit_for_bit() {
         let x: Vec<f64> = (0..40).map(|i| 0.01 * i as f64 + 1e-3 * ((i * 7) % 5) as f64).collect();
-        let cols: Vec<Vec<f64>> = (0..4).map(|c| x.iter().map(|t| (3.0 * t + c as f64).sin() * (1.0 + c as f64)).collect()).collect();
+        // More columns than eval_columns takes side by side at once.
+        let cols: Vec<Vec<f64>> = (0..70).map(|c| x.iter().map(|t| (3.0 * t + c as f64).sin() * (1.0 + c as f64)).collect()).collect();
         let refs: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
         let s = NaturalSplineSet::fit(3, &x, &refs).unwrap();
-        let mut out = vec![0.0; 4];
+        let mut out = vec![0.0; 70];
         for k in 0..200 {
             // Inside, on the knots, and outside the data on both sides.
             let t = -0.05 + 0.5 * k as f64 / 199.0;
