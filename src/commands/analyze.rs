@@ -224,27 +224,48 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
     Ok((loaded, out))
 }
 
-/// Write every output as `<dir>/<name>.sto` (each whole or not at all;
-/// several at once, since each waits for its data to reach the disk).
+/// Write every output as `<dir>/<name>.sto`, each whole or not at all.
+/// The texts are formatted on a few threads (most of the work); the files
+/// are then created one after another, because creating and renaming files
+/// in one folder takes that folder's lock and threads queueing for it only
+/// burn CPU. With durable writes (`SINEW_FSYNC=1`) each file waits for its
+/// flush to the disk, so then the files are written in parallel too.
 pub fn write_outputs(r: &AnalyzeResult, dir: &std::path::Path) -> anyhow::Result<()> {
+    let paths: Vec<PathBuf> = r.outputs.iter().map(|o| dir.join(format!("{}.sto", o.name))).collect();
+    let durable = sinew_io::files::durable_writes();
+    let threads = if durable { 8 } else { std::thread::available_parallelism().map_or(1, |n| n.get()).min(4) }.min(r.outputs.len());
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<anyhow::Result<()>> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..8.min(r.outputs.len()))
+    let texts: Vec<Vec<(usize, anyhow::Result<Option<String>>)>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
             .map(|_| {
-                s.spawn(|| -> anyhow::Result<()> {
+                s.spawn(|| {
+                    let mut done = Vec::new();
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         let Some(o) = r.outputs.get(i) else {
-                            return Ok(());
+                            return done;
                         };
-                        sinew_io::storage::write(&dir.join(format!("{}.sto", o.name)), &o.table)?;
+                        let text = sinew_io::storage::render(&paths[i], &o.table).map_err(anyhow::Error::from);
+                        let res = match text {
+                            Ok(t) if durable => sinew_io::write_atomic(&paths[i], t.as_bytes()).map(|()| None).map_err(anyhow::Error::from),
+                            Ok(t) => Ok(Some(t)),
+                            Err(e) => Err(e),
+                        };
+                        done.push((i, res));
                     }
                 })
             })
             .collect();
-        workers.into_iter().map(|w| w.join().unwrap_or_else(|_| Err(anyhow::anyhow!("an output writer panicked")))).collect()
+        workers.into_iter().map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).collect()
     });
-    results.into_iter().collect()
+    let mut texts: Vec<(usize, anyhow::Result<Option<String>>)> = texts.into_iter().flatten().collect();
+    texts.sort_by_key(|(i, _)| *i);
+    for (i, t) in texts {
+        if let Some(text) = t? {
+            sinew_io::write_atomic(&paths[i], text.as_bytes())?;
+        }
+    }
+    Ok(())
 }
 
 pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {

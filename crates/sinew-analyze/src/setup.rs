@@ -8,7 +8,7 @@ use sinew_id::external_loads::ExternalLoads;
 use sinew_id::preprocess::PrepOptions;
 use sinew_io::analyze_setup::{AnalysisKind, AnalysisSetup, AnalyzeSetup};
 use sinew_io::storage::StorageTable;
-use sinew_model::Model;
+use sinew_model::{ForceElement, Model};
 
 use crate::tool::{Analysis, AnalyzeOptions, AnalyzeResult, Common};
 use crate::{Accelerations, AnalyzeError};
@@ -37,14 +37,26 @@ impl LoadedAnalyze {
 /// The analysis request of one setup entry (`StaticOptimization` gives
 /// `None`: the static-optimisation tool runs it).
 pub fn analysis(a: &AnalysisSetup) -> Result<Option<Analysis>, AnalyzeError> {
+    analysis_with(a, forces_table(a)?)
+}
+
+/// The forces file a setup entry names (a JointReaction's `forces_file`), read.
+fn forces_table(a: &AnalysisSetup) -> Result<Option<StorageTable>, AnalyzeError> {
+    match &a.kind {
+        AnalysisKind::JointReaction { forces_file: Some(p), .. } => Ok(Some(sinew_io::storage::read(p)?)),
+        _ => Ok(None),
+    }
+}
+
+/// [`analysis`] with the entry's forces file already read.
+fn analysis_with(a: &AnalysisSetup, forces: Option<StorageTable>) -> Result<Option<Analysis>, AnalyzeError> {
     let common = Common { name: a.name.clone(), on: a.on, step_interval: a.step_interval, in_degrees: a.in_degrees };
     Ok(Some(match &a.kind {
         AnalysisKind::StaticOptimization => return Ok(None),
-        AnalysisKind::JointReaction { forces_file, joint_names, apply_on_bodies, express_in_frame } => {
+        AnalysisKind::JointReaction { joint_names, apply_on_bodies, express_in_frame, .. } => {
             let pick = |v: &[String], i: usize, d: &str| v.get(i).or(v.first()).cloned().unwrap_or_else(|| d.to_string());
             let reactions =
                 joint_names.iter().enumerate().map(|(i, j)| (j.clone(), pick(apply_on_bodies, i, "child"), pick(express_in_frame, i, "ground"))).collect();
-            let forces = forces_file.as_ref().map(|p| sinew_io::storage::read(p)).transpose()?;
             Analysis::JointReaction { common, forces, reactions }
         }
         AnalysisKind::MuscleAnalysis { muscle_list, moment_arm_coordinate_list, compute_moments } => Analysis::MuscleAnalysis {
@@ -88,24 +100,48 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
             )));
         }
     }
-    let model = sinew_io::osim::load(&need(&setup.model_file, "model_file")?)?;
-    let coordinates = sinew_io::storage::read(&need(&setup.coordinates_file, "coordinates_file")?)?;
-    let mut extra = Vec::new();
-    for f in &setup.force_set_files {
-        extra.extend(sinew_io::osim::load_force_set(f, &model)?);
-    }
-    let loads = match &setup.external_loads_file {
+    let model_file = need(&setup.model_file, "model_file")?;
+    let coordinates_file = need(&setup.coordinates_file, "coordinates_file")?;
+    // The tables on a second thread, the model (and the force sets, which
+    // need it) on this one: the files are independent until the external
+    // loads are resolved against the model. (The model's XML tree is the
+    // largest transient allocation; freed on this thread, its memory serves
+    // the run that follows here.) Errors are reported in the order the files
+    // are named (model first).
+    let (model, tables) = std::thread::scope(|s| {
+        let tables = s.spawn(|| -> Result<_, AnalyzeError> {
+            let coordinates = sinew_io::storage::read(&coordinates_file)?;
+            let loads = match &setup.external_loads_file {
+                None => None,
+                Some(p) => {
+                    let spec = sinew_io::external_loads::read(p)?;
+                    let dir = setup.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+                    let table = spec.read_data(dir)?;
+                    Some((spec, table))
+                }
+            };
+            let forces = setup.other_analyses().map(forces_table).collect::<Result<Vec<_>, _>>()?;
+            Ok((coordinates, loads, forces))
+        });
+        let model = (|| -> Result<(Model, Vec<ForceElement>), AnalyzeError> {
+            let model = sinew_io::osim::load(&model_file)?;
+            let mut extra = Vec::new();
+            for f in &setup.force_set_files {
+                extra.extend(sinew_io::osim::load_force_set(f, &model)?);
+            }
+            Ok((model, extra))
+        })();
+        (model, tables.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+    });
+    let (model, extra) = model?;
+    let (coordinates, loads, forces) = tables?;
+    let loads = match loads {
         None => None,
-        Some(p) => {
-            let spec = sinew_io::external_loads::read(p)?;
-            let dir = setup.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-            let table = spec.read_data(dir)?;
-            Some(ExternalLoads::new(&model, &spec, &table)?)
-        }
+        Some((spec, table)) => Some(ExternalLoads::new(&model, &spec, &table)?),
     };
     let mut analyses = Vec::new();
-    for a in setup.other_analyses() {
-        if let Some(x) = analysis(a)? {
+    for (a, f) in setup.other_analyses().zip(forces) {
+        if let Some(x) = analysis_with(a, f)? {
             analyses.push(x);
         }
     }

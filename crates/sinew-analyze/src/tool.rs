@@ -445,7 +445,11 @@ pub fn run_prepared(
             rec[k].tables[0].push(rowv);
             let _ = a;
         }
-        // The muscles' own state.
+        // The muscles' own state, unless every analysis recording here is a
+        // JointReaction with its own forces table (recorded above).
+        if !specs.iter().zip(&records).any(|(s, &r)| r && !matches!(s, Spec::Reaction { overrides: Some(_), .. })) {
+            continue;
+        }
         fw.set_actuation(&forces, &activations, &fiber, None)?;
         if needs_state_acc {
             solve_state(

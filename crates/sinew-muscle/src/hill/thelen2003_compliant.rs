@@ -357,11 +357,14 @@ impl Thelen2003 {
             let tmp3 = tmp2 * lce;
             let dcosphi_d_lce = tmp1 / (tmp3 * (1.0 - (tmp1 / tmp2)).powf(0.5));
             let dfmat_dlce = dfm_dlce * cosphi + fm * dcosphi_d_lce;
-            let dft_d_tl = self.dfse(tl / tsl) * (fiso / tsl);
+            // dfse and cos φ once each (OpenSim evaluates them twice: the
+            // same numbers).
+            let dfse = self.dfse(tl / tsl);
+            let dft_d_tl = dfse * (fiso / tsl);
             let t = vol / lce;
             let dphi_d_lce = -vol / (lce * lce * (1.0 - t * t).powf(0.5));
-            let dtl_d_lce = -phi.cos() + lce * phi.sin() * dphi_d_lce;
-            let dft_d_lce = self.dfse(tl / tsl) * dtl_d_lce * (fiso / tsl);
+            let dtl_d_lce = -cosphi + lce * phi.sin() * dphi_d_lce;
+            let dft_d_lce = dfse * dtl_d_lce * (fiso / tsl);
             (dfmat_dlce, dfmat_dlce * cosphi, dft_d_tl, dft_d_lce)
         };
         // velocityFunc: share V_MT by stiffness, then invert f_V.

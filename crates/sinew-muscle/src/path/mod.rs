@@ -588,10 +588,14 @@ impl MusclePath {
             v
         };
         let mut speed = 0.0;
+        // Each entry's velocity once (it ends one segment and starts the next).
+        let mut va = pw.path.first().map(|&e| velocity(e));
         for win in pw.path.windows(2) {
             let (a, b) = (win[0], win[1]);
             let d = self.seen_ground_ro(pw, b) - self.seen_ground_ro(pw, a);
-            let dv = velocity(b) - velocity(a);
+            let vb = velocity(b);
+            let dv = vb - va.unwrap_or(vb);
+            va = Some(vb);
             let dist = d.norm();
             speed += if dist < f64::EPSILON { dv.norm() } else { dv.dot(&d) / dist };
         }
