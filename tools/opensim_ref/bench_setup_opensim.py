@@ -30,6 +30,7 @@ timer.
 import json
 import os
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -140,10 +141,12 @@ def one_process(path, python=sys.executable):
     """Run the child in a fresh process; its TIMING plus process_s."""
     tmp = tempfile.mkdtemp(prefix="osim_bench_")
     try:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         p = subprocess.run([python, os.path.abspath(__file__), "--child", path, tmp], cwd=os.path.dirname(path),
                            capture_output=True, text=True)
         wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     line = [l for l in p.stderr.splitlines() if l.startswith("TIMING ")]
@@ -151,6 +154,8 @@ def one_process(path, python=sys.executable):
         raise SystemExit(p.stderr[-2000:])
     t = json.loads(line[-1][7:])
     t["process_s"] = wall
+    # CPU time (user + system) of the child process, all its threads.
+    t["process_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     return t
 
 
@@ -166,14 +171,17 @@ def main():
             r["run_s"] += r["construct_s"]
     run = statistics.median(r["run_s"] for r in runs)
     proc = statistics.median(r["process_s"] for r in runs)
+    proc_min = min(r["process_s"] for r in runs)
+    cpu = statistics.median(r["process_cpu_s"] for r in runs)
     rows = runs[0].get("frames", 0)
     runs_s = ", ".join("%.3f" % r["run_s"] for r in runs)
     procs_s = ", ".join("%.3f" % r["process_s"] for r in runs)
     what = "Model()+initSystem" if runs[0]["kind"] == "model" else f"{runs[0]['kind']}.run"
     rate = f"; {rows} rows in {runs[0].get('file')} ({rows / run:.1f} frames/s)" if rows else ""
     print(f"OpenSim 4.6 {what} {os.path.relpath(path)}: {runs_s} s (median {run:.3f}), "
-          f"process {procs_s} s (median {proc:.3f}){rate}")
-    print("JSON " + json.dumps({"setup": path, "median_run_s": run, "median_process_s": proc, "rows": rows, "runs": runs}))
+          f"process {procs_s} s (median {proc:.3f}, CPU {cpu:.3f}){rate}")
+    print("JSON " + json.dumps({"setup": path, "median_run_s": run, "min_run_s": min(r["run_s"] for r in runs), "median_process_s": proc,
+                                "min_process_s": proc_min, "median_process_cpu_s": cpu, "rows": rows, "runs": runs}))
 
 
 if __name__ == "__main__":
