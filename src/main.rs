@@ -106,7 +106,20 @@ fn main() -> std::process::ExitCode {
                 }
                 return std::process::ExitCode::from(f.code);
             }
-            eprintln!("error: {e:#}");
+            // The message and its causes; a cause the message already ends
+            // with (`cannot read: {source}`) is not repeated.
+            let mut text = String::new();
+            for c in e.chain() {
+                let t = c.to_string();
+                if text.ends_with(&t) {
+                    continue;
+                }
+                if !text.is_empty() {
+                    text.push_str(": ");
+                }
+                text.push_str(&t);
+            }
+            eprintln!("error: {text}");
             let locked = e.chain().any(|c| matches!(c.downcast_ref::<sinew_pipeline::PipelineError>(), Some(sinew_pipeline::PipelineError::Locked { .. })));
             std::process::ExitCode::from(if locked { commands::exit::LOCKED } else { commands::exit::ERROR })
         }

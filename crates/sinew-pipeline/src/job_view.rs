@@ -18,20 +18,47 @@ use sinew_viewer::report::JobReport;
 /// Vertical ground force (N) whose upward crossing is a heel strike.
 pub const HEEL_STRIKE_N: f64 = 20.0;
 
+/// A model with the meshes found beside it and the notes of its meshes.
+pub struct ModelEntry {
+    pub model: Model,
+    pub meshes: Vec<BodyMesh>,
+    pub mesh_notes: Vec<String>,
+}
+
+impl ModelEntry {
+    /// Load `path` and its meshes.
+    pub fn load(path: &Path) -> Result<ModelEntry, PipelineError> {
+        let model = sinew_io::osim::load(path)?;
+        let (meshes, mesh_notes) = load_meshes(&model, path);
+        Ok(ModelEntry { model, meshes, mesh_notes })
+    }
+}
+
 /// Models and their meshes, loaded once per model file.
 #[derive(Default)]
 pub struct ModelCache {
-    models: HashMap<PathBuf, (Model, Vec<BodyMesh>, Vec<String>)>,
+    models: HashMap<PathBuf, Result<ModelEntry, String>>,
 }
 
 impl ModelCache {
-    fn get(&mut self, path: &Path) -> Result<&(Model, Vec<BodyMesh>, Vec<String>), PipelineError> {
-        if !self.models.contains_key(path) {
-            let model = sinew_io::osim::load(path)?;
-            let (meshes, notes) = load_meshes(&model, path);
-            self.models.insert(path.to_path_buf(), (model, meshes, notes));
+    /// Every model of `files` loaded once, in parallel (on the current rayon
+    /// pool); a model that cannot be read keeps its error's text.
+    pub fn load<'a>(files: impl IntoIterator<Item = &'a Path>) -> ModelCache {
+        use rayon::prelude::*;
+        let mut distinct: Vec<&Path> = Vec::new();
+        for f in files {
+            if !distinct.contains(&f) {
+                distinct.push(f);
+            }
         }
-        Ok(&self.models[path])
+        let loaded: Vec<_> = distinct.par_iter().map(|p| (p.to_path_buf(), ModelEntry::load(p).map_err(|e| format!("{e:#}")))).collect();
+        ModelCache { models: loaded.into_iter().collect() }
+    }
+
+    /// The model of `path` as [`ModelCache::load`] left it (`None` when it was
+    /// not asked for).
+    pub fn get(&self, path: &Path) -> Option<Result<&ModelEntry, &str>> {
+        self.models.get(path).map(|r| r.as_ref().map_err(String::as_str))
     }
 }
 
@@ -139,8 +166,8 @@ fn ground_reactions(files: &crate::trial_input::TrialFiles) -> (Vec<ForceFrames>
 }
 
 /// Everything the report shows of one finished job.
-pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityThresholds) -> Result<JobReport, PipelineError> {
-    let (model, meshes, mesh_notes) = models.get(&job.model.file)?;
+pub fn job_report(job: &Job, dir: &Path, entry: &ModelEntry, th: &QualityThresholds) -> Result<JobReport, PipelineError> {
+    let ModelEntry { model, meshes, mesh_notes } = entry;
     let stem = &job.trial;
     let condition = job.condition.clone().unwrap_or_else(|| "default".into());
     let mut r = JobReport {
@@ -252,7 +279,7 @@ pub fn job_report(job: &Job, dir: &Path, models: &mut ModelCache, th: &QualityTh
         };
         let mut scene = sinew_viewer::capture::capture(model, &capture)?;
         scene.notes.extend(mesh_notes.iter().cloned());
-        r.scene = Some(scene);
+        r.scene = Some(sinew_viewer::encode::EncodedScene::new(&scene));
     }
     Ok(r)
 }

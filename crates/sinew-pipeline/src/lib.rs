@@ -103,14 +103,33 @@ impl PipelineError {
     }
 }
 
-/// `e` and every cause of it, joined by ": ".
+/// `e` and every cause of it, joined by ": ". A cause whose text already
+/// ends the message (an error that prints its source, as `cannot read:
+/// {source}`) is not repeated.
 pub fn error_chain_text(e: &(dyn std::error::Error + 'static)) -> String {
     let mut s = e.to_string();
     let mut cur = e.source();
     while let Some(c) = cur {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
+        let t = c.to_string();
+        if !s.ends_with(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
         cur = c.source();
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cause_the_message_already_prints_is_not_repeated() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory");
+        let e = PipelineError::Io(sinew_io::IoError::Read { path: "walk.trc".into(), source: io });
+        assert_eq!(e.chain_text(), "walk.trc: cannot read: No such file or directory");
+        let wrapped = e.context("reading the markers");
+        assert_eq!(wrapped.chain_text(), "reading the markers: walk.trc: cannot read: No such file or directory");
+    }
 }

@@ -152,15 +152,29 @@ pub fn md_table_html(h: &mut String, md: &str) {
 pub fn write_study_report(study: &Study, outcomes: &[JobOutcome], summary: &Summary, tag: &str, registry: &Registry) -> Result<PathBuf, PipelineError> {
     use sinew_viewer::tables::{Cell, SortableTable};
     let root = &study.output_root;
-    let mut models = crate::job_view::ModelCache::default();
+    use rayon::prelude::*;
     let th = sinew_viewer::quality::QualityThresholds::default();
+    // Each finished job's part of the page (its 3D scene encoded, its curves
+    // and flags), built in parallel on the current rayon pool (the run's
+    // threads) and kept in job order.
+    let shown: Vec<&JobOutcome> = outcomes.iter().filter(|o| !matches!(o.outcome, Outcome::Failed(_))).collect();
+    let models = crate::job_view::ModelCache::load(shown.iter().map(|o| o.job.model.file.as_path()));
+    let parts: Vec<Result<sinew_viewer::report::JobReport, String>> = shown
+        .par_iter()
+        .map(|o| match models.get(&o.job.model.file) {
+            Some(Ok(entry)) => crate::job_view::job_report(&o.job, &o.dir, entry, &th).map_err(|e| format!("{e:#}")),
+            Some(Err(e)) => Err(e.to_string()),
+            None => Err("its model was not loaded".to_string()),
+        })
+        .collect();
+    drop(models);
     let mut jobs = Vec::new();
     let mut notes = String::new();
-    for o in outcomes.iter().filter(|o| !matches!(o.outcome, Outcome::Failed(_))) {
-        match crate::job_view::job_report(&o.job, &o.dir, &mut models, &th) {
+    for (o, part) in shown.iter().zip(parts) {
+        match part {
             Ok(j) => jobs.push(j),
             Err(e) => {
-                let _ = write!(notes, "<li>{}: not shown: {}</li>", esc(&o.job.name), esc(&format!("{e:#}")));
+                let _ = write!(notes, "<li>{}: not shown: {}</li>", esc(&o.job.name), esc(&e));
             }
         }
     }

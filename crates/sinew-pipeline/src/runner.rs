@@ -187,7 +187,13 @@ pub fn run_study(study: &Study, opts: &RunOptions<'_>) -> Result<StudyResult, Pi
         let study_file = std::fs::canonicalize(&study.file).unwrap_or_else(|_| study.file.clone());
         crate::summary::ShardInfo { study_file, shard: k, of: n, jobs: jobs.iter().map(|j| j.name.clone()).collect() }.write(&study.output_root)?;
     }
-    let report = crate::report::write_study_report(study, &outcomes, &summary, &tag, registry)?;
+    // The report's per-job work on the run's threads.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .stack_size(crate::batch::WORKER_STACK_BYTES)
+        .build()
+        .map_err(|e| PipelineError::Output { file: study.output_root.clone(), msg: e.to_string() })?;
+    let report = pool.install(|| crate::report::write_study_report(study, &outcomes, &summary, &tag, registry))?;
     Ok(StudyResult { outcomes, summary, summary_csv, report, tag, subjects })
 }
 

@@ -61,6 +61,24 @@ fn v3(v: &Vector3<f64>) -> Value {
     json!([v.x as f32, v.y as f32, v.z as f32])
 }
 
+/// A scene encoded once: [`scene_json`] as compact text, with the id and
+/// title a page lists it by. Holding the text instead of the [`Scene`] keeps
+/// a study's report small in memory (a scene's frames are several times its
+/// quantised JSON) and lets each job's scene be encoded on its own thread.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EncodedScene {
+    pub id: String,
+    pub title: String,
+    /// `scene_json(scene).to_string()`.
+    pub json: String,
+}
+
+impl EncodedScene {
+    pub fn new(s: &Scene) -> EncodedScene {
+        EncodedScene { id: s.id.clone(), title: s.title.clone(), json: scene_json(s).to_string() }
+    }
+}
+
 /// The JSON the page's script reads for one scene.
 pub fn scene_json(s: &Scene) -> Value {
     let n = s.times_s.len();

@@ -4,8 +4,7 @@
 
 use std::fmt::Write as _;
 
-use crate::encode::scene_json;
-use crate::scene::Scene;
+use crate::encode::EncodedScene;
 
 /// The page's script (WebGL renderer, charts, links, sortable tables).
 pub const SCRIPT: &str = include_str!("../assets/viewer.js");
@@ -35,7 +34,7 @@ pub struct Page {
     /// Sections before the view (e.g. quality flags).
     pub before: Vec<Section>,
     /// The trials that can be viewed, the first shown at load.
-    pub scenes: Vec<Scene>,
+    pub scenes: Vec<EncodedScene>,
     /// Trials too large to embed, viewed on their own pages: (title, href).
     pub linked_views: Vec<(String, String)>,
     /// Sections after the view (figures, tables).
@@ -94,15 +93,33 @@ impl Page {
         for s in &self.after {
             section(&mut h, s);
         }
-        let data = serde_json::Value::Array(self.scenes.iter().map(scene_json).collect()).to_string();
-        // `</` cannot appear inside a script element; `<\/` is the same JSON.
-        let _ =
-            write!(h, "<script type=\"application/json\" id=\"sw-data\">{}</script>\n<script>{SCRIPT}</script>\n</body></html>\n", data.replace("</", "<\\/"));
+        // The scenes as one JSON array; `</` cannot appear inside a script
+        // element, and `<\/` is the same JSON.
+        h.reserve(self.scenes.iter().map(|s| s.json.len() + 1).sum::<usize>() + SCRIPT.len() + 128);
+        h.push_str("<script type=\"application/json\" id=\"sw-data\">[");
+        for (k, s) in self.scenes.iter().enumerate() {
+            if k > 0 {
+                h.push(',');
+            }
+            push_script_safe(&mut h, &s.json);
+        }
+        let _ = write!(h, "]</script>\n<script>{SCRIPT}</script>\n</body></html>\n");
         h
     }
 }
 
+/// `json` with every `</` written `<\/`.
+fn push_script_safe(h: &mut String, json: &str) {
+    let mut rest = json;
+    while let Some(k) = rest.find("</") {
+        h.push_str(&rest[..k]);
+        h.push_str("<\\/");
+        rest = &rest[k + 2..];
+    }
+    h.push_str(rest);
+}
+
 /// A page with the view of one scene and nothing else.
-pub fn viewer_page(title: &str, scene: Scene) -> String {
+pub fn viewer_page(title: &str, scene: EncodedScene) -> String {
     Page { title: title.to_string(), scenes: vec![scene], ..Default::default() }.render()
 }

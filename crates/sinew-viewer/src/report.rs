@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 
 use crate::ViewerError;
 use crate::capture::Table;
+use crate::encode::EncodedScene;
 use crate::figures::{CycleSource, cycle_figure, muscle_group_rows};
 use crate::page::{Page, Section, esc};
 use crate::quality::QualityFlag;
-use crate::scene::Scene;
 
 /// One job's results as the report needs them.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -25,7 +25,7 @@ pub struct JobReport {
     pub group: String,
     /// Body mass for N·m/kg (the subject's, without carried loads), kg.
     pub body_mass_kg: f64,
-    pub scene: Option<Scene>,
+    pub scene: Option<EncodedScene>,
     /// Joint angles, deg (columns: coordinate names).
     pub angles_deg: Option<Table>,
     /// Joint moments, N·m (columns: coordinate names).
@@ -95,7 +95,7 @@ fn file_stem(s: &str) -> String {
 impl StudyReport {
     /// Build the page and write its figures under `dir/figures/`. The
     /// caller writes the returned HTML (and view pages) where it wants.
-    pub fn write(self, dir: &Path) -> Result<Written, ViewerError> {
+    pub fn write(mut self, dir: &Path) -> Result<Written, ViewerError> {
         let mut written = Written::default();
         let mut before = Vec::new();
         // ---- quality flags
@@ -119,16 +119,17 @@ impl StudyReport {
         let mut used = 0usize;
         let mut scenes = Vec::new();
         let mut linked = Vec::new();
-        for j in &self.jobs {
-            let Some(s) = &j.scene else { continue };
-            let size = crate::encode::scene_json(s).to_string().len();
+        for j in self.jobs.iter_mut() {
+            // The scenes move to the page (the flags above were linked).
+            let Some(s) = j.scene.take() else { continue };
+            let size = s.json.len();
             if scenes.is_empty() || used + size <= budget {
                 used += size;
-                scenes.push(s.clone());
+                scenes.push(s);
             } else {
                 let rel = format!("views/{}.html", file_stem(&j.id));
-                written.views.push((dir.join(&rel), crate::page::viewer_page(&format!("{}: {}", self.title, s.title), s.clone())));
-                linked.push((s.title.clone(), rel));
+                linked.push((s.title.clone(), rel.clone()));
+                written.views.push((dir.join(&rel), crate::page::viewer_page(&format!("{}: {}", self.title, s.title), s)));
             }
         }
         // ---- figures per group
@@ -187,15 +188,24 @@ impl StudyReport {
             if !figures.is_empty() {
                 std::fs::create_dir_all(&fig_dir).map_err(|source| ViewerError::Folder { path: fig_dir.clone(), source })?;
             }
-            for (kind, f) in figures {
-                let stem = fig_dir.join(format!("{}_{kind}", file_stem(g)));
-                let (svg, png) = f.write_svg_png(&stem)?;
+            // Drawn in parallel (on the current rayon pool), placed in order.
+            use rayon::prelude::*;
+            let drawn: Vec<Result<(String, String, PathBuf, PathBuf), ViewerError>> = figures
+                .par_iter()
+                .map(|(kind, f)| {
+                    let stem = fig_dir.join(format!("{}_{kind}", file_stem(g)));
+                    let (svg, png) = f.write_svg_png(&stem)?;
+                    Ok((f.title.clone(), f.to_svg_string()?, svg, png))
+                })
+                .collect();
+            for d in drawn {
+                let (title, inline_svg, svg, png) = d?;
                 let rel = |p: &Path| p.strip_prefix(dir).unwrap_or(p).to_string_lossy().replace('\\', "/");
                 let _ = write!(
                     html,
                     "<div class=\"fig\"><h3>{}</h3>{}<p class=\"muted\"><a href=\"{}\">SVG</a> · <a href=\"{}\">PNG</a></p></div>",
-                    esc(&f.title),
-                    f.to_svg_string()?,
+                    esc(&title),
+                    inline_svg,
                     esc(&rel(&svg)),
                     esc(&rel(&png))
                 );
@@ -256,7 +266,7 @@ mod tests {
             condition: condition.into(),
             group: "gait".into(),
             body_mass_kg: 80.0,
-            scene: Some(Scene { id: id.into(), title: id.into(), times_s: t, ..Default::default() }),
+            scene: Some(EncodedScene::new(&Scene { id: id.into(), title: id.into(), times_s: t, ..Default::default() })),
             moments_nm: Some(moments),
             strikes_right_s: vec![0.1, 1.1, 2.1],
             ..Default::default()
