@@ -142,11 +142,32 @@ pub(crate) fn wrap_line(p1_in: &Vector3<f64>, p2_in: &Vector3<f64>, dims: &Vecto
                 let mut blade_sum = Vector3::zeros();
                 // (Output buffers start from what OpenSim's hold at this point;
                 // they only matter if Newton's method fails.)
+                // The samples four at a time (the same point for each sample
+                // as one at a time; a failed Newton search keeps the previous
+                // sample's point, as OpenSim's buffer does).
                 let mut c = c1_axis[0];
-                for i in 1..NUM_FAN_SAMPLES - 1 {
-                    let s = x1 + chord * (i as f64 / NUM_FAN_SAMPLES as f64);
-                    closest_point(&a, &s, None, &mut c);
-                    blade_sum += unit_or_zero(&(c - s));
+                let mut i = 1;
+                while i < NUM_FAN_SAMPLES - 1 {
+                    let n = (NUM_FAN_SAMPLES - 1 - i).min(4);
+                    let mut s = [Vector3::zeros(); 4];
+                    for (l, sl) in s.iter_mut().enumerate().take(n) {
+                        *sl = x1 + chord * ((i + l) as f64 / NUM_FAN_SAMPLES as f64);
+                    }
+                    if s[..n].iter().any(|p| p.iter().any(|x| x.abs() <= ROUNDOFF)) {
+                        for sl in &s[..n] {
+                            closest_point(&a, sl, None, &mut c);
+                            blade_sum += unit_or_zero(&(c - sl));
+                        }
+                    } else {
+                        let found = closest_points4(&a, &s, n);
+                        for (sl, f) in s[..n].iter().zip(found) {
+                            if let Some(x) = f {
+                                c = x;
+                            }
+                            blade_sum += unit_or_zero(&(c - sl));
+                        }
+                    }
+                    i += n;
                 }
                 let fan_target = mid + unit_or_zero(&blade_sum);
                 if mu[best] <= MU_BLEND_MIN {
@@ -396,6 +417,52 @@ fn closest_point(a: &Vector3<f64>, p: &Vector3<f64>, special: Option<usize>, out
     }
 }
 
+/// [`closest_point`] of the first `n` (≤ 4) of `p`, none of them on a
+/// coordinate plane (no special axis): the same operations for each point,
+/// with the four Newton searches interleaved so that their divisions
+/// overlap. `None` where Newton's method does not converge (the caller keeps
+/// its previous point, as [`closest_point`] leaves `out`).
+fn closest_points4(a: &Vector3<f64>, p: &[Vector3<f64>; 4], n: usize) -> [Option<Vector3<f64>>; 4] {
+    let a2 = a.component_mul(a);
+    let mut k = [Vector3::zeros(); 4];
+    let mut t = [0.0; 4];
+    let mut done = [true; 4];
+    let mut out = [None; 4];
+    for l in 0..n.min(4) {
+        let pp = p[l].component_mul(&p[l]);
+        k[l] = a2.component_mul(&pp);
+        let inside = p[l].component_div(a).norm_squared() < 1.0;
+        t[l] = if inside { 0.0 } else { a.max() * p[l].norm() };
+        done[l] = false;
+    }
+    for _ in 0..64 {
+        let mut all_done = true;
+        for l in 0..4 {
+            if done[l] {
+                continue;
+            }
+            let (k, t) = (&k[l], &mut t[l]);
+            let (pa, qb, rc) = (*t + a2[0], *t + a2[1], *t + a2[2]);
+            let (p2, q2, r2) = (pa * pa, qb * qb, rc * rc);
+            let f = p2 * q2 * r2 - k[0] * q2 * r2 - k[1] * p2 * r2 - k[2] * p2 * q2;
+            if f.abs() < 1e-9 {
+                out[l] = Some(Vector3::new(a2[0] * p[l][0] / pa, a2[1] * p[l][1] / qb, a2[2] * p[l][2] / rc));
+                done[l] = true;
+                continue;
+            }
+            all_done = false;
+            let (pq, pr, qr) = (pa * qb, pa * rc, qb * rc);
+            let pqr = pa * qb * rc;
+            let fp = 2.0 * (pqr * (qr + pr + pq) - k[0] * qr * (qb + rc) - k[1] * pr * (pa + rc) - k[2] * pq * (pa + qb));
+            *t -= f / fp;
+        }
+        if all_done {
+            break;
+        }
+    }
+    out
+}
+
 /// Closest point of the ellipse `(x/a)² + (y/b)² = 1` to `(u, v)` (Eberly,
 /// with OpenSim's handling of points on the axes).
 fn closest_point_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
@@ -441,6 +508,35 @@ fn closest_point_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Four at a time gives every point bit for bit as one at a time,
+    /// converged or not.
+    #[test]
+    fn closest_points4_equals_closest_point() {
+        let a = Vector3::new(1.3, 0.7, 0.9);
+        let mut seed = 0x2545F4914F6CDD1Du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        for _ in 0..500 {
+            let p = [0; 4].map(|_| Vector3::new(next(), next(), next()));
+            for n in 1..=4 {
+                let got = closest_points4(&a, &p, n);
+                for l in 0..4 {
+                    let mut c = Vector3::repeat(f64::NAN);
+                    closest_point(&a, &p[l], None, &mut c);
+                    match got[l] {
+                        Some(x) => assert_eq!(x, c, "point {l} of {n}"),
+                        None if l < n => assert!(c.iter().all(|v| v.is_nan()), "point {l} of {n}: converged one at a time only"),
+                        None => {}
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn closest_point_on_a_sphere_is_radial() {
