@@ -211,6 +211,9 @@ pub struct ForcesWorkspace {
     pub actuation: Vec<f64>,
     /// Fibre state per actuator (muscles computed from their states).
     pub fibers: Vec<Option<FiberState>>,
+    /// Whether each muscle's path is at the current pose (see
+    /// [`ForcesWorkspace::defer_paths`]).
+    path_current: Vec<bool>,
     scratch: Vec<f64>,
 }
 
@@ -223,6 +226,7 @@ impl ForcesWorkspace {
             speeds_mps: vec![f64::NAN; n],
             actuation: vec![0.0; n],
             fibers: vec![None; n],
+            path_current: vec![false; n],
             scratch: vec![0.0; model.nq()],
         }
     }
@@ -233,8 +237,20 @@ impl ForcesWorkspace {
             if let ActuatorKind::Muscle { path, .. } = &a.kind {
                 self.lengths_m[i] = path.update(kin, &mut self.paths[i]);
                 self.speeds_mps[i] = path.lengthening_speed(model, kin, &self.paths[i], qd, MomentArmConvention::OpenSim, &mut self.scratch);
+                self.path_current[i] = true;
             }
         }
+    }
+
+    /// A new pose in `kin` whose muscle states are not needed (every
+    /// actuation is given): each muscle's path is evaluated only when
+    /// [`ForcesWorkspace::apply`] pulls along it with a tension other than
+    /// zero (a path is a function of the pose alone, so the skipped ones
+    /// change nothing); lengths and speeds are left unset (NaN).
+    pub fn defer_paths(&mut self) {
+        self.path_current.iter_mut().for_each(|c| *c = false);
+        self.lengths_m.iter_mut().for_each(|v| *v = f64::NAN);
+        self.speeds_mps.iter_mut().for_each(|v| *v = f64::NAN);
     }
 
     /// Set every actuation: `overrides[i]` where given, else a muscle's
@@ -283,6 +299,14 @@ impl ForcesWorkspace {
             let act = self.actuation[i];
             match &a.kind {
                 ActuatorKind::Muscle { path, .. } => {
+                    if !self.path_current[i] {
+                        // A slack muscle pulls on nothing.
+                        if act == 0.0 {
+                            continue;
+                        }
+                        path.update(kin, &mut self.paths[i]);
+                        self.path_current[i] = true;
+                    }
                     self.scratch.iter_mut().for_each(|v| *v = 0.0);
                     path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(b, &p, &f), &mut self.scratch);
                     for (k, g) in self.scratch.iter().enumerate() {

@@ -396,7 +396,15 @@ pub fn run_prepared(
         model.apply_couplers(&mut q);
         let u = &traj.qd[f];
         kin.forward_kinematics(model, &q)?;
-        fw.update_paths(model, &forces, &kin, u);
+        // The muscles' own state is needed unless every analysis recording
+        // here is a JointReaction with its own forces table (then a path is
+        // evaluated only for a muscle pulling with a tension other than 0).
+        let own_state = specs.iter().zip(&records).any(|(s, &r)| r && !matches!(s, Spec::Reaction { overrides: Some(_), .. }));
+        if own_state || opts.solve_for_equilibrium {
+            fw.update_paths(model, &forces, &kin, u);
+        } else {
+            fw.defer_paths();
+        }
         // Muscle states.
         fiber.copy_from_slice(&defaults);
         if opts.solve_for_equilibrium {
@@ -447,7 +455,7 @@ pub fn run_prepared(
         }
         // The muscles' own state, unless every analysis recording here is a
         // JointReaction with its own forces table (recorded above).
-        if !specs.iter().zip(&records).any(|(s, &r)| r && !matches!(s, Spec::Reaction { overrides: Some(_), .. })) {
+        if !own_state {
             continue;
         }
         fw.set_actuation(&forces, &activations, &fiber, None)?;
