@@ -68,7 +68,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     let tty = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let bar = std::sync::OnceLock::<indicatif::ProgressBar>::new();
     let progress = |e: JobEvent<'_>| match e {
-        JobEvent::RunStarted { study, jobs, shard, .. } => {
+        JobEvent::RunStarted { study, jobs, shard, threads } => {
             if let (_, Some(n)) = sinew_pipeline::batch::worker_threads(a.threads, jobs.len()) {
                 eprintln!("note: {n}");
             }
@@ -80,7 +80,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                 study.output_root.display()
             );
             if !a.skip_check {
-                let errors = super::study::report_checks(study, jobs);
+                let errors = super::study::report_checks(study, jobs, threads);
                 if errors > 0 {
                     println!("pre-flight: {errors} error(s); the jobs concerned are expected to fail (their reasons are in the summary)");
                 }

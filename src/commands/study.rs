@@ -36,7 +36,8 @@ pub fn check(a: CheckArgs) -> anyhow::Result<()> {
         }
         None => study.jobs.clone(),
     };
-    let errors = report_checks(&study, &jobs);
+    let (threads, _) = sinew_pipeline::batch::worker_threads(None, jobs.len());
+    let errors = report_checks(&study, &jobs, threads);
     if errors > 0 {
         anyhow::bail!("{errors} error(s) found in {}; fix them before running", a.study.display());
     }
@@ -47,8 +48,8 @@ pub fn check(a: CheckArgs) -> anyhow::Result<()> {
 }
 
 /// Print the findings of each subject the jobs use (scaling) and of each
-/// job; returns the number of errors.
-pub fn report_checks(study: &Study, jobs: &[sinew_pipeline::study::Job]) -> usize {
+/// job (checked on up to `threads` threads); returns the number of errors.
+pub fn report_checks(study: &Study, jobs: &[sinew_pipeline::study::Job], threads: usize) -> usize {
     let mut errors = 0;
     for s in study.subjects.iter().filter(|s| jobs.iter().any(|j| j.subject.as_deref() == Some(s.name.as_str()))) {
         let f = sinew_pipeline::stages::scale::check_subject(s, jobs, &study.output_root);
@@ -63,8 +64,7 @@ pub fn report_checks(study: &Study, jobs: &[sinew_pipeline::study::Job]) -> usiz
             }
         }
     }
-    for job in jobs {
-        let f = sinew_pipeline::preflight::check_job(job);
+    for (job, f) in jobs.iter().zip(sinew_pipeline::preflight::check_jobs(jobs, threads)) {
         if f.is_empty() {
             continue;
         }

@@ -8,6 +8,16 @@ use std::path::{Path, PathBuf};
 use crate::check::*;
 use crate::study::{Job, Stage};
 
+/// [`check_job`] of every job on up to `threads` threads, in the jobs'
+/// order.
+pub fn check_jobs(jobs: &[Job], threads: usize) -> Vec<Vec<Finding>> {
+    use rayon::prelude::*;
+    match rayon::ThreadPoolBuilder::new().num_threads(threads.clamp(1, jobs.len().max(1))).build() {
+        Ok(pool) => pool.install(|| jobs.par_iter().map(check_job).collect()),
+        Err(_) => jobs.iter().map(check_job).collect(),
+    }
+}
+
 /// Every finding for one job, most serious first.
 pub fn check_job(job: &Job) -> Vec<Finding> {
     let mut out = Vec::new();
