@@ -424,40 +424,43 @@ fn closest_point(a: &Vector3<f64>, p: &Vector3<f64>, special: Option<usize>, out
 /// its previous point, as [`closest_point`] leaves `out`).
 fn closest_points4(a: &Vector3<f64>, p: &[Vector3<f64>; 4], n: usize) -> [Option<Vector3<f64>>; 4] {
     let a2 = a.component_mul(a);
-    let mut k = [Vector3::zeros(); 4];
+    // Per lane (structure of arrays, so that the lanes' arithmetic runs
+    // side by side): k = a²u², b²v², c²w² and the Newton variable t.
+    let (mut k0, mut k1, mut k2) = ([0.0; 4], [0.0; 4], [0.0; 4]);
     let mut t = [0.0; 4];
     let mut done = [true; 4];
     let mut out = [None; 4];
     for l in 0..n.min(4) {
         let pp = p[l].component_mul(&p[l]);
-        k[l] = a2.component_mul(&pp);
+        let k = a2.component_mul(&pp);
+        (k0[l], k1[l], k2[l]) = (k[0], k[1], k[2]);
         let inside = p[l].component_div(a).norm_squared() < 1.0;
         t[l] = if inside { 0.0 } else { a.max() * p[l].norm() };
         done[l] = false;
     }
     for _ in 0..64 {
-        let mut all_done = true;
+        let (mut pa, mut qb, mut rc, mut f) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
         for l in 0..4 {
-            if done[l] {
-                continue;
-            }
-            let (k, t) = (&k[l], &mut t[l]);
-            let (pa, qb, rc) = (*t + a2[0], *t + a2[1], *t + a2[2]);
-            let (p2, q2, r2) = (pa * pa, qb * qb, rc * rc);
-            let f = p2 * q2 * r2 - k[0] * q2 * r2 - k[1] * p2 * r2 - k[2] * p2 * q2;
-            if f.abs() < 1e-9 {
-                out[l] = Some(Vector3::new(a2[0] * p[l][0] / pa, a2[1] * p[l][1] / qb, a2[2] * p[l][2] / rc));
-                done[l] = true;
-                continue;
-            }
-            all_done = false;
-            let (pq, pr, qr) = (pa * qb, pa * rc, qb * rc);
-            let pqr = pa * qb * rc;
-            let fp = 2.0 * (pqr * (qr + pr + pq) - k[0] * qr * (qb + rc) - k[1] * pr * (pa + rc) - k[2] * pq * (pa + qb));
-            *t -= f / fp;
+            (pa[l], qb[l], rc[l]) = (t[l] + a2[0], t[l] + a2[1], t[l] + a2[2]);
+            let (p2, q2, r2) = (pa[l] * pa[l], qb[l] * qb[l], rc[l] * rc[l]);
+            f[l] = p2 * q2 * r2 - k0[l] * q2 * r2 - k1[l] * p2 * r2 - k2[l] * p2 * q2;
         }
-        if all_done {
+        for l in 0..4 {
+            if !done[l] && f[l].abs() < 1e-9 {
+                out[l] = Some(Vector3::new(a2[0] * p[l][0] / pa[l], a2[1] * p[l][1] / qb[l], a2[2] * p[l][2] / rc[l]));
+                done[l] = true;
+            }
+        }
+        if done.iter().all(|&d| d) {
             break;
+        }
+        for l in 0..4 {
+            let (pq, pr, qr) = (pa[l] * qb[l], pa[l] * rc[l], qb[l] * rc[l]);
+            let pqr = pa[l] * qb[l] * rc[l];
+            let fp = 2.0 * (pqr * (qr + pr + pq) - k0[l] * qr * (qb[l] + rc[l]) - k1[l] * pr * (pa[l] + rc[l]) - k2[l] * pq * (pa[l] + qb[l]));
+            let next = t[l] - f[l] / fp;
+            // Finished lanes keep their t (their arithmetic is discarded).
+            t[l] = if done[l] { t[l] } else { next };
         }
     }
     out
