@@ -282,10 +282,10 @@ fn at(v: Vector3<f64>) -> Isometry3<f64> {
 /// `mass_kg` (module docs).
 pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
     if !(height_m > 0.5 && height_m < 2.6) {
-        return Err(ExoError::Invalid(format!("stature must be between 0.5 and 2.6 m, got {height_m} m")));
+        return Err(ExoError::Parameter { parameter: "stature".into(), value: height_m, allowed: "between 0.5 and 2.6 m", unit: " m" });
     }
     if !(mass_kg > 5.0 && mass_kg < 400.0) {
-        return Err(ExoError::Invalid(format!("body mass must be between 5 and 400 kg, got {mass_kg} kg")));
+        return Err(ExoError::Parameter { parameter: "body mass".into(), value: mass_kg, allowed: "between 5 and 400 kg", unit: " kg" });
     }
     let (h_ref_mm, _) = reference_subject(sex);
     let s = height_m / (h_ref_mm / 1000.0);
@@ -473,7 +473,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
 /// `mass_scale` (tested).
 pub fn scale_model(model: &Model, length_scale: f64, mass_scale: f64) -> Result<Model> {
     if !(length_scale > 0.0 && length_scale.is_finite() && mass_scale > 0.0 && mass_scale.is_finite()) {
-        return Err(ExoError::Invalid(format!("scale factors must be positive (length {length_scale}, mass {mass_scale})")));
+        return Err(ExoError::ScaleFactors { length: length_scale, mass: mass_scale });
     }
     let sl = length_scale;
     let mut m = model.clone();
@@ -533,7 +533,7 @@ pub fn scale_model(model: &Model, length_scale: f64, mass_scale: f64) -> Result<
 /// joint centre) and `ankle_body` (ankle joint centre) divided by de Leva's
 /// `(thigh + shank) / stature` ratio (862.5 / 1741 for males).
 pub fn estimate_stature_m(model: &Model, hip_body: &str, ankle_body: &str, sex: Sex) -> Result<f64> {
-    let bi = |n: &str| model.body_index(n).ok_or_else(|| ExoError::Invalid(format!("model '{}' has no body '{n}'", model.name)));
+    let bi = |n: &str| model.body_index(n).ok_or_else(|| ExoError::UnknownBody { model: model.name.clone(), body: n.to_string() });
     let (h, a) = (bi(hip_body)?, bi(ankle_body)?);
     let mut ws = sinew_model::Workspace::new(model);
     ws.forward_kinematics(model, &model.default_q())?;

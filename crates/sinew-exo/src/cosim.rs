@@ -200,11 +200,11 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
         ("foot strap stiffness", p.foot_stiffness_n_per_m),
     ] {
         if !(v > 0.0 && v.is_finite()) {
-            return Err(ExoError::Invalid(format!("exoskeleton {n} must be positive, got {v}")));
+            return Err(ExoError::Parameter { parameter: format!("exoskeleton {n}"), value: v, allowed: "positive", unit: "" });
         }
     }
     if !(0.05..=0.95).contains(&p.cuff_fraction) {
-        return Err(ExoError::Invalid(format!("cuff fraction must be within 0.05–0.95, got {}", p.cuff_fraction)));
+        return Err(ExoError::Parameter { parameter: "cuff fraction".into(), value: p.cuff_fraction, allowed: "within 0.05–0.95", unit: "" });
     }
     let d = &human.dims;
     let hm = &human.model;
@@ -218,7 +218,7 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
     };
     if let Some(l) = load {
         if !(l.mass_kg > 0.0) {
-            return Err(ExoError::Invalid(format!("load mass must be positive, got {} kg", l.mass_kg)));
+            return Err(ExoError::Parameter { parameter: "load mass".into(), value: l.mass_kg, allowed: "positive", unit: " kg" });
         }
         frame = crate::anthropometry::Segment::combine(&[
             frame,
@@ -324,9 +324,9 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
     b.coordinates = coords;
     b.joints = joints;
     let model = b.build()?;
-    let hc = |n: &str| hm.coordinate_index(n).ok_or_else(|| ExoError::Invalid(format!("human model '{}' has no coordinate '{n}'", hm.name)));
-    let ec = |n: &str| model.coordinate_index(n).ok_or_else(|| ExoError::Invalid(format!("exoskeleton has no coordinate '{n}'")));
-    let hb = |n: &str| hm.body_index(n).ok_or_else(|| ExoError::Invalid(format!("human model '{}' has no body '{n}'", hm.name)));
+    let hc = |n: &str| hm.coordinate_index(n).ok_or_else(|| ExoError::UnknownCoordinate { model: hm.name.clone(), coordinate: n.to_string() });
+    let ec = |n: &str| model.coordinate_index(n).ok_or_else(|| ExoError::UnknownCoordinate { model: model.name.clone(), coordinate: n.to_string() });
+    let hb = |n: &str| hm.body_index(n).ok_or_else(|| ExoError::UnknownBody { model: hm.name.clone(), body: n.to_string() });
     let mut prescribed = Vec::new();
     for n in ["pelvis_tilt", "pelvis_tx", "pelvis_ty"] {
         prescribed.push((ec(n)?, hc(n)?));

@@ -90,13 +90,13 @@ impl Trial {
             let Some(id) = &f.force_identifier else { continue };
             let cols = columns_for_identifier(&self.grf_table, id);
             if cols.len() != 3 {
-                return Err(ExoError::Invalid(format!(
-                    "{} line {}: force identifier '{id}' matches {} columns of '{}', expected 3",
-                    self.grf_spec.path.display(),
-                    f.line,
-                    cols.len(),
-                    self.grf_table.name
-                )));
+                return Err(ExoError::ForceColumns {
+                    file: self.grf_spec.path.clone(),
+                    line: f.line,
+                    identifier: id.clone(),
+                    found: cols.len(),
+                    data_file: self.grf_table.name.clone(),
+                });
             }
             out.push((f.applied_to_body.clone(), self.grf_table.column_values(cols[1])));
         }
@@ -111,7 +111,7 @@ impl Trial {
             .into_iter()
             .find(|(b, _)| b == body)
             .map(|(_, v)| v)
-            .ok_or_else(|| ExoError::Invalid(format!("no external force is applied to '{body}' in {}", self.grf_spec.path.display())))?;
+            .ok_or_else(|| ExoError::NoForceOnBody { body: body.to_string(), file: self.grf_spec.path.clone() })?;
         Ok(sinew_model::table::rising_crossings(&self.grf_table.time_s, &fy, threshold_n))
     }
 
@@ -129,7 +129,7 @@ impl Trial {
         }
         match (right, left) {
             (Some(r), Some(l)) => Ok(VerticalForces { t: self.grf_table.time_s.clone(), right: r, left: l }),
-            _ => Err(ExoError::Invalid(format!("{}: need one external force on a right ('_r') and one on a left ('_l') body", self.grf_spec.path.display()))),
+            _ => Err(ExoError::FeetForces { file: self.grf_spec.path.clone() }),
         }
     }
 }
@@ -164,7 +164,7 @@ pub struct GrfFrames {
 
 /// Origin of joint `joint` (its `M` frame) in ground for every frame of `traj`.
 pub fn joint_centres(model: &Model, traj: &CoordinateTrajectory, joint: &str) -> Result<Vec<Vector3<f64>>> {
-    let ji = model.joint_index(joint).ok_or_else(|| ExoError::Invalid(format!("model '{}' has no joint '{joint}'", model.name)))?;
+    let ji = model.joint_index(joint).ok_or_else(|| ExoError::UnknownJoint { model: model.name.clone(), joint: joint.to_string() })?;
     let mut mw = sinew_model::velocity::MotionWorkspace::new(model);
     traj.q
         .iter()
@@ -194,8 +194,10 @@ impl GrfFrames {
     /// side (`ankle_r` for a body ending in `_r`, `ankle_l` for `_l`),
     /// frame by frame (module docs).
     pub fn transfer(&self, from: &Model, from_traj: &CoordinateTrajectory, to: &Model, to_traj: &CoordinateTrajectory) -> Result<Self> {
-        if from_traj.times_s.len() != self.times_s.len() || to_traj.times_s.len() != self.times_s.len() {
-            return Err(ExoError::Invalid("ground reactions and trajectories have different frames".into()));
+        for traj in [from_traj, to_traj] {
+            if traj.times_s.len() != self.times_s.len() {
+                return Err(ExoError::FrameMismatch { motion: "trajectories", grf_frames: self.times_s.len(), motion_frames: traj.times_s.len() });
+            }
         }
         let mut out = self.clone();
         for (k, b) in self.bodies.iter().enumerate() {
@@ -204,7 +206,7 @@ impl GrfFrames {
             } else if b.ends_with("_l") {
                 "ankle_l"
             } else {
-                return Err(ExoError::Invalid(format!("external force on '{b}': cannot tell its side (name must end in _r or _l)")));
+                return Err(ExoError::ForceSide { body: b.clone() });
             };
             let a0 = joint_centres(from, from_traj, side)?;
             let a1 = joint_centres(to, to_traj, side)?;
@@ -219,7 +221,7 @@ impl GrfFrames {
     /// by name in `model`.
     pub fn apply(&self, model: &Model, f: usize, id: &mut InverseDynamics) -> Result<()> {
         for (k, b) in self.bodies.iter().enumerate() {
-            let bi = model.body_index(b).ok_or_else(|| ExoError::Invalid(format!("model '{}' has no body '{b}' for a ground reaction", model.name)))?;
+            let bi = model.body_index(b).ok_or_else(|| ExoError::GroundReactionBody { model: model.name.clone(), body: b.clone() })?;
             let s = &self.samples[f][k];
             id.add_force_at_point(bi, &s.point, &s.force);
             id.add_torque(bi, &s.torque);

@@ -98,7 +98,7 @@ pub fn inverse_dynamics(
     mut extra: impl FnMut(usize, &mut InverseDynamics) -> Result<()>,
 ) -> Result<Vec<Vec<f64>>> {
     if grf.times_s.len() != traj.times_s.len() {
-        return Err(ExoError::Invalid("ground reactions and coordinates have different frames".into()));
+        return Err(ExoError::FrameMismatch { motion: "coordinates", grf_frames: grf.times_s.len(), motion_frames: traj.times_s.len() });
     }
     let mut id = InverseDynamics::new(model);
     let mut tau = vec![0.0; model.nq()];
@@ -125,8 +125,11 @@ pub fn human_carries(h: &HumanSetup, load: &Payload) -> Result<CaseResult> {
     let model = apply_payloads(&h.model, std::slice::from_ref(load))?;
     let est = LoadedGrfEstimate::new(&h.model, std::slice::from_ref(load))?;
     let grf = &h.grf;
-    let bodies: Vec<usize> =
-        grf.bodies.iter().map(|b| model.body_index(b).ok_or_else(|| ExoError::Invalid(format!("model has no body '{b}'")))).collect::<Result<_>>()?;
+    let bodies: Vec<usize> = grf
+        .bodies
+        .iter()
+        .map(|b| model.body_index(b).ok_or_else(|| ExoError::UnknownBody { model: model.name.clone(), body: b.clone() }))
+        .collect::<Result<_>>()?;
     let tau = inverse_dynamics(&model, &h.traj, grf, |f, id| {
         let extra = est.extra_force(&id.motion, &id.gravity);
         let up = -id.gravity.normalize();
@@ -211,8 +214,9 @@ pub struct JointStats {
 }
 
 pub fn joint_stats(r: &CaseResult, coordinate: &str, t0: f64, t1: f64) -> Result<JointStats> {
-    let tau = r.torque(coordinate).ok_or_else(|| ExoError::Invalid(format!("no coordinate '{coordinate}'")))?;
-    let p = r.power(coordinate).ok_or_else(|| ExoError::Invalid(format!("no coordinate '{coordinate}'")))?;
+    let unknown = || ExoError::UnknownCoordinate { model: r.model.name.clone(), coordinate: coordinate.to_string() };
+    let tau = r.torque(coordinate).ok_or_else(unknown)?;
+    let p = r.power(coordinate).ok_or_else(unknown)?;
     let (wp, wn) = work(&r.times_s, &p, t0, t1);
     Ok(JointStats {
         coordinate: coordinate.into(),

@@ -82,7 +82,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String> {
     let _ = writeln!(o, "\t\t<JointSet name=\"jointset\">\n\t\t\t<objects>");
     for j in &model.joints {
         if !matches!(j.kind, JointKind::Transform(_)) {
-            return Err(ExoError::Invalid(format!("joint '{}': only transform joints can be exported", j.name)));
+            return Err(ExoError::ExportJointKind { joint: j.name.clone() });
         }
         let pname = esc(&model.bodies[j.parent].name);
         let cname = esc(&model.bodies[j.child].name);
@@ -114,7 +114,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String> {
         let rots: Vec<_> = j.axes.iter().filter(|a| a.kind == AxisKind::Rotation).collect();
         let trs: Vec<_> = j.axes.iter().filter(|a| a.kind == AxisKind::Translation).collect();
         if rots.len() > 3 || trs.len() > 3 {
-            return Err(ExoError::Invalid(format!("joint '{}': more than 3 rotations or translations", j.name)));
+            return Err(ExoError::ExportAxes { joint: j.name.clone(), rotations: rots.len(), translations: trs.len() });
         }
         for (kind, list) in [("rotation", &rots), ("translation", &trs)] {
             // Pad with the unit axes not yet used (constant zero).
@@ -126,7 +126,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String> {
                     }
                     (Function::Constant(v), _) => format!("<Constant><value>{}</value></Constant>", num(*v)),
                     _ => {
-                        return Err(ExoError::Invalid(format!("joint '{}': only linear or constant axis functions can be exported", j.name)));
+                        return Err(ExoError::ExportFunction { joint: j.name.clone() });
                     }
                 };
                 axes.push((a.axis.into_inner(), a.coordinate.map(|c| model.coordinates[c].name.clone()), f));

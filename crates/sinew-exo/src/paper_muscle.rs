@@ -59,13 +59,18 @@ impl PaperMuscle {
     pub fn new(name: impl Into<String>, p_gain_n_per_m: f64, d_gain_ns_per_m: f64, f_max_n: f64, weight: f64) -> Result<Self> {
         let name = name.into();
         if !(p_gain_n_per_m >= 0.0 && d_gain_ns_per_m >= 0.0 && p_gain_n_per_m.is_finite() && d_gain_ns_per_m.is_finite()) {
-            return Err(ExoError::Invalid(format!("muscle '{name}': gains must be ≥ 0 (P {p_gain_n_per_m}, D {d_gain_ns_per_m})")));
+            return Err(ExoError::MuscleGains { muscle: name.to_string(), p_gain_n_per_m, d_gain_ns_per_m });
         }
         if !(f_max_n > 0.0 && f_max_n.is_finite()) {
-            return Err(ExoError::Invalid(format!("muscle '{name}': F_max must be positive, got {f_max_n} N")));
+            return Err(ExoError::Parameter { parameter: format!("muscle '{name}': F_max"), value: f_max_n, allowed: "positive", unit: " N" });
         }
         if !(0.0..=2.0).contains(&weight) {
-            return Err(ExoError::Invalid(format!("muscle '{name}': output weight must be within 0–200 %, got {} %", weight * 100.0)));
+            return Err(ExoError::Parameter {
+                parameter: format!("muscle '{name}': output weight"),
+                value: weight * 100.0,
+                allowed: "within 0–200 %",
+                unit: " %",
+            });
         }
         Ok(Self { name, p_gain_n_per_m, d_gain_ns_per_m, f_max_n, weight })
     }

@@ -110,9 +110,9 @@ impl PassiveSet {
         for j in joints {
             let c = model
                 .coordinate_index(&j.coordinate)
-                .ok_or_else(|| ExoError::Invalid(format!("passive joint: coordinate '{}' is not in model '{}'", j.coordinate, model.name)))?;
+                .ok_or_else(|| ExoError::PassiveJointCoordinate { coordinate: j.coordinate.clone(), model: model.name.clone() })?;
             if !(j.range_rad[0] <= j.range_rad[1]) {
-                return Err(ExoError::Invalid(format!("passive joint '{}': range min > max", j.coordinate)));
+                return Err(ExoError::PassiveJointRange { coordinate: j.coordinate.clone(), min: j.range_rad[0], max: j.range_rad[1] });
             }
             out.push((c, j));
         }

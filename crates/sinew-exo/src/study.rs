@@ -242,11 +242,7 @@ pub fn prepare(cfg: &StudyConfig) -> Result<Prepared> {
     let grf_d = grf_o.transfer(&scaled, &traj_o, &deleva.model, &traj_d)?;
     let hs = trial.heel_strikes("calcn_r", cfg.data.heel_strike_threshold_n)?;
     if hs.len() < 2 {
-        return Err(ExoError::Invalid(format!(
-            "{}: fewer than two right heel strikes (vertical force through {} N); cannot cut a gait cycle",
-            cfg.path(&cfg.data.external_loads).display(),
-            cfg.data.heel_strike_threshold_n
-        )));
+        return Err(ExoError::HeelStrikes { file: cfg.path(&cfg.data.external_loads), found: hs.len(), threshold_n: cfg.data.heel_strike_threshold_n });
     }
     let mut notes = traj_d.notes.clone();
     notes.push(format!(
@@ -389,7 +385,7 @@ pub fn controller(p: &Prepared, cfg: &StudyConfig) -> Result<ControllerResult> {
     };
     let operating_run = cosim::run(hm, &motion, &exo, &shares, Gains { kp: operating_kp, kd_s: cfg.exo.kd_per_kp_s * operating_kp }, t0, t1, times)?;
     if operating_run.diverged {
-        return Err(ExoError::Invalid(format!("the co-simulation diverged at the operating gain K_p = {operating_kp}; choose a lower [controller] kp")));
+        return Err(ExoError::Diverged { kp: operating_kp });
     }
     let mut runs_for_plot = Vec::new();
     for &k in &cfg.controller.plot_kp {
@@ -444,8 +440,8 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
     let d = &p.deleva;
     let hm = &d.model;
     // A pendulum model: shank + foot rigidly, about the knee (thigh vertical and fixed).
-    let tib = &hm.bodies[hm.body_index("tibia_r").ok_or_else(|| ExoError::Invalid("no tibia_r".into()))?];
-    let ft = &hm.bodies[hm.body_index("calcn_r").ok_or_else(|| ExoError::Invalid("no calcn_r".into()))?];
+    let tib = &hm.bodies[hm.body_index("tibia_r").ok_or_else(|| ExoError::UnknownBody { model: hm.name.clone(), body: "tibia_r".into() })?];
+    let ft = &hm.bodies[hm.body_index("calcn_r").ok_or_else(|| ExoError::UnknownBody { model: hm.name.clone(), body: "calcn_r".into() })?];
     let foot_origin = Vector3::new(-d.dims.heel_to_ankle_m, -d.dims.shank_m - d.dims.ankle_height_m, 0.0);
     let seg = anthropometry::Segment::combine(&[
         anthropometry::Segment { mass_kg: tib.mass_kg, com_m: tib.mass_center_m, inertia_kgm2: tib.inertia_com },
@@ -480,7 +476,7 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
     let model = b.build()?;
     // Desired: the recorded right knee angle from toe-off to heel strike (swing).
     let traj = &p.deleva_setup.traj;
-    let kc = hm.coordinate_index("knee_angle_r").ok_or_else(|| ExoError::Invalid("no knee_angle_r".into()))?;
+    let kc = hm.coordinate_index("knee_angle_r").ok_or_else(|| ExoError::UnknownCoordinate { model: hm.name.clone(), coordinate: "knee_angle_r".into() })?;
     let vf = p.trial.vertical_by_side()?;
     // Swing: the right foot unloaded, inside the cycle.
     let swing: Vec<usize> = (0..traj.times_s.len())
@@ -490,7 +486,7 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
         })
         .collect();
     let (Some(&f0), Some(&f1)) = (swing.first(), swing.last()) else {
-        return Err(ExoError::Invalid("no swing phase of the right leg in the gait cycle".into()));
+        return Err(ExoError::NoSwing);
     };
     let motion = HumanMotion::from_trajectory(traj)?;
     let nh = hm.nq();
@@ -555,7 +551,7 @@ pub fn run(cfg: StudyConfig) -> Result<StudyResult> {
     let oc = vec![load_carriage::unloaded(&p.osim_setup)?, load_carriage::human_carries(&p.osim_setup, &load)?];
     let ctl = controller(&p, &cfg)?;
     let cuff_bodies: Vec<usize> = ctl.exo.cuffs.iter().map(|c| c.human_body).collect();
-    let pelvis = p.deleva.model.body_index("pelvis").ok_or_else(|| ExoError::Invalid("no pelvis".into()))?;
+    let pelvis = p.deleva.model.body_index("pelvis").ok_or_else(|| ExoError::UnknownBody { model: p.deleva.model.name.clone(), body: "pelvis".into() })?;
     let mut dc = dc;
     dc.push(load_carriage::exo_carries(&p.deleva_setup, &ctl.operating_run.samples, &cuff_bodies, pelvis)?);
     let deleva = model_cases("de Leva model", dc, p.cycle_s)?;

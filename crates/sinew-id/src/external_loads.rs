@@ -37,9 +37,9 @@ enum Interp {
 }
 
 impl Interp {
-    fn new(t: &[f64], cols: Vec<Vec<f64>>) -> Result<Self, IdError> {
+    fn new(data_file: &str, t: &[f64], cols: Vec<Vec<f64>>) -> Result<Self, IdError> {
         Ok(match t.len() {
-            0 => return Err(IdError::ExternalLoads("the data file has no rows".into())),
+            0 => return Err(IdError::EmptyLoads { data_file: data_file.to_string() }),
             1 => Interp::Constant(cols.iter().map(|c| c[0]).collect()),
             2 | 3 => Interp::Linear { t: t.to_vec(), cols },
             _ => {
@@ -155,30 +155,30 @@ impl ExternalLoads {
             };
             let force_frame = body_or_ground(&f.force_expressed_in_body, "force", &f.name, &mut warnings);
             let point_frame = if f.point_identifier.is_some() { body_or_ground(&f.point_expressed_in_body, "point", &f.name, &mut warnings) } else { 0 };
-            let mut take = |id: &Option<String>, what: &str| -> Result<Option<usize>, IdError> {
+            let mut take = |id: &Option<String>, what: &'static str| -> Result<Option<usize>, IdError> {
                 let Some(id) = id else { return Ok(None) };
                 let found = columns_for_identifier(table, id);
                 if found.len() != 3 {
-                    return Err(IdError::ExternalLoads(format!(
-                        "{file} line {}: ExternalForce '{}': {what} identifier '{id}' matches {} columns of data file '{}' ({}); exactly 3 (x, y, z) are needed",
-                        f.line,
-                        f.name,
-                        found.len(),
-                        table.name,
-                        found.iter().map(|&i| table.labels[i].as_str()).collect::<Vec<_>>().join(", ")
-                    )));
+                    return Err(IdError::LoadColumns {
+                        file: file.clone(),
+                        line: f.line,
+                        force: f.name.clone(),
+                        quantity: what,
+                        identifier: id.clone(),
+                        data_file: table.name.clone(),
+                        matched: found.iter().map(|&i| table.labels[i].clone()).collect(),
+                    });
                 }
                 let start = cols.len();
                 for &k in &found {
                     let c: Vec<f64> = table.data.iter().map(|r| r.get(k).copied().unwrap_or(f64::NAN)).collect();
                     if let Some(i) = c.iter().position(|v| !v.is_finite()) {
-                        return Err(IdError::ExternalLoads(format!(
-                            "data file '{}', column '{}', row {} (t = {} s): value is not a finite number",
-                            table.name,
-                            table.labels[k],
-                            i + 1,
-                            table.time_s[i]
-                        )));
+                        return Err(IdError::NonFiniteLoad {
+                            data_file: table.name.clone(),
+                            column: table.labels[k].clone(),
+                            row: i + 1,
+                            t_s: table.time_s[i],
+                        });
                     }
                     cols.push(c);
                 }
@@ -190,9 +190,9 @@ impl ExternalLoads {
             forces.push(AppliedForce { name: f.name.clone(), body, force_frame, point_frame, force_col, point_col, torque_col });
         }
         if table.time_s.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(IdError::ExternalLoads(format!("data file '{}': times must be strictly increasing", table.name)));
+            return Err(IdError::LoadTimes { data_file: table.name.clone() });
         }
-        let interp = Interp::new(&table.time_s, cols)?;
+        let interp = Interp::new(&table.name, &table.time_s, cols)?;
         let span = [table.time_s.first().copied().unwrap_or(0.0), table.time_s.last().copied().unwrap_or(0.0)];
         Ok(Self { forces, interp, warnings, time_span_s: span })
     }

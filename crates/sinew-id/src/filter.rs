@@ -103,13 +103,13 @@ pub fn effective_cutoff_hz(dt_s: f64, fc_hz: f64) -> f64 {
 /// `Signal::LowpassIIR`.
 pub fn lowpass_iir(dt_s: f64, fc_hz: f64, x: &[f64]) -> Result<Vec<f64>, IdError> {
     if !(dt_s > 0.0) || !dt_s.is_finite() {
-        return Err(IdError::Filter(format!("sample interval must be positive, got {dt_s} s")));
+        return Err(IdError::SampleInterval { dt_s });
     }
     if !(fc_hz >= 0.0) || !fc_hz.is_finite() {
-        return Err(IdError::Filter(format!("cut-off frequency must be a non-negative number, got {fc_hz} Hz")));
+        return Err(IdError::Cutoff { cutoff_hz: fc_hz });
     }
     if x.len() < 4 {
-        return Err(IdError::Filter(format!("too few samples to filter ({}; at least 4)", x.len())));
+        return Err(IdError::TooFewSamples { samples: x.len(), min: 4 });
     }
     let fc = effective_cutoff_hz(dt_s, fc_hz);
     let wa = (std::f64::consts::PI * fc * dt_s).tan();
@@ -206,8 +206,9 @@ mod tests {
     fn nyquist_cutoff_is_lowered() {
         assert_eq!(effective_cutoff_hz(0.01, 60.0), 49.0);
         assert_eq!(effective_cutoff_hz(0.01, 6.0), 6.0);
-        assert!(lowpass_iir(0.01, 6.0, &[1.0, 2.0, 3.0]).is_err());
-        assert!(lowpass_iir(0.0, 6.0, &[1.0; 10]).is_err());
+        assert!(matches!(lowpass_iir(0.01, 6.0, &[1.0, 2.0, 3.0]), Err(IdError::TooFewSamples { samples: 3, min: 4 })));
+        assert!(matches!(lowpass_iir(0.0, 6.0, &[1.0; 10]), Err(IdError::SampleInterval { dt_s: 0.0 })));
+        assert!(matches!(lowpass_iir(0.01, -1.0, &[1.0; 10]), Err(IdError::Cutoff { cutoff_hz: -1.0 })));
     }
 
     #[test]

@@ -70,7 +70,7 @@ impl ForwardDynamics {
         let mut mask = vec![false; nq];
         for &c in prescribed {
             if c >= nq {
-                return Err(IdError::Invalid(format!("prescribed coordinate index {c} is out of range (model '{}' has {nq} coordinates)", model.name)));
+                return Err(IdError::CoordinateIndex { index: c, model: model.name.clone(), n_coordinates: nq });
             }
             mask[c] = true;
         }

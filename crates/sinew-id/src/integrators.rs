@@ -53,7 +53,7 @@ fn next_stop(stops: &[f64], t: f64, t_end: f64) -> f64 {
 
 fn check_finite(t: f64, y: &[f64]) -> Result<(), IdError> {
     if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-        return Err(IdError::Integration { t_s: t, msg: format!("state component {i} is not finite") });
+        return Err(IdError::IntegrationNonFinite { t_s: t, component: Some(i) });
     }
     Ok(())
 }
@@ -71,11 +71,11 @@ pub fn rk4<S: OdeSystem>(
     mut observe: impl FnMut(f64, &[f64]) -> Flow,
 ) -> Result<IntegrationStats, S::Error> {
     if !(h > 0.0) || !h.is_finite() {
-        return Err(IdError::Invalid(format!("RK4 step must be positive, got {h}")).into());
+        return Err(IdError::StepSize { method: "RK4", step_s: h }.into());
     }
     let n = sys.dim();
     if y0.len() != n {
-        return Err(IdError::Invalid(format!("initial state has {} entries, system has {n}", y0.len())).into());
+        return Err(IdError::StateLength { expected: n, got: y0.len() }.into());
     }
     let mut y = y0.to_vec();
     let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -277,11 +277,11 @@ impl Dopri5 {
         mut observe: impl FnMut(f64, &[f64]) -> Flow,
     ) -> Result<IntegrationStats, S::Error> {
         if !(self.rtol > 0.0 && self.atol >= 0.0) {
-            return Err(IdError::Invalid(format!("tolerances must be positive (rtol {}, atol {})", self.rtol, self.atol)).into());
+            return Err(IdError::Tolerances { rtol: self.rtol, atol: self.atol }.into());
         }
         let n = sys.dim();
         if y0.len() != n {
-            return Err(IdError::Invalid(format!("initial state has {} entries, system has {n}", y0.len())).into());
+            return Err(IdError::StateLength { expected: n, got: y0.len() }.into());
         }
         let mut s = Dopri5Scratch::new(n);
         let mut y = y0.to_vec();
@@ -306,7 +306,7 @@ impl Dopri5 {
         let tiny = 1e-12 * t_end.abs().max(1.0);
         while t < t_end - tiny {
             if stats.steps + stats.rejected >= self.max_steps {
-                return Err(IdError::Integration { t_s: t, msg: format!("more than {} steps", self.max_steps) }.into());
+                return Err(IdError::IntegrationSteps { t_s: t, max_steps: self.max_steps }.into());
             }
             let stop = next_stop(stops, t, t_end);
             let mut hs = h.min(self.h_max);
@@ -324,7 +324,7 @@ impl Dopri5 {
                 stats.rejected += 1;
                 last_rejected = true;
                 if h < self.h_min {
-                    return Err(IdError::Integration { t_s: t, msg: "state became non-finite".into() }.into());
+                    return Err(IdError::IntegrationNonFinite { t_s: t, component: None }.into());
                 }
                 continue;
             }
@@ -352,11 +352,7 @@ impl Dopri5 {
                 stats.rejected += 1;
                 last_rejected = true;
                 if h < self.h_min {
-                    return Err(IdError::Integration {
-                        t_s: t,
-                        msg: format!("step size {h:e} s below the minimum {:e} s (stiff or unstable system)", self.h_min),
-                    }
-                    .into());
+                    return Err(IdError::IntegrationStepSize { t_s: t, step_s: h, min_step_s: self.h_min }.into());
                 }
             }
         }

@@ -63,49 +63,47 @@ pub struct Payload {
 impl Payload {
     /// Parse `BODY:MASS_KG:X,Y,Z[:IXX,IYY,IZZ]` (m, kg, kg·m²).
     pub fn parse(spec: &str) -> Result<Self, IdError> {
-        let bad = |msg: &str| IdError::Payload(format!("'{spec}': {msg} (expected BODY:MASS_KG:X,Y,Z[:IXX,IYY,IZZ])"));
         let parts: Vec<&str> = spec.split(':').collect();
         if parts.len() != 3 && parts.len() != 4 {
-            return Err(bad("wrong number of ':'-separated fields"));
+            return Err(IdError::PayloadFields { spec: spec.to_string(), found: parts.len() });
         }
         let body = parts[0].trim();
         if body.is_empty() {
-            return Err(bad("no body name"));
+            return Err(IdError::PayloadBody { spec: spec.to_string() });
         }
-        let mass_kg: f64 = parts[1].trim().parse().map_err(|_| bad("mass is not a number"))?;
-        let triple = |s: &str, what: &str| -> Result<Vector3<f64>, IdError> {
-            let v: Vec<f64> = s
-                .split(',')
-                .map(|x| x.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| bad(&format!("{what} must be three numbers separated by commas")))?;
+        let bad = |field: &'static str, text: &str, expected: &'static str| IdError::PayloadNumber {
+            spec: spec.to_string(),
+            field,
+            text: text.trim().to_string(),
+            expected,
+        };
+        let mass_kg: f64 = parts[1].trim().parse().map_err(|_| bad("mass", parts[1], "a number"))?;
+        let triple = |s: &str, what: &'static str| -> Result<Vector3<f64>, IdError> {
+            let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().unwrap_or_default();
             if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-                return Err(bad(&format!("{what} must be three finite numbers separated by commas")));
+                return Err(bad(what, s, "three finite numbers separated by commas"));
             }
             Ok(Vector3::new(v[0], v[1], v[2]))
         };
         let com_m = triple(parts[2], "centre of mass")?;
         let inertia_kgm2 = if parts.len() == 4 { triple(parts[3], "inertia")? } else { Vector3::zeros() };
         let p = Payload { body: body.to_string(), mass_kg, com_m, inertia_kgm2 };
-        p.check().map_err(|e| match e {
-            IdError::Payload(m) => IdError::Payload(format!("'{spec}': {m}")),
-            e => e,
-        })?;
+        p.check()?;
         Ok(p)
     }
 
     fn check(&self) -> Result<(), IdError> {
         if !(self.mass_kg > 0.0) || !self.mass_kg.is_finite() {
-            return Err(IdError::Payload(format!("mass must be positive, got {} kg", self.mass_kg)));
+            return Err(IdError::PayloadMass { body: self.body.clone(), mass_kg: self.mass_kg });
         }
         let i = self.inertia_kgm2;
         if i.iter().any(|x| *x < 0.0 || !x.is_finite()) {
-            return Err(IdError::Payload(format!("principal inertias must be ≥ 0, got {i:?}")));
+            return Err(IdError::PayloadInertia { body: self.body.clone(), inertia_kgm2: [i.x, i.y, i.z] });
         }
         // Triangle inequality of principal moments (a physical rigid body).
         let tol = 1e-12 * (i.x + i.y + i.z);
         if i.x + i.y < i.z - tol || i.y + i.z < i.x - tol || i.z + i.x < i.y - tol {
-            return Err(IdError::Payload(format!("principal inertias {i:?} violate the triangle inequality (no rigid body has them)")));
+            return Err(IdError::PayloadTriangle { body: self.body.clone(), inertia_kgm2: [i.x, i.y, i.z] });
         }
         Ok(())
     }
@@ -118,7 +116,7 @@ pub fn apply_payloads(model: &Model, payloads: &[Payload]) -> Result<Model, IdEr
         p.check()?;
         let bi = m.body_index(&p.body).ok_or_else(|| IdError::UnknownBody { context: "payload".into(), body: p.body.clone(), model: model.name.clone() })?;
         if bi == 0 {
-            return Err(IdError::Payload("a payload on ground has no effect; name a moving body".into()));
+            return Err(IdError::PayloadOnGround { body: p.body.clone() });
         }
         let b = &mut m.bodies[bi];
         let (m1, c1, i1) = (b.mass_kg, b.mass_center_m, b.inertia_com);
@@ -171,9 +169,16 @@ mod tests {
         assert_eq!(p.inertia_kgm2, Vector3::zeros());
         let p = Payload::parse("torso:20:0,0.3,-0.15:0.2,0.15,0.25").unwrap();
         assert_eq!(p.inertia_kgm2, Vector3::new(0.2, 0.15, 0.25));
-        for bad in ["torso:10", "torso:x:0,0,0", ":10:0,0,0", "torso:-1:0,0,0", "torso:1:0,0", "torso:1:0,0,0:1,1,5"] {
-            assert!(Payload::parse(bad).is_err(), "{bad}");
-        }
+        let err = |spec: &str| Payload::parse(spec).unwrap_err();
+        assert!(matches!(err("torso:10"), IdError::PayloadFields { found: 2, .. }));
+        assert!(matches!(err("torso:x:0,0,0"), IdError::PayloadNumber { field: "mass", ref text, .. } if text == "x"));
+        assert!(matches!(err(":10:0,0,0"), IdError::PayloadBody { .. }));
+        assert!(matches!(err("torso:-1:0,0,0"), IdError::PayloadMass { ref body, mass_kg: -1.0 } if body == "torso"));
+        assert!(matches!(err("torso:1:0,0"), IdError::PayloadNumber { field: "centre of mass", ref text, .. } if text == "0,0"));
+        assert!(matches!(err("torso:1:0,0,0:-1,1,1"), IdError::PayloadInertia { inertia_kgm2: [-1.0, 1.0, 1.0], .. }));
+        let e = err("torso:1:0,0,0:1,1,5");
+        assert!(matches!(e, IdError::PayloadTriangle { inertia_kgm2: [1.0, 1.0, 5.0], .. }));
+        assert_eq!(e.to_string(), "payload on 'torso': principal inertias [1.0, 1.0, 5.0] kg·m² violate the triangle inequality (no rigid body has them)");
     }
 
     #[test]
@@ -189,6 +194,11 @@ mod tests {
         // Izz = 0.1 + 2·0.25² + 0.03 + 2·0.25² = 0.38; Iyy (d ∥ y) = 0.1 + 0.02.
         assert!((b.inertia_com[(2, 2)] - 0.38).abs() < 1e-14);
         assert!((b.inertia_com[(1, 1)] - 0.12).abs() < 1e-14);
-        assert!(apply_payloads(&model, &[Payload { body: "nope".into(), ..Payload::parse("a:1:0,0,0").unwrap() }]).is_err());
+        assert!(matches!(
+            apply_payloads(&model, &[Payload { body: "nope".into(), ..Payload::parse("a:1:0,0,0").unwrap() }]),
+            Err(IdError::UnknownBody { ref body, .. }) if body == "nope"
+        ));
+        let on_ground = Payload { body: model.bodies[0].name.clone(), ..Payload::parse("a:1:0,0,0").unwrap() };
+        assert!(matches!(apply_payloads(&model, &[on_ground]), Err(IdError::PayloadOnGround { .. })));
     }
 }

@@ -86,11 +86,11 @@ fn find_index(times: &[f64], t: f64) -> usize {
 pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Result<CoordinateTrajectory, IdError> {
     let n_rows = table.n_rows();
     if n_rows == 0 {
-        return Err(IdError::Coordinates(format!("table '{}' has no rows", table.name)));
+        return Err(IdError::EmptyCoordinates { table: table.name.clone() });
     }
     let [t0, t1] = opts.time_range_s;
     if t0.is_nan() || t1.is_nan() || t0 > t1 {
-        return Err(IdError::Coordinates(format!("invalid time range [{t0}, {t1}]")));
+        return Err(IdError::TimeRange { start_s: t0, end_s: t1 });
     }
     // Model coordinate → table column.
     let mut cols: Vec<(usize, usize)> = Vec::new();
@@ -102,25 +102,23 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         }
     }
     if cols.is_empty() {
-        return Err(IdError::Coordinates(format!(
-            "table '{}' has no column named after a coordinate of model '{}' (first model coordinate: '{}')",
-            table.name,
-            model.name,
-            model.coordinates.first().map_or("", |c| c.name.as_str())
-        )));
+        return Err(IdError::NoCoordinateColumns {
+            table: table.name.clone(),
+            model: model.name.clone(),
+            first_coordinate: model.coordinates.first().map_or(String::new(), |c| c.name.clone()),
+        });
     }
     let mut time = table.time_s.clone();
     let mut data: Vec<Vec<f64>> = cols.iter().map(|&(_, k)| table.data.iter().map(|r| r.get(k).copied().unwrap_or(f64::NAN)).collect()).collect();
     for (j, &(ci, k)) in cols.iter().enumerate() {
         if let Some(i) = data[j].iter().position(|v| !v.is_finite()) {
-            return Err(IdError::Coordinates(format!(
-                "table '{}', column '{}' (coordinate '{}'), row {} (t = {} s): value is not a finite number",
-                table.name,
-                table.labels[k],
-                model.coordinates[ci].name,
-                i + 1,
-                time[i]
-            )));
+            return Err(IdError::NonFiniteCoordinate {
+                table: table.name.clone(),
+                column: table.labels[k].clone(),
+                coordinate: model.coordinates[ci].name.clone(),
+                row: i + 1,
+                t_s: time[i],
+            });
         }
     }
     let mut notes = Vec::new();
@@ -147,7 +145,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
 
     if let Some(fc) = opts.lowpass_hz {
         if !(fc >= 0.0) || !fc.is_finite() {
-            return Err(IdError::Filter(format!("low-pass cut-off must be ≥ 0 Hz, got {fc}")));
+            return Err(IdError::Cutoff { cutoff_hz: fc });
         }
         let p = n_rows / 2;
         time = filter::pad(&time, p);
@@ -157,7 +155,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         let n = time.len();
         let mut dt = filter::min_time_step(&time);
         if !(dt >= f64::EPSILON) {
-            return Err(IdError::Filter(format!("table '{}' has repeated or decreasing times (smallest step {dt} s); cannot filter", table.name)));
+            return Err(IdError::FilterTimes { table: table.name.clone(), min_step_s: dt });
         }
         let avg = (time[n - 1] - time[0]) / (n - 1) as f64;
         if avg - dt > f64::EPSILON {
@@ -172,7 +170,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
             dt = used;
         }
         if time.len() < 4 {
-            return Err(IdError::Filter(format!("too few samples to filter ({})", time.len())));
+            return Err(IdError::TooFewSamples { samples: time.len(), min: 4 });
         }
         let fe = filter::effective_cutoff_hz(dt, fc);
         if fe != fc {
@@ -194,7 +192,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
 
     let refs: Vec<&[f64]> = data.iter().map(|d| d.as_slice()).collect();
     let spl = NaturalSplineSet::fit(3, &time, &refs).map_err(|e| match e {
-        sinew_model::ModelError::BadFunction(m) => IdError::Coordinates(format!("table '{}': {m}", table.name)),
+        source @ sinew_model::ModelError::BadFunction(_) => IdError::CoordinateSplines { table: table.name.clone(), source },
         e => IdError::Model(e),
     })?;
 
@@ -224,7 +222,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
     let i0 = find_index(&time, start);
     let i1 = find_index(&time, end);
     if i1 < i0 || start > end {
-        return Err(IdError::Coordinates(format!("time range [{t0}, {t1}] s does not overlap the data [{first}, {last}] s")));
+        return Err(IdError::NoOverlap { start_s: t0, end_s: t1, first_s: first, last_s: last });
     }
     // OpenSim: Constant(default_value) for coordinates missing from the file.
     let defaults: Vec<f64> = model.coordinates.iter().map(|c| c.default_value).collect();

@@ -70,7 +70,7 @@ pub struct Peak {
 /// Build the comparison of `columns` across `conditions`.
 pub fn compare(conditions: &[Condition], columns: &[String], axis: &Axis) -> Result<Comparison, IdError> {
     if conditions.is_empty() {
-        return Err(IdError::Invalid("no conditions to compare".into()));
+        return Err(IdError::NoConditions);
     }
     let mut x_all = Vec::new();
     let mut y_all = Vec::new();
@@ -79,7 +79,7 @@ pub fn compare(conditions: &[Condition], columns: &[String], axis: &Axis) -> Res
         let r = &c.result;
         let idx: Vec<usize> = columns
             .iter()
-            .map(|l| r.column(l).ok_or_else(|| IdError::Invalid(format!("condition '{}' has no column '{l}' (columns: {})", c.name, r.labels.join(", ")))))
+            .map(|l| r.column(l).ok_or_else(|| IdError::ConditionColumn { condition: c.name.clone(), column: l.clone(), columns: r.labels.clone() }))
             .collect::<Result<_, _>>()?;
         let cols: Vec<Vec<f64>> = idx.iter().map(|&k| r.tau.iter().map(|row| row[k]).collect()).collect();
         match axis {
@@ -88,21 +88,15 @@ pub fn compare(conditions: &[Condition], columns: &[String], axis: &Axis) -> Res
                 y_all.push(cols);
             }
             Axis::GaitCycle { force, threshold_n } => {
-                let fi = r.external_forces.iter().position(|n| n == force).ok_or_else(|| {
-                    IdError::Invalid(format!(
-                        "condition '{}': no external force '{force}' to find heel strikes (forces: {})",
-                        c.name,
-                        r.external_forces.join(", ")
-                    ))
+                let fi = r.external_forces.iter().position(|n| n == force).ok_or_else(|| IdError::ConditionForce {
+                    condition: c.name.clone(),
+                    force: force.clone(),
+                    forces: r.external_forces.clone(),
                 })?;
                 let fy: Vec<f64> = r.external_vertical_n.iter().map(|v| v[fi]).collect();
                 let hs = heel_strikes(&r.times_s, &fy, *threshold_n);
                 if hs.len() < 2 {
-                    return Err(IdError::Invalid(format!(
-                        "condition '{}': found {} heel strike(s) of '{force}' (vertical force rising through {threshold_n} N); a full cycle needs 2",
-                        c.name,
-                        hs.len()
-                    )));
+                    return Err(IdError::HeelStrikes { condition: c.name.clone(), force: force.clone(), found: hs.len(), threshold_n: *threshold_n });
                 }
                 let (a, b) = (hs[0], hs[1]);
                 cycles.push([a, b]);
@@ -289,7 +283,7 @@ mod tests {
         let csv = cmp.curves_csv();
         assert!(csv.starts_with("gait_cycle_percent,knee_angle_r_moment [unloaded],knee_angle_r_moment [loaded]\n"));
         assert_eq!(csv.lines().count(), 102);
-        assert!(compare(&cmp_conditions_without_strikes(), &["knee_angle_r_moment".into()], &axis).is_err());
+        assert!(matches!(compare(&cmp_conditions_without_strikes(), &["knee_angle_r_moment".into()], &axis), Err(IdError::HeelStrikes { found: 0, .. })));
     }
 
     fn cmp_conditions_without_strikes() -> Vec<Condition> {

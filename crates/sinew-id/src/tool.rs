@@ -385,12 +385,10 @@ impl<'a> IdFrames<'a> {
         // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
         let mut bf_joints = Vec::new();
         for name in &opts.joints_to_report_body_forces {
-            let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
-                IdError::Invalid(format!(
-                    "joints_to_report_body_forces: no joint '{name}' in model '{}' (joints: {})",
-                    model.name,
-                    model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
-                ))
+            let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| IdError::UnknownJoint {
+                joint: name.clone(),
+                model: model.name.clone(),
+                joints: model.joints.iter().map(|j| j.name.clone()).collect(),
             })?;
             bf_joints.push(j);
         }

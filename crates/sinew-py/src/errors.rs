@@ -162,7 +162,11 @@ pub fn exo(py: Python<'_>, e: &sinew_exo::ExoError) -> PyErr {
         E::Id(i) => id(py, i),
         E::Study { path, .. } => raise::<StudyError>(py, e.to_string(), at_file(path)),
         E::Write { path, .. } => raise::<FileError>(py, e.to_string(), at_file(path)),
-        E::Invalid(_) => raise::<SettingError>(py, e.to_string(), At::default()),
+        E::Parameter { .. } | E::ScaleFactors { .. } | E::MuscleGains { .. } | E::PassiveJointRange { .. } => {
+            raise::<SettingError>(py, e.to_string(), At::default())
+        }
+        E::ForceColumns { file, line, .. } => raise::<FormatError>(py, e.to_string(), At { line: Some(*line), ..at_file(file) }),
+        E::NoForceOnBody { file, .. } | E::FeetForces { file } | E::HeelStrikes { file, .. } => raise::<StudyError>(py, e.to_string(), at_file(file)),
         _ => raise::<StudyError>(py, e.to_string(), At::default()),
     }
 }

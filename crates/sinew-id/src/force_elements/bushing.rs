@@ -85,12 +85,13 @@ fn cat(a: [f64; 3], b: [f64; 3]) -> [f64; 6] {
 impl Bushing {
     pub fn from_force_element(model: &Model, f: &ForceElement) -> Result<Self, IdError> {
         let [(body1, x_b1_f), (body2, x_b2_m)] = f.frames[..] else {
-            return Err(IdError::Forces(format!(
-                "{} '{}' needs two frames (socket_frame1/socket_frame2 or body_1/body_2), found {}",
-                f.type_name,
-                f.name,
-                f.frames.len()
-            )));
+            return Err(IdError::ForceEnds {
+                type_name: f.type_name.clone(),
+                force: f.name.clone(),
+                what: "frames",
+                elements: "socket_frame1/socket_frame2 or body_1/body_2",
+                found: f.frames.len(),
+            });
         };
         let frame_name = |key: &str, old: &str, body: usize| -> String {
             match f.texts.get(key) {

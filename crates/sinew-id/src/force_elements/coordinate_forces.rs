@@ -15,7 +15,7 @@ use sinew_model::expression::Expression;
 use crate::IdError;
 
 fn coordinate(f: &ForceElement) -> Result<usize, IdError> {
-    f.coordinate.ok_or_else(|| IdError::Forces(format!("{} '{}' names no coordinate", f.type_name, f.name)))
+    f.coordinate.ok_or_else(|| IdError::ForceCoordinate { type_name: f.type_name.clone(), force: f.name.clone() })
 }
 
 /// `SpringGeneralizedForce`.

@@ -95,11 +95,7 @@ impl Element {
             "BushingForce" | "ExpressionBasedBushingForce" => Element::Bushing(bushing::Bushing::from_force_element(model, f)?),
             "Ligament" | "PathSpring" => Element::Path(path_forces::PathForce::from_force_element(model, f)?),
             other => {
-                return Err(IdError::Forces(format!(
-                    "force '{}' is a {other}, which Sinew cannot compute (supported passive elements: {})",
-                    f.name,
-                    PASSIVE_TYPES.join(", ")
-                )));
+                return Err(IdError::NotPassive { force: f.name.clone(), type_name: other.to_string() });
             }
         })
     }

@@ -33,11 +33,11 @@ impl PathForce {
         let path = MusclePath::new(model, f).map_err(|source| IdError::Path { type_name: f.type_name.clone(), force: f.name.clone(), source })?;
         let s = |k: &str, d: f64| f.scalars.get(k).copied().unwrap_or(d);
         let law = if f.type_name == "Ligament" {
-            let curve = f
-                .functions
-                .get("force_length_curve")
-                .cloned()
-                .ok_or_else(|| IdError::Forces(format!("Ligament '{}' has no <force_length_curve> function", f.name)))?;
+            let curve = f.functions.get("force_length_curve").cloned().ok_or_else(|| IdError::ForceFunction {
+                type_name: f.type_name.clone(),
+                force: f.name.clone(),
+                function: "force_length_curve",
+            })?;
             PathLaw::Ligament { resting_length_m: s("resting_length", 0.0), pcsa_force_n: s("pcsa_force", 0.0), force_length_curve: curve }
         } else {
             PathLaw::PathSpring {

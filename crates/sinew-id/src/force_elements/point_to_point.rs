@@ -33,11 +33,13 @@ pub struct PointToPointSpring {
 impl PointToPointSpring {
     pub fn from_force_element(model: &Model, f: &ForceElement) -> Result<Self, IdError> {
         let [b1, b2] = f.bodies[..] else {
-            return Err(IdError::Forces(format!(
-                "PointToPointSpring '{}' needs two bodies (socket_body1/socket_body2 or body1/body2), found {}",
-                f.name,
-                f.bodies.len()
-            )));
+            return Err(IdError::ForceEnds {
+                type_name: f.type_name.clone(),
+                force: f.name.clone(),
+                what: "bodies",
+                elements: "socket_body1/socket_body2 or body1/body2",
+                found: f.bodies.len(),
+            });
         };
         let v = |k: &str| f.vectors.get(k).filter(|v| v.len() == 3).map(|v| Vector3::new(v[0], v[1], v[2])).unwrap_or_else(Vector3::zeros);
         let _ = model;
