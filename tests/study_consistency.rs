@@ -9,6 +9,8 @@ use std::process::Command;
 use sinew_pipeline::study::Study;
 use sinew_pipeline::{RunOptions, run_study};
 
+mod common;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -141,7 +143,7 @@ fn loaded_so_takes_the_loaded_ground_reactions_of_id() {
     let grf = loaded.join("walk_loaded_grf.mot");
     assert!(grf.exists() && !unloaded.join("walk_loaded_grf.mot").exists());
     let refs = d.join("so/loaded");
-    if std::env::var_os("SINEW_UPDATE_GOLDEN").is_some() {
+    if common::update_golden() {
         std::fs::create_dir_all(&refs).unwrap();
         for f in ["walk_loaded_grf.mot", "walk_loaded_grf.xml"] {
             std::fs::copy(loaded.join(f), refs.join(f)).unwrap();

@@ -3,6 +3,7 @@
 # package (built into a virtual environment and run with pytest).
 #
 #   tools/test.sh            # from the repository root, on a fresh machine too
+#   SINEW_UPDATE_GOLDEN=1 tools/test.sh   # and rewrite the reference files
 #
 # Needs the Rust toolchain and python3 with its venv module (Debian:
 # python3-venv). The virtual environment lives in the build folder
@@ -15,6 +16,11 @@ cd "$(dirname "$0")/.."
 target="${CARGO_TARGET_DIR:-$PWD/target}"
 venv="${SINEW_VENV:-$target/pyvenv}"
 
+# SINEW_UPDATE_GOLDEN=1 regenerates the committed reference files
+# (tools/update_golden.sh); insta reads it as INSTA_UPDATE=always.
+if [ "${SINEW_UPDATE_GOLDEN:-}" = 1 ]; then
+    export INSTA_UPDATE=always
+fi
 cargo test --workspace --locked
 
 t0=$(date +%s)

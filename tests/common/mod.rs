@@ -1,5 +1,8 @@
 //! Helpers shared by the integration tests that read OpenSim's outputs.
 
+// Each test binary compiles its own copy and uses some of the helpers.
+#![allow(dead_code)]
+
 use std::path::Path;
 
 /// Measurement factors from OpenSim's log (`overall scale factor = …`).
@@ -16,4 +19,11 @@ pub fn log_factors(p: &Path) -> Vec<(String, f64)> {
         }
     }
     out
+}
+
+/// Whether this run regenerates the committed reference files
+/// (`SINEW_UPDATE_GOLDEN=1`; README, "Testing"). Without it no test writes
+/// into the repository.
+pub fn update_golden() -> bool {
+    std::env::var_os("SINEW_UPDATE_GOLDEN").is_some_and(|v| v == "1")
 }

@@ -5,8 +5,8 @@
 //! `sinew_io::osim::load` must all reproduce OpenSim's marker positions and
 //! body poses.
 //!
-//! Set `SINEW_DH_BLESS=1` to rewrite the committed `.osim` files from the
-//! chain files (then re-run the Python script).
+//! Set `SINEW_UPDATE_GOLDEN=1` to rewrite the committed `.osim` files from
+//! the chain files (then re-run the Python script).
 
 use std::path::PathBuf;
 
@@ -46,7 +46,7 @@ fn reference(rel: &str) -> Value {
 fn committed_osim_files_are_current() {
     for (chain, osim, _) in CASES {
         let text = to_osim(&Chain::load(repo(chain)).unwrap());
-        if std::env::var_os("SINEW_DH_BLESS").is_some() {
+        if std::env::var_os("SINEW_UPDATE_GOLDEN").is_some_and(|v| v == "1") {
             std::fs::write(repo(osim), &text).unwrap();
         }
         let committed = std::fs::read_to_string(repo(osim)).unwrap();
