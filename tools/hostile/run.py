@@ -15,7 +15,7 @@ Categories (a case may count in one):
   fail_ok      failures reported as success (exit 0 with failed jobs, a stale
                resume, a merge of an incomplete shard set)
 
-Standard library only; the same cases are the cargo tests in tests/hostile.rs
+Standard library only; the same cases are the cargo tests in tests/it/hostile.rs
 and crates/sinew-io/tests/hardening.rs. Run from the repository root.
 """
 import os

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""OpenSim 4.6 references for `joints_to_report_body_forces` (tests/id_golden.rs).
+"""OpenSim 4.6 references for `joints_to_report_body_forces` (tests/it/id_golden.rs).
 
     /work/osimvenv/bin/python tools/opensim_ref/body_forces_refs.py
 

@@ -1,6 +1,6 @@
 """OpenSim 4.6 inverse dynamics of tests/data/c3d/Qualisys.c3d (pyomeca/ezc3d,
 MIT) on tests/data/c3d/qualisys_free_feet.osim, the reference of the C3D
-study test (tests/study_c3d.rs).
+study test (tests/it/study_c3d.rs).
 
 Input: the folder of a study job that ran IK and ID on the C3D trial
 (`c3d = "Qualisys.c3d"`, `lab_to_opensim = "x:-90"`, plate 1 on calcn_l,

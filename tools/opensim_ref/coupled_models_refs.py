@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """OpenSim 4.6 IK -> ID -> SO references on two public models whose joints are
-driven by CoordinateCouplerConstraints (tests/coupled_models_golden.rs):
+driven by CoordinateCouplerConstraints (tests/it/coupled_models_golden.rs):
 
 * **Leg39** (opensim-models ``Models/Leg39/leg39.osim``, verbatim copy in
   ``tests/data/models/leg39/``): knee translations and the patella follow the

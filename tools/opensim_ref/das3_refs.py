@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""OpenSim 4.6 references for models/das3_simplified.osim (tests/das3_golden.rs).
+"""OpenSim 4.6 references for models/das3_simplified.osim (tests/it/das3_golden.rs).
 
     /work/osimvenv/bin/python tools/opensim_ref/das3_refs.py [--out tests/data/das3]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""OpenSim 4.6 IK reference with `from_file` coordinate tasks (tests/ik_golden.rs).
+"""OpenSim 4.6 IK reference with `from_file` coordinate tasks (tests/it/ik_golden.rs).
 
     /work/osimvenv/bin/python tools/opensim_ref/ik_from_file_ref.py
 

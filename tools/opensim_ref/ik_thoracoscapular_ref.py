@@ -16,7 +16,7 @@ Writes into tests/data/ik/thoracoscapular/:
   scapula off the clavicle;
 * ``setup_IK.xml``: every marker weight 1, constraint weight infinite,
   accuracy 1e-8 (OpenSim's default 1e-5 stops short on weakly determined
-  coordinates, see tests/ik_golden.rs);
+  coordinates, see tests/it/ik_golden.rs);
 * ``opensim46_ik{,_noisy}.mot`` and ``opensim46_ik{,_noisy}_marker_errors.sto``:
   OpenSim's InverseKinematicsTool on each.
 """

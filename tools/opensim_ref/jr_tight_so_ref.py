@@ -1,6 +1,6 @@
 """OpenSim 4.6's static optimisation of the gait2392 walk with a tightened
 convergence criterion, then OpenSim's JointReaction on those forces: the
-reference for Sinew's SO -> JointReaction chain (tests/analyses_golden.rs).
+reference for Sinew's SO -> JointReaction chain (tests/it/analyses_golden.rs).
 
     /work/osimvenv/bin/python tools/opensim_ref/jr_tight_so_ref.py [CRITERION] [MAX_ITERATIONS]
 

@@ -13,7 +13,7 @@ Inputs (all in the repository):
   6 Hz low-pass, 0-2.5 s) and ``tests/data/so/gait10dof18musc/
   gait10dof_Reserve_Actuators.xml`` (reserves);
 * ``tests/data/so/loaded/walk_loaded_grf.{mot,xml}``, written by the study
-  run of ``tests/study_consistency.rs`` with ``SINEW_UPDATE_GOLDEN=1``.
+  run of ``tests/it/study_consistency.rs`` with ``SINEW_UPDATE_GOLDEN=1``.
 
 Writes ``tests/data/so/loaded/opensim46_loaded_{activation,force}.sto``.
 Runs in a temporary folder, so no opensim.log lands in the repository.

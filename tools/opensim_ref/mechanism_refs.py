@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """OpenSim 4.6 references for the exoskeleton vs end-effector comparison
-(crates/sinew-rehab, tests/mechanism_golden.rs) on models/das3_simplified.osim
+(crates/sinew-rehab, tests/it/mechanism_golden.rs) on models/das3_simplified.osim
 and motions/brunnstrom/flexion_extension.mot.
 
     target/release/sinew mechanism --model models/das3_simplified.osim \\

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """OpenSim 4.6 reference for the Rajagopal 2016 walking trial: IK -> ID -> SO.
 
-Makes ``tests/data/rajagopal/`` (read by ``tests/rajagopal_golden.rs``) from a
+Makes ``tests/data/rajagopal/`` (read by ``tests/it/rajagopal_golden.rs``) from a
 snapshot of opensim-org/opensim-models, the way the pipeline's own scripts
 (``Pipelines/Rajagopal/scripts/makeSimulation.m``) start:
 

@@ -12,7 +12,7 @@ The committed setup ``tests/data/so/spring/setup_SO.xml`` (opensim-core's
 ``optimizer_convergence_criterion`` 1e-8 instead of 1e-4. opensim-core's
 reference (tolerance 1e-4) lies 4.9 N RMS (tib_ant_l) from this run; the run
 to 1e-6 lies 1.1 N from it. IPOPT reports "Restoration failed" at most frames
-of the tight runs, so ``tests/so_golden.rs`` also checks that Sinew's cost is
+of the tight runs, so ``tests/it/so_golden.rs`` also checks that Sinew's cost is
 never above OpenSim's. The outputs are OpenSim's files, copied verbatim.
 """
 import os

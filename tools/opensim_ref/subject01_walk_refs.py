@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """OpenSim 4.6 IK, ID and SO of subject01's walk on OpenSim's scaled gait2392 model: the reference of the
-study `studies/gait2392_subject01.toml` (read by `tests/study_subjects.rs`).
+study `studies/gait2392_subject01.toml` (read by `tests/it/study_subjects.rs`).
 
 Run from the repository root:
 

@@ -21,7 +21,7 @@
 //! coordinate would need if it were free, with no constraint force and no
 //! folding into the independent coordinate. Sinew's ID reports the same
 //! (within 5e-9 N·m of OpenSim on Leg39 and the WristModel,
-//! `tests/coupled_models_golden.rs`); the torque a coupled joint actually
+//! `tests/it/coupled_models_golden.rs`); the torque a coupled joint actually
 //! needs about its independent coordinate is `τ_i + Σ s f'(q_i) τ_d`
 //! ([`crate::rnea::fold_couplers`]), which is what static optimisation
 //! balances (with the constraint's own accelerations, see

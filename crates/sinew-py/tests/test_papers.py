@@ -54,7 +54,7 @@ def test_han_feng_zhu_results_match_numpy():
         assert f["frechet_m"] == f["frechet_linear_memory_m"]
         # The endpoint bound alone is ≥ 17 mm, far above the 1–5 mm printed.
         assert f["endpoint_bound_m"] > 0.017
-    # 2-D RMSE of Table 7's end-effector (NumPy, as `tests/cli_metrics.rs`).
+    # 2-D RMSE of Table 7's end-effector (NumPy, as `tests/it/cli_metrics.rs`).
     assert fits.loc[("Table 7", "end-effector"), "rmse_m"] == pytest.approx(0.04012811625638206, abs=1e-14)
     # Table 8: eq. 3 over the 21 samples (NumPy).
     t8 = r["table8_rms"]

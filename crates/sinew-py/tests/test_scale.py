@@ -2,9 +2,9 @@
 setup (measurements, manual scales, marker placer) writes the same files,
 byte for byte; the scale factors are OpenSim 4.6's (its log, full
 precision) within 1e-9 and the static pose and placed markers its converged
-MarkerPlacer's (as `tests/scale_golden.rs`); the generic path (model, static
+MarkerPlacer's (as `tests/it/scale_golden.rs`); the generic path (model, static
 trial, mass) likewise equals the command line. The scaled model runs IK, ID
-and SO on the walk within the bounds `tests/study_subjects.rs` asserts
+and SO on the walk within the bounds `tests/it/study_subjects.rs` asserts
 against OpenSim 4.6's tools on OpenSim's scaled model."""
 
 import json

@@ -26,7 +26,7 @@ use std::process::Command;
 
 use sinew_io::storage::StorageTable;
 
-mod common;
+use crate::common;
 use common::log_factors;
 
 fn root() -> PathBuf {

@@ -1,8 +1,5 @@
 //! Helpers shared by the integration tests that read OpenSim's outputs.
 
-// Each test binary compiles its own copy and uses some of the helpers.
-#![allow(dead_code)]
-
 use std::path::Path;
 
 /// Measurement factors from OpenSim's log (`overall scale factor = …`).

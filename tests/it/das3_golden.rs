@@ -10,7 +10,7 @@
 //! * SO: `AnalyzeTool` + `StaticOptimization` on the same movement with the
 //!   reserve actuators of `models/das3_simplified_reserves.xml`; OpenSim's own
 //!   regression tolerances, column RMS ≤ 0.025 (activation) and ≤ 2.5 N
-//!   (force), as in `tests/so_golden.rs`.
+//!   (force), as in `tests/it/so_golden.rs`.
 
 use std::path::{Path, PathBuf};
 

@@ -33,7 +33,7 @@ use serde_json::Value;
 use sinew_model::{Model, PathPointKind, Workspace};
 use sinew_muscle::path::{MusclePath, PathWorkspace};
 
-mod common;
+use crate::common;
 use common::log_factors;
 
 fn root() -> PathBuf {

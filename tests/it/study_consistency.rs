@@ -9,7 +9,7 @@ use std::process::Command;
 use sinew_pipeline::study::Study;
 use sinew_pipeline::{RunOptions, run_study};
 
-mod common;
+use crate::common;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
