@@ -21,7 +21,7 @@
 //! coordinate would need if it were free, with no constraint force and no
 //! folding into the independent coordinate. Sinew's ID reports the same
 //! (within 5e-9 N·m of OpenSim on Leg39 and the WristModel,
-//! `tests/coupled_models_golden.rs`); the torque a coupled joint actually
+//! `tests/it/coupled_models_golden.rs`); the torque a coupled joint actually
 //! needs about its independent coordinate is `τ_i + Σ s f'(q_i) τ_d`
 //! ([`crate::rnea::fold_couplers`]), which is what static optimisation
 //! balances (with the constraint's own accelerations, see
@@ -385,12 +385,10 @@ impl<'a> IdFrames<'a> {
         // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
         let mut bf_joints = Vec::new();
         for name in &opts.joints_to_report_body_forces {
-            let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
-                IdError::Invalid(format!(
-                    "joints_to_report_body_forces: no joint '{name}' in model '{}' (joints: {})",
-                    model.name,
-                    model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
-                ))
+            let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| IdError::UnknownJoint {
+                joint: name.clone(),
+                model: model.name.clone(),
+                joints: model.joints.iter().map(|j| j.name.clone()).collect(),
             })?;
             bf_joints.push(j);
         }

@@ -17,3 +17,10 @@ pub fn log_factors(p: &Path) -> Vec<(String, f64)> {
     }
     out
 }
+
+/// Whether this run regenerates the committed reference files
+/// (`SINEW_UPDATE_GOLDEN=1`; README, "Testing"). Without it no test writes
+/// into the repository.
+pub fn update_golden() -> bool {
+    std::env::var_os("SINEW_UPDATE_GOLDEN").is_some_and(|v| v == "1")
+}
