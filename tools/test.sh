@@ -21,7 +21,7 @@ t0=$(date +%s)
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy pytest pandas "dask[distributed]"
+"$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy pytest pandas polars "dask[distributed]"
 VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
     maturin develop --quiet --locked --profile dev -m crates/sinew-py/Cargo.toml
 echo "Python package built and installed in $(( $(date +%s) - t0 )) s"

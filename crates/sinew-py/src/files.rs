@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -11,6 +11,33 @@ use sinew_io::storage::StorageTable;
 use sinew_io::trc::{LengthUnit, MarkerTable};
 
 use crate::errors;
+
+/// `obj` as a float64 array of `ndim` dimensions: an array (or nested
+/// sequence) of real numbers of any integer or floating dtype is converted,
+/// anything else (strings, objects, complex, booleans, a wrong number of
+/// dimensions) is a `ValueError` naming `what`. A C-contiguous float64 array
+/// passes without a copy.
+pub fn float_array<'py>(obj: &Bound<'py, PyAny>, ndim: usize, what: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let py = obj.py();
+    let a = match obj.cast::<PyArrayDyn<f64>>() {
+        Ok(a) => a.clone(),
+        Err(_) => {
+            let np = py.import("numpy")?;
+            let a = np.call_method1("asarray", (obj,)).map_err(|e| PyValueError::new_err(format!("{what}: expected an array of numbers ({e})")))?;
+            let dtype = a.getattr("dtype")?;
+            let kind: String = dtype.getattr("kind")?.extract()?;
+            if !matches!(kind.as_str(), "i" | "u" | "f") {
+                return Err(PyValueError::new_err(format!("{what}: expected real numbers (float64), got an array of dtype {}", dtype.str()?)));
+            }
+            np.call_method1("ascontiguousarray", (a, "float64"))?.cast_into::<PyArrayDyn<f64>>().map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?
+        }
+    };
+    let shape = a.readonly().as_array().shape().to_vec();
+    if shape.len() != ndim {
+        return Err(PyValueError::new_err(format!("{what}: expected a {ndim}-D array, got shape {shape:?}")));
+    }
+    Ok(a)
+}
 
 /// `[frame][marker]` positions as one `(n, m, 3)` array (no further copy).
 pub fn positions_array<'py>(py: Python<'py>, rows: &[Vec<Vector3<f64>>], n_markers: usize) -> PyResult<Bound<'py, PyAny>> {
@@ -163,5 +190,73 @@ pub fn read_c3d<'py>(py: Python<'py>, path: PathBuf, min_vertical_force_n: f64) 
     d.set_item("forces", storage_dict(py, grf)?)?;
     d.set_item("rate_hz", trial.point_rate_hz)?;
     d.set_item("n_plates", trial.plates.len())?;
+    let corners: Vec<f64> = trial.plates.iter().flat_map(|p| p.corners_m.iter().flat_map(|c| [c.x, c.y, c.z])).collect();
+    d.set_item("plate_corners", PyArray1::from_vec(py, corners).reshape([trial.plates.len(), 4, 3])?)?;
     Ok(d)
+}
+
+/// Write a `.c3d` file (atomically): markers `(n, m, 3)` m (NaN = gap) at
+/// `rate_hz` from frame `first_frame`, in `units`, and force plates as type 1
+/// plates: `corners (p, 4, 3)` m and `forces (n * analog_per_frame, 9 p)` in
+/// the GRF layout of `read_c3d` (force N, centre of pressure m, free moment
+/// N·m per plate, lab frame).
+#[pyfunction]
+#[pyo3(signature = (path, labels, values, rate_hz, first_frame=1, units="mm", corners=None, forces=None, analog_per_frame=1))]
+#[allow(clippy::too_many_arguments)]
+pub fn write_c3d(
+    py: Python<'_>,
+    path: PathBuf,
+    labels: Vec<String>,
+    values: PyReadonlyArray3<f64>,
+    rate_hz: f64,
+    first_frame: usize,
+    units: &str,
+    corners: Option<PyReadonlyArray3<f64>>,
+    forces: Option<PyReadonlyArray2<f64>>,
+    analog_per_frame: usize,
+) -> PyResult<()> {
+    let unit = LengthUnit::parse(units).ok_or_else(|| PyValueError::new_err(format!("units '{units}': expected mm, cm or m")))?;
+    let v = values.as_array();
+    let (n, m, three) = v.dim();
+    if three != 3 || m != labels.len() {
+        return Err(PyValueError::new_err(format!("marker values must have shape (frames, {}, 3), got {:?}", labels.len(), v.shape())));
+    }
+    let rows: Vec<Vec<Vector3<f64>>> = (0..n).map(|i| (0..m).map(|j| Vector3::new(v[[i, j, 0]], v[[i, j, 1]], v[[i, j, 2]])).collect()).collect();
+    let plates = match (corners, forces) {
+        (None, None) => Vec::new(),
+        (Some(c), Some(f)) => {
+            let (c, f) = (c.as_array(), f.as_array());
+            let np = c.dim().0;
+            if c.dim() != (np, 4, 3) || f.dim().1 != 9 * np || f.dim().0 != n * analog_per_frame.max(1) {
+                return Err(PyValueError::new_err(format!(
+                    "plates: corners must have shape (plates, 4, 3) and forces (frames × analog_per_frame, 9 × plates) = ({}, {}), got {:?} and {:?}",
+                    n * analog_per_frame.max(1),
+                    9 * np,
+                    c.shape(),
+                    f.shape()
+                )));
+            }
+            let col =
+                |k: usize, j: usize| -> Vec<Vector3<f64>> { f.outer_iter().map(|r| Vector3::new(r[9 * k + j], r[9 * k + j + 1], r[9 * k + j + 2])).collect() };
+            (0..np)
+                .map(|k| crate::c3d::PlateData {
+                    corners_m: [0, 1, 2, 3].map(|i| Vector3::new(c[[k, i, 0]], c[[k, i, 1]], c[[k, i, 2]])),
+                    force_n: col(k, 0),
+                    cop_m: col(k, 3),
+                    torque_nm: col(k, 6),
+                })
+                .collect()
+        }
+        _ => return Err(PyValueError::new_err("plates: give both the plate corners and the forces, or neither")),
+    };
+    let data = crate::c3d::C3dData {
+        labels: &labels,
+        positions_m: &rows,
+        rate_hz,
+        first_frame,
+        units: (unit.as_str(), unit.per_metre()),
+        plates: &plates,
+        analog_per_frame: analog_per_frame.max(1),
+    };
+    py.detach(|| crate::c3d::write(&path, &data)).map_err(|e| errors::io(py, &e))
 }

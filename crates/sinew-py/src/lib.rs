@@ -11,6 +11,7 @@
 
 use pyo3::prelude::*;
 
+mod c3d;
 mod errors;
 mod files;
 mod model;
@@ -28,6 +29,7 @@ fn _sinew(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(files::read_storage, m)?)?;
     m.add_function(wrap_pyfunction!(files::write_storage, m)?)?;
     m.add_function(wrap_pyfunction!(files::read_c3d, m)?)?;
+    m.add_function(wrap_pyfunction!(files::write_c3d, m)?)?;
     m.add_function(wrap_pyfunction!(stages::ik, m)?)?;
     m.add_function(wrap_pyfunction!(stages::inverse_dynamics, m)?)?;
     m.add_function(wrap_pyfunction!(stages::static_optimization, m)?)?;

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -42,10 +42,14 @@ impl PyModel {
         }
     }
 
-    /// `(n, nq)` coordinates as rows, checked against the model.
-    fn poses(&self, q: &PyReadonlyArray2<f64>) -> PyResult<Vec<Vec<f64>>> {
-        let v = q.as_array();
-        let (_, k) = v.dim();
+    /// `(n, nq)` coordinates as rows, checked against the model: real
+    /// numbers of any dtype, two dimensions, one column per coordinate, else
+    /// a `ValueError`.
+    fn poses(&self, q: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+        let a = crate::files::float_array(q, 2, "q (frames, coordinates)")?;
+        let ro = a.readonly();
+        let v = ro.as_array();
+        let k = v.shape()[1];
         if k != self.inner.nq() {
             return Err(PyValueError::new_err(format!(
                 "coordinates must have shape (frames, {}) for model '{}', got {:?}",
@@ -54,7 +58,7 @@ impl PyModel {
                 v.shape()
             )));
         }
-        Ok(v.outer_iter().map(|r| r.to_vec()).collect())
+        Ok(v.outer_iter().map(|r| r.iter().copied().collect()).collect())
     }
 
     /// Run `f` on every pose in parallel with a per-worker workspace; rows
@@ -181,8 +185,8 @@ impl PyModel {
     }
 
     /// Marker positions in ground, `(n, markers, 3)` m, for poses `(n, nq)`.
-    fn marker_positions<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyAny>> {
-        let poses = self.poses(&q)?;
+    fn marker_positions<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let poses = self.poses(q)?;
         let n = poses.len();
         let nm = self.inner.markers.len();
         let model = self.inner.clone();
@@ -197,8 +201,8 @@ impl PyModel {
 
     /// Body poses in ground as 4×4 homogeneous transforms `(n, bodies, 4, 4)`
     /// (`v_ground = R v_body + p`), ground included (body 0).
-    fn body_transforms<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyAny>> {
-        let poses = self.poses(&q)?;
+    fn body_transforms<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let poses = self.poses(q)?;
         let n = poses.len();
         let nb = self.inner.bodies.len();
         let out = self.per_pose(py, poses, 16 * nb, |ws, _, row| {
@@ -219,8 +223,8 @@ impl PyModel {
     }
 
     /// Path (musculotendon) lengths `(n, paths)` m, in `path_names` order.
-    fn path_lengths<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>) -> PyResult<Bound<'py, PyAny>> {
-        let poses = self.poses(&q)?;
+    fn path_lengths<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let poses = self.poses(q)?;
         let paths = self.paths(py)?;
         let n = poses.len();
         let np = paths.len();
@@ -237,8 +241,8 @@ impl PyModel {
     /// independent), or `(n, paths)` about one coordinate when `coordinate`
     /// is given.
     #[pyo3(signature = (q, coordinate=None))]
-    fn moment_arms<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<f64>, coordinate: Option<&str>) -> PyResult<Bound<'py, PyAny>> {
-        let poses = self.poses(&q)?;
+    fn moment_arms<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, coordinate: Option<&str>) -> PyResult<Bound<'py, PyAny>> {
+        let poses = self.poses(q)?;
         let only = match coordinate {
             None => None,
             Some(c) => Some(self.inner.coordinate_index(c).ok_or_else(|| PyKeyError::new_err(format!("model '{}' has no coordinate '{c}'", self.inner.name)))?),

@@ -57,7 +57,7 @@ pub fn study_toml(py: Python<'_>, json: String, base_dir: PathBuf) -> PyResult<S
 /// job (from the worker threads, with the GIL held for the call). Returns the
 /// summary file, the report and the failed jobs as (name, reason).
 #[pyfunction]
-#[pyo3(signature = (path=None, json=None, base_dir=None, threads=None, resume=false, progress=None))]
+#[pyo3(signature = (path=None, json=None, base_dir=None, threads=None, resume=false, progress=None, shard=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_study_in_process<'py>(
     py: Python<'py>,
@@ -67,7 +67,13 @@ pub fn run_study_in_process<'py>(
     threads: Option<usize>,
     resume: bool,
     progress: Option<Py<PyAny>>,
+    shard: Option<(usize, usize)>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    if let Some((k, n)) = shard
+        && !(1 <= k && k <= n)
+    {
+        return Err(PyValueError::new_err(format!("shard ({k}, {n}): expected (K, N) with 1 <= K <= N")));
+    }
     use sinew_pipeline::batch::Outcome;
     use sinew_pipeline::{Isolation, JobEvent, Registry, RunOptions};
     let study = load(py, path, json, base_dir)?;
@@ -90,7 +96,7 @@ pub fn run_study_in_process<'py>(
         .with_stage(sinew_rehab::study_stage::MechanismStage)
         .with_report(sinew_rehab::study_stage::MechanismTable)
         .with_report(sinew_rehab::claims_report::ClaimsReport);
-    let opts = RunOptions { threads, resume, shard: None, isolation: Isolation::InProcess, registry, progress: Some(&on_event) };
+    let opts = RunOptions { threads, resume, shard, isolation: Isolation::InProcess, registry, progress: Some(&on_event) };
     let t0 = std::time::Instant::now();
     let r = py.detach(|| sinew_pipeline::run_study(&study, &opts)).map_err(|e| errors::pipeline(py, &e))?;
     let run_s = t0.elapsed().as_secs_f64();

@@ -75,3 +75,23 @@ def test_wrong_q_shape_is_a_value_error(data):
     m = sinew.Model.load(data / "models" / "arm26" / "arm26.osim")
     with pytest.raises(ValueError):
         m.path_lengths(np.zeros((2, 5)))
+
+
+def test_every_error_has_the_four_fields():
+    e = sinew.StudyError("made in Python")
+    assert (e.file, e.line, e.element, e.message) == (None, None, None, "made in Python")
+    assert issubclass(sinew.FormatError, sinew.FileError) and issubclass(sinew.FileError, sinew.SinewError)
+
+
+def test_stage_inputs_of_wrong_dtype_are_value_errors(data):
+    m = sinew.Model.load(data / "models" / "arm26" / "arm26.osim")
+    markers = sinew.read_trc(data / "formats" / "arm26_elbow_flex.trc")
+    with pytest.raises(ValueError, match="dtype"):
+        sinew.ik(m, sinew.Markers(markers.times, markers.labels, markers.values.astype(complex)))
+    q = sinew.ik(m, markers).coordinates()
+    with pytest.raises(ValueError, match="dtype"):
+        sinew.inverse_dynamics(m, sinew.Table(q.times, q.labels, q.values.astype(str), "q", True))
+    with pytest.raises(ValueError, match="shape"):
+        sinew.static_optimization(m, sinew.Table(q.times, q.labels, q.values[:, :1], "q", True))
+    with pytest.raises(ValueError, match="shard"):
+        sinew._sinew.run_study_in_process(path=str(data / "x.toml"), shard=(3, 2))

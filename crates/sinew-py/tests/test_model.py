@@ -79,3 +79,26 @@ def test_scaled_model_scales_offsets_and_mass(data):
     rel_big = big.marker_positions(q)[0] - big.body_transforms(q)[0, base, :3, 3]
     np.testing.assert_allclose(rel_big, s * rel, rtol=0, atol=1e-12)
     assert big.total_mass_kg == pytest.approx(80.0, rel=1e-12)
+
+
+def test_poses_of_wrong_dtype_or_shape_are_value_errors(data):
+    """Poses of any real dtype convert; strings, complex numbers, objects, booleans and a wrong number of
+    dimensions are a ValueError naming q, never a TypeError or a crash."""
+    m = sinew.Model.load(data / "models" / "arm26" / "arm26.osim")
+    q64 = np.zeros((2, 2))
+    for f in (m.marker_positions, m.body_transforms, m.path_lengths, m.moment_arms):
+        want = f(q64)
+        np.testing.assert_array_equal(f(np.zeros((2, 2), dtype=np.int32)), want)
+        np.testing.assert_array_equal(f(np.zeros((2, 2), dtype=np.float32)), want)
+        np.testing.assert_array_equal(f([[0.0, 0.0], [0.0, 0.0]]), want)
+        np.testing.assert_array_equal(f(np.zeros((2, 4))[:, ::2]), want)  # strided view
+        for bad in (np.zeros((2, 2), dtype=complex), np.array([["0", "0"]]), np.zeros((2, 2), dtype=bool),
+                    np.array([[None, 0.0]], dtype=object)):
+            with pytest.raises(ValueError, match="dtype"):
+                f(bad)
+        for bad in (np.zeros(2), np.zeros((1, 2, 2)), 0.0):
+            with pytest.raises(ValueError, match="2-D"):
+                f(bad)
+        with pytest.raises(ValueError, match="shape"):
+            f(np.zeros((2, 3)))
+        assert f(np.zeros((0, 2))).shape[0] == 0

@@ -204,3 +204,60 @@ def test_solve_s_is_the_library_time_inside_the_call(data, walk_ik):
                                    actuators=[data / "so" / "gait10dof18musc" / "gait10dof_Reserve_Actuators.xml"])
     wall = time.perf_counter() - t0
     assert 0 < so.solve_s <= wall
+
+
+def test_two_calls_on_two_threads_run_faster_than_one_after_the_other(so_inputs):
+    """The GIL released: two threads each making SO calls (one worker each) finish in less time than the
+    same calls made one after the other. Best of three rounds, the order alternating. The same is timed
+    for hashlib's SHA-256 (C code that releases the GIL) as a control: when even that gains nothing, the
+    machine has no free second core and the test says so; otherwise the SO calls must gain as it does."""
+    import hashlib
+    import os
+    import time
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if cores < 2:
+        pytest.skip("one core: two calls cannot overlap")
+    model = sinew.Model.load(so_inputs["model"])
+    coords = sinew.read_storage(so_inputs["coordinates"])
+    args = dict(so_inputs, model=model, coordinates=coords, threads=1)
+    want = sinew.static_optimization(**args).forces
+    t0 = time.perf_counter()
+    sinew.static_optimization(**args)
+    calls = max(2, int(0.25 / (time.perf_counter() - t0)))  # about 0.25 s of work per thread
+    blob = b"\0" * (1 << 24)
+    t0 = time.perf_counter()
+    hashlib.sha256(blob).digest()
+    hashes = max(2, int(0.25 / (time.perf_counter() - t0)))
+
+    def so():
+        out = [sinew.static_optimization(**args) for _ in range(calls)]
+        for r in out:
+            np.testing.assert_array_equal(r.forces, want)
+
+    def sha():
+        for _ in range(hashes):
+            hashlib.sha256(blob).digest()
+
+    def ratio(work):
+        best = {}
+        for k in range(3):
+            for name in (("serial", "concurrent") if k % 2 == 0 else ("concurrent", "serial")):
+                t0 = time.perf_counter()
+                if name == "serial":
+                    work()
+                    work()
+                else:
+                    ts = [threading.Thread(target=work) for _ in range(2)]
+                    for t in ts:
+                        t.start()
+                    for t in ts:
+                        t.join()
+                best[name] = min(best.get(name, float("inf")), time.perf_counter() - t0)
+        return best["concurrent"] / best["serial"]
+
+    control = ratio(sha)
+    ours = ratio(so)
+    if control > 0.8:
+        pytest.skip(f"no free second core now: two SHA-256 threads take {control:.2f} of serial (SO: {ours:.2f})")
+    assert ours < max(0.85, control + 0.1), (ours, control)

@@ -41,9 +41,16 @@ from ._papers import (
 from ._scale import ScaleResult, scale
 from ._stages import IdResult, IkResult, SoResult, ik, inverse_dynamics, static_optimization
 from ._study import StudyResult, check_study, run_study
-from ._tables import C3d, Markers, Table, read_c3d, read_storage, read_trc
+from ._tables import C3d, Markers, Table, read_c3d, read_storage, read_trc, write_c3d
 
 __version__ = _sinew.__version__
+
+# Every SinewError has the four fields, None where an error has none (also
+# for one raised from Python code).
+for _attr in ("file", "line", "element"):
+    setattr(SinewError, _attr, None)
+SinewError.message = property(lambda self: str(self.args[0]) if self.args else "")
+del _attr
 
 __all__ = [
     "C3d",
@@ -83,4 +90,5 @@ __all__ = [
     "run_study",
     "scale",
     "static_optimization",
+    "write_c3d",
 ]

@@ -68,6 +68,8 @@ class Model:
     def coordinate_index(self, name: str) -> Optional[int]: ...
     def body_index(self, name: str) -> Optional[int]: ...
     def marker_index(self, name: str) -> Optional[int]: ...
+    # Poses ``q``: any array-like of real numbers ``(frames, coordinates)``; other dtypes and shapes
+    # raise ValueError.
     def marker_positions(self, q: _F64) -> _F64:
         """``(frames, markers, 3)`` m in ground."""
     def body_transforms(self, q: _F64) -> _F64:
@@ -84,7 +86,11 @@ def write_trc(path: _Path, times: _F64, labels: list[str], values: _F64, rate_hz
 def read_storage(path: _Path) -> dict[str, Any]: ...
 def write_storage(path: _Path, times: _F64, labels: list[str], values: _F64, name: str = "",
                   in_degrees: Optional[bool] = None, header: list[str] = ...) -> None: ...
-def read_c3d(path: _Path, min_vertical_force_n: float = 10.0) -> dict[str, Any]: ...
+def read_c3d(path: _Path, min_vertical_force_n: float = 10.0) -> dict[str, Any]:
+    """``markers``, ``forces`` (GRF layout), ``rate_hz``, ``n_plates``, ``plate_corners (plates, 4, 3)`` m."""
+def write_c3d(path: _Path, labels: list[str], values: _F64, rate_hz: float, first_frame: int = 1, units: str = "mm",
+              corners: Optional[_F64] = None, forces: Optional[_F64] = None, analog_per_frame: int = 1) -> None:
+    """Markers ``(n, m, 3)`` m and type 1 force plates (``corners (p, 4, 3)`` m, ``forces (n * k, 9 p)``)."""
 def ik(model: Model, times: _F64, labels: list[str], values: _F64, tasks: Optional[str] = None,
        marker_weights: Optional[list[Tuple[str, float]]] = None, coordinates: Optional[_TableArgs] = None,
        time_range: Optional[Tuple[float, float]] = None, accuracy: Optional[float] = None,
@@ -103,7 +109,8 @@ def static_optimization(model: Model, coordinates: _TableArgs, external_loads: O
 def check_study(path: Optional[str] = None, json: Optional[str] = None, base_dir: Optional[str] = None) -> dict[str, Any]: ...
 def run_study_in_process(path: Optional[str] = None, json: Optional[str] = None, base_dir: Optional[str] = None,
                          threads: Optional[int] = None, resume: bool = False,
-                         progress: Optional[Callable[[int, int, str, str], Any]] = None) -> dict[str, Any]: ...
+                         progress: Optional[Callable[[int, int, str, str], Any]] = None,
+                         shard: Optional[Tuple[int, int]] = None) -> dict[str, Any]: ...
 def scale(setup: Optional[str] = None, model: Optional[str] = None, static_trial: Optional[str] = None,
           mass_kg: Optional[float] = None, measurements: Optional[str] = None, marker_set: Optional[str] = None,
           time_range: Optional[Tuple[float, float]] = None, preserve_mass_distribution: bool = True,

@@ -8,7 +8,7 @@ from typing import Any, Iterable, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _sinew
-from ._tables import Markers, Table
+from ._tables import Markers, Table, _float_array
 
 Model = _sinew.Model
 
@@ -217,10 +217,10 @@ def ik(model, markers, tasks=None, marker_weights: Optional[Mapping[str, float]]
     """
     m = _model(model)
     mk = _markers(markers)
-    v = np.ascontiguousarray(mk.values, dtype=np.float64)
-    if v.ndim != 3 or v.shape[1:] != (len(mk.labels), 3) or v.shape[0] != len(mk.times):
+    v = _float_array(mk.values, 3, "markers.values")
+    if v.shape[1:] != (len(mk.labels), 3) or v.shape[0] != len(mk.times):
         raise ValueError(f"markers.values: expected shape ({len(mk.times)}, {len(mk.labels)}, 3), got {v.shape}")
-    t = np.ascontiguousarray(mk.times, dtype=np.float64)
+    t = _float_array(mk.times, 1, "markers.times")
     weights = None if marker_weights is None else [(str(k), float(w)) for k, w in marker_weights.items()]
     coords = None if coordinates is None else _table(coordinates)._args()
     d = _sinew.ik(m, t, list(mk.labels), v, _path(tasks), weights, coords, _range(time_range), accuracy,

@@ -7,7 +7,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Callable, Mapping, Optional, Union
+from typing import Any, Callable, Mapping, Optional, Tuple, Union
 
 from . import _sinew
 
@@ -79,7 +79,7 @@ def check_study(study: Union[str, os.PathLike, Mapping[str, Any]], base_dir=None
 
 def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Optional[int] = None,
               resume: bool = False, progress: Optional[Callable[[int, int, str, str], Any]] = None,
-              base_dir=None) -> StudyResult:
+              base_dir=None, shard: Optional[Tuple[int, int]] = None) -> StudyResult:
     """Run every job of a study (IK → ID → SO and the other stages it names)
     and write its outputs, summary and report, as ``sinew run`` does.
 
@@ -101,6 +101,11 @@ def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Option
         (``status`` as the command line prints it: ``ok in 1.23 s``,
         ``up to date (resumed)`` or ``FAILED: <reason>``). A ``tqdm`` bar fits:
         ``progress=lambda done, total, job, status: bar.update(1)``.
+    shard : (K, N), optional
+        Run only shard K of N (1 ≤ K ≤ N: the jobs ``K-1, K-1+N, ...`` of the study's job order), as
+        ``sinew run --shard K/N``: the summary is ``summary_shard_K_of_N.csv``. The shards of a study
+        run at once in separate processes or machines (Slurm array tasks, Dask workers); their rows
+        together are the whole run's (``sinew merge`` joins the files and rebuilds the report).
 
     Returns
     -------
@@ -116,14 +121,20 @@ def run_study(study: Union[str, os.PathLike, Mapping[str, Any]], threads: Option
         with os.fdopen(fd, "w") as f:
             f.write(text)
         try:
-            return run_study(path, threads=threads, resume=resume, progress=progress)
+            return run_study(path, threads=threads, resume=resume, progress=progress, shard=shard)
         finally:
             os.unlink(path)
     info = check_study(study)
-    r = _sinew.run_study_in_process(path=os.fspath(study), threads=threads, resume=resume, progress=progress)
+    if shard is not None:
+        k, n = shard
+        shard = (int(k), int(n))
+    r = _sinew.run_study_in_process(path=os.fspath(study), threads=threads, resume=resume, progress=progress,
+                                    shard=shard)
     summary, run_s = Path(r["summary_csv"]), r["run_s"]
     if not summary.is_file():
-        raise _sinew.StudyError(f"{info['file']}: the study wrote no summary")
+        err = _sinew.StudyError(f"{info['file']}: the study wrote no summary")
+        err.file = info["file"]
+        raise err
     with open(summary, newline="") as f:
         rows = list(csv.DictReader(f))
         columns = list(rows[0].keys()) if rows else []
