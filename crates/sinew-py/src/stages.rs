@@ -230,7 +230,15 @@ pub fn inverse_dynamics<'py>(
         options.constant_forces.push((b, f.into(), p.into()));
     }
     let t0 = std::time::Instant::now();
-    let r = py.detach(|| sinew_id::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::id(py, &e))?;
+    // The tool, then freeing the inputs it was given (the external loads' splines and the table's rows:
+    // many allocations), all the library's work, with the GIL released.
+    let r = py
+        .detach(move || {
+            let r = sinew_id::tool::run(m, &coords, loads.as_ref(), &options);
+            drop((loads, coords, options));
+            r
+        })
+        .map_err(|e| errors::id(py, &e))?;
     let solve_s = read_s + t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
     d.set_item("solve_s", solve_s)?;
@@ -292,7 +300,15 @@ pub fn static_optimization<'py>(
         options.extra_forces.extend(r);
     }
     let t0 = std::time::Instant::now();
-    let r = py.detach(|| sinew_so::tool::run(m, &coords, loads.as_ref(), &options)).map_err(|e| errors::so(py, &e))?;
+    // The tool, then freeing the inputs it was given (the external loads' splines and the table's rows:
+    // many allocations), all the library's work, with the GIL released.
+    let r = py
+        .detach(move || {
+            let r = sinew_so::tool::run(m, &coords, loads.as_ref(), &options);
+            drop((loads, coords, options));
+            r
+        })
+        .map_err(|e| errors::so(py, &e))?;
     let solve_s = read_s + t0.elapsed().as_secs_f64();
     let d = PyDict::new(py);
     d.set_item("solve_s", solve_s)?;
