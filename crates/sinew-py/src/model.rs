@@ -277,12 +277,19 @@ impl PyModel {
     fn scaled(
         &self,
         py: Python<'_>,
-        factors: Vec<(String, [f64; 3])>,
+        factors: &Bound<'_, PyAny>,
         mass_kg: Option<f64>,
         preserve_mass_distribution: bool,
         name: Option<String>,
     ) -> PyResult<Self> {
         use sinew_scale::{ManualScale, ModelScalerOptions, ScaleModelOptions, ScalingStep};
+        // `{body: (sx, sy, sz)}` or `[(body, (sx, sy, sz)), ...]`.
+        let items = match factors.cast::<PyDict>() {
+            Ok(d) => d.items().into_any(),
+            Err(_) => factors.clone(),
+        };
+        let factors: Vec<(String, [f64; 3])> =
+            items.extract().map_err(|e| PyValueError::new_err(format!("factors: expected {{body: (sx, sy, sz)}} or [(body, (sx, sy, sz)), ...] ({e})")))?;
         let opts = sinew_scale::tool::ScaleToolOptions {
             model_name: name,
             scaler: Some(ModelScalerOptions {

@@ -95,3 +95,13 @@ def test_stage_inputs_of_wrong_dtype_are_value_errors(data):
         sinew.static_optimization(m, sinew.Table(q.times, q.labels, q.values[:, :1], "q", True))
     with pytest.raises(ValueError, match="shard"):
         sinew._sinew.run_study_in_process(path=str(data / "x.toml"), shard=(3, 2))
+
+
+def test_bare_arrays_for_named_data_are_value_errors(data):
+    m = sinew.Model.load(data / "models" / "arm26" / "arm26.osim")
+    with pytest.raises(ValueError, match="Markers"):
+        sinew.ik(m, np.zeros((3, 2, 3)))
+    with pytest.raises(ValueError, match="Table"):
+        sinew.inverse_dynamics(m, np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="Table"):
+        sinew.static_optimization(m, np.zeros((3, 2)))

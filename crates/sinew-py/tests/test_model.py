@@ -102,3 +102,17 @@ def test_poses_of_wrong_dtype_or_shape_are_value_errors(data):
         with pytest.raises(ValueError, match="shape"):
             f(np.zeros((2, 3)))
         assert f(np.zeros((0, 2))).shape[0] == 0
+
+
+def test_scaled_takes_a_dict_or_pairs_and_checks_them(data):
+    m = sinew.Model.load(data / "models" / "arm26" / "arm26.osim")
+    q = np.zeros((1, len(m.coordinate_names)))
+    a = m.scaled({"r_humerus": (1.1, 1.0, 1.2)})
+    b = m.scaled([("r_humerus", (1.1, 1.0, 1.2))])
+    np.testing.assert_array_equal(a.marker_positions(q), b.marker_positions(q))
+    assert not np.array_equal(a.marker_positions(q), m.marker_positions(q))
+    for bad in ({"r_humerus": (1.1, 1.0)}, {"r_humerus": "big"}, 3.0):
+        with pytest.raises(ValueError, match="factors"):
+            m.scaled(bad)
+    with pytest.raises(sinew.ScaleError, match="nobody"):
+        m.scaled({"nobody": (1.0, 1.0, 1.0)})

@@ -43,6 +43,13 @@ def test_run_study_summary_equals_the_stage_calls(arm_study, tmp_path, monkeypat
         assert row[f"so_rms_force_n_{label}"] == math.sqrt(seq_sum(so.forces[:, k] ** 2) / len(so.times))
     if df is not None:
         assert list(df["job"]) == ["elbow"]
+    try:
+        import polars  # noqa: F401
+    except ImportError:
+        pass
+    else:
+        pf = r.to_polars()
+        assert pf.columns == r.columns and pf.height == 1 and pf["job"].to_list() == ["elbow"]
     # Resumed: nothing to do, the same summary.
     again = sinew.run_study(arm_study, threads=1, resume=True, progress=lambda *a: seen.append(a), base_dir=tmp_path)
     assert seen[-1][3].startswith("up to date")

@@ -1,7 +1,7 @@
 """Type stubs of the native module (the public API is re-exported by ``sinew``)."""
 
 from os import PathLike
-from typing import Any, Callable, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -78,7 +78,8 @@ class Model:
         """``(frames, paths)`` m."""
     def moment_arms(self, q: _F64, coordinate: Optional[str] = None) -> _F64:
         """``(frames, paths, coordinates)``, or ``(frames, paths)`` about one coordinate."""
-    def scaled(self, factors: Sequence[Tuple[str, Sequence[float]]], mass_kg: Optional[float] = None,
+    def scaled(self, factors: Union[Mapping[str, Sequence[float]], Sequence[Tuple[str, Sequence[float]]]],
+               mass_kg: Optional[float] = None,
                preserve_mass_distribution: bool = False, name: Optional[str] = None) -> "Model": ...
 
 def read_trc(path: _Path, allow_ragged: bool = False) -> dict[str, Any]: ...

@@ -22,14 +22,20 @@ def _model(model: Union["Model", str, os.PathLike]) -> "Model":
 def _markers(markers: Union[Markers, str, os.PathLike]) -> Markers:
     if isinstance(markers, Markers):
         return markers
+    if not isinstance(markers, (str, os.PathLike)):
+        raise ValueError(f"markers: expected Markers (Markers.from_arrays(times, labels, values)) or a .trc path, "
+                         f"not {type(markers).__name__}")
     return Markers.read(markers)
 
 
-def _table(t: Any) -> Table:
+def _table(t: Any, what: str = "coordinates") -> Table:
     if isinstance(t, Table):
         return t
     if isinstance(t, IkResult):
         return t.coordinates()
+    if not isinstance(t, (str, os.PathLike)):
+        raise ValueError(f"{what}: expected a Table (Table.from_arrays(times, labels, values, in_degrees=...)), an "
+                         f"IkResult or a .mot/.sto path, not {type(t).__name__}")
     return Table.read(t)
 
 
