@@ -8,7 +8,7 @@ from typing import Any, Iterable, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _sinew
-from ._tables import Markers, Table
+from ._tables import Markers, Table, _float_array
 
 Model = _sinew.Model
 
@@ -22,14 +22,20 @@ def _model(model: Union["Model", str, os.PathLike]) -> "Model":
 def _markers(markers: Union[Markers, str, os.PathLike]) -> Markers:
     if isinstance(markers, Markers):
         return markers
+    if not isinstance(markers, (str, os.PathLike)):
+        raise ValueError(f"markers: expected Markers (Markers.from_arrays(times, labels, values)) or a .trc path, "
+                         f"not {type(markers).__name__}")
     return Markers.read(markers)
 
 
-def _table(t: Any) -> Table:
+def _table(t: Any, what: str = "coordinates") -> Table:
     if isinstance(t, Table):
         return t
     if isinstance(t, IkResult):
         return t.coordinates()
+    if not isinstance(t, (str, os.PathLike)):
+        raise ValueError(f"{what}: expected a Table (Table.from_arrays(times, labels, values, in_degrees=...)), an "
+                         f"IkResult or a .mot/.sto path, not {type(t).__name__}")
     return Table.read(t)
 
 
@@ -217,10 +223,10 @@ def ik(model, markers, tasks=None, marker_weights: Optional[Mapping[str, float]]
     """
     m = _model(model)
     mk = _markers(markers)
-    v = np.ascontiguousarray(mk.values, dtype=np.float64)
-    if v.ndim != 3 or v.shape[1:] != (len(mk.labels), 3) or v.shape[0] != len(mk.times):
+    v = _float_array(mk.values, 3, "markers.values")
+    if v.shape[1:] != (len(mk.labels), 3) or v.shape[0] != len(mk.times):
         raise ValueError(f"markers.values: expected shape ({len(mk.times)}, {len(mk.labels)}, 3), got {v.shape}")
-    t = np.ascontiguousarray(mk.times, dtype=np.float64)
+    t = _float_array(mk.times, 1, "markers.times")
     weights = None if marker_weights is None else [(str(k), float(w)) for k, w in marker_weights.items()]
     coords = None if coordinates is None else _table(coordinates)._args()
     d = _sinew.ik(m, t, list(mk.labels), v, _path(tasks), weights, coords, _range(time_range), accuracy,
