@@ -3,6 +3,8 @@
 //! * [`trc`]: marker trajectories (`.trc`).
 //! * [`storage`]: OpenSim storage tables (`.mot`, `.sto`).
 //! * [`osim`]: OpenSim models (`.osim`) into a [`sinew_model::Model`].
+//! * [`c3d`]: motion-capture files (markers, analog channels, force
+//!   plates); [`c3d_write`]: writing markers and type 1 force plates.
 //! * [`mesh`]: display meshes (`.vtp`, `.stl`, `.obj`) and the meshes a
 //!   model attaches to its bodies.
 
@@ -13,6 +15,7 @@ pub use files::write_atomic;
 pub mod analyze_setup;
 #[cfg(feature = "c3d")]
 pub mod c3d;
+pub mod c3d_write;
 pub mod external_loads;
 pub mod files;
 pub mod frame;

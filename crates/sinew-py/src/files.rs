@@ -239,7 +239,7 @@ pub fn write_c3d(
             let col =
                 |k: usize, j: usize| -> Vec<Vector3<f64>> { f.outer_iter().map(|r| Vector3::new(r[9 * k + j], r[9 * k + j + 1], r[9 * k + j + 2])).collect() };
             (0..np)
-                .map(|k| crate::c3d::PlateData {
+                .map(|k| sinew_io::c3d_write::PlateData {
                     corners_m: [0, 1, 2, 3].map(|i| Vector3::new(c[[k, i, 0]], c[[k, i, 1]], c[[k, i, 2]])),
                     force_n: col(k, 0),
                     cop_m: col(k, 3),
@@ -249,7 +249,7 @@ pub fn write_c3d(
         }
         _ => return Err(PyValueError::new_err("plates: give both the plate corners and the forces, or neither")),
     };
-    let data = crate::c3d::C3dData {
+    let data = sinew_io::c3d_write::C3dData {
         labels: &labels,
         positions_m: &rows,
         rate_hz,
@@ -258,5 +258,5 @@ pub fn write_c3d(
         plates: &plates,
         analog_per_frame: analog_per_frame.max(1),
     };
-    py.detach(|| crate::c3d::write(&path, &data)).map_err(|e| errors::io(py, &e))
+    py.detach(|| sinew_io::c3d_write::write(&path, &data)).map_err(|e| errors::io(py, &e))
 }

@@ -11,7 +11,6 @@
 
 use pyo3::prelude::*;
 
-mod c3d;
 mod errors;
 mod files;
 mod model;

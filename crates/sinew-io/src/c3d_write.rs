@@ -11,7 +11,7 @@
 //!   Tz` in plate axes, the centre of pressure relative to the surface
 //!   centre), which is exactly what a ground-reaction table holds: force,
 //!   centre of pressure and free moment. The plate axes come from `CORNERS`
-//!   as the reader (`sinew_io::c3d`) takes them, `R = [x̂ ŷ ẑ]` with
+//!   as the reader ([`crate::c3d`]) takes them, `R = [x̂ ŷ ẑ]` with
 //!   `x̂ ∥ c1 − c2`, `ẑ ∥ (c1 − c2) × (c1 − c4)`; each sample is
 //!   `F = Rᵀ F_lab`, `p = Rᵀ (COP_lab − C)` (its in-plane part: the centre of
 //!   pressure lies on the plate surface), `Tz = (Rᵀ T_lab)_z`. Reading the
@@ -252,7 +252,71 @@ pub fn to_bytes(d: &C3dData<'_>) -> Result<Vec<u8>, String> {
 }
 
 /// Write `d` to `path` (atomically).
-pub fn write(path: &Path, d: &C3dData<'_>) -> Result<(), sinew_io::IoError> {
-    let bytes = to_bytes(d).map_err(|msg| sinew_io::IoError::Invalid { path: path.to_path_buf(), msg })?;
-    sinew_io::write_atomic(path, &bytes)
+pub fn write(path: &Path, d: &C3dData<'_>) -> Result<(), crate::IoError> {
+    let bytes = to_bytes(d).map_err(|msg| crate::IoError::Invalid { path: path.to_path_buf(), msg })?;
+    crate::write_atomic(path, &bytes)
+}
+
+#[cfg(all(test, feature = "c3d"))]
+mod tests {
+    use super::*;
+
+    /// Markers with a gap and one tilted, offset plate, written and read back
+    /// by the reader: positions and ground reactions to single precision (the
+    /// samples are stored as 32-bit floats).
+    #[test]
+    fn written_file_reads_back_as_written() {
+        let labels = vec!["A".to_string(), "B".to_string()];
+        let n = 20;
+        let positions: Vec<Vec<Vector3<f64>>> = (0..n)
+            .map(|k| {
+                let t = k as f64 / 100.0;
+                let b = if k == 7 { Vector3::repeat(f64::NAN) } else { Vector3::new(-0.3, 1.1 + t, 0.05) };
+                vec![Vector3::new(0.1 + t, 0.9, -0.2 * t), b]
+            })
+            .collect();
+        // A 0.6 × 0.4 m plate centred at (0.5, 0.2, 0), turned 90° about z.
+        let c = Vector3::new(0.5, 0.2, 0.0);
+        let corners = [c + Vector3::new(0.2, 0.3, 0.0), c + Vector3::new(0.2, -0.3, 0.0), c + Vector3::new(-0.2, -0.3, 0.0), c + Vector3::new(-0.2, 0.3, 0.0)];
+        let spf = 2;
+        let m = n * spf;
+        let plate = PlateData {
+            corners_m: corners,
+            force_n: (0..m).map(|k| Vector3::new(10.0 + k as f64, -5.0, 700.0 + 3.0 * k as f64)).collect(),
+            cop_m: (0..m).map(|k| c + Vector3::new(0.01 * k as f64, -0.02, 0.0)).collect(),
+            torque_nm: (0..m).map(|k| Vector3::new(0.0, 0.0, 0.5 - 0.01 * k as f64)).collect(),
+        };
+        let d = C3dData {
+            labels: &labels,
+            positions_m: &positions,
+            rate_hz: 100.0,
+            first_frame: 1,
+            units: ("m", 1.0),
+            plates: std::slice::from_ref(&plate),
+            analog_per_frame: spf,
+        };
+        let path = std::env::temp_dir().join(format!("sinew-c3d-write-{}.c3d", std::process::id()));
+        write(&path, &d).unwrap();
+        let trial = crate::c3d::read(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(trial.markers.marker_names, labels);
+        assert_eq!(trial.markers.positions_m.len(), n);
+        for (got, want) in trial.markers.positions_m.iter().zip(&positions) {
+            for (g, w) in got.iter().zip(want) {
+                if w.x.is_nan() {
+                    assert!(g.x.is_nan(), "a gap reads back as a gap");
+                } else {
+                    assert!((g - w).norm() < 1e-6, "{g} vs {w}");
+                }
+            }
+        }
+        assert_eq!(trial.plates.len(), 1);
+        let p = &trial.plates[0];
+        for k in 0..m {
+            let s = p.sample(&trial.analog.data[k], 0.0);
+            assert!((s.force_n - plate.force_n[k]).norm() < 1e-6 * plate.force_n[k].norm(), "force at {k}: {}", s.force_n);
+            assert!((s.cop_m.unwrap() - plate.cop_m[k]).norm() < 1e-6, "centre of pressure at {k}");
+            assert!((s.free_moment_nm - plate.torque_nm[k]).norm() < 1e-5, "free moment at {k}: {}", s.free_moment_nm);
+        }
+    }
 }
