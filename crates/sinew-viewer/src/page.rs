@@ -123,3 +123,23 @@ fn push_script_safe(h: &mut String, json: &str) {
 pub fn viewer_page(title: &str, scene: EncodedScene) -> String {
     Page { title: title.to_string(), scenes: vec![scene], ..Default::default() }.render()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The embedded scenes are one JSON array, and a `</` in a scene's text
+    /// (a trial named `a</script>`) cannot end the script element.
+    #[test]
+    fn scenes_are_one_array_that_cannot_close_the_script() {
+        let scene = |id: &str| EncodedScene { id: id.into(), title: id.into(), json: format!("{{\"id\":\"{id}\"}}") };
+        let page = Page { title: "t".into(), scenes: vec![scene("a</script>"), scene("b")], ..Default::default() };
+        let html = page.render();
+        let start = html.find("id=\"sw-data\">").unwrap() + "id=\"sw-data\">".len();
+        let end = start + html[start..].find("</script>").unwrap();
+        let data = &html[start..end];
+        assert_eq!(data, "[{\"id\":\"a<\\/script>\"},{\"id\":\"b\"}]");
+        let v: serde_json::Value = serde_json::from_str(data).unwrap();
+        assert_eq!(v[0]["id"], "a</script>", "`<\\/` is the same JSON string");
+    }
+}
