@@ -924,10 +924,14 @@ fn touch_point(
 /// `A = JᵀJ` and to `g = Jᵀr`, and write its rows of `J` when asked.
 fn add_block(touched: &[(usize, Vector3<f64>)], row: usize, r: &DVector<f64>, a: &mut DMatrix<f64>, g: &mut DVector<f64>, jac: Option<&mut DMatrix<f64>>) {
     let e = Vector3::new(r[row], r[row + 1], r[row + 2]);
+    // A's storage is column-major: entry (i, j) at i + j·n.
+    let n = a.nrows();
+    let a = a.as_mut_slice();
     for (ka, &(va, da)) in touched.iter().enumerate() {
         g[va] += da.dot(&e);
         for &(vb, db) in &touched[ka..] {
-            a[(va.max(vb), va.min(vb))] += da.dot(&db);
+            let (hi, lo) = if va >= vb { (va, vb) } else { (vb, va) };
+            a[hi + lo * n] += da.dot(&db);
         }
     }
     if let Some(j) = jac {
