@@ -12,8 +12,10 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Option<f64> {
     for j in 0..n {
         let diag0 = a[j * n + j];
         let mut d = diag0;
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
+        // (The same subtractions in the same order as indexing each
+        // element; slices only spare the bounds checks.)
+        for x in &a[j * n..j * n + j] {
+            d -= x * x;
         }
         if !d.is_finite() || d <= 0.0 {
             return None;
@@ -25,8 +27,8 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Option<f64> {
         a[j * n + j] = l_jj;
         for i in (j + 1)..n {
             let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
+            for (x, y) in a[i * n..i * n + j].iter().zip(&a[j * n..j * n + j]) {
+                s -= x * y;
             }
             a[i * n + j] = s / l_jj;
         }
@@ -39,8 +41,8 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Option<f64> {
 pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
+        for (x, y) in l[i * n..i * n + i].iter().zip(&b[..i]) {
+            s -= x * y;
         }
         b[i] = s / l[i * n + i];
     }

@@ -553,9 +553,12 @@ impl<'a> IkSolver<'a> {
             }
             row += 3;
         }
+        // The upper triangle from the lower (column-major: (i, j) at i + j·n).
+        let na = a.nrows();
+        let a = a.as_mut_slice();
         for v in 0..n {
             for w in (v + 1)..n {
-                a[(v, w)] = a[(w, v)];
+                a[v + w * na] = a[w + v * na];
             }
         }
     }
@@ -584,13 +587,14 @@ impl<'a> IkSolver<'a> {
         if nf == 0 {
             return Some(0.0);
         }
-        let max_diag = self.idx.iter().map(|&v| self.a[(v, v)]).fold(0.0, f64::max);
+        let (na, a) = (self.a.nrows(), self.a.as_slice());
+        let max_diag = self.idx.iter().map(|&v| a[v + v * na]).fold(0.0, f64::max);
         let floor = (1e-12 * max_diag).max(1e-30);
         for (i, &vi) in self.idx.iter().enumerate() {
             for (j, &vj) in self.idx.iter().enumerate().take(i + 1) {
-                self.m[i * nf + j] = self.a[(vi, vj)];
+                self.m[i * nf + j] = a[vi + vj * na];
             }
-            self.m[i * nf + i] += lambda * self.a[(vi, vi)].max(floor);
+            self.m[i * nf + i] += lambda * a[vi + vi * na].max(floor);
             self.rhs[i] = -self.g[vi];
         }
         cholesky_in_place(&mut self.m[..nf * nf], nf)?;
