@@ -19,11 +19,8 @@ import argparse
 import ast
 import io
 import os
-import platform
-import subprocess
 import sys
 import tempfile
-import time
 import tokenize
 from pathlib import Path
 
@@ -32,7 +29,7 @@ import pandas as pd
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from walk_trials import make_trials  # noqa: E402
+from walk_trials import machine, make_trials, wall  # noqa: E402
 
 
 def code_lines(path: Path) -> int:
@@ -51,14 +48,6 @@ def code_lines(path: Path) -> int:
     return len(lines - doc)
 
 
-def wall(cmd, cwd) -> float:
-    t0 = time.perf_counter()
-    r = subprocess.run([str(c) for c in cmd], cwd=cwd, capture_output=True, text=True)
-    if r.returncode:
-        raise RuntimeError(f"{' '.join(map(str, cmd))} failed:\n{r.stderr[-3000:]}")
-    return time.perf_counter() - t0
-
-
 def agreement(a: pd.DataFrame, b: pd.DataFrame, prefix: str):
     """Largest |a − b| and largest |a − b| / max|b| over the common trials and columns of a kind."""
     cols = [c for c in b.columns if c.startswith(prefix) and c in a.columns]
@@ -66,18 +55,6 @@ def agreement(a: pd.DataFrame, b: pd.DataFrame, prefix: str):
     x, y = a.loc[rows, cols].to_numpy(), b.loc[rows, cols].to_numpy()
     d = np.abs(x - y)
     return float(d.max()), float((d / np.abs(y).max(axis=0)).max()), len(cols)
-
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{os.cpu_count()} cores ({cpu}), {platform.system()}, Python {platform.python_version()}"
 
 
 def main():

@@ -30,9 +30,7 @@ about speed.
 import argparse
 import json
 import os
-import platform
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -46,15 +44,7 @@ ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
 import sinew  # noqa: E402
 from study_batch import write_toml  # noqa: E402
-from walk_trials import ACTUATORS, GRF_XML, IK_TASKS, MODEL, make_trials  # noqa: E402
-
-
-def wall(cmd, cwd=None) -> float:
-    t0 = time.perf_counter()
-    r = subprocess.run([str(c) for c in cmd], cwd=cwd, capture_output=True, text=True)
-    if r.returncode:
-        raise RuntimeError(f"{' '.join(map(str, cmd))} failed:\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}")
-    return time.perf_counter() - t0
+from walk_trials import ACTUATORS, GRF_XML, IK_TASKS, MODEL, machine, make_trials, wall  # noqa: E402
 
 
 def stage_seconds(study_root: Path) -> dict:
@@ -64,19 +54,6 @@ def stage_seconds(study_root: Path) -> dict:
         for s in json.loads(m.read_text())["stages"]:
             out[s["stage"]] = out.get(s["stage"], 0.0) + s["seconds"]
     return out
-
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return f"{os.cpu_count()} cores ({cpu}), load average {load:.1f} at the end, Python {platform.python_version()}"
 
 
 def call_overhead(trc: Path, calls_per_stage: int = 30) -> dict:
