@@ -95,10 +95,10 @@ pub fn tool_element_name(path: &Path) -> anyhow::Result<String> {
     let root = sinew_io::xml::parse_document(&text, path)?;
     if root.name == "OpenSimDocument" {
         match root.children.first() {
-            Some(c) => Ok(c.name.clone()),
+            Some(c) => Ok(c.name.to_string()),
             None => bail!("{}: empty <OpenSimDocument>: expected a tool element such as <InverseKinematicsTool>", path.display()),
         }
     } else {
-        Ok(root.name)
+        Ok(root.name.into_owned())
     }
 }

@@ -175,7 +175,7 @@ pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
     let root = parse_document(text, path)?;
     let tool = if root.name == "AnalyzeTool" { Some(&root) } else { root.child("AnalyzeTool") };
     let tool = tool.ok_or_else(|| {
-        xml_err(path, &root, format!("expected an <AnalyzeTool>, found <{}>", root.children.first().map_or(root.name.as_str(), |c| c.name.as_str())))
+        xml_err(path, &root, format!("expected an <AnalyzeTool>, found <{}>", root.children.first().map_or(&*root.name, |c| &*c.name)))
     })?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -204,7 +204,7 @@ pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
         if step.is_nan() || step < 1.0 || step.fract() != 0.0 {
             return Err(xml_err(path, a, format!("step_interval must be a whole number ≥ 1, found {step}")));
         }
-        let kind = match a.name.as_str() {
+        let kind = match &*a.name {
             "StaticOptimization" => AnalysisKind::StaticOptimization,
             "JointReaction" => AnalysisKind::JointReaction {
                 forces_file: file(a, "forces_file"),
@@ -251,7 +251,7 @@ pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
             }
         };
         analyses.push(AnalysisSetup {
-            type_name: a.name.clone(),
+            type_name: a.name.to_string(),
             name: a.name_attr().to_string(),
             on,
             step_interval: step as usize,

@@ -194,7 +194,7 @@ pub fn read_task_set(path: &Path) -> Result<IkTaskSet, IoError> {
 
 /// The tool element of a setup document: the root itself, or the first
 /// child of an `OpenSimDocument` root, when it is named `name`.
-fn find_tool<'a>(root: &'a Element, name: &str) -> Option<&'a Element> {
+fn find_tool<'a, 'd>(root: &'a Element<'d>, name: &str) -> Option<&'a Element<'d>> {
     if root.name == name {
         return Some(root);
     }
@@ -215,7 +215,7 @@ pub fn parse_task_set_element(ts: &Element, path: &Path) -> Result<IkTaskSet, Io
         let p = Props { path, tool: t };
         let apply = p.boolean("apply", true)?;
         let weight = p.number("weight", 0.0)?;
-        match t.name.as_str() {
+        match &*t.name {
             "IKMarkerTask" => out.marker_tasks.push(IkMarkerTaskSpec { name, apply, weight }),
             "IKCoordinateTask" => {
                 let value_type = match t.child_text("value_type") {
@@ -247,7 +247,7 @@ pub fn parse_task_set_element(ts: &Element, path: &Path) -> Result<IkTaskSet, Io
 
 struct Props<'a> {
     path: &'a Path,
-    tool: &'a Element,
+    tool: &'a Element<'a>,
 }
 
 impl Props<'_> {

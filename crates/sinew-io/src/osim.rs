@@ -252,7 +252,7 @@ fn transform_coordinate_names(st: &Element) -> Vec<String> {
 
 /// An element of the file Sinew does not model, with its line.
 fn unsupported_at(el: &Element, reason: impl Into<String>) -> Unsupported {
-    Unsupported { element_type: el.name.clone(), name: el.name_attr().to_string(), line: Some(el.line), reason: reason.into() }
+    Unsupported { element_type: el.name.to_string(), name: el.name_attr().to_string(), line: Some(el.line), reason: reason.into() }
 }
 
 /// OpenSim 4.6's motion-type rule for a coordinate of a `CustomJoint`
@@ -365,7 +365,7 @@ impl Loader {
             Ok((x, y))
         };
         let bad = |s: &Self, e: ModelError| s.err(f, e.to_string());
-        match f.name.as_str() {
+        match &*f.name {
             "Constant" => Ok(Function::Constant(self.child_f64(f, "value", 0.0)?)),
             "LinearFunction" => {
                 let c = self.child_numbers(f, "coefficients")?.unwrap_or_else(|| vec![1.0, 0.0]);
@@ -504,7 +504,7 @@ impl Loader {
         self.offset_frames_in(m.child("components"), &mut frames)?;
         if let Some(cs) = m.child("components") {
             for c in &cs.children {
-                if !PASSIVE_COMPONENTS.contains(&c.name.as_str()) {
+                if !PASSIVE_COMPONENTS.contains(&&*c.name) {
                     self.refuse(c, "component in the model's <components> is not read by Sinew (only frames and geometry are)");
                 }
             }
@@ -731,8 +731,8 @@ impl Loader {
 
     /// Returns the joint and its coordinates (with the element of each).
     #[allow(clippy::type_complexity)]
-    fn joint<'a>(&self, je: &'a Element, owner_body: Option<&Element>, joint_index: usize, first_coord: usize) -> R<(Joint, Vec<(Coordinate, &'a Element)>)> {
-        let ty = je.name.as_str();
+    fn joint<'a, 'd>(&self, je: &'a Element<'d>, owner_body: Option<&Element<'_>>, joint_index: usize, first_coord: usize) -> R<(Joint, Vec<(Coordinate, &'a Element<'d>)>)> {
+        let ty = &*je.name;
         let name = je.name_attr().to_string();
         // Frames.
         let (parent, x_parent_f, child, x_child_m) = if let Some(owner) = owner_body {
@@ -889,7 +889,7 @@ impl Loader {
             let function = match ae.child("function") {
                 Some(h) => self.function_in(h)?,
                 // Pre-4.0 files may hold the function directly.
-                None => ae.children.iter().find(|c| !matches!(c.name.as_str(), "coordinates" | "axis")).map(|c| self.function(c)).transpose()?,
+                None => ae.children.iter().find(|c| !matches!(&*c.name, "coordinates" | "axis")).map(|c| self.function(c)).transpose()?,
             };
             let function = function.unwrap_or(if coordinate.is_some() { Function::Linear { slope: 1.0, intercept: 0.0 } } else { Function::Constant(0.0) });
             if let Some(c) = coordinate {
@@ -910,7 +910,7 @@ impl Loader {
     }
 
     fn wrap_object(&self, we: &Element, body: BodyIndex) -> R<WrapObject> {
-        let dims: &[&str] = match we.name.as_str() {
+        let dims: &[&str] = match &*we.name {
             "WrapCylinder" => &["radius", "length"],
             "WrapEllipsoid" => &["dimensions"],
             "WrapSphere" => &["radius"],
@@ -925,7 +925,7 @@ impl Loader {
         }
         Ok(WrapObject {
             name: we.name_attr().to_string(),
-            type_name: we.name.clone(),
+            type_name: we.name.to_string(),
             body,
             x_body_wrap: iso(self.child_vec3(we, "translation", Vector3::zeros())?, self.child_vec3(we, "xyz_body_rotation", Vector3::zeros())?),
             dimensions,
@@ -946,7 +946,7 @@ impl Loader {
             .ok_or_else(|| self.err(pe, "path point without <socket_parent_frame> or <body>"))?;
         let (body, x) = self.resolve_frame(pe, frame, &HashMap::new(), 0)?;
         let loc = self.child_vec3(pe, "location", Vector3::zeros())?;
-        let kind = match pe.name.as_str() {
+        let kind = match &*pe.name {
             "PathPoint" | "MusclePoint" => PathPointKind::Fixed,
             "ConditionalPathPoint" | "MuscleViaPoint" => {
                 let c = pe
@@ -999,27 +999,27 @@ impl Loader {
             if t.contains(char::is_whitespace) {
                 match t.split_whitespace().map(str::parse::<f64>).collect::<Result<Vec<f64>, _>>() {
                     Ok(v) => {
-                        vectors.insert(c.name.clone(), v);
+                        vectors.insert(c.name.to_string(), v);
                     }
                     // Text with blanks, e.g. an expression `-20*q - 0.8*qdot`.
                     Err(_) => {
-                        texts.insert(c.name.clone(), t.to_string());
+                        texts.insert(c.name.to_string(), t.to_string());
                     }
                 }
                 continue;
             }
             match t.parse::<f64>() {
                 Ok(v) => {
-                    scalars.insert(c.name.clone(), v);
+                    scalars.insert(c.name.to_string(), v);
                 }
                 Err(_) => {
-                    texts.insert(c.name.clone(), t.to_string());
+                    texts.insert(c.name.to_string(), t.to_string());
                 }
             }
         }
         let mut nested_scalars = BTreeMap::new();
         for c in &fe.children {
-            if c.children.is_empty() || matches!(c.name.as_str(), "GeometryPath" | "MusclePointSet" | "MuscleWrapSet") {
+            if c.children.is_empty() || matches!(&*c.name, "GeometryPath" | "MusclePointSet" | "MuscleWrapSet") {
                 continue;
             }
             let mut inner = BTreeMap::new();
@@ -1027,11 +1027,11 @@ impl Loader {
                 if g.children.is_empty()
                     && let Ok(v) = g.text.trim().parse::<f64>()
                 {
-                    inner.insert(g.name.clone(), v);
+                    inner.insert(g.name.to_string(), v);
                 }
             }
             if !inner.is_empty() {
-                nested_scalars.insert(c.name.clone(), inner);
+                nested_scalars.insert(c.name.to_string(), inner);
             }
         }
         let mut functions = BTreeMap::new();
@@ -1041,7 +1041,7 @@ impl Loader {
             } else if let [inner] = c.children.as_slice()
                 && is_function_tag(&inner.name)
             {
-                functions.insert(c.name.clone(), self.function(inner)?);
+                functions.insert(c.name.to_string(), self.function(inner)?);
             }
         }
         let applies_force =
@@ -1084,7 +1084,7 @@ impl Loader {
         let frames = self.two_frame_sockets(fe, &own_frames)?;
         Ok(ForceElement {
             name: fe.name_attr().to_string(),
-            type_name: fe.name.clone(),
+            type_name: fe.name.to_string(),
             applies_force,
             scalars,
             texts,

@@ -52,7 +52,11 @@ use crate::IoError;
 use crate::osim::parse_function;
 use crate::scale_setup::fmt_number;
 use crate::text::read_text;
-use crate::xml::{Element, parse_document};
+use std::borrow::Cow;
+
+use crate::xml::parse_document;
+/// The writer's trees own their text.
+type Element = crate::xml::Element<'static>;
 
 /// A model file as read, kept to be edited by the writer.
 #[derive(Debug, Clone)]
@@ -71,7 +75,7 @@ impl SourceDocument {
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Self, IoError> {
-        let root = parse_document(text, path)?;
+        let root = parse_document(text, path)?.into_owned();
         let model = crate::osim::parse_element(&root, path)?;
         let version = root.attr("Version").and_then(|v| v.trim().parse().ok()).unwrap_or(40000);
         Ok(Self { path: path.to_path_buf(), root, model, version })
@@ -330,15 +334,15 @@ fn write_element(out: &mut String, e: &Element, depth: usize) {
 // -------------------------------------------------------------- elements
 
 fn node(name: &str) -> Element {
-    Element { name: name.to_string(), ..Default::default() }
+    Element::new(name.to_string())
 }
 
 fn named(tag: &str, name: &str) -> Element {
-    Element { name: tag.to_string(), attrs: vec![("name".into(), name.to_string())], ..Default::default() }
+    Element { name: tag.to_string().into(), attrs: vec![("name".into(), name.to_string().into())], ..Default::default() }
 }
 
 fn leaf(name: &str, text: impl Into<String>) -> Element {
-    Element { name: name.to_string(), text: text.into(), ..Default::default() }
+    Element { name: name.to_string().into(), text: Cow::Owned(text.into()), ..Default::default() }
 }
 
 fn with(mut e: Element, children: Vec<Element>) -> Element {
@@ -352,8 +356,8 @@ fn set_of(tag: &str, name: &str, objects: Vec<Element>) -> Element {
 
 fn set_name_attr(e: &mut Element, name: &str) {
     match e.attrs.iter_mut().find(|(k, _)| k == "name") {
-        Some((_, v)) => *v = name.to_string(),
-        None => e.attrs.push(("name".into(), name.to_string())),
+        Some((_, v)) => *v = name.to_string().into(),
+        None => e.attrs.push(("name".into(), name.to_string().into())),
     }
 }
 
@@ -370,7 +374,7 @@ fn set_child_text(e: &mut Element, name: &str, text: String) {
     match child_mut(e, name) {
         Some(c) => {
             c.children.clear();
-            c.text = text;
+            c.text = text.into();
         }
         None => e.children.push(leaf(name, text)),
     }
@@ -1021,7 +1025,7 @@ fn function_index(ae: &Element) -> Option<usize> {
     if let Some(i) = ae.children.iter().position(|c| c.name == "function") {
         return if ae.children[i].children.is_empty() { None } else { Some(i) };
     }
-    ae.children.iter().position(|c| !matches!(c.name.as_str(), "coordinates" | "axis"))
+    ae.children.iter().position(|c| !matches!(&*c.name, "coordinates" | "axis"))
 }
 
 fn fn_at(ae: &Element, i: usize) -> &Element {

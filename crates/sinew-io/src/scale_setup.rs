@@ -536,7 +536,7 @@ pub fn escape(s: &str) -> String {
 /// Property reader of one element, with the label chain for messages.
 struct P<'a> {
     path: &'a Path,
-    el: &'a Element,
+    el: &'a Element<'a>,
     chain: String,
 }
 
@@ -620,7 +620,7 @@ fn set_file(el: &Element, dir: &Path) -> Option<PathBuf> {
     Some(if p.is_absolute() { p.to_path_buf() } else { dir.join(p) })
 }
 
-fn find<'a>(root: &'a Element, name: &str) -> Option<&'a Element> {
+fn find<'a, 'd>(root: &'a Element<'d>, name: &str) -> Option<&'a Element<'d>> {
     if root.name == name {
         return Some(root);
     }

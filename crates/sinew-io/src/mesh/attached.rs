@@ -111,10 +111,10 @@ fn resolve(name: &str, offsets: &HashMap<String, Offset>, depth: usize) -> (Stri
 }
 
 fn visit(el: &Element, owner: Option<&Element>, path: &Path, offsets: &HashMap<String, Offset>, out: &mut Vec<AttachedMesh>) -> Result<(), IoError> {
-    match el.name.as_str() {
+    match &*el.name {
         "attached_geometry" => {
             if let Some(o) = owner {
-                let frame = match o.name.as_str() {
+                let frame = match &*o.name {
                     "Ground" => "ground".to_string(),
                     _ => o.name_attr().to_string(),
                 };
@@ -167,7 +167,7 @@ fn visit(el: &Element, owner: Option<&Element>, path: &Path, offsets: &HashMap<S
         }
         _ => {}
     }
-    let is_frame = matches!(el.name.as_str(), "Body" | "Ground" | "PhysicalOffsetFrame");
+    let is_frame = matches!(&*el.name, "Body" | "Ground" | "PhysicalOffsetFrame");
     for c in &el.children {
         visit(c, if is_frame { Some(el) } else { owner }, path, offsets, out)?;
     }
