@@ -78,6 +78,9 @@ pub struct IdArgs {
     /// Reproduce OpenSim's InverseDynamicsTool for moving ball/free/ellipsoid/scapulothoracic joints (coordinate rates taken as angular velocities; not the motion in the file).
     #[arg(long)]
     pub opensim_ball_joint_rates: bool,
+    /// Worker threads over frames of trials of 400 frames or more (default: one per core). Results are identical for any count.
+    #[arg(long)]
+    pub threads: Option<usize>,
     /// Output generalised forces (.sto). Required without --setup;
     /// overrides the setup's results_directory/output_gen_force_file.
     #[arg(long)]
@@ -188,6 +191,7 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
         (LoadedSetup { model, coordinates, loads, options }, out)
     };
     loaded.options.opensim_ball_joint_rates = a.opensim_ball_joint_rates;
+    loaded.options.threads = a.threads.map(|n| n.clamp(1, sinew_pipeline::batch::MAX_THREADS));
     if !a.joints_to_report_body_forces.is_empty() {
         loaded.options.joints_to_report_body_forces = a.joints_to_report_body_forces.clone();
     }

@@ -723,3 +723,37 @@ fn body_forces_every_joint_type_match_opensim() {
     eprintln!("equivalent body forces, all joint types vs OpenSim: max |Δ| = {:.2e} ({})", worst.0, worst.1);
     assert!(worst.0 < 1e-6, "{worst:?}");
 }
+
+/// Frames split over worker threads give the same result, bit for bit, as
+/// one thread: the 1500-frame gait2392 walk (above the size at which ID
+/// starts workers), with body forces at two joints and a payload's
+/// loaded-GRF estimate so that every per-frame output is split.
+#[test]
+fn frames_on_several_threads_equal_one_thread_bit_for_bit() {
+    let model = model("models/gait2392_so/subject01_simbody_adjusted_StaticOp.osim");
+    let coordinates = storage::read(&data("so/gait2392/subject01_walk1_Kinematics.sto")).unwrap();
+    let spec = sinew_io::external_loads::read(&data("so/gait2392/foot_floor_loads.xml")).unwrap();
+    let table = sinew_io::external_loads::read_data(&spec, &data("so/gait2392")).unwrap();
+    let loads = sinew_id::external_loads::ExternalLoads::new(&model, &spec, &table).unwrap();
+    let payload = Payload::parse("torso:5:0,0.2,0").unwrap();
+    let options = tool::IdOptions {
+        prep: sinew_id::preprocess::PrepOptions { lowpass_hz: Some(6.0), ..Default::default() },
+        forces_to_exclude: vec!["Muscles".into()],
+        joints_to_report_body_forces: vec!["hip_r".into(), "knee_l".into()],
+        loaded_grf_estimate: Some(sinew_id::payload::LoadedGrfEstimate::new(&model, &[payload]).unwrap()),
+        ..Default::default()
+    };
+    let mut loaded = tool::LoadedSetup { model, coordinates, loads: Some(loads), options };
+    let runs: Vec<IdResult> = [Some(1), Some(2), Some(3)]
+        .into_iter()
+        .map(|t| {
+            loaded.options.threads = t;
+            loaded.run().unwrap()
+        })
+        .collect();
+    assert!(runs[0].times_s.len() >= tool::PARALLEL_MIN_FRAMES, "{} frames", runs[0].times_s.len());
+    assert!(!runs[0].body_forces.is_empty() && !runs[0].loaded_external.is_empty());
+    for r in &runs[1..] {
+        assert_eq!(r, &runs[0]);
+    }
+}

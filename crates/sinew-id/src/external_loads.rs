@@ -198,7 +198,15 @@ impl ExternalLoads {
     }
 
     fn vec3(&self, col: Option<usize>, t: f64) -> Option<Vector3<f64>> {
-        col.map(|c| Vector3::new(self.interp.eval(c, t), self.interp.eval(c + 1, t), self.interp.eval(c + 2, t)))
+        col.map(|c| match &self.interp {
+            // The three columns at once: one knot-span search, the same bits.
+            Interp::Spline(s) => {
+                let mut v = [0.0; 3];
+                s.eval_column_range(0, t, c, &mut v);
+                Vector3::from(v)
+            }
+            i => Vector3::new(i.eval(c, t), i.eval(c + 1, t), i.eval(c + 2, t)),
+        })
     }
 
     /// Force `k` at time `t`, in ground, using the kinematics in `id`.

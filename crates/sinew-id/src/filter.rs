@@ -153,7 +153,16 @@ pub fn resample_quintic(t: &[f64], columns: &[Vec<f64>], dt_s: f64) -> Result<(V
         times.push(x);
         x += dt;
     }
-    let out = (0..columns.len()).map(|c| times.iter().map(|&x| spl.eval(c, 0, x)).collect()).collect();
+    // Every column at each time at once (one knot-span search per time),
+    // bit for bit the per-column evaluation.
+    let mut out: Vec<Vec<f64>> = columns.iter().map(|_| Vec::with_capacity(times.len())).collect();
+    let mut row = vec![0.0; columns.len()];
+    for &x in &times {
+        spl.eval_columns(0, x, &mut row);
+        for (o, v) in out.iter_mut().zip(&row) {
+            o.push(*v);
+        }
+    }
     Ok((times, out, dt))
 }
 

@@ -40,6 +40,8 @@ pub use rnea::InverseDynamics;
 pub enum IdError {
     #[error(transparent)]
     Model(#[from] sinew_model::ModelError),
+    #[error("worker threads could not be started")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
     /// A payload or an external force names a body the model lacks.
     #[error("{context}: body '{body}' is not in model '{model}'")]
     UnknownBody { context: String, body: String, model: String },

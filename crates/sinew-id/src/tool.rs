@@ -63,7 +63,47 @@ pub struct IdOptions {
     /// in [`IdResult::warnings`] and the output header. Off by default: the
     /// run is refused ([`IdError::Unsupported`]).
     pub allow_unsupported: bool,
+    /// Worker threads over frames (None = rayon's default; 1 = this
+    /// thread). Frames are independent, so the result is the same for any
+    /// count.
+    pub threads: Option<usize>,
 }
+
+/// Solve frames `first..first + out.len()` into the chunk's rows (`bf`,
+/// `vertical` and `loaded` are empty when not reported).
+fn solve_chunk(
+    frames: &mut IdFrames<'_>,
+    first: usize,
+    out: &mut [Vec<f64>],
+    bf: &mut [Vec<f64>],
+    vertical: &mut [Vec<f64>],
+    loaded: &mut [Vec<crate::external_loads::LoadSample>],
+) -> Result<(), IdError> {
+    let mut no_bf = [0.0; 0];
+    for (i, row) in out.iter_mut().enumerate() {
+        let bf_row = match bf.get_mut(i) {
+            Some(r) => &mut r[..],
+            None => &mut no_bf[..],
+        };
+        frames.solve_frame(first + i, row, bf_row)?;
+        if let Some(row) = vertical.get_mut(i) {
+            row.copy_from_slice(frames.vertical_n());
+        }
+        if let Some(row) = loaded.get_mut(i) {
+            row.extend_from_slice(frames.loaded_samples());
+        }
+    }
+    Ok(())
+}
+
+/// Frames per chunk solved by one worker (see [`run_prepared`]).
+pub const CHUNK_FRAMES: usize = 128;
+
+/// Trials of fewer frames are solved on the calling thread: starting the
+/// workers costs more than they save (151 frames of gait10dof18musc:
+/// 6.3 ms serial, 6.5 ms on two threads; 1500 frames of gait2392: 27.5 →
+/// 20.1 ms).
+pub const PARALLEL_MIN_FRAMES: usize = 400;
 
 /// Generalised forces of a trial.
 #[derive(Debug, Clone, PartialEq)]
@@ -299,18 +339,54 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     let n_loads = loads.map_or(0, |l| l.forces.len());
     let mut loaded_external: Vec<Vec<crate::external_loads::LoadSample>> =
         if estimate { (0..n_frames).map(|_| Vec::with_capacity(n_loads)).collect() } else { Vec::new() };
-    let mut no_bf = [0.0; 0];
-    for f in 0..n_frames {
-        let bf_row = if n_bf > 0 { &mut body_forces[f][..] } else { &mut no_bf[..] };
-        frames.solve_frame(f, &mut out[f], bf_row)?;
-        if let Some(row) = vertical.get_mut(f) {
-            row.copy_from_slice(frames.vertical_n());
+    // Each chunk of frames has its own workspace; frames are independent,
+    // so chunks may run on any thread in any order with the same result.
+    // The first error in frame order is the one reported.
+    let (gimbal_frames, no_support_frames) = if n_frames < PARALLEL_MIN_FRAMES || opts.threads == Some(1) {
+        solve_chunk(&mut frames, 0, &mut out, &mut body_forces, &mut vertical, &mut loaded_external)?;
+        (frames.gimbal_frames, frames.no_support_frames)
+    } else {
+        use rayon::prelude::*;
+        let n_chunks = n_frames.div_ceil(CHUNK_FRAMES);
+        // Each output's rows in chunks (None for an output not reported).
+        fn chunks<T>(v: &mut [T], n: usize) -> Vec<Option<&mut [T]>> {
+            let mut c: Vec<_> = v.chunks_mut(CHUNK_FRAMES).map(Some).collect();
+            c.resize_with(n, || None);
+            c
         }
-        if let Some(row) = loaded_external.get_mut(f) {
-            row.extend_from_slice(frames.loaded_samples());
+        let work: Vec<_> = chunks(&mut out, n_chunks)
+            .into_iter()
+            .zip(chunks(&mut body_forces, n_chunks))
+            .zip(chunks(&mut vertical, n_chunks).into_iter().zip(chunks(&mut loaded_external, n_chunks)))
+            .enumerate()
+            .collect();
+        let run = || -> Vec<Result<(usize, usize), IdError>> {
+            work.into_par_iter()
+                .map(|(k, ((out, bf), (vertical, loaded)))| {
+                    let mut frames = IdFrames::new(model, traj, loads, opts)?;
+                    solve_chunk(
+                        &mut frames,
+                        k * CHUNK_FRAMES,
+                        out.expect("every chunk has its output rows"),
+                        bf.unwrap_or_default(),
+                        vertical.unwrap_or_default(),
+                        loaded.unwrap_or_default(),
+                    )?;
+                    Ok((frames.gimbal_frames, frames.no_support_frames))
+                })
+                .collect()
+        };
+        let counts = match opts.threads {
+            Some(n) => rayon::ThreadPoolBuilder::new().num_threads(n).build()?.install(run),
+            None => run(),
+        };
+        let mut sum = (0, 0);
+        for c in counts {
+            let (g, s) = c?;
+            sum = (sum.0 + g, sum.1 + s);
         }
-    }
-    let (gimbal_frames, no_support_frames) = (frames.gimbal_frames, frames.no_support_frames);
+        sum
+    };
     if gimbal_frames > 0 {
         warnings.push(format!(
             "{gimbal_frames} frame(s) at gimbal lock (cos q₂ = 0) of a ball-type joint: generalised forces there are conjugate to the coordinates"

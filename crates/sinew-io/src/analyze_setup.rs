@@ -174,9 +174,8 @@ fn words(el: &Element, key: &str) -> Vec<String> {
 pub fn parse(text: &str, path: &Path) -> Result<AnalyzeSetup, IoError> {
     let root = parse_document(text, path)?;
     let tool = if root.name == "AnalyzeTool" { Some(&root) } else { root.child("AnalyzeTool") };
-    let tool = tool.ok_or_else(|| {
-        xml_err(path, &root, format!("expected an <AnalyzeTool>, found <{}>", root.children.first().map_or(&*root.name, |c| &*c.name)))
-    })?;
+    let tool =
+        tool.ok_or_else(|| xml_err(path, &root, format!("expected an <AnalyzeTool>, found <{}>", root.children.first().map_or(&*root.name, |c| &*c.name))))?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),

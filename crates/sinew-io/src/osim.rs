@@ -731,7 +731,13 @@ impl Loader {
 
     /// Returns the joint and its coordinates (with the element of each).
     #[allow(clippy::type_complexity)]
-    fn joint<'a, 'd>(&self, je: &'a Element<'d>, owner_body: Option<&Element<'_>>, joint_index: usize, first_coord: usize) -> R<(Joint, Vec<(Coordinate, &'a Element<'d>)>)> {
+    fn joint<'a, 'd>(
+        &self,
+        je: &'a Element<'d>,
+        owner_body: Option<&Element<'_>>,
+        joint_index: usize,
+        first_coord: usize,
+    ) -> R<(Joint, Vec<(Coordinate, &'a Element<'d>)>)> {
         let ty = &*je.name;
         let name = je.name_attr().to_string();
         // Frames.

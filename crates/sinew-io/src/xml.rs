@@ -249,10 +249,11 @@ fn start_element<'a>(text: &'a str, e: &quick_xml::events::BytesStart<'_>, offse
     for a in e.attributes() {
         let a = a.map_err(|err| IoError::Parse { path: path.to_path_buf(), line: line(), msg: format!("bad attribute in <{name}>: {err}") })?;
         let key = borrowed(text, a.key.as_ref());
-        let value = match a
-            .normalized_value(quick_xml::XmlVersion::Implicit1_0)
-            .map_err(|err| IoError::Parse { path: path.to_path_buf(), line: line(), msg: format!("bad attribute value in <{name}>: {err}") })?
-        {
+        let value = match a.normalized_value(quick_xml::XmlVersion::Implicit1_0).map_err(|err| IoError::Parse {
+            path: path.to_path_buf(),
+            line: line(),
+            msg: format!("bad attribute value in <{name}>: {err}"),
+        })? {
             Cow::Borrowed(v) => borrowed(text, v),
             Cow::Owned(v) => Cow::Owned(v),
         };
@@ -294,7 +295,8 @@ mod tests {
         let t = "<A>\r\n<B a=\"x&amp;y\" b='q'><C/><D>\n\n1 2</D></B>\n<E><![CDATA[<z>]]></E>\n\n<F>p\r\nq</F></A>";
         let root = parse_document(t, Path::new("t.xml")).unwrap();
         let b = root.child("B").unwrap();
-        let lines: Vec<usize> = [b, b.child("C").unwrap(), b.child("D").unwrap(), root.child("E").unwrap(), root.child("F").unwrap()].iter().map(|e| e.line).collect();
+        let lines: Vec<usize> =
+            [b, b.child("C").unwrap(), b.child("D").unwrap(), root.child("E").unwrap(), root.child("F").unwrap()].iter().map(|e| e.line).collect();
         assert_eq!(lines, [2, 2, 2, 5, 7]);
         assert_eq!(root.line, 1);
         // Verbatim pieces borrow from the text; entities and CR line ends are copies.

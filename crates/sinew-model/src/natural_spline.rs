@@ -451,10 +451,22 @@ impl NaturalSplineSet {
     /// knot span and the de Boor weights, which all columns share, are
     /// found once.
     pub fn eval_columns(&self, order: usize, t: f64, out: &mut [f64]) {
+        let k = out.len().min(self.n_cols);
+        self.eval_column_range(order, t, 0, &mut out[..k]);
+    }
+
+    /// The `order`-th derivative of columns `first..first + out.len()` at
+    /// `t` into `out`, bit for bit [`NaturalSplineSet::eval`] of each (the
+    /// knot span and the de Boor weights found once for all of them).
+    ///
+    /// # Panics
+    /// If the range runs past the last column.
+    pub fn eval_column_range(&self, order: usize, t: f64, first: usize, out: &mut [f64]) {
+        assert!(first + out.len() <= self.n_cols, "columns {first}..{} of a spline set of {}", first + out.len(), self.n_cols);
         let n = self.x.len();
         if order >= self.coefs.len() || t < self.x[0] || t > self.x[n - 1] {
-            for (col, o) in out.iter_mut().enumerate().take(self.n_cols) {
-                *o = self.eval(col, order, t);
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = self.eval(first + i, order, t);
             }
             return;
         }
@@ -478,11 +490,12 @@ impl NaturalSplineSet {
         const LANES: usize = 32;
         let block = &c[(s - p) * nc..(s + 1) * nc];
         let mut c0 = 0;
-        while c0 < nc.min(out.len()) {
-            let w = LANES.min(nc.min(out.len()) - c0);
+        while c0 < out.len() {
+            let w = LANES.min(out.len() - c0);
             let mut d = [[0.0f64; LANES]; KMAX];
             for (j, dj) in d.iter_mut().enumerate().take(p + 1) {
-                dj[..w].copy_from_slice(&block[j * nc + c0..j * nc + c0 + w]);
+                let from = j * nc + first + c0;
+                dj[..w].copy_from_slice(&block[from..from + w]);
             }
             for (r, row) in alpha.iter().enumerate().take(p + 1).skip(1) {
                 for j in (r..=p).rev() {
@@ -767,6 +780,14 @@ mod tests {
                 s.eval_columns(order, t, &mut out);
                 for (c, v) in out.iter().enumerate() {
                     assert_eq!(v.to_bits(), s.eval(c, order, t).to_bits(), "col {c} order {order} t {t}");
+                }
+                // Any range of columns, across the side-by-side blocks too.
+                for (first, len) in [(0, 3), (5, 3), (30, 4), (31, 39), (69, 1)] {
+                    let mut part = vec![0.0; len];
+                    s.eval_column_range(order, t, first, &mut part);
+                    for (i, v) in part.iter().enumerate() {
+                        assert_eq!(v.to_bits(), out[first + i].to_bits(), "cols {first}+{i} order {order} t {t}");
+                    }
                 }
             }
         }
