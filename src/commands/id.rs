@@ -143,13 +143,11 @@ pub fn load(a: &IdArgs) -> anyhow::Result<(LoadedSetup, PathBuf)> {
             }
         }
         sinew_io::files::check_output_distinct(&out, &inputs)?;
-        let loaded = sinew_pipeline::tools::load_id_setup(&s, &payloads, a.allow_unsupported)?;
-        if let Some(c) = &s.coordinates_file {
-            let tool_dir = s.path.parent().unwrap_or(Path::new("."));
-            let el = s.external_loads_file.as_deref().map(|p| (p, tool_dir));
-            let t = (s.time_range_s[0].is_finite() || s.time_range_s[1].is_finite()).then_some(s.time_range_s);
-            super::study::check_stage_inputs(&loaded.model, c, el, a.time.as_ref().map(|t| [t[0], t[1]]).or(t), a.skip_check)?;
-        }
+        // The input checks run on the tables as loaded (each file read once).
+        let t = (s.time_range_s[0].is_finite() || s.time_range_s[1].is_finite()).then_some(s.time_range_s);
+        let checks = (!a.skip_check).then(|| a.time.as_ref().map(|t| [t[0], t[1]]).or(t));
+        let (loaded, findings) = sinew_pipeline::tools::load_id_setup_checked(&s, &payloads, a.allow_unsupported, checks)?;
+        super::study::report_stage_findings(&findings)?;
         (loaded, out)
     } else {
         let (Some(model_path), Some(coords)) = (&a.model, &a.coordinates) else {

@@ -70,18 +70,11 @@ pub struct SoArgs {
 pub fn run(a: SoArgs) -> anyhow::Result<()> {
     let (loaded, name, out_dir) = if let Some(s) = &a.setup {
         let setup = sinew_io::so_setup::read(s)?;
-        let mut l = sinew_pipeline::tools::load_so_setup(&setup, a.deprecated_thelen, a.allow_unsupported)?;
-        if let Some(c) = &setup.coordinates_file {
-            let tool_dir = setup.path.parent().unwrap_or(std::path::Path::new("."));
-            let t = (setup.time_range_s[0].is_finite() || setup.time_range_s[1].is_finite()).then_some(setup.time_range_s);
-            super::study::check_stage_inputs(
-                &l.model,
-                c,
-                setup.external_loads_file.as_deref().map(|p| (p, tool_dir)),
-                a.time.as_ref().map(|t| [t[0], t[1]]).or(t),
-                a.skip_check,
-            )?;
-        }
+        // The input checks run on the tables as loaded (each file read once).
+        let t = (setup.time_range_s[0].is_finite() || setup.time_range_s[1].is_finite()).then_some(setup.time_range_s);
+        let checks = (!a.skip_check).then(|| a.time.as_ref().map(|t| [t[0], t[1]]).or(t));
+        let (mut l, findings) = sinew_pipeline::tools::load_so_setup_checked(&setup, a.deprecated_thelen, a.allow_unsupported, checks)?;
+        super::study::report_stage_findings(&findings)?;
         if let Some(t) = &a.time {
             l.options.prep.time_range_s = [t[0], t[1]];
         }

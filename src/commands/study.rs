@@ -188,9 +188,13 @@ pub fn check_stage_inputs(
     if skip {
         return Ok(());
     }
-    let f = sinew_pipeline::preflight::check_stage_inputs(model, coordinates, external_loads, time);
+    report_stage_findings(&sinew_pipeline::preflight::check_stage_inputs(model, coordinates, external_loads, time))
+}
+
+/// Print a single-stage command's input findings; errors stop it.
+pub fn report_stage_findings(findings: &[sinew_pipeline::check::Finding]) -> anyhow::Result<()> {
     let mut errors = 0;
-    for x in &f {
+    for x in findings {
         if x.severity == Severity::Error {
             errors += 1;
         }

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::check::*;
 use crate::study::{Job, Stage};
+use sinew_model::table::StorageTable;
 
 /// [`check_job`] of every job on up to `threads` threads, in the jobs'
 /// order.
@@ -280,35 +281,57 @@ fn same_path(a: &Path, b: &Path) -> bool {
 /// `external_loads`: the ExternalLoads file and the folder its datafile
 /// resolves against.
 pub fn check_stage_inputs(model: &sinew_model::Model, coordinates: &Path, external_loads: Option<(&Path, &Path)>, time: Option<[f64; 2]>) -> Vec<Finding> {
-    let mut out = Vec::new();
     let err = |file: &Path, msg: String| Finding { severity: Severity::Error, file: file.to_path_buf(), message: msg };
-    let mut motion = None;
-    match sinew_io::storage::read(coordinates) {
-        Ok(t) => {
-            out.extend(check_coordinate_units(model, &t, coordinates));
-            if let (Some(a), Some(b)) = (t.time_s.first(), t.time_s.last()) {
-                motion = Some((*a, *b));
-            }
+    let mut out = Vec::new();
+    let table = match sinew_io::storage::read(coordinates) {
+        Ok(t) => Some(t),
+        Err(e) => {
+            out.push(err(coordinates, format!("cannot read the coordinates: {e}")));
+            None
         }
-        Err(e) => out.push(err(coordinates, format!("cannot read the coordinates: {e}"))),
-    }
+    };
+    let mut loads = None;
     if let Some((el, tool_dir)) = external_loads {
         match sinew_io::external_loads::read(el) {
             Ok(spec) => match sinew_io::external_loads::datafile_path(&spec, tool_dir) {
                 Some(d) => match sinew_io::storage::read(&d) {
-                    Ok(t) => {
-                        out.extend(check_grf_weight(model, &t, &d));
-                        let points: Vec<String> = spec.forces.iter().filter_map(|f| f.point_identifier.clone()).collect();
-                        out.extend(check_cop_units(&t, &points, &d));
-                        if let Some((a, b)) = motion {
-                            out.extend(check_grf_covers(&d, &t, (coordinates, a, b), time.filter(|r| r[0].is_finite() || r[1].is_finite())));
-                        }
-                    }
+                    Ok(t) => loads = Some((spec, d, t)),
                     Err(e) => out.push(err(&d, format!("cannot read the ground reactions: {e}"))),
                 },
                 None => out.push(err(el, "the ExternalLoads file names no <datafile>".into())),
             },
             Err(e) => out.push(err(el, format!("cannot read the external loads: {e}"))),
+        }
+    }
+    let loads = loads.as_ref().map(|(spec, d, t)| (spec, d.as_path(), t));
+    out.extend(check_stage_tables(model, table.as_ref().map(|t| (coordinates, t)), loads, time));
+    out.sort_by_key(|f| std::cmp::Reverse(f.severity));
+    out
+}
+
+/// [`check_stage_inputs`] on tables already read: the coordinates
+/// (`(file, table)`) and the external loads (`(spec, data file, data)`),
+/// either absent when it could not be read.
+pub fn check_stage_tables(
+    model: &sinew_model::Model,
+    coordinates: Option<(&Path, &StorageTable)>,
+    external_loads: Option<(&sinew_io::external_loads::ExternalLoadsSpec, &Path, &StorageTable)>,
+    time: Option<[f64; 2]>,
+) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let mut motion = None;
+    if let Some((file, t)) = coordinates {
+        out.extend(check_coordinate_units(model, t, file));
+        if let (Some(a), Some(b)) = (t.time_s.first(), t.time_s.last()) {
+            motion = Some((file, *a, *b));
+        }
+    }
+    if let Some((spec, d, t)) = external_loads {
+        out.extend(check_grf_weight(model, t, d));
+        let points: Vec<String> = spec.forces.iter().filter_map(|f| f.point_identifier.clone()).collect();
+        out.extend(check_cop_units(t, &points, d));
+        if let Some(m) = motion {
+            out.extend(check_grf_covers(d, t, m, time.filter(|r| r[0].is_finite() || r[1].is_finite())));
         }
     }
     out.sort_by_key(|f| std::cmp::Reverse(f.severity));

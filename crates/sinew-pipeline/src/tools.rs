@@ -80,10 +80,37 @@ fn tool_dir(setup_path: &Path) -> &Path {
 /// The external loads a setup names: the ExternalLoads file, its data
 /// table (found as OpenSim finds it: the tool folder, then the file's own),
 /// applied to `model`.
-fn load_external_loads(model: &Model, file: &Path, setup_path: &Path) -> Result<ExternalLoads, PipelineError> {
-    let spec = sinew_io::external_loads::read(file)?;
-    let table = sinew_io::external_loads::read_data(&spec, tool_dir(setup_path))?;
-    Ok(ExternalLoads::new(model, &spec, &table)?)
+/// The model, read on this thread, and the trial's tables — coordinates
+/// and, when named, the external loads — read meanwhile on a second thread
+/// (they are independent until the loads are resolved against the model).
+/// An error names the first bad file in the order the setup names them:
+/// the model, the coordinates, the external loads.
+fn model_and_trial(
+    model_file: &Path,
+    allow_unsupported: bool,
+    coordinates_file: &Path,
+    loads_file: Option<&Path>,
+    setup_path: &Path,
+) -> Result<(Model, sinew_model::table::StorageTable, Option<(sinew_io::external_loads::ExternalLoadsSpec, sinew_model::table::StorageTable)>), PipelineError> {
+    let (model, tables) = std::thread::scope(|s| {
+        let tables = s.spawn(|| -> Result<_, PipelineError> {
+            let coordinates = sinew_io::storage::read(coordinates_file)?;
+            let loads = match loads_file {
+                None => None,
+                Some(p) => {
+                    let spec = sinew_io::external_loads::read(p)?;
+                    let table = sinew_io::external_loads::read_data(&spec, tool_dir(setup_path))?;
+                    Some((spec, table))
+                }
+            };
+            Ok((coordinates, loads))
+        });
+        let model = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported });
+        (model, tables.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+    });
+    let model = model?;
+    let (coordinates, loads) = tables?;
+    Ok((model, coordinates, loads))
 }
 
 fn required<'a>(setup_path: &Path, value: &'a Option<PathBuf>, element: &str) -> Result<&'a PathBuf, PipelineError> {
@@ -96,14 +123,26 @@ fn required<'a>(setup_path: &Path, value: &'a Option<PathBuf>, element: &str) ->
 /// out model elements Sinew cannot simulate (recorded in the warnings and
 /// the output header) instead of refusing the run.
 pub fn load_id_setup(setup: &IdSetup, payloads: &[Payload], allow_unsupported: bool) -> Result<LoadedSetup, PipelineError> {
+    Ok(load_id_setup_checked(setup, payloads, allow_unsupported, None)?.0)
+}
+
+/// [`load_id_setup`], and with `checks` = `Some(time range)` the input
+/// checks of [`crate::preflight::check_stage_tables`] on the tables as read
+/// (each file is read once), against the model with the payloads.
+pub fn load_id_setup_checked(
+    setup: &IdSetup,
+    payloads: &[Payload],
+    allow_unsupported: bool,
+    checks: Option<Option<[f64; 2]>>,
+) -> Result<(LoadedSetup, Vec<crate::check::Finding>), PipelineError> {
     let model_file = required(&setup.path, &setup.model_file, "model_file")?;
     let coords_file = required(&setup.path, &setup.coordinates_file, "coordinates_file")?;
-    let base = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
+    let (base, coordinates, loads) = model_and_trial(model_file, allow_unsupported, coords_file, setup.external_loads_file.as_deref(), &setup.path)?;
     let model = if payloads.is_empty() { base } else { sinew_id::payload::apply_payloads(&base, payloads)? };
-    let coordinates = sinew_io::storage::read(coords_file)?;
-    let loads = match &setup.external_loads_file {
+    let findings = stage_findings(&model, coords_file, &coordinates, loads.as_ref(), &setup.path, checks);
+    let loads = match loads {
         None => None,
-        Some(p) => Some(load_external_loads(&model, p, &setup.path)?),
+        Some((spec, table)) => Some(ExternalLoads::new(&model, &spec, &table)?),
     };
     let options = IdOptions {
         prep: PrepOptions { lowpass_hz: setup.lowpass_hz(), time_range_s: setup.time_range_s, ..Default::default() },
@@ -112,7 +151,23 @@ pub fn load_id_setup(setup: &IdSetup, payloads: &[Payload], allow_unsupported: b
         allow_unsupported,
         ..Default::default()
     };
-    Ok(LoadedSetup { model, coordinates, loads, options })
+    Ok((LoadedSetup { model, coordinates, loads, options }, findings))
+}
+
+/// The input checks on a setup's tables when asked for (`checks` =
+/// `Some(time range)`).
+fn stage_findings(
+    model: &Model,
+    coordinates_file: &Path,
+    coordinates: &sinew_model::table::StorageTable,
+    loads: Option<&(sinew_io::external_loads::ExternalLoadsSpec, sinew_model::table::StorageTable)>,
+    setup_path: &Path,
+    checks: Option<Option<[f64; 2]>>,
+) -> Vec<crate::check::Finding> {
+    let Some(time) = checks else { return Vec::new() };
+    let data_file = loads.and_then(|(spec, _)| sinew_io::external_loads::datafile_path(spec, tool_dir(setup_path)));
+    let loads = loads.zip(data_file.as_deref()).map(|((spec, table), d)| (spec, d, table));
+    crate::preflight::check_stage_tables(model, Some((coordinates_file, coordinates)), loads, time)
 }
 
 /// Load a static-optimisation setup's files. `deprecated_thelen` reads
@@ -123,17 +178,29 @@ pub fn load_id_setup(setup: &IdSetup, payloads: &[Payload], allow_unsupported: b
 /// `allow_unsupported` leaves out model elements Sinew cannot simulate
 /// (recorded in the notes and output headers) instead of refusing the run.
 pub fn load_so_setup(setup: &SoSetup, deprecated_thelen: bool, allow_unsupported: bool) -> Result<LoadedSo, PipelineError> {
+    Ok(load_so_setup_checked(setup, deprecated_thelen, allow_unsupported, None)?.0)
+}
+
+/// [`load_so_setup`], and with `checks` = `Some(time range)` the input
+/// checks of [`crate::preflight::check_stage_tables`] on the tables as read
+/// (each file is read once).
+pub fn load_so_setup_checked(
+    setup: &SoSetup,
+    deprecated_thelen: bool,
+    allow_unsupported: bool,
+    checks: Option<Option<[f64; 2]>>,
+) -> Result<(LoadedSo, Vec<crate::check::Finding>), PipelineError> {
     let model_file = required(&setup.path, &setup.model_file, "model_file")?;
     let coords_file = required(&setup.path, &setup.coordinates_file, "coordinates_file")?;
-    let model = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
-    let coordinates = sinew_io::storage::read(coords_file)?;
+    let (model, coordinates, loads) = model_and_trial(model_file, allow_unsupported, coords_file, setup.external_loads_file.as_deref(), &setup.path)?;
+    let findings = stage_findings(&model, coords_file, &coordinates, loads.as_ref(), &setup.path, checks);
     let mut extra = Vec::new();
     for f in &setup.force_set_files {
         extra.extend(sinew_io::osim::load_force_set(f, &model)?);
     }
-    let loads = match &setup.external_loads_file {
+    let loads = match loads {
         None => None,
-        Some(p) => Some(load_external_loads(&model, p, &setup.path)?),
+        Some((spec, table)) => Some(ExternalLoads::new(&model, &spec, &table)?),
     };
     if !setup.use_muscle_physiology {
         return Err(PipelineError::Input {
@@ -153,5 +220,5 @@ pub fn load_so_setup(setup: &SoSetup, deprecated_thelen: bool, allow_unsupported
         volume_weighted: false,
         allow_unsupported,
     };
-    Ok(LoadedSo { model, coordinates, loads, options })
+    Ok((LoadedSo { model, coordinates, loads, options }, findings))
 }
