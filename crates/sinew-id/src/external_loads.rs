@@ -147,8 +147,10 @@ impl ExternalLoads {
             let body = if f.applied_to_body == "ground" {
                 0
             } else {
-                model.body_index(&f.applied_to_body).ok_or_else(|| IdError::UnknownBody {
-                    context: format!("external loads: {file} line {}: ExternalForce '{}': applied_to_body", f.line, f.name),
+                model.body_index(&f.applied_to_body).ok_or_else(|| IdError::ExternalForceBody {
+                    file: file.to_string(),
+                    line: f.line,
+                    force: f.name.clone(),
                     body: f.applied_to_body.clone(),
                     model: model.name.clone(),
                 })?

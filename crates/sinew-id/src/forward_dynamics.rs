@@ -140,7 +140,7 @@ impl ForwardDynamics {
         }
         let chol = self.mff.clone().cholesky().ok_or_else(|| IdError::SingularMassMatrix {
             model: model.name.clone(),
-            coordinates: self.free.iter().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", "),
+            coordinates: self.free.iter().map(|&c| model.coordinates[c].name.clone()).collect(),
         })?;
         chol.solve_mut(&mut self.rhs);
         for (i, &ci) in self.free.iter().enumerate() {

@@ -42,9 +42,12 @@ pub enum IdError {
     Model(#[from] sinew_model::ModelError),
     #[error("worker threads could not be started")]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
-    /// A payload or an external force names a body the model lacks.
-    #[error("{context}: body '{body}' is not in model '{model}'")]
-    UnknownBody { context: String, body: String, model: String },
+    /// A payload names a body the model lacks.
+    #[error("payload: body '{body}' is not in model '{model}'")]
+    PayloadBodyNotInModel { body: String, model: String },
+    /// An external force is applied to a body the model lacks.
+    #[error("external loads: {file} line {line}: ExternalForce '{force}': applied_to_body: body '{body}' is not in model '{model}'")]
+    ExternalForceBody { file: String, line: usize, force: String, body: String, model: String },
     /// A path force's geometry (points, wrapping) cannot be built.
     #[error("forces: {type_name} '{force}': {source}")]
     Path {
@@ -61,8 +64,8 @@ pub enum IdError {
         source: sinew_model::expression::ExpressionError,
     },
     /// The joint-space mass matrix is not positive definite.
-    #[error("model '{model}': the mass matrix of coordinates [{coordinates}] is not positive definite (massless chain or locked mechanism?)")]
-    SingularMassMatrix { model: String, coordinates: String },
+    #[error("model '{model}': the mass matrix of coordinates [{}] is not positive definite (massless chain or locked mechanism?)", .coordinates.join(", "))]
+    SingularMassMatrix { model: String, coordinates: Vec<String> },
     /// A time integration exceeded its step budget.
     #[error("integration failed at t = {t_s} s: more than {max_steps} steps")]
     IntegrationSteps { t_s: f64, max_steps: usize },

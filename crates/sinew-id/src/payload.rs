@@ -114,7 +114,7 @@ pub fn apply_payloads(model: &Model, payloads: &[Payload]) -> Result<Model, IdEr
     let mut m = model.clone();
     for p in payloads {
         p.check()?;
-        let bi = m.body_index(&p.body).ok_or_else(|| IdError::UnknownBody { context: "payload".into(), body: p.body.clone(), model: model.name.clone() })?;
+        let bi = m.body_index(&p.body).ok_or_else(|| IdError::PayloadBodyNotInModel { body: p.body.clone(), model: model.name.clone() })?;
         if bi == 0 {
             return Err(IdError::PayloadOnGround { body: p.body.clone() });
         }
@@ -143,8 +143,7 @@ impl LoadedGrfEstimate {
     pub fn new(model: &Model, payloads: &[Payload]) -> Result<Self, IdError> {
         let mut out = Vec::new();
         for p in payloads {
-            let bi =
-                model.body_index(&p.body).ok_or_else(|| IdError::UnknownBody { context: "payload".into(), body: p.body.clone(), model: model.name.clone() })?;
+            let bi = model.body_index(&p.body).ok_or_else(|| IdError::PayloadBodyNotInModel { body: p.body.clone(), model: model.name.clone() })?;
             out.push((bi, p.mass_kg, p.com_m));
         }
         Ok(Self { payloads: out })
@@ -196,7 +195,7 @@ mod tests {
         assert!((b.inertia_com[(1, 1)] - 0.12).abs() < 1e-14);
         assert!(matches!(
             apply_payloads(&model, &[Payload { body: "nope".into(), ..Payload::parse("a:1:0,0,0").unwrap() }]),
-            Err(IdError::UnknownBody { ref body, .. }) if body == "nope"
+            Err(IdError::PayloadBodyNotInModel { ref body, .. }) if body == "nope"
         ));
         let on_ground = Payload { body: model.bodies[0].name.clone(), ..Payload::parse("a:1:0,0,0").unwrap() };
         assert!(matches!(apply_payloads(&model, &[on_ground]), Err(IdError::PayloadOnGround { .. })));

@@ -91,6 +91,11 @@ pub fn id(py: Python<'_>, e: &sinew_id::IdError) -> PyErr {
     match e {
         E::Model(m) => model(py, m),
         E::Unsupported { .. } => raise::<UnsupportedError>(py, e.to_string(), At::default()),
+        E::ExternalForceBody { file, line, force, .. } => raise::<FormatError>(
+            py,
+            e.to_string(),
+            At { file: Some(file.clone()), line: Some(*line), element: Some(format!("ExternalForce name=\"{force}\"")) },
+        ),
         _ => raise::<IdError>(py, e.to_string(), At::default()),
     }
 }

@@ -105,3 +105,18 @@ def test_bare_arrays_for_named_data_are_value_errors(data):
         sinew.inverse_dynamics(m, np.zeros((3, 2)))
     with pytest.raises(ValueError, match="Table"):
         sinew.static_optimization(m, np.zeros((3, 2)))
+
+
+def test_external_force_on_a_missing_body_names_the_file_and_line(data, tmp_path):
+    d = data / "id" / "gait10dof18musc"
+    text = (d / "subject01_walk_grf.xml").read_text()
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if "calcn_l" in l)
+    bad = tmp_path / "grf_bad.xml"
+    bad.write_text(text.replace("calcn_l", "heel_l").replace("subject01_walk_grf.mot", str(d / "subject01_walk_grf.mot")))
+    with pytest.raises(sinew.FormatError) as e:
+        sinew.inverse_dynamics(data / "models" / "gait10dof18musc" / "subject01.osim", d / "subject01_walk_IK_reference.mot",
+                               external_loads=bad, lowpass_hz=6.0)
+    assert e.value.file == str(bad)
+    # The line of the ExternalForce element (its applied_to_body is a child of it).
+    assert e.value.line is not None and e.value.line < line
+    assert "heel_l" in e.value.message and e.value.element.startswith("ExternalForce")
