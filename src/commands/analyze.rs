@@ -230,10 +230,31 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
 /// in one folder takes that folder's lock and threads queueing for it only
 /// burn CPU. With durable writes (`SINEW_FSYNC=1`) each file waits for its
 /// flush to the disk, so then the files are written in parallel too.
+/// Outputs of fewer numbers than this, in all, are formatted on the
+/// calling thread.
+const SERIAL_RENDER_NUMBERS: usize = 10_000;
+
 pub fn write_outputs(r: &AnalyzeResult, dir: &std::path::Path) -> anyhow::Result<()> {
     let paths: Vec<PathBuf> = r.outputs.iter().map(|o| dir.join(format!("{}.sto", o.name))).collect();
     let durable = sinew_io::files::durable_writes();
-    let threads = if durable { 8 } else { std::thread::available_parallelism().map_or(1, |n| n.get()).min(4) }.min(r.outputs.len());
+    // A single output, or a few small ones, is formatted here: starting
+    // threads costs more than they save (gait2392 JointReaction, one file:
+    // 0.2 ms saved; its analyses, 34 files: threads 0.5 ms faster).
+    let numbers: usize = r.outputs.iter().map(|o| o.table.n_rows() * (o.table.labels.len() + 1)).sum();
+    let threads = if durable {
+        8
+    } else if r.outputs.len() == 1 || numbers < SERIAL_RENDER_NUMBERS {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |n| n.get()).min(4)
+    }
+    .min(r.outputs.len());
+    if threads <= 1 && !durable {
+        for (o, p) in r.outputs.iter().zip(&paths) {
+            sinew_io::write_atomic(p, sinew_io::storage::render(p, &o.table)?.as_bytes())?;
+        }
+        return Ok(());
+    }
     let next = std::sync::atomic::AtomicUsize::new(0);
     let texts: Vec<Vec<(usize, anyhow::Result<Option<String>>)>> = std::thread::scope(|s| {
         let workers: Vec<_> = (0..threads)
