@@ -37,7 +37,7 @@ def cells(row):
 def main():
     res = open(os.path.join(ROOT, "tools/bench/RESULTS.md")).read().splitlines()
     note = open(os.path.join(ROOT, "tools/bench/README_NOTE.md")).read().strip()
-    header = [l for l in res if re.match(r"- (Machine|Date|OpenSim|Load average):", l)]
+    header = [l for l in res if re.match(r"- (Machine:|Date:|OpenSim |Load average )", l)]
     first = next(k for k, l in enumerate(res) if l.startswith("| what | frames |"))
     main_rows = []
     for l in res[first:]:
