@@ -16,7 +16,7 @@ Categories (a case may count in one):
                resume, a merge of an incomplete shard set)
 
 Standard library only; the same cases are the cargo tests in tests/it/hostile.rs
-and crates/sinew-io/tests/hardening.rs. Run from the repository root.
+and crates/sinew-io/tests/it/hardening.rs. Run from the repository root.
 """
 import os
 import shutil

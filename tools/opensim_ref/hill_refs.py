@@ -2,7 +2,7 @@
 """Generate OpenSim 4.6 Hill-type muscle reference data for Sinew's golden tests.
 
 Writes ``tests/data/hill/*.json`` (read by
-``crates/sinew-muscle/tests/hill_golden.rs``):
+``crates/sinew-muscle/tests/it/hill_golden.rs``):
 
 ``millard_curves.json``
     The four Millard curve classes (``ActiveForceLengthCurve``,

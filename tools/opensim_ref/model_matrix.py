@@ -38,7 +38,7 @@ Stages, per model (``Models/**.osim``):
   21 poses and ``computeMomentArm`` about every coordinate at the default and
   the first 5 random poses (constraints disabled, as
   ``tools/opensim_ref/path_refs.py``). Tolerance 1e-6 m on paths OpenSim did
-  not wrap, 1e-4 m on wrapped ones (as ``crates/sinew-muscle/tests/path_golden.rs``).
+  not wrap, 1e-4 m on wrapped ones (as ``crates/sinew-muscle/tests/it/path_golden.rs``).
 * **ID (bodies)** - ``InverseDynamicsSolver.solve(state, udot)`` with every
   force disabled, at the 21 poses with seeded random speeds and accelerations
   in [-1, 1] (OpenSim's generalised speeds); against Sinew's recursive

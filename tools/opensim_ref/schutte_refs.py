@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """OpenSim 4.6 references for Schutte1993Muscle_Deprecated
-(crates/sinew-muscle/tests/hill_golden.rs, ``schutte1993_*``).
+(crates/sinew-muscle/tests/it/hill_golden.rs, ``schutte1993_*``).
 
 Writes into ``tests/data/hill/``:
 

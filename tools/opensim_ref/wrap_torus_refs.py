@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """OpenSim 4.6 references for WrapTorus path wrapping
-(crates/sinew-muscle/tests/torus_golden.rs).
+(crates/sinew-muscle/tests/it/torus_golden.rs).
 
 No model in opensim-org/opensim-models uses WrapTorus (``git grep WrapTorus``
 finds none), and the opensim-core models that do also need an EllipsoidJoint,

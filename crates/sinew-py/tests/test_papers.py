@@ -31,7 +31,7 @@ def test_han_feng_zhu_tables_equal_the_cli(sinew_cli):
 
 
 def test_han_feng_zhu_results_match_numpy():
-    """The numbers `crates/sinew-metrics/tests/han_feng_zhu_report.rs` checks
+    """The numbers `crates/sinew-metrics/tests/it/han_feng_zhu_report.rs` checks
     against an independent NumPy computation on the same transcribed tables."""
     r = sinew.han_feng_zhu_results()
     fits = r["fits"].set_index(["table", "mechanism"])
@@ -122,7 +122,7 @@ def test_upper_limb_arm_check_equals_the_cli(sinew_cli):
 
 def test_exo_study_tables(tmp_path):
     """The exoskeleton study with the reduced gain sweep of
-    `crates/sinew-exo/tests/study.rs`, and what that test asserts: the load
+    `crates/sinew-exo/tests/it/study.rs`, and what that test asserts: the load
     carried by the human raises every joint's peak torque, carried by the
     exoskeleton it brings them back within 15 % of the unloaded walk; the two
     human models agree within 25 % on the unloaded peaks; gain 4 is stable,

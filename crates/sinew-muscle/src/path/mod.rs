@@ -47,7 +47,7 @@
 //!
 //! Lengths, moment arms and speeds match OpenSim 4.6 to ~1e-15 m on every
 //! muscle of arm26, gait10dof18musc, gait2392 and the thoracoscapular
-//! shoulder at 21 poses each, wrapped paths included (`tests/path_golden.rs`).
+//! shoulder at 21 poses each, wrapped paths included (`tests/it/path_golden.rs`).
 //!
 //! Wrap algorithms: [`wrap_cylinder`], [`wrap_ellipsoid`], [`wrap_sphere`],
 //! [`wrap_torus`] (with OpenSim's MINPACK `lmdif` iterates for its closest

@@ -48,7 +48,7 @@
 //!
 //! Checked against OpenSim 4.6 `computeMomentArm` and `getLengtheningSpeed`
 //! on arm26, gait10dof18musc, gait2392 and the thoracoscapular shoulder
-//! (`tests/path_golden.rs`): agreement to ~1e-15 m, wrapped paths included.
+//! (`tests/it/path_golden.rs`): agreement to ~1e-15 m, wrapped paths included.
 
 use nalgebra::Vector3;
 use sinew_model::{Model, Workspace};

@@ -1,7 +1,7 @@
 //! Inverse dynamics of the load cases: Sinew's loop against OpenSim 4.6,
 //! the ground-reaction transfer, trial scaling, and the loaded-GRF estimate.
 
-mod common;
+use crate::common;
 
 use sinew_exo::gait::{GrfFrames, Trial};
 use sinew_exo::load_carriage;

@@ -5,7 +5,7 @@
 //! files and corrupt or truncated C3D files. Every case must end in a clear
 //! error naming the file (and the line, element or frame), never a panic.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

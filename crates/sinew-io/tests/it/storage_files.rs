@@ -2,11 +2,9 @@
 
 #![allow(clippy::excessive_precision)] // literals are the files' text, verbatim
 
-mod common;
-
 use std::path::Path;
 
-use common::{close, data, text, tmp};
+use crate::common::{close, data, text, tmp};
 use sinew_io::IoError;
 use sinew_io::storage::{self, StorageTable};
 

@@ -6,11 +6,9 @@
 //! Case counts default to 2000 per property (a few seconds in a debug
 //! build); set `PROPTEST_CASES` for a longer session.
 
-mod common;
-
 use std::path::Path;
 
-use common::{close, text};
+use crate::common::{close, text};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use sinew_io::IoError;

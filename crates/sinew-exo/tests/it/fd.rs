@@ -3,11 +3,13 @@
 
 use std::path::PathBuf;
 
-use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
+use nalgebra::Vector3;
 use sinew_id::InverseDynamics;
 use sinew_id::forward_dynamics::{self as fd, ForwardDynamics, MultibodySystem};
 use sinew_id::integrators::{self, Dopri5, Flow, OdeSystem};
 use sinew_model::*;
+
+use crate::common;
 
 fn data(p: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(p)
@@ -249,42 +251,6 @@ fn passive_undamped_systems_conserve_energy() {
     assert!(max_drift < 1e-7 * e0.abs(), "de Leva drift {max_drift:e} J of {e0} J");
 }
 
-fn pendulum(m: f64, l: f64, i_c: f64) -> Model {
-    let mut b = ModelBuilder::new("pendulum");
-    b.add_body(Body {
-        name: "bob".into(),
-        mass_kg: m,
-        mass_center_m: Vector3::new(0.0, -l, 0.0),
-        inertia_com: Matrix3::from_diagonal(&Vector3::new(i_c, i_c, i_c)),
-    })
-    .unwrap();
-    b.coordinates = vec![Coordinate {
-        name: "theta".into(),
-        motion_type: MotionType::Rotational,
-        default_value: 0.0,
-        range: [-4.0, 4.0],
-        clamped: false,
-        locked: false,
-        joint: 0,
-    }];
-    b.joints = vec![Joint {
-        name: "pin".into(),
-        kind: JointKind::Transform("PinJoint".into()),
-        parent: 0,
-        child: 1,
-        x_parent_f: Isometry3::identity(),
-        x_child_m: Isometry3::identity(),
-        axes: vec![TransformAxis {
-            kind: AxisKind::Rotation,
-            axis: Unit::new_normalize(Vector3::z()),
-            coordinate: Some(0),
-            function: Function::Linear { slope: 1.0, intercept: 0.0 },
-        }],
-        coordinates: vec![0],
-    }];
-    b.build().unwrap()
-}
-
 /// Period from the zero crossings of θ̇ (every half period), each located
 /// by the secant method on single Dormand–Prince steps from the step start.
 fn measure_period<S: OdeSystem>(sys: &mut S, y0: &[f64], t_end: f64) -> f64 {
@@ -336,7 +302,7 @@ fn pendulum_period_matches_closed_form() {
     let g = 9.80665;
     // Point mass, L = 1 m: large amplitude (2.5 rad) against the elliptic-integral period.
     for (m, l, ic, th0) in [(2.0, 1.0, 0.0, 2.5), (1.5, 0.8, 0.04, 1.0)] {
-        let model = pendulum(m, l, ic);
+        let model = common::pendulum(m, l, ic);
         let leq = (ic + m * l * l) / (m * l);
         let exact = fd::pendulum_period_s(leq, g, th0);
         let mut sys = MultibodySystem::new(&model, |_, _, _, _| {});
@@ -345,7 +311,7 @@ fn pendulum_period_matches_closed_form() {
         assert!((t - exact).abs() < 1e-9 * exact, "amplitude {th0}: {t} vs {exact}");
     }
     // Small amplitude: T → 2π √(L/g) (1 + θ₀²/16 + …).
-    let model = pendulum(1.0, 1.0, 0.0);
+    let model = common::pendulum(1.0, 1.0, 0.0);
     let th0 = 0.01;
     let mut sys = MultibodySystem::new(&model, |_, _, _, _| {});
     let t = measure_period(&mut sys, &[th0, 0.0], 6.5);
@@ -357,7 +323,7 @@ fn pendulum_period_matches_closed_form() {
 /// falls by 2⁴ = 16 when the step halves.
 #[test]
 fn rk4_is_fourth_order() {
-    let model = pendulum(1.0, 1.0, 0.0);
+    let model = common::pendulum(1.0, 1.0, 0.0);
     let y0 = [1.2, 0.0];
     let mut reference = 0.0;
     let mut sys = MultibodySystem::new(&model, |_, _, _, _| {});

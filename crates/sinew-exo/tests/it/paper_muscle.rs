@@ -2,11 +2,12 @@
 //! pair is a joint PD law, holds a pendulum where the closed-form
 //! equilibrium says, and saturates at w·r·F_max.
 
-use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
 use sinew_exo::paper_muscle::{LinearPathMuscle, PaperMuscle, f_max_from_pcsa};
 use sinew_id::forward_dynamics::MultibodySystem;
 use sinew_id::integrators::{Dopri5, Flow};
 use sinew_model::*;
+
+use crate::common;
 
 fn pair(p: f64, d: f64, f_max: f64, w: f64, r: f64) -> (LinearPathMuscle, LinearPathMuscle) {
     let m = PaperMuscle::new("m", p, d, f_max, w).unwrap();
@@ -39,36 +40,6 @@ fn pair_is_joint_pd_while_unsaturated() {
     assert!(n > 20);
 }
 
-fn pendulum(m: f64, l: f64) -> Model {
-    let mut b = ModelBuilder::new("pendulum");
-    b.add_body(Body { name: "bob".into(), mass_kg: m, mass_center_m: Vector3::new(0.0, -l, 0.0), inertia_com: Matrix3::zeros() }).unwrap();
-    b.coordinates = vec![Coordinate {
-        name: "q".into(),
-        motion_type: MotionType::Rotational,
-        default_value: 0.0,
-        range: [-3.0, 3.0],
-        clamped: false,
-        locked: false,
-        joint: 0,
-    }];
-    b.joints = vec![Joint {
-        name: "pin".into(),
-        kind: JointKind::Transform("PinJoint".into()),
-        parent: 0,
-        child: 1,
-        x_parent_f: Isometry3::identity(),
-        x_child_m: Isometry3::identity(),
-        axes: vec![TransformAxis {
-            kind: AxisKind::Rotation,
-            axis: Unit::new_normalize(Vector3::z()),
-            coordinate: Some(0),
-            function: Function::Linear { slope: 1.0, intercept: 0.0 },
-        }],
-        coordinates: vec![0],
-    }];
-    b.build().unwrap()
-}
-
 fn settle(model: &Model, ext: &LinearPathMuscle, flx: &LinearPathMuscle, q_des: f64) -> f64 {
     let mut sys = MultibodySystem::new(model, |_, q, qd, tau| {
         tau[0] = ext.generalized_force(q[0], qd[0], q_des, 0.0) + flx.generalized_force(q[0], qd[0], q_des, 0.0) - 2.0 * qd[0];
@@ -91,7 +62,7 @@ fn settle(model: &Model, ext: &LinearPathMuscle, flx: &LinearPathMuscle, q_des: 
 #[test]
 fn holds_and_saturates_at_closed_form_equilibria() {
     let (m, l, g) = (3.0, 0.25, 9.80665);
-    let model = pendulum(m, l);
+    let model = common::pendulum(m, l, 0.0);
     let (p, d, r) = (1.0e4, 500.0, 0.05);
     let f_max = f_max_from_pcsa(6e-4, 0.3e6); // 180 N
     let q_des = 0.8;

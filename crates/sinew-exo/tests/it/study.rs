@@ -1,6 +1,6 @@
 //! The bundled study end to end (reduced gain sweep), and study-file errors.
 
-mod common;
+use crate::common;
 
 use sinew_exo::study::{self, StudyConfig};
 

@@ -3,7 +3,7 @@
 //! interaction torque falls as 1/(1 + K_p) (Eq. 3), and the linearised
 //! critical gain predicts where walking goes unstable.
 
-mod common;
+use crate::common;
 
 use sinew_exo::cosim::{self, CoSim, GroundShares, HumanMotion};
 use sinew_exo::stability::Gains;
