@@ -100,9 +100,9 @@ fn solve_chunk(
 pub const CHUNK_FRAMES: usize = 128;
 
 /// Trials of fewer frames are solved on the calling thread: starting the
-/// workers costs more than they save (151 frames of gait10dof18musc:
-/// 6.3 ms serial, 6.5 ms on two threads; 1500 frames of gait2392: 27.5 →
-/// 20.1 ms).
+/// workers costs more than they save (151 frames of gait10dof18musc: 6.3 ms
+/// serial, 6.5 ms on two threads). The 1500 frames of gait2392 take 15 %
+/// less on two threads than on one (whole `sinew id` process, 2 cores).
 pub const PARALLEL_MIN_FRAMES: usize = 400;
 
 /// Generalised forces of a trial.
