@@ -96,9 +96,6 @@ fn solve_chunk(
     Ok(())
 }
 
-/// Frames per chunk solved by one worker (see [`run_prepared`]).
-pub const CHUNK_FRAMES: usize = 128;
-
 /// Trials of fewer frames are solved on the calling thread: starting the
 /// workers costs more than they save (151 frames of gait10dof18musc: 6.3 ms
 /// serial, 6.5 ms on two threads). The 1500 frames of gait2392 take 15 %
@@ -339,25 +336,28 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     let n_loads = loads.map_or(0, |l| l.forces.len());
     let mut loaded_external: Vec<Vec<crate::external_loads::LoadSample>> =
         if estimate { (0..n_frames).map(|_| Vec::with_capacity(n_loads)).collect() } else { Vec::new() };
-    // Each chunk of frames has its own workspace; frames are independent,
-    // so chunks may run on any thread in any order with the same result.
-    // The first error in frame order is the one reported.
+    // One chunk of consecutive frames per worker, each with its own
+    // workspace (set up once per worker); frames are independent, so the
+    // result is the same for any split. The first error in frame order is
+    // the one reported.
     let (gimbal_frames, no_support_frames) = if n_frames < PARALLEL_MIN_FRAMES || opts.threads == Some(1) {
         solve_chunk(&mut frames, 0, &mut out, &mut body_forces, &mut vertical, &mut loaded_external)?;
         (frames.gimbal_frames, frames.no_support_frames)
     } else {
         use rayon::prelude::*;
-        let n_chunks = n_frames.div_ceil(CHUNK_FRAMES);
+        let workers = opts.threads.unwrap_or_else(rayon::current_num_threads).max(1);
+        let len = n_frames.div_ceil(workers);
+        let n_chunks = n_frames.div_ceil(len);
         // Each output's rows in chunks (None for an output not reported).
-        fn chunks<T>(v: &mut [T], n: usize) -> Vec<Option<&mut [T]>> {
-            let mut c: Vec<_> = v.chunks_mut(CHUNK_FRAMES).map(Some).collect();
+        fn chunks_of<T>(v: &mut [T], len: usize, n: usize) -> Vec<Option<&mut [T]>> {
+            let mut c: Vec<_> = v.chunks_mut(len).map(Some).collect();
             c.resize_with(n, || None);
             c
         }
-        let work: Vec<_> = chunks(&mut out, n_chunks)
+        let work: Vec<_> = chunks_of(&mut out, len, n_chunks)
             .into_iter()
-            .zip(chunks(&mut body_forces, n_chunks))
-            .zip(chunks(&mut vertical, n_chunks).into_iter().zip(chunks(&mut loaded_external, n_chunks)))
+            .zip(chunks_of(&mut body_forces, len, n_chunks))
+            .zip(chunks_of(&mut vertical, len, n_chunks).into_iter().zip(chunks_of(&mut loaded_external, len, n_chunks)))
             .enumerate()
             .collect();
         let run = || -> Vec<Result<(usize, usize), IdError>> {
@@ -366,7 +366,7 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
                     let mut frames = IdFrames::new(model, traj, loads, opts)?;
                     solve_chunk(
                         &mut frames,
-                        k * CHUNK_FRAMES,
+                        k * len,
                         out.expect("every chunk has its output rows"),
                         bf.unwrap_or_default(),
                         vertical.unwrap_or_default(),
