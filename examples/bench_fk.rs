@@ -18,9 +18,9 @@ fn main() {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((seed >> 11) as f64) / ((1u64 << 53) as f64)
     };
-    let qs: Vec<Vec<f64>> = (0..1000).map(|_| model.coordinates.iter().map(|c| c.range[0] + (c.range[1] - c.range[0]) * rnd()).collect()).collect();
+    let qs: Vec<Vec<f64>> = (0..1000).map(|_| model.coordinates().iter().map(|c| c.range[0] + (c.range[1] - c.range[0]) * rnd()).collect()).collect();
     let mut ws = Workspace::new(&model);
-    let mut out: Vec<Vector3<f64>> = Vec::with_capacity(model.markers.len());
+    let mut out: Vec<Vector3<f64>> = Vec::with_capacity(model.markers().len());
     let mut sink = 0.0;
     let mut times = Vec::new();
     let reps = 200;
@@ -38,8 +38,8 @@ fn main() {
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());
     println!(
         "FK of {} bodies + {} markers ({}): median {:.0} ns/frame (min {:.0}, max {:.0}) = {:.2} M frames/s  [{}]",
-        model.bodies.len() - 1,
-        model.markers.len(),
+        model.bodies().len() - 1,
+        model.markers().len(),
         path,
         times[3],
         times[0],

@@ -60,7 +60,7 @@ fn main() {
     let states: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..1000)
         .map(|_| {
             let q = model
-                .coordinates
+                .coordinates()
                 .iter()
                 .map(|c| {
                     let (lo, hi) = (c.range[0].max(-3.0), c.range[1].min(3.0));

@@ -33,7 +33,7 @@ fn main() {
     let names: Vec<&str> = states["coordinates"].as_array().expect("coordinates").iter().map(|v| v.as_str().unwrap()).collect();
     let idx: Vec<usize> = names.iter().map(|n| model.coordinate_index(n).unwrap_or_else(|| panic!("coordinate {n} not in the model"))).collect();
     let muscles: Vec<MusclePath> = model
-        .forces
+        .forces()
         .iter()
         .filter(|f| f.type_name.contains("Muscle") && !f.path.is_empty())
         .map(|f| MusclePath::new(&model, f).expect("muscle path"))
@@ -77,7 +77,7 @@ fn main() {
         out.push(json!({"bodies": bodies, "tau": tau, "muscle_lengths_m": lengths}));
     }
     let doc = json!({
-        "bodies": model.bodies.iter().skip(1).map(|b| b.name.clone()).collect::<Vec<_>>(),
+        "bodies": model.bodies().iter().skip(1).map(|b| b.name.clone()).collect::<Vec<_>>(),
         "muscles": muscles.iter().map(|m| m.name().to_string()).collect::<Vec<_>>(),
         "samples": out,
     });

@@ -62,12 +62,12 @@ fn main() {
             return;
         }
     };
-    println!("{}", probe(&model, &req, &model.dropped.iter().map(|d| d.to_string()).collect::<Vec<_>>()));
+    println!("{}", probe(&model, &req, &model.dropped().iter().map(|d| d.to_string()).collect::<Vec<_>>()));
 }
 
 fn probe(model: &Model, req: &Value, dropped: &[String]) -> Value {
     let coords: Vec<Value> = model
-        .coordinates
+        .coordinates()
         .iter()
         .map(|c| {
             let mt = match c.motion_type {
@@ -80,23 +80,23 @@ fn probe(model: &Model, req: &Value, dropped: &[String]) -> Value {
         .collect();
     let names: Vec<&str> = req["coordinates"].as_array().map(|a| a.iter().filter_map(|v| v.as_str()).collect()).unwrap_or_default();
     // Map the request's coordinate order onto the model's.
-    let map: Vec<Option<usize>> = model.coordinates.iter().map(|c| names.iter().position(|n| *n == c.name)).collect();
+    let map: Vec<Option<usize>> = model.coordinates().iter().map(|c| names.iter().position(|n| *n == c.name)).collect();
     let mut out = json!({
         "load_error": null,
         "dropped": dropped,
-        "unsupported_constraints": model.unsupported_constraints.iter().map(|u| u.to_string()).collect::<Vec<_>>(),
+        "unsupported_constraints": model.unsupported_constraints().iter().map(|u| u.to_string()).collect::<Vec<_>>(),
         "coordinates": coords,
-        "bodies": model.bodies.iter().skip(1).map(|b| b.name.clone()).collect::<Vec<_>>(),
-        "markers": model.markers.iter().map(|m| m.name.clone()).collect::<Vec<_>>(),
+        "bodies": model.bodies().iter().skip(1).map(|b| b.name.clone()).collect::<Vec<_>>(),
+        "markers": model.markers().iter().map(|m| m.name.clone()).collect::<Vec<_>>(),
     });
     if map.iter().any(|m| m.is_none()) || names.len() != model.nq() {
         out["sample_error"] =
-            json!(format!("coordinate sets differ: Sinew {:?}, request {:?}", model.coordinates.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), names));
+            json!(format!("coordinate sets differ: Sinew {:?}, request {:?}", model.coordinates().iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), names));
         return out;
     }
     let mut paths = Vec::new();
     let mut path_info = Vec::new();
-    for f in model.forces.iter().filter(|f| !f.path.is_empty()) {
+    for f in model.forces().iter().filter(|f| !f.path.is_empty()) {
         match MusclePath::new(model, f) {
             Ok(p) => {
                 path_info.push(json!({"name": f.name, "type": f.type_name, "error": null}));
@@ -138,7 +138,7 @@ fn probe(model: &Model, req: &Value, dropped: &[String]) -> Value {
             })
             .collect();
         let markers: Vec<Vec<f64>> = model
-            .markers
+            .markers()
             .iter()
             .map(|m| {
                 let p = kin.point_in_ground(m.body, &m.location_m);
@@ -182,7 +182,7 @@ fn probe(model: &Model, req: &Value, dropped: &[String]) -> Value {
         };
         // Body accelerations (angular, origin; ground) at (q, q̇, q̈).
         let acc: Vec<Vec<f64>> = match mw.update(model, &q, &qd, &qdd) {
-            Ok(()) => (1..model.bodies.len()).map(|b| mw.alpha[b].iter().chain(mw.a[b].iter()).copied().collect()).collect(),
+            Ok(()) => (1..model.bodies().len()).map(|b| mw.alpha[b].iter().chain(mw.a[b].iter()).copied().collect()).collect(),
             Err(_) => Vec::new(),
         };
         samples.push(json!({"bodies": bodies, "markers": markers, "lengths": lengths, "moment_arms": mas, "tau": tau_out, "accelerations": acc}));

@@ -45,7 +45,7 @@ fn main() {
     let mut tau = vec![0.0; model.nq()];
     let mut col = vec![0.0; model.nq()];
     let mut scratch = vec![0.0; model.nq()];
-    let coords: Vec<usize> = ["r_shoulder_elev", "r_elbow_flex"].iter().map(|n| model.coordinates.iter().position(|c| c.name == *n).unwrap()).collect();
+    let coords: Vec<usize> = ["r_shoulder_elev", "r_elbow_flex"].iter().map(|n| model.coordinates().iter().position(|c| c.name == *n).unwrap()).collect();
     for &f in &frames {
         let (q, qd, qdd) = (&traj.q[f], &traj.qd[f], &traj.qdd[f]);
         let at = |v: &[f64]| coords.iter().map(|&k| v[k]).collect::<Vec<_>>();
@@ -59,7 +59,7 @@ fn main() {
             "  {:9} {:>10} {:>11} {:>10} {:>10} {:>11} {:>11} {:>8} {:>4}",
             "muscle", "L_MT", "V_MT", "r_shoulder", "r_elbow", "F/a", "F/a depr", "min", "max"
         );
-        for fe in model.forces.iter().filter(|fe| sinew_muscle::hill::is_supported_muscle(&fe.type_name)) {
+        for fe in model.forces().iter().filter(|fe| sinew_muscle::hill::is_supported_muscle(&fe.type_name)) {
             let path = MusclePath::new(model, fe).unwrap();
             let mut work = PathWorkspace::new();
             let l = path.update(&ws, &mut work);

@@ -91,10 +91,10 @@ pub fn id_series(model: &Model, coords: &StorageTable, prep: &PrepOptions, r: &I
     if !only.is_empty() {
         for o in only {
             if model.coordinate_index(o).is_none() {
-                bail!("--only: '{o}' is not a coordinate of model '{}'", model.name);
+                bail!("--only: '{o}' is not a coordinate of model '{}'", model.name());
             }
         }
-        cols.retain(|&k| only.contains(&model.coordinates[r.coordinates[k]].name));
+        cols.retain(|&k| only.contains(&model.coordinates()[r.coordinates[k]].name));
     }
     let coords_idx: Vec<usize> = cols.iter().map(|&k| r.coordinates[k]).collect();
     // ID reports ball-type joints conjugate to OpenSim's angular-velocity
@@ -132,7 +132,7 @@ pub fn write(
         for s in series {
             let mut e = envelope::envelope(name, s, cycles);
             if let Some(jr) = reactions {
-                let child = model.joint_index(&s.joint).map(|j| model.bodies[model.joints[j].child].name.clone()).unwrap_or_default();
+                let child = model.joint_index(&s.joint).map(|j| model.bodies()[model.joints()[j].child].name.clone()).unwrap_or_default();
                 if let Some((f, m)) = envelope::reaction_peaks(jr, &s.joint, &child, cycles) {
                     e.reaction_peak_force_n = Some(f);
                     e.reaction_peak_moment_nm = Some(m);

@@ -121,7 +121,7 @@ fn run_model(a: ModelArgs) -> anyhow::Result<()> {
     println!(
         "{}: {} bodies, {} coordinates, {:.2} kg, vertex {:.3} m",
         a.out.display(),
-        m.model.bodies.len() - 1,
+        m.model.bodies().len() - 1,
         m.model.nq(),
         m.model.total_mass_kg(),
         m.dims.vertex_height_m

@@ -32,7 +32,7 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
     if !motion.missing.is_empty() {
         eprintln!("warning: {} lacks coordinates {:?}; using their default values", a.coordinates.display(), motion.missing);
     }
-    if model.markers.is_empty() {
+    if model.markers().is_empty() {
         anyhow::bail!("{}: the model has no markers", a.model.display());
     }
     let mut ws = Workspace::new(&model);
@@ -44,7 +44,7 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
         positions.push(frame.clone());
     }
     let rate = data_rate_hz(&motion.time_s);
-    let names = model.markers.iter().map(|m| m.name.clone()).collect();
+    let names = model.markers().iter().map(|m| m.name.clone()).collect();
     let table = MarkerTable::new(names, motion.time_s.clone(), positions, rate);
     let units = LengthUnit::parse(&a.units).expect("clap restricts the value");
     sinew_io::trc::write(&a.out, &table, units)?;

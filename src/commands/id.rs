@@ -113,7 +113,7 @@ fn parse_body_force(model: &sinew_model::Model, spec: &str) -> anyhow::Result<(u
     if parts.len() != 2 && parts.len() != 3 {
         bail!("--body-force '{spec}': expected BODY:FX,FY,FZ[:PX,PY,PZ]");
     }
-    let body = model.body_index(parts[0].trim()).with_context(|| format!("--body-force '{spec}': no body '{}' in model '{}'", parts[0], model.name))?;
+    let body = model.body_index(parts[0].trim()).with_context(|| format!("--body-force '{spec}': no body '{}' in model '{}'", parts[0], model.name()))?;
     let triple = |s: &str, what: &str| -> anyhow::Result<Vector3<f64>> {
         let v: Vec<f64> = s
             .split(',')

@@ -221,7 +221,7 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     }
     let model = sinew_io::osim::load_with(&job.model_file, &sinew_io::osim::LoadOptions { allow_unsupported: job.allow_unsupported })
         .with_context(|| format!("loading model {}", job.model_file.display()))?;
-    for d in &model.dropped {
+    for d in model.dropped() {
         eprintln!("warning: left out of the model (unsupported elements allowed): {d}");
     }
     let markers = sinew_io::trc::read_with(&job.marker_file, &sinew_io::trc::TrcOptions { allow_ragged: job.allow_ragged_trc })?;

@@ -58,37 +58,37 @@ fn is_muscle(type_name: &str) -> bool {
 /// The report printed by `sinew model info`.
 pub fn info_text(m: &Model) -> String {
     let mut s = String::new();
-    let muscles = m.forces.iter().filter(|f| is_muscle(&f.type_name)).count();
-    let _ = writeln!(s, "model '{}'", m.name);
+    let muscles = m.forces().iter().filter(|f| is_muscle(&f.type_name)).count();
+    let _ = writeln!(s, "model '{}'", m.name());
     let _ = writeln!(
         s,
         "{} bodies (plus ground), {} joints, {} coordinates, {} markers, {} muscles, {} other forces, {} constraints, total mass {:.3} kg",
-        m.bodies.len() - 1,
-        m.joints.len(),
+        m.bodies().len() - 1,
+        m.joints().len(),
         m.nq(),
-        m.markers.len(),
+        m.markers().len(),
         muscles,
-        m.forces.len() - muscles,
-        m.couplers.len() + m.point_constraints.len(),
+        m.forces().len() - muscles,
+        m.couplers().len() + m.point_constraints().len(),
         m.total_mass_kg()
     );
-    let _ = writeln!(s, "gravity {:?} m/s²", [m.gravity.x, m.gravity.y, m.gravity.z]);
+    let _ = writeln!(s, "gravity {:?} m/s²", [m.gravity().x, m.gravity().y, m.gravity().z]);
     let _ = writeln!(s, "\nbodies:");
-    for b in m.bodies.iter().skip(1) {
+    for b in m.bodies().iter().skip(1) {
         let c = b.mass_center_m;
         let _ = writeln!(s, "  {:<20} mass {:>9.4} kg  com [{:.4}, {:.4}, {:.4}] m", b.name, b.mass_kg, c.x, c.y, c.z);
     }
     let _ = writeln!(s, "\njoints:");
-    for j in &m.joints {
+    for j in m.joints() {
         let ty = match &j.kind {
             JointKind::Transform(t) => t.clone(),
             JointKind::Scapulothoracic(_) => "ScapulothoracicJoint".into(),
         };
-        let coords: Vec<&str> = j.coordinates.iter().map(|&c| m.coordinates[c].name.as_str()).collect();
-        let _ = writeln!(s, "  {:<20} {:<20} {} -> {}  [{}]", j.name, ty, m.bodies[j.parent].name, m.bodies[j.child].name, coords.join(", "));
+        let coords: Vec<&str> = j.coordinates.iter().map(|&c| m.coordinates()[c].name.as_str()).collect();
+        let _ = writeln!(s, "  {:<20} {:<20} {} -> {}  [{}]", j.name, ty, m.bodies()[j.parent].name, m.bodies()[j.child].name, coords.join(", "));
     }
     let _ = writeln!(s, "\ncoordinates:");
-    for c in &m.coordinates {
+    for c in m.coordinates() {
         // Units as OpenSim converts them in files: degrees for rotational
         // coordinates only; coupled ones are read and written as they are.
         let (unit, k) = match c.motion_type {
@@ -118,22 +118,22 @@ pub fn info_text(m: &Model) -> String {
             flags.join(" ")
         );
     }
-    if !m.couplers.is_empty() || !m.point_constraints.is_empty() {
+    if !m.couplers().is_empty() || !m.point_constraints().is_empty() {
         let _ = writeln!(s, "\nconstraints:");
-        for c in &m.couplers {
-            let _ = writeln!(s, "  {:<20} coupler: {} = f({})", c.name, m.coordinates[c.dependent].name, m.coordinates[c.independent].name);
+        for c in m.couplers() {
+            let _ = writeln!(s, "  {:<20} coupler: {} = f({})", c.name, m.coordinates()[c.dependent].name, m.coordinates()[c.independent].name);
         }
-        for c in &m.point_constraints {
-            let _ = writeln!(s, "  {:<20} point: {} ~ {}", c.name, m.bodies[c.body1].name, m.bodies[c.body2].name);
+        for c in m.point_constraints() {
+            let _ = writeln!(s, "  {:<20} point: {} ~ {}", c.name, m.bodies()[c.body1].name, m.bodies()[c.body2].name);
         }
     }
     let _ = writeln!(s, "\nmarkers:");
-    for mk in &m.markers {
+    for mk in m.markers() {
         let l = mk.location_m;
-        let _ = writeln!(s, "  {:<16} on {:<14} [{:.4}, {:.4}, {:.4}] m", mk.name, m.bodies[mk.body].name, l.x, l.y, l.z);
+        let _ = writeln!(s, "  {:<16} on {:<14} [{:.4}, {:.4}, {:.4}] m", mk.name, m.bodies()[mk.body].name, l.x, l.y, l.z);
     }
     let _ = writeln!(s, "\nmuscles and actuators:");
-    for f in &m.forces {
+    for f in m.forces() {
         let mut extra = String::new();
         if let Some(v) = f.scalars.get("max_isometric_force") {
             let _ = write!(extra, " F0 {v:.1} N");
@@ -145,7 +145,7 @@ pub fn info_text(m: &Model) -> String {
             let _ = write!(extra, " lts {v:.4} m");
         }
         if let Some(c) = f.coordinate {
-            let _ = write!(extra, " on {}", m.coordinates[c].name);
+            let _ = write!(extra, " on {}", m.coordinates()[c].name);
         }
         if !f.path.is_empty() {
             let _ = write!(extra, " ({} path points, {} wraps)", f.path.len(), f.wraps.len());
@@ -160,12 +160,12 @@ pub fn info_text(m: &Model) -> String {
 fn unsupported_text(m: &Model) -> String {
     let mut s = String::new();
     let id = sinew_id::forces::plan(m, &["Muscles".to_string()]).unsupported;
-    let so: Vec<_> = sinew_so::tool::unsupported_elements(m, m, &[]).into_iter().filter(|u| !m.unsupported_constraints.contains(u)).collect();
-    if m.dropped.is_empty() && m.unsupported_constraints.is_empty() && id.is_empty() && so.is_empty() {
+    let so: Vec<_> = sinew_so::tool::unsupported_elements(m, m, &[]).into_iter().filter(|u| !m.unsupported_constraints().contains(u)).collect();
+    if m.dropped().is_empty() && m.unsupported_constraints().is_empty() && id.is_empty() && so.is_empty() {
         return s;
     }
     let _ = writeln!(s, "\nelements Sinew cannot simulate faithfully (refused unless --allow-unsupported):");
-    for (stage, list) in [("all stages", &m.dropped), ("IK and SO (ID ignores)", &m.unsupported_constraints), ("ID (Muscles excluded)", &id), ("SO", &so)] {
+    for (stage, list) in [("all stages", m.dropped()), ("IK and SO (ID ignores)", m.unsupported_constraints()), ("ID (Muscles excluded)", &id), ("SO", &so)] {
         for u in list.iter() {
             let _ = writeln!(s, "  {stage:<22} {u}");
         }

@@ -89,7 +89,7 @@ pub fn run(a: MotionArgs) -> anyhow::Result<()> {
         let Some(c) = model.coordinate_index(&j.name) else {
             bail!("{}: joint '{}' is not a coordinate of {}", a.rom.display(), j.name, a.model.display());
         };
-        if model.couplers.iter().any(|k| k.dependent == c) {
+        if model.couplers().iter().any(|k| k.dependent == c) {
             bail!("{}: '{}' is driven by a coupler constraint; give its independent coordinate instead", a.rom.display(), j.name);
         }
         cols.push(c);
@@ -103,10 +103,10 @@ pub fn run(a: MotionArgs) -> anyhow::Result<()> {
             q[c] = v;
         }
         model.apply_couplers(&mut q);
-        let row = model.coordinates.iter().zip(&q).map(|(c, &v)| if c.motion_type == MotionType::Translational { v } else { v.to_degrees() }).collect();
+        let row = model.coordinates().iter().zip(&q).map(|(c, &v)| if c.motion_type == MotionType::Translational { v } else { v.to_degrees() }).collect();
         data.push(row);
     }
-    let labels = model.coordinates.iter().map(|c| c.name.clone()).collect();
+    let labels = model.coordinates().iter().map(|c| c.name.clone()).collect();
     let name = a.out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "motion".into());
     let table = StorageTable::new(name, true, labels, time_s, data);
     storage::write(&a.out, &table)?;

@@ -133,7 +133,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
         sinew_io::files::check_output_distinct(&out_dir.join(format!("{name}_StaticOptimization_{kind}.sto")), &inputs)?;
     }
     if let Some(f) = a.auto_reserves {
-        let existing: Vec<sinew_model::ForceElement> = loaded.model.forces.iter().chain(&loaded.options.extra_forces).cloned().collect();
+        let existing: Vec<sinew_model::ForceElement> = loaded.model.forces().iter().chain(&loaded.options.extra_forces).cloned().collect();
         let r = sinew_so::actuators::reserve_actuators(&loaded.model, &existing, f)?;
         println!("auto reserves: {} CoordinateActuator(s), optimal force {f}", r.len());
         loaded.options.extra_forces.extend(r);

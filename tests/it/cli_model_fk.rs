@@ -35,7 +35,7 @@ fn info_and_fk_on_every_model() {
         let text = String::from_utf8_lossy(&o.stdout);
         let model = sinew_io::osim::load(&path).unwrap();
         assert!(text.contains(&format!("{} coordinates", model.nq())), "{m}: {text}");
-        if model.markers.is_empty() {
+        if model.markers().is_empty() {
             continue;
         }
         // Two frames of the default pose, in OpenSim's units (degrees).
@@ -50,10 +50,10 @@ fn info_and_fk_on_every_model() {
             .unwrap();
         assert!(o.status.success(), "{m}: {}", String::from_utf8_lossy(&o.stderr));
         let t = sinew_io::trc::read(&trc).unwrap();
-        assert_eq!(t.n_markers(), model.markers.len());
+        assert_eq!(t.n_markers(), model.markers().len());
         let mut ws = Workspace::new(&model);
         ws.forward_kinematics(&model, &q).unwrap();
-        for (k, mk) in model.markers.iter().enumerate() {
+        for (k, mk) in model.markers().iter().enumerate() {
             let p = ws.point_in_ground(mk.body, &mk.location_m);
             assert!((t.positions_m[1][k] - p).amax() < 1e-12, "{m}: marker {}", mk.name);
         }

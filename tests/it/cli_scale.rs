@@ -236,7 +236,7 @@ fn model_write_with_payload() {
     let b = sinew_io::osim::load(&out).unwrap();
     assert!((b.total_mass_kg() - a.total_mass_kg() - 20.0).abs() < 1e-9);
     let t = b.body_index("torso").unwrap();
-    assert!((b.bodies[t].mass_kg - a.bodies[t].mass_kg - 20.0).abs() < 1e-12);
+    assert!((b.bodies()[t].mass_kg - a.bodies()[t].mass_kg - 20.0).abs() < 1e-12);
     // Without payloads the written model reads back as the same model.
     let o = sinew(&["model", "write", model.to_str().unwrap(), "--out", out.to_str().unwrap()], &dir);
     assert!(o.status.success());
@@ -287,10 +287,10 @@ fn marker_placer_coordinate_file_marker_file_and_movement_limit() {
     assert!(d < 1e-3, "static elbow {} vs file {} rad ({d} deg)", pose.data[0][col], motion.q[0][k]);
     // The output marker set holds the placed markers.
     let ms = sinew_io::scale_setup::read_marker_set(&dir.join("run/placed_markers.xml")).unwrap();
-    assert_eq!(ms.len(), model.markers.len());
+    assert_eq!(ms.len(), model.markers().len());
     for m in &ms {
-        let mk = &model.markers[model.marker_index(&m.name).unwrap()];
-        assert_eq!((m.location_m, m.body.as_str()), (mk.location_m, model.bodies[mk.body].name.as_str()));
+        let mk = &model.markers()[model.marker_index(&m.name).unwrap()];
+        assert_eq!((m.location_m, m.body.as_str()), (mk.location_m, model.bodies()[mk.body].name.as_str()));
     }
     // A from_file task without a coordinate file is an error, nothing written.
     let dir2 = scratch(

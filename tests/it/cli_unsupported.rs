@@ -101,9 +101,9 @@ fn ik_and_so_refuse_an_unmodelled_constraint_id_ignores_it() {
     let dir = scratch("constraint");
     let (m, _, lc) = model(&dir, true);
     let model = sinew_io::osim::load(&m).unwrap();
-    assert_eq!(model.unsupported_constraints.len(), 1);
+    assert_eq!(model.unsupported_constraints().len(), 1);
     // IK: refused, named.
-    let names: Vec<String> = model.markers.iter().map(|k| k.name.clone()).collect();
+    let names: Vec<String> = model.markers().iter().map(|k| k.name.clone()).collect();
     let Err(e) = sinew_ik::IkProblem::new(&model, &names, &[], &[], sinew_ik::IkOptions::default()) else { panic!("IK should refuse") };
     assert!(e.to_string().contains(&format!("WeldConstraint 'glue' (line {lc})")), "{e}");
     let allowed = sinew_ik::IkProblem::new(&model, &names, &[], &[], sinew_ik::IkOptions { allow_unsupported: true, ..Default::default() }).unwrap();

@@ -62,7 +62,7 @@ fn ik_case(case: &str) -> (f64, f64) {
         let ours = objective(&mut solver, f, &result.q[k]);
         let theirs = objective(&mut solver, f, &reference.q[k]);
         worst_obj = worst_obj.max((ours - theirs) / theirs);
-        for (c, coord) in model.coordinates.iter().enumerate() {
+        for (c, coord) in model.coordinates().iter().enumerate() {
             let d = (result.q[k][c] - reference.q[k][c]).abs();
             match coord.motion_type {
                 MotionType::Translational => worst_trans = worst_trans.max(d),
@@ -70,7 +70,7 @@ fn ik_case(case: &str) -> (f64, f64) {
             }
         }
         // The couplers hold exactly in Sinew's solution.
-        for c in &model.couplers {
+        for c in model.couplers() {
             let q = &result.q[k];
             assert!((q[c.dependent] - c.scale_factor * c.function.value(q[c.independent])).abs() < 1e-12, "{case}: coupler {}", c.name);
         }
@@ -167,16 +167,16 @@ fn so_case(case: &str, tag: &str) -> SoAgreement {
 }
 
 fn muscles(model: &Model, type_name: &str) -> usize {
-    model.forces.iter().filter(|f| f.type_name == type_name).count()
+    model.forces().iter().filter(|f| f.type_name == type_name).count()
 }
 
 #[test]
 fn leg39_structure() {
     let m = sinew_io::osim::load(&data("models/leg39", "leg39.osim")).unwrap();
-    assert_eq!(m.couplers.len(), 5);
+    assert_eq!(m.couplers().len(), 5);
     assert_eq!(muscles(&m, "Thelen2003Muscle"), 9);
     let knee = m.coordinate_index("knee_angle_r").unwrap();
-    assert!(m.couplers.iter().all(|c| c.independent == knee));
+    assert!(m.couplers().iter().all(|c| c.independent == knee));
 }
 
 #[test]
@@ -225,16 +225,16 @@ fn leg39_so_matches_opensim() {
 #[test]
 fn wrist_structure() {
     let m = sinew_io::osim::load(&data("wrist", "wrist_mass.osim")).unwrap();
-    assert_eq!(m.couplers.len(), 4);
+    assert_eq!(m.couplers().len(), 4);
     assert_eq!(muscles(&m, "Schutte1993Muscle_Deprecated"), 25);
-    assert_eq!(m.markers.len(), 16);
+    assert_eq!(m.markers().len(), 16);
     // The public model as published: every muscle is an SO actuator (none
     // left out), with its own curves.
     let public = sinew_io::osim::load(&data("models/wrist", "wrist.osim")).unwrap();
     let (acts, _, ignored) = sinew_so::actuators::build(&public, &[], false).unwrap();
     assert!(ignored.is_empty(), "{ignored:?}");
     assert_eq!(acts.len(), 25);
-    assert!(public.forces.iter().all(|f| f.functions.len() == 3), "every muscle has its three curves");
+    assert!(public.forces().iter().all(|f| f.functions.len() == 3), "every muscle has its three curves");
 }
 
 #[test]

@@ -33,19 +33,19 @@ fn nums(v: &serde_json::Value) -> Vec<f64> {
 fn model_has_the_issue_8_structure() {
     let m = model();
     // 7 independent + 2 rhythm coordinates, both rhythm ones driven by shoulder_elv.
-    assert_eq!(m.coordinates.len(), 9);
-    assert_eq!(m.couplers.len(), 2);
+    assert_eq!(m.coordinates().len(), 9);
+    assert_eq!(m.couplers().len(), 2);
     let elv = m.coordinate_index("shoulder_elv").unwrap();
-    for c in &m.couplers {
+    for c in m.couplers() {
         assert_eq!(c.independent, elv);
     }
-    let muscles = m.forces.iter().filter(|f| f.type_name == "Thelen2003Muscle").count();
+    let muscles = m.forces().iter().filter(|f| f.type_name == "Thelen2003Muscle").count();
     assert!(muscles >= 20, "{muscles} muscles");
     // de Leva (1996) male upper arm 2.71 % and hand 0.61 % of 75 kg.
     let hum = m.body_index("humerus").unwrap();
-    assert!((m.bodies[hum].mass_kg - 0.0271 * 75.0).abs() < 1e-12);
+    assert!((m.bodies()[hum].mass_kg - 0.0271 * 75.0).abs() < 1e-12);
     let hand = m.body_index("hand").unwrap();
-    assert!((m.bodies[hand].mass_kg - 0.0061 * 75.0).abs() < 1e-12);
+    assert!((m.bodies()[hand].mass_kg - 0.0061 * 75.0).abs() < 1e-12);
 }
 
 #[test]
@@ -54,7 +54,7 @@ fn fk_matches_opensim() {
     let text = std::fs::read_to_string(data("fk_ref.json")).unwrap();
     let r: serde_json::Value = serde_json::from_str(&text).unwrap();
     let names: Vec<&str> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    let ours: Vec<&str> = m.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let ours: Vec<&str> = m.coordinates().iter().map(|c| c.name.as_str()).collect();
     assert_eq!(ours, names);
     let poses = r["poses"].as_array().unwrap();
     assert!(poses.len() >= 20);
@@ -187,7 +187,7 @@ fn auto_reserves_equal_the_bundled_reserve_file() {
     let with_file = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap();
     let mut auto = sinew_pipeline::tools::load_so_setup(&s, false, false).unwrap();
     auto.options.extra_forces.clear();
-    let r = sinew_so::actuators::reserve_actuators(&auto.model, &auto.model.forces, 1.0).unwrap();
+    let r = sinew_so::actuators::reserve_actuators(&auto.model, auto.model.forces(), 1.0).unwrap();
     let names: Vec<&str> = r.iter().map(|f| f.name.as_str()).collect();
     assert_eq!(
         names,

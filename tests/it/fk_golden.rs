@@ -18,10 +18,10 @@ fn check_model(model_file: &str, reference: &str) {
     let r: serde_json::Value = serde_json::from_str(&text).unwrap();
     let names: Vec<&str> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
     // Same coordinates in the same order as OpenSim's CoordinateSet.
-    let ours: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let ours: Vec<&str> = model.coordinates().iter().map(|c| c.name.as_str()).collect();
     assert_eq!(ours, names, "{model_file}: coordinate order");
     // Same motion types.
-    for (c, mt) in model.coordinates.iter().zip(r["coordinate_motion_types"].as_array().unwrap()) {
+    for (c, mt) in model.coordinates().iter().zip(r["coordinate_motion_types"].as_array().unwrap()) {
         let want = match mt.as_str().unwrap() {
             "rotational" => MotionType::Rotational,
             "translational" => MotionType::Translational,
@@ -55,7 +55,7 @@ fn check_model(model_file: &str, reference: &str) {
             }
         }
         for (k, &mi) in markers.iter().enumerate() {
-            let m = &model.markers[mi];
+            let m = &model.markers()[mi];
             let p = ws.point_in_ground(m.body, &m.location_m);
             for i in 0..3 {
                 worst_p = worst_p.max((p[i] - s["markers"][k][i].as_f64().unwrap()).abs());

@@ -64,7 +64,7 @@ fn each_element_matches_opensim_inverse_dynamics_solver() {
     let names: Vec<String> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
     for ty in TYPES.iter().copied().chain(["none", "all_elements"]) {
         let m = model(ty);
-        let ours: Vec<&str> = m.coordinates.iter().map(|c| c.name.as_str()).collect();
+        let ours: Vec<&str> = m.coordinates().iter().map(|c| c.name.as_str()).collect();
         assert_eq!(ours, names, "{ty}: coordinate order");
         let plan = sinew_id::forces::plan(&m, &[]);
         assert!(plan.unsupported.is_empty(), "{ty}: {:?}", plan.unsupported);

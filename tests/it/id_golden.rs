@@ -167,7 +167,7 @@ fn rnea_and_mass_matrix_match_opensim() {
         let path = m["model"].as_str().unwrap().trim_start_matches("tests/data/");
         let model = model(path);
         let order: Vec<String> = m["tree_order"].as_array().unwrap().iter().map(|s| s.as_str().unwrap().into()).collect();
-        let ours: Vec<String> = tool::tree_order(&model).iter().map(|&c| model.coordinates[c].name.clone()).collect();
+        let ours: Vec<String> = tool::tree_order(&model).iter().map(|&c| model.coordinates()[c].name.clone()).collect();
         assert_eq!(ours, order, "{path}: multibody tree order");
         let idx: Vec<usize> = order.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
         let mut id = InverseDynamics::new(&model);
@@ -177,7 +177,7 @@ fn rnea_and_mass_matrix_match_opensim() {
         let mut tau = vec![0.0; nq];
         let (mut et, mut em) = (0.0f64, 0.0f64);
         for s in m["samples"].as_array().unwrap() {
-            let get = |key: &str| -> Vec<f64> { model.coordinates.iter().map(|c| s[key][&c.name].as_f64().unwrap()).collect() };
+            let get = |key: &str| -> Vec<f64> { model.coordinates().iter().map(|c| s[key][&c.name].as_f64().unwrap()).collect() };
             let (q, qd, qdd) = (get("q"), get("qd"), get("qdd"));
             id.rnea(&model, &q, &qd, &qdd, &mut tau).unwrap();
             let rt = nums(&s["tau_tree_order"]);
@@ -655,14 +655,14 @@ fn angular_velocity_speeds_match_opensim() {
     for fr in refs["frames"].as_array().unwrap() {
         let t = fr["time"].as_f64().unwrap();
         let ph = |i: usize| w * t + 0.9 * i as f64;
-        let q: Vec<f64> = all.coordinates.iter().enumerate().map(|(i, c)| c.default_value + amps[i] * ph(i).sin()).collect();
+        let q: Vec<f64> = all.coordinates().iter().enumerate().map(|(i, c)| c.default_value + amps[i] * ph(i).sin()).collect();
         let qd: Vec<f64> = (0..all.nq()).map(|i| amps[i] * w * ph(i).cos()).collect();
         let qdd: Vec<f64> = (0..all.nq()).map(|i| -amps[i] * w * w * ph(i).sin()).collect();
         id.set_state(&all, &q, &qd, &qdd).unwrap();
         id.clear_loads();
         id.solve(&all, &mut tau);
         assert!(tool::to_opensim_speeds(&joints, &q, &mut tau));
-        for (i, c) in all.coordinates.iter().enumerate() {
+        for (i, c) in all.coordinates().iter().enumerate() {
             let want = fr["tau"][c.name.as_str()].as_f64().unwrap();
             worst = worst.max((tau[i] - want).abs());
         }

@@ -121,7 +121,7 @@ fn compare(case: &str, s: &Solved, ref_mot: &Path, rot_tol_deg: f64) -> Summary 
     let n = res.q.len() as f64;
     let mut worst_rot = (0.0, String::new());
     let mut worst_trans = (0.0, String::new());
-    for (c, coord) in s.model.coordinates.iter().enumerate() {
+    for (c, coord) in s.model.coordinates().iter().enumerate() {
         let ms: f64 = res.q.iter().zip(&q_ref).map(|(a, b)| (a[c] - b[c]).powi(2)).sum::<f64>() / n;
         let rms = ms.sqrt();
         if coord.motion_type == MotionType::Translational {
@@ -447,8 +447,8 @@ fn thoracoscapular_point_constraint_is_enforced() {
         worst_violation = worst_violation.max(r.constraint_violation_m);
         // OpenSim prints the total squared error to 8 decimals (m²).
         assert!(r.total_squared_error_m2 <= errors.data[k][0] + 5e-9, "frame {k}: {} vs OpenSim {}", r.total_squared_error_m2, errors.data[k][0]);
-        for (c, coord) in s.model.coordinates.iter().enumerate() {
-            if coord.joint != s.model.joints.iter().position(|j| j.child == humerus).unwrap() {
+        for (c, coord) in s.model.coordinates().iter().enumerate() {
+            if coord.joint != s.model.joints().iter().position(|j| j.child == humerus).unwrap() {
                 worst_girdle = worst_girdle.max((q[c] - qr[c]).abs());
             }
         }

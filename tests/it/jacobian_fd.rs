@@ -23,15 +23,15 @@ fn check(model_file: &str) {
     let mut seed = 7u64;
     let mut jac = Matrix3xX::zeros(nq);
     // Points: markers, or body centres of mass when the model has none.
-    let points: Vec<(usize, nalgebra::Vector3<f64>)> = if model.markers.is_empty() {
-        (1..model.bodies.len()).map(|b| (b, model.bodies[b].mass_center_m)).collect()
+    let points: Vec<(usize, nalgebra::Vector3<f64>)> = if model.markers().is_empty() {
+        (1..model.bodies().len()).map(|b| (b, model.bodies()[b].mass_center_m)).collect()
     } else {
-        model.markers.iter().map(|m| (m.body, m.location_m)).collect()
+        model.markers().iter().map(|m| (m.body, m.location_m)).collect()
     };
     let mut worst: f64 = 0.0;
     for _ in 0..5 {
         let q: Vec<f64> = model
-            .coordinates
+            .coordinates()
             .iter()
             .map(|c| {
                 let (lo, hi) = (c.range[0].max(-3.0), c.range[1].min(3.0));

@@ -56,7 +56,7 @@ fn max_column_diff(a: &StorageTable, b: &StorageTable) -> Vec<(String, f64, f64)
 #[test]
 fn motion_types_are_opensims() {
     let m = sinew_io::osim::load(&data("subject_scaled_walk.osim")).unwrap();
-    let mt = |n: &str| m.coordinates[m.coordinate_index(n).unwrap()].motion_type;
+    let mt = |n: &str| m.coordinates()[m.coordinate_index(n).unwrap()].motion_type;
     // As OpenSim 4.6 reports them (Coordinate::getMotionType).
     for n in ["hip_adduction_l", "hip_rotation_l", "hip_adduction_r", "knee_angle_r", "knee_angle_l", "pelvis_tilt"] {
         assert_eq!(mt(n), MotionType::Rotational, "{n}");
@@ -100,7 +100,7 @@ fn ik_matches_converged_opensim() {
     let q_ref = sinew_io::motion::motion_from_table(&model, &reference, &data("opensim46_ik.mot")).unwrap();
     assert!(q_ref.missing.is_empty());
     let (mut worst_deg, mut worst_m) = ((0.0f64, String::new()), 0.0f64);
-    for (c, coord) in model.coordinates.iter().enumerate() {
+    for (c, coord) in model.coordinates().iter().enumerate() {
         let d = r.q.iter().zip(&q_ref.q).map(|(a, b)| (a[c] - b[c]).abs()).fold(0.0, f64::max);
         if coord.motion_type == MotionType::Translational {
             worst_m = worst_m.max(d);

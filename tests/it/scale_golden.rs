@@ -96,8 +96,8 @@ struct Diff {
 
 fn compare(ours: &Model, theirs: &Model) -> Diff {
     let mut d = Diff::default();
-    assert_eq!(ours.bodies.len(), theirs.bodies.len());
-    for (a, b) in ours.bodies.iter().zip(&theirs.bodies) {
+    assert_eq!(ours.bodies().len(), theirs.bodies().len());
+    for (a, b) in ours.bodies().iter().zip(theirs.bodies()) {
         assert_eq!(a.name, b.name);
         if b.mass_kg > 0.0 {
             d.mass_rel = d.mass_rel.max((a.mass_kg / b.mass_kg - 1.0).abs());
@@ -106,19 +106,19 @@ fn compare(ours: &Model, theirs: &Model) -> Diff {
         d.inertia_rel = d.inertia_rel.max((a.inertia_com - b.inertia_com).abs().max() / scale);
         d.com_m = d.com_m.max((a.mass_center_m - b.mass_center_m).norm());
     }
-    for a in &ours.joints {
-        let b = theirs.joints.iter().find(|j| j.name == a.name).unwrap();
+    for a in ours.joints() {
+        let b = theirs.joints().iter().find(|j| j.name == a.name).unwrap();
         d.frames_m = d.frames_m.max((a.x_parent_f.translation.vector - b.x_parent_f.translation.vector).norm());
         d.frames_m = d.frames_m.max((a.x_child_m.translation.vector - b.x_child_m.translation.vector).norm());
         assert!(a.x_parent_f.rotation.angle_to(&b.x_parent_f.rotation) < 1e-15);
     }
-    assert_eq!(ours.markers.len(), theirs.markers.len());
-    for a in &ours.markers {
-        let b = &theirs.markers[theirs.marker_index(&a.name).unwrap()];
-        assert_eq!(ours.bodies[a.body].name, theirs.bodies[b.body].name);
+    assert_eq!(ours.markers().len(), theirs.markers().len());
+    for a in ours.markers() {
+        let b = &theirs.markers()[theirs.marker_index(&a.name).unwrap()];
+        assert_eq!(ours.bodies()[a.body].name, theirs.bodies()[b.body].name);
         d.markers_m = d.markers_m.max((a.location_m - b.location_m).norm());
     }
-    for (a, b) in ours.forces.iter().zip(&theirs.forces) {
+    for (a, b) in ours.forces().iter().zip(theirs.forces()) {
         assert_eq!(a.name, b.name);
         for k in ["optimal_fiber_length", "tendon_slack_length"] {
             if let (Some(x), Some(y)) = (a.scalars.get(k), b.scalars.get(k)) {
@@ -141,7 +141,7 @@ fn compare(ours: &Model, theirs: &Model) -> Diff {
             }
         }
     }
-    for (a, b) in ours.wrap_objects.iter().zip(&theirs.wrap_objects) {
+    for (a, b) in ours.wrap_objects().iter().zip(theirs.wrap_objects()) {
         assert_eq!(a.name, b.name);
         d.wrap_m = d.wrap_m.max((a.x_body_wrap.translation.vector - b.x_body_wrap.translation.vector).norm());
         for (k, v) in &a.dimensions {
@@ -178,7 +178,7 @@ fn fk_against(model: &Model, r: &Value) -> (f64, f64, f64) {
         .as_array()
         .unwrap()
         .iter()
-        .map(|m| MusclePath::new(model, model.forces.iter().find(|f| f.name == m.as_str().unwrap()).unwrap()).unwrap())
+        .map(|m| MusclePath::new(model, model.forces().iter().find(|f| f.name == m.as_str().unwrap()).unwrap()).unwrap())
         .collect();
     let mut ws = Workspace::new(model);
     let mut pw = PathWorkspace::new();
@@ -204,7 +204,7 @@ fn fk_against(model: &Model, r: &Value) -> (f64, f64, f64) {
             }
         }
         for (k, &mi) in markers.iter().enumerate() {
-            let mk = &model.markers[mi];
+            let mk = &model.markers()[mi];
             let p = ws.point_in_ground(mk.body, &mk.location_m);
             let row = f64s(&s["markers"][k]);
             wp = wp.max((p - Vector3::new(row[0], row[1], row[2])).norm());
@@ -278,7 +278,7 @@ fn check_case(c: &Case) {
     // The scaled model against OpenSim's (both read by Sinew's loader).
     let ours = load(&dir.join("run").join(c.scaled));
     let theirs = load(&os.join(c.scaled));
-    assert_eq!(ours.name, theirs.name);
+    assert_eq!(ours.name(), theirs.name());
     assert_models_agree(&format!("{} scaled", c.name), &compare(&ours, &theirs));
     assert!((ours.total_mass_kg() - theirs.total_mass_kg()).abs() < 1e-9 * theirs.total_mass_kg());
 
@@ -297,14 +297,14 @@ fn check_case(c: &Case) {
     for (name, v) in &pose {
         let want = sp["q"][name].as_f64().unwrap();
         let k = placed.coordinate_index(name).unwrap();
-        match placed.coordinates[k].motion_type {
+        match placed.coordinates()[k].motion_type {
             sinew_model::MotionType::Translational => worst_m = worst_m.max((v - want).abs()),
             _ => worst_deg = worst_deg.max((v - want).abs().to_degrees()),
         }
     }
     let mut worst_marker: f64 = 0.0;
     for (name, loc) in sp["placed_markers_m"].as_object().unwrap() {
-        let mk = &placed.markers[placed.marker_index(name).unwrap()];
+        let mk = &placed.markers()[placed.marker_index(name).unwrap()];
         worst_marker = worst_marker.max((mk.location_m - Vector3::from_vec(f64s(loc))).norm());
     }
     eprintln!("{}: static pose vs OpenSim at accuracy 1e-9: {worst_deg:.2e} deg, {worst_m:.2e} m; placed markers {worst_marker:.2e} m", c.name);

@@ -121,7 +121,7 @@ fn joint_reactions_equal_sinew_analyze_on_the_jobs_outputs() {
     let row: Vec<&str> = lines.find(|l| l.starts_with("walk,")).unwrap().split(',').collect();
     let value = |k: &str| -> f64 { row[header.iter().position(|h| *h == k).unwrap_or_else(|| panic!("no column {k} in {header:?}"))].parse().unwrap() };
     let model = sinew_io::osim::load(&r.join("models/gait10dof18musc_subject01.osim")).unwrap();
-    let weight_n = model.total_mass_kg() * model.gravity.norm();
+    let weight_n = model.total_mass_kg() * model.gravity().norm();
     for (prefix, label) in [("knee_r_on_tibia_r_in_tibia_r", "knee_r_on_tibia_r"), ("hip_r_on_femur_r_in_ground", "hip_r_on_femur_r")] {
         let c = table.labels.iter().position(|l| *l == format!("{prefix}_fx")).unwrap();
         let norm = |row: &Vec<f64>, k: usize| (row[k].powi(2) + row[k + 1].powi(2) + row[k + 2].powi(2)).sqrt();

@@ -219,21 +219,21 @@ fn gait2392_subject01_from_raw_lab_data() {
     let theirs = load(&os.join("accuracy_1e-9/subject01_simbody.osim"));
     assert!((ours.total_mass_kg() - 72.6).abs() < 1e-9);
     let (mut mass, mut com, mut frames, mut markers) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    for (a, b) in ours.bodies.iter().zip(&theirs.bodies) {
+    for (a, b) in ours.bodies().iter().zip(theirs.bodies()) {
         assert_eq!(a.name, b.name);
         if b.mass_kg > 0.0 {
             mass = mass.max((a.mass_kg / b.mass_kg - 1.0).abs());
         }
         com = com.max((a.mass_center_m - b.mass_center_m).norm());
     }
-    for a in &ours.joints {
-        let b = theirs.joints.iter().find(|j| j.name == a.name).unwrap();
+    for a in ours.joints() {
+        let b = theirs.joints().iter().find(|j| j.name == a.name).unwrap();
         frames = frames.max((a.x_parent_f.translation.vector - b.x_parent_f.translation.vector).norm());
         frames = frames.max((a.x_child_m.translation.vector - b.x_child_m.translation.vector).norm());
     }
-    assert_eq!(ours.markers.len(), theirs.markers.len());
-    for a in &ours.markers {
-        let b = &theirs.markers[theirs.marker_index(&a.name).unwrap()];
+    assert_eq!(ours.markers().len(), theirs.markers().len());
+    for a in ours.markers() {
+        let b = &theirs.markers()[theirs.marker_index(&a.name).unwrap()];
         markers = markers.max((a.location_m - b.location_m).norm());
     }
     eprintln!("scaled model vs OpenSim 4.6: masses {mass:.1e} rel, mass centres {com:.1e} m, joint frames {frames:.1e} m, placed markers {markers:.1e} m");

@@ -43,7 +43,7 @@ impl BodyKinematicsSpec {
         let mut com = false;
         for n in names {
             if n == "all" {
-                bodies = (1..model.bodies.len()).collect();
+                bodies = (1..model.bodies().len()).collect();
                 com = true;
                 break;
             }
@@ -54,7 +54,7 @@ impl BodyKinematicsSpec {
             match model.body_index(n) {
                 Some(b) if b > 0 => bodies.push(b),
                 _ => {
-                    return Err(crate::AnalyzeError::Invalid(format!("BodyKinematics: could not find body named '{n}' in model '{}'", model.name)));
+                    return Err(crate::AnalyzeError::Invalid(format!("BodyKinematics: could not find body named '{n}' in model '{}'", model.name())));
                 }
             }
         }
@@ -64,7 +64,7 @@ impl BodyKinematicsSpec {
     pub fn labels(&self, model: &Model) -> Vec<String> {
         let mut out = Vec::new();
         for &b in &self.bodies {
-            let n = &model.bodies[b].name;
+            let n = &model.bodies()[b].name;
             for s in ["X", "Y", "Z", "Ox", "Oy", "Oz"] {
                 out.push(format!("{n}_{s}"));
             }
@@ -83,7 +83,7 @@ impl BodyKinematicsSpec {
         let deg = if self.in_degrees { 180.0 / std::f64::consts::PI } else { 1.0 };
         let mut rows = [Vec::new(), Vec::new(), Vec::new()];
         for &b in &self.bodies {
-            let c_b = model.bodies[b].mass_center_m;
+            let c_b = model.bodies()[b].mass_center_m;
             let r = mw.rot[b];
             let angles = body_fixed_xyz_angles(&r) * deg;
             rows[0].extend_from_slice(mw.point(b, &c_b).as_slice());
@@ -104,7 +104,7 @@ impl BodyKinematicsSpec {
         if self.center_of_mass {
             let mut m = 0.0;
             let (mut p, mut v, mut a) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
-            for (b, body) in model.bodies.iter().enumerate().skip(1) {
+            for (b, body) in model.bodies().iter().enumerate().skip(1) {
                 let c_b = body.mass_center_m;
                 m += body.mass_kg;
                 p += mw.point(b, &c_b) * body.mass_kg;

@@ -253,10 +253,10 @@ pub fn series(model: &sinew_model::Model, coordinates: &[usize], times_s: &[f64]
         .iter()
         .enumerate()
         .map(|(k, &c)| {
-            let coord = &model.coordinates[c];
+            let coord = &model.coordinates()[c];
             JointSeries {
                 coordinate: coord.name.clone(),
-                joint: model.joints[coord.joint].name.clone(),
+                joint: model.joints()[coord.joint].name.clone(),
                 rotational: coord.motion_type != sinew_model::MotionType::Translational,
                 times_s: times_s.to_vec(),
                 torque: tau.iter().map(|r| r[k]).collect(),

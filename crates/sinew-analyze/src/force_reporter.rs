@@ -44,7 +44,7 @@ impl ForceReporterSpec {
         }
         if let Some(l) = loads {
             for f in &l.forces {
-                let base = format!("{}_{}", model.bodies[f.body].name, f.name);
+                let base = format!("{}_{}", model.bodies()[f.body].name, f.name);
                 if f.applies_force() {
                     labels.extend(["Fx", "Fy", "Fz"].map(|s| format!("{base}_{s}")));
                     if f.specifies_point() {

@@ -52,7 +52,7 @@ pub struct ForwardDynamics {
 impl ForwardDynamics {
     pub fn new(model: &Model) -> Self {
         let nq = model.nq();
-        let free: Vec<usize> = (0..nq).filter(|&k| !model.coordinates[k].locked && !model.is_dependent(k)).collect();
+        let free: Vec<usize> = (0..nq).filter(|&k| !model.coordinates()[k].locked && !model.is_dependent(k)).collect();
         Self {
             mw: MotionWorkspace::new(model),
             mass: DMatrix::zeros(nq, nq),
@@ -89,7 +89,7 @@ impl ForwardDynamics {
         for (j, &k) in self.free.iter().enumerate() {
             self.g[(k, j)] = 1.0;
         }
-        for cpl in &model.couplers {
+        for cpl in model.couplers() {
             let (i, d) = (cpl.independent, cpl.dependent);
             let (_, d1, d2) = cpl.function.eval3(q[i]);
             let (s1, s2) = (cpl.scale_factor * d1, cpl.scale_factor * d2);

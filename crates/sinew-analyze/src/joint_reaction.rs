@@ -76,11 +76,11 @@ impl ReactionRequest {
         let ji = model.joint_index(joint).ok_or_else(|| {
             AnalyzeError::Invalid(format!(
                 "JointReaction: '{joint}' is not a joint of model '{}' (joints: {})",
-                model.name,
-                model.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
+                model.name(),
+                model.joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", ")
             ))
         })?;
-        let j = &model.joints[ji];
+        let j = &model.joints()[ji];
         let on_child = match on.to_ascii_lowercase().as_str() {
             "child" | "" => true,
             "parent" => false,
@@ -88,7 +88,7 @@ impl ReactionRequest {
                 return Err(AnalyzeError::Invalid(format!("JointReaction: apply_on_bodies entry '{other}' for joint '{joint}' must be 'child' or 'parent'")));
             }
         };
-        let ground = &model.bodies[0].name;
+        let ground = &model.bodies()[0].name;
         let express_in = match model.body_index(frame) {
             Some(0) => ExpressIn::Ground,
             Some(b) => ExpressIn::Body(b),
@@ -99,7 +99,7 @@ impl ReactionRequest {
                 _ => {
                     return Err(AnalyzeError::Invalid(format!(
                         "JointReaction: express_in_frame '{frame}' for joint '{joint}' is not a body of model '{}' nor 'ground', 'child' or 'parent' (offset frames are not supported)",
-                        model.name
+                        model.name()
                     )));
                 }
             },
@@ -107,9 +107,9 @@ impl ReactionRequest {
         let on_body = if on_child { j.child } else { j.parent };
         let frame_name = match express_in {
             ExpressIn::Ground => ground.clone(),
-            ExpressIn::Body(b) => model.bodies[b].name.clone(),
+            ExpressIn::Body(b) => model.bodies()[b].name.clone(),
         };
-        Ok(Self { joint: ji, on_child, express_in, label: format!("{joint}_on_{}_in_{frame_name}", model.bodies[on_body].name) })
+        Ok(Self { joint: ji, on_child, express_in, label: format!("{joint}_on_{}_in_{frame_name}", model.bodies()[on_body].name) })
     }
 
     /// The nine column labels (`_fx … _mz`, `_px … _pz`).
@@ -122,7 +122,7 @@ impl ReactionRequest {
 /// from `id` after a solve with the state's accelerations and all loads.
 pub fn reaction(model: &Model, id: &InverseDynamics, req: &ReactionRequest) -> [f64; 9] {
     let mw: &MotionWorkspace = &id.motion;
-    let j = &model.joints[req.joint];
+    let j = &model.joints()[req.joint];
     let (f, n_o) = id.subtree_wrench(j.child);
     let p_m = mw.o_m[req.joint];
     let m_m = n_o - p_m.cross(&f);

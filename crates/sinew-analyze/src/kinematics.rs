@@ -26,20 +26,20 @@ impl KinematicsSpec {
             coordinates.push(
                 model
                     .coordinate_index(n)
-                    .ok_or_else(|| AnalyzeError::Invalid(format!("Kinematics: could not find coordinate named '{n}' in model '{}'", model.name)))?,
+                    .ok_or_else(|| AnalyzeError::Invalid(format!("Kinematics: could not find coordinate named '{n}' in model '{}'", model.name())))?,
             );
         }
         Ok(Self { coordinates, in_degrees })
     }
 
     pub fn labels(&self, model: &Model) -> Vec<String> {
-        self.coordinates.iter().map(|&c| model.coordinates[c].name.clone()).collect()
+        self.coordinates.iter().map(|&c| model.coordinates()[c].name.clone()).collect()
     }
 
     /// `q`, `u`, `u̇` rows.
     pub fn record(&self, model: &Model, q: &[f64], u: &[f64], udot: &[f64]) -> [Vec<f64>; 3] {
         let conv = |c: usize, v: f64| {
-            if self.in_degrees && model.coordinates[c].motion_type == MotionType::Rotational { v.to_degrees() } else { v }
+            if self.in_degrees && model.coordinates()[c].motion_type == MotionType::Rotational { v.to_degrees() } else { v }
         };
         let row = |x: &[f64]| self.coordinates.iter().map(|&c| conv(c, x[c])).collect();
         [row(q), row(u), row(udot)]

@@ -108,7 +108,7 @@ fn body_named(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<u
             return model
                 .body_index(name)
                 .map(Some)
-                .ok_or_else(|| AnalyzeError::Invalid(format!("{} '{}': body '{name}' is not in model '{}'", f.type_name, f.name, model.name)));
+                .ok_or_else(|| AnalyzeError::Invalid(format!("{} '{}': body '{name}' is not in model '{}'", f.type_name, f.name, model.name())));
         }
     }
     Ok(None)
@@ -124,7 +124,7 @@ impl ModelForces {
     /// `replace_force_set`) followed by `extra` (force-set files). A force
     /// Sinew cannot compute is an error naming it.
     pub fn new(model: &Model, extra: &[ForceElement], replace_force_set: bool) -> Result<Self, AnalyzeError> {
-        let own: &[ForceElement] = if replace_force_set { &[] } else { &model.forces };
+        let own: &[ForceElement] = if replace_force_set { &[] } else { model.forces() };
         let mut actuators: Vec<Actuator> = Vec::new();
         let mut passive = Vec::new();
         let mut order = Vec::new();

@@ -70,7 +70,7 @@ impl MuscleAnalysisSpec {
                 match all.iter().find(|&&i| forces.actuators[i].name == *n) {
                     Some(&i) => v.push(i),
                     None => {
-                        return Err(AnalyzeError::Invalid(format!("MuscleAnalysis: '{n}' is not a muscle of model '{}'", model.name)));
+                        return Err(AnalyzeError::Invalid(format!("MuscleAnalysis: '{n}' is not a muscle of model '{}'", model.name())));
                     }
                 }
             }
@@ -85,7 +85,7 @@ impl MuscleAnalysisSpec {
                     coords.push(
                         model
                             .coordinate_index(n)
-                            .ok_or_else(|| AnalyzeError::Invalid(format!("MuscleAnalysis: coordinate '{n}' is not part of model '{}'", model.name)))?,
+                            .ok_or_else(|| AnalyzeError::Invalid(format!("MuscleAnalysis: coordinate '{n}' is not part of model '{}'", model.name())))?,
                     );
                 }
             }
@@ -96,8 +96,8 @@ impl MuscleAnalysisSpec {
     /// Output names in OpenSim's order: `MomentArm_<q>`…, `Moment_<q>`…,
     /// then [`QUANTITIES`].
     pub fn outputs(&self, model: &Model) -> Vec<String> {
-        let mut v: Vec<String> = self.coordinates.iter().map(|&c| format!("MomentArm_{}", model.coordinates[c].name)).collect();
-        v.extend(self.coordinates.iter().map(|&c| format!("Moment_{}", model.coordinates[c].name)));
+        let mut v: Vec<String> = self.coordinates.iter().map(|&c| format!("MomentArm_{}", model.coordinates()[c].name)).collect();
+        v.extend(self.coordinates.iter().map(|&c| format!("Moment_{}", model.coordinates()[c].name)));
         v.extend(QUANTITIES.iter().map(|s| s.to_string()));
         v
     }

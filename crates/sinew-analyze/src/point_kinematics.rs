@@ -26,7 +26,8 @@ pub struct PointKinematicsSpec {
 
 impl PointKinematicsSpec {
     pub fn resolve(model: &Model, body: &str, point_m: Vector3<f64>, relative_to: &str, point_name: &str) -> Result<Self, AnalyzeError> {
-        let find = |n: &str| model.body_index(n).ok_or_else(|| AnalyzeError::Invalid(format!("PointKinematics: body '{n}' is not in model '{}'", model.name)));
+        let find =
+            |n: &str| model.body_index(n).ok_or_else(|| AnalyzeError::Invalid(format!("PointKinematics: body '{n}' is not in model '{}'", model.name())));
         let body = find(body)?;
         let relative_to = match relative_to.trim() {
             "" | "none" => None,

@@ -260,14 +260,14 @@ pub fn run_prepared(
     if !traj.missing.is_empty() {
         notes.push(format!(
             "coordinates not in the coordinates file (held at their default values): {}",
-            traj.missing.iter().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+            traj.missing.iter().map(|&c| model.coordinates()[c].name.as_str()).collect::<Vec<_>>().join(", ")
         ));
     }
-    if !model.point_constraints.is_empty() {
+    if !model.point_constraints().is_empty() {
         return Err(AnalyzeError::Unsupported(format!(
             "model '{}' has {} point constraint(s); Sinew's forward dynamics enforces coupler constraints and locks only",
-            model.name,
-            model.point_constraints.len()
+            model.name(),
+            model.point_constraints().len()
         )));
     }
     if let Some(l) = loads {
@@ -278,7 +278,7 @@ pub fn run_prepared(
         notes.push(format!(
             "coordinates {} belong to ball-type joints whose OpenSim speeds are angular velocities: OpenSim's AnalyzeTool takes their rates from the file as angular velocities, \
              Sinew uses the motion the coordinates describe, so velocities and accelerations of those joints' bodies differ from OpenSim's while they move",
-            ang.iter().flatten().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+            ang.iter().flatten().map(|&c| model.coordinates()[c].name.as_str()).collect::<Vec<_>>().join(", ")
         ));
     }
     let acc_note = match opts.accelerations {

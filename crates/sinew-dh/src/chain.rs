@@ -785,7 +785,7 @@ location_m = [0.0, 0.0, 0.1]
                     assert_relative_eq!(iso, pose.frames[i], epsilon = 1e-14);
                 }
                 ws.marker_positions(&model, &mut markers);
-                for (m, p) in model.markers.iter().zip(&markers) {
+                for (m, p) in model.markers().iter().zip(&markers) {
                     let want = chain.marker_position(&pose, &m.name).unwrap();
                     assert_relative_eq!(*p, want, epsilon = 1e-14);
                 }

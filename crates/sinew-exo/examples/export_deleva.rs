@@ -18,6 +18,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "Sinew anthropometric model: segment parameters of de Leva (1996) J Biomech 29:1223-1230 (Table 4, male); see crates/sinew-exo/src/anthropometry.rs",
         std::path::Path::new(&args[3]),
     )?;
-    println!("{}: {} bodies, {} coordinates, {:.2} kg", args[3], a.model.bodies.len() - 1, a.model.nq(), a.model.total_mass_kg());
+    println!("{}: {} bodies, {} coordinates, {:.2} kg", args[3], a.model.bodies().len() - 1, a.model.nq(), a.model.total_mass_kg());
     Ok(())
 }

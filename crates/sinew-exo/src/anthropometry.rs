@@ -476,15 +476,15 @@ pub fn scale_model(model: &Model, length_scale: f64, mass_scale: f64) -> Result<
         return Err(ExoError::ScaleFactors { length: length_scale, mass: mass_scale });
     }
     let sl = length_scale;
-    let mut m = model.clone();
-    m.name = format!("{}_scaled", model.name);
+    let mut m = model.clone().into_builder();
+    m.name = format!("{}_scaled", model.name());
     for b in &mut m.bodies {
         b.mass_kg *= mass_scale;
         b.mass_center_m *= sl;
         b.inertia_com *= mass_scale * sl * sl;
     }
     let scale_fn = |f: &Function| -> Function { Function::Multiplier { scale: sl, inner: Box::new(f.clone()) } };
-    let translational: Vec<bool> = model.coordinates.iter().map(|c| c.motion_type == MotionType::Translational).collect();
+    let translational: Vec<bool> = model.coordinates().iter().map(|c| c.motion_type == MotionType::Translational).collect();
     for j in &mut m.joints {
         j.x_parent_f.translation.vector *= sl;
         j.x_child_m.translation.vector *= sl;
@@ -524,8 +524,7 @@ pub fn scale_model(model: &Model, length_scale: f64, mass_scale: f64) -> Result<
             }
         }
     }
-    m.x_m_child = m.joints.iter().map(|j| j.x_child_m.inverse()).collect();
-    Ok(m)
+    Ok(m.build()?)
 }
 
 /// Stature estimated from the standing leg length of `model` at its
@@ -533,7 +532,7 @@ pub fn scale_model(model: &Model, length_scale: f64, mass_scale: f64) -> Result<
 /// joint centre) and `ankle_body` (ankle joint centre) divided by de Leva's
 /// `(thigh + shank) / stature` ratio (862.5 / 1741 for males).
 pub fn estimate_stature_m(model: &Model, hip_body: &str, ankle_body: &str, sex: Sex) -> Result<f64> {
-    let bi = |n: &str| model.body_index(n).ok_or_else(|| ExoError::UnknownBody { model: model.name.clone(), body: n.to_string() });
+    let bi = |n: &str| model.body_index(n).ok_or_else(|| ExoError::UnknownBody { model: model.name().to_string(), body: n.to_string() });
     let (h, a) = (bi(hip_body)?, bi(ankle_body)?);
     let mut ws = sinew_model::Workspace::new(model);
     ws.forward_kinematics(model, &model.default_q())?;
@@ -556,7 +555,7 @@ pub struct BodySummary {
 /// Summaries of all non-ground bodies of `model`.
 pub fn summarize(model: &Model) -> Vec<BodySummary> {
     model
-        .bodies
+        .bodies()
         .iter()
         .skip(1)
         .map(|b| BodySummary {

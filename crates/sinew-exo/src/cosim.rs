@@ -230,7 +230,7 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
         ]);
         frame_mass += l.mass_kg;
     }
-    let mut b = ModelBuilder::new(format!("exoskeleton_for_{}", hm.name));
+    let mut b = ModelBuilder::new(format!("exoskeleton_for_{}", hm.name()));
     let fr = b.add_body(Body { name: "exo_frame".into(), mass_kg: frame.mass_kg, mass_center_m: frame.com_m, inertia_com: frame.inertia_kgm2 })?;
     let mut coords = Vec::new();
     let mut joints = Vec::new();
@@ -324,9 +324,9 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
     b.coordinates = coords;
     b.joints = joints;
     let model = b.build()?;
-    let hc = |n: &str| hm.coordinate_index(n).ok_or_else(|| ExoError::UnknownCoordinate { model: hm.name.clone(), coordinate: n.to_string() });
-    let ec = |n: &str| model.coordinate_index(n).ok_or_else(|| ExoError::UnknownCoordinate { model: model.name.clone(), coordinate: n.to_string() });
-    let hb = |n: &str| hm.body_index(n).ok_or_else(|| ExoError::UnknownBody { model: hm.name.clone(), body: n.to_string() });
+    let hc = |n: &str| hm.coordinate_index(n).ok_or_else(|| ExoError::UnknownCoordinate { model: hm.name().to_string(), coordinate: n.to_string() });
+    let ec = |n: &str| model.coordinate_index(n).ok_or_else(|| ExoError::UnknownCoordinate { model: model.name().to_string(), coordinate: n.to_string() });
+    let hb = |n: &str| hm.body_index(n).ok_or_else(|| ExoError::UnknownBody { model: hm.name().to_string(), body: n.to_string() });
     let mut prescribed = Vec::new();
     for n in ["pelvis_tilt", "pelvis_tx", "pelvis_ty"] {
         prescribed.push((ec(n)?, hc(n)?));
@@ -602,7 +602,7 @@ impl<'a> CoSim<'a> {
             self.pe[i] = pe;
             self.ph[i] = ph;
             // Generalised force of f at pe on every joint from ground to the cuff's body.
-            for &ji in &m.support[c.exo_body] {
+            for &ji in m.support(c.exo_body) {
                 let om = self.mw_e.o_m[ji];
                 for col in &self.mw_e.columns[ji] {
                     t_hm[col.coord] += col.w.dot(&(pe - om).cross(&f)) + col.v.dot(&f);
@@ -631,7 +631,7 @@ impl<'a> CoSim<'a> {
     }
 
     fn mw_h_gravity(&self) -> Vector3<f64> {
-        self.human.gravity
+        self.human.gravity()
     }
 
     /// Everything at `(t, y)`: `dy` (if given) and the diagnostics.
@@ -958,16 +958,16 @@ pub fn single_joint_model(q_human: &[f64], exo: &Exoskeleton, joint: usize) -> R
     let mut mass = DMatrix::zeros(m.nq(), m.nq());
     sinew_id::crba::mass_matrix(m, &mut mw, &q, &mut mass)?;
     let inertia = mass[(ec, ec)];
-    let ji = m.coordinates[ec].joint;
+    let ji = m.coordinates()[ec].joint;
     let o = mw.o_m[ji];
     // Distal bodies: those whose support includes this joint.
-    let distal: Vec<usize> = (1..m.bodies.len()).filter(|&b| m.support[b].contains(&ji)).collect();
-    let g = m.gravity.norm();
+    let distal: Vec<usize> = (1..m.bodies().len()).filter(|&b| m.support(b).contains(&ji)).collect();
+    let g = m.gravity().norm();
     let mut mgl = 0.0;
     for &b in &distal {
-        let c = mw.point(b, &m.bodies[b].mass_center_m);
+        let c = mw.point(b, &m.bodies()[b].mass_center_m);
         // Hanging link: restoring stiffness m g × (horizontal-plane distance below the joint).
-        mgl += m.bodies[b].mass_kg * g * (o.y - c.y).max(0.0);
+        mgl += m.bodies()[b].mass_kg * g * (o.y - c.y).max(0.0);
     }
     let (mut kh, mut bh) = (0.0, 0.0);
     for c in exo.cuffs.iter().filter(|c| distal.contains(&c.exo_body)) {

@@ -64,7 +64,7 @@ impl Trial {
     pub fn scaled(&self, model: &Model, s_l: f64, s_m: f64) -> Result<Trial> {
         let mut t = self.clone();
         for (k, label) in self.coordinates.labels.iter().enumerate() {
-            let translational = model.coordinate_index(label).map(|c| model.coordinates[c].motion_type == MotionType::Translational).unwrap_or(false);
+            let translational = model.coordinate_index(label).map(|c| model.coordinates()[c].motion_type == MotionType::Translational).unwrap_or(false);
             if translational {
                 t.coordinates.data.iter_mut().for_each(|r| r[k] *= s_l);
             }
@@ -164,7 +164,7 @@ pub struct GrfFrames {
 
 /// Origin of joint `joint` (its `M` frame) in ground for every frame of `traj`.
 pub fn joint_centres(model: &Model, traj: &CoordinateTrajectory, joint: &str) -> Result<Vec<Vector3<f64>>> {
-    let ji = model.joint_index(joint).ok_or_else(|| ExoError::UnknownJoint { model: model.name.clone(), joint: joint.to_string() })?;
+    let ji = model.joint_index(joint).ok_or_else(|| ExoError::UnknownJoint { model: model.name().to_string(), joint: joint.to_string() })?;
     let mut mw = sinew_model::velocity::MotionWorkspace::new(model);
     traj.q
         .iter()
@@ -186,7 +186,7 @@ impl GrfFrames {
             id.set_state(model, &traj.q[f], &traj.qd[f], &traj.qdd[f])?;
             samples.push((0..loads.forces.len()).map(|k| loads.sample(k, traj.times_s[f], &id)).collect());
         }
-        let bodies = loads.forces.iter().map(|f| model.bodies[f.body].name.clone()).collect();
+        let bodies = loads.forces.iter().map(|f| model.bodies()[f.body].name.clone()).collect();
         Ok(Self { times_s: traj.times_s.clone(), bodies, samples })
     }
 
@@ -221,7 +221,7 @@ impl GrfFrames {
     /// by name in `model`.
     pub fn apply(&self, model: &Model, f: usize, id: &mut InverseDynamics) -> Result<()> {
         for (k, b) in self.bodies.iter().enumerate() {
-            let bi = model.body_index(b).ok_or_else(|| ExoError::GroundReactionBody { model: model.name.clone(), body: b.clone() })?;
+            let bi = model.body_index(b).ok_or_else(|| ExoError::GroundReactionBody { model: model.name().to_string(), body: b.clone() })?;
             let s = &self.samples[f][k];
             id.add_force_at_point(bi, &s.point, &s.force);
             id.add_torque(bi, &s.torque);

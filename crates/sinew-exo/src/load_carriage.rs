@@ -128,7 +128,7 @@ pub fn human_carries(h: &HumanSetup, load: &Payload) -> Result<CaseResult> {
     let bodies: Vec<usize> = grf
         .bodies
         .iter()
-        .map(|b| model.body_index(b).ok_or_else(|| ExoError::UnknownBody { model: model.name.clone(), body: b.clone() }))
+        .map(|b| model.body_index(b).ok_or_else(|| ExoError::UnknownBody { model: model.name().to_string(), body: b.clone() }))
         .collect::<Result<_>>()?;
     let tau = inverse_dynamics(&model, &h.traj, grf, |f, id| {
         let extra = est.extra_force(&id.motion, &id.gravity);
@@ -214,7 +214,7 @@ pub struct JointStats {
 }
 
 pub fn joint_stats(r: &CaseResult, coordinate: &str, t0: f64, t1: f64) -> Result<JointStats> {
-    let unknown = || ExoError::UnknownCoordinate { model: r.model.name.clone(), coordinate: coordinate.to_string() };
+    let unknown = || ExoError::UnknownCoordinate { model: r.model.name().to_string(), coordinate: coordinate.to_string() };
     let tau = r.torque(coordinate).ok_or_else(unknown)?;
     let p = r.power(coordinate).ok_or_else(unknown)?;
     let (wp, wn) = work(&r.times_s, &p, t0, t1);

@@ -110,7 +110,7 @@ impl PassiveSet {
         for j in joints {
             let c = model
                 .coordinate_index(&j.coordinate)
-                .ok_or_else(|| ExoError::PassiveJointCoordinate { coordinate: j.coordinate.clone(), model: model.name.clone() })?;
+                .ok_or_else(|| ExoError::PassiveJointCoordinate { coordinate: j.coordinate.clone(), model: model.name().to_string() })?;
             if !(j.range_rad[0] <= j.range_rad[1]) {
                 return Err(ExoError::PassiveJointRange { coordinate: j.coordinate.clone(), min: j.range_rad[0], max: j.range_rad[1] });
             }

@@ -104,11 +104,11 @@ pub fn peaks_csv(r: &StudyResult) -> String {
 }
 
 fn joint_names(r: &StudyResult) -> Vec<String> {
-    r.controller.exo.joints.iter().map(|&(e, _)| r.controller.exo.model.coordinates[e].name.clone()).collect()
+    r.controller.exo.joints.iter().map(|&(e, _)| r.controller.exo.model.coordinates()[e].name.clone()).collect()
 }
 
 fn act_names(r: &StudyResult) -> Vec<String> {
-    r.controller.exo.actuated.iter().map(|&e| r.controller.exo.model.coordinates[e].name.clone()).collect()
+    r.controller.exo.actuated.iter().map(|&e| r.controller.exo.model.coordinates()[e].name.clone()).collect()
 }
 
 pub fn sweep_csv(r: &StudyResult) -> String {

@@ -373,7 +373,7 @@ pub fn controller(p: &Prepared, cfg: &StudyConfig) -> Result<ControllerResult> {
     let mut single_joint = Vec::new();
     for (k, &(e, _)) in exo.joints.iter().enumerate().take(2) {
         let sj = cosim::single_joint_model(&q_stand, &exo, k)?;
-        let name = exo.model.coordinates[e].name.clone();
+        let name = exo.model.coordinates()[e].name.clone();
         single_joint.push((name, sj.inertia_kgm2, sj.coupling_stiffness_nm_per_rad, sj.coupling_damping_nms, sj.critical_kp(cfg.exo.kd_per_kp_s, 1e3)));
     }
     let operating_kp = match cfg.controller.kp {
@@ -440,8 +440,8 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
     let d = &p.deleva;
     let hm = &d.model;
     // A pendulum model: shank + foot rigidly, about the knee (thigh vertical and fixed).
-    let tib = &hm.bodies[hm.body_index("tibia_r").ok_or_else(|| ExoError::UnknownBody { model: hm.name.clone(), body: "tibia_r".into() })?];
-    let ft = &hm.bodies[hm.body_index("calcn_r").ok_or_else(|| ExoError::UnknownBody { model: hm.name.clone(), body: "calcn_r".into() })?];
+    let tib = &hm.bodies()[hm.body_index("tibia_r").ok_or_else(|| ExoError::UnknownBody { model: hm.name().to_string(), body: "tibia_r".into() })?];
+    let ft = &hm.bodies()[hm.body_index("calcn_r").ok_or_else(|| ExoError::UnknownBody { model: hm.name().to_string(), body: "calcn_r".into() })?];
     let foot_origin = Vector3::new(-d.dims.heel_to_ankle_m, -d.dims.shank_m - d.dims.ankle_height_m, 0.0);
     let seg = anthropometry::Segment::combine(&[
         anthropometry::Segment { mass_kg: tib.mass_kg, com_m: tib.mass_center_m, inertia_kgm2: tib.inertia_com },
@@ -476,7 +476,8 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
     let model = b.build()?;
     // Desired: the recorded right knee angle from toe-off to heel strike (swing).
     let traj = &p.deleva_setup.traj;
-    let kc = hm.coordinate_index("knee_angle_r").ok_or_else(|| ExoError::UnknownCoordinate { model: hm.name.clone(), coordinate: "knee_angle_r".into() })?;
+    let kc =
+        hm.coordinate_index("knee_angle_r").ok_or_else(|| ExoError::UnknownCoordinate { model: hm.name().to_string(), coordinate: "knee_angle_r".into() })?;
     let vf = p.trial.vertical_by_side()?;
     // Swing: the right foot unloaded, inside the cycle.
     let swing: Vec<usize> = (0..traj.times_s.len())
@@ -551,7 +552,8 @@ pub fn run(cfg: StudyConfig) -> Result<StudyResult> {
     let oc = vec![load_carriage::unloaded(&p.osim_setup)?, load_carriage::human_carries(&p.osim_setup, &load)?];
     let ctl = controller(&p, &cfg)?;
     let cuff_bodies: Vec<usize> = ctl.exo.cuffs.iter().map(|c| c.human_body).collect();
-    let pelvis = p.deleva.model.body_index("pelvis").ok_or_else(|| ExoError::UnknownBody { model: p.deleva.model.name.clone(), body: "pelvis".into() })?;
+    let pelvis =
+        p.deleva.model.body_index("pelvis").ok_or_else(|| ExoError::UnknownBody { model: p.deleva.model.name().to_string(), body: "pelvis".into() })?;
     let mut dc = dc;
     dc.push(load_carriage::exo_carries(&p.deleva_setup, &ctl.operating_run.samples, &cuff_bodies, pelvis)?);
     let deleva = model_cases("de Leva model", dc, p.cycle_s)?;

@@ -29,18 +29,18 @@ use sinew_id::InverseDynamics;
 use sinew_model::{AxisKind, Function, JointKind, Model};
 
 fn freeze(model: &Model) -> Model {
-    let mut m = model.clone();
+    let mut m = model.clone().into_builder();
     for j in &mut m.joints {
         for a in &mut j.axes {
             let keep = a.coordinate.is_none() || a.function.is_identity();
             if !keep {
                 assert_eq!(a.kind, AxisKind::Translation, "{}: non-identity rotation functions are not exported", j.name);
-                a.function = Function::Constant(a.function.value(model.coordinates[a.coordinate.unwrap()].default_value));
+                a.function = Function::Constant(a.function.value(model.coordinates()[a.coordinate.unwrap()].default_value));
                 a.coordinate = None;
             }
         }
     }
-    m
+    m.build().expect("freezing a coordinate keeps the tree")
 }
 
 fn iso_line(x: &Isometry3<f64>) -> String {
@@ -66,14 +66,14 @@ fn iso_line(x: &Isometry3<f64>) -> String {
 /// frame in the joint frame).
 fn write_tree(model: &Model, path: &Path) -> Vec<usize> {
     let mut out = String::new();
-    let _ = writeln!(out, "gravity {} {} {}", model.gravity.x, model.gravity.y, model.gravity.z);
+    let _ = writeln!(out, "gravity {} {} {}", model.gravity().x, model.gravity().y, model.gravity().z);
     // Pinocchio joint index of the last sub-joint of each Sinew body (-1 = universe).
-    let mut body_joint: Vec<i64> = vec![-1; model.bodies.len()];
+    let mut body_joint: Vec<i64> = vec![-1; model.bodies().len()];
     // Placement of each body frame in that joint's frame.
-    let mut body_in_joint: Vec<Isometry3<f64>> = vec![Isometry3::identity(); model.bodies.len()];
+    let mut body_in_joint: Vec<Isometry3<f64>> = vec![Isometry3::identity(); model.bodies().len()];
     let mut coord_order = Vec::new();
     let mut n_joints = 0i64;
-    for joint in &model.joints {
+    for joint in model.joints() {
         let JointKind::Transform(_) = &joint.kind else { panic!("only transform joints") };
         let parent = joint.parent;
         let mut parent_joint = body_joint[parent];
@@ -86,7 +86,7 @@ fn write_tree(model: &Model, path: &Path) -> Vec<usize> {
                 None => const_t += a.axis.into_inner() * a.function.value(0.0),
                 Some(c) => {
                     let ax = a.axis.into_inner();
-                    let _ = writeln!(out, "joint {} {} P {} {} {}{}", model.coordinates[c].name, parent_joint, ax.x, ax.y, ax.z, iso_line(&pending));
+                    let _ = writeln!(out, "joint {} {} P {} {} {}{}", model.coordinates()[c].name, parent_joint, ax.x, ax.y, ax.z, iso_line(&pending));
                     parent_joint = n_joints;
                     n_joints += 1;
                     coord_order.push(c);
@@ -106,7 +106,7 @@ fn write_tree(model: &Model, path: &Path) -> Vec<usize> {
                 }
                 Some(c) => {
                     let ax = a.axis.into_inner();
-                    let _ = writeln!(out, "joint {} {} R {} {} {}{}", model.coordinates[c].name, parent_joint, ax.x, ax.y, ax.z, iso_line(&pending));
+                    let _ = writeln!(out, "joint {} {} R {} {} {}{}", model.coordinates()[c].name, parent_joint, ax.x, ax.y, ax.z, iso_line(&pending));
                     parent_joint = n_joints;
                     n_joints += 1;
                     coord_order.push(c);
@@ -117,7 +117,7 @@ fn write_tree(model: &Model, path: &Path) -> Vec<usize> {
         let child = joint.child;
         body_joint[child] = parent_joint;
         body_in_joint[child] = pending * joint.x_child_m.inverse();
-        let b = &model.bodies[child];
+        let b = &model.bodies()[child];
         let i: Matrix3<f64> = b.inertia_com;
         let _ = writeln!(
             out,
@@ -184,6 +184,6 @@ fn main() {
         }
         best = best.min(t.elapsed().as_secs_f64() / (20 * states.len()) as f64);
     }
-    println!("Sinew RNEA, frozen gait2392 ({nq} coordinates, {} bodies): {:.0} ns/call (sink {sink:.1})", model.bodies.len() - 1, best * 1e9);
+    println!("Sinew RNEA, frozen gait2392 ({nq} coordinates, {} bodies): {:.0} ns/call (sink {sink:.1})", model.bodies().len() - 1, best * 1e9);
     println!("wrote {}/tree.txt and states.txt", dir.display());
 }

@@ -41,7 +41,7 @@ fn pinv_solve(a: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
 /// `crate::tool::angular_velocity_joints`): their speeds are the angular
 /// velocity in `F`, so `H` is taken per speed, `H_u = H_q A⁻¹`.
 pub fn equivalent_body_force(model: &Model, ws: &Workspace, joint: usize, tau: &[f64], ang: Option<&nalgebra::Matrix3<f64>>) -> (Vector3<f64>, Vector3<f64>) {
-    let j = &model.joints[joint];
+    let j = &model.joints()[joint];
     let coords = &j.coordinates;
     let nu = coords.len();
     if nu == 0 {

@@ -31,7 +31,7 @@ use crate::rnea::InverseDynamics;
 /// The workspace is updated to the poses at `q`.
 pub fn mass_matrix(model: &Model, mw: &mut MotionWorkspace, q: &[f64], mass: &mut DMatrix<f64>) -> Result<(), ModelError> {
     mw.update_positions(model, q)?;
-    let nb = model.bodies.len();
+    let nb = model.bodies().len();
     let nq = model.nq();
     if mass.nrows() != nq || mass.ncols() != nq {
         *mass = DMatrix::zeros(nq, nq);
@@ -41,7 +41,7 @@ pub fn mass_matrix(model: &Model, mw: &mut MotionWorkspace, q: &[f64], mass: &mu
     let mut cm = vec![0.0; nb];
     let mut ch = vec![Vector3::zeros(); nb];
     let mut ci = vec![Matrix3::zeros(); nb];
-    for (b, body) in model.bodies.iter().enumerate().skip(1) {
+    for (b, body) in model.bodies().iter().enumerate().skip(1) {
         let r = mw.rot[b];
         let c = mw.pos[b] + r * body.mass_center_m;
         let m = body.mass_kg;
@@ -49,14 +49,14 @@ pub fn mass_matrix(model: &Model, mw: &mut MotionWorkspace, q: &[f64], mass: &mu
         ch[b] = c * m;
         ci[b] = r * body.inertia_com * r.transpose() + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
     }
-    for (ji, joint) in model.joints.iter().enumerate().rev() {
+    for (ji, joint) in model.joints().iter().enumerate().rev() {
         let b = joint.child;
         let (m, h, i_o) = (cm[b], ch[b], ci[b]);
         for ck in &mw.columns[ji] {
             let v_o = ck.v - ck.w.cross(&mw.o_m[ji]);
             let p = v_o * m + ck.w.cross(&h);
             let l = i_o * ck.w + h.cross(&v_o);
-            for &ai in &model.support[b] {
+            for &ai in model.support(b) {
                 for cl in &mw.columns[ai] {
                     let vl = cl.v - cl.w.cross(&mw.o_m[ai]);
                     let val = cl.w.dot(&l) + vl.dot(&p);

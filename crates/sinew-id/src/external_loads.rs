@@ -152,7 +152,7 @@ impl ExternalLoads {
                     line: f.line,
                     force: f.name.clone(),
                     body: f.applied_to_body.clone(),
-                    model: model.name.clone(),
+                    model: model.name().to_string(),
                 })?
             };
             let force_frame = body_or_ground(&f.force_expressed_in_body, "force", &f.name, &mut warnings);

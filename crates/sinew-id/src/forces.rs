@@ -57,28 +57,28 @@ pub struct ForcePlan {
 
 /// Apply OpenSim's exclusion rules (see module docs).
 pub fn plan(model: &Model, forces_to_exclude: &[String]) -> ForcePlan {
-    let mut on: Vec<bool> = model.forces.iter().map(|f| f.applies_force).collect();
+    let mut on: Vec<bool> = model.forces().iter().map(|f| f.applies_force).collect();
     let mut notes = Vec::new();
     for word in forces_to_exclude {
         match word.to_ascii_uppercase().as_str() {
             "ALL" => on.iter_mut().for_each(|x| *x = false),
             "ACTUATORS" => {
-                for (i, f) in model.forces.iter().enumerate() {
+                for (i, f) in model.forces().iter().enumerate() {
                     if is_actuator(f) {
                         on[i] = false;
                     }
                 }
             }
             "MUSCLES" => {
-                for (i, f) in model.forces.iter().enumerate() {
+                for (i, f) in model.forces().iter().enumerate() {
                     if is_muscle(f) {
                         on[i] = false;
                     }
                 }
             }
-            _ if !model.force_groups.is_empty() => match model.force_groups.iter().find(|(g, _)| g == word) {
+            _ if !model.force_groups().is_empty() => match model.force_groups().iter().find(|(g, _)| g == word) {
                 Some((_, members)) => {
-                    for (i, f) in model.forces.iter().enumerate() {
+                    for (i, f) in model.forces().iter().enumerate() {
                         if members.contains(&f.name) {
                             on[i] = false;
                         }
@@ -86,18 +86,18 @@ pub fn plan(model: &Model, forces_to_exclude: &[String]) -> ForcePlan {
                 }
                 None => notes.push(format!(
                     "forces_to_exclude: no force group named '{word}' in model '{}' (its ForceSet has groups, so OpenSim looks up group names only)",
-                    model.name
+                    model.name()
                 )),
             },
-            _ => match model.forces.iter().position(|f| &f.name == word) {
+            _ => match model.forces().iter().position(|f| &f.name == word) {
                 Some(i) => on[i] = false,
-                None => notes.push(format!("forces_to_exclude: no force named '{word}' in model '{}'", model.name)),
+                None => notes.push(format!("forces_to_exclude: no force named '{word}' in model '{}'", model.name())),
             },
         }
     }
     let mut out = ForcePlan { notes, ..Default::default() };
     let mut zero_actuators = Vec::new();
-    for (i, f) in model.forces.iter().enumerate() {
+    for (i, f) in model.forces().iter().enumerate() {
         if !on[i] {
             continue;
         }
@@ -151,7 +151,7 @@ mod tests {
     }
 
     fn names(m: &Model, idx: &[usize]) -> Vec<String> {
-        idx.iter().map(|&i| m.forces[i].name.clone()).collect()
+        idx.iter().map(|&i| m.forces()[i].name.clone()).collect()
     }
 
     #[test]
@@ -171,7 +171,7 @@ mod tests {
     #[test]
     fn with_groups_only_group_names_exclude() {
         let m = model(r#"<groups><ObjectGroup name="passive"><members> lim1 contact</members></ObjectGroup></groups>"#);
-        assert_eq!(m.force_groups, vec![("passive".to_string(), vec!["lim1".to_string(), "contact".to_string()])]);
+        assert_eq!(m.force_groups(), vec![("passive".to_string(), vec!["lim1".to_string(), "contact".to_string()])]);
         let p = plan(&m, &["passive".into()]);
         assert_eq!(names(&m, &p.active), ["lim2"]);
         let p = plan(&m, &["contact".into()]);

@@ -70,7 +70,7 @@ impl ForwardDynamics {
         let mut mask = vec![false; nq];
         for &c in prescribed {
             if c >= nq {
-                return Err(IdError::CoordinateIndex { index: c, model: model.name.clone(), n_coordinates: nq });
+                return Err(IdError::CoordinateIndex { index: c, model: model.name().to_string(), n_coordinates: nq });
             }
             mask[c] = true;
         }
@@ -139,8 +139,8 @@ impl ForwardDynamics {
             }
         }
         let chol = self.mff.clone().cholesky().ok_or_else(|| IdError::SingularMassMatrix {
-            model: model.name.clone(),
-            coordinates: self.free.iter().map(|&c| model.coordinates[c].name.clone()).collect(),
+            model: model.name().to_string(),
+            coordinates: self.free.iter().map(|&c| model.coordinates()[c].name.clone()).collect(),
         })?;
         chol.solve_mut(&mut self.rhs);
         for (i, &ci) in self.free.iter().enumerate() {
@@ -161,7 +161,7 @@ pub fn mechanical_energy(model: &Model, q: &[f64], qd: &[f64], gravity: &Vector3
     }
     let v = DVector::from_column_slice(qd);
     let ke = 0.5 * (v.transpose() * &m * &v)[(0, 0)];
-    let pe: f64 = model.bodies.iter().enumerate().skip(1).map(|(b, body)| -body.mass_kg * gravity.dot(&mw.point(b, &body.mass_center_m))).sum();
+    let pe: f64 = model.bodies().iter().enumerate().skip(1).map(|(b, body)| -body.mass_kg * gravity.dot(&mw.point(b, &body.mass_center_m))).sum();
     Ok((ke, pe))
 }
 

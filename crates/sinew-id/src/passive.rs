@@ -46,7 +46,7 @@ impl CoordinateLimit {
     pub fn from_force_element(model: &Model, f: &ForceElement) -> Result<Self, IdError> {
         let coord = f.coordinate.ok_or_else(|| IdError::ForceCoordinate { type_name: f.type_name.clone(), force: f.name.clone() })?;
         let s = |k: &str| f.scalars.get(k).copied().unwrap_or(0.0);
-        let w = if model.coordinates[coord].motion_type == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
+        let w = if model.coordinates()[coord].motion_type == MotionType::Rotational { std::f64::consts::PI / 180.0 } else { 1.0 };
         Ok(Self {
             name: f.name.clone(),
             coord,

@@ -114,19 +114,17 @@ pub fn apply_payloads(model: &Model, payloads: &[Payload]) -> Result<Model, IdEr
     let mut m = model.clone();
     for p in payloads {
         p.check()?;
-        let bi = m.body_index(&p.body).ok_or_else(|| IdError::PayloadBodyNotInModel { body: p.body.clone(), model: model.name.clone() })?;
+        let bi = m.body_index(&p.body).ok_or_else(|| IdError::PayloadBodyNotInModel { body: p.body.clone(), model: model.name().to_string() })?;
         if bi == 0 {
             return Err(IdError::PayloadOnGround { body: p.body.clone() });
         }
-        let b = &mut m.bodies[bi];
+        let b = &m.bodies()[bi];
         let (m1, c1, i1) = (b.mass_kg, b.mass_center_m, b.inertia_com);
         let (m2, c2, i2) = (p.mass_kg, p.com_m, Matrix3::from_diagonal(&p.inertia_kgm2));
         let mt = m1 + m2;
         let c = (c1 * m1 + c2 * m2) / mt;
         let shift = |mass: f64, d: Vector3<f64>| (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * mass;
-        b.inertia_com = i1 + shift(m1, c1 - c) + i2 + shift(m2, c2 - c);
-        b.mass_kg = mt;
-        b.mass_center_m = c;
+        m.set_mass_properties(bi, mt, c, i1 + shift(m1, c1 - c) + i2 + shift(m2, c2 - c));
     }
     Ok(m)
 }
@@ -143,7 +141,7 @@ impl LoadedGrfEstimate {
     pub fn new(model: &Model, payloads: &[Payload]) -> Result<Self, IdError> {
         let mut out = Vec::new();
         for p in payloads {
-            let bi = model.body_index(&p.body).ok_or_else(|| IdError::PayloadBodyNotInModel { body: p.body.clone(), model: model.name.clone() })?;
+            let bi = model.body_index(&p.body).ok_or_else(|| IdError::PayloadBodyNotInModel { body: p.body.clone(), model: model.name().to_string() })?;
             out.push((bi, p.mass_kg, p.com_m));
         }
         Ok(Self { payloads: out })
@@ -186,7 +184,7 @@ mod tests {
         let model = crate::rnea::tests_support::double_pendulum(2.0, 1.0, 1.0, 1.0, [0.1, 0.1]);
         let p = Payload { body: "link1".into(), mass_kg: 2.0, com_m: Vector3::new(0.0, -0.5, 0.0), inertia_kgm2: Vector3::new(0.01, 0.02, 0.03) };
         let m = apply_payloads(&model, &[p]).unwrap();
-        let b: &Body = &m.bodies[1];
+        let b: &Body = &m.bodies()[1];
         assert_eq!(b.mass_kg, 4.0);
         // c = (2·(0,−1,0) + 2·(0,−0.5,0))/4 = (0, −0.75, 0).
         assert!((b.mass_center_m - Vector3::new(0.0, -0.75, 0.0)).norm() < 1e-15);
@@ -197,7 +195,7 @@ mod tests {
             apply_payloads(&model, &[Payload { body: "nope".into(), ..Payload::parse("a:1:0,0,0").unwrap() }]),
             Err(IdError::PayloadBodyNotInModel { ref body, .. }) if body == "nope"
         ));
-        let on_ground = Payload { body: model.bodies[0].name.clone(), ..Payload::parse("a:1:0,0,0").unwrap() };
+        let on_ground = Payload { body: model.bodies()[0].name.clone(), ..Payload::parse("a:1:0,0,0").unwrap() };
         assert!(matches!(apply_payloads(&model, &[on_ground]), Err(IdError::PayloadOnGround { .. })));
     }
 }

@@ -95,7 +95,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
     // Model coordinate → table column.
     let mut cols: Vec<(usize, usize)> = Vec::new();
     let mut missing = Vec::new();
-    for (ci, c) in model.coordinates.iter().enumerate() {
+    for (ci, c) in model.coordinates().iter().enumerate() {
         match table.column(&c.name) {
             Some(k) => cols.push((ci, k)),
             None => missing.push(ci),
@@ -104,8 +104,8 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
     if cols.is_empty() {
         return Err(IdError::NoCoordinateColumns {
             table: table.name.clone(),
-            model: model.name.clone(),
-            first_coordinate: model.coordinates.first().map_or(String::new(), |c| c.name.clone()),
+            model: model.name().to_string(),
+            first_coordinate: model.coordinates().first().map_or(String::new(), |c| c.name.clone()),
         });
     }
     let mut time = table.time_s.clone();
@@ -115,7 +115,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
             return Err(IdError::NonFiniteCoordinate {
                 table: table.name.clone(),
                 column: table.labels[k].clone(),
-                coordinate: model.coordinates[ci].name.clone(),
+                coordinate: model.coordinates()[ci].name.clone(),
                 row: i + 1,
                 t_s: time[i],
             });
@@ -184,7 +184,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
     if table.assumed_in_degrees() {
         let k = std::f64::consts::PI / 180.0;
         for (j, &(ci, _)) in cols.iter().enumerate() {
-            if model.coordinates[ci].motion_type == MotionType::Rotational {
+            if model.coordinates()[ci].motion_type == MotionType::Rotational {
                 data[j].iter_mut().for_each(|v| *v *= k);
             }
         }
@@ -225,7 +225,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         return Err(IdError::NoOverlap { start_s: t0, end_s: t1, first_s: first, last_s: last });
     }
     // OpenSim: Constant(default_value) for coordinates missing from the file.
-    let defaults: Vec<f64> = model.coordinates.iter().map(|c| c.default_value).collect();
+    let defaults: Vec<f64> = model.coordinates().iter().map(|c| c.default_value).collect();
     let nq = model.nq();
     let nf = i1 - i0 + 1;
     let mut out = CoordinateTrajectory {

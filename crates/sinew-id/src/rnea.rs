@@ -66,17 +66,17 @@ pub struct InverseDynamics {
 
 impl InverseDynamics {
     pub fn new(model: &Model) -> Self {
-        let nb = model.bodies.len();
+        let nb = model.bodies().len();
         Self {
             motion: MotionWorkspace::new(model),
-            gravity: model.gravity,
+            gravity: model.gravity(),
             ext_f: vec![Vector3::zeros(); nb],
             ext_n: vec![Vector3::zeros(); nb],
             f: vec![Vector3::zeros(); nb],
             n: vec![Vector3::zeros(); nb],
-            inertia: model.bodies.iter().map(|b| b.inertia_com).collect(),
-            com: model.bodies.iter().map(|b| b.mass_center_m).collect(),
-            mass: model.bodies.iter().map(|b| b.mass_kg).collect(),
+            inertia: model.bodies().iter().map(|b| b.inertia_com).collect(),
+            com: model.bodies().iter().map(|b| b.mass_center_m).collect(),
+            mass: model.bodies().iter().map(|b| b.mass_kg).collect(),
         }
     }
 
@@ -114,7 +114,7 @@ impl InverseDynamics {
     pub fn solve(&mut self, model: &Model, tau: &mut [f64]) {
         let mw = &self.motion;
         let g = self.gravity;
-        for b in 0..model.bodies.len() {
+        for b in 0..model.bodies().len() {
             let m = self.mass[b];
             if b == 0 {
                 self.f[0] = Vector3::zeros();
@@ -135,7 +135,7 @@ impl InverseDynamics {
             self.n[b] = r * nb + c.cross(&lin) - self.ext_n[b];
         }
         tau.iter_mut().for_each(|t| *t = 0.0);
-        for (ji, joint) in model.joints.iter().enumerate().rev() {
+        for (ji, joint) in model.joints().iter().enumerate().rev() {
             let cb = joint.child;
             let f = self.f[cb];
             let n = self.n[cb];
@@ -171,7 +171,7 @@ impl InverseDynamics {
 /// coordinates as its coordinates. Couplers are folded last-first so
 /// chains resolve.
 pub fn fold_couplers(model: &Model, q: &[f64], tau: &mut [f64]) {
-    for c in model.couplers.iter().rev() {
+    for c in model.couplers().iter().rev() {
         let g = c.scale_factor * c.function.deriv(q[c.independent]);
         tau[c.independent] += g * tau[c.dependent];
         tau[c.dependent] = 0.0;

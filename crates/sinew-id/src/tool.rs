@@ -136,11 +136,11 @@ pub struct IdResult {
 
 /// Coordinates in Simbody's multibody tree order (module docs).
 pub fn tree_order(model: &Model) -> Vec<usize> {
-    let mut joints: Vec<usize> = (0..model.joints.len()).collect();
-    joints.sort_by_key(|&j| model.support[model.joints[j].child].len());
+    let mut joints: Vec<usize> = (0..model.joints().len()).collect();
+    joints.sort_by_key(|&j| model.support(model.joints()[j].child).len());
     let mut out = Vec::with_capacity(model.nq());
     for j in joints {
-        out.extend(model.joints[j].coordinates.iter().copied());
+        out.extend(model.joints()[j].coordinates.iter().copied());
     }
     // Coordinates not owned by any joint's list (should not happen) last.
     for c in 0..model.nq() {
@@ -153,7 +153,7 @@ pub fn tree_order(model: &Model) -> Vec<usize> {
 
 /// OpenSim's output label of a coordinate's generalised force.
 pub fn label(model: &Model, coord: usize) -> String {
-    let c = &model.coordinates[coord];
+    let c = &model.coordinates()[coord];
     let suffix = if c.motion_type == MotionType::Rotational { "_moment" } else { "_force" };
     format!("{}{suffix}", c.name)
 }
@@ -164,7 +164,7 @@ pub fn label(model: &Model, coord: usize) -> String {
 /// part of `ScapulothoracicJoint`), by the indices of those coordinates.
 pub fn angular_velocity_joints(model: &Model) -> Vec<[usize; 3]> {
     model
-        .joints
+        .joints()
         .iter()
         .filter(|j| match &j.kind {
             sinew_model::JointKind::Transform(t) => matches!(t.as_str(), "BallJoint" | "FreeJoint" | "EllipsoidJoint"),
@@ -265,19 +265,19 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     let plan = &frames.plan;
     let mut notes = traj.notes.clone();
     notes.extend(plan.notes.iter().cloned());
-    if !model.unsupported_constraints.is_empty() {
+    if !model.unsupported_constraints().is_empty() {
         notes.push(format!(
             "constraints ignored, as OpenSim's InverseDynamicsTool ignores every constraint: {}",
-            model.unsupported_constraints.iter().map(|u| format!("{} '{}'", u.element_type, u.name)).collect::<Vec<_>>().join(", ")
+            model.unsupported_constraints().iter().map(|u| format!("{} '{}'", u.element_type, u.name)).collect::<Vec<_>>().join(", ")
         ));
     }
-    let mut warnings: Vec<String> = model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")).collect();
+    let mut warnings: Vec<String> = model.dropped().iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")).collect();
     warnings.extend(plan.unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
     let ang_joints = &frames.ang_joints;
     if !ang_joints.is_empty() {
         notes.push(format!(
             "coordinates {}: generalised forces conjugate to OpenSim's generalised speeds (the angular velocity in the parent frame), as OpenSim reports them",
-            ang_joints.iter().flatten().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+            ang_joints.iter().flatten().map(|&c| model.coordinates()[c].name.as_str()).collect::<Vec<_>>().join(", ")
         ));
         let moving = traj.qd.iter().any(|r| ang_joints.iter().flatten().any(|&c| r[c].abs() > 1e-9));
         if moving && !opts.opensim_ball_joint_rates {
@@ -291,7 +291,7 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     if !traj.missing.is_empty() {
         notes.push(format!(
             "coordinates not in the coordinates file (held at their default values): {}",
-            traj.missing.iter().map(|&c| model.coordinates[c].name.as_str()).collect::<Vec<_>>().join(", ")
+            traj.missing.iter().map(|&c| model.coordinates()[c].name.as_str()).collect::<Vec<_>>().join(", ")
         ));
     }
     if let Some(l) = loads {
@@ -309,19 +309,19 @@ pub fn run_prepared(model: &Model, traj: &preprocess::CoordinateTrajectory, load
     if !frames.passive.is_empty() {
         notes.push(format!(
             "applied passive force(s): {}; the generalised forces are what the actuators add to them",
-            plan.passive.iter().map(|&i| format!("{} ({})", model.forces[i].name, model.forces[i].type_name)).collect::<Vec<_>>().join(", ")
+            plan.passive.iter().map(|&i| format!("{} ({})", model.forces()[i].name, model.forces()[i].type_name)).collect::<Vec<_>>().join(", ")
         ));
     }
     let order = frames.order.clone();
     let labels: Vec<String> = order.iter().map(|&c| label(model, c)).collect();
     let mut body_force_labels = Vec::new();
     for &j in &frames.bf_joints {
-        let jt = &model.joints[j];
+        let jt = &model.joints()[j];
         // OpenSim labels by the joint's child frame: `<body>_offset` in
         // models upgraded from the 3.0 format and by convention in 4.0 ones
         // (Sinew does not keep frame names, so a 4.0 model whose joint
         // attaches to the body itself gets this label too).
-        let frame = format!("{}_offset", model.bodies[jt.child].name);
+        let frame = format!("{}_offset", model.bodies()[jt.child].name);
         for k in ["FX", "FY", "FZ", "MX", "MY", "MZ"] {
             body_force_labels.push(format!("{}_{frame}_{k}", jt.name));
         }
@@ -454,17 +454,17 @@ impl<'a> IdFrames<'a> {
     pub fn new(model: &'a Model, traj: &'a preprocess::CoordinateTrajectory, loads: Option<&'a ExternalLoads>, opts: &'a IdOptions) -> Result<Self, IdError> {
         let plan = forces::plan(model, &opts.forces_to_exclude);
         if !plan.unsupported.is_empty() && !opts.allow_unsupported {
-            return Err(IdError::Unsupported { model: model.name.clone(), elements: plan.unsupported });
+            return Err(IdError::Unsupported { model: model.name().to_string(), elements: plan.unsupported });
         }
         let passive = crate::force_elements::PassiveForces::new(model, &plan.passive)?;
         let passive_ws = passive.needs_kinematics().then(|| sinew_model::Workspace::new(model));
         // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
         let mut bf_joints = Vec::new();
         for name in &opts.joints_to_report_body_forces {
-            let j = model.joints.iter().position(|j| &j.name == name).ok_or_else(|| IdError::UnknownJoint {
+            let j = model.joints().iter().position(|j| &j.name == name).ok_or_else(|| IdError::UnknownJoint {
                 joint: name.clone(),
-                model: model.name.clone(),
-                joints: model.joints.iter().map(|j| j.name.clone()).collect(),
+                model: model.name().to_string(),
+                joints: model.joints().iter().map(|j| j.name.clone()).collect(),
             })?;
             bf_joints.push(j);
         }
@@ -488,7 +488,7 @@ impl<'a> IdFrames<'a> {
             tau_all: vec![0.0; model.nq()],
             qd_os: vec![0.0; model.nq()],
             qdd_os: vec![0.0; model.nq()],
-            up: if model.gravity.norm() > 0.0 { -model.gravity.normalize() } else { Vector3::y() },
+            up: if model.gravity().norm() > 0.0 { -model.gravity().normalize() } else { Vector3::y() },
             samples: Vec::with_capacity(n_loads),
             applied: Vec::with_capacity(n_loads),
             vertical: vec![0.0; n_loads],
@@ -589,7 +589,7 @@ impl<'a> IdFrames<'a> {
         if let Some(ws) = self.bf_ws.as_mut() {
             ws.forward_kinematics(model, &traj.q[f])?;
             for (&j, row) in self.bf_joints.iter().zip(body_forces.chunks_exact_mut(6)) {
-                let jc = &model.joints[j].coordinates;
+                let jc = &model.joints()[j].coordinates;
                 let a = ang_joints.iter().find(|aj| jc.len() >= 3 && aj[0] == jc[0]).map(|aj| euler_rate_matrices(traj.q[f][aj[0]], traj.q[f][aj[1]])[0]);
                 let (force, moment) = crate::body_forces::equivalent_body_force(model, ws, j, tau_all, a.as_ref());
                 for (o, v) in row.iter_mut().zip(force.iter().chain(moment.iter())) {

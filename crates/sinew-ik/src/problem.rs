@@ -188,10 +188,10 @@ impl IkProblem {
             return Err(IkError::BadConstraintWeight(cw));
         }
         let exact = cw.is_infinite();
-        if !model.unsupported_constraints.is_empty() && !options.allow_unsupported {
-            return Err(IkError::Unsupported { model: model.name.clone(), elements: model.unsupported_constraints.clone() });
+        if !model.unsupported_constraints().is_empty() && !options.allow_unsupported {
+            return Err(IkError::Unsupported { model: model.name().to_string(), elements: model.unsupported_constraints().to_vec() });
         }
-        let mut warnings: Vec<String> = model.unsupported_constraints.iter().map(|u| format!("left out (unsupported elements allowed): {u}")).collect();
+        let mut warnings: Vec<String> = model.unsupported_constraints().iter().map(|u| format!("left out (unsupported elements allowed): {u}")).collect();
         // Coordinate tasks first: a locked coordinate with a task is locked
         // hard even with a finite constraint weight (OpenSim's lockQ).
         let mut goals = Vec::new();
@@ -201,7 +201,7 @@ impl IkProblem {
                 return Err(IkError::BadWeight { task: t.name.clone(), weight: t.weight });
             }
             let k = model.coordinate_index(&t.name).ok_or_else(|| IkError::UnknownCoordinate { task: t.name.clone() })?;
-            let c = &model.coordinates[k];
+            let c = &model.coordinates()[k];
             if c.locked {
                 hard_locked[k] = true;
                 warnings.push(format!("coordinate task '{}' ignored: the coordinate is locked at its default value", t.name));
@@ -222,8 +222,8 @@ impl IkProblem {
         let mut roles = vec![CoordRole::Fixed(0.0); model.nq()];
         let mut vars = Vec::new();
         let mut penalties = Vec::new();
-        let dependent_of: Vec<Option<usize>> = (0..model.nq()).map(|k| model.couplers.iter().position(|c| c.dependent == k)).collect();
-        for (k, c) in model.coordinates.iter().enumerate() {
+        let dependent_of: Vec<Option<usize>> = (0..model.nq()).map(|k| model.couplers().iter().position(|c| c.dependent == k)).collect();
+        for (k, c) in model.coordinates().iter().enumerate() {
             roles[k] = match dependent_of[k] {
                 Some(ci) if exact => {
                     if c.locked {
@@ -272,8 +272,8 @@ impl IkProblem {
                 Some(mi) => markers.push(MarkerInUse {
                     name: name.clone(),
                     model_marker: mi,
-                    body: model.markers[mi].body,
-                    location_m: model.markers[mi].location_m,
+                    body: model.markers()[mi].body,
+                    location_m: model.markers()[mi].location_m,
                     weight,
                     observation: col,
                 }),
@@ -293,12 +293,12 @@ impl IkProblem {
         // penalty (directly or through a coupler) cannot be determined: hold
         // it at its default value, as OpenSim's optimiser leaves it there.
         let mut touched = vec![false; model.nq()];
-        let mut body_seen = vec![false; model.bodies.len()];
+        let mut body_seen = vec![false; model.bodies().len()];
         for mk in &markers {
             if mk.weight > 0.0 && !body_seen[mk.body] {
                 body_seen[mk.body] = true;
-                for &ji in &model.support[mk.body] {
-                    let j = &model.joints[ji];
+                for &ji in model.support(mk.body) {
+                    let j = &model.joints()[ji];
                     for &k in &j.coordinates {
                         touched[k] = true;
                     }
@@ -311,10 +311,10 @@ impl IkProblem {
         for g in &goals {
             touched[g.coordinate] = true;
         }
-        for pc in &model.point_constraints {
+        for pc in model.point_constraints() {
             for b in [pc.body1, pc.body2] {
-                for &ji in &model.support[b] {
-                    let j = &model.joints[ji];
+                for &ji in model.support(b) {
+                    let j = &model.joints()[ji];
                     for &k in &j.coordinates {
                         touched[k] = true;
                     }
@@ -328,14 +328,14 @@ impl IkProblem {
             match *pen {
                 Penalty::Lock { coord, .. } => touched[coord] = true,
                 Penalty::Coupler(ci) => {
-                    touched[model.couplers[ci].dependent] = true;
-                    touched[model.couplers[ci].independent] = true;
+                    touched[model.couplers()[ci].dependent] = true;
+                    touched[model.couplers()[ci].independent] = true;
                 }
             }
         }
         // Dependents pass their influence to their independent coordinate
         // (last coupler first, so chains resolve).
-        for c in model.couplers.iter().rev() {
+        for c in model.couplers().iter().rev() {
             if matches!(roles[c.dependent], CoordRole::Dependent(_)) && touched[c.dependent] {
                 touched[c.independent] = true;
             }
@@ -347,7 +347,7 @@ impl IkProblem {
                     roles[k] = CoordRole::Free(kept.len());
                     kept.push(k);
                 } else {
-                    let c = &model.coordinates[k];
+                    let c = &model.coordinates()[k];
                     warnings.push(format!(
                         "coordinate '{}' moves no tracked marker and has no coordinate task: held at its default value {}",
                         c.name, c.default_value
@@ -360,7 +360,7 @@ impl IkProblem {
         let mut lower = Vec::with_capacity(vars.len());
         let mut upper = Vec::with_capacity(vars.len());
         for &k in &vars {
-            let c = &model.coordinates[k];
+            let c = &model.coordinates()[k];
             let [lo, hi] = c.range;
             if c.clamped && lo <= hi {
                 lower.push(lo);
@@ -373,7 +373,7 @@ impl IkProblem {
                 upper.push(f64::INFINITY);
             }
         }
-        let root_vars = vars.iter().enumerate().filter(|(_, k)| model.joints[model.coordinates[**k].joint].parent == 0).map(|(v, _)| v).collect();
+        let root_vars = vars.iter().enumerate().filter(|(_, k)| model.joints()[model.coordinates()[**k].joint].parent == 0).map(|(v, _)| v).collect();
 
         let n_observed_columns = markers.iter().map(|m| m.observation + 1).max().unwrap_or(0);
         Ok(Self {
@@ -387,7 +387,7 @@ impl IkProblem {
             penalties,
             sqrt_constraint_weight: if exact { 0.0 } else { cw.sqrt() },
             sqrt_point_weight: if exact { EXACT_POINT_CONSTRAINT_SQRT_WEIGHT } else { cw.sqrt() },
-            n_point_constraints: model.point_constraints.len(),
+            n_point_constraints: model.point_constraints().len(),
             exact_point_constraints: exact,
             options,
             n_observed_columns,
@@ -417,7 +417,7 @@ impl IkProblem {
                 CoordRole::Dependent(_) => {}
             }
         }
-        for c in &model.couplers {
+        for c in model.couplers() {
             if matches!(self.roles[c.dependent], CoordRole::Dependent(_)) {
                 q[c.dependent] = c.scale_factor * c.function.value(q[c.independent]);
             }

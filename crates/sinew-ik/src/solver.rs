@@ -188,7 +188,7 @@ impl<'a> IkSolver<'a> {
             pos: vec![Vector3::zeros(); nm],
             pos_trial: vec![Vector3::zeros(); nm],
             positions: vec![Vector3::zeros(); nm],
-            nu: vec![Vector3::zeros(); model.point_constraints.len()],
+            nu: vec![Vector3::zeros(); model.point_constraints().len()],
         }
     }
 
@@ -406,14 +406,14 @@ impl<'a> IkSolver<'a> {
                 * match *pen {
                     Penalty::Lock { coord, value } => self.q_trial[coord] - value,
                     Penalty::Coupler(ci) => {
-                        let c = &model.couplers[ci];
+                        let c = &model.couplers()[ci];
                         self.q_trial[c.dependent] - c.scale_factor * c.function.value(self.q_trial[c.independent])
                     }
                 };
             row += 1;
         }
         let sp = p.sqrt_point_weight;
-        for (k, pc) in model.point_constraints.iter().enumerate() {
+        for (k, pc) in model.point_constraints().iter().enumerate() {
             let d = (self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m)) * sp + self.nu[k];
             r[row] = d.x;
             r[row + 1] = d.y;
@@ -468,7 +468,7 @@ impl<'a> IkSolver<'a> {
                 }
             }
         }
-        for c in &model.couplers {
+        for c in model.couplers() {
             if matches!(p.roles[c.dependent], CoordRole::Dependent(_)) && self.d_var[c.independent] != NONE {
                 self.d_var[c.dependent] = self.d_var[c.independent];
                 self.d_fac[c.dependent] = self.d_fac[c.independent] * c.scale_factor * c.function.deriv(self.q[c.independent]);
@@ -510,7 +510,7 @@ impl<'a> IkSolver<'a> {
                 match p.penalties[j - p.coordinate_goals.len()] {
                     Penalty::Lock { coord, .. } => ent[0] = (self.d_var[coord], sc * self.d_fac[coord]),
                     Penalty::Coupler(ci) => {
-                        let c = &model.couplers[ci];
+                        let c = &model.couplers()[ci];
                         let f1 = c.scale_factor * c.function.deriv(self.q[c.independent]);
                         ent[0] = (self.d_var[c.dependent], sc * self.d_fac[c.dependent]);
                         ent[1] = (self.d_var[c.independent], -sc * f1 * self.d_fac[c.independent]);
@@ -541,7 +541,7 @@ impl<'a> IkSolver<'a> {
         // Point constraints: √w (p₁ − p₂), the difference of two point
         // Jacobians (the marker formula with sign +1 on body 1, −1 on body 2).
         let sp = p.sqrt_point_weight;
-        for pc in &model.point_constraints {
+        for pc in model.point_constraints() {
             self.touched.clear();
             for (body, local, sign) in [(pc.body1, &pc.point1_m, 1.0), (pc.body2, &pc.point2_m, -1.0)] {
                 let pos = self.ws.point_in_ground(body, local);
@@ -780,7 +780,7 @@ impl<'a> IkSolver<'a> {
                 self.ws_at_q = true;
             }
             let mut worst: f64 = 0.0;
-            for (k, pc) in self.model.point_constraints.iter().enumerate() {
+            for (k, pc) in self.model.point_constraints().iter().enumerate() {
                 let c = self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m);
                 worst = worst.max(c.norm());
                 self.nu[k] += c * sp;
@@ -810,7 +810,7 @@ impl<'a> IkSolver<'a> {
         self.x_trial.copy_from_slice(&self.x);
         let base = self.eval_trial()?;
         for v in 0..p.n_vars() {
-            let c = &model.coordinates[p.vars[v]];
+            let c = &model.coordinates()[p.vars[v]];
             if c.motion_type != sinew_model::MotionType::Rotational {
                 continue;
             }
@@ -860,7 +860,7 @@ impl<'a> IkSolver<'a> {
         let p = self.problem;
         report.constraint_violation_m = self
             .model
-            .point_constraints
+            .point_constraints()
             .iter()
             .map(|pc| (self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m)).norm())
             .fold(0.0, f64::max);
@@ -904,7 +904,7 @@ fn touch_point(
     pos: &Vector3<f64>,
     scale: f64,
 ) {
-    for &ji in &model.support[body] {
+    for &ji in model.support(body) {
         let lever = pos - ws.o_m[ji];
         for col in &ws.columns[ji] {
             let v = d_var[col.coord];

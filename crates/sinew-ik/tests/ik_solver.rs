@@ -27,12 +27,13 @@ fn gait2392() -> Model {
 /// (a coupler), `pelvis_tilt` locked and `knee_angle_r` clamped to
 /// [−1.5, −0.3] rad.
 fn gait10_constrained() -> Model {
-    let mut m = gait10();
+    let m = gait10();
     let dep = m.coordinate_index("lumbar_extension").unwrap();
     let ind = m.coordinate_index("hip_flexion_l").unwrap();
     let x: Vec<f64> = (0..9).map(|k| -2.0 + 0.5 * k as f64).collect();
     let y: Vec<f64> = x.iter().map(|v| 0.3 * (1.3 * v).sin() - 0.1).collect();
-    m.couplers.push(CouplerConstraint {
+    let mut b = m.clone().into_builder();
+    b.couplers.push(CouplerConstraint {
         name: "lumbar_follows_hip".into(),
         dependent: dep,
         independent: ind,
@@ -40,16 +41,16 @@ fn gait10_constrained() -> Model {
         scale_factor: 1.5,
     });
     let tilt = m.coordinate_index("pelvis_tilt").unwrap();
-    m.coordinates[tilt].locked = true;
-    m.coordinates[tilt].default_value = 0.05;
+    b.coordinates[tilt].locked = true;
+    b.coordinates[tilt].default_value = 0.05;
     let knee = m.coordinate_index("knee_angle_r").unwrap();
-    m.coordinates[knee].clamped = true;
-    m.coordinates[knee].range = [-1.5, -0.3];
-    m
+    b.coordinates[knee].clamped = true;
+    b.coordinates[knee].range = [-1.5, -0.3];
+    b.build().unwrap()
 }
 
 fn names(m: &Model) -> Vec<String> {
-    m.markers.iter().map(|k| k.name.clone()).collect()
+    m.markers().iter().map(|k| k.name.clone()).collect()
 }
 
 /// Marker positions of `model` at `q`, in model marker order.
@@ -64,7 +65,7 @@ fn markers_at(m: &Model, q: &[f64]) -> Vec<Vector3<f64>> {
 /// A pose near the default: default + smooth offsets, inside the ranges.
 fn pose(m: &Model, phase: f64) -> Vec<f64> {
     let mut q = m.default_q();
-    for (k, c) in m.coordinates.iter().enumerate() {
+    for (k, c) in m.coordinates().iter().enumerate() {
         let off = 0.25 * (phase + 0.7 * k as f64).sin();
         let [lo, hi] = c.range;
         q[k] = (q[k] + off).clamp(lo.max(-3.0), hi.min(3.0));
@@ -74,7 +75,7 @@ fn pose(m: &Model, phase: f64) -> Vec<f64> {
 }
 
 fn weighted_tasks(m: &Model) -> Vec<MarkerTask> {
-    m.markers.iter().enumerate().map(|(i, k)| MarkerTask { name: k.name.clone(), apply: true, weight: 1.0 + (i % 3) as f64 }).collect()
+    m.markers().iter().enumerate().map(|(i, k)| MarkerTask { name: k.name.clone(), apply: true, weight: 1.0 + (i % 3) as f64 }).collect()
 }
 
 /// Central differences of the residual against the analytic Jacobian, and
@@ -87,7 +88,7 @@ fn check_jacobian(m: &Model, options: IkOptions) {
         *p += Vector3::new(0.004, -0.003, 0.002) * ((i % 5) as f64 - 2.0);
     }
     row[1] = Vector3::repeat(f64::NAN);
-    let coord_tasks = vec![CoordinateTask { name: m.coordinates[3].name.clone(), apply: true, weight: 2.0, target: CoordinateTarget::Value(0.1) }];
+    let coord_tasks = vec![CoordinateTask { name: m.coordinates()[3].name.clone(), apply: true, weight: 2.0, target: CoordinateTarget::Value(0.1) }];
     let problem = IkProblem::new(m, &names(m), &weighted_tasks(m), &coord_tasks, options).unwrap();
     let mut solver = IkSolver::new(m, &problem);
     let q0 = pose(m, 1.1);
@@ -137,7 +138,7 @@ fn check_jacobian(m: &Model, options: IkOptions) {
             }
         }
     }
-    eprintln!("{}: worst |J − J_fd| = {worst:.2e}", m.name);
+    eprintln!("{}: worst |J − J_fd| = {worst:.2e}", m.name());
 }
 
 #[test]
@@ -166,7 +167,7 @@ fn recovers_known_poses_gait2392() {
     // are held at their defaults (with a warning).
     for name in ["mtp_angle_r", "mtp_angle_l"] {
         let k = m.coordinate_index(name).unwrap();
-        assert_eq!(problem.roles[k], CoordRole::Fixed(m.coordinates[k].default_value));
+        assert_eq!(problem.roles[k], CoordRole::Fixed(m.coordinates()[k].default_value));
         assert!(problem.warnings.iter().any(|w| w.contains(name)));
     }
     assert_eq!(problem.n_vars(), 21);
@@ -217,7 +218,7 @@ fn coupler_lock_and_clamp_hold() {
     let q = solver.q();
     assert_eq!(q[knee], -0.3, "clamped at the upper bound");
     assert_eq!(q[tilt], 0.05, "locked");
-    let c = &m.couplers[0];
+    let c = &m.couplers()[0];
     assert!((q[lumbar] - c.scale_factor * c.function.value(q[c.independent])).abs() < 1e-15);
     assert!(rep.max_error_m > 1e-3, "the clamp leaves a marker error");
 }
@@ -228,7 +229,7 @@ fn all_nan_frame_is_flagged_not_a_crash() {
     let problem = IkProblem::new(&m, &names(&m), &[], &[], IkOptions::default()).unwrap();
     let q1 = pose(&m, 0.0);
     let q3 = pose(&m, 0.1);
-    let rows = vec![markers_at(&m, &q1), vec![Vector3::repeat(f64::NAN); m.markers.len()], markers_at(&m, &q3)];
+    let rows = vec![markers_at(&m, &q1), vec![Vector3::repeat(f64::NAN); m.markers().len()], markers_at(&m, &q3)];
     let times = vec![0.0, 0.01, 0.02];
     let res = sinew_ik::solve_trial(&m, &problem, &times, &rows, (0, 2), true).unwrap();
     let r = &res.reports;
@@ -277,7 +278,7 @@ fn marker_selection_follows_opensim() {
     assert!(p.warnings.iter().any(|w| w.contains("NotInModel")));
     // No applied marker task: every marker of the data in the model, weight 1.
     let p = IkProblem::new(&m, &observed, &[t("R.Heel", false, 2.0)], &[], IkOptions::default()).unwrap();
-    assert_eq!(p.markers.len(), m.markers.len());
+    assert_eq!(p.markers.len(), m.markers().len());
     assert!(p.markers.iter().all(|k| k.weight == 1.0));
     // Errors.
     let bad = CoordinateTask { name: "nope".into(), apply: true, weight: 1.0, target: CoordinateTarget::DefaultValue };

@@ -56,7 +56,7 @@ pub fn motion_from_table(model: &Model, table: &StorageTable, path: &Path) -> Re
                 if col_of[i].is_some() {
                     return Err(IoError::Invalid {
                         path: path.to_path_buf(),
-                        msg: format!("coordinate '{}' appears in two columns", model.coordinates[i].name),
+                        msg: format!("coordinate '{}' appears in two columns", model.coordinates()[i].name),
                     });
                 }
                 col_of[i] = Some(j);
@@ -69,12 +69,12 @@ pub fn motion_from_table(model: &Model, table: &StorageTable, path: &Path) -> Re
             path: path.to_path_buf(),
             msg: format!(
                 "no column names a coordinate of model '{}' (expected names such as '{}')",
-                model.name,
-                model.coordinates.first().map(|c| c.name.as_str()).unwrap_or("")
+                model.name(),
+                model.coordinates().first().map(|c| c.name.as_str()).unwrap_or("")
             ),
         });
     }
-    let missing: Vec<String> = col_of.iter().enumerate().filter(|(_, c)| c.is_none()).map(|(i, _)| model.coordinates[i].name.clone()).collect();
+    let missing: Vec<String> = col_of.iter().enumerate().filter(|(_, c)| c.is_none()).map(|(i, _)| model.coordinates()[i].name.clone()).collect();
     let defaults = model.default_q();
     let mut q = Vec::with_capacity(table.n_rows());
     for row in &table.data {
@@ -82,14 +82,14 @@ pub fn motion_from_table(model: &Model, table: &StorageTable, path: &Path) -> Re
         for (i, c) in col_of.iter().enumerate() {
             if let Some(j) = c {
                 let mut v = row[*j];
-                if degrees && model.coordinates[i].motion_type == MotionType::Rotational {
+                if degrees && model.coordinates()[i].motion_type == MotionType::Rotational {
                     v = v.to_radians();
                 }
                 qi[i] = v;
             }
         }
         // Dependent coordinates the file lacks follow their couplers.
-        for cc in &model.couplers {
+        for cc in model.couplers() {
             if col_of[cc.dependent].is_none() {
                 qi[cc.dependent] = cc.scale_factor * cc.function.value(qi[cc.independent]);
             }
@@ -102,11 +102,11 @@ pub fn motion_from_table(model: &Model, table: &StorageTable, path: &Path) -> Re
 /// A coordinates table in OpenSim's layout: every model coordinate in model
 /// order, rotational ones in degrees when `in_degrees`.
 pub fn table_from_motion(model: &Model, name: &str, time_s: &[f64], q: &[Vec<f64>], in_degrees: bool) -> StorageTable {
-    let labels = model.coordinates.iter().map(|c| c.name.clone()).collect();
+    let labels = model.coordinates().iter().map(|c| c.name.clone()).collect();
     let data = q
         .iter()
         .map(|row| {
-            row.iter().zip(&model.coordinates).map(|(v, c)| if in_degrees && c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v }).collect()
+            row.iter().zip(model.coordinates()).map(|(v, c)| if in_degrees && c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v }).collect()
         })
         .collect();
     let mut t = StorageTable::new(name, in_degrees, labels, time_s.to_vec(), data);

@@ -114,10 +114,10 @@ pub fn parse_force_set(text: &str, path: &Path, model: &Model) -> Result<Vec<For
     let root = parse_document(text, path)?;
     let mut l = Loader::new(path);
     l.version = root.attr("Version").and_then(|v| v.trim().parse().ok()).unwrap_or(40000);
-    l.body_names = model.bodies.iter().map(|b| b.name.clone()).collect();
+    l.body_names = model.bodies().iter().map(|b| b.name.clone()).collect();
     let set = if root.name == "ForceSet" { Some(&root) } else { root.child("ForceSet") };
     let set = set.ok_or_else(|| l.err(&root, "expected a <ForceSet>"))?;
-    set.objects().map(|fe| l.force(fe, &model.coordinates)).collect()
+    set.objects().map(|fe| l.force(fe, model.coordinates())).collect()
 }
 
 /// Interpret one function element (`<SimmSpline>`, `<LinearFunction>`, …)

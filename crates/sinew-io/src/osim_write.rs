@@ -440,14 +440,14 @@ fn updated_function(el: &Element, old: &Function, new: &Function) -> Element {
 /// Why the model cannot be written by editing `orig`'s document, if so.
 fn structure_mismatch(m: &Model, orig: &Model) -> Option<String> {
     let names = |v: &[Body]| v.iter().map(|b| b.name.clone()).collect::<Vec<_>>();
-    if names(&m.bodies) != names(&orig.bodies) {
+    if names(m.bodies()) != names(orig.bodies()) {
         return Some("the bodies differ".into());
     }
-    if m.joints.len() != orig.joints.len() {
+    if m.joints().len() != orig.joints().len() {
         return Some("the joints differ".into());
     }
-    for j in &m.joints {
-        let Some(o) = orig.joints.iter().find(|o| o.name == j.name) else {
+    for j in m.joints() {
+        let Some(o) = orig.joints().iter().find(|o| o.name == j.name) else {
             return Some(format!("joint '{}' is new", j.name));
         };
         if o.parent != j.parent || o.child != j.child || std::mem::discriminant(&o.kind) != std::mem::discriminant(&j.kind) || o.axes.len() != j.axes.len() {
@@ -455,13 +455,13 @@ fn structure_mismatch(m: &Model, orig: &Model) -> Option<String> {
         }
     }
     let cn = |v: &[Coordinate]| v.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
-    if cn(&m.coordinates) != cn(&orig.coordinates) {
+    if cn(m.coordinates()) != cn(orig.coordinates()) {
         return Some("the coordinates differ".into());
     }
-    if m.forces.len() != orig.forces.len() {
+    if m.forces().len() != orig.forces().len() {
         return Some("the forces differ".into());
     }
-    for (a, b) in m.forces.iter().zip(&orig.forces) {
+    for (a, b) in m.forces().iter().zip(orig.forces()) {
         if a.name != b.name || a.type_name != b.type_name || a.path.len() != b.path.len() || a.wraps != b.wraps {
             return Some(format!("force '{}' differs in type or path structure", a.name));
         }
@@ -470,12 +470,12 @@ fn structure_mismatch(m: &Model, orig: &Model) -> Option<String> {
         }
     }
     let wn = |v: &[WrapObject]| v.iter().map(|w| (w.name.clone(), w.body, w.type_name.clone())).collect::<Vec<_>>();
-    if wn(&m.wrap_objects) != wn(&orig.wrap_objects) {
+    if wn(m.wrap_objects()) != wn(orig.wrap_objects()) {
         return Some("the wrap objects differ".into());
     }
     let kn = |v: &[CouplerConstraint]| v.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
     let pn = |v: &[PointConstraint]| v.iter().map(|c| (c.name.clone(), c.body1, c.body2)).collect::<Vec<_>>();
-    if kn(&m.couplers) != kn(&orig.couplers) || pn(&m.point_constraints) != pn(&orig.point_constraints) {
+    if kn(m.couplers()) != kn(orig.couplers()) || pn(m.point_constraints()) != pn(orig.point_constraints()) {
         return Some("the constraints differ".into());
     }
     None
@@ -534,18 +534,18 @@ impl Editor<'_> {
     }
 
     fn body_path(&self, b: BodyIndex) -> String {
-        if b == 0 { format!("/{}", self.model.bodies[0].name) } else { format!("/bodyset/{}", self.model.bodies[b].name) }
+        if b == 0 { format!("/{}", self.model.bodies()[0].name) } else { format!("/bodyset/{}", self.model.bodies()[b].name) }
     }
 
     fn edit(&mut self, root: &mut Element, opts: &WriteOptions) -> Result<(), IoError> {
         let m_el = child_mut(root, "Model").ok_or_else(|| self.err("no <Model> element".into()))?;
         let frames = frame_names(m_el);
-        let bodies: HashSet<String> = self.model.bodies.iter().map(|b| b.name.clone()).collect();
-        if self.model.name != self.orig.name {
-            set_name_attr(m_el, &self.model.name);
+        let bodies: HashSet<String> = self.model.bodies().iter().map(|b| b.name.clone()).collect();
+        if self.model.name() != self.orig.name() {
+            set_name_attr(m_el, self.model.name());
         }
-        if self.model.gravity != self.orig.gravity {
-            set_child_text(m_el, "gravity", v3(&self.model.gravity));
+        if self.model.gravity() != self.orig.gravity() {
+            set_child_text(m_el, "gravity", v3(&self.model.gravity()));
         }
         self.edit_bodies(m_el, opts)?;
         self.edit_joints(m_el, opts)?;
@@ -567,7 +567,7 @@ impl Editor<'_> {
             if i == 0 {
                 continue;
             }
-            let (b, o) = (&model.bodies[i], &orig.bodies[i]);
+            let (b, o) = (&model.bodies()[i], &orig.bodies()[i]);
             if b.mass_kg != o.mass_kg {
                 set_child_text(be, "mass", fmt_number(b.mass_kg));
             }
@@ -603,8 +603,8 @@ impl Editor<'_> {
         let Some(js) = child_mut(m_el, "JointSet") else { return Ok(()) };
         for je in objects_mut(js) {
             let Some(ji) = model.joint_index(je.name_attr()) else { continue };
-            let j = &model.joints[ji];
-            let o = orig.joints.iter().find(|o| o.name == j.name).expect("checked by structure_mismatch");
+            let j = &model.joints()[ji];
+            let o = orig.joints().iter().find(|o| o.name == j.name).expect("checked by structure_mismatch");
             // Geometry attached to the joint's offset frames scales with the
             // frame's base body.
             if let Some(gs) = opts.geometry_scale
@@ -623,7 +623,7 @@ impl Editor<'_> {
                 self.edit_joint_frame(je, "socket_child_frame", j.child, &j.x_child_m, &o.x_child_m, "child")?;
             }
             for &k in &j.coordinates {
-                let (c, oc) = (&model.coordinates[k], &orig.coordinates[k]);
+                let (c, oc) = (&model.coordinates()[k], &orig.coordinates()[k]);
                 if c == oc {
                     continue;
                 }
@@ -676,7 +676,7 @@ impl Editor<'_> {
         old: &Isometry3<f64>,
         side: &str,
     ) -> Result<(), IoError> {
-        let body_name = self.model.bodies[body].name.clone();
+        let body_name = self.model.bodies()[body].name.clone();
         let target = je.child_text(socket).unwrap_or("").to_string();
         let fname = last_segment(&target).to_string();
         if let Some(fr) = child_mut(je, "frames")
@@ -752,7 +752,7 @@ impl Editor<'_> {
                 set_child_text(ae, "axis", axis_text(&na.axis));
             }
             if na.coordinate != oa.coordinate {
-                let c = na.coordinate.map(|c| self.model.coordinates[c].name.clone()).unwrap_or_default();
+                let c = na.coordinate.map(|c| self.model.coordinates()[c].name.clone()).unwrap_or_default();
                 set_child_text(ae, "coordinates", c);
             }
             if na.function != oa.function {
@@ -770,7 +770,7 @@ impl Editor<'_> {
 
     fn edit_markers(&mut self, m_el: &mut Element, frames: &HashSet<String>, bodies: &HashSet<String>) -> Result<(), IoError> {
         let (model, orig) = (self.model, self.orig);
-        if model.markers == orig.markers {
+        if model.markers() == orig.markers() {
             return Ok(());
         }
         let mut old: Vec<Element> = match child_mut(m_el, "MarkerSet") {
@@ -780,16 +780,16 @@ impl Editor<'_> {
             },
             None => Vec::new(),
         };
-        let mut out = Vec::with_capacity(model.markers.len());
-        for mk in &model.markers {
-            let prev = orig.markers.iter().find(|o| o.name == mk.name);
+        let mut out = Vec::with_capacity(model.markers().len());
+        for mk in model.markers() {
+            let prev = orig.markers().iter().find(|o| o.name == mk.name);
             let pos = old.iter().position(|e| e.name == "Marker" && e.name_attr() == mk.name);
             match (prev, pos) {
                 (Some(p), Some(i)) => {
                     let mut e = old.swap_remove(i);
                     if p != mk {
                         let frame = e.child_text("socket_parent_frame").unwrap_or("").to_string();
-                        if mk.body != p.body || !is_body_path(&frame, &model.bodies[mk.body].name, frames, bodies) {
+                        if mk.body != p.body || !is_body_path(&frame, &model.bodies()[mk.body].name, frames, bodies) {
                             e.children.retain(|c| c.name != "body");
                             set_child_text(&mut e, "socket_parent_frame", self.body_path(mk.body));
                             set_child_text(&mut e, "location", v3(&mk.location_m));
@@ -828,14 +828,14 @@ impl Editor<'_> {
 
     fn edit_constraints(&mut self, m_el: &mut Element, frames: &HashSet<String>, bodies: &HashSet<String>) -> Result<(), IoError> {
         let (model, orig) = (self.model, self.orig);
-        if model.couplers == orig.couplers && model.point_constraints == orig.point_constraints {
+        if model.couplers() == orig.couplers() && model.point_constraints() == orig.point_constraints() {
             return Ok(());
         }
         let Some(cs) = child_mut(m_el, "ConstraintSet") else { return Ok(()) };
         for ce in objects_mut(cs) {
             let name = ce.name_attr().to_string();
             if ce.name == "CoordinateCouplerConstraint" {
-                let (Some(c), Some(o)) = (model.couplers.iter().find(|c| c.name == name), orig.couplers.iter().find(|c| c.name == name)) else {
+                let (Some(c), Some(o)) = (model.couplers().iter().find(|c| c.name == name), orig.couplers().iter().find(|c| c.name == name)) else {
                     continue;
                 };
                 if c.scale_factor != o.scale_factor {
@@ -851,11 +851,11 @@ impl Editor<'_> {
                     h.children = vec![new_el];
                 }
                 if c.dependent != o.dependent || c.independent != o.independent {
-                    set_child_text(ce, "dependent_coordinate_name", model.coordinates[c.dependent].name.clone());
-                    set_child_text(ce, "independent_coordinate_names", model.coordinates[c.independent].name.clone());
+                    set_child_text(ce, "dependent_coordinate_name", model.coordinates()[c.dependent].name.clone());
+                    set_child_text(ce, "independent_coordinate_names", model.coordinates()[c.independent].name.clone());
                 }
             } else if ce.name == "PointConstraint" {
-                let (Some(c), Some(o)) = (model.point_constraints.iter().find(|c| c.name == name), orig.point_constraints.iter().find(|c| c.name == name))
+                let (Some(c), Some(o)) = (model.point_constraints().iter().find(|c| c.name == name), orig.point_constraints().iter().find(|c| c.name == name))
                 else {
                     continue;
                 };
@@ -865,7 +865,7 @@ impl Editor<'_> {
                     }
                     let sk = format!("socket_body_{k}");
                     let frame = ce.child_text(&sk).or_else(|| ce.child_text(&format!("body_{k}"))).unwrap_or("").to_string();
-                    if !is_body_path(&frame, &model.bodies[b].name, frames, bodies) {
+                    if !is_body_path(&frame, &model.bodies()[b].name, frames, bodies) {
                         set_child_text(ce, &sk, self.body_path(b));
                     }
                     set_child_text(ce, &format!("location_body_{k}"), v3(&p));
@@ -877,7 +877,7 @@ impl Editor<'_> {
 
     fn edit_wraps(&mut self, m_el: &mut Element) {
         let (model, orig) = (self.model, self.orig);
-        if model.wrap_objects == orig.wrap_objects {
+        if model.wrap_objects() == orig.wrap_objects() {
             return;
         }
         let mut holders: Vec<&mut Element> = Vec::new();
@@ -895,7 +895,7 @@ impl Editor<'_> {
             for we in objects_mut(ws) {
                 let name = we.name_attr().to_string();
                 let (Some(w), Some(o)) =
-                    (model.wrap_objects.iter().find(|w| w.name == name && w.body == b), orig.wrap_objects.iter().find(|w| w.name == name && w.body == b))
+                    (model.wrap_objects().iter().find(|w| w.name == name && w.body == b), orig.wrap_objects().iter().find(|w| w.name == name && w.body == b))
                 else {
                     continue;
                 };
@@ -928,7 +928,7 @@ impl Editor<'_> {
         let path = self.path.to_path_buf();
         let Some(fs) = child_mut(m_el, "ForceSet") else { return Ok(()) };
         for (i, fe) in objects_mut(fs).enumerate() {
-            let (Some(f), Some(o)) = (model.forces.get(i), orig.forces.get(i)) else { break };
+            let (Some(f), Some(o)) = (model.forces().get(i), orig.forces().get(i)) else { break };
             if f.name != fe.name_attr() {
                 return Err(IoError::Invalid { path, msg: format!("force '{}' is not where the document has it", f.name) });
             }
@@ -997,7 +997,7 @@ impl Editor<'_> {
                         }
                         _ => {
                             let frame = pe.child_text("socket_parent_frame").or_else(|| pe.child_text("body")).unwrap_or("").to_string();
-                            if !is_body_path(&frame, &model.bodies[p.body].name, frames, bodies) {
+                            if !is_body_path(&frame, &model.bodies()[p.body].name, frames, bodies) {
                                 pe.children.retain(|c| c.name != "body");
                                 set_child_text(pe, "socket_parent_frame", self.body_path(p.body));
                             }
@@ -1073,18 +1073,18 @@ fn scale_geometry(frame: &mut Element, s: &Vector3<f64>) {
 
 fn generate(model: &Model, opts: &WriteOptions) -> Element {
     let _ = opts;
-    let ground = &model.bodies[0].name;
-    let body_path = |b: BodyIndex| if b == 0 { format!("/{ground}") } else { format!("/bodyset/{}", model.bodies[b].name) };
-    let wraps_of = |b: BodyIndex| -> Vec<Element> { model.wrap_objects.iter().filter(|w| w.body == b).map(wrap_element).collect() };
+    let ground = &model.bodies()[0].name;
+    let body_path = |b: BodyIndex| if b == 0 { format!("/{ground}") } else { format!("/bodyset/{}", model.bodies()[b].name) };
+    let wraps_of = |b: BodyIndex| -> Vec<Element> { model.wrap_objects().iter().filter(|w| w.body == b).map(wrap_element).collect() };
     let mut ground_el = named("Ground", ground);
     let gw = wraps_of(0);
     if !gw.is_empty() {
         ground_el.children.push(set_of("WrapObjectSet", "wrapobjectset", gw));
     }
     let mut m =
-        with(named("Model", &model.name), vec![ground_el, leaf("gravity", v3(&model.gravity)), leaf("length_units", "meters"), leaf("force_units", "N")]);
+        with(named("Model", model.name()), vec![ground_el, leaf("gravity", v3(&model.gravity())), leaf("length_units", "meters"), leaf("force_units", "N")]);
     let bodies: Vec<Element> = model
-        .bodies
+        .bodies()
         .iter()
         .enumerate()
         .skip(1)
@@ -1101,22 +1101,22 @@ fn generate(model: &Model, opts: &WriteOptions) -> Element {
         })
         .collect();
     m.children.push(set_of("BodySet", "bodyset", bodies));
-    let joints: Vec<Element> = model.joints.iter().map(|j| joint_element(model, j, &body_path)).collect();
+    let joints: Vec<Element> = model.joints().iter().map(|j| joint_element(model, j, &body_path)).collect();
     m.children.push(set_of("JointSet", "jointset", joints));
     let mut constraints = Vec::new();
-    for c in &model.couplers {
+    for c in model.couplers() {
         constraints.push(with(
             named("CoordinateCouplerConstraint", &c.name),
             vec![
                 leaf("isEnforced", "true"),
                 with(node("coupled_coordinates_function"), vec![function_element(&c.function, "function")]),
-                leaf("independent_coordinate_names", model.coordinates[c.independent].name.clone()),
-                leaf("dependent_coordinate_name", model.coordinates[c.dependent].name.clone()),
+                leaf("independent_coordinate_names", model.coordinates()[c.independent].name.clone()),
+                leaf("dependent_coordinate_name", model.coordinates()[c.dependent].name.clone()),
                 leaf("scale_factor", fmt_number(c.scale_factor)),
             ],
         ));
     }
-    for c in &model.point_constraints {
+    for c in model.point_constraints() {
         constraints.push(with(
             named("PointConstraint", &c.name),
             vec![
@@ -1131,17 +1131,17 @@ fn generate(model: &Model, opts: &WriteOptions) -> Element {
     if !constraints.is_empty() {
         m.children.push(set_of("ConstraintSet", "constraintset", constraints));
     }
-    let forces: Vec<Element> = model.forces.iter().map(|f| force_element(model, f, &body_path)).collect();
+    let forces: Vec<Element> = model.forces().iter().map(|f| force_element(model, f, &body_path)).collect();
     if !forces.is_empty() {
         let mut set = set_of("ForceSet", "forceset", forces);
         // The ForceSet's groups: `forces_to_exclude` looks names up in them.
         if let Some(groups) = child_mut(&mut set, "groups") {
-            groups.children = model.force_groups.iter().map(|(g, members)| with(named("ObjectGroup", g), vec![leaf("members", members.join(" "))])).collect();
+            groups.children = model.force_groups().iter().map(|(g, members)| with(named("ObjectGroup", g), vec![leaf("members", members.join(" "))])).collect();
         }
         m.children.push(set);
     }
     let markers: Vec<Element> = model
-        .markers
+        .markers()
         .iter()
         .map(|mk| {
             with(
@@ -1192,8 +1192,8 @@ fn canonical(ty: &str) -> Option<Vec<(AxisKind, Vector3<f64>)>> {
 }
 
 fn joint_element(model: &Model, j: &Joint, body_path: &dyn Fn(BodyIndex) -> String) -> Element {
-    let pname = format!("{}_offset", model.bodies[j.parent].name);
-    let mut cname = format!("{}_offset", model.bodies[j.child].name);
+    let pname = format!("{}_offset", model.bodies()[j.parent].name);
+    let mut cname = format!("{}_offset", model.bodies()[j.child].name);
     if cname == pname {
         cname.push_str("_child");
     }
@@ -1207,7 +1207,7 @@ fn joint_element(model: &Model, j: &Joint, body_path: &dyn Fn(BodyIndex) -> Stri
         .coordinates
         .iter()
         .map(|&k| {
-            let c = &model.coordinates[k];
+            let c = &model.coordinates()[k];
             with(
                 named("Coordinate", &c.name),
                 vec![
@@ -1270,7 +1270,7 @@ fn spatial_transform(model: &Model, j: &Joint) -> Element {
         }
         for (i, ax) in axes.iter().enumerate() {
             let (coord, func) = match given.get(i) {
-                Some(a) => (a.coordinate.map(|c| model.coordinates[c].name.clone()).unwrap_or_default(), a.function.clone()),
+                Some(a) => (a.coordinate.map(|c| model.coordinates()[c].name.clone()).unwrap_or_default(), a.function.clone()),
                 None => (String::new(), Function::Constant(0.0)),
             };
             out.push(with(
@@ -1394,8 +1394,8 @@ fn force_element(model: &Model, f: &ForceElement, body_path: &dyn Fn(BodyIndex) 
 }
 
 fn coord_path(model: &Model, k: CoordIndex) -> String {
-    let c = &model.coordinates[k];
-    format!("/jointset/{}/{}", model.joints[c.joint].name, c.name)
+    let c = &model.coordinates()[k];
+    format!("/jointset/{}/{}", model.joints()[c.joint].name, c.name)
 }
 
 #[cfg(test)]

@@ -303,40 +303,186 @@ impl Unsupported {
 /// in a [`crate::Workspace`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
-    pub name: String,
+    pub(crate) name: String,
     /// Gravity in ground, m/s².
-    pub gravity: Vector3<f64>,
+    pub(crate) gravity: Vector3<f64>,
     /// Bodies; index 0 is ground (zero mass).
-    pub bodies: Vec<Body>,
+    pub(crate) bodies: Vec<Body>,
     /// Joints in topological order.
-    pub joints: Vec<Joint>,
-    pub coordinates: Vec<Coordinate>,
-    pub markers: Vec<Marker>,
-    pub couplers: Vec<CouplerConstraint>,
-    pub point_constraints: Vec<PointConstraint>,
-    pub forces: Vec<ForceElement>,
-    pub wrap_objects: Vec<WrapObject>,
+    pub(crate) joints: Vec<Joint>,
+    pub(crate) coordinates: Vec<Coordinate>,
+    pub(crate) markers: Vec<Marker>,
+    pub(crate) couplers: Vec<CouplerConstraint>,
+    pub(crate) point_constraints: Vec<PointConstraint>,
+    pub(crate) forces: Vec<ForceElement>,
+    pub(crate) wrap_objects: Vec<WrapObject>,
     /// For each body, the joint whose child it is (`None` for ground).
-    pub parent_joint: Vec<Option<usize>>,
+    pub(crate) parent_joint: Vec<Option<usize>>,
     /// For each body, the joints between it and ground, root first.
-    pub support: Vec<Vec<usize>>,
+    pub(crate) support: Vec<Vec<usize>>,
     /// `x_child_m⁻¹` of each joint (pose of the child body in `M`), cached.
-    pub x_m_child: Vec<nalgebra::Isometry3<f64>>,
+    pub(crate) x_m_child: Vec<nalgebra::Isometry3<f64>>,
     /// Elements of the model file left out because the user allowed
     /// unsupported elements (empty otherwise: the loader refuses them).
-    pub dropped: Vec<Unsupported>,
+    pub(crate) dropped: Vec<Unsupported>,
     /// The ForceSet's groups (OpenSim `ObjectGroup`s): name and member
     /// force names, as in the file (a tool's `forces_to_exclude` may name
     /// them).
-    pub force_groups: Vec<(String, Vec<String>)>,
+    pub(crate) force_groups: Vec<(String, Vec<String>)>,
     /// Enforced constraints of the model file that Sinew does not model
     /// (neither a coupler nor a point constraint). Inverse dynamics ignores
     /// them as OpenSim's does (it ignores every constraint); IK and SO
     /// refuse to run unless unsupported elements are allowed.
-    pub unsupported_constraints: Vec<Unsupported>,
+    pub(crate) unsupported_constraints: Vec<Unsupported>,
 }
 
 impl Model {
+    /// The model's name (OpenSim's `Model` name attribute).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Gravity in ground, m/s².
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
+    /// Bodies; index 0 is ground (zero mass).
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Joints in topological order (every joint's parent body is ground or
+    /// the child of an earlier joint).
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Coordinates, in the order of the model's `q` vectors.
+    pub fn coordinates(&self) -> &[Coordinate] {
+        &self.coordinates
+    }
+
+    pub fn markers(&self) -> &[Marker] {
+        &self.markers
+    }
+
+    /// Coupler constraints, independent-first (see [`Model::apply_couplers`]).
+    pub fn couplers(&self) -> &[CouplerConstraint] {
+        &self.couplers
+    }
+
+    pub fn point_constraints(&self) -> &[PointConstraint] {
+        &self.point_constraints
+    }
+
+    /// Force elements (muscles, actuators, passive elements), in file order.
+    pub fn forces(&self) -> &[ForceElement] {
+        &self.forces
+    }
+
+    pub fn wrap_objects(&self) -> &[WrapObject] {
+        &self.wrap_objects
+    }
+
+    /// The joint whose child `body` is (`None` for ground).
+    pub fn parent_joint(&self, body: BodyIndex) -> Option<usize> {
+        self.parent_joint[body]
+    }
+
+    /// The joints between `body` and ground, root first.
+    pub fn support(&self, body: BodyIndex) -> &[usize] {
+        &self.support[body]
+    }
+
+    /// `x_child_m⁻¹` of joint `joint` (the pose of its child body in its `M`
+    /// frame), computed once when the model is built.
+    pub fn x_m_child(&self, joint: usize) -> nalgebra::Isometry3<f64> {
+        self.x_m_child[joint]
+    }
+
+    /// Elements of the model file left out because the user allowed
+    /// unsupported elements (empty otherwise: the loader refuses them).
+    pub fn dropped(&self) -> &[Unsupported] {
+        &self.dropped
+    }
+
+    /// The ForceSet's groups (OpenSim `ObjectGroup`s): name and member force
+    /// names, as in the file.
+    pub fn force_groups(&self) -> &[(String, Vec<String>)] {
+        &self.force_groups
+    }
+
+    /// Enforced constraints of the model file that Sinew does not model
+    /// (neither a coupler nor a point constraint).
+    pub fn unsupported_constraints(&self) -> &[Unsupported] {
+        &self.unsupported_constraints
+    }
+
+    /// Rename the model.
+    pub fn set_name(&mut self, name: impl Into<String>) {
+        self.name = name.into();
+    }
+
+    /// Set a body's mass (kg), centre of mass in the body frame (m) and
+    /// inertia about the centre of mass (kg·m²).
+    pub fn set_mass_properties(&mut self, body: BodyIndex, mass_kg: f64, mass_center_m: Vector3<f64>, inertia_com: Matrix3<f64>) {
+        let b = &mut self.bodies[body];
+        b.mass_kg = mass_kg;
+        b.mass_center_m = mass_center_m;
+        b.inertia_com = inertia_com;
+    }
+
+    /// Add `marker`, or replace the marker of the same name (at its place in
+    /// the marker set). A body index out of range is an error.
+    pub fn set_marker(&mut self, marker: Marker) -> Result<(), crate::ModelError> {
+        if marker.body >= self.bodies.len() {
+            return Err(crate::ModelError::Invalid(format!("marker '{}' on a body index out of range", marker.name)));
+        }
+        match self.markers.iter_mut().find(|m| m.name == marker.name) {
+            Some(m) => *m = marker,
+            None => self.markers.push(marker),
+        }
+        Ok(())
+    }
+
+    /// Move marker `marker` to `location_m` in its body's frame.
+    pub fn set_marker_location(&mut self, marker: usize, location_m: Vector3<f64>) {
+        self.markers[marker].location_m = location_m;
+    }
+
+    /// Remove every force element (and the force groups that name them), as
+    /// a tool's `replace_force_set` does before adding its own.
+    pub fn clear_forces(&mut self) {
+        self.forces.clear();
+        self.force_groups.clear();
+    }
+
+    /// Keep only the markers for which `keep` is true (in their order).
+    pub fn retain_markers(&mut self, keep: impl FnMut(&Marker) -> bool) {
+        self.markers.retain(keep);
+    }
+
+    /// The model's parts, to edit and build again ([`ModelBuilder::build`]
+    /// orders the joints, checks the tree and recomputes the cached frames).
+    pub fn into_builder(self) -> crate::ModelBuilder {
+        crate::ModelBuilder {
+            name: self.name,
+            gravity: self.gravity,
+            bodies: self.bodies,
+            joints: self.joints,
+            coordinates: self.coordinates,
+            markers: self.markers,
+            couplers: self.couplers,
+            point_constraints: self.point_constraints,
+            forces: self.forces,
+            wrap_objects: self.wrap_objects,
+            dropped: self.dropped,
+            unsupported_constraints: self.unsupported_constraints,
+            force_groups: self.force_groups,
+        }
+    }
+
     pub fn nq(&self) -> usize {
         self.coordinates.len()
     }

@@ -30,7 +30,7 @@ fn main() {
     let qs: Vec<Vec<f64>> = (0..poses)
         .map(|_| {
             let mut q: Vec<f64> = model
-                .coordinates
+                .coordinates()
                 .iter()
                 .map(|c| {
                     let (lo, hi) = (c.range[0].max(-std::f64::consts::PI), c.range[1].min(std::f64::consts::PI));
@@ -62,7 +62,7 @@ fn main() {
     let t_all = t0.elapsed().as_secs_f64() / poses as f64;
     println!(
         "{}: {} paths, {} coordinates, {poses} poses: FK {:.2} µs/pose; FK + all lengths + all moment arms {:.1} µs/pose ({:.2} µs per path) [checksum {checksum:.6}]",
-        model.name,
+        model.name(),
         paths.len(),
         nq,
         t_fk * 1e6,

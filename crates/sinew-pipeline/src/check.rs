@@ -53,7 +53,7 @@ pub fn check_markers(model: &Model, trc: &MarkerTable, file: &Path) -> Vec<Findi
     for w in &trc.warnings {
         out.push(finding(Severity::Info, file, w.clone()));
     }
-    let model_names: Vec<&str> = model.markers.iter().map(|m| m.name.as_str()).collect();
+    let model_names: Vec<&str> = model.markers().iter().map(|m| m.name.as_str()).collect();
     let mut matched = Vec::new();
     let mut unknown = Vec::new();
     for (k, name) in trc.marker_names.iter().enumerate() {
@@ -73,7 +73,7 @@ pub fn check_markers(model: &Model, trc: &MarkerTable, file: &Path) -> Vec<Findi
                     Some((_, c)) => out.push(finding(
                         Severity::Warning,
                         file,
-                        format!("marker '{name}' is not in model '{}'; did you mean '{c}'? Rename it in the file or the model, or it is ignored", model.name),
+                        format!("marker '{name}' is not in model '{}'; did you mean '{c}'? Rename it in the file or the model, or it is ignored", model.name()),
                     )),
                     None => unknown.push(name.as_str()),
                 }
@@ -87,7 +87,7 @@ pub fn check_markers(model: &Model, trc: &MarkerTable, file: &Path) -> Vec<Findi
     if !missing.is_empty() {
         out.push(finding(Severity::Info, file, format!("{} model markers are not in the file and will not be tracked: {}", missing.len(), missing.join(", "))));
     }
-    if matched.len() < 3 && !model.markers.is_empty() {
+    if matched.len() < 3 && !model.markers().is_empty() {
         out.push(finding(
             Severity::Error,
             file,
@@ -150,7 +150,7 @@ fn unit_ratio(model: &Model, trc: &MarkerTable, matched: &[(usize, usize)]) -> O
     let frame = trc.positions_m.iter().find(|f| matched.iter().all(|(k, _)| f.get(*k).is_some_and(|p| p.iter().all(|v| v.is_finite()))))?;
     let mut ws = Workspace::new(model);
     ws.forward_kinematics(model, &model.default_q()).ok()?;
-    let model_pos: Vec<Vector3<f64>> = matched.iter().map(|(_, i)| ws.point_in_ground(model.markers[*i].body, &model.markers[*i].location_m)).collect();
+    let model_pos: Vec<Vector3<f64>> = matched.iter().map(|(_, i)| ws.point_in_ground(model.markers()[*i].body, &model.markers()[*i].location_m)).collect();
     let mut ratios = Vec::new();
     for a in 0..matched.len() {
         for b in a + 1..matched.len() {
@@ -175,7 +175,7 @@ pub fn check_coordinate_units(model: &Model, table: &StorageTable, file: &Path) 
     let mut rot_cols = Vec::new();
     for (j, l) in table.labels.iter().enumerate() {
         if let Some(i) = model.coordinate_index(sinew_io::motion::coordinate_label(l))
-            && model.coordinates[i].motion_type == MotionType::Rotational
+            && model.coordinates()[i].motion_type == MotionType::Rotational
         {
             rot_cols.push(j);
         }
@@ -269,7 +269,7 @@ pub fn check_filter(cutoff_hz: f64, rate_hz: f64, file: &Path) -> Vec<Finding> {
 /// * A mean over the trial outside 0.5–2× is a warning (plates missed part
 ///   of the trial, or the model mass is off).
 pub fn check_grf_weight(model: &Model, grf: &StorageTable, file: &Path) -> Vec<Finding> {
-    let g = model.gravity;
+    let g = model.gravity();
     let axis = (0..3).max_by(|a, b| g[*a].abs().partial_cmp(&g[*b].abs()).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(1);
     let suffix = format!("force_v{}", ["x", "y", "z"][axis]);
     let cols: Vec<usize> = grf.labels.iter().enumerate().filter(|(_, l)| l.ends_with(&suffix)).map(|(j, _)| j).collect();
@@ -413,7 +413,7 @@ pub fn check_grf_covers(grf_file: &Path, grf: &StorageTable, motion: (&Path, f64
 /// `rotation`, the one already applied).
 pub fn check_lab_vertical(model: &Model, markers: &MarkerTable, grf: Option<&StorageTable>, file: &Path, rotation: Option<&str>) -> Vec<Finding> {
     const AXES: [&str; 3] = ["X", "Y", "Z"];
-    let g = model.gravity;
+    let g = model.gravity();
     let k = (0..3).max_by(|a, b| g[*a].abs().partial_cmp(&g[*b].abs()).unwrap_or(std::cmp::Ordering::Equal)).unwrap_or(1);
     if g[k] == 0.0 {
         return vec![];
@@ -501,7 +501,7 @@ pub fn check_lab_vertical(model: &Model, markers: &MarkerTable, grf: Option<&Sto
             "{now}{what} points along {}{} ({evidence}) but model '{}' has its vertical along {}{} (gravity {:?}): {looks}; set {fix} on the trial or in [defaults] (the rotation of `sinew c3d convert --rotate`)",
             sgn(sign),
             AXES[d],
-            model.name,
+            model.name(),
             sgn(up),
             AXES[k],
             [g.x, g.y, g.z]

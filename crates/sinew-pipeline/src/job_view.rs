@@ -179,7 +179,7 @@ pub fn job_report(job: &Job, dir: &Path, entry: &ModelEntry, th: &QualityThresho
         checks: Vec::new(),
         ..Default::default()
     };
-    let is_rot = |l: &str| model.coordinate_index(l).map(|c| model.coordinates[c].motion_type == MotionType::Rotational).unwrap_or(false);
+    let is_rot = |l: &str| model.coordinate_index(l).map(|c| model.coordinates()[c].motion_type == MotionType::Rotational).unwrap_or(false);
     // Coordinates: the IK output, else the job's coordinates file.
     let ik_path = dir.join(format!("{stem}_ik.mot"));
     let q_path = if ik_path.exists() { Some(ik_path) } else { job.coordinates.clone() };
@@ -207,13 +207,13 @@ pub fn job_report(job: &Job, dir: &Path, entry: &ModelEntry, th: &QualityThresho
             t.labels.iter().enumerate().filter(|(_, l)| l.strip_suffix("_force").is_some_and(|c| is_root_coordinate(model, c))).map(|(j, _)| j).collect();
         if !res.is_empty() {
             let payload_kg: f64 = job.payloads.iter().map(|p| p.mass_kg).sum();
-            let weight = (model.total_mass_kg() + payload_kg) * model.gravity.norm();
+            let weight = (model.total_mass_kg() + payload_kg) * model.gravity().norm();
             let mag: Vec<f64> = t.data.iter().map(|row| res.iter().map(|&j| row[j] * row[j]).sum::<f64>().sqrt()).collect();
             r.checks.push("pelvis residual force".into());
             r.flags.extend(quality::residual_force(&job.name, &t.time_s, &mag, weight, th));
         }
     }
-    let is_muscle = |l: &str| model.forces.iter().any(|f| f.name == l && f.type_name.contains("Muscle"));
+    let is_muscle = |l: &str| model.forces().iter().any(|f| f.name == l && f.type_name.contains("Muscle"));
     let mut activations = None;
     if let Some(t) = read_opt(&dir.join(format!("{stem}_StaticOptimization_activation.sto"))) {
         let cols: Vec<(usize, String)> = t.labels.iter().enumerate().filter(|(_, l)| is_muscle(l)).map(|(j, l)| (j, l.clone())).collect();
@@ -289,7 +289,7 @@ pub fn job_report(job: &Job, dir: &Path, entry: &ModelEntry, th: &QualityThresho
 /// residuals).
 fn is_root_coordinate(model: &Model, name: &str) -> bool {
     let Some(c) = model.coordinate_index(name) else { return false };
-    let j = &model.joints[model.coordinates[c].joint];
-    let translates = j.coordinates.iter().any(|&k| model.coordinates[k].motion_type == MotionType::Translational);
-    model.parent_joint.first().copied().flatten().is_none() && j.parent == 0 && translates
+    let j = &model.joints()[model.coordinates()[c].joint];
+    let translates = j.coordinates.iter().any(|&k| model.coordinates()[k].motion_type == MotionType::Translational);
+    model.parent_joint(0).is_none() && j.parent == 0 && translates
 }

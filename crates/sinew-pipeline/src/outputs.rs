@@ -15,11 +15,11 @@ use crate::PipelineError;
 /// IK coordinates as OpenSim's `.mot`: every model coordinate in model
 /// order, rotational ones in degrees, translational in metres.
 pub fn ik_coordinates_table(model: &Model, result: &TrialResult) -> StorageTable {
-    let labels = model.coordinates.iter().map(|c| c.name.clone()).collect();
+    let labels = model.coordinates().iter().map(|c| c.name.clone()).collect();
     let data = result
         .q
         .iter()
-        .map(|q| q.iter().zip(&model.coordinates).map(|(v, c)| if c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v }).collect())
+        .map(|q| q.iter().zip(model.coordinates()).map(|(v, c)| if c.motion_type == MotionType::Rotational { v.to_degrees() } else { *v }).collect())
         .collect();
     let mut t = StorageTable::new("Coordinates", true, labels, result.times_s.clone(), data);
     t.header_lines = vec![
@@ -29,7 +29,7 @@ pub fn ik_coordinates_table(model: &Model, result: &TrialResult) -> StorageTable
         String::new(),
     ];
     t.header_lines.extend(
-        model.dropped.iter().chain(&model.unsupported_constraints).map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")),
+        model.dropped().iter().chain(model.unsupported_constraints()).map(|d| format!("sinew: left out of the model (unsupported elements allowed): {d}")),
     );
     t
 }
@@ -125,7 +125,7 @@ pub fn loaded_grf(
         forces.push(sinew_io::external_loads::ExternalForceSpec {
             name: n.clone(),
             enabled: true,
-            applied_to_body: model.bodies[f.body].name.clone(),
+            applied_to_body: model.bodies()[f.body].name.clone(),
             force_expressed_in_body: "ground".into(),
             point_expressed_in_body: "ground".into(),
             force_identifier: Some(format!("{n}_force_v")),

@@ -182,7 +182,7 @@ pub fn check_job(job: &Job) -> Vec<Finding> {
         let mech = &job.mechanism;
         for (key, b) in [("hand_body", &mech.hand_body), ("upper_arm_body", &mech.upper_arm_body), ("forearm_body", &mech.forearm_body)] {
             if m.body_index(b).is_none() {
-                let names: Vec<&str> = m.bodies.iter().map(|x| x.name.as_str()).collect();
+                let names: Vec<&str> = m.bodies().iter().map(|x| x.name.as_str()).collect();
                 out.push(err(&job.model.file, format!("[mechanism] {key} = '{b}' is not a body of the model (bodies: {})", names.join(", "))));
             }
         }
@@ -246,9 +246,9 @@ fn check_c3d_loads(
         (Some(s), Some(m)) => {
             for f in s.forces.iter().filter(|f| f.enabled) {
                 if m.body_index(&f.applied_to_body).is_none() {
-                    let names: Vec<&str> = m.bodies.iter().map(|b| b.name.as_str()).collect();
+                    let names: Vec<&str> = m.bodies().iter().map(|b| b.name.as_str()).collect();
                     let hint = closest(&f.applied_to_body, names.iter().copied()).map(|c| format!("did you mean '{c}'? ")).unwrap_or_default();
-                    let what = format!("body '{}', which model '{}' does not have; {hint}(bodies: {})", f.applied_to_body, m.name, names.join(", "));
+                    let what = format!("body '{}', which model '{}' does not have; {hint}(bodies: {})", f.applied_to_body, m.name(), names.join(", "));
                     // Where the assignment is written: the ExternalLoads
                     // file, or the trial's force_plates in the study file.
                     let (file, message) = match (&job.external_loads, &job.c3d) {

@@ -33,7 +33,7 @@ pub fn write_job_plots(model: &Model, dir: &Path, stem: &str) -> Result<(), Pipe
     if let Some(q) = read_opt(&dir.join(format!("{stem}_ik.mot"))) {
         let mut p = Panel { title: "joint angles (IK)".into(), x_label: "time (s)".into(), y_label: "angle (deg)".into(), ..Default::default() };
         for (j, l) in q.labels.iter().enumerate() {
-            let rot = model.coordinate_index(l).map(|c| model.coordinates[c].motion_type == MotionType::Rotational).unwrap_or(false);
+            let rot = model.coordinate_index(l).map(|c| model.coordinates()[c].motion_type == MotionType::Rotational).unwrap_or(false);
             if rot && !l.starts_with("pelvis") {
                 p.series.push(Series::new(l.clone(), q.time_s.clone(), col(&q, j)));
             }
@@ -58,7 +58,7 @@ pub fn write_job_plots(model: &Model, dir: &Path, stem: &str) -> Result<(), Pipe
     if let Some(force) = read_opt(&dir.join(format!("{stem}_StaticOptimization_force.sto"))) {
         let mut p = Panel { title: "muscle forces (SO)".into(), x_label: "time (s)".into(), y_label: "force (N)".into(), ..Default::default() };
         for (j, l) in force.labels.iter().enumerate() {
-            let is_muscle = model.forces.iter().any(|f| &f.name == l && f.type_name.contains("Muscle"));
+            let is_muscle = model.forces().iter().any(|f| &f.name == l && f.type_name.contains("Muscle"));
             if is_muscle {
                 p.series.push(Series::new(l.clone(), force.time_s.clone(), col(&force, j)));
             }

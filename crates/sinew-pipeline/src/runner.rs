@@ -246,7 +246,7 @@ fn extra_actuators(job: &Job, model: &sinew_model::Model) -> Result<Vec<sinew_mo
         extra = sinew_io::osim::load_force_set(p, model)?;
     }
     if let Some(f) = job.model.auto_reserves {
-        let existing: Vec<sinew_model::ForceElement> = model.forces.iter().chain(&extra).cloned().collect();
+        let existing: Vec<sinew_model::ForceElement> = model.forces().iter().chain(&extra).cloned().collect();
         extra.extend(sinew_so::actuators::reserve_actuators(model, &existing, f)?);
     }
     Ok(extra)
@@ -298,7 +298,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
     }
     let allow_unsupported = job.model.allow_unsupported;
     let base = sinew_io::osim::load_with(&job.model.file, &sinew_io::osim::LoadOptions { allow_unsupported })?;
-    result.unsupported_dropped.extend(base.dropped.iter().map(|d| format!("model: {d}")));
+    result.unsupported_dropped.extend(base.dropped().iter().map(|d| format!("model: {d}")));
     let pl = payloads(job);
     let loaded_model = if pl.is_empty() { base.clone() } else { sinew_id::payload::apply_payloads(&base, &pl)? };
     let stem = &job.trial;
@@ -323,12 +323,12 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
         // coordinates file); every model marker at weight 1 without one.
         let (tasks, coordinate_tasks) = match &job.model.ik_tasks {
             Some(p) => crate::tools::ik_tasks(&base, &sinew_io::ik_setup::read_task_set(p)?, job.coordinates.as_deref())?,
-            None => (base.markers.iter().map(|m| MarkerTask { name: m.name.clone(), apply: true, weight: 1.0 }).collect(), Vec::new()),
+            None => (base.markers().iter().map(|m| MarkerTask { name: m.name.clone(), apply: true, weight: 1.0 }).collect(), Vec::new()),
         };
         let ik_opts = IkOptions { allow_unsupported, ..IkOptions::default() };
         let problem = IkProblem::new(&base, &markers.marker_names, &tasks, &coordinate_tasks, ik_opts)
             .map_err(|e| PipelineError::from(e).context(format!("setting up IK for {}", mp.display())))?;
-        result.unsupported_dropped.extend(base.unsupported_constraints.iter().map(|u| format!("ik: {u}")));
+        result.unsupported_dropped.extend(base.unsupported_constraints().iter().map(|u| format!("ik: {u}")));
         rec.warnings.extend(problem.warnings.iter().cloned());
         let [t0, t1] = time_range(job);
         let range = sinew_ik::frame_range(&markers.times_s, t0, t1).map_err(|e| PipelineError::from(e).context(mp.display().to_string()))?;

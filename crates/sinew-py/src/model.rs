@@ -54,7 +54,7 @@ impl PyModel {
             return Err(PyValueError::new_err(format!(
                 "coordinates must have shape (frames, {}) for model '{}', got {:?}",
                 self.inner.nq(),
-                self.inner.name,
+                self.inner.name(),
                 v.shape()
             )));
         }
@@ -104,7 +104,7 @@ impl PyModel {
 
     #[getter]
     fn name(&self) -> String {
-        self.inner.name.clone()
+        self.inner.name().to_string()
     }
     /// The file the model was loaded from (None for a model made in memory).
     #[getter]
@@ -113,18 +113,18 @@ impl PyModel {
     }
     #[getter]
     fn coordinate_names(&self) -> Vec<String> {
-        self.inner.coordinates.iter().map(|c| c.name.clone()).collect()
+        self.inner.coordinates().iter().map(|c| c.name.clone()).collect()
     }
     /// `(nq, 2)` ranges, rad or m.
     #[getter]
     fn coordinate_ranges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let flat: Vec<f64> = self.inner.coordinates.iter().flat_map(|c| c.range).collect();
+        let flat: Vec<f64> = self.inner.coordinates().iter().flat_map(|c| c.range).collect();
         Ok(PyArray1::from_vec(py, flat).reshape([self.inner.nq(), 2])?.into_any())
     }
     /// `rotational`, `translational` or `coupled` per coordinate.
     #[getter]
     fn motion_types(&self) -> Vec<&'static str> {
-        self.inner.coordinates.iter().map(|c| motion_type_name(c.motion_type)).collect()
+        self.inner.coordinates().iter().map(|c| motion_type_name(c.motion_type)).collect()
     }
     /// Default pose (rad, m).
     #[getter]
@@ -133,11 +133,11 @@ impl PyModel {
     }
     #[getter]
     fn body_names(&self) -> Vec<String> {
-        self.inner.bodies.iter().map(|b| b.name.clone()).collect()
+        self.inner.bodies().iter().map(|b| b.name.clone()).collect()
     }
     #[getter]
     fn marker_names(&self) -> Vec<String> {
-        self.inner.markers.iter().map(|m| m.name.clone()).collect()
+        self.inner.markers().iter().map(|m| m.name.clone()).collect()
     }
     /// Names of the force elements with a path (muscles, path actuators,
     /// path springs, ligaments), force-set order.
@@ -152,24 +152,24 @@ impl PyModel {
     /// Elements left out when the model was loaded with `allow_unsupported`.
     #[getter]
     fn dropped(&self) -> Vec<String> {
-        self.inner.dropped.iter().map(|d| d.to_string()).collect()
+        self.inner.dropped().iter().map(|d| d.to_string()).collect()
     }
 
     /// A summary: name, counts, mass and per-coordinate details.
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.inner;
         let d = PyDict::new(py);
-        d.set_item("name", &m.name)?;
+        d.set_item("name", m.name())?;
         d.set_item("path", self.path.as_ref().map(|p| p.display().to_string()))?;
-        d.set_item("bodies", m.bodies.len())?;
-        d.set_item("joints", m.joints.len())?;
+        d.set_item("bodies", m.bodies().len())?;
+        d.set_item("joints", m.joints().len())?;
         d.set_item("coordinates", m.nq())?;
-        d.set_item("markers", m.markers.len())?;
-        d.set_item("forces", m.forces.len())?;
+        d.set_item("markers", m.markers().len())?;
+        d.set_item("forces", m.forces().len())?;
         d.set_item("paths", self.paths(py)?.len())?;
-        d.set_item("coupler_constraints", m.couplers.len())?;
+        d.set_item("coupler_constraints", m.couplers().len())?;
         d.set_item("total_mass_kg", m.total_mass_kg())?;
-        d.set_item("gravity", [m.gravity.x, m.gravity.y, m.gravity.z])?;
+        d.set_item("gravity", [m.gravity().x, m.gravity().y, m.gravity().z])?;
         d.set_item("dropped", self.dropped())?;
         Ok(d)
     }
@@ -188,10 +188,10 @@ impl PyModel {
     fn marker_positions<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let poses = self.poses(q)?;
         let n = poses.len();
-        let nm = self.inner.markers.len();
+        let nm = self.inner.markers().len();
         let model = self.inner.clone();
         let out = self.per_pose(py, poses, 3 * nm, move |ws, _, row| {
-            for (k, mk) in model.markers.iter().enumerate() {
+            for (k, mk) in model.markers().iter().enumerate() {
                 let p = ws.point_in_ground(mk.body, &mk.location_m);
                 row[3 * k..3 * k + 3].copy_from_slice(&[p.x, p.y, p.z]);
             }
@@ -204,7 +204,7 @@ impl PyModel {
     fn body_transforms<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let poses = self.poses(q)?;
         let n = poses.len();
-        let nb = self.inner.bodies.len();
+        let nb = self.inner.bodies().len();
         let out = self.per_pose(py, poses, 16 * nb, |ws, _, row| {
             for (b, x) in ws.x_gb.iter().enumerate() {
                 let r = x.rotation.to_rotation_matrix();
@@ -245,7 +245,9 @@ impl PyModel {
         let poses = self.poses(q)?;
         let only = match coordinate {
             None => None,
-            Some(c) => Some(self.inner.coordinate_index(c).ok_or_else(|| PyKeyError::new_err(format!("model '{}' has no coordinate '{c}'", self.inner.name)))?),
+            Some(c) => {
+                Some(self.inner.coordinate_index(c).ok_or_else(|| PyKeyError::new_err(format!("model '{}' has no coordinate '{c}'", self.inner.name())))?)
+            }
         };
         let paths = self.paths(py)?;
         let n = poses.len();
@@ -313,11 +315,11 @@ impl PyModel {
     fn __repr__(&self) -> String {
         format!(
             "Model('{}', {} bodies, {} coordinates, {} markers, {} forces)",
-            self.inner.name,
-            self.inner.bodies.len(),
+            self.inner.name(),
+            self.inner.bodies().len(),
             self.inner.nq(),
-            self.inner.markers.len(),
-            self.inner.forces.len()
+            self.inner.markers().len(),
+            self.inner.forces().len()
         )
     }
 }

@@ -226,7 +226,7 @@ pub fn inverse_dynamics<'py>(
         options.loaded_grf_estimate = Some(LoadedGrfEstimate::new(m, &payloads).map_err(|e| errors::id(py, &e))?);
     }
     for (body, f, p) in body_forces {
-        let b = m.body_index(&body).ok_or_else(|| PyValueError::new_err(format!("body_forces: no body '{body}' in model '{}'", m.name)))?;
+        let b = m.body_index(&body).ok_or_else(|| PyValueError::new_err(format!("body_forces: no body '{body}' in model '{}'", m.name())))?;
         options.constant_forces.push((b, f.into(), p.into()));
     }
     let t0 = std::time::Instant::now();
@@ -295,7 +295,7 @@ pub fn static_optimization<'py>(
         ..Default::default()
     };
     if let Some(f) = auto_reserves {
-        let existing: Vec<sinew_model::ForceElement> = m.forces.iter().chain(&options.extra_forces).cloned().collect();
+        let existing: Vec<sinew_model::ForceElement> = m.forces().iter().chain(&options.extra_forces).cloned().collect();
         let r = sinew_so::actuators::reserve_actuators(m, &existing, f).map_err(|e| errors::so(py, &e))?;
         options.extra_forces.extend(r);
     }

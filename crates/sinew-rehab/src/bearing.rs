@@ -127,7 +127,7 @@ fn zero_forces(model: &Model, times: &[f64]) -> Result<StorageTable, RehabError>
 /// The hand force as an external load on `hand` at `point_m` (force in
 /// ground, point in the hand frame).
 fn hand_load(model: &Model, hand: usize, point_m: &Vector3<f64>, times: &[f64], f: &[Vector3<f64>]) -> Result<ExternalLoads, RehabError> {
-    let body = model.bodies[hand].name.clone();
+    let body = model.bodies()[hand].name.clone();
     let spec = ExternalLoadsSpec {
         path: "end-effector hand force".into(),
         name: "end_effector".into(),
@@ -165,7 +165,7 @@ fn reactions(
     let jr = Analysis::JointReaction {
         common: Common { name: "JointReaction".into(), ..Default::default() },
         forces: Some(forces),
-        reactions: joints.iter().map(|&j| (model.joints[j].name.clone(), "child".to_string(), "ground".to_string())).collect(),
+        reactions: joints.iter().map(|&j| (model.joints()[j].name.clone(), "child".to_string(), "ground".to_string())).collect(),
     };
     let opts = AnalyzeOptions { name: "mechanism".into(), solve_for_equilibrium: false, accelerations: Accelerations::Motion, ..Default::default() };
     let r = run_prepared(model, traj, loads, &[jr], &opts)?;
@@ -196,8 +196,12 @@ pub fn bearing_loads(inputs: &BearingInputs<'_>, notes: &mut Vec<String>) -> Res
     let ee = reactions(m, traj, joints, zero_forces(m, times)?, Some(&hand), notes)?;
     let muscles = match inputs.so {
         Some(so) => {
-            if so.model.joints.len() != m.joints.len() || joints.iter().any(|&j| so.model.joints[j].name != m.joints[j].name) {
-                return Err(RehabError::SoForces(format!("the model SO ran on ('{}') does not have the joints of the arm model '{}'", so.model.name, m.name)));
+            if so.model.joints().len() != m.joints().len() || joints.iter().any(|&j| so.model.joints()[j].name != m.joints()[j].name) {
+                return Err(RehabError::SoForces(format!(
+                    "the model SO ran on ('{}') does not have the joints of the arm model '{}'",
+                    so.model.name(),
+                    m.name()
+                )));
             }
             Some(reactions(so.model, traj, joints, so.forces.clone(), so.loads, notes)?)
         }
@@ -207,8 +211,8 @@ pub fn bearing_loads(inputs: &BearingInputs<'_>, notes: &mut Vec<String>) -> Res
         .iter()
         .enumerate()
         .map(|(k, &j)| JointBearing {
-            joint: m.joints[j].name.clone(),
-            child_body: m.bodies[m.joints[j].child].name.clone(),
+            joint: m.joints()[j].name.clone(),
+            child_body: m.bodies()[m.joints()[j].child].name.clone(),
             exoskeleton: exo[k].clone(),
             end_effector: ee[k].clone(),
             muscles: muscles.as_ref().map(|s| s[k].clone()),

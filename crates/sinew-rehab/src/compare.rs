@@ -159,13 +159,13 @@ fn peak(rows: &[Vec<f64>], k: usize) -> f64 {
 pub fn arm_chain(model: &Model, upper_arm: usize, hand: usize) -> Vec<usize> {
     let mut out = Vec::new();
     let mut b = hand;
-    while let Some(j) = model.joints.iter().position(|j| j.child == b) {
+    while let Some(j) = model.joints().iter().position(|j| j.child == b) {
         out.push(j);
         if b == upper_arm {
             out.reverse();
             return out;
         }
-        b = model.joints[j].parent;
+        b = model.joints()[j].parent;
     }
     Vec::new()
 }
@@ -189,7 +189,7 @@ pub fn compare_with_so(
     let hand = model.body_index(&opts.hand_body).ok_or_else(|| RehabError::NoBody(opts.hand_body.clone()))?;
     let ua = model.body_index(&opts.upper_arm_body).ok_or_else(|| RehabError::NoBody(opts.upper_arm_body.clone()))?;
     let gh_local = proximal_centre(model, ua).ok_or_else(|| RehabError::NoProximalJoint(opts.upper_arm_body.clone()))?;
-    let hand_point = opts.hand_point_m.unwrap_or(model.bodies[hand].mass_center_m);
+    let hand_point = opts.hand_point_m.unwrap_or(model.bodies()[hand].mass_center_m);
     if !(opts.hand_force_damping_m >= 0.0 && opts.hand_force_damping_m.is_finite()) {
         return Err(RehabError::Option(format!("hand-force damping must be ≥ 0 m, got {}", opts.hand_force_damping_m)));
     }
@@ -292,7 +292,7 @@ pub fn compare_with_so(
     }
     Ok(MechanismComparison {
         times_s: traj.times_s,
-        coordinates: indep.iter().map(|&c| model.coordinates[c].name.clone()).collect(),
+        coordinates: indep.iter().map(|&c| model.coordinates()[c].name.clone()).collect(),
         human_nm,
         exoskeleton_nm,
         end_effector_nm,

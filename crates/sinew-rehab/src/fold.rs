@@ -12,7 +12,7 @@ use sinew_model::Model;
 /// `q` `[frame][model coordinate]`. Returns the independent coordinates (model
 /// indices, in `coords` order) and `τ̃` `[frame][k]`, N·m or N.
 pub fn fold_generalised_forces(model: &Model, coords: &[usize], tau: &[Vec<f64>], q: &[Vec<f64>]) -> (Vec<usize>, Vec<Vec<f64>>) {
-    let dependent: Vec<usize> = model.couplers.iter().map(|c| c.dependent).collect();
+    let dependent: Vec<usize> = model.couplers().iter().map(|c| c.dependent).collect();
     let indep: Vec<usize> = coords.iter().copied().filter(|c| !dependent.contains(c)).collect();
     let out = tau
         .iter()
@@ -22,7 +22,7 @@ pub fn fold_generalised_forces(model: &Model, coords: &[usize], tau: &[Vec<f64>]
             for (k, &c) in coords.iter().enumerate() {
                 full[c] = row[k];
             }
-            for c in model.couplers.iter().rev() {
+            for c in model.couplers().iter().rev() {
                 let g = c.scale_factor * c.function.deriv(qf[c.independent]);
                 full[c.independent] += g * full[c.dependent];
                 full[c.dependent] = 0.0;

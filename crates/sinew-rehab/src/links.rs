@@ -19,13 +19,13 @@ pub const ALUMINIUM_KG_M3: f64 = 2700.0;
 /// Proximal joint centre of `body` in its own frame, m (the child frame of
 /// the joint into it).
 pub fn proximal_centre(model: &Model, body: usize) -> Option<Vector3<f64>> {
-    model.joints.iter().find(|j| j.child == body).map(|j| j.x_child_m.translation.vector)
+    model.joints().iter().find(|j| j.child == body).map(|j| j.x_child_m.translation.vector)
 }
 
 /// Distal joint centre of `body` in its own frame, m (the parent frame of
 /// the first joint whose parent is `body`).
 pub fn distal_centre(model: &Model, body: usize) -> Option<Vector3<f64>> {
-    model.joints.iter().find(|j| j.parent == body).map(|j| j.x_parent_f.translation.vector)
+    model.joints().iter().find(|j| j.parent == body).map(|j| j.x_parent_f.translation.vector)
 }
 
 /// One link per named body: `area_m2` cross-section, `density_kg_m3`. A

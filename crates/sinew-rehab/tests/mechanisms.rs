@@ -116,7 +116,7 @@ fn folding_conserves_power() {
     let qd: Vec<f64> = (0..m.nq()).map(|j| (qp[j] - qm[j]) / (2.0 * h)).collect();
     let p_all: f64 = tau.iter().zip(&qd).map(|(t, v)| t * v).sum();
     let p_ind: f64 = folded[0].iter().zip(&qd_ind).map(|(t, v)| t * v).sum();
-    assert!(m.couplers.len() >= 2);
+    assert!(m.couplers().len() >= 2);
     assert!((p_all - p_ind).abs() < 1e-8, "power {p_all} vs folded {p_ind}");
 }
 
@@ -238,14 +238,14 @@ fn arm26_forearm_link_ends_at_the_hand() {
 
 /// Bodies in the subtree of `root` (itself and everything below it).
 fn subtree(m: &Model, root: usize) -> Vec<usize> {
-    (0..m.bodies.len())
+    (0..m.bodies().len())
         .filter(|&b| {
             let mut x = b;
             loop {
                 if x == root {
                     return true;
                 }
-                match m.joints.iter().find(|j| j.child == x) {
+                match m.joints().iter().find(|j| j.child == x) {
                     Some(j) => x = j.parent,
                     None => return false,
                 }
@@ -271,7 +271,7 @@ fn bearing_loads_obey_newton_for_the_carried_subtree() {
     let names: Vec<&str> = c.bearing.iter().map(|b| b.joint.as_str()).collect();
     let chain: Vec<String> = sinew_rehab::compare::arm_chain(&m, m.body_index("humerus").unwrap(), m.body_index("hand").unwrap())
         .iter()
-        .map(|&j| m.joints[j].name.clone())
+        .map(|&j| m.joints()[j].name.clone())
         .collect();
     assert_eq!(names, chain);
     assert!(names.len() >= 3, "{names:?}");
@@ -285,7 +285,7 @@ fn bearing_loads_obey_newton_for_the_carried_subtree() {
             let mut q = q.clone();
             m.apply_couplers(&mut q);
             ws.forward_kinematics(&m, &q).unwrap();
-            (0..m.bodies.len()).map(|b| ws.point_in_ground(b, &m.bodies[b].mass_center_m)).collect()
+            (0..m.bodies().len()).map(|b| ws.point_in_ground(b, &m.bodies()[b].mass_center_m)).collect()
         })
         .collect();
     let n = traj.times_s.len();
@@ -294,14 +294,14 @@ fn bearing_loads_obey_newton_for_the_carried_subtree() {
     let mut weight = 0.0f64;
     for b in &c.bearing {
         let j = m.joint_index(&b.joint).unwrap();
-        let sub = subtree(&m, m.joints[j].child);
+        let sub = subtree(&m, m.joints()[j].child);
         assert!(sub.contains(&hand));
-        weight = weight.max(sub.iter().map(|&k| m.bodies[k].mass_kg).sum::<f64>() * m.gravity.norm());
+        weight = weight.max(sub.iter().map(|&k| m.bodies()[k].mass_kg).sum::<f64>() * m.gravity().norm());
         for f in 1..n - 1 {
             let h = traj.times_s[f + 1] - traj.times_s[f];
             assert!((traj.times_s[f] - traj.times_s[f - 1] - h).abs() < 1e-9);
             let expect: Vector3<f64> =
-                sub.iter().map(|&k| m.bodies[k].mass_kg * ((com[f + 1][k] - 2.0 * com[f][k] + com[f - 1][k]) / (h * h) - m.gravity)).sum();
+                sub.iter().map(|&k| m.bodies()[k].mass_kg * ((com[f + 1][k] - 2.0 * com[f][k] + com[f - 1][k]) / (h * h) - m.gravity())).sum();
             worst_newton = worst_newton.max((b.exoskeleton.force_n[f] - expect).norm());
         }
         // The hand force's share, at every frame.
@@ -310,7 +310,7 @@ fn bearing_loads_obey_newton_for_the_carried_subtree() {
             m.apply_couplers(&mut q);
             ws.forward_kinematics(&m, &q).unwrap();
             let p = ws.point_in_ground(hand, &c.hand_point_m);
-            let origin = ws.point_in_ground(m.joints[j].child, &m.joints[j].x_child_m.translation.vector);
+            let origin = ws.point_in_ground(m.joints()[j].child, &m.joints()[j].x_child_m.translation.vector);
             let fh = c.hand_force_n[f];
             let df = b.end_effector.force_n[f] - (b.exoskeleton.force_n[f] - fh);
             let dm = b.end_effector.moment_nm[f] - (b.exoskeleton.moment_nm[f] - (p - origin).cross(&fh));

@@ -26,9 +26,9 @@ pub fn auto_measurements(
     min_distance_m: f64,
 ) -> Result<(Vec<Measurement>, Vec<String>), ScaleError> {
     let p = default_pose_markers(model)?;
-    let nb = model.bodies.len();
+    let nb = model.bodies().len();
     let mut per_body: Vec<Vec<usize>> = vec![Vec::new(); nb];
-    for (i, mk) in model.markers.iter().enumerate() {
+    for (i, mk) in model.markers().iter().enumerate() {
         if trial_names.iter().any(|n| n == &mk.name) {
             per_body[mk.body].push(i);
         }
@@ -38,7 +38,7 @@ pub fn auto_measurements(
     for b in 1..nb {
         let ms = &per_body[b];
         let far = |i: usize, j: usize| (p[i] - p[j]).norm() >= min_distance_m;
-        let name = |i: usize| model.markers[i].name.clone();
+        let name = |i: usize| model.markers()[i].name.clone();
         let mut pairs = Vec::new();
         for (k, &i) in ms.iter().enumerate() {
             for &j in &ms[k + 1..] {
@@ -48,9 +48,9 @@ pub fn auto_measurements(
             }
         }
         if pairs.is_empty()
-            && let Some(j) = model.parent_joint[b]
+            && let Some(j) = model.parent_joint(b)
         {
-            let parent = model.joints[j].parent;
+            let parent = model.joints()[j].parent;
             for &i in &per_body[parent] {
                 for &k in ms {
                     if far(i, k) {
@@ -64,11 +64,15 @@ pub fn auto_measurements(
         }
         measured[b] = Some(out.len());
         out.push(Measurement {
-            name: model.bodies[b].name.clone(),
+            name: model.bodies()[b].name.clone(),
             apply: true,
             marker_pairs: pairs,
-            body_scales: vec![BodyScale { body: model.bodies[b].name.clone(), axes: [true; 3], origin: String::new() }],
-            origin: format!("automatic measurement of body '{}'", model.bodies[b].name),
+            body_scales: vec![BodyScale {
+                body: model.bodies()[b].name.clone(),
+                axes: [true; 3],
+                origin: String::new(),
+            }],
+            origin: format!("automatic measurement of body '{}'", model.bodies()[b].name),
         });
     }
     let mut notes = Vec::new();
@@ -79,12 +83,12 @@ pub fn auto_measurements(
         let from = model.ancestors(b).into_iter().skip(1).find_map(|a| measured[a]);
         match from {
             Some(k) => out[k].body_scales.push(BodyScale {
-                body: model.bodies[b].name.clone(),
+                body: model.bodies()[b].name.clone(),
                 axes: [true; 3],
                 origin: String::new(),
             }),
             None => {
-                notes.push(format!("body '{}' has no marker pairs on it or above it: factor 1", model.bodies[b].name))
+                notes.push(format!("body '{}' has no marker pairs on it or above it: factor 1", model.bodies()[b].name))
             }
         }
     }

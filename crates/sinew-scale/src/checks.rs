@@ -99,7 +99,7 @@ pub fn check_inputs(model: &Model, data: Option<&MarkerFrames>, opts: &ModelScal
                 }
                 seen.push(name);
                 if model.marker_index(name).is_none() {
-                    let hint = closest(name, model.markers.iter().map(|x| x.name.as_str()))
+                    let hint = closest(name, model.markers().iter().map(|x| x.name.as_str()))
                         .map(|c| format!(" (did you mean '{c}'?)"))
                         .unwrap_or_default();
                     out.push(finding(
@@ -145,7 +145,7 @@ pub fn check_inputs(model: &Model, data: Option<&MarkerFrames>, opts: &ModelScal
             for bs in &m.body_scales {
                 if model.body_index(&bs.body).is_none() {
                     let origin = if bs.origin.is_empty() { &m.origin } else { &bs.origin };
-                    let hint = closest(&bs.body, model.bodies.iter().map(|b| b.name.as_str()))
+                    let hint = closest(&bs.body, model.bodies().iter().map(|b| b.name.as_str()))
                         .map(|c| format!(" (did you mean '{c}'?)"))
                         .unwrap_or_default();
                     out.push(finding(

@@ -136,7 +136,7 @@ pub fn place_markers(
     }
     let mut m = model.clone();
     let mut deleted = Vec::new();
-    m.markers.retain(|mk| {
+    m.retain_markers(|mk| {
         let keep = data.names.iter().any(|n| n == &mk.name);
         if !keep {
             deleted.push(mk.name.clone());
@@ -172,7 +172,7 @@ pub fn place_markers(
         .collect();
     let mut moved = Vec::new();
     if opts.move_markers {
-        for mk in m.markers.iter_mut().filter(|mk| !mk.fixed) {
+        for (i, mk) in m.markers().to_vec().into_iter().enumerate().filter(|(_, mk)| !mk.fixed) {
             let Some(col) = data.marker_index(&mk.name) else { continue };
             let p = averaged[col].0;
             if p.iter().any(|v| v.is_nan()) {
@@ -187,7 +187,7 @@ pub fn place_markers(
                 return Err(ScaleError::NonFinite(format!("placed location of marker '{}'", mk.name)));
             }
             moved.push(MovedMarker { name: mk.name.clone(), from_m: mk.location_m, to_m: to });
-            mk.location_m = to;
+            m.set_marker_location(i, to);
         }
     }
     Ok(PlacedMarkers { model: m, time_s: t0, q, frames, report, marker_errors_m, moved, deleted, warnings })

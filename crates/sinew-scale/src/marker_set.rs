@@ -31,7 +31,7 @@ pub fn update_marker_set(model: &Model, markers: &[MarkerSpec]) -> Result<Model,
             origin: spec.origin.clone(),
             marker: spec.name.clone(),
             body: spec.body.clone(),
-            closest: closest(&spec.body, m.bodies.iter().map(|b| b.name.as_str())),
+            closest: closest(&spec.body, m.bodies().iter().map(|b| b.name.as_str())),
         })?;
         if !spec.location_m.iter().all(|v| v.is_finite()) {
             return Err(ScaleError::NonFinite(format!(
@@ -40,8 +40,7 @@ pub fn update_marker_set(model: &Model, markers: &[MarkerSpec]) -> Result<Model,
                 spec.name
             )));
         }
-        m.markers.retain(|x| x.name != spec.name);
-        m.markers.push(Marker { name: spec.name.clone(), body, location_m: spec.location_m, fixed: spec.fixed });
+        m.set_marker(Marker { name: spec.name.clone(), body, location_m: spec.location_m, fixed: spec.fixed })?;
     }
     Ok(m)
 }

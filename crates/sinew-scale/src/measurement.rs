@@ -107,7 +107,7 @@ pub fn measure(
                         origin: m.origin.clone(),
                         measurement: m.name.clone(),
                         marker: name.clone(),
-                        closest: closest(name, model.markers.iter().map(|x| x.name.as_str())),
+                        closest: closest(name, model.markers().iter().map(|x| x.name.as_str())),
                     };
                     skip(e, warnings)?;
                     return Ok(report);

@@ -56,7 +56,7 @@
 //! axes are unit vectors here; OpenSim uses the axis as written.
 
 use nalgebra::{Matrix3, Vector3};
-use sinew_model::{AxisKind, Function, JointKind, Model, ModelBuilder, MotionType, PathPointKind, Workspace};
+use sinew_model::{AxisKind, Function, JointKind, Model, MotionType, PathPointKind, Workspace};
 use sinew_muscle::path::{MusclePath, PathWorkspace};
 
 use crate::ScaleError;
@@ -115,43 +115,6 @@ pub fn post_scale_properties(type_name: &str) -> &'static [&'static str] {
     }
 }
 
-/// Rebuild a model after editing its parts (recomputes the cached inverse
-/// frames and validates).
-pub fn rebuild(m: Model) -> Result<Model, ScaleError> {
-    let Model {
-        name,
-        gravity,
-        bodies,
-        joints,
-        coordinates,
-        markers,
-        couplers,
-        point_constraints,
-        forces,
-        wrap_objects,
-        dropped,
-        unsupported_constraints,
-        force_groups,
-        ..
-    } = m;
-    Ok(ModelBuilder {
-        name,
-        gravity,
-        bodies,
-        joints,
-        coordinates,
-        markers,
-        couplers,
-        point_constraints,
-        forces,
-        wrap_objects,
-        dropped,
-        unsupported_constraints,
-        force_groups,
-    }
-    .build()?)
-}
-
 /// `f` multiplied by `k`: an existing multiplier takes the factor, any other
 /// function is wrapped (OpenSim's `MultiplierFunction` handling).
 pub fn multiply_function(f: &mut Function, k: f64) {
@@ -169,8 +132,8 @@ fn default_pose_lengths(model: &Model) -> Result<Vec<Option<f64>>, ScaleError> {
     let mut kin = Workspace::new(model);
     kin.forward_kinematics(model, &model.default_q())?;
     let mut pw = PathWorkspace::new();
-    let mut out = Vec::with_capacity(model.forces.len());
-    for f in &model.forces {
+    let mut out = Vec::with_capacity(model.forces().len());
+    for f in model.forces() {
         if f.path.is_empty() || post_scale_properties(&f.type_name).is_empty() {
             out.push(None);
             continue;
@@ -188,8 +151,8 @@ fn default_pose_lengths(model: &Model) -> Result<Vec<Option<f64>>, ScaleError> {
 /// Scale `model` by `scale_set` (module docs). `scale_set` must list the
 /// model's bodies in order ([`ScaleSet::unity`]).
 pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions) -> Result<ScaledModel, ScaleError> {
-    if scale_set.factors.len() != model.bodies.len()
-        || scale_set.bodies.iter().zip(&model.bodies).any(|(a, b)| a != &b.name)
+    if scale_set.factors.len() != model.bodies().len()
+        || scale_set.bodies.iter().zip(model.bodies()).any(|(a, b)| a != &b.name)
     {
         return Err(ScaleError::BadTrial("internal: the scale set does not list the model's bodies in order".into()));
     }
@@ -207,7 +170,7 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
     }
     let s = &scale_set.factors;
     let before = default_pose_lengths(model)?;
-    let mut m = model.clone();
+    let mut m = model.clone().into_builder();
 
     // 2. Geometry.
     for (b, body) in m.bodies.iter_mut().enumerate() {
@@ -237,16 +200,16 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
         }
     }
     for c in m.couplers.iter_mut() {
-        let dep = &model.coordinates[c.dependent];
+        let dep = &model.coordinates()[c.dependent];
         if dep.motion_type != MotionType::Translational {
             continue;
         }
-        let parent = model.joints[dep.joint].parent;
+        let parent = model.joints()[dep.joint].parent;
         let f = s[parent];
         if f[0] != f[1] || f[0] != f[2] {
             return Err(ScaleError::NonUniformCoupler {
                 constraint: c.name.clone(),
-                body: model.bodies[parent].name.clone(),
+                body: model.bodies()[parent].name.clone(),
                 factors: [f[0], f[1], f[2]],
             });
         }
@@ -305,7 +268,7 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
         body.mass_kg = mass;
         body.inertia_com = inertia;
     }
-    let mass_before_subject_kg = m.total_mass_kg();
+    let mass_before_subject_kg: f64 = m.bodies.iter().map(|b| b.mass_kg).sum();
 
     // 4. Subject mass.
     let mut mass_factor = None;
@@ -320,10 +283,11 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
         }
         mass_factor = Some(k);
     }
-    let mut m = rebuild(m)?;
+    let m = m.build()?;
 
     // 5. Post-scale.
     let after = default_pose_lengths(&m)?;
+    let mut m = m.into_builder();
     let mut rescaled = Vec::new();
     for (i, f) in m.forces.iter_mut().enumerate() {
         let (Some(l0), Some(l1)) = (before[i], after[i]) else { continue };
@@ -345,6 +309,7 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
             properties: props.to_vec(),
         });
     }
+    let m = m.build()?;
     check_finite(&m)?;
     Ok(ScaledModel { model: m, mass_factor, mass_before_subject_kg, rescaled })
 }
@@ -352,22 +317,22 @@ pub fn scale_model(model: &Model, scale_set: &ScaleSet, opts: &ScaleModelOptions
 /// A scaled model with a non-finite number is a failure.
 fn check_finite(m: &Model) -> Result<(), ScaleError> {
     let fin = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite());
-    for b in &m.bodies {
+    for b in m.bodies() {
         if !(b.mass_kg.is_finite() && fin(&b.mass_center_m) && b.inertia_com.iter().all(|x| x.is_finite())) {
             return Err(ScaleError::NonFinite(format!("mass properties of body '{}'", b.name)));
         }
     }
-    for j in &m.joints {
+    for j in m.joints() {
         if !(fin(&j.x_parent_f.translation.vector) && fin(&j.x_child_m.translation.vector)) {
             return Err(ScaleError::NonFinite(format!("frames of joint '{}'", j.name)));
         }
     }
-    for mk in &m.markers {
+    for mk in m.markers() {
         if !fin(&mk.location_m) {
             return Err(ScaleError::NonFinite(format!("location of marker '{}'", mk.name)));
         }
     }
-    for f in &m.forces {
+    for f in m.forces() {
         for p in post_scale_properties(&f.type_name) {
             if f.scalars.get(*p).is_some_and(|v| !v.is_finite()) {
                 return Err(ScaleError::NonFinite(format!("{p} of '{}'", f.name)));
@@ -447,11 +412,11 @@ mod tests {
         let out = scale_model(&m, &set(&m, [2.0, 3.0, 4.0], [1.5, 1.5, 1.5]), &ScaleModelOptions::default()).unwrap();
         let s = &out.model;
         let (a, b) = (s.body_index("a").unwrap(), s.body_index("b").unwrap());
-        close(s.bodies[a].mass_center_m, Vector3::new(0.2, 0.6, 1.2));
+        close(s.bodies()[a].mass_center_m, Vector3::new(0.2, 0.6, 1.2));
         // Masses scale with volume when the distribution is not preserved.
-        assert!((s.bodies[a].mass_kg - 2.0 * 24.0).abs() < 1e-12);
-        assert!((s.bodies[b].mass_kg - 1.5f64.powi(3)).abs() < 1e-12);
-        let j2 = &s.joints[s.joint_index("j2").unwrap()];
+        assert!((s.bodies()[a].mass_kg - 2.0 * 24.0).abs() < 1e-12);
+        assert!((s.bodies()[b].mass_kg - 1.5f64.powi(3)).abs() < 1e-12);
+        let j2 = &s.joints()[s.joint_index("j2").unwrap()];
         close(j2.x_parent_f.translation.vector, Vector3::new(0.0, -0.6, 1.6));
         close(j2.x_child_m.translation.vector, Vector3::new(0.0, 0.15, 0.0));
         // The constant translation is multiplied by |axis|·s_parent = 2; the
@@ -464,21 +429,21 @@ mod tests {
             &Function::Multiplier { scale: 3.0, inner: Box::new(Function::Linear { slope: 0.5, intercept: 0.0 }) }
         );
         // Slope-1 linear axes (degrees of freedom) are not scaled.
-        let j1 = &s.joints[s.joint_index("j1").unwrap()];
+        let j1 = &s.joints()[s.joint_index("j1").unwrap()];
         assert!(j1.axes.iter().all(|x| matches!(x.function, Function::Linear { slope, .. } if slope == 1.0)));
         // The coupler's dependent coordinate is translational: scale_factor
         // times the factor of its joint's parent (ground: 1).
-        assert_eq!(s.couplers[0].scale_factor, 1.0);
-        close(s.markers[0].location_m, Vector3::new(0.15, -1.35, 0.3));
-        let w = &s.wrap_objects[0];
+        assert_eq!(s.couplers()[0].scale_factor, 1.0);
+        close(s.markers()[0].location_m, Vector3::new(0.15, -1.35, 0.3));
+        let w = &s.wrap_objects()[0];
         close(w.x_body_wrap.translation.vector, Vector3::new(0.2, 0.0, 0.0));
         assert!((w.dimensions["radius"][0] - 0.05 * 3.0).abs() < 1e-15);
         // Path lengths at the default pose before and after, and the muscle
         // lengths rescaled by their ratio.
         let r = &out.rescaled[0];
         let k = r.length_after_m / r.length_before_m;
-        assert!((s.forces[0].scalars["optimal_fiber_length"] - 0.1 * k).abs() < 1e-15);
-        assert!((s.forces[0].scalars["tendon_slack_length"] - 0.2 * k).abs() < 1e-15);
+        assert!((s.forces()[0].scalars["optimal_fiber_length"] - 0.1 * k).abs() < 1e-15);
+        assert!((s.forces()[0].scalars["tendon_slack_length"] - 0.2 * k).abs() < 1e-15);
         assert!(k > 1.0);
     }
 
@@ -490,9 +455,9 @@ mod tests {
         assert!((out.model.total_mass_kg() - 6.0).abs() < 1e-12);
         assert_eq!(out.mass_factor, Some(2.0));
         let a = out.model.body_index("a").unwrap();
-        assert!((out.model.bodies[a].mass_kg - 4.0).abs() < 1e-12);
+        assert!((out.model.bodies()[a].mass_kg - 4.0).abs() < 1e-12);
         // Inertia: (length factor)² then the mass factor.
-        assert!((out.model.bodies[a].inertia_com[(0, 0)] - 0.1 * 1.21 * 2.0).abs() < 1e-15);
+        assert!((out.model.bodies()[a].inertia_com[(0, 0)] - 0.1 * 1.21 * 2.0).abs() < 1e-15);
     }
 
     #[test]

@@ -67,8 +67,8 @@ impl ScaleSet {
     /// Factors (1, 1, 1) for every body of `model`.
     pub fn unity(model: &Model) -> Self {
         Self {
-            bodies: model.bodies.iter().map(|b| b.name.clone()).collect(),
-            factors: vec![Vector3::new(1.0, 1.0, 1.0); model.bodies.len()],
+            bodies: model.bodies().iter().map(|b| b.name.clone()).collect(),
+            factors: vec![Vector3::new(1.0, 1.0, 1.0); model.bodies().len()],
         }
     }
 

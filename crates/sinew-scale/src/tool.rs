@@ -78,7 +78,7 @@ impl ScaleToolOutput {
 pub fn run(input: ScaleToolInput, opts: &ScaleToolOptions) -> Result<ScaleToolOutput, ScaleError> {
     let mut generic = update_marker_set(input.generic, input.marker_set)?;
     if let Some(n) = &opts.model_name {
-        generic.name = n.clone();
+        generic.set_name(n.clone());
     }
     let scaled = match &opts.scaler {
         Some(s) => Some(process_model(&generic, input.scaler_trial.as_ref(), s)?),

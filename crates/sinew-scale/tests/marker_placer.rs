@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use nalgebra::Vector3;
-use sinew_model::{Model, Workspace};
+use sinew_model::{Marker, Model, Workspace};
 use sinew_scale::{MarkerFrames, MarkerPlacerOptions, place_markers};
 
 fn gait() -> Model {
@@ -23,16 +23,16 @@ fn trial(
 ) -> (Vec<String>, Vec<f64>, Vec<Vec<Vector3<f64>>>) {
     let mut ws = Workspace::new(m);
     ws.forward_kinematics(m, q).unwrap();
-    let names: Vec<String> = m.markers.iter().map(|k| k.name.clone()).collect();
+    let names: Vec<String> = m.markers().iter().map(|k| k.name.clone()).collect();
     let row: Vec<Vector3<f64>> =
-        m.markers.iter().map(|k| ws.point_in_ground(k.body, &k.location_m) + offset(&k.name)).collect();
+        m.markers().iter().map(|k| ws.point_in_ground(k.body, &k.location_m) + offset(&k.name)).collect();
     let times: Vec<f64> = (0..10).map(|i| i as f64 * 0.01).collect();
     (names, times, vec![row; 10])
 }
 
 fn pose(m: &Model) -> Vec<f64> {
     let mut q = m.default_q();
-    for (k, c) in m.coordinates.iter().enumerate() {
+    for (k, c) in m.coordinates().iter().enumerate() {
         if !c.locked {
             q[k] = 0.3 * c.range[0] + 0.7 * c.range[1].min(c.range[0] + 1.0);
         }
@@ -63,7 +63,7 @@ fn exact_markers_give_back_the_pose_and_stay() {
 fn displaced_markers_move_fixed_ones_stay_missing_ones_go() {
     let mut m = gait();
     let fixed = m.marker_index("R.ASIS").unwrap();
-    m.markers[fixed].fixed = true;
+    m.set_marker(Marker { fixed: true, ..m.markers()[fixed].clone() }).unwrap();
     let q = pose(&m);
     let offset = |n: &str| match n {
         "L.Knee.Lat" => Vector3::new(0.01, -0.02, 0.005),
@@ -90,15 +90,15 @@ fn displaced_markers_move_fixed_ones_stay_missing_ones_go() {
     // Every moved marker sits on its measured position at the solved pose.
     let mut ws = Workspace::new(&out.model);
     ws.forward_kinematics(&out.model, &out.q).unwrap();
-    for mk in &out.model.markers {
+    for mk in out.model.markers() {
         let col = names.iter().position(|n| n == &mk.name).unwrap();
         let target = rows[0][col];
         let at = ws.point_in_ground(mk.body, &mk.location_m);
         if mk.name == "R.ASIS" {
-            assert_eq!(mk.location_m, m.markers[fixed].location_m, "the fixed marker stays");
+            assert_eq!(mk.location_m, m.markers()[fixed].location_m, "the fixed marker stays");
             assert!((at - target).norm() > 1e-3);
         } else if mk.name == "R.Heel" {
-            assert_eq!(mk.location_m, m.markers[m.marker_index("R.Heel").unwrap()].location_m);
+            assert_eq!(mk.location_m, m.markers()[m.marker_index("R.Heel").unwrap()].location_m);
         } else {
             assert!((at - target).norm() < 1e-12, "{}: {:e} m", mk.name, (at - target).norm());
         }

@@ -93,10 +93,10 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
     if !(optimal_force_nm > 0.0 && optimal_force_nm.is_finite()) {
         return Err(SoError::ReserveForce(optimal_force_nm));
     }
-    let dependent: Vec<usize> = model.couplers.iter().map(|c| c.dependent).collect();
+    let dependent: Vec<usize> = model.couplers().iter().map(|c| c.dependent).collect();
     let actuated: Vec<usize> = existing.iter().filter(|f| f.type_name == "CoordinateActuator").filter_map(|f| f.coordinate).collect();
     Ok(model
-        .coordinates
+        .coordinates()
         .iter()
         .enumerate()
         .filter(|(i, c)| !c.locked && !dependent.contains(i) && !actuated.contains(i))
@@ -129,7 +129,7 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
 /// and passive forces of the module table.
 pub fn unsupported_forces(model: &Model, extra: &[ForceElement]) -> Vec<sinew_model::Unsupported> {
     model
-        .forces
+        .forces()
         .iter()
         .chain(extra)
         .filter(|f| f.applies_force)
@@ -156,7 +156,7 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
     let mut acts = Vec::new();
     let mut passive = Vec::new();
     let mut ignored = Vec::new();
-    for f in model.forces.iter().chain(extra) {
+    for f in model.forces().iter().chain(extra) {
         if !f.applies_force {
             continue;
         }
@@ -234,7 +234,7 @@ fn push_unique(acts: &mut Vec<ActuatorEntry>, notes: &mut Vec<String>, e: Actuat
 
 /// Angular-velocity Jacobian row contribution: `J_ω(body)ᵀ n` added into `col`.
 fn add_angular(model: &Model, ws: &Workspace, body: usize, n: &Vector3<f64>, scale: f64, col: &mut [f64]) {
-    for &ji in &model.support[body] {
+    for &ji in model.support(body) {
         for c in &ws.columns[ji] {
             col[c.coord] += scale * c.w.dot(n);
         }
@@ -305,7 +305,7 @@ pub fn fill_matrix(
                 let p = if *point_is_global { *point } else { x.transform_point(&(*point).into()).coords };
                 let d = if *force_is_global { *direction } else { x.rotation * *direction };
                 let d = d * *optimal_force;
-                for &ji in &model.support[*body] {
+                for &ji in model.support(*body) {
                     let r = p - ws.o_m[ji];
                     for c in &ws.columns[ji] {
                         col[c.coord] += (c.w.cross(&r) + c.v).dot(&d);

@@ -120,8 +120,8 @@ impl SoResult {
 /// does not model (point constraints included, which OpenSim's SO holds)
 /// and the forces of [`actuators::unsupported_forces`].
 pub fn unsupported_elements(model: &Model, forces_of: &Model, extra: &[ForceElement]) -> Vec<sinew_model::Unsupported> {
-    let mut out = model.unsupported_constraints.clone();
-    out.extend(model.point_constraints.iter().map(|c| sinew_model::Unsupported {
+    let mut out = model.unsupported_constraints().to_vec();
+    out.extend(model.point_constraints().iter().map(|c| sinew_model::Unsupported {
         element_type: "PointConstraint".into(),
         name: c.name.clone(),
         line: c.source_line.0,
@@ -137,7 +137,7 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     let base;
     let model_for_forces = if opts.replace_force_set {
         let mut m = model.clone();
-        m.forces.clear();
+        m.clear_forces();
         base = m;
         &base
     } else {
@@ -145,11 +145,11 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     };
     let unsupported = unsupported_elements(model, model_for_forces, &opts.extra_forces);
     if !unsupported.is_empty() && !opts.allow_unsupported {
-        return Err(SoError::Unsupported { model: model.name.clone(), elements: unsupported });
+        return Err(SoError::Unsupported { model: model.name().to_string(), elements: unsupported });
     }
     let (acts, _, ignored) = actuators::build(model_for_forces, &opts.extra_forces, opts.deprecated_thelen)?;
     let mut notes = traj.notes.clone();
-    notes.extend(model.dropped.iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")));
+    notes.extend(model.dropped().iter().map(|u| format!("left out of the model (unsupported elements allowed): {u}")));
     notes.extend(unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
     notes.extend(ignored.into_iter().filter(|n| !n.contains("is not modelled by Sinew's static optimisation")));
     let names: Vec<String> = acts.iter().map(|a| a.name.clone()).collect();
@@ -250,7 +250,7 @@ impl<'a> FrameSolver<'a> {
         opts: &'a SoToolOptions,
     ) -> Result<Self, SoError> {
         let (acts, passive, _) = actuators::build(forces_of, &opts.extra_forces, opts.deprecated_thelen)?;
-        let eq: Vec<usize> = (0..model.nq()).filter(|&k| !model.coordinates[k].locked && !model.is_dependent(k)).collect();
+        let eq: Vec<usize> = (0..model.nq()).filter(|&k| !model.coordinates()[k].locked && !model.is_dependent(k)).collect();
         let lower: Vec<f64> = acts.iter().map(|a| a.lower).collect();
         let upper: Vec<f64> = acts.iter().map(|a| a.upper).collect();
         let mut solver = SoSolver::new(eq.len(), lower, upper, opts.qp.clone())?;
@@ -356,7 +356,7 @@ impl<'a> FrameSolver<'a> {
         self.solver.solve_into(&self.a_eq, &self.demand, sol)?;
         let (unmet, failed) = match &sol.status {
             SoStatus::Solved => (Vec::new(), None),
-            SoStatus::Unmet { unmet } => (unmet.iter().map(|(r, v)| (model.coordinates[self.eq[*r]].name.clone(), *v)).collect(), None),
+            SoStatus::Unmet { unmet } => (unmet.iter().map(|(r, v)| (model.coordinates()[self.eq[*r]].name.clone(), *v)).collect(), None),
             SoStatus::Failed(m) => (Vec::new(), Some(m.clone())),
         };
         row.time_s = t;
@@ -390,12 +390,12 @@ impl<'a> FrameSolver<'a> {
 /// model's order (a chain listed independent-first), as
 /// [`Model::apply_couplers`] does.
 pub fn constrained_accelerations(model: &Model, q: &[f64], qd: &[f64], qdd: &mut [f64]) {
-    for (k, c) in model.coordinates.iter().enumerate() {
+    for (k, c) in model.coordinates().iter().enumerate() {
         if c.locked && !model.is_dependent(k) {
             qdd[k] = 0.0;
         }
     }
-    for c in &model.couplers {
+    for c in model.couplers() {
         let i = c.independent;
         let (_, d1, d2) = c.function.eval3(q[i]);
         qdd[c.dependent] = c.scale_factor * (d1 * qdd[i] + d2 * qd[i] * qd[i]);
@@ -405,7 +405,7 @@ pub fn constrained_accelerations(model: &Model, q: &[f64], qd: &[f64], qdd: &mut
 /// Fold generalised-force rows of dependent coordinates into their
 /// independent ones (the chain rule of the coupler), as for `τ`.
 fn fold_matrix_couplers(model: &Model, q: &[f64], a: &mut DMatrix<f64>) {
-    for c in model.couplers.iter().rev() {
+    for c in model.couplers().iter().rev() {
         let g = c.scale_factor * c.function.deriv(q[c.independent]);
         for i in 0..a.ncols() {
             let d = a[(c.dependent, i)];

@@ -125,18 +125,17 @@ fn resample_vec(t: &[f64], v: &[Vector3<f64>], x: f64) -> Vector3<f64> {
 pub fn skeleton_shapes(model: &Model) -> Result<Vec<Vec<Shape>>, ViewerError> {
     let mut kin = Workspace::new(model);
     kin.forward_kinematics(model, &model.default_q())?;
-    let nb = model.bodies.len();
+    let nb = model.bodies().len();
     let mut shapes: Vec<Vec<Shape>> = vec![Vec::new(); nb];
-    let own_centre =
-        |b: usize| model.parent_joint.get(b).copied().flatten().map(|j| model.joints[j].x_child_m.translation.vector).unwrap_or_else(Vector3::zeros);
+    let own_centre = |b: usize| model.parent_joint(b).map(|j| model.joints()[j].x_child_m.translation.vector).unwrap_or_else(Vector3::zeros);
     // Bars thicken with the segment's mass (1.3 cm at 1 kg, 3.5 cm for a
     // 35 kg trunk).
-    let bar = |b: usize| (0.0125 + 0.00065 * model.bodies[b].mass_kg).clamp(0.008, 0.04);
+    let bar = |b: usize| (0.0125 + 0.00065 * model.bodies()[b].mass_kg).clamp(0.008, 0.04);
     let mut has_child = vec![false; nb];
-    for (k, j) in model.joints.iter().enumerate() {
+    for (k, j) in model.joints().iter().enumerate() {
         let c = j.x_child_m.translation.vector;
         shapes[j.child].push(Shape::Sphere { centre: c, radius: 0.022, color: JOINT });
-        if model.parent_joint.get(j.parent).copied().flatten().is_some() {
+        if model.parent_joint(j.parent).is_some() {
             has_child[j.parent] = true;
             let a = own_centre(j.parent);
             let b = kin.x_gb[j.parent].inverse_transform_point(&nalgebra::Point3::from(kin.o_m[k])).coords;
@@ -146,12 +145,12 @@ pub fn skeleton_shapes(model: &Model) -> Result<Vec<Vec<Shape>>, ViewerError> {
         }
     }
     for b in 0..nb {
-        if has_child[b] || model.parent_joint.get(b).copied().flatten().is_none() {
+        if has_child[b] || model.parent_joint(b).is_none() {
             continue;
         }
         let a = own_centre(b);
-        let com = model.bodies[b].mass_center_m;
-        let markers: Vec<Vector3<f64>> = model.markers.iter().filter(|m| m.body == b).map(|m| m.location_m).collect();
+        let com = model.bodies()[b].mass_center_m;
+        let markers: Vec<Vector3<f64>> = model.markers().iter().filter(|m| m.body == b).map(|m| m.location_m).collect();
         let end = if (com - a).norm() > 0.02 {
             Some(a + 2.0 * (com - a))
         } else if !markers.is_empty() {
@@ -185,7 +184,7 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     // Bodies and their shapes.
     let skeleton = skeleton_shapes(model)?;
     let mut bodies: Vec<BodyTrack> =
-        model.bodies.iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
+        model.bodies().iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
     for (b, track) in bodies.iter_mut().enumerate() {
         let meshes: Vec<&BodyMesh> = c.meshes.iter().filter(|m| m.body == b).collect();
         if meshes.is_empty() {
@@ -196,7 +195,7 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     }
     // Muscles.
     let mut paths = Vec::new();
-    for f in model.forces.iter().filter(|f| f.path.len() >= 2) {
+    for f in model.forces().iter().filter(|f| f.path.len() >= 2) {
         match MusclePath::new(model, f) {
             Ok(p) => paths.push(p),
             Err(e) => notes.push(format!("muscle {} not drawn: {e}", f.name)),
@@ -218,7 +217,7 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     // Model markers.
     let mut model_markers = PointTrack {
         label: "model markers".into(),
-        names: model.markers.iter().map(|m| m.name.clone()).collect(),
+        names: model.markers().iter().map(|m| m.name.clone()).collect(),
         positions: Vec::with_capacity(n),
         color: [0.95, 0.35, 0.65],
         radius_m: 0.011,
@@ -243,7 +242,7 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     if let Some(em) = &c.experimental_markers {
         // Only the markers the model has, in the model's order, so the
         // error lines pair by index.
-        let idx: Vec<Option<usize>> = model.markers.iter().map(|m| em.names.iter().position(|n| n == &m.name)).collect();
+        let idx: Vec<Option<usize>> = model.markers().iter().map(|m| em.names.iter().position(|n| n == &m.name)).collect();
         let positions = c
             .times_s
             .iter()
@@ -283,10 +282,10 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
             series: ci.table.names.iter().enumerate().map(|(j, name)| (name.clone(), resample_table(&ci.table, &c.times_s, j))).collect(),
         })
         .collect();
-    let weight_n = model.total_mass_kg() * model.gravity.norm().max(1e-9);
+    let weight_n = model.total_mass_kg() * model.gravity().norm().max(1e-9);
     // Ground is fixed: no poses needed.
     if let Some(g) = bodies.first_mut()
-        && model.parent_joint.first().copied().flatten().is_none()
+        && model.parent_joint(0).is_none()
     {
         g.poses.clear();
     }

@@ -47,7 +47,7 @@ fn skeleton_and_paths_follow_forward_kinematics() {
     let mut pw = PathWorkspace::new();
     for (f, qf) in q.iter().enumerate() {
         kin.forward_kinematics(&model, qf).unwrap();
-        for (j, joint) in model.joints.iter().enumerate() {
+        for (j, joint) in model.joints().iter().enumerate() {
             // Sphere at the joint centre in the child.
             let child = &scene.bodies[joint.child];
             let centre = child.shapes.iter().find_map(|s| match s {
@@ -63,7 +63,7 @@ fn skeleton_and_paths_follow_forward_kinematics() {
         let bar_end = scene.bodies[hum].shapes.iter().find_map(|s| if let Shape::Cylinder { b, .. } = s { Some(*b) } else { None }).unwrap();
         assert!(((scene.bodies[hum].poses[f] * nalgebra::Point3::from(bar_end)).coords - kin.o_m[elbow]).norm() < 1e-12);
         for m in &scene.muscles {
-            let force = model.forces.iter().find(|x| x.name == m.name).unwrap();
+            let force = model.forces().iter().find(|x| x.name == m.name).unwrap();
             let path = MusclePath::new(&model, force).unwrap();
             path.update(&kin, &mut pw);
             let expect: Vec<Vector3<f64>> = path.current_path_positions(&pw).into_iter().map(|(x, _)| x).collect();

@@ -75,7 +75,7 @@ fn model_from_stature_and_mass() {
     let model = &a.model;
     assert!((model.total_mass_kg() - m).abs() < 1e-9, "{}", model.total_mass_kg());
     let s = h / 1.741;
-    let b = |n: &str| &model.bodies[model.body_index(n).unwrap()];
+    let b = |n: &str| &model.bodies()[model.body_index(n).unwrap()];
     // Thigh: 14.16 % of the mass, CoM 40.95 % of 422.2 mm below the hip, r = 32.9 / 14.9 %.
     let th = b("femur_r");
     let l = 0.4222 * s;
@@ -91,7 +91,7 @@ fn model_from_stature_and_mass() {
     // "customUpperBodyLBM1" from the same table lists 0.4911).
     assert!((b("torso").mass_kg - 0.4911 * m).abs() < 1e-9, "{}", b("torso").mass_kg);
     // Degrees of freedom: hip 3, knee 1, ankle 2, waist 1 per the paper's Fig. 1 (+ 6 for the pelvis).
-    let dof = |j: &str| model.joints[model.joint_index(j).unwrap()].coordinates.len();
+    let dof = |j: &str| model.joints()[model.joint_index(j).unwrap()].coordinates.len();
     assert_eq!((dof("hip_r"), dof("knee_r"), dof("ankle_r"), dof("waist"), dof("ground_pelvis")), (3, 1, 2, 1, 6));
     assert_eq!(model.nq(), 19);
     // Standing: the heel (calcn origin, on the sole) at y = 0; ankle at 0.039 H.
@@ -133,12 +133,12 @@ fn osim_export_round_trip() {
     for k in 0..10 {
         let q: Vec<f64> = (0..a.model.nq()).map(|i| ((i * 7 + k * 13) % 11) as f64 / 11.0 - 0.5).collect();
         let mut q2 = vec![0.0; back.nq()];
-        for (i, c) in a.model.coordinates.iter().enumerate() {
+        for (i, c) in a.model.coordinates().iter().enumerate() {
             q2[back.coordinate_index(&c.name).unwrap()] = q[i];
         }
         w1.forward_kinematics(&a.model, &q).unwrap();
         w2.forward_kinematics(&back, &q2).unwrap();
-        for (bi, b) in a.model.bodies.iter().enumerate().skip(1) {
+        for (bi, b) in a.model.bodies().iter().enumerate().skip(1) {
             let bj = back.body_index(&b.name).unwrap();
             let d = (w1.x_gb[bi].translation.vector - w2.x_gb[bj].translation.vector).norm();
             let r = (w1.x_gb[bi].rotation.to_rotation_matrix().matrix() - w2.x_gb[bj].rotation.to_rotation_matrix().matrix()).norm();
@@ -167,10 +167,10 @@ fn uniform_scaling_is_dynamically_similar() {
     let foot = model.body_index("calcn_r").unwrap();
     for k in 0..10 {
         let f = |i: usize, a: f64| ((i * 31 + k * 17) % 23) as f64 / 23.0 * 2.0 * a - a;
-        let q: Vec<f64> = (0..nq).map(|i| f(i, 0.8) + model.coordinates[i].default_value).collect();
+        let q: Vec<f64> = (0..nq).map(|i| f(i, 0.8) + model.coordinates()[i].default_value).collect();
         let qd: Vec<f64> = (0..nq).map(|i| f(i + 5, 2.0)).collect();
         let qdd: Vec<f64> = (0..nq).map(|i| f(i + 9, 10.0)).collect();
-        let tr: Vec<bool> = model.coordinates.iter().map(|c| c.motion_type == MotionType::Translational).collect();
+        let tr: Vec<bool> = model.coordinates().iter().map(|c| c.motion_type == MotionType::Translational).collect();
         let q1: Vec<f64> = (0..nq).map(|i| if tr[i] { q[i] * sl } else { q[i] }).collect();
         let qd1: Vec<f64> = (0..nq).map(|i| if tr[i] { qd[i] * sl / c } else { qd[i] / c }).collect();
         let qdd1: Vec<f64> = (0..nq).map(|i| if tr[i] { qdd[i] } else { qdd[i] / sl }).collect();
@@ -188,7 +188,7 @@ fn uniform_scaling_is_dynamically_similar() {
         id1.solve(&scaled, &mut t1);
         for i in 0..nq {
             let want = if tr[i] { sm * t0[i] } else { sm * sl * t0[i] };
-            assert!((t1[i] - want).abs() < 1e-9 * want.abs().max(1.0), "{}: {} vs {want}", model.coordinates[i].name, t1[i]);
+            assert!((t1[i] - want).abs() < 1e-9 * want.abs().max(1.0), "{}: {} vs {want}", model.coordinates()[i].name, t1[i]);
         }
     }
     assert!(anthropometry::scale_model(&model, 0.0, 1.0).is_err());

@@ -58,7 +58,7 @@ fn interaction_torque_is_generalized_cuff_force() {
     assert!(any > 10.0, "cuffs should be loaded, max {any} N");
     for (k, &(e, _)) in exo.joints.iter().enumerate() {
         let want = t0[e] - t1[e];
-        assert!((s.t_hm[k] - want).abs() < 1e-9 * want.abs().max(1.0), "{}: {} vs {want}", m.coordinates[e].name, s.t_hm[k]);
+        assert!((s.t_hm[k] - want).abs() < 1e-9 * want.abs().max(1.0), "{}: {} vs {want}", m.coordinates()[e].name, s.t_hm[k]);
     }
 }
 

@@ -32,7 +32,7 @@ impl Rng {
 
 fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
     model
-        .coordinates
+        .coordinates()
         .iter()
         .map(|c| {
             let lo = c.range[0].max(c.default_value - 1.0);
@@ -105,7 +105,7 @@ fn prescribed_coordinates() {
     for (name, model) in models() {
         let nq = model.nq();
         // Prescribe the pelvis (first three/six coordinates of these models).
-        let pres: Vec<usize> = (0..nq).filter(|&c| model.coordinates[c].name.starts_with("pelvis")).collect();
+        let pres: Vec<usize> = (0..nq).filter(|&c| model.coordinates()[c].name.starts_with("pelvis")).collect();
         let mut fdyn = ForwardDynamics::with_prescribed(&model, &pres).unwrap();
         let mut id = InverseDynamics::new(&model);
         for _ in 0..10 {
@@ -121,7 +121,7 @@ fn prescribed_coordinates() {
                 if pres.contains(&c) {
                     assert_eq!(qdd[c], given[c]);
                 } else {
-                    assert!((back[c] - tau[c]).abs() < 1e-8 * tau[c].abs().max(1.0), "{name} {}: {} vs {}", model.coordinates[c].name, back[c], tau[c]);
+                    assert!((back[c] - tau[c]).abs() < 1e-8 * tau[c].abs().max(1.0), "{name} {}: {} vs {}", model.coordinates()[c].name, back[c], tau[c]);
                 }
             }
         }
@@ -143,7 +143,7 @@ fn matches_opensim_forward_dynamics() {
         let path = m["model"].as_str().unwrap();
         let model = sinew_io::osim::load(&data(path.trim_start_matches("tests/data/"))).unwrap();
         if path.contains("deleva") {
-            for (a, b) in model.bodies.iter().zip(&built.model.bodies) {
+            for (a, b) in model.bodies().iter().zip(built.model.bodies()) {
                 assert_eq!(a.name, b.name);
                 assert!((a.mass_kg - b.mass_kg).abs() < 1e-12 && (a.mass_center_m - b.mass_center_m).norm() < 1e-12, "{}", a.name);
                 assert!((a.inertia_com - b.inertia_com).norm() < 1e-12, "{}", a.name);

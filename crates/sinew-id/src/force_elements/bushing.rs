@@ -97,7 +97,7 @@ impl Bushing {
             match f.texts.get(key) {
                 Some(t) => t.trim().trim_end_matches('/').rsplit('/').next().unwrap_or("").to_string(),
                 // 3.x files: OpenSim names the upgraded frames `<body>_offset`.
-                None => f.texts.get(old).map(|b| format!("{}_offset", b.trim())).unwrap_or_else(|| model.bodies[body].name.clone()),
+                None => f.texts.get(old).map(|b| format!("{}_offset", b.trim())).unwrap_or_else(|| model.bodies()[body].name.clone()),
             }
         };
         let expression = f.type_name == "ExpressionBasedBushingForce";

@@ -128,7 +128,7 @@ impl PassiveForces {
     /// The elements among `model.forces[indices]` (every one must be of a
     /// type in [`PASSIVE_TYPES`]; another type is an error naming it).
     pub fn new(model: &Model, indices: &[usize]) -> Result<Self, IdError> {
-        Self::from_elements(model, indices.iter().map(|&i| &model.forces[i]))
+        Self::from_elements(model, indices.iter().map(|&i| &model.forces()[i]))
     }
 
     /// [`PassiveForces::new`] on force elements given directly (e.g. from a
@@ -226,7 +226,7 @@ fn record_labels(model: &Model, e: &Element, out: &mut Vec<String>) {
         Element::ExpressionCoordinate(c) => out.push(c.name.clone()),
         Element::PointToPoint(p) => {
             for (b, _) in [(p.body1, 1), (p.body2, 2)] {
-                let bn = &model.bodies[b].name;
+                let bn = &model.bodies()[b].name;
                 for what in ["force", "point"] {
                     for ax in ["X", "Y", "Z"] {
                         out.push(format!("{}.{bn}.{what}.{ax}", p.name));
@@ -280,7 +280,7 @@ pub struct GeneralizedForceSink<'a> {
 
 impl ForceSink for GeneralizedForceSink<'_> {
     fn point_force(&mut self, body: usize, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
-        for &ji in &self.model.support[body] {
+        for &ji in self.model.support(body) {
             let rxf = (point_m - self.kin.o_m[ji]).cross(force_n);
             for col in &self.kin.columns[ji] {
                 self.tau[col.coord] += col.w.dot(&rxf) + col.v.dot(force_n);
@@ -288,7 +288,7 @@ impl ForceSink for GeneralizedForceSink<'_> {
         }
     }
     fn torque(&mut self, body: usize, torque_nm: &Vector3<f64>) {
-        for &ji in &self.model.support[body] {
+        for &ji in self.model.support(body) {
             for col in &self.kin.columns[ji] {
                 self.tau[col.coord] += col.w.dot(torque_nm);
             }

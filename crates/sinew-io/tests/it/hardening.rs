@@ -313,7 +313,7 @@ fn non_finite_or_absurd_body_values_are_errors_naming_the_element() {
                 assert!(el.contains(element), "{mass} {com} {inertia}: element {el}");
                 assert!(msg.contains(what), "{mass} {com} {inertia}: {msg}");
             }
-            other => panic!("{mass} {com} {inertia}: expected an error, got {:?}", other.map(|m| m.name)),
+            other => panic!("{mass} {com} {inertia}: expected an error, got {:?}", other.map(|m| m.name().to_string())),
         }
     }
 }

@@ -46,7 +46,7 @@ fn sample_is_a_pendulum() {
     // Pin about Z at (0, 1, 0): tip at (sin θ, 1 − cos θ, 0).
     let theta: f64 = 0.7;
     ws.forward_kinematics(&m, &[theta]).unwrap();
-    let tip = ws.point_in_ground(m.markers[0].body, &m.markers[0].location_m);
+    let tip = ws.point_in_ground(m.markers()[0].body, &m.markers()[0].location_m);
     assert!((tip.x - theta.sin()).abs() < 1e-15);
     assert!((tip.y - (1.0 - theta.cos())).abs() < 1e-15);
 }
@@ -165,7 +165,7 @@ fn force_functions_in_both_layouts() {
            <tendon_force_length_curve><NaturalCubicSpline name=""><x>0 0.1</x><y>0 1</y></NaturalCubicSpline></tendon_force_length_curve>"#,
     ))
     .unwrap();
-    let f = &m.forces[0].functions;
+    let f = &m.forces()[0].functions;
     assert_eq!(f.len(), 2, "{:?}", f.keys());
     assert_eq!(f["active_force_length_curve"].value(1.0), 1.0);
     assert!((f["tendon_force_length_curve"].value(0.05) - 0.5).abs() < 1e-12);

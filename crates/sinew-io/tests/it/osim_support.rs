@@ -40,7 +40,7 @@ const SPLINE: &str = "<SimmSpline name=\"function\"><x>-1 0 1</x><y>0 0.1 0.3</y
 
 fn types(text: &str) -> Vec<(String, MotionType)> {
     let m = osim::parse(text, Path::new("m.osim")).unwrap_or_else(|e| panic!("{e}"));
-    m.coordinates.iter().map(|c| (c.name.clone(), c.motion_type)).collect()
+    m.coordinates().iter().map(|c| (c.name.clone(), c.motion_type)).collect()
 }
 
 #[test]
@@ -93,11 +93,11 @@ fn custom_joint_coordinates_follow_the_transform_order() {
     // Declared b, a; the transform uses a first: OpenSim 4.6 lists a, b.
     let t = custom(&["b", "a"], &[axis("rotation1", "a", "0 0 1", &linear(1.0)), axis("rotation2", "b", "1 0 0", &linear(1.0))].concat(), "");
     let m = osim::parse(&t, Path::new("m.osim")).unwrap();
-    let names: Vec<&str> = m.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let names: Vec<&str> = m.coordinates().iter().map(|c| c.name.as_str()).collect();
     assert_eq!(names, ["a", "b"]);
     // The axes still drive the right coordinates.
-    assert_eq!(m.joints[0].axes[0].coordinate, Some(0));
-    assert_eq!(m.joints[0].axes[1].coordinate, Some(1));
+    assert_eq!(m.joints()[0].axes[0].coordinate, Some(0));
+    assert_eq!(m.joints()[0].axes[1].coordinate, Some(1));
 }
 
 const WELD: &str = r#"<ConstraintSet><objects><WeldConstraint name="glue"><isEnforced>true</isEnforced>
@@ -108,8 +108,8 @@ const WELD: &str = r#"<ConstraintSet><objects><WeldConstraint name="glue"><isEnf
 fn unmodelled_constraints_are_listed_with_their_line() {
     let t = custom(&["a"], &axis("rotation1", "a", "0 0 1", &linear(1.0)), WELD);
     let m = osim::parse(&t, Path::new("m.osim")).unwrap();
-    assert_eq!(m.unsupported_constraints.len(), 1, "the disabled one does nothing");
-    let u = &m.unsupported_constraints[0];
+    assert_eq!(m.unsupported_constraints().len(), 1, "the disabled one does nothing");
+    let u = &m.unsupported_constraints()[0];
     assert_eq!((u.element_type.as_str(), u.name.as_str()), ("WeldConstraint", "glue"));
     let line = t.lines().position(|l| l.contains("name=\"glue\"")).unwrap() + 1;
     assert_eq!(u.line, Some(line));
@@ -134,7 +134,7 @@ fn components_and_prescribed_coordinates_are_refused_unless_allowed() {
         other => panic!("expected a refusal, got {other:?}"),
     }
     let m = osim::parse_with(&t, Path::new("m.osim"), &LoadOptions { allow_unsupported: true }).unwrap();
-    let dropped: Vec<&str> = m.dropped.iter().map(|d| d.name.as_str()).collect();
+    let dropped: Vec<&str> = m.dropped().iter().map(|d| d.name.as_str()).collect();
     assert_eq!(dropped, ["spring", "a"]);
 }
 
@@ -146,5 +146,5 @@ fn force_elements_keep_their_line() {
     let t = custom(&["a"], &axis("rotation1", "a", "0 0 1", &linear(1.0)), force);
     let m = osim::parse(&t, Path::new("m.osim")).unwrap();
     let line = t.lines().position(|l| l.contains("knee_spring")).unwrap() + 1;
-    assert_eq!(m.forces[0].source_line.0, Some(line));
+    assert_eq!(m.forces()[0].source_line.0, Some(line));
 }

@@ -48,7 +48,7 @@ fn round_trip_is_exact_for_every_model() {
             }
             // A 4.x file keeps ground's wrap objects in <Ground>, which the
             // loader reads after the bodies'; a 1.x file had ground first.
-            let mut expected = m.clone();
+            let mut expected = m.clone().into_builder();
             if way == "generated" || !src.is_4x() {
                 expected.wrap_objects.sort_by_key(|w| w.body == 0);
                 // 3.0's `isDisabled` is written as 4.x's `appliesForce`.
@@ -58,6 +58,7 @@ fn round_trip_is_exact_for_every_model() {
                     }
                 }
             }
+            let expected = expected.build().unwrap();
             assert!(back == expected, "{} ({way}, {:?}): the model read back differs: {}", f.display(), w.notes, first_difference(&back, &expected));
         }
     }
@@ -80,7 +81,7 @@ fn in_place_keeps_what_sinew_does_not_model() {
 fn changed_values_are_written_and_nothing_else() {
     let f = root().join("tests/data/models/arm26/arm26.osim");
     let src = SourceDocument::read(&f).unwrap();
-    let mut m = src.model.clone();
+    let mut m = src.model.clone().into_builder();
     m.bodies[1].mass_kg = 1.25;
     m.markers[0].location_m.x += 0.01;
     let muscle = m.forces.iter().position(|x| x.scalars.contains_key("optimal_fiber_length")).unwrap();
@@ -88,6 +89,7 @@ fn changed_values_are_written_and_nothing_else() {
     m.forces[muscle].path[0].location_m.y = -0.5;
     m.joints[1].x_parent_f.translation.vector.z = 0.042;
     m.name = "renamed".into();
+    let m = m.build().unwrap();
     let w = to_osim(&m, Some(&src), &WriteOptions::default()).unwrap();
     let back = osim::parse(&w.text, Path::new("w.osim")).unwrap();
     assert!(back == m, "{:?}", w.notes);
@@ -97,60 +99,60 @@ fn changed_values_are_written_and_nothing_else() {
 
 /// The first part of two models that differs, for messages.
 fn first_difference(a: &sinew_model::Model, b: &sinew_model::Model) -> String {
-    if a.name != b.name || a.gravity != b.gravity {
+    if a.name() != b.name() || a.gravity() != b.gravity() {
         return "name or gravity".into();
     }
-    for (x, y) in a.bodies.iter().zip(&b.bodies) {
+    for (x, y) in a.bodies().iter().zip(b.bodies()) {
         if x != y {
             return format!("body {x:?} vs {y:?}");
         }
     }
-    for (x, y) in a.joints.iter().zip(&b.joints) {
+    for (x, y) in a.joints().iter().zip(b.joints()) {
         if x != y {
             return format!("joint {x:?}\nvs {y:?}");
         }
     }
-    for (x, y) in a.coordinates.iter().zip(&b.coordinates) {
+    for (x, y) in a.coordinates().iter().zip(b.coordinates()) {
         if x != y {
             return format!("coordinate {x:?} vs {y:?}");
         }
     }
-    for (x, y) in a.markers.iter().zip(&b.markers) {
+    for (x, y) in a.markers().iter().zip(b.markers()) {
         if x != y {
             return format!("marker {x:?} vs {y:?}");
         }
     }
-    for (x, y) in a.forces.iter().zip(&b.forces) {
+    for (x, y) in a.forces().iter().zip(b.forces()) {
         if x != y {
             return format!("force {x:?}\nvs {y:?}");
         }
     }
-    for (x, y) in a.wrap_objects.iter().zip(&b.wrap_objects) {
+    for (x, y) in a.wrap_objects().iter().zip(b.wrap_objects()) {
         if x != y {
             return format!("wrap {x:?} vs {y:?}");
         }
     }
-    if a.couplers != b.couplers || a.point_constraints != b.point_constraints {
+    if a.couplers() != b.couplers() || a.point_constraints() != b.point_constraints() {
         return "constraints".into();
     }
     format!(
         "counts: bodies {} {}, joints {} {}, markers {} {}, forces {} {}, wraps {} {}",
-        a.bodies.len(),
-        b.bodies.len(),
-        a.joints.len(),
-        b.joints.len(),
-        a.markers.len(),
-        b.markers.len(),
-        a.forces.len(),
-        b.forces.len(),
-        a.wrap_objects.len(),
-        b.wrap_objects.len()
+        a.bodies().len(),
+        b.bodies().len(),
+        a.joints().len(),
+        b.joints().len(),
+        a.markers().len(),
+        b.markers().len(),
+        a.forces().len(),
+        b.forces().len(),
+        a.wrap_objects().len(),
+        b.wrap_objects().len()
     )
 }
 
 fn has_gcv(m: &sinew_model::Model) -> bool {
     let gcv = |f: &sinew_model::Function| matches!(f, sinew_model::Function::Gcv(_));
-    m.joints.iter().flat_map(|j| &j.axes).any(|a| gcv(&a.function)) || m.couplers.iter().any(|c| gcv(&c.function))
+    m.joints().iter().flat_map(|j| &j.axes).any(|a| gcv(&a.function)) || m.couplers().iter().any(|c| gcv(&c.function))
 }
 
 /// Body poses of two models at 25 seeded random poses agree within `tol` m.
@@ -163,7 +165,7 @@ fn fk_agree(a: &sinew_model::Model, b: &sinew_model::Model, tol: f64) {
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     for _ in 0..25 {
-        let mut q: Vec<f64> = a.coordinates.iter().map(|c| c.range[0].max(-3.0) + rnd() * (c.range[1].min(3.0) - c.range[0].max(-3.0))).collect();
+        let mut q: Vec<f64> = a.coordinates().iter().map(|c| c.range[0].max(-3.0) + rnd() * (c.range[1].min(3.0) - c.range[0].max(-3.0))).collect();
         a.apply_couplers(&mut q);
         wa.forward_kinematics(a, &q).unwrap();
         wb.forward_kinematics(b, &q).unwrap();

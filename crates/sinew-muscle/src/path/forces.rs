@@ -111,7 +111,7 @@ mod tests {
         for file in ["gait10dof18musc/gait10dof18musc.osim", "arm26/arm26.osim"] {
             let model = sinew_io::osim::load(&root.join(file)).unwrap();
             let mut q = model.default_q();
-            for (k, c) in model.coordinates.iter().enumerate() {
+            for (k, c) in model.coordinates().iter().enumerate() {
                 q[k] = 0.3 * c.range[0] + 0.7 * c.range[1];
             }
             let mut kin = Workspace::new(&model);

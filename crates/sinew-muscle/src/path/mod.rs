@@ -208,19 +208,19 @@ impl MusclePath {
         }
         let mut points = Vec::with_capacity(n);
         for p in &force.path {
-            if p.body >= model.bodies.len() {
+            if p.body >= model.bodies().len() {
                 return Err(PathError::BadBody { force: force.name.clone(), point: p.name.clone(), body: p.body });
             }
             points.push(PointSpec::from_model(model, p));
         }
         let mut wraps = Vec::with_capacity(force.wraps.len());
         for (index, pw) in force.wraps.iter().enumerate() {
-            let object = model.wrap_objects.iter().position(|w| w.name == pw.wrap_object).ok_or_else(|| PathError::UnknownWrapObject {
+            let object = model.wrap_objects().iter().position(|w| w.name == pw.wrap_object).ok_or_else(|| PathError::UnknownWrapObject {
                 force: force.name.clone(),
                 index,
                 wrap: pw.wrap_object.clone(),
             })?;
-            let wo = &model.wrap_objects[object];
+            let wo = &model.wrap_objects()[object];
             let surface = surface_of(force, wo)?;
             let quadrant = Quadrant::parse(&wo.quadrant).ok_or_else(|| PathError::BadWrapObject {
                 wrap: wo.name.clone(),
@@ -256,7 +256,7 @@ impl MusclePath {
     /// Paths of every force element that has one (muscles, path actuators,
     /// path springs, ligaments), in force-set order, with their names.
     pub fn all(model: &Model) -> Result<Vec<MusclePath>, PathError> {
-        model.forces.iter().filter(|f| !f.path.is_empty()).map(|f| MusclePath::new(model, f)).collect()
+        model.forces().iter().filter(|f| !f.path.is_empty()).map(|f| MusclePath::new(model, f)).collect()
     }
 
     pub fn name(&self) -> &str {
@@ -574,7 +574,7 @@ impl MusclePath {
         let velocity = |e: Entry| -> Vector3<f64> {
             let (body, g) = (self.entry_body(e), self.entry_ground(pw, e));
             let mut v = Vector3::zeros();
-            for &ji in &model.support[body] {
+            for &ji in model.support(body) {
                 let r = g - kin.o_m[ji];
                 for col in &kin.columns[ji] {
                     v += (col.w.cross(&r) + col.v) * qdot[col.coord];

@@ -67,7 +67,7 @@ pub enum MomentArmConvention {
 
 /// `out[k] += f · ∂p/∂q_k` for a point `p` (ground) fixed in `body`.
 pub(crate) fn add_point_force(model: &Model, ws: &Workspace, body: usize, p: &Vector3<f64>, f: &Vector3<f64>, out: &mut [f64]) {
-    for &ji in &model.support[body] {
+    for &ji in model.support(body) {
         let r = p - ws.o_m[ji];
         // f · (ω × r + v) = ω · (r × f) + v · f
         let rxf = r.cross(f);
@@ -82,7 +82,7 @@ pub(crate) fn add_point_force(model: &Model, ws: &Workspace, body: usize, p: &Ve
 /// times `scale · f'(q_independent)` and zeroed (last coupler first, as
 /// [`sinew_model::jacobian::fold_couplers`]).
 pub fn fold_couplers_row(model: &Model, q: &[f64], row: &mut [f64]) {
-    for c in model.couplers.iter().rev() {
+    for c in model.couplers().iter().rev() {
         let g = c.scale_factor * c.function.deriv(q[c.independent]);
         let dep = row[c.dependent];
         row[c.independent] += dep * g;
@@ -100,7 +100,7 @@ pub fn fold_couplers_row(model: &Model, q: &[f64], row: &mut [f64]) {
 /// dependent entries then use the fully folded independent value.
 pub fn to_opensim_coupled_moment_arms(model: &Model, q: &[f64], row: &mut [f64]) {
     fold_couplers_row(model, q, row);
-    for c in &model.couplers {
+    for c in model.couplers() {
         let g = c.scale_factor * c.function.deriv(q[c.independent]);
         row[c.dependent] = if g != 0.0 { row[c.independent] / g } else { 0.0 };
     }
@@ -116,7 +116,7 @@ pub fn to_opensim_coupled_moment_arms(model: &Model, q: &[f64], row: &mut [f64])
 fn scapulothoracic_e(model: &Model, ws: &Workspace, mut each: impl FnMut([usize; 3], nalgebra::Matrix3<f64>)) {
     use sinew_model::JointKind;
     let quarter = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
-    for (ji, joint) in model.joints.iter().enumerate() {
+    for (ji, joint) in model.joints().iter().enumerate() {
         if !matches!(joint.kind, JointKind::Scapulothoracic(_)) {
             continue;
         }

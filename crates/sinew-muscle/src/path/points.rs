@@ -64,7 +64,7 @@ impl PointSpec {
             PathPointKind::Moving { components } => {
                 let comps = components.clone().map(|c| {
                     c.map(|(ci, f)| {
-                        let r = model.coordinates[ci].range;
+                        let r = model.coordinates()[ci].range;
                         (ci, r[0], r[1], f)
                     })
                 });

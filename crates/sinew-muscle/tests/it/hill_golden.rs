@@ -39,7 +39,7 @@ fn model(path: &str) -> Model {
 }
 
 fn force<'a>(m: &'a Model, name: &str) -> &'a ForceElement {
-    m.forces.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("muscle {name} missing"))
+    m.forces().iter().find(|f| f.name == name).unwrap_or_else(|| panic!("muscle {name} missing"))
 }
 
 fn f(v: &Value) -> f64 {
@@ -435,7 +435,7 @@ fn all_shared_model_muscles_build() {
         "tests/data/models/thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim",
     ] {
         let mdl = model(path);
-        for fe in mdl.forces.iter().filter(|f| sinew_muscle::hill::is_supported_muscle(&f.type_name)) {
+        for fe in mdl.forces().iter().filter(|f| sinew_muscle::hill::is_supported_muscle(&f.type_name)) {
             let m = Muscle::from_force_element(fe).unwrap_or_else(|e| panic!("{path}: {e}"));
             let (lo, hi) = m.control_bounds();
             assert!(lo <= hi && hi == 1.0, "{path} {}: bounds {lo} {hi}", fe.name);

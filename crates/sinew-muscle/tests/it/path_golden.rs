@@ -49,13 +49,13 @@ fn load_case(model_file: &str, reference: &str) -> Case {
     let text = std::fs::read_to_string(root().join(reference)).unwrap();
     let r: serde_json::Value = serde_json::from_str(&text).unwrap();
     let names: Vec<&str> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    let ours: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let ours: Vec<&str> = model.coordinates().iter().map(|c| c.name.as_str()).collect();
     assert_eq!(ours, names, "{model_file}: coordinate order");
     let mut paths = Vec::new();
     let mut same_body_moving = Vec::new();
     for m in r["muscles"].as_array().unwrap() {
         let name = m["name"].as_str().unwrap();
-        let force = model.forces.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("muscle {name} missing"));
+        let force = model.forces().iter().find(|f| f.name == name).unwrap_or_else(|| panic!("muscle {name} missing"));
         let path = MusclePath::new(&model, force).unwrap_or_else(|e| panic!("{e}"));
         let wraps = m["wraps"].as_array().unwrap();
         assert_eq!(path.n_wraps(), wraps.len(), "{name}: path wraps");
@@ -135,7 +135,7 @@ fn compare(case: &Case, label: &str) -> (Worst, Worst, usize) {
             for k in 0..nq {
                 let e = (ma[k] - ref_ma[k]).abs();
                 if e > ma_err.0 {
-                    ma_err = (e, model.coordinates[k].name.clone());
+                    ma_err = (e, model.coordinates()[k].name.clone());
                 }
             }
             let speed = path.lengthening_speed(model, &kin, &pw, &qdot, MomentArmConvention::OpenSim, &mut scratch);
@@ -229,7 +229,7 @@ fn check_fd(model_file: &str, reference: &str, label: &str, tol: &[(&str, f64, f
     let mut where_plain = String::new();
     // category -> (errors, worst place)
     let mut wrapped: BTreeMap<String, (Vec<f64>, String)> = BTreeMap::new();
-    let types: BTreeMap<&str, &str> = model.wrap_objects.iter().map(|w| (w.name.as_str(), w.type_name.as_str())).collect();
+    let types: BTreeMap<&str, &str> = model.wrap_objects().iter().map(|w| (w.name.as_str(), w.type_name.as_str())).collect();
     let eval = |q: &[f64], kin: &mut Workspace, pw: &mut PathWorkspace| -> Vec<(f64, Vec<String>)> {
         kin.forward_kinematics(model, q).unwrap();
         case.paths.iter().map(|p| (p.update(kin, pw), p.current_path_labels(pw))).collect()
@@ -268,7 +268,7 @@ fn check_fd(model_file: &str, reference: &str, label: &str, tol: &[(&str, f64, f
                 if touched.is_empty() {
                     if e > worst_plain {
                         worst_plain = e;
-                        where_plain = format!("sample {si} {} {}: r = {:.9e}, fd = {:.9e}", path.name(), model.coordinates[k].name, ma[k], fd);
+                        where_plain = format!("sample {si} {} {}: r = {:.9e}, fd = {:.9e}", path.name(), model.coordinates()[k].name, ma[k], fd);
                     }
                 } else if ma[k].abs() > 1e-12 || fd.abs() > 1e-6 {
                     let cat = if path.n_wraps() > 1 {
@@ -278,7 +278,7 @@ fn check_fd(model_file: &str, reference: &str, label: &str, tol: &[(&str, f64, f
                     };
                     let entry = wrapped.entry(cat).or_default();
                     if entry.0.iter().all(|&x| e > x) {
-                        entry.1 = format!("sample {si} {} {}: r = {:.6e}, fd = {:.6e}", path.name(), model.coordinates[k].name, ma[k], fd);
+                        entry.1 = format!("sample {si} {} {}: r = {:.6e}, fd = {:.6e}", path.name(), model.coordinates()[k].name, ma[k], fd);
                     }
                     entry.0.push(e);
                 }
@@ -395,16 +395,18 @@ fn thoracoscapular_same_body_moving_points() {
 /// the length along the constraint.
 #[test]
 fn coupled_coordinates_fold_by_the_chain_rule() {
-    let mut model = sinew_io::osim::load(&root().join("tests/data/models/arm26/arm26.osim")).unwrap();
+    let model = sinew_io::osim::load(&root().join("tests/data/models/arm26/arm26.osim")).unwrap();
     let sh = model.coordinate_index("r_shoulder_elev").unwrap();
     let el = model.coordinate_index("r_elbow_flex").unwrap();
-    model.couplers.push(CouplerConstraint {
+    let mut b = model.into_builder();
+    b.couplers.push(CouplerConstraint {
         name: "test_coupler".into(),
         dependent: el,
         independent: sh,
         function: Function::Polynomial(vec![0.4, 0.9, 0.6]),
         scale_factor: 1.0,
     });
+    let model = b.build().unwrap();
     let paths = MusclePath::all(&model).unwrap();
     let nq = model.nq();
     let mut kin = Workspace::new(&model);
@@ -474,7 +476,7 @@ fn length_difference_moment_arms_match_exact_on_straight_paths() {
 fn bad_paths_are_reported() {
     use sinew_muscle::path::PathError;
     let model = sinew_io::osim::load(&root().join("tests/data/models/arm26/arm26.osim")).unwrap();
-    let tri = model.forces.iter().find(|f| f.name == "TRIlong").unwrap();
+    let tri = model.forces().iter().find(|f| f.name == "TRIlong").unwrap();
 
     let mut f = tri.clone();
     f.wraps[0].wrap_object = "nowhere".into();
@@ -490,33 +492,33 @@ fn bad_paths_are_reported() {
     f.path.truncate(1);
     assert!(matches!(MusclePath::new(&model, &f), Err(PathError::TooFewPoints { count: 1, .. })));
 
-    let mut m2 = model.clone();
+    let mut m2 = model.clone().into_builder();
     let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
     w.quadrant = "+w".into();
-    let e = MusclePath::new(&m2, tri).unwrap_err();
+    let e = MusclePath::new(&m2.clone().build().unwrap(), tri).unwrap_err();
     assert!(e.to_string().contains("quadrant '+w'"), "{e}");
 
-    let mut m2 = model.clone();
+    let mut m2 = model.clone().into_builder();
     let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
     w.dimensions.insert("radius".into(), vec![-0.01]);
-    let e = MusclePath::new(&m2, tri).unwrap_err();
+    let e = MusclePath::new(&m2.clone().build().unwrap(), tri).unwrap_err();
     assert!(e.to_string().contains("TRI") && e.to_string().contains("positive"), "{e}");
 
-    let mut m2 = model.clone();
+    let mut m2 = model.clone().into_builder();
     let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
     w.type_name = "WrapTorus".into();
-    let e = MusclePath::new(&m2, tri).unwrap_err();
+    let e = MusclePath::new(&m2.clone().build().unwrap(), tri).unwrap_err();
     assert!(e.to_string().contains("TRI") && e.to_string().contains("missing <inner_radius>"), "{e}");
     let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
     w.dimensions.insert("inner_radius".into(), vec![0.05]);
     w.dimensions.insert("outer_radius".into(), vec![0.04]);
-    let e = MusclePath::new(&m2, tri).unwrap_err();
+    let e = MusclePath::new(&m2.clone().build().unwrap(), tri).unwrap_err();
     assert!(e.to_string().contains("outer_radius 0.04 must exceed inner_radius 0.05"), "{e}");
 
-    let mut m2 = model.clone();
+    let mut m2 = model.clone().into_builder();
     let w = m2.wrap_objects.iter_mut().find(|w| w.name == "TRI").unwrap();
     w.type_name = "WrapDoubleCylinderObst".into();
-    let e = MusclePath::new(&m2, tri).unwrap_err();
+    let e = MusclePath::new(&m2.clone().build().unwrap(), tri).unwrap_err();
     assert!(matches!(&e, PathError::UnsupportedWrap { type_name, .. } if type_name == "WrapDoubleCylinderObst"), "{e}");
 }
 
@@ -527,20 +529,22 @@ fn bad_paths_are_reported() {
 /// (per unit motion of the dependent coordinate along the constraint).
 #[test]
 fn arm26_coupler_matches_opensim() {
-    let mut model = sinew_io::osim::load(&root().join("tests/data/models/arm26/arm26.osim")).unwrap();
+    let model = sinew_io::osim::load(&root().join("tests/data/models/arm26/arm26.osim")).unwrap();
     let text = std::fs::read_to_string(root().join("tests/data/paths/arm26_coupler.json")).unwrap();
     let r: serde_json::Value = serde_json::from_str(&text).unwrap();
     let sh = model.coordinate_index("r_shoulder_elev").unwrap();
     let el = model.coordinate_index("r_elbow_flex").unwrap();
-    model.couplers.push(CouplerConstraint {
+    let mut b = model.into_builder();
+    b.couplers.push(CouplerConstraint {
         name: "test_coupler".into(),
         dependent: el,
         independent: sh,
         function: Function::Polynomial(floats(&r["coupler"]["PolynomialFunction_coefficients_highest_first"])),
         scale_factor: 1.0,
     });
+    let model = b.build().unwrap();
     let names: Vec<&str> = r["muscles"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    let paths: Vec<MusclePath> = names.iter().map(|n| MusclePath::new(&model, model.forces.iter().find(|f| f.name == *n).unwrap()).unwrap()).collect();
+    let paths: Vec<MusclePath> = names.iter().map(|n| MusclePath::new(&model, model.forces().iter().find(|f| f.name == *n).unwrap()).unwrap()).collect();
     let mut kin = Workspace::new(&model);
     let mut pw = PathWorkspace::new();
     let mut ma = vec![0.0; model.nq()];

@@ -35,14 +35,14 @@ fn torus_wrapping_matches_opensim() {
     let model = sinew_io::osim::load(&root().join("tests/data/models/torus/torus_wrap.osim")).unwrap_or_else(|e| panic!("{e}"));
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("tests/data/paths/torus_wrap.json")).unwrap()).unwrap();
     let names: Vec<&str> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    assert_eq!(model.coordinates.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), names);
-    assert_eq!(model.wrap_objects.iter().filter(|w| w.type_name == "WrapTorus").count(), 3);
+    assert_eq!(model.coordinates().iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), names);
+    assert_eq!(model.wrap_objects().iter().filter(|w| w.type_name == "WrapTorus").count(), 3);
     let paths: Vec<MusclePath> = r["muscles"]
         .as_array()
         .unwrap()
         .iter()
         .map(|m| {
-            let f = model.forces.iter().find(|f| f.name == m.as_str().unwrap()).unwrap();
+            let f = model.forces().iter().find(|f| f.name == m.as_str().unwrap()).unwrap();
             MusclePath::new(&model, f).unwrap_or_else(|e| panic!("{e}"))
         })
         .collect();

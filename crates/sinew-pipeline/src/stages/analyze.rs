@@ -207,7 +207,7 @@ pub fn run(
         crate::finite::check_table(&format!("analyze {}", o.name), &o.table)
             .map_err(|msg| PipelineError::Output { file: PathBuf::from(format!("{}.sto", o.name)), msg })?;
     }
-    let weight_n = model.total_mass_kg() * model.gravity.norm();
+    let weight_n = model.total_mass_kg() * model.gravity().norm();
     let mut reaction_peaks = Vec::new();
     if let Some(t) = result.output(&format!("{name}_JointReaction_ReactionLoads")) {
         reaction_peaks = peaks(t, weight_n);

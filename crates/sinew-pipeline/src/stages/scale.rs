@@ -456,7 +456,7 @@ pub fn render(plan: &ScalePlan, inputs: &ScaleInputs, out: &ScaleToolOutput) -> 
         }
         if let Some(p) = &plan.out_marker_file {
             let m = &placed.model;
-            let markers: Vec<_> = m.markers.iter().map(|k| (k.name.clone(), m.bodies[k.body].name.clone(), k.location_m, k.fixed)).collect();
+            let markers: Vec<_> = m.markers().iter().map(|k| (k.name.clone(), m.bodies()[k.body].name.clone(), k.location_m, k.fixed)).collect();
             files.push((p.clone(), sinew_io::scale_setup::marker_set_text("markerset", &markers).into_bytes()));
         }
     } else if plan.out_scaled.is_none()
@@ -478,14 +478,14 @@ fn scale_pairs(f: &sinew_scale::ScaleFactors) -> Vec<(String, Vector3<f64>)> {
 pub fn static_pose_text(m: &Model, time_s: f64, q: &[f64]) -> String {
     let mut labels = Vec::new();
     let mut row = Vec::new();
-    for (k, c) in m.coordinates.iter().enumerate() {
-        let j = &m.joints[c.joint].name;
+    for (k, c) in m.coordinates().iter().enumerate() {
+        let j = &m.joints()[c.joint].name;
         labels.push(format!("/jointset/{j}/{}/value", c.name));
         row.push(q[k]);
         labels.push(format!("/jointset/{j}/{}/speed", c.name));
         row.push(0.0);
     }
-    for f in &m.forces {
+    for f in m.forces() {
         let (act, fib) = match f.type_name.as_str() {
             "Thelen2003Muscle" => (true, true),
             "Millard2012EquilibriumMuscle" => {
@@ -731,7 +731,7 @@ fn scale_into(s: &SubjectJob, tmp: &Path, settings: serde_json::Value, settings_
     {
         return Err(PipelineError::NonFinite(format!("scale: body '{b}' has a non-finite scale factor {x:?}")));
     }
-    if out.model().bodies.iter().any(|b| !b.mass_kg.is_finite()) || out.placed.as_ref().is_some_and(|p| p.q.iter().any(|v| !v.is_finite())) {
+    if out.model().bodies().iter().any(|b| !b.mass_kg.is_finite()) || out.placed.as_ref().is_some_and(|p| p.q.iter().any(|v| !v.is_finite())) {
         return Err(PipelineError::NonFinite("scale: the scaled model or the static pose has a non-finite value".into()));
     }
     let mut rec = StageRecord { stage: "scale".into(), frames: 1, ..Default::default() };
@@ -787,7 +787,7 @@ pub fn check_output(out: &ScaleToolOutput, grf: &[PathBuf]) -> Vec<sinew_scale::
         findings.extend(checks::check_factors(f, &limits));
         if !grf.is_empty() {
             let mass = s.model.total_mass_kg();
-            let g = s.model.gravity;
+            let g = s.model.gravity();
             let axis = (0..3).max_by(|x, y| g[*x].abs().total_cmp(&g[*y].abs())).unwrap_or(1);
             let suffix = format!("force_v{}", ["x", "y", "z"][axis]);
             let mut trials = Vec::new();

@@ -40,7 +40,7 @@ fn bundled_walk_trial_is_clean_and_planted_errors_are_found() {
 fn radians_labelled_as_degrees_and_degrees_labelled_as_radians() {
     let model = sinew_io::osim::load(&root().join("models/gait10dof18musc_subject01.osim")).unwrap();
     // Build a coordinates table in degrees from the model's default pose plus motion.
-    let labels: Vec<String> = model.coordinates.iter().map(|c| c.name.clone()).collect();
+    let labels: Vec<String> = model.coordinates().iter().map(|c| c.name.clone()).collect();
     let time: Vec<f64> = (0..50).map(|i| i as f64 / 50.0).collect();
     let data_deg: Vec<Vec<f64>> = time.iter().map(|t| labels.iter().map(|_| 40.0 * (6.0 * t).sin()).collect()).collect();
     let mut table = sinew_io::storage::StorageTable::new("q", false, labels.clone(), time.clone(), data_deg.clone());
