@@ -31,7 +31,8 @@ fn main() {
     });
     let states: Value = serde_json::from_str(&std::fs::read_to_string(&args[2]).expect("states file")).expect("JSON");
     let names: Vec<&str> = states["coordinates"].as_array().expect("coordinates").iter().map(|v| v.as_str().unwrap()).collect();
-    let idx: Vec<usize> = names.iter().map(|n| model.coordinate_index(n).unwrap_or_else(|| panic!("coordinate {n} not in the model"))).collect();
+    let idx: Vec<sinew_model::CoordIndex> =
+        names.iter().map(|n| model.coordinate_index(n).unwrap_or_else(|| panic!("coordinate {n} not in the model"))).collect();
     let muscles: Vec<MusclePath> = model
         .forces()
         .iter()

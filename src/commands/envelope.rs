@@ -96,7 +96,7 @@ pub fn id_series(model: &Model, coords: &StorageTable, prep: &PrepOptions, r: &I
         }
         cols.retain(|&k| only.contains(&model.coordinates()[r.coordinates[k]].name));
     }
-    let coords_idx: Vec<usize> = cols.iter().map(|&k| r.coordinates[k]).collect();
+    let coords_idx: Vec<sinew_model::CoordIndex> = cols.iter().map(|&k| r.coordinates[k]).collect();
     // ID reports ball-type joints conjugate to OpenSim's angular-velocity
     // speeds; the envelope pairs torques with coordinate rates, so take the
     // generalised forces conjugate to the coordinates (same power).

@@ -127,7 +127,7 @@ fn parse_body_force(model: &sinew_model::Model, spec: &str) -> anyhow::Result<(u
     };
     let f = triple(parts[1], "the force")?;
     let p = if parts.len() == 3 { triple(parts[2], "the point")? } else { Vector3::zeros() };
-    Ok((body, f, p))
+    Ok((body.0, f, p))
 }
 
 /// Load everything the arguments name (a setup, or flags), payloads merged.

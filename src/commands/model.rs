@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Subcommand;
+use sinew_model::CoordIndex;
 use sinew_model::{JointKind, Model, MotionType};
 
 #[derive(Subcommand)]
@@ -103,7 +104,7 @@ pub fn info_text(m: &Model) -> String {
         if c.clamped {
             flags.push("clamped");
         }
-        if m.is_dependent(m.coordinate_index(&c.name).unwrap_or(usize::MAX)) {
+        if m.is_dependent(m.coordinate_index(&c.name).unwrap_or(CoordIndex(usize::MAX))) {
             flags.push("dependent");
         }
         let _ = writeln!(

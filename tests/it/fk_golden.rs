@@ -29,7 +29,7 @@ fn check_model(model_file: &str, reference: &str) {
         };
         assert_eq!(c.motion_type, want, "{model_file}: motion type of {}", c.name);
     }
-    let bodies: Vec<usize> =
+    let bodies: Vec<sinew_model::BodyIndex> =
         r["bodies"].as_array().unwrap().iter().map(|b| model.body_index(b.as_str().unwrap()).unwrap_or_else(|| panic!("body {b} missing"))).collect();
     let markers: Vec<usize> =
         r["markers"].as_array().unwrap().iter().map(|m| model.marker_index(m.as_str().unwrap()).unwrap_or_else(|| panic!("marker {m} missing"))).collect();

@@ -169,7 +169,7 @@ fn rnea_and_mass_matrix_match_opensim() {
         let order: Vec<String> = m["tree_order"].as_array().unwrap().iter().map(|s| s.as_str().unwrap().into()).collect();
         let ours: Vec<String> = tool::tree_order(&model).iter().map(|&c| model.coordinates()[c].name.clone()).collect();
         assert_eq!(ours, order, "{path}: multibody tree order");
-        let idx: Vec<usize> = order.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
+        let idx: Vec<sinew_model::CoordIndex> = order.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
         let mut id = InverseDynamics::new(&model);
         let mut mw = MotionWorkspace::new(&model);
         let nq = model.nq();
@@ -189,7 +189,7 @@ fn rnea_and_mass_matrix_match_opensim() {
             for (a, &ca) in idx.iter().enumerate() {
                 for (b, &cb) in idx.iter().enumerate() {
                     let r = rm[a][b].as_f64().unwrap();
-                    em = em.max((mass[(ca, cb)] - r).abs());
+                    em = em.max((mass[(ca.0, cb.0)] - r).abs());
                 }
             }
         }

@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use nalgebra::Matrix3xX;
+use sinew_model::BodyIndex;
 use sinew_model::Workspace;
 use sinew_model::jacobian::point_jacobian;
 
@@ -23,8 +24,8 @@ fn check(model_file: &str) {
     let mut seed = 7u64;
     let mut jac = Matrix3xX::zeros(nq);
     // Points: markers, or body centres of mass when the model has none.
-    let points: Vec<(usize, nalgebra::Vector3<f64>)> = if model.markers().is_empty() {
-        (1..model.bodies().len()).map(|b| (b, model.bodies()[b].mass_center_m)).collect()
+    let points: Vec<(BodyIndex, nalgebra::Vector3<f64>)> = if model.markers().is_empty() {
+        (1..model.bodies().len()).map(|b| (BodyIndex(b), model.bodies()[b].mass_center_m)).collect()
     } else {
         model.markers().iter().map(|m| (m.body, m.location_m)).collect()
     };

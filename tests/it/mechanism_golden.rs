@@ -41,7 +41,7 @@ fn json_num(text: &str, key: &str, nth: usize) -> f64 {
 
 /// OpenSim's columns folded like Sinew's: `[frame][independent coordinate]`.
 fn folded(model: &sinew_model::Model, t: &StorageTable, q: &[Vec<f64>]) -> (Vec<String>, Vec<Vec<f64>>) {
-    let coords: Vec<usize> = t.labels.iter().map(|l| model.coordinate_index(l.trim_end_matches("_moment")).unwrap()).collect();
+    let coords: Vec<sinew_model::CoordIndex> = t.labels.iter().map(|l| model.coordinate_index(l.trim_end_matches("_moment")).unwrap()).collect();
     let (indep, tau) = sinew_rehab::fold::fold_generalised_forces(model, &coords, &t.data, q);
     (indep.iter().map(|&c| model.coordinates()[c].name.clone()).collect(), tau)
 }

@@ -171,8 +171,8 @@ fn assert_models_agree(what: &str, d: &Diff) {
 /// error, max muscle length error m).
 fn fk_against(model: &Model, r: &Value) -> (f64, f64, f64) {
     let names: Vec<&str> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    let cidx: Vec<usize> = names.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
-    let bodies: Vec<usize> = r["bodies"].as_array().unwrap().iter().map(|b| model.body_index(b.as_str().unwrap()).unwrap()).collect();
+    let cidx: Vec<sinew_model::CoordIndex> = names.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
+    let bodies: Vec<sinew_model::BodyIndex> = r["bodies"].as_array().unwrap().iter().map(|b| model.body_index(b.as_str().unwrap()).unwrap()).collect();
     let markers: Vec<usize> = r["markers"].as_array().unwrap().iter().map(|m| model.marker_index(m.as_str().unwrap()).unwrap()).collect();
     let muscles: Vec<MusclePath> = r["muscles"]
         .as_array()

@@ -21,6 +21,7 @@
 //! at exactly `g`.
 
 use nalgebra::Vector3;
+use sinew_model::BodyIndex;
 use sinew_model::Model;
 use sinew_model::rotation::body_fixed_xyz_angles;
 use sinew_model::velocity::MotionWorkspace;
@@ -29,7 +30,7 @@ use sinew_model::velocity::MotionWorkspace;
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyKinematicsSpec {
     /// Body indices (not ground).
-    pub bodies: Vec<usize>,
+    pub bodies: Vec<BodyIndex>,
     pub center_of_mass: bool,
     pub local_frame: bool,
     pub in_degrees: bool,
@@ -43,7 +44,7 @@ impl BodyKinematicsSpec {
         let mut com = false;
         for n in names {
             if n == "all" {
-                bodies = (1..model.bodies().len()).collect();
+                bodies = (1..model.bodies().len()).map(BodyIndex).collect();
                 com = true;
                 break;
             }
@@ -52,7 +53,7 @@ impl BodyKinematicsSpec {
                 continue;
             }
             match model.body_index(n) {
-                Some(b) if b > 0 => bodies.push(b),
+                Some(b) if b > BodyIndex::GROUND => bodies.push(b),
                 _ => {
                     return Err(crate::AnalyzeError::Invalid(format!("BodyKinematics: could not find body named '{n}' in model '{}'", model.name())));
                 }
@@ -107,9 +108,9 @@ impl BodyKinematicsSpec {
             for (b, body) in model.bodies().iter().enumerate().skip(1) {
                 let c_b = body.mass_center_m;
                 m += body.mass_kg;
-                p += mw.point(b, &c_b) * body.mass_kg;
-                v += mw.point_velocity(b, &c_b) * body.mass_kg;
-                a += mw.point_acceleration(b, &c_b) * body.mass_kg;
+                p += mw.point(BodyIndex(b), &c_b) * body.mass_kg;
+                v += mw.point_velocity(BodyIndex(b), &c_b) * body.mass_kg;
+                a += mw.point_acceleration(BodyIndex(b), &c_b) * body.mass_kg;
             }
             rows[0].extend_from_slice((p / m).as_slice());
             rows[1].extend_from_slice((v / m).as_slice());

@@ -248,7 +248,7 @@ pub fn within_cycles(s: &JointSeries, cycles: &[[f64; 2]]) -> JointSeries {
 /// Series of the given coordinates from generalised forces `tau[frame][k]`
 /// (column `k` for coordinate `coordinates[k]`, e.g. an ID result) and
 /// coordinate speeds `qd[frame][coordinate]` at the same frames.
-pub fn series(model: &sinew_model::Model, coordinates: &[usize], times_s: &[f64], tau: &[Vec<f64>], qd: &[Vec<f64>]) -> Vec<JointSeries> {
+pub fn series(model: &sinew_model::Model, coordinates: &[sinew_model::CoordIndex], times_s: &[f64], tau: &[Vec<f64>], qd: &[Vec<f64>]) -> Vec<JointSeries> {
     coordinates
         .iter()
         .enumerate()

@@ -35,6 +35,7 @@ use sinew_model::Model;
 use sinew_model::velocity::MotionWorkspace;
 
 use crate::AnalyzeError;
+use sinew_model::CoordIndex;
 
 /// Reusable forward-dynamics state (one per worker).
 #[derive(Debug, Clone)]
@@ -52,7 +53,7 @@ pub struct ForwardDynamics {
 impl ForwardDynamics {
     pub fn new(model: &Model) -> Self {
         let nq = model.nq();
-        let free: Vec<usize> = (0..nq).filter(|&k| !model.coordinates()[k].locked && !model.is_dependent(k)).collect();
+        let free: Vec<usize> = (0..nq).filter(|&k| !model.coordinates()[k].locked && !model.is_dependent(CoordIndex(k))).collect();
         Self {
             mw: MotionWorkspace::new(model),
             mass: DMatrix::zeros(nq, nq),
@@ -94,7 +95,7 @@ impl ForwardDynamics {
             let (_, d1, d2) = cpl.function.eval3(q[i]);
             let (s1, s2) = (cpl.scale_factor * d1, cpl.scale_factor * d2);
             for j in 0..self.free.len() {
-                self.g[(d, j)] = s1 * self.g[(i, j)];
+                self.g[(d.0, j)] = s1 * self.g[(i.0, j)];
             }
             self.c[d] = s1 * self.c[i] + s2 * qd[i] * qd[i];
         }

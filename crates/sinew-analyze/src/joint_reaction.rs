@@ -47,6 +47,7 @@ use sinew_model::Model;
 use sinew_model::velocity::MotionWorkspace;
 
 use crate::AnalyzeError;
+use sinew_model::BodyIndex;
 
 /// The frame a reaction is expressed in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,7 +55,7 @@ pub enum ExpressIn {
     Ground,
     /// A body's frame (the `child`/`parent` keywords are the base bodies of
     /// the joint's child/parent frames).
-    Body(usize),
+    Body(BodyIndex),
 }
 
 /// One requested reaction.
@@ -90,7 +91,7 @@ impl ReactionRequest {
         };
         let ground = &model.bodies()[0].name;
         let express_in = match model.body_index(frame) {
-            Some(0) => ExpressIn::Ground,
+            Some(BodyIndex::GROUND) => ExpressIn::Ground,
             Some(b) => ExpressIn::Body(b),
             None => match frame.to_ascii_lowercase().as_str() {
                 "" | "ground" => ExpressIn::Ground,

@@ -7,10 +7,11 @@
 use sinew_model::{Model, MotionType};
 
 use crate::AnalyzeError;
+use sinew_model::CoordIndex;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct KinematicsSpec {
-    pub coordinates: Vec<usize>,
+    pub coordinates: Vec<CoordIndex>,
     pub in_degrees: bool,
 }
 
@@ -20,7 +21,7 @@ impl KinematicsSpec {
         let mut coordinates = Vec::new();
         for n in names {
             if n == "all" {
-                coordinates = (0..model.nq()).collect();
+                coordinates = (0..model.nq()).map(CoordIndex).collect();
                 break;
             }
             coordinates.push(
@@ -41,7 +42,7 @@ impl KinematicsSpec {
         let conv = |c: usize, v: f64| {
             if self.in_degrees && model.coordinates()[c].motion_type == MotionType::Rotational { v.to_degrees() } else { v }
         };
-        let row = |x: &[f64]| self.coordinates.iter().map(|&c| conv(c, x[c])).collect();
+        let row = |x: &[f64]| self.coordinates.iter().map(|&c| conv(c.0, x[c])).collect();
         [row(q), row(u), row(udot)]
     }
 }

@@ -29,6 +29,8 @@ use sinew_muscle::hill::fiber_state::FiberState;
 use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 
 use crate::AnalyzeError;
+use sinew_model::BodyIndex;
+use sinew_model::CoordIndex;
 
 /// How an actuator applies its actuation.
 #[derive(Debug, Clone)]
@@ -42,18 +44,18 @@ pub enum ActuatorKind {
         default_fiber_length_m: f64,
     },
     Coordinate {
-        coord: usize,
+        coord: CoordIndex,
     },
     Point {
-        body: usize,
+        body: BodyIndex,
         point: Vector3<f64>,
         point_is_global: bool,
         direction: Vector3<f64>,
         force_is_global: bool,
     },
     Torque {
-        body_a: usize,
-        body_b: usize,
+        body_a: BodyIndex,
+        body_b: BodyIndex,
         axis: Vector3<f64>,
         torque_is_global: bool,
     },
@@ -98,7 +100,7 @@ fn vec3(f: &ForceElement, key: &str, default: Vector3<f64>) -> Vector3<f64> {
     f.vectors.get(key).filter(|v| v.len() == 3).map(|v| Vector3::new(v[0], v[1], v[2])).unwrap_or(default)
 }
 
-fn body_named(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<usize>, AnalyzeError> {
+fn body_named(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<BodyIndex>, AnalyzeError> {
     for k in keys {
         if let Some(t) = f.texts.get(*k) {
             let name = t.trim().trim_end_matches('/').rsplit('/').next().unwrap_or("");
@@ -162,7 +164,7 @@ impl ModelForces {
                     "TorqueActuator" => ActuatorKind::Torque {
                         body_a: body_named(model, f, &["bodyA", "socket_bodyA"])?
                             .ok_or_else(|| AnalyzeError::Invalid(format!("TorqueActuator '{}' names no bodyA", f.name)))?,
-                        body_b: body_named(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(0),
+                        body_b: body_named(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(BodyIndex::GROUND),
                         axis: unit(vec3(f, "axis", Vector3::x())),
                         torque_is_global: flag(f, "torque_is_global", true),
                     },
@@ -308,10 +310,10 @@ impl ForcesWorkspace {
                         self.path_current[i] = true;
                     }
                     self.scratch.iter_mut().for_each(|v| *v = 0.0);
-                    path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(b, &p, &f), &mut self.scratch);
+                    path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(BodyIndex(b), &p, &f), &mut self.scratch);
                     for (k, g) in self.scratch.iter().enumerate() {
                         if *g != 0.0 {
-                            sink.generalized(k, *g);
+                            sink.generalized(CoordIndex(k), *g);
                         }
                     }
                 }
@@ -339,8 +341,8 @@ impl ForcesWorkspace {
 /// loads are produced).
 #[derive(Debug, Clone, Default)]
 pub struct LoadBuffer {
-    pub point_forces: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
-    pub torques: Vec<(usize, Vector3<f64>)>,
+    pub point_forces: Vec<(BodyIndex, Vector3<f64>, Vector3<f64>)>,
+    pub torques: Vec<(BodyIndex, Vector3<f64>)>,
     /// Generalised forces per coordinate.
     pub mobility: Vec<f64>,
 }
@@ -368,13 +370,13 @@ impl LoadBuffer {
 }
 
 impl ForceSink for LoadBuffer {
-    fn point_force(&mut self, body: usize, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
+    fn point_force(&mut self, body: BodyIndex, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
         self.point_forces.push((body, *point_m, *force_n));
     }
-    fn torque(&mut self, body: usize, torque_nm: &Vector3<f64>) {
+    fn torque(&mut self, body: BodyIndex, torque_nm: &Vector3<f64>) {
         self.torques.push((body, *torque_nm));
     }
-    fn generalized(&mut self, coord: usize, value: f64) {
+    fn generalized(&mut self, coord: CoordIndex, value: f64) {
         self.mobility[coord] += value;
     }
 }

@@ -23,6 +23,7 @@ use sinew_muscle::path::{MomentArmConvention, to_opensim_coupled_moment_arms, to
 
 use crate::AnalyzeError;
 use crate::model_forces::{ActuatorKind, ForcesWorkspace, ModelForces};
+use sinew_model::CoordIndex;
 
 /// Quantities recorded per muscle, in OpenSim's storage order (after the
 /// moment arms and moments).
@@ -52,7 +53,7 @@ pub struct MuscleAnalysisSpec {
     /// Indices into [`ModelForces::actuators`].
     pub muscles: Vec<usize>,
     /// Coordinates for moment arms and moments (empty unless `compute_moments`).
-    pub coordinates: Vec<usize>,
+    pub coordinates: Vec<CoordIndex>,
 }
 
 impl MuscleAnalysisSpec {
@@ -79,7 +80,7 @@ impl MuscleAnalysisSpec {
         let mut coords = Vec::new();
         if compute_moments {
             if coordinates.first().is_some_and(|c| c.eq_ignore_ascii_case("all")) {
-                coords = (0..model.nq()).collect();
+                coords = (0..model.nq()).map(CoordIndex).collect();
             } else {
                 for n in coordinates {
                     coords.push(

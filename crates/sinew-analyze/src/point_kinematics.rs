@@ -14,13 +14,14 @@ use sinew_model::Model;
 use sinew_model::velocity::MotionWorkspace;
 
 use crate::AnalyzeError;
+use sinew_model::BodyIndex;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointKinematicsSpec {
-    pub body: usize,
+    pub body: BodyIndex,
     pub point_m: Vector3<f64>,
     /// Body the results are expressed in (`None`: ground).
-    pub relative_to: Option<usize>,
+    pub relative_to: Option<BodyIndex>,
     pub point_name: String,
 }
 
@@ -31,7 +32,7 @@ impl PointKinematicsSpec {
         let body = find(body)?;
         let relative_to = match relative_to.trim() {
             "" | "none" => None,
-            n => Some(find(n)?).filter(|&b| b != 0),
+            n => Some(find(n)?).filter(|&b| b != BodyIndex::GROUND),
         };
         Ok(Self { body, point_m, relative_to, point_name: point_name.to_string() })
     }

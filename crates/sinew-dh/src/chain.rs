@@ -112,6 +112,7 @@ use serde::Deserialize;
 use sinew_model::{AxisKind, Body, Coordinate, Function, Joint, JointKind, Marker, Model, ModelBuilder, MotionType, TransformAxis};
 
 use crate::error::{DhError, line_of};
+use sinew_model::{BodyIndex, CoordIndex};
 
 /// Which DH link transform the rows use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -637,12 +638,12 @@ impl Chain {
             b.joints.push(Joint {
                 name: j.name.clone(),
                 kind: JointKind::Transform(type_name.to_string()),
-                parent: i,
+                parent: BodyIndex(i),
                 child,
                 x_parent_f: to_isometry(&fr.parent_f),
                 x_child_m: to_isometry(&fr.child_m),
-                axes: vec![TransformAxis { kind, axis: z, coordinate: Some(i), function: Function::Linear { slope: 1.0, intercept: 0.0 } }],
-                coordinates: vec![i],
+                axes: vec![TransformAxis { kind, axis: z, coordinate: Some(CoordIndex(i)), function: Function::Linear { slope: 1.0, intercept: 0.0 } }],
+                coordinates: vec![CoordIndex(i)],
             });
             b.coordinates.push(Coordinate {
                 name: j.name.clone(),
@@ -654,9 +655,9 @@ impl Chain {
                 joint: i,
             });
         }
-        b.markers.push(Marker { name: self.tool_marker.clone(), body: self.dof(), location_m: position(&self.tool), fixed: false });
+        b.markers.push(Marker { name: self.tool_marker.clone(), body: BodyIndex(self.dof()), location_m: position(&self.tool), fixed: false });
         for m in &self.markers {
-            b.markers.push(Marker { name: m.name.clone(), body: m.frame, location_m: self.marker_in_body(m), fixed: false });
+            b.markers.push(Marker { name: m.name.clone(), body: BodyIndex(m.frame), location_m: self.marker_in_body(m), fixed: false });
         }
         Ok(b.build()?)
     }

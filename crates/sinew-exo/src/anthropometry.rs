@@ -77,6 +77,7 @@ use sinew_model::{AxisKind, Body, Coordinate, Function, Joint, JointKind, Model,
 
 use crate::passive::{self, PassiveSet};
 use crate::{ExoError, Result};
+use sinew_model::{BodyIndex, CoordIndex};
 
 /// Sex of the de Leva table used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -249,7 +250,7 @@ fn rot(axis: Vector3<f64>, coord: usize) -> TransformAxis {
     TransformAxis {
         kind: AxisKind::Rotation,
         axis: Unit::new_normalize(axis),
-        coordinate: Some(coord),
+        coordinate: Some(CoordIndex(coord)),
         function: Function::Linear { slope: 1.0, intercept: 0.0 },
     }
 }
@@ -362,7 +363,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
     joints.push(Joint {
         name: "ground_pelvis".into(),
         kind: JointKind::Transform("CustomJoint".into()),
-        parent: 0,
+        parent: BodyIndex::GROUND,
         child: pel,
         x_parent_f: Isometry3::identity(),
         x_child_m: Isometry3::identity(),
@@ -374,7 +375,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
             trans(Vector3::y(), c0 + 4),
             trans(Vector3::z(), c0 + 5),
         ],
-        coordinates: (c0..c0 + 6).collect(),
+        coordinates: (c0..c0 + 6).map(CoordIndex).collect(),
     });
     for &(side, f, t, c) in &legs {
         let m = if side == "r" { 1.0 } else { -1.0 };
@@ -392,7 +393,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
             x_parent_f: at(Vector3::new(hjc.x, hjc.y, m * hjc.z)),
             x_child_m: Isometry3::identity(),
             axes: vec![rot(Vector3::z(), c0), rot(Vector3::x() * m, c0 + 1), rot(Vector3::y() * m, c0 + 2)],
-            coordinates: vec![c0, c0 + 1, c0 + 2],
+            coordinates: vec![CoordIndex(c0), CoordIndex(c0 + 1), CoordIndex(c0 + 2)],
         });
         // Knee.
         let j = joints.len();
@@ -406,7 +407,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
             x_parent_f: at(Vector3::new(0.0, -l_th, 0.0)),
             x_child_m: Isometry3::identity(),
             axes: vec![rot(Vector3::z(), c0)],
-            coordinates: vec![c0],
+            coordinates: vec![CoordIndex(c0)],
         });
         // Ankle.
         let j = joints.len();
@@ -421,7 +422,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
             x_parent_f: at(Vector3::new(0.0, -l_sh, 0.0)),
             x_child_m: at(Vector3::new(d_heel, h_ankle, 0.0)),
             axes: vec![rot(Vector3::z(), c0), rot(Vector3::x() * m, c0 + 1)],
-            coordinates: vec![c0, c0 + 1],
+            coordinates: vec![CoordIndex(c0), CoordIndex(c0 + 1)],
         });
     }
     let j = joints.len();
@@ -435,7 +436,7 @@ pub fn build(height_m: f64, mass_kg: f64, sex: Sex) -> Result<Anthropometric> {
         x_parent_f: at(waist),
         x_child_m: Isometry3::identity(),
         axes: vec![rot(Vector3::z(), c0)],
-        coordinates: vec![c0],
+        coordinates: vec![CoordIndex(c0)],
     });
     b.coordinates = coords;
     b.joints = joints;

@@ -64,6 +64,7 @@ use crate::stability::{ControlHardware, Gains, SingleJoint};
 use crate::{ExoError, Result};
 use sinew_id::forward_dynamics::ForwardDynamics;
 use sinew_id::integrators::{Dopri5, Flow, OdeSystem};
+use sinew_model::{BodyIndex, CoordIndex};
 
 /// Interaction torque (N·m) beyond which a run counts as diverged.
 pub const DIVERGED_NM: f64 = 2000.0;
@@ -133,9 +134,9 @@ pub struct Load {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cuff {
     pub name: String,
-    pub exo_body: usize,
+    pub exo_body: BodyIndex,
     pub exo_point_m: Vector3<f64>,
-    pub human_body: usize,
+    pub human_body: BodyIndex,
     pub human_point_m: Vector3<f64>,
     pub stiffness_n_per_m: f64,
     pub damping_ns_per_m: f64,
@@ -147,21 +148,21 @@ pub struct Exoskeleton {
     pub model: Model,
     /// Exoskeleton coordinates prescribed from the human pelvis, and the
     /// matching human coordinates.
-    pub prescribed: Vec<(usize, usize)>,
+    pub prescribed: Vec<(CoordIndex, CoordIndex)>,
     /// Free exoskeleton coordinates and the matching human coordinates
     /// (`hip_flexion`, `knee_angle`, `ankle_angle` of each side).
-    pub joints: Vec<(usize, usize)>,
+    pub joints: Vec<(CoordIndex, CoordIndex)>,
     /// Actuated exoskeleton coordinates (hips and knees), indices into `model.coordinates`.
-    pub actuated: Vec<usize>,
+    pub actuated: Vec<CoordIndex>,
     pub cuffs: Vec<Cuff>,
     /// Exoskeleton feet (body index) and the ground-force share index (0 right, 1 left).
-    pub feet: Vec<(usize, usize)>,
+    pub feet: Vec<(BodyIndex, usize)>,
     /// Total mass including the load, kg.
     pub total_mass_kg: f64,
     /// Centre of mass of the back frame with its load, in the pelvis frame, m.
     pub frame_com_m: Vector3<f64>,
     /// The human body the back frame follows (the pelvis).
-    pub human_pelvis: usize,
+    pub human_pelvis: BodyIndex,
     pub params: ExoParams,
 }
 
@@ -169,7 +170,7 @@ fn rz(coord: usize) -> TransformAxis {
     TransformAxis {
         kind: AxisKind::Rotation,
         axis: Unit::new_normalize(Vector3::z()),
-        coordinate: Some(coord),
+        coordinate: Some(CoordIndex(coord)),
         function: Function::Linear { slope: 1.0, intercept: 0.0 },
     }
 }
@@ -249,7 +250,7 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
     joints.push(Joint {
         name: "exo_back".into(),
         kind: JointKind::Transform("PlanarJoint".into()),
-        parent: 0,
+        parent: BodyIndex::GROUND,
         child: fr,
         x_parent_f: Isometry3::identity(),
         x_child_m: Isometry3::identity(),
@@ -258,17 +259,17 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
             TransformAxis {
                 kind: AxisKind::Translation,
                 axis: Unit::new_normalize(Vector3::x()),
-                coordinate: Some(1),
+                coordinate: Some(CoordIndex(1)),
                 function: Function::Linear { slope: 1.0, intercept: 0.0 },
             },
             TransformAxis {
                 kind: AxisKind::Translation,
                 axis: Unit::new_normalize(Vector3::y()),
-                coordinate: Some(2),
+                coordinate: Some(CoordIndex(2)),
                 function: Function::Linear { slope: 1.0, intercept: 0.0 },
             },
         ],
-        coordinates: vec![0, 1, 2],
+        coordinates: vec![CoordIndex(0), CoordIndex(1), CoordIndex(2)],
     });
     let plate_i = p.foot_mass_kg * d.foot_m * d.foot_m / 12.0;
     let mut sides = Vec::new();
@@ -297,7 +298,7 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
             x_parent_f: at(Vector3::new(d.hjc_m.x, d.hjc_m.y, z)),
             x_child_m: Isometry3::identity(),
             axes: vec![rz(base)],
-            coordinates: vec![base],
+            coordinates: vec![CoordIndex(base)],
         });
         joints.push(Joint {
             name: format!("exo_knee_{side}"),
@@ -307,7 +308,7 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
             x_parent_f: at(Vector3::new(0.0, -d.thigh_m, 0.0)),
             x_child_m: Isometry3::identity(),
             axes: vec![rz(base + 1)],
-            coordinates: vec![base + 1],
+            coordinates: vec![CoordIndex(base + 1)],
         });
         joints.push(Joint {
             name: format!("exo_ankle_{side}"),
@@ -317,7 +318,7 @@ pub fn build_exoskeleton(human: &Anthropometric, p: &ExoParams, load: Option<&Lo
             x_parent_f: at(Vector3::new(0.0, -d.shank_m, 0.0)),
             x_child_m: Isometry3::identity(),
             axes: vec![rz(base + 2)],
-            coordinates: vec![base + 2],
+            coordinates: vec![CoordIndex(base + 2)],
         });
         sides.push((side, th, sh, ft));
     }
@@ -494,7 +495,7 @@ pub struct CoSim<'a> {
 
 impl<'a> CoSim<'a> {
     pub fn new(human: &'a Model, motion: &'a HumanMotion, exo: &'a Exoskeleton, shares: &'a GroundShares, gains: Gains) -> Result<Self> {
-        let pres: Vec<usize> = exo.prescribed.iter().map(|p| p.0).collect();
+        let pres: Vec<CoordIndex> = exo.prescribed.iter().map(|p| p.0).collect();
         let ne = exo.model.nq();
         let nh = human.nq();
         Ok(Self {
@@ -620,12 +621,12 @@ impl<'a> CoSim<'a> {
             return;
         }
         let pel = self.exo.prescribed_body_human();
-        let a = self.mw_h.point_acceleration(pel, &self.exo.frame_com_m);
+        let a = self.mw_h.point_acceleration(BodyIndex(pel), &self.exo.frame_com_m);
         let df = (a - self.mw_h_gravity()) * self.exo.total_mass_kg;
         for &(foot, k) in &self.exo.feet {
             if shares[k] > 0.0 {
                 let p = self.mw_e.point(foot, &Vector3::zeros());
-                self.grf.push((foot, p, df * shares[k]));
+                self.grf.push((foot.0, p, df * shares[k]));
             }
         }
     }
@@ -676,7 +677,7 @@ impl<'a> CoSim<'a> {
                 id.add_force_at_point(c.exo_body, &pe[i], &forces[i]);
             }
             for (foot, p, f) in &grf {
-                id.add_force_at_point(*foot, p, f);
+                id.add_force_at_point(BodyIndex(*foot), p, f);
             }
         })?;
         if let Some(dy) = dy {
@@ -699,7 +700,7 @@ impl<'a> CoSim<'a> {
             id.add_force_at_point(c.exo_body, &pe[i], &forces[i]);
         }
         for (foot, p, f) in &grf {
-            id.add_force_at_point(*foot, p, f);
+            id.add_force_at_point(BodyIndex(*foot), p, f);
         }
         let mut genf = vec![0.0; self.exo.model.nq()];
         id.solve(&self.exo.model, &mut genf);
@@ -720,7 +721,7 @@ impl<'a> CoSim<'a> {
             exo_grf_n: {
                 let mut v = vec![Vector3::zeros(); self.exo.feet.len()];
                 for (foot, _, f) in &grf {
-                    if let Some(k) = self.exo.feet.iter().position(|x| x.0 == *foot) {
+                    if let Some(k) = self.exo.feet.iter().position(|x| x.0 == BodyIndex(*foot)) {
                         v[k] = *f;
                     }
                 }
@@ -757,7 +758,7 @@ impl Sample {
 impl Exoskeleton {
     /// Human body the back frame follows (the pelvis).
     fn prescribed_body_human(&self) -> usize {
-        self.human_pelvis
+        self.human_pelvis.0
     }
 }
 
@@ -957,20 +958,20 @@ pub fn single_joint_model(q_human: &[f64], exo: &Exoskeleton, joint: usize) -> R
     let mut mw = MotionWorkspace::new(m);
     let mut mass = DMatrix::zeros(m.nq(), m.nq());
     sinew_id::crba::mass_matrix(m, &mut mw, &q, &mut mass)?;
-    let inertia = mass[(ec, ec)];
+    let inertia = mass[(ec.0, ec.0)];
     let ji = m.coordinates()[ec].joint;
     let o = mw.o_m[ji];
     // Distal bodies: those whose support includes this joint.
-    let distal: Vec<usize> = (1..m.bodies().len()).filter(|&b| m.support(b).contains(&ji)).collect();
+    let distal: Vec<usize> = (1..m.bodies().len()).filter(|&b| m.support(BodyIndex(b)).contains(&ji)).collect();
     let g = m.gravity().norm();
     let mut mgl = 0.0;
     for &b in &distal {
-        let c = mw.point(b, &m.bodies()[b].mass_center_m);
+        let c = mw.point(BodyIndex(b), &m.bodies()[b].mass_center_m);
         // Hanging link: restoring stiffness m g × (horizontal-plane distance below the joint).
         mgl += m.bodies()[b].mass_kg * g * (o.y - c.y).max(0.0);
     }
     let (mut kh, mut bh) = (0.0, 0.0);
-    for c in exo.cuffs.iter().filter(|c| distal.contains(&c.exo_body)) {
+    for c in exo.cuffs.iter().filter(|c| distal.contains(&c.exo_body.0)) {
         let p = mw.point(c.exo_body, &c.exo_point_m);
         let d2 = (p.x - o.x).powi(2) + (p.y - o.y).powi(2);
         kh += c.stiffness_n_per_m * d2;

@@ -125,7 +125,7 @@ pub fn human_carries(h: &HumanSetup, load: &Payload) -> Result<CaseResult> {
     let model = apply_payloads(&h.model, std::slice::from_ref(load))?;
     let est = LoadedGrfEstimate::new(&h.model, std::slice::from_ref(load))?;
     let grf = &h.grf;
-    let bodies: Vec<usize> = grf
+    let bodies: Vec<sinew_model::BodyIndex> = grf
         .bodies
         .iter()
         .map(|b| model.body_index(b).ok_or_else(|| ExoError::UnknownBody { model: model.name().to_string(), body: b.clone() }))
@@ -150,7 +150,7 @@ pub fn human_carries(h: &HumanSetup, load: &Payload) -> Result<CaseResult> {
 
 /// Case 3: `samples` are the co-simulation diagnostics at the frames of
 /// `h.traj` (same times; frames without a sample get no interaction load).
-pub fn exo_carries(h: &HumanSetup, samples: &[Sample], cuff_bodies: &[usize], pelvis: usize) -> Result<CaseResult> {
+pub fn exo_carries(h: &HumanSetup, samples: &[Sample], cuff_bodies: &[sinew_model::BodyIndex], pelvis: sinew_model::BodyIndex) -> Result<CaseResult> {
     let find = |t: f64| samples.iter().position(|s| (s.t_s - t).abs() < 1e-9);
     let times = h.traj.times_s.clone();
     let tau = inverse_dynamics(&h.model, &h.traj, &h.grf, |f, id| {

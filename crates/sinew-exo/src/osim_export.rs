@@ -26,6 +26,7 @@ use nalgebra::Vector3;
 use sinew_model::{AxisKind, Function, JointKind, Model};
 
 use crate::{ExoError, Result};
+use sinew_model::BodyIndex;
 
 fn num(v: f64) -> String {
     // Shortest representation that round-trips.
@@ -86,7 +87,7 @@ pub fn to_osim(model: &Model, credits: &str) -> Result<String> {
         }
         let pname = esc(&model.bodies()[j.parent].name);
         let cname = esc(&model.bodies()[j.child].name);
-        let ppath = if j.parent == 0 { "/ground".to_string() } else { format!("/bodyset/{pname}") };
+        let ppath = if j.parent == BodyIndex::GROUND { "/ground".to_string() } else { format!("/bodyset/{pname}") };
         let pf = format!("{pname}_offset_{}", esc(&j.name));
         let cf = format!("{cname}_offset");
         let _ = writeln!(o, "\t\t\t\t<CustomJoint name=\"{}\">", esc(&j.name));

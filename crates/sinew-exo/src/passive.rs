@@ -41,6 +41,7 @@
 use sinew_model::Model;
 
 use crate::{ExoError, Result};
+use sinew_model::CoordIndex;
 
 /// N·m/rad per N·mm/deg.
 pub const NMM_PER_DEG_TO_NM_PER_RAD: f64 = 1e-3 * 180.0 / std::f64::consts::PI;
@@ -100,7 +101,7 @@ pub fn paper_hip_sagittal() -> PassiveJoint {
 /// Passive properties of a model's coordinates, by coordinate index.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PassiveSet {
-    pub joints: Vec<(usize, PassiveJoint)>,
+    pub joints: Vec<(CoordIndex, PassiveJoint)>,
 }
 
 impl PassiveSet {

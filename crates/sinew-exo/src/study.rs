@@ -55,6 +55,7 @@ use crate::gait::{GrfFrames, Trial};
 use crate::load_carriage::{self, CaseResult, HumanSetup, JointStats, LoadEffect};
 use crate::stability::Gains;
 use crate::{ExoError, Result};
+use sinew_model::{BodyIndex, CoordIndex};
 
 fn d_name() -> String {
     "exo_load_carriage".into()
@@ -461,17 +462,17 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
     b.joints = vec![sinew_model::Joint {
         name: "knee".into(),
         kind: sinew_model::JointKind::Transform("PinJoint".into()),
-        parent: 0,
-        child: 1,
+        parent: BodyIndex::GROUND,
+        child: BodyIndex(1),
         x_parent_f: nalgebra::Isometry3::identity(),
         x_child_m: nalgebra::Isometry3::identity(),
         axes: vec![sinew_model::TransformAxis {
             kind: sinew_model::AxisKind::Rotation,
             axis: nalgebra::Unit::new_normalize(Vector3::z()),
-            coordinate: Some(0),
+            coordinate: Some(CoordIndex(0)),
             function: sinew_model::Function::Linear { slope: 1.0, intercept: 0.0 },
         }],
-        coordinates: vec![0],
+        coordinates: vec![CoordIndex(0)],
     }];
     let model = b.build()?;
     // Desired: the recorded right knee angle from toe-off to heel strike (swing).
@@ -551,7 +552,7 @@ pub fn run(cfg: StudyConfig) -> Result<StudyResult> {
     let dc = vec![load_carriage::unloaded(&p.deleva_setup)?, load_carriage::human_carries(&p.deleva_setup, &load)?];
     let oc = vec![load_carriage::unloaded(&p.osim_setup)?, load_carriage::human_carries(&p.osim_setup, &load)?];
     let ctl = controller(&p, &cfg)?;
-    let cuff_bodies: Vec<usize> = ctl.exo.cuffs.iter().map(|c| c.human_body).collect();
+    let cuff_bodies: Vec<BodyIndex> = ctl.exo.cuffs.iter().map(|c| c.human_body).collect();
     let pelvis =
         p.deleva.model.body_index("pelvis").ok_or_else(|| ExoError::UnknownBody { model: p.deleva.model.name().to_string(), body: "pelvis".into() })?;
     let mut dc = dc;

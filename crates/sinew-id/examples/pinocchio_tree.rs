@@ -64,7 +64,7 @@ fn iso_line(x: &Isometry3<f64>) -> String {
 /// `body JOINT MASS cx cy cz  Ixx Ixy Ixz Iyy Iyz Izz  px py pz r00..r22`
 /// (inertia about the centre of mass in the body frame; placement of the body
 /// frame in the joint frame).
-fn write_tree(model: &Model, path: &Path) -> Vec<usize> {
+fn write_tree(model: &Model, path: &Path) -> Vec<sinew_model::CoordIndex> {
     let mut out = String::new();
     let _ = writeln!(out, "gravity {} {} {}", model.gravity().x, model.gravity().y, model.gravity().z);
     // Pinocchio joint index of the last sub-joint of each Sinew body (-1 = universe).

@@ -60,9 +60,9 @@ pub fn mass_matrix(model: &Model, mw: &mut MotionWorkspace, q: &[f64], mass: &mu
                 for cl in &mw.columns[ai] {
                     let vl = cl.v - cl.w.cross(&mw.o_m[ai]);
                     let val = cl.w.dot(&l) + vl.dot(&p);
-                    mass[(cl.coord, ck.coord)] += val;
+                    mass[(cl.coord.0, ck.coord.0)] += val;
                     if ai != ji {
-                        mass[(ck.coord, cl.coord)] += val;
+                        mass[(ck.coord.0, cl.coord.0)] += val;
                     }
                 }
             }

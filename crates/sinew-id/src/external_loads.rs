@@ -27,6 +27,7 @@ use sinew_model::table::StorageTable;
 use crate::IdError;
 use crate::rnea::InverseDynamics;
 use crate::spline::NaturalSplineSet;
+use sinew_model::BodyIndex;
 
 /// Interpolation of a set of columns sampled at the same times.
 #[derive(Debug, Clone)]
@@ -73,7 +74,7 @@ impl Interp {
 #[derive(Debug, Clone)]
 pub struct AppliedForce {
     pub name: String,
-    pub body: usize,
+    pub body: BodyIndex,
     /// Body the force (and torque) components are expressed in (0 = ground).
     pub force_frame: usize,
     /// Body the point is expressed in (0 = ground).
@@ -134,7 +135,7 @@ impl ExternalLoads {
                 return 0;
             }
             match model.body_index(name) {
-                Some(b) => b,
+                Some(b) => b.0,
                 None => {
                     warnings.push(format!(
                         "{file}: ExternalForce '{fname}': body '{name}' that the {what} is expressed in was not found; ground is assumed (as OpenSim does)"
@@ -145,7 +146,7 @@ impl ExternalLoads {
         };
         for f in spec.forces.iter().filter(|f| f.enabled) {
             let body = if f.applied_to_body == "ground" {
-                0
+                BodyIndex::GROUND
             } else {
                 model.body_index(&f.applied_to_body).ok_or_else(|| IdError::ExternalForceBody {
                     file: file.to_string(),
@@ -219,7 +220,7 @@ impl ExternalLoads {
         let force = self.vec3(f.force_col, t).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));
         let torque = self.vec3(f.torque_col, t).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));
         let (point, has_point) = match self.vec3(f.point_col, t) {
-            Some(p) => (if f.point_frame == 0 { p } else { mw.point(f.point_frame, &p) }, true),
+            Some(p) => (if f.point_frame == 0 { p } else { mw.point(BodyIndex(f.point_frame), &p) }, true),
             None => (mw.pos[f.body], false),
         };
         LoadSample { force, point, torque, has_point }

@@ -38,6 +38,8 @@ use sinew_model::{Model, ModelError};
 
 use crate::integrators::OdeSystem;
 use crate::{IdError, InverseDynamics};
+use sinew_model::BodyIndex;
+use sinew_model::CoordIndex;
 
 type Result<T> = std::result::Result<T, IdError>;
 
@@ -65,12 +67,12 @@ impl ForwardDynamics {
 
     /// The listed coordinates are prescribed (their accelerations are
     /// inputs); the others are free.
-    pub fn with_prescribed(model: &Model, prescribed: &[usize]) -> Result<Self> {
+    pub fn with_prescribed(model: &Model, prescribed: &[CoordIndex]) -> Result<Self> {
         let nq = model.nq();
         let mut mask = vec![false; nq];
         for &c in prescribed {
-            if c >= nq {
-                return Err(IdError::CoordinateIndex { index: c, model: model.name().to_string(), n_coordinates: nq });
+            if c >= CoordIndex(nq) {
+                return Err(IdError::CoordinateIndex { index: c.0, model: model.name().to_string(), n_coordinates: nq });
             }
             mask[c] = true;
         }
@@ -161,7 +163,7 @@ pub fn mechanical_energy(model: &Model, q: &[f64], qd: &[f64], gravity: &Vector3
     }
     let v = DVector::from_column_slice(qd);
     let ke = 0.5 * (v.transpose() * &m * &v)[(0, 0)];
-    let pe: f64 = model.bodies().iter().enumerate().skip(1).map(|(b, body)| -body.mass_kg * gravity.dot(&mw.point(b, &body.mass_center_m))).sum();
+    let pe: f64 = model.bodies().iter().enumerate().skip(1).map(|(b, body)| -body.mass_kg * gravity.dot(&mw.point(BodyIndex(b), &body.mass_center_m))).sum();
     Ok((ke, pe))
 }
 

@@ -17,6 +17,7 @@
 use sinew_model::{ForceElement, Model, MotionType};
 
 use crate::IdError;
+use sinew_model::CoordIndex;
 
 /// `CoordinateLimitForce` (OpenSim): stiffness `K` beyond the limits with a
 /// quintic smooth step over `transition`, damping scaled by the same step.
@@ -25,7 +26,7 @@ use crate::IdError;
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoordinateLimit {
     pub name: String,
-    pub coord: usize,
+    pub coord: CoordIndex,
     pub q_up: f64,
     pub q_low: f64,
     pub k_up: f64,

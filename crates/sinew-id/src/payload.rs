@@ -48,6 +48,7 @@ use nalgebra::{Matrix3, Vector3};
 use sinew_model::Model;
 
 use crate::IdError;
+use sinew_model::BodyIndex;
 
 /// A rigid load welded to a body.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,7 +116,7 @@ pub fn apply_payloads(model: &Model, payloads: &[Payload]) -> Result<Model, IdEr
     for p in payloads {
         p.check()?;
         let bi = m.body_index(&p.body).ok_or_else(|| IdError::PayloadBodyNotInModel { body: p.body.clone(), model: model.name().to_string() })?;
-        if bi == 0 {
+        if bi == BodyIndex::GROUND {
             return Err(IdError::PayloadOnGround { body: p.body.clone() });
         }
         let b = &m.bodies()[bi];
@@ -134,7 +135,7 @@ pub fn apply_payloads(model: &Model, payloads: &[Payload]) -> Result<Model, IdEr
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadedGrfEstimate {
     /// `(body index, mass kg, centre of mass in body frame m)`.
-    pub payloads: Vec<(usize, f64, Vector3<f64>)>,
+    pub payloads: Vec<(BodyIndex, f64, Vector3<f64>)>,
 }
 
 impl LoadedGrfEstimate {

@@ -42,6 +42,7 @@
 //! Control* 102:69–76.
 
 use nalgebra::{Matrix3, Vector3};
+use sinew_model::BodyIndex;
 use sinew_model::velocity::MotionWorkspace;
 use sinew_model::{Model, ModelError};
 
@@ -92,20 +93,20 @@ impl InverseDynamics {
     }
 
     /// Apply `force_n` (ground axes) at the ground point `point_m` to `body`.
-    pub fn add_force_at_point(&mut self, body: usize, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
+    pub fn add_force_at_point(&mut self, body: BodyIndex, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
         self.ext_f[body] += force_n;
         self.ext_n[body] += point_m.cross(force_n);
     }
 
     /// Apply `force_n` (ground axes) at the point fixed in `body` at
     /// `local_m` (body frame), using the current kinematics.
-    pub fn add_force_at_body_point(&mut self, body: usize, local_m: &Vector3<f64>, force_n: &Vector3<f64>) {
+    pub fn add_force_at_body_point(&mut self, body: BodyIndex, local_m: &Vector3<f64>, force_n: &Vector3<f64>) {
         let p = self.motion.point(body, local_m);
         self.add_force_at_point(body, &p, force_n);
     }
 
     /// Apply a pure torque (ground axes, N·m) to `body`.
-    pub fn add_torque(&mut self, body: usize, torque_nm: &Vector3<f64>) {
+    pub fn add_torque(&mut self, body: BodyIndex, torque_nm: &Vector3<f64>) {
         self.ext_n[body] += torque_nm;
     }
 
@@ -152,7 +153,7 @@ impl InverseDynamics {
     /// transmits from its parent into `body`'s subtree, `F = Σ m (a_c − g) −
     /// F_ext` over the subtree (ground axes, N) and its moment about the
     /// ground origin (N·m) — the joint's reaction on its child.
-    pub fn subtree_wrench(&self, body: usize) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn subtree_wrench(&self, body: BodyIndex) -> (Vector3<f64>, Vector3<f64>) {
         (self.f[body], self.n[body])
     }
 
@@ -210,17 +211,17 @@ pub(crate) mod tests_support {
         let pin = |name: &str, parent: usize, child: usize, offset: f64, c: usize| Joint {
             name: name.into(),
             kind: JointKind::Transform("PinJoint".into()),
-            parent,
-            child,
+            parent: BodyIndex(parent),
+            child: BodyIndex(child),
             x_parent_f: Isometry3::translation(0.0, -offset, 0.0),
             x_child_m: Isometry3::identity(),
             axes: vec![TransformAxis {
                 kind: AxisKind::Rotation,
                 axis: Unit::new_normalize(Vector3::z()),
-                coordinate: Some(c),
+                coordinate: Some(CoordIndex(c)),
                 function: Function::Linear { slope: 1.0, intercept: 0.0 },
             }],
-            coordinates: vec![c],
+            coordinates: vec![CoordIndex(c)],
         };
         b.joints = vec![pin("j1", 0, 1, 0.0, 0), pin("j2", 1, 2, l1, 1)];
         b.build().unwrap()
@@ -275,7 +276,7 @@ mod tests {
         id.set_state(&model, &[0.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]).unwrap();
         id.clear_loads();
         // Tip of link 2 at (0, −2, 0); push +x with 10 N.
-        id.add_force_at_body_point(2, &Vector3::new(0.0, -1.0, 0.0), &Vector3::new(10.0, 0.0, 0.0));
+        id.add_force_at_body_point(BodyIndex(2), &Vector3::new(0.0, -1.0, 0.0), &Vector3::new(10.0, 0.0, 0.0));
         let mut tau = [0.0; 2];
         id.solve(&model, &mut tau);
         // (p × F)_z = (0·0 − (−2)·10) = 20 about the first pin, 10 about the second.

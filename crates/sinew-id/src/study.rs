@@ -236,6 +236,7 @@ fn csv_row(cells: &[String]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sinew_model::CoordIndex;
 
     #[test]
     fn heel_strikes_interpolate_the_crossing() {
@@ -251,7 +252,7 @@ mod tests {
         let n = vals.len();
         IdResult {
             times_s: (0..n).map(|i| i as f64 * 0.1).collect(),
-            coordinates: vec![0],
+            coordinates: vec![CoordIndex(0)],
             labels: vec!["knee_angle_r_moment".into()],
             tau: vals.into_iter().map(|v| vec![v]).collect(),
             notes: vec![],

@@ -37,6 +37,8 @@ use crate::forces;
 use crate::payload::LoadedGrfEstimate;
 use crate::preprocess::{self, PrepOptions};
 use crate::rnea::InverseDynamics;
+use sinew_model::BodyIndex;
+use sinew_model::CoordIndex;
 
 /// Options of an ID run.
 #[derive(Debug, Clone, Default)]
@@ -107,7 +109,7 @@ pub const PARALLEL_MIN_FRAMES: usize = 400;
 pub struct IdResult {
     pub times_s: Vec<f64>,
     /// Model coordinate index of each output column.
-    pub coordinates: Vec<usize>,
+    pub coordinates: Vec<CoordIndex>,
     /// Column labels (`<coordinate>_moment` / `_force`).
     pub labels: Vec<String>,
     /// `[frame][column]`, N·m or N.
@@ -135,7 +137,7 @@ pub struct IdResult {
 }
 
 /// Coordinates in Simbody's multibody tree order (module docs).
-pub fn tree_order(model: &Model) -> Vec<usize> {
+pub fn tree_order(model: &Model) -> Vec<CoordIndex> {
     let mut joints: Vec<usize> = (0..model.joints().len()).collect();
     joints.sort_by_key(|&j| model.support(model.joints()[j].child).len());
     let mut out = Vec::with_capacity(model.nq());
@@ -144,15 +146,15 @@ pub fn tree_order(model: &Model) -> Vec<usize> {
     }
     // Coordinates not owned by any joint's list (should not happen) last.
     for c in 0..model.nq() {
-        if !out.contains(&c) {
-            out.push(c);
+        if !out.contains(&CoordIndex(c)) {
+            out.push(CoordIndex(c));
         }
     }
     out
 }
 
 /// OpenSim's output label of a coordinate's generalised force.
-pub fn label(model: &Model, coord: usize) -> String {
+pub fn label(model: &Model, coord: CoordIndex) -> String {
     let c = &model.coordinates()[coord];
     let suffix = if c.motion_type == MotionType::Rotational { "_moment" } else { "_force" };
     format!("{}{suffix}", c.name)
@@ -162,7 +164,7 @@ pub fn label(model: &Model, coord: usize) -> String {
 /// that Simbody drives with the angular velocity as generalised speeds
 /// (OpenSim `BallJoint`, `FreeJoint`, `EllipsoidJoint` and the ellipsoid
 /// part of `ScapulothoracicJoint`), by the indices of those coordinates.
-pub fn angular_velocity_joints(model: &Model) -> Vec<[usize; 3]> {
+pub fn angular_velocity_joints(model: &Model) -> Vec<[CoordIndex; 3]> {
     model
         .joints()
         .iter()
@@ -192,7 +194,7 @@ fn euler_rate_matrices(q1: f64, q2: f64) -> [nalgebra::Matrix3<f64>; 3] {
 /// `q̇' = A⁻¹ u` and `q̈' = A⁻¹ (u̇ − Ȧ q̇')`, `Ȧ = ∂A/∂q₁ q̇'₁ + ∂A/∂q₂ q̇'₂`;
 /// this rewrites `qd`, `qdd` to it (in place), so that Sinew's dynamics
 /// reproduce OpenSim's numbers.
-pub fn opensim_rates(joints: &[[usize; 3]], q: &[f64], qd: &mut [f64], qdd: &mut [f64]) {
+pub fn opensim_rates(joints: &[[CoordIndex; 3]], q: &[f64], qd: &mut [f64], qdd: &mut [f64]) {
     for &[a, b, c] in joints {
         let [m, da, db] = euler_rate_matrices(q[a], q[b]);
         let Some(inv) = m.try_inverse() else { continue };
@@ -222,7 +224,7 @@ pub fn opensim_rates(joints: &[[usize; 3]], q: &[f64], qd: &mut [f64], qdd: &mut
 /// so equal power `τ_uᵀ u = τ_qᵀ q̇` gives `τ_u = A⁻ᵀ τ_q`. Applied to
 /// `tau` (all coordinates) in place; `false` where `A` is singular
 /// (`cos q₂ = 0`, gimbal lock), where `τ_q` is kept.
-pub fn to_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) -> bool {
+pub fn to_opensim_speeds(joints: &[[CoordIndex; 3]], q: &[f64], tau: &mut [f64]) -> bool {
     let mut ok = true;
     for &[a, b, c] in joints {
         let at = euler_rate_matrices(q[a], q[b])[0].transpose();
@@ -240,7 +242,7 @@ pub fn to_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) -> b
 
 /// The inverse of [`to_opensim_speeds`]: generalised forces conjugate to
 /// the coordinates, `τ_q = Aᵀ τ_u`, in place.
-pub fn from_opensim_speeds(joints: &[[usize; 3]], q: &[f64], tau: &mut [f64]) {
+pub fn from_opensim_speeds(joints: &[[CoordIndex; 3]], q: &[f64], tau: &mut [f64]) {
     for &[a, b, c] in joints {
         let m = euler_rate_matrices(q[a], q[b])[0];
         let x = m.transpose() * Vector3::new(tau[a], tau[b], tau[c]);
@@ -423,13 +425,13 @@ pub struct IdFrames<'a> {
     loads: Option<&'a ExternalLoads>,
     opts: &'a IdOptions,
     plan: forces::ForcePlan,
-    ang_joints: Vec<[usize; 3]>,
+    ang_joints: Vec<[CoordIndex; 3]>,
     passive: crate::force_elements::PassiveForces,
     passive_ws: Option<sinew_model::Workspace>,
     /// Coordinate-only elements never read the poses.
     empty_kin: sinew_model::Workspace,
     passive_tau: Vec<f64>,
-    order: Vec<usize>,
+    order: Vec<CoordIndex>,
     bf_joints: Vec<usize>,
     bf_ws: Option<sinew_model::Workspace>,
     id: InverseDynamics,
@@ -560,7 +562,7 @@ impl<'a> IdFrames<'a> {
             }
         }
         for (b, force, local) in &opts.constant_forces {
-            id.add_force_at_body_point(*b, local, force);
+            id.add_force_at_body_point(BodyIndex(*b), local, force);
         }
         let tau_all = &mut self.tau_all;
         id.solve(model, tau_all);
@@ -659,7 +661,7 @@ mod speed_tests {
     /// holds: τ_uᵀ (A q̇) = τ_qᵀ q̇.
     #[test]
     fn opensim_speed_conversion_round_trips_and_keeps_power() {
-        let joints = [[0usize, 1, 2]];
+        let joints = [[CoordIndex(0), CoordIndex(1), CoordIndex(2)]];
         let q = [0.4, -0.7, 1.1];
         let qd = nalgebra::Vector3::new(0.3, -1.2, 0.8);
         let tau_q = [2.0, -3.0, 0.5];

@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use sinew_model::{CoordIndex, Function, Model};
 
 use crate::IkError;
+use sinew_model::BodyIndex;
 
 /// An `IKMarkerTask`: track the model marker `name` with `weight`.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +87,7 @@ pub struct MarkerInUse {
     pub name: String,
     /// Index in `model.markers`.
     pub model_marker: usize,
-    pub body: usize,
+    pub body: BodyIndex,
     /// Location in the body frame, m.
     pub location_m: Vector3<f64>,
     pub weight: f64,
@@ -222,7 +223,7 @@ impl IkProblem {
         let mut roles = vec![CoordRole::Fixed(0.0); model.nq()];
         let mut vars = Vec::new();
         let mut penalties = Vec::new();
-        let dependent_of: Vec<Option<usize>> = (0..model.nq()).map(|k| model.couplers().iter().position(|c| c.dependent == k)).collect();
+        let dependent_of: Vec<Option<usize>> = (0..model.nq()).map(|k| model.couplers().iter().position(|c| c.dependent == CoordIndex(k))).collect();
         for (k, c) in model.coordinates().iter().enumerate() {
             roles[k] = match dependent_of[k] {
                 Some(ci) if exact => {
@@ -234,9 +235,9 @@ impl IkProblem {
                 _ if c.locked && (exact || hard_locked[k]) => CoordRole::Fixed(c.default_value),
                 _ => {
                     if c.locked {
-                        penalties.push(Penalty::Lock { coord: k, value: c.default_value });
+                        penalties.push(Penalty::Lock { coord: CoordIndex(k), value: c.default_value });
                     }
-                    vars.push(k);
+                    vars.push(CoordIndex(k));
                     CoordRole::Free(vars.len() - 1)
                 }
             };
@@ -373,7 +374,8 @@ impl IkProblem {
                 upper.push(f64::INFINITY);
             }
         }
-        let root_vars = vars.iter().enumerate().filter(|(_, k)| model.joints()[model.coordinates()[**k].joint].parent == 0).map(|(v, _)| v).collect();
+        let root_vars =
+            vars.iter().enumerate().filter(|(_, k)| model.joints()[model.coordinates()[**k].joint].parent == BodyIndex::GROUND).map(|(v, _)| v).collect();
 
         let n_observed_columns = markers.iter().map(|m| m.observation + 1).max().unwrap_or(0);
         Ok(Self {

@@ -31,6 +31,7 @@ use sinew_model::{Model, Workspace};
 use crate::IkError;
 use crate::linalg::{cholesky_in_place, cholesky_solve};
 use crate::problem::{CoordRole, IkProblem, Penalty};
+use sinew_model::BodyIndex;
 
 const NONE: usize = usize::MAX;
 /// Damping below which a step counts as a Gauss–Newton step for the
@@ -900,7 +901,7 @@ fn touch_point(
     d_fac: &[f64],
     slot: &mut [usize],
     touched: &mut Vec<(usize, Vector3<f64>)>,
-    body: usize,
+    body: BodyIndex,
     pos: &Vector3<f64>,
     scale: f64,
 ) {

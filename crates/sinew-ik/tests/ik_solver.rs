@@ -134,7 +134,7 @@ fn check_jacobian(m: &Model, options: IkOptions) {
         let s = (mk.weight / w_total).sqrt();
         for (v, &k) in problem.vars.iter().enumerate() {
             for a in 0..3 {
-                assert!((jac[(3 * i + a, v)] - s * full[(a, k)]).abs() <= 1e-12, "marker {} coordinate {k}", mk.name);
+                assert!((jac[(3 * i + a, v)] - s * full[(a, k.0)]).abs() <= 1e-12, "marker {} coordinate {k}", mk.name);
             }
         }
     }

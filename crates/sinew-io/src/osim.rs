@@ -441,7 +441,7 @@ impl Loader {
             }
         }
         if let Some(i) = self.body_names.iter().position(|b| b == name) {
-            return Ok((i, Isometry3::identity()));
+            return Ok((BodyIndex(i), Isometry3::identity()));
         }
         Err(self.err(at, format!("refers to frame or body '{p}', which the model does not define")))
     }
@@ -624,8 +624,8 @@ impl Loader {
                 let function = self.function_in(fh)?.ok_or_else(|| self.err(fh, "empty function"))?;
                 b.couplers.push(CouplerConstraint {
                     name: ce.name_attr().to_string(),
-                    dependent,
-                    independent,
+                    dependent: CoordIndex(dependent),
+                    independent: CoordIndex(independent),
                     function,
                     scale_factor: self.child_f64(ce, "scale_factor", 1.0)?,
                 });
@@ -638,7 +638,7 @@ impl Loader {
             let body = self.body_names.iter().position(|n| n == be.name_attr()).unwrap_or(0);
             if let Some(ws) = be.child("WrapObjectSet") {
                 for we in ws.objects() {
-                    wraps.push(self.wrap_object(we, body)?);
+                    wraps.push(self.wrap_object(we, BodyIndex(body))?);
                 }
             }
         }
@@ -743,8 +743,9 @@ impl Loader {
         // Frames.
         let (parent, x_parent_f, child, x_child_m) = if let Some(owner) = owner_body {
             let pname = je.child_text("parent_body").ok_or_else(|| self.err(je, "missing <parent_body>"))?;
-            let parent = self.body_names.iter().position(|b| b == pname).ok_or_else(|| self.err(je, format!("parent body '{pname}' does not exist")))?;
-            let child = self.body_names.iter().position(|b| b == owner.name_attr()).ok_or_else(|| self.err(owner, "body not registered"))?;
+            let parent =
+                self.body_names.iter().position(|b| b == pname).map(BodyIndex).ok_or_else(|| self.err(je, format!("parent body '{pname}' does not exist")))?;
+            let child = self.body_names.iter().position(|b| b == owner.name_attr()).map(BodyIndex).ok_or_else(|| self.err(owner, "body not registered"))?;
             if self.child_bool(je, "reverse", false)? {
                 return Err(self.err(je, "reversed joints are not supported"));
             }
@@ -788,7 +789,7 @@ impl Loader {
             coord_list = reordered;
         }
         let declared: Vec<String> = coord_list.iter().map(|c| c.name_attr().to_string()).collect();
-        let gidx = |k: usize| first_coord + k;
+        let gidx = |k: usize| CoordIndex(first_coord + k);
 
         let rot = |axis: Vector3<f64>, c: Option<usize>| TransformAxis {
             kind: AxisKind::Rotation,
@@ -905,7 +906,7 @@ impl Loader {
             axes.push(TransformAxis {
                 kind: if i < 3 { AxisKind::Rotation } else { AxisKind::Translation },
                 axis: Unit::new_normalize(axis),
-                coordinate,
+                coordinate: coordinate.map(CoordIndex),
                 function,
             });
         }
@@ -942,7 +943,11 @@ impl Loader {
 
     fn coord_ref(&self, at: &Element, p: &str, coords: &[Coordinate]) -> R<CoordIndex> {
         let n = last_segment(p);
-        coords.iter().position(|c| c.name == n).ok_or_else(|| self.err(at, format!("refers to coordinate '{p}', which the model does not define")))
+        coords
+            .iter()
+            .position(|c| c.name == n)
+            .map(CoordIndex)
+            .ok_or_else(|| self.err(at, format!("refers to coordinate '{p}', which the model does not define")))
     }
 
     fn path_point(&self, pe: &Element, coords: &[Coordinate]) -> R<PathPoint> {

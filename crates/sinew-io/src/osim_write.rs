@@ -534,7 +534,7 @@ impl Editor<'_> {
     }
 
     fn body_path(&self, b: BodyIndex) -> String {
-        if b == 0 { format!("/{}", self.model.bodies()[0].name) } else { format!("/bodyset/{}", self.model.bodies()[b].name) }
+        if b == BodyIndex::GROUND { format!("/{}", self.model.bodies()[0].name) } else { format!("/bodyset/{}", self.model.bodies()[b].name) }
     }
 
     fn edit(&mut self, root: &mut Element, opts: &WriteOptions) -> Result<(), IoError> {
@@ -564,7 +564,7 @@ impl Editor<'_> {
         let Some(bs) = child_mut(m_el, "BodySet") else { return Ok(()) };
         for be in objects_mut(bs) {
             let Some(i) = model.body_index(be.name_attr()) else { continue };
-            if i == 0 {
+            if i == BodyIndex::GROUND {
                 continue;
             }
             let (b, o) = (&model.bodies()[i], &orig.bodies()[i]);
@@ -889,7 +889,7 @@ impl Editor<'_> {
             }
         }
         for h in holders {
-            let body = if h.name == "Ground" { Some(0) } else { model.body_index(h.name_attr()) };
+            let body = if h.name == "Ground" { Some(BodyIndex::GROUND) } else { model.body_index(h.name_attr()) };
             let Some(b) = body else { continue };
             let Some(ws) = child_mut(h, "WrapObjectSet") else { continue };
             for we in objects_mut(ws) {
@@ -1074,10 +1074,10 @@ fn scale_geometry(frame: &mut Element, s: &Vector3<f64>) {
 fn generate(model: &Model, opts: &WriteOptions) -> Element {
     let _ = opts;
     let ground = &model.bodies()[0].name;
-    let body_path = |b: BodyIndex| if b == 0 { format!("/{ground}") } else { format!("/bodyset/{}", model.bodies()[b].name) };
+    let body_path = |b: BodyIndex| if b == BodyIndex::GROUND { format!("/{ground}") } else { format!("/bodyset/{}", model.bodies()[b].name) };
     let wraps_of = |b: BodyIndex| -> Vec<Element> { model.wrap_objects().iter().filter(|w| w.body == b).map(wrap_element).collect() };
     let mut ground_el = named("Ground", ground);
-    let gw = wraps_of(0);
+    let gw = wraps_of(BodyIndex::GROUND);
     if !gw.is_empty() {
         ground_el.children.push(set_of("WrapObjectSet", "wrapobjectset", gw));
     }
@@ -1093,7 +1093,7 @@ fn generate(model: &Model, opts: &WriteOptions) -> Element {
                 named("Body", &b.name),
                 vec![leaf("mass", fmt_number(b.mass_kg)), leaf("mass_center", v3(&b.mass_center_m)), leaf("inertia", inertia6(&b.inertia_com))],
             );
-            let w = wraps_of(i);
+            let w = wraps_of(BodyIndex(i));
             if !w.is_empty() {
                 e.children.push(set_of("WrapObjectSet", "wrapobjectset", w));
             }

@@ -55,7 +55,7 @@ impl ModelBuilder {
             return Err(ModelError::Invalid(format!("duplicate body name '{}'", body.name)));
         }
         self.bodies.push(body);
-        Ok(self.bodies.len() - 1)
+        Ok(BodyIndex(self.bodies.len() - 1))
     }
 
     /// Validate and order. Errors name the offending body, joint or
@@ -66,10 +66,10 @@ impl ModelBuilder {
         let nq = self.coordinates.len();
         let mut parent_of: Vec<Option<usize>> = vec![None; nb];
         for (ji, j) in self.joints.iter().enumerate() {
-            if j.parent >= nb || j.child >= nb {
+            if j.parent >= BodyIndex(nb) || j.child >= BodyIndex(nb) {
                 return Err(ModelError::Invalid(format!("joint '{}' refers to a body index out of range", j.name)));
             }
-            if j.child == 0 {
+            if j.child == BodyIndex::GROUND {
                 return Err(ModelError::Invalid(format!("joint '{}' has ground as its child; Sinew needs ground as the root", j.name)));
             }
             if j.child == j.parent {
@@ -84,7 +84,7 @@ impl ModelBuilder {
             parent_of[j.child] = Some(ji);
             for a in &j.axes {
                 if let Some(c) = a.coordinate
-                    && c >= nq
+                    && c >= CoordIndex(nq)
                 {
                     return Err(ModelError::Invalid(format!("joint '{}' axis refers to coordinate index {c} out of range", j.name)));
                 }
@@ -156,12 +156,12 @@ impl ModelBuilder {
             support[j.child] = s;
         }
         for m in &self.markers {
-            if m.body >= nb {
+            if m.body >= BodyIndex(nb) {
                 return Err(ModelError::Invalid(format!("marker '{}' on a body index out of range", m.name)));
             }
         }
         for c in &self.couplers {
-            if c.dependent >= nq || c.independent >= nq {
+            if c.dependent >= CoordIndex(nq) || c.independent >= CoordIndex(nq) {
                 return Err(ModelError::Invalid(format!("coupler '{}' refers to a coordinate out of range", c.name)));
             }
         }

@@ -17,6 +17,7 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
+use crate::model::BodyIndex;
 use crate::model::{AxisKind, CoordIndex, JointKind, Model};
 use crate::{ModelError, scapulothoracic};
 
@@ -117,7 +118,7 @@ impl Workspace {
     }
 
     /// Ground position of a point fixed in `body` at `local_m` (body frame).
-    pub fn point_in_ground(&self, body: usize, local_m: &Vector3<f64>) -> Vector3<f64> {
+    pub fn point_in_ground(&self, body: BodyIndex, local_m: &Vector3<f64>) -> Vector3<f64> {
         self.x_gb[body].transform_vector(local_m) + self.x_gb[body].translation.vector
     }
 

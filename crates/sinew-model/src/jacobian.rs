@@ -15,23 +15,24 @@
 use nalgebra::{Matrix3xX, Vector3};
 
 use crate::fk::Workspace;
+use crate::model::BodyIndex;
 use crate::model::Model;
 
 /// Write `∂p/∂q` (3 × nq, m/rad or m/m) into `jac` for a point fixed in
 /// `body` whose current ground position is `p`. The workspace must hold the
 /// kinematics of the current `q`.
-pub fn point_jacobian(model: &Model, ws: &Workspace, body: usize, p: &Vector3<f64>, jac: &mut Matrix3xX<f64>) {
+pub fn point_jacobian(model: &Model, ws: &Workspace, body: BodyIndex, p: &Vector3<f64>, jac: &mut Matrix3xX<f64>) {
     jac.fill(0.0);
     add_point_jacobian(model, ws, body, p, 1.0, jac);
 }
 
 /// `jac += scale · ∂p/∂q`, the accumulating form of [`point_jacobian`].
-pub fn add_point_jacobian(model: &Model, ws: &Workspace, body: usize, p: &Vector3<f64>, scale: f64, jac: &mut Matrix3xX<f64>) {
+pub fn add_point_jacobian(model: &Model, ws: &Workspace, body: BodyIndex, p: &Vector3<f64>, scale: f64, jac: &mut Matrix3xX<f64>) {
     for &ji in &model.support[body] {
         let r = p - ws.o_m[ji];
         for col in &ws.columns[ji] {
             let d = (col.w.cross(&r) + col.v) * scale;
-            let mut c = jac.column_mut(col.coord);
+            let mut c = jac.column_mut(col.coord.0);
             c += d;
         }
     }
@@ -44,10 +45,10 @@ pub fn add_point_jacobian(model: &Model, ws: &Workspace, body: usize, p: &Vector
 pub fn fold_couplers(model: &Model, q: &[f64], jac: &mut Matrix3xX<f64>) {
     for c in model.couplers.iter().rev() {
         let g = c.scale_factor * c.function.deriv(q[c.independent]);
-        let dep = jac.column(c.dependent).into_owned();
-        let mut ind = jac.column_mut(c.independent);
+        let dep = jac.column(c.dependent.0).into_owned();
+        let mut ind = jac.column_mut(c.independent.0);
         ind += dep * g;
-        jac.column_mut(c.dependent).fill(0.0);
+        jac.column_mut(c.dependent.0).fill(0.0);
     }
 }
 
@@ -71,15 +72,20 @@ mod tests {
         b.joints.push(Joint {
             name: "j1".into(),
             kind: JointKind::Transform("CustomJoint".into()),
-            parent: 0,
+            parent: BodyIndex::GROUND,
             child: a,
             x_parent_f: Isometry3::translation(0.1, 0.2, 0.0),
             x_child_m: Isometry3::identity(),
             axes: vec![
-                TransformAxis { kind: AxisKind::Rotation, axis: Unit::new_normalize(Vector3::new(0.0, 0.3, 1.0)), coordinate: Some(0), function: lin.clone() },
-                TransformAxis { kind: AxisKind::Translation, axis: Vector3::x_axis(), coordinate: Some(0), function: spline },
+                TransformAxis {
+                    kind: AxisKind::Rotation,
+                    axis: Unit::new_normalize(Vector3::new(0.0, 0.3, 1.0)),
+                    coordinate: Some(CoordIndex(0)),
+                    function: lin.clone(),
+                },
+                TransformAxis { kind: AxisKind::Translation, axis: Vector3::x_axis(), coordinate: Some(CoordIndex(0)), function: spline },
             ],
-            coordinates: vec![0],
+            coordinates: vec![CoordIndex(0)],
         });
         b.joints.push(Joint {
             name: "j2".into(),
@@ -88,8 +94,8 @@ mod tests {
             child: c,
             x_parent_f: Isometry3::translation(0.0, -0.4, 0.05),
             x_child_m: Isometry3::translation(0.0, 0.1, 0.0),
-            axes: vec![TransformAxis { kind: AxisKind::Rotation, axis: Vector3::z_axis(), coordinate: Some(1), function: lin }],
-            coordinates: vec![1],
+            axes: vec![TransformAxis { kind: AxisKind::Rotation, axis: Vector3::z_axis(), coordinate: Some(CoordIndex(1)), function: lin }],
+            coordinates: vec![CoordIndex(1)],
         });
         let coord = |n: &str, j| Coordinate {
             name: n.into(),
@@ -103,8 +109,8 @@ mod tests {
         b.coordinates = vec![coord("q1", 0), coord("q2", 1)];
         b.couplers.push(CouplerConstraint {
             name: "rhythm".into(),
-            dependent: 1,
-            independent: 0,
+            dependent: CoordIndex(1),
+            independent: CoordIndex(0),
             function: Function::Polynomial(vec![0.3, -0.5, 0.1]),
             scale_factor: 1.5,
         });
@@ -120,16 +126,16 @@ mod tests {
             m.apply_couplers(&mut q);
             let mut ws = Workspace::new(&m);
             ws.forward_kinematics(&m, &q).unwrap();
-            ws.point_in_ground(2, &local)
+            ws.point_in_ground(BodyIndex(2), &local)
         };
         for q1 in [-1.3, -0.2, 0.4, 1.7] {
             let mut q = vec![q1, 0.0];
             m.apply_couplers(&mut q);
             let mut ws = Workspace::new(&m);
             ws.forward_kinematics(&m, &q).unwrap();
-            let p = ws.point_in_ground(2, &local);
+            let p = ws.point_in_ground(BodyIndex(2), &local);
             let mut jac = Matrix3xX::zeros(2);
-            point_jacobian(&m, &ws, 2, &p, &mut jac);
+            point_jacobian(&m, &ws, BodyIndex(2), &p, &mut jac);
             fold_couplers(&m, &q, &mut jac);
             let h = 1e-6;
             let fd = (pos(q1 + h) - pos(q1 - h)) / (2.0 * h);

@@ -22,10 +22,90 @@ use std::collections::BTreeMap;
 
 use crate::function::Function;
 
-/// Index of a body; 0 is ground.
-pub type BodyIndex = usize;
-/// Index of a coordinate in [`Model::coordinates`].
-pub type CoordIndex = usize;
+/// Index of a body in [`Model::bodies`]; [`BodyIndex::GROUND`] is ground.
+/// A type of its own so that a body index cannot be used where a
+/// coordinate's is meant: slices and `Vec`s of per-body data index by it
+/// directly (`x_gb[joint.child]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct BodyIndex(pub usize);
+
+/// Index of a coordinate in [`Model::coordinates`] (and of its entry in a
+/// `q` vector); slices, `Vec`s and `DVector`s index by it directly
+/// (`q[axis.coordinate]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct CoordIndex(pub usize);
+
+impl BodyIndex {
+    /// Ground, body 0 of every model.
+    pub const GROUND: BodyIndex = BodyIndex(0);
+
+    /// The index as a plain `usize`.
+    pub fn get(self) -> usize {
+        self.0
+    }
+
+    pub fn is_ground(self) -> bool {
+        self.0 == 0
+    }
+}
+
+impl CoordIndex {
+    /// The index as a plain `usize`.
+    pub fn get(self) -> usize {
+        self.0
+    }
+}
+
+macro_rules! typed_index {
+    ($t:ty) => {
+        impl From<$t> for usize {
+            fn from(i: $t) -> usize {
+                i.0
+            }
+        }
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                self.0.fmt(f)
+            }
+        }
+        impl<T> std::ops::Index<$t> for [T] {
+            type Output = T;
+            fn index(&self, i: $t) -> &T {
+                &self[i.0]
+            }
+        }
+        impl<T> std::ops::IndexMut<$t> for [T] {
+            fn index_mut(&mut self, i: $t) -> &mut T {
+                &mut self[i.0]
+            }
+        }
+        impl<T> std::ops::Index<$t> for Vec<T> {
+            type Output = T;
+            fn index(&self, i: $t) -> &T {
+                &self[i.0]
+            }
+        }
+        impl<T> std::ops::IndexMut<$t> for Vec<T> {
+            fn index_mut(&mut self, i: $t) -> &mut T {
+                &mut self[i.0]
+            }
+        }
+    };
+}
+typed_index!(BodyIndex);
+typed_index!(CoordIndex);
+
+impl std::ops::Index<CoordIndex> for nalgebra::DVector<f64> {
+    type Output = f64;
+    fn index(&self, i: CoordIndex) -> &f64 {
+        &self[i.0]
+    }
+}
+impl std::ops::IndexMut<CoordIndex> for nalgebra::DVector<f64> {
+    fn index_mut(&mut self, i: CoordIndex) -> &mut f64 {
+        &mut self[i.0]
+    }
+}
 
 /// Rigid body inertial properties, in the body frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -436,7 +516,7 @@ impl Model {
     /// Add `marker`, or replace the marker of the same name (at its place in
     /// the marker set). A body index out of range is an error.
     pub fn set_marker(&mut self, marker: Marker) -> Result<(), crate::ModelError> {
-        if marker.body >= self.bodies.len() {
+        if marker.body >= BodyIndex(self.bodies.len()) {
             return Err(crate::ModelError::Invalid(format!("marker '{}' on a body index out of range", marker.name)));
         }
         match self.markers.iter_mut().find(|m| m.name == marker.name) {
@@ -488,11 +568,11 @@ impl Model {
     }
 
     pub fn body_index(&self, name: &str) -> Option<BodyIndex> {
-        self.bodies.iter().position(|b| b.name == name)
+        (self.bodies.iter().position(|b| b.name == name)).map(BodyIndex)
     }
 
     pub fn coordinate_index(&self, name: &str) -> Option<CoordIndex> {
-        self.coordinates.iter().position(|c| c.name == name)
+        (self.coordinates.iter().position(|c| c.name == name)).map(CoordIndex)
     }
 
     pub fn marker_index(&self, name: &str) -> Option<usize> {

@@ -53,7 +53,8 @@
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 use crate::fk::JointColumn;
-use crate::model::{AxisKind, JointKind, Model};
+use crate::model::BodyIndex;
+use crate::model::{AxisKind, CoordIndex, JointKind, Model};
 use crate::{ModelError, scapulothoracic};
 
 /// One step of a compiled joint transform.
@@ -65,7 +66,7 @@ enum RotStep {
     /// `axis_index`; `slot` is its place among the joint's rotation axes
     /// (0, 1, 2 = rotation1, 2, 3) and `mobility` the place of `coord` among
     /// the joint's coordinates.
-    Var { axis: Unit<Vector3<f64>>, dir: AxisDir, coord: usize, axis_index: usize, slot: usize, mobility: usize },
+    Var { axis: Unit<Vector3<f64>>, dir: AxisDir, coord: CoordIndex, axis_index: usize, slot: usize, mobility: usize },
 }
 
 /// Coordinate axes get a cheaper `R ← R·R_axis(θ)` (two columns mixed).
@@ -115,7 +116,7 @@ fn post_rotate(r: &mut Matrix3<f64>, dir: AxisDir, axis: &Unit<Vector3<f64>>, an
 #[derive(Debug, Clone)]
 struct TransStep {
     axis: Vector3<f64>,
-    coord: usize,
+    coord: CoordIndex,
     axis_index: usize,
 }
 
@@ -277,17 +278,17 @@ impl MotionWorkspace {
     }
 
     /// Ground position of a point fixed in `body` at `local_m`.
-    pub fn point(&self, body: usize, local_m: &Vector3<f64>) -> Vector3<f64> {
+    pub fn point(&self, body: BodyIndex, local_m: &Vector3<f64>) -> Vector3<f64> {
         self.pos[body] + self.rot[body] * local_m
     }
 
     /// Velocity (m/s) of a point fixed in `body` at `local_m`.
-    pub fn point_velocity(&self, body: usize, local_m: &Vector3<f64>) -> Vector3<f64> {
+    pub fn point_velocity(&self, body: BodyIndex, local_m: &Vector3<f64>) -> Vector3<f64> {
         self.v[body] + self.w[body].cross(&(self.rot[body] * local_m))
     }
 
     /// Acceleration (m/s²) of a point fixed in `body` at `local_m`.
-    pub fn point_acceleration(&self, body: usize, local_m: &Vector3<f64>) -> Vector3<f64> {
+    pub fn point_acceleration(&self, body: BodyIndex, local_m: &Vector3<f64>) -> Vector3<f64> {
         let r = self.rot[body] * local_m;
         let w = self.w[body];
         self.a[body] + self.alpha[body].cross(&r) + w.cross(&w.cross(&r))
@@ -466,7 +467,7 @@ fn simbody_function_based(slots: &[Option<(Vector3<f64>, f64, usize)>; 3], n_mob
     out
 }
 
-fn push_col(cols: &mut Vec<JointColumn>, coord: usize, w: Vector3<f64>, v: Vector3<f64>) {
+fn push_col(cols: &mut Vec<JointColumn>, coord: CoordIndex, w: Vector3<f64>, v: Vector3<f64>) {
     if let Some(c) = cols.iter_mut().find(|c| c.coord == coord) {
         c.w += w;
         c.v += v;
@@ -512,13 +513,13 @@ mod tests {
         let rot = |axis: Vector3<f64>, c: Option<usize>, f: Function| TransformAxis {
             kind: AxisKind::Rotation,
             axis: Unit::new_normalize(axis),
-            coordinate: c,
+            coordinate: c.map(CoordIndex),
             function: f,
         };
         let tr = |axis: Vector3<f64>, c: Option<usize>, f: Function| TransformAxis {
             kind: AxisKind::Translation,
             axis: Unit::new_normalize(axis),
-            coordinate: c,
+            coordinate: c.map(CoordIndex),
             function: f,
         };
         let iso = |x: f64, y: f64, z: f64, ax: Vector3<f64>, ang: f64| {
@@ -540,8 +541,8 @@ mod tests {
             Joint {
                 name: "root".into(),
                 kind: JointKind::Transform("CustomJoint".into()),
-                parent: 0,
-                child: 1,
+                parent: BodyIndex::GROUND,
+                child: BodyIndex(1),
                 x_parent_f: iso(0.1, 0.9, 0.0, Vector3::y(), 0.2),
                 x_child_m: iso(0.0, 0.05, 0.0, Vector3::x(), -0.1),
                 axes: vec![
@@ -552,13 +553,13 @@ mod tests {
                     tr(Vector3::y(), Some(4), ident.clone()),
                     tr(Vector3::z(), Some(5), ident.clone()),
                 ],
-                coordinates: vec![0, 1, 2, 3, 4, 5],
+                coordinates: vec![CoordIndex(0), CoordIndex(1), CoordIndex(2), CoordIndex(3), CoordIndex(4), CoordIndex(5)],
             },
             Joint {
                 name: "knee".into(),
                 kind: JointKind::Transform("CustomJoint".into()),
-                parent: 1,
-                child: 2,
+                parent: BodyIndex(1),
+                child: BodyIndex(2),
                 x_parent_f: iso(0.0, -0.3, 0.02, Vector3::z(), 0.05),
                 x_child_m: iso(0.0, 0.1, 0.0, Vector3::y(), 0.1),
                 axes: vec![
@@ -569,17 +570,17 @@ mod tests {
                     tr(Vector3::y(), Some(6), spline_y),
                     tr(Vector3::z(), None, Function::Constant(0.01)),
                 ],
-                coordinates: vec![6],
+                coordinates: vec![CoordIndex(6)],
             },
             Joint {
                 name: "pin".into(),
                 kind: JointKind::Transform("PinJoint".into()),
-                parent: 2,
-                child: 3,
+                parent: BodyIndex(2),
+                child: BodyIndex(3),
                 x_parent_f: iso(0.02, -0.35, 0.0, Vector3::new(1.0, 1.0, 0.0), 0.4),
                 x_child_m: iso(0.01, 0.0, -0.02, Vector3::z(), 0.3),
                 axes: vec![rot(Vector3::z(), Some(7), ident)],
-                coordinates: vec![7],
+                coordinates: vec![CoordIndex(7)],
             },
         ];
         b.build().unwrap()
@@ -677,17 +678,17 @@ mod tests {
             Joint {
                 name: "thorax".into(),
                 kind: JointKind::Transform("PinJoint".into()),
-                parent: 0,
-                child: 1,
+                parent: BodyIndex::GROUND,
+                child: BodyIndex(1),
                 x_parent_f: Isometry3::translation(0.0, 1.2, 0.0),
                 x_child_m: Isometry3::identity(),
                 axes: vec![TransformAxis {
                     kind: AxisKind::Rotation,
                     axis: Vector3::y_axis(),
-                    coordinate: Some(0),
+                    coordinate: Some(CoordIndex(0)),
                     function: Function::Linear { slope: 1.0, intercept: 0.0 },
                 }],
-                coordinates: vec![0],
+                coordinates: vec![CoordIndex(0)],
             },
             Joint {
                 name: "st".into(),
@@ -696,12 +697,12 @@ mod tests {
                     scapula_winging_axis_origin_m: [-0.05, -0.03],
                     scapula_winging_axis_direction_rad: 0.3,
                 }),
-                parent: 1,
-                child: 2,
+                parent: BodyIndex(1),
+                child: BodyIndex(2),
                 x_parent_f: Isometry3::translation(0.0, -0.1, 0.05),
                 x_child_m: Isometry3::translation(0.01, 0.0, 0.0),
                 axes: vec![],
-                coordinates: vec![1, 2, 3, 4],
+                coordinates: vec![CoordIndex(1), CoordIndex(2), CoordIndex(3), CoordIndex(4)],
             },
         ];
         let m = b.build().unwrap();
@@ -755,18 +756,22 @@ mod tests {
             joint: 0,
         }];
         let spline = Function::Cubic(CubicSpline::simm(vec![0.0, 0.5, 1.0, 1.5, 2.0], vec![0.0, 0.11, 0.18, 0.2, 0.19]).unwrap());
-        let rot =
-            |axis: Vector3<f64>, f: Function| TransformAxis { kind: AxisKind::Rotation, axis: Unit::new_normalize(axis), coordinate: Some(0), function: f };
+        let rot = |axis: Vector3<f64>, f: Function| TransformAxis {
+            kind: AxisKind::Rotation,
+            axis: Unit::new_normalize(axis),
+            coordinate: Some(CoordIndex(0)),
+            function: f,
+        };
         let f2 = Function::Linear { slope: 0.03, intercept: 0.0 };
         b.joints = vec![Joint {
             name: "walker_knee".into(),
             kind: JointKind::Transform("CustomJoint".into()),
-            parent: 0,
-            child: 1,
+            parent: BodyIndex::GROUND,
+            child: BodyIndex(1),
             x_parent_f: Isometry3::translation(0.0, 1.0, 0.0),
             x_child_m: Isometry3::identity(),
             axes: vec![rot(Vector3::x(), Function::Linear { slope: 1.0, intercept: 0.0 }), rot(Vector3::z(), f2.clone()), rot(Vector3::y(), spline.clone())],
-            coordinates: vec![0],
+            coordinates: vec![CoordIndex(0)],
         }];
         let m = b.build().unwrap();
         let traj = |t: f64| (vec![0.8 + 0.5 * (3.0 * t).sin()], vec![1.5 * (3.0 * t).cos()], vec![-4.5 * (3.0 * t).sin()]);

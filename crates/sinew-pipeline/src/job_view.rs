@@ -10,6 +10,7 @@ use crate::PipelineError;
 use crate::study::Job;
 use nalgebra::{Point3, Vector3};
 use sinew_io::storage::StorageTable;
+use sinew_model::BodyIndex;
 use sinew_model::{Model, MotionType};
 use sinew_viewer::capture::{BodyMesh, Capture, CurveInput, ForceFrames, MarkerFrames, Table};
 use sinew_viewer::quality::{self, QualityThresholds};
@@ -291,5 +292,5 @@ fn is_root_coordinate(model: &Model, name: &str) -> bool {
     let Some(c) = model.coordinate_index(name) else { return false };
     let j = &model.joints()[model.coordinates()[c].joint];
     let translates = j.coordinates.iter().any(|&k| model.coordinates()[k].motion_type == MotionType::Translational);
-    model.parent_joint(0).is_none() && j.parent == 0 && translates
+    model.parent_joint(BodyIndex::GROUND).is_none() && j.parent == BodyIndex::GROUND && translates
 }

@@ -15,6 +15,7 @@ use sinew_muscle::path::moment_arm::MomentArmConvention;
 use sinew_muscle::path::{MusclePath, PathWorkspace};
 
 use crate::errors;
+use sinew_model::{BodyIndex, CoordIndex};
 
 /// A musculoskeletal model (OpenSim `.osim`), immutable once loaded.
 #[pyclass(frozen, module = "sinew._sinew", name = "Model")]
@@ -175,10 +176,10 @@ impl PyModel {
     }
 
     fn coordinate_index(&self, name: &str) -> Option<usize> {
-        self.inner.coordinate_index(name)
+        self.inner.coordinate_index(name).map(CoordIndex::get)
     }
     fn body_index(&self, name: &str) -> Option<usize> {
-        self.inner.body_index(name)
+        self.inner.body_index(name).map(BodyIndex::get)
     }
     fn marker_index(&self, name: &str) -> Option<usize> {
         self.inner.marker_index(name)

@@ -47,6 +47,7 @@ use sinew_io::storage::StorageTable;
 use sinew_model::Model;
 
 use crate::RehabError;
+use sinew_model::BodyIndex;
 
 /// Force (N) and moment (N·m, about the joint's child-frame origin) on the
 /// child body, both in ground, per frame.
@@ -93,7 +94,7 @@ pub struct BearingInputs<'a> {
     pub joints: &'a [usize],
     /// Body and point (its frame, m) where the end-effector pulls, and the
     /// hand force per frame (ground, N).
-    pub hand_body: usize,
+    pub hand_body: BodyIndex,
     pub hand_point_m: Vector3<f64>,
     pub hand_force_n: &'a [Vector3<f64>],
     /// Static-optimisation forces and what they were solved on.
@@ -126,7 +127,7 @@ fn zero_forces(model: &Model, times: &[f64]) -> Result<StorageTable, RehabError>
 
 /// The hand force as an external load on `hand` at `point_m` (force in
 /// ground, point in the hand frame).
-fn hand_load(model: &Model, hand: usize, point_m: &Vector3<f64>, times: &[f64], f: &[Vector3<f64>]) -> Result<ExternalLoads, RehabError> {
+fn hand_load(model: &Model, hand: BodyIndex, point_m: &Vector3<f64>, times: &[f64], f: &[Vector3<f64>]) -> Result<ExternalLoads, RehabError> {
     let body = model.bodies()[hand].name.clone();
     let spec = ExternalLoadsSpec {
         path: "end-effector hand force".into(),

@@ -17,6 +17,7 @@ use crate::end_effector::{WorkingPlane, hand_force};
 use crate::exoskeleton::{ShoulderCentre, end_points, hinge_centres};
 use crate::fold::fold_generalised_forces;
 use crate::links::{ALUMINIUM_KG_M3, exoskeleton_links, proximal_centre};
+use sinew_model::BodyIndex;
 
 /// Han, Feng & Zhu's joint-torque safety threshold, N·m (its section 2.4.3).
 pub const PAPER_THRESHOLD_NM: f64 = 40.0;
@@ -156,7 +157,7 @@ fn peak(rows: &[Vec<f64>], k: usize) -> f64 {
 
 /// The joints from `upper_arm` down to `hand` (each body's joint from its
 /// parent), proximal first; empty when `hand` is not below `upper_arm`.
-pub fn arm_chain(model: &Model, upper_arm: usize, hand: usize) -> Vec<usize> {
+pub fn arm_chain(model: &Model, upper_arm: BodyIndex, hand: BodyIndex) -> Vec<usize> {
     let mut out = Vec::new();
     let mut b = hand;
     while let Some(j) = model.joints().iter().position(|j| j.child == b) {
@@ -259,7 +260,7 @@ pub fn compare_with_so(
         point_jacobian(model, &ws, hand, &p, &mut jac);
         fold_couplers(model, qf, &mut jac);
         let force = hand_force(&jac, &indep, &human_nm[f], opts.hand_force_damping_m);
-        let applied: Vec<f64> = indep.iter().map(|&c| jac.column(c).dot(&force)).collect();
+        let applied: Vec<f64> = indep.iter().map(|&c| jac.column(c.0).dot(&force)).collect();
         unsupplied_nm.push(human_nm[f].iter().zip(&applied).map(|(d, a)| d - a).collect());
         end_effector_nm.push(applied);
         hand_force_n.push(force);

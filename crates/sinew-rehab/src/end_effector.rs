@@ -23,16 +23,17 @@
 //! device cannot reproduce.
 
 use nalgebra::{Matrix3, Matrix3xX, SymmetricEigen, Vector3};
+use sinew_model::CoordIndex;
 
 /// Damped least-squares hand force for a demand `tau` (one value per entry
 /// of `cols`, N·m) over columns `cols` of the folded hand Jacobian `jac`
 /// (3 × nq, m/rad), damping `lambda_m` (m). Returns `F` in ground, N.
-pub fn hand_force(jac: &Matrix3xX<f64>, cols: &[usize], tau: &[f64], lambda_m: f64) -> Vector3<f64> {
+pub fn hand_force(jac: &Matrix3xX<f64>, cols: &[CoordIndex], tau: &[f64], lambda_m: f64) -> Vector3<f64> {
     // J Jᵀ + λ² I and J τ̃ summed over the chosen columns.
     let mut a = Matrix3::identity() * (lambda_m * lambda_m);
     let mut b = Vector3::zeros();
     for (&c, &t) in cols.iter().zip(tau) {
-        let jc = jac.column(c);
+        let jc = jac.column(c.0);
         a += jc * jc.transpose();
         b += jc * t;
     }
@@ -92,10 +93,10 @@ mod tests {
         // Columns: two nearly parallel (straight elbow) and one independent;
         // z is reachable only through the 2 mm/rad of the second column.
         let jac = Matrix3xX::from_columns(&[Vector3::new(0.0, 0.6, 0.0), Vector3::new(0.0, 0.3, 0.002), Vector3::new(0.4, 0.0, 0.0)]);
-        let cols = [0, 1, 2];
+        let cols = [CoordIndex(0), CoordIndex(1), CoordIndex(2)];
         let tau = [6.0, 2.5, -2.0];
         let lam = 0.01;
-        let cost = |f: &Vector3<f64>| cols.iter().zip(&tau).map(|(&c, t)| (jac.column(c).dot(f) - t).powi(2)).sum::<f64>() + lam * lam * f.norm_squared();
+        let cost = |f: &Vector3<f64>| cols.iter().zip(&tau).map(|(&c, t)| (jac.column(c.0).dot(f) - t).powi(2)).sum::<f64>() + lam * lam * f.norm_squared();
         let f = hand_force(&jac, &cols, &tau, lam);
         let c0 = cost(&f);
         for d in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, -1.0, 0.5)] {
@@ -107,7 +108,7 @@ mod tests {
         assert!(plain.norm() > 5.0 * f.norm(), "plain {plain} vs damped {f}");
         // A demand that is exactly a well-conditioned hand force is met to λ²/σ².
         let f0 = Vector3::new(3.0, 10.0, 0.0);
-        let t0: Vec<f64> = cols.iter().map(|&c| jac.column(c).dot(&f0)).collect();
+        let t0: Vec<f64> = cols.iter().map(|&c| jac.column(c.0).dot(&f0)).collect();
         let fd = hand_force(&jac, &cols, &t0, lam);
         assert!((fd.y - f0.y).abs() / f0.y < 1e-3 && (fd.x - f0.x).abs() / f0.x < 1e-3, "{fd}");
     }

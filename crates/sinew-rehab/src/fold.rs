@@ -6,14 +6,15 @@
 //! must supply `τ̃_i = τ_i + g τ_d` (virtual work; applied last coupler
 //! first so chains of couplers resolve).
 
+use sinew_model::CoordIndex;
 use sinew_model::Model;
 
 /// `τ` over the coordinates `coords` (ID column order), `[frame][k]`, with
 /// `q` `[frame][model coordinate]`. Returns the independent coordinates (model
 /// indices, in `coords` order) and `τ̃` `[frame][k]`, N·m or N.
-pub fn fold_generalised_forces(model: &Model, coords: &[usize], tau: &[Vec<f64>], q: &[Vec<f64>]) -> (Vec<usize>, Vec<Vec<f64>>) {
-    let dependent: Vec<usize> = model.couplers().iter().map(|c| c.dependent).collect();
-    let indep: Vec<usize> = coords.iter().copied().filter(|c| !dependent.contains(c)).collect();
+pub fn fold_generalised_forces(model: &Model, coords: &[CoordIndex], tau: &[Vec<f64>], q: &[Vec<f64>]) -> (Vec<CoordIndex>, Vec<Vec<f64>>) {
+    let dependent: Vec<CoordIndex> = model.couplers().iter().map(|c| c.dependent).collect();
+    let indep: Vec<CoordIndex> = coords.iter().copied().filter(|c| !dependent.contains(c)).collect();
     let out = tau
         .iter()
         .zip(q)

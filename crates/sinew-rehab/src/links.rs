@@ -12,19 +12,20 @@ use sinew_id::payload::Payload;
 use sinew_model::Model;
 
 use crate::RehabError;
+use sinew_model::BodyIndex;
 
 /// Aluminium density, kg/m³.
 pub const ALUMINIUM_KG_M3: f64 = 2700.0;
 
 /// Proximal joint centre of `body` in its own frame, m (the child frame of
 /// the joint into it).
-pub fn proximal_centre(model: &Model, body: usize) -> Option<Vector3<f64>> {
+pub fn proximal_centre(model: &Model, body: BodyIndex) -> Option<Vector3<f64>> {
     model.joints().iter().find(|j| j.child == body).map(|j| j.x_child_m.translation.vector)
 }
 
 /// Distal joint centre of `body` in its own frame, m (the parent frame of
 /// the first joint whose parent is `body`).
-pub fn distal_centre(model: &Model, body: usize) -> Option<Vector3<f64>> {
+pub fn distal_centre(model: &Model, body: BodyIndex) -> Option<Vector3<f64>> {
     model.joints().iter().find(|j| j.parent == body).map(|j| j.x_parent_f.translation.vector)
 }
 
@@ -36,7 +37,7 @@ pub fn exoskeleton_links(
     bodies: &[String],
     area_m2: f64,
     density_kg_m3: f64,
-    hand: Option<(usize, Vector3<f64>)>,
+    hand: Option<(BodyIndex, Vector3<f64>)>,
 ) -> Result<Vec<Payload>, RehabError> {
     if !(area_m2 >= 0.0 && density_kg_m3 >= 0.0) {
         return Err(RehabError::Option(format!("link area {area_m2} m² and density {density_kg_m3} kg/m³ must be ≥ 0")));

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3xX, Vector3};
 use sinew_id::preprocess::PrepOptions;
+use sinew_model::BodyIndex;
 use sinew_model::jacobian::{fold_couplers, point_jacobian};
 use sinew_model::{Model, Workspace};
 use sinew_rehab::end_effector::hand_force;
@@ -61,7 +62,7 @@ fn jt_f_is_the_virtual_work_of_the_hand_force() {
             *w = force.dot(&ws.point_in_ground(hand, &pt));
         }
         let fd = (work[0] - work[1]) / (2.0 * h);
-        let jt = jac.column(c).dot(&force);
+        let jt = jac.column(c.0).dot(&force);
         assert!((fd - jt).abs() < 1e-7, "{name}: Jᵀ F {jt} vs finite difference {fd}");
     }
 }
@@ -81,9 +82,9 @@ fn hand_force_recovers_an_exact_demand() {
     let pg = ws.point_in_ground(hand, &Vector3::zeros());
     point_jacobian(&m, &ws, hand, &pg, &mut jac);
     fold_couplers(&m, &q, &mut jac);
-    let cols: Vec<usize> = INDEPENDENT.iter().map(|n| m.coordinate_index(n).unwrap()).collect();
+    let cols: Vec<sinew_model::CoordIndex> = INDEPENDENT.iter().map(|n| m.coordinate_index(n).unwrap()).collect();
     let f0 = Vector3::new(-4.0, 12.0, 5.0);
-    let tau: Vec<f64> = cols.iter().map(|&c| jac.column(c).dot(&f0)).collect();
+    let tau: Vec<f64> = cols.iter().map(|&c| jac.column(c.0).dot(&f0)).collect();
     let f = hand_force(&jac, &cols, &tau, 0.0);
     assert!((f - f0).norm() < 1e-9, "{f} vs {f0}");
 }
@@ -98,8 +99,8 @@ fn folding_conserves_power() {
         q[m.coordinate_index(name).unwrap()] = v;
     }
     m.apply_couplers(&mut q);
-    let all: Vec<usize> = (0..m.nq()).collect();
-    let tau: Vec<f64> = all.iter().map(|&j| 1.0 + 0.37 * j as f64 - 0.05 * (j * j) as f64).collect();
+    let all: Vec<sinew_model::CoordIndex> = (0..m.nq()).map(sinew_model::CoordIndex).collect();
+    let tau: Vec<f64> = (0..m.nq()).map(|j| 1.0 + 0.37 * j as f64 - 0.05 * (j * j) as f64).collect();
     let (indep, folded) = sinew_rehab::fold::fold_generalised_forces(&m, &all, std::slice::from_ref(&tau), std::slice::from_ref(&q));
     assert_eq!(indep.len(), 7);
     // Independent speeds, and the dependent ones by finite differences of the couplers.
@@ -245,8 +246,8 @@ fn subtree(m: &Model, root: usize) -> Vec<usize> {
                 if x == root {
                     return true;
                 }
-                match m.joints().iter().find(|j| j.child == x) {
-                    Some(j) => x = j.parent,
+                match m.joints().iter().find(|j| j.child == BodyIndex(x)) {
+                    Some(j) => x = j.parent.0,
                     None => return false,
                 }
             }
@@ -285,7 +286,7 @@ fn bearing_loads_obey_newton_for_the_carried_subtree() {
             let mut q = q.clone();
             m.apply_couplers(&mut q);
             ws.forward_kinematics(&m, &q).unwrap();
-            (0..m.bodies().len()).map(|b| ws.point_in_ground(b, &m.bodies()[b].mass_center_m)).collect()
+            (0..m.bodies().len()).map(|b| ws.point_in_ground(BodyIndex(b), &m.bodies()[b].mass_center_m)).collect()
         })
         .collect();
     let n = traj.times_s.len();
@@ -294,8 +295,8 @@ fn bearing_loads_obey_newton_for_the_carried_subtree() {
     let mut weight = 0.0f64;
     for b in &c.bearing {
         let j = m.joint_index(&b.joint).unwrap();
-        let sub = subtree(&m, m.joints()[j].child);
-        assert!(sub.contains(&hand));
+        let sub = subtree(&m, m.joints()[j].child.0);
+        assert!(sub.contains(&hand.0));
         weight = weight.max(sub.iter().map(|&k| m.bodies()[k].mass_kg).sum::<f64>() * m.gravity().norm());
         for f in 1..n - 1 {
             let h = traj.times_s[f + 1] - traj.times_s[f];

@@ -18,6 +18,7 @@ use sinew_model::Model;
 use crate::ScaleError;
 use crate::measurement::default_pose_markers;
 use crate::scale_set::{BodyScale, Measurement};
+use sinew_model::BodyIndex;
 
 /// The measurements (module docs) and notes on bodies left at factor 1.
 pub fn auto_measurements(
@@ -48,7 +49,7 @@ pub fn auto_measurements(
             }
         }
         if pairs.is_empty()
-            && let Some(j) = model.parent_joint(b)
+            && let Some(j) = model.parent_joint(BodyIndex(b))
         {
             let parent = model.joints()[j].parent;
             for &i in &per_body[parent] {
@@ -80,7 +81,7 @@ pub fn auto_measurements(
         if measured[b].is_some() {
             continue;
         }
-        let from = model.ancestors(b).into_iter().skip(1).find_map(|a| measured[a]);
+        let from = model.ancestors(BodyIndex(b)).into_iter().skip(1).find_map(|a| measured[a]);
         match from {
             Some(k) => out[k].body_scales.push(BodyScale {
                 body: model.bodies()[b].name.clone(),

@@ -73,7 +73,7 @@ impl ScaleSet {
     }
 
     pub fn body_index(&self, name: &str) -> Option<BodyIndex> {
-        self.bodies.iter().position(|b| b == name)
+        (self.bodies.iter().position(|b| b == name)).map(BodyIndex)
     }
 
     /// Factors of a body by name.

@@ -22,14 +22,15 @@ use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 use crate::SoError;
 pub use sinew_id::force_elements::PassiveForces;
 pub use sinew_id::passive::{CoordinateLimit, smooth_step};
+use sinew_model::{BodyIndex, CoordIndex};
 
 /// One actuator of the problem.
 pub enum Actuator {
     Muscle { path: MusclePath, model: Muscle, work: PathWorkspace },
-    Coordinate { coord: usize, optimal_force: f64 },
+    Coordinate { coord: CoordIndex, optimal_force: f64 },
     Path { path: MusclePath, work: PathWorkspace, optimal_force: f64 },
-    Point { body: usize, point: Vector3<f64>, point_is_global: bool, direction: Vector3<f64>, force_is_global: bool, optimal_force: f64 },
-    Torque { body_a: usize, body_b: usize, axis: Vector3<f64>, torque_is_global: bool, optimal_force: f64 },
+    Point { body: BodyIndex, point: Vector3<f64>, point_is_global: bool, direction: Vector3<f64>, force_is_global: bool, optimal_force: f64 },
+    Torque { body_a: BodyIndex, body_b: BodyIndex, axis: Vector3<f64>, torque_is_global: bool, optimal_force: f64 },
 }
 
 /// A named actuator with its control bounds.
@@ -56,7 +57,7 @@ fn incomplete(f: &ForceElement, what: &'static str) -> SoError {
     SoError::Incomplete { type_name: f.type_name.clone(), actuator: f.name.clone(), what }
 }
 
-fn body_by_text(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<usize>, SoError> {
+fn body_by_text(model: &Model, f: &ForceElement, keys: &[&str]) -> Result<Option<BodyIndex>, SoError> {
     for k in keys {
         if let Some(t) = f.texts.get(*k) {
             let name = t.trim().trim_end_matches('/').rsplit('/').next().unwrap_or("");
@@ -93,13 +94,13 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
     if !(optimal_force_nm > 0.0 && optimal_force_nm.is_finite()) {
         return Err(SoError::ReserveForce(optimal_force_nm));
     }
-    let dependent: Vec<usize> = model.couplers().iter().map(|c| c.dependent).collect();
-    let actuated: Vec<usize> = existing.iter().filter(|f| f.type_name == "CoordinateActuator").filter_map(|f| f.coordinate).collect();
+    let dependent: Vec<CoordIndex> = model.couplers().iter().map(|c| c.dependent).collect();
+    let actuated: Vec<CoordIndex> = existing.iter().filter(|f| f.type_name == "CoordinateActuator").filter_map(|f| f.coordinate).collect();
     Ok(model
         .coordinates()
         .iter()
         .enumerate()
-        .filter(|(i, c)| !c.locked && !dependent.contains(i) && !actuated.contains(i))
+        .filter(|&(i, c)| !c.locked && !dependent.contains(&CoordIndex(i)) && !actuated.contains(&CoordIndex(i)))
         .map(|(i, c)| ForceElement {
             name: format!("reserve_{}", c.name),
             type_name: "CoordinateActuator".into(),
@@ -117,7 +118,7 @@ pub fn reserve_actuators(model: &Model, existing: &[ForceElement], optimal_force
             functions: Default::default(),
             path: Vec::new(),
             wraps: Vec::new(),
-            coordinate: Some(i),
+            coordinate: Some(CoordIndex(i)),
             ..Default::default()
         })
         .collect())
@@ -201,7 +202,7 @@ pub fn build(model: &Model, extra: &[ForceElement], deprecated_thelen: bool) -> 
             }
             "TorqueActuator" => {
                 let body_a = body_by_text(model, f, &["bodyA", "socket_bodyA"])?.ok_or_else(|| incomplete(f, "bodyA"))?;
-                let body_b = body_by_text(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(0);
+                let body_b = body_by_text(model, f, &["bodyB", "socket_bodyB"])?.unwrap_or(BodyIndex::GROUND);
                 Actuator::Torque { body_a, body_b, axis: vec3(f, "axis", Vector3::x()), torque_is_global: flag(f, "torque_is_global", true), optimal_force }
             }
             t if sinew_id::force_elements::is_passive(t) => {
@@ -233,7 +234,7 @@ fn push_unique(acts: &mut Vec<ActuatorEntry>, notes: &mut Vec<String>, e: Actuat
 }
 
 /// Angular-velocity Jacobian row contribution: `J_ω(body)ᵀ n` added into `col`.
-fn add_angular(model: &Model, ws: &Workspace, body: usize, n: &Vector3<f64>, scale: f64, col: &mut [f64]) {
+fn add_angular(model: &Model, ws: &Workspace, body: BodyIndex, n: &Vector3<f64>, scale: f64, col: &mut [f64]) {
     for &ji in model.support(body) {
         for c in &ws.columns[ji] {
             col[c.coord] += scale * c.w.dot(n);

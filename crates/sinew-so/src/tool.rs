@@ -22,6 +22,7 @@ use sinew_model::{ForceElement, Model, Workspace};
 use crate::SoError;
 use crate::actuators::{self, ActuatorEntry, PassiveForces};
 use crate::qp::{SoOptions, SoSolver, SoStatus};
+use sinew_model::CoordIndex;
 
 /// Options of a static-optimisation run.
 #[derive(Debug, Clone)]
@@ -250,7 +251,7 @@ impl<'a> FrameSolver<'a> {
         opts: &'a SoToolOptions,
     ) -> Result<Self, SoError> {
         let (acts, passive, _) = actuators::build(forces_of, &opts.extra_forces, opts.deprecated_thelen)?;
-        let eq: Vec<usize> = (0..model.nq()).filter(|&k| !model.coordinates()[k].locked && !model.is_dependent(k)).collect();
+        let eq: Vec<usize> = (0..model.nq()).filter(|&k| !model.coordinates()[k].locked && !model.is_dependent(CoordIndex(k))).collect();
         let lower: Vec<f64> = acts.iter().map(|a| a.lower).collect();
         let upper: Vec<f64> = acts.iter().map(|a| a.upper).collect();
         let mut solver = SoSolver::new(eq.len(), lower, upper, opts.qp.clone())?;
@@ -391,7 +392,7 @@ impl<'a> FrameSolver<'a> {
 /// [`Model::apply_couplers`] does.
 pub fn constrained_accelerations(model: &Model, q: &[f64], qd: &[f64], qdd: &mut [f64]) {
     for (k, c) in model.coordinates().iter().enumerate() {
-        if c.locked && !model.is_dependent(k) {
+        if c.locked && !model.is_dependent(CoordIndex(k)) {
             qdd[k] = 0.0;
         }
     }
@@ -408,9 +409,9 @@ fn fold_matrix_couplers(model: &Model, q: &[f64], a: &mut DMatrix<f64>) {
     for c in model.couplers().iter().rev() {
         let g = c.scale_factor * c.function.deriv(q[c.independent]);
         for i in 0..a.ncols() {
-            let d = a[(c.dependent, i)];
-            a[(c.independent, i)] += g * d;
-            a[(c.dependent, i)] = 0.0;
+            let d = a[(c.dependent.0, i)];
+            a[(c.independent.0, i)] += g * d;
+            a[(c.dependent.0, i)] = 0.0;
         }
     }
 }

@@ -18,12 +18,13 @@ use sinew_muscle::path::{MusclePath, PathWorkspace};
 
 use crate::ViewerError;
 use crate::scene::{BodyTrack, CurvePanel, ForceTrack, MuscleTrack, PointTrack, Scene, Shape};
+use sinew_model::BodyIndex;
 
 /// A mesh fixed to a body: vertices already in the body frame (the mesh's
 /// offset frame and scale factors applied), m.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyMesh {
-    pub body: usize,
+    pub body: BodyIndex,
     pub positions: Vec<[f32; 3]>,
     pub triangles: Vec<[u32; 3]>,
 }
@@ -127,10 +128,10 @@ pub fn skeleton_shapes(model: &Model) -> Result<Vec<Vec<Shape>>, ViewerError> {
     kin.forward_kinematics(model, &model.default_q())?;
     let nb = model.bodies().len();
     let mut shapes: Vec<Vec<Shape>> = vec![Vec::new(); nb];
-    let own_centre = |b: usize| model.parent_joint(b).map(|j| model.joints()[j].x_child_m.translation.vector).unwrap_or_else(Vector3::zeros);
+    let own_centre = |b: BodyIndex| model.parent_joint(b).map(|j| model.joints()[j].x_child_m.translation.vector).unwrap_or_else(Vector3::zeros);
     // Bars thicken with the segment's mass (1.3 cm at 1 kg, 3.5 cm for a
     // 35 kg trunk).
-    let bar = |b: usize| (0.0125 + 0.00065 * model.bodies()[b].mass_kg).clamp(0.008, 0.04);
+    let bar = |b: BodyIndex| (0.0125 + 0.00065 * model.bodies()[b].mass_kg).clamp(0.008, 0.04);
     let mut has_child = vec![false; nb];
     for (k, j) in model.joints().iter().enumerate() {
         let c = j.x_child_m.translation.vector;
@@ -145,12 +146,12 @@ pub fn skeleton_shapes(model: &Model) -> Result<Vec<Vec<Shape>>, ViewerError> {
         }
     }
     for b in 0..nb {
-        if has_child[b] || model.parent_joint(b).is_none() {
+        if has_child[b] || model.parent_joint(BodyIndex(b)).is_none() {
             continue;
         }
-        let a = own_centre(b);
+        let a = own_centre(BodyIndex(b));
         let com = model.bodies()[b].mass_center_m;
-        let markers: Vec<Vector3<f64>> = model.markers().iter().filter(|m| m.body == b).map(|m| m.location_m).collect();
+        let markers: Vec<Vector3<f64>> = model.markers().iter().filter(|m| m.body == BodyIndex(b)).map(|m| m.location_m).collect();
         let end = if (com - a).norm() > 0.02 {
             Some(a + 2.0 * (com - a))
         } else if !markers.is_empty() {
@@ -159,7 +160,7 @@ pub fn skeleton_shapes(model: &Model) -> Result<Vec<Vec<Shape>>, ViewerError> {
             None
         };
         if let Some(e) = end.filter(|e| (e - a).norm() > 1e-3) {
-            shapes[b].push(Shape::Cylinder { a, b: e, radius: bar(b), color: BONE });
+            shapes[b].push(Shape::Cylinder { a, b: e, radius: bar(BodyIndex(b)), color: BONE });
         }
     }
     Ok(shapes)
@@ -186,7 +187,7 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     let mut bodies: Vec<BodyTrack> =
         model.bodies().iter().map(|body| BodyTrack { name: body.name.clone(), poses: Vec::with_capacity(n), shapes: Vec::new() }).collect();
     for (b, track) in bodies.iter_mut().enumerate() {
-        let meshes: Vec<&BodyMesh> = c.meshes.iter().filter(|m| m.body == b).collect();
+        let meshes: Vec<&BodyMesh> = c.meshes.iter().filter(|m| m.body == BodyIndex(b)).collect();
         if meshes.is_empty() {
             track.shapes = skeleton[b].clone();
         } else {
@@ -285,7 +286,7 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
     let weight_n = model.total_mass_kg() * model.gravity().norm().max(1e-9);
     // Ground is fixed: no poses needed.
     if let Some(g) = bodies.first_mut()
-        && model.parent_joint(0).is_none()
+        && model.parent_joint(BodyIndex::GROUND).is_none()
     {
         g.poses.clear();
     }

@@ -96,7 +96,7 @@ fn meshes_replace_the_skeleton_and_encoding_keeps_positions() {
     let json = sinew_viewer::encode::scene_json(&scene);
     let lo: Vec<f64> = json["quant"]["lo"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     let step: Vec<f64> = json["quant"]["step"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-    let b = &json["bodies"][ulna];
+    let b = &json["bodies"][ulna.0];
     let bytes = base64::engine::general_purpose::STANDARD.decode(b["pos"].as_str().unwrap()).unwrap();
     let codes: Vec<i16> = bytes.chunks(2).map(|c| i16::from_le_bytes([c[0], c[1]])).collect();
     assert_eq!(codes.len(), 3 * scene.times_s.len());

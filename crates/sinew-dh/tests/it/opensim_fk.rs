@@ -105,7 +105,7 @@ fn osim_read_back_by_sinew_io_matches_opensim() {
         let model = sinew_io::osim::load(&repo(osim)).unwrap();
         let r = reference(json);
         let names: Vec<&str> = r["coordinates"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-        let idx: Vec<usize> = names.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
+        let idx: Vec<sinew_model::CoordIndex> = names.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
         let mut ws = sinew_model::Workspace::new(&model);
         let mut markers = Vec::new();
         let mut max = 0.0f64;

@@ -105,7 +105,7 @@ fn prescribed_coordinates() {
     for (name, model) in models() {
         let nq = model.nq();
         // Prescribe the pelvis (first three/six coordinates of these models).
-        let pres: Vec<usize> = (0..nq).filter(|&c| model.coordinates()[c].name.starts_with("pelvis")).collect();
+        let pres: Vec<sinew_model::CoordIndex> = (0..nq).filter(|&c| model.coordinates()[c].name.starts_with("pelvis")).map(sinew_model::CoordIndex).collect();
         let mut fdyn = ForwardDynamics::with_prescribed(&model, &pres).unwrap();
         let mut id = InverseDynamics::new(&model);
         for _ in 0..10 {
@@ -118,7 +118,7 @@ fn prescribed_coordinates() {
             let mut back = vec![0.0; nq];
             id.rnea(&model, &q, &qd, &qdd, &mut back).unwrap();
             for c in 0..nq {
-                if pres.contains(&c) {
+                if pres.contains(&sinew_model::CoordIndex(c)) {
                     assert_eq!(qdd[c], given[c]);
                 } else {
                     assert!((back[c] - tau[c]).abs() < 1e-8 * tau[c].abs().max(1.0), "{name} {}: {} vs {}", model.coordinates()[c].name, back[c], tau[c]);
@@ -126,7 +126,7 @@ fn prescribed_coordinates() {
             }
         }
     }
-    assert!(ForwardDynamics::with_prescribed(&models()[0].1, &[99]).is_err());
+    assert!(ForwardDynamics::with_prescribed(&models()[0].1, &[CoordIndex(99)]).is_err());
 }
 
 /// Sinew's M(q) and q̈ = −M⁻¹ b(q, q̇) against OpenSim 4.6 (all forces off,
@@ -150,7 +150,7 @@ fn matches_opensim_forward_dynamics() {
             }
         }
         let names: Vec<&str> = m["coordinates"].as_array().unwrap().iter().map(|x| x.as_str().unwrap()).collect();
-        let idx: Vec<usize> = names.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
+        let idx: Vec<sinew_model::CoordIndex> = names.iter().map(|n| model.coordinate_index(n).unwrap()).collect();
         let nq = model.nq();
         assert_eq!(nq, names.len(), "{path}");
         let mut fdyn = ForwardDynamics::new(&model);
@@ -175,7 +175,7 @@ fn matches_opensim_forward_dynamics() {
             for (i, &ci) in idx.iter().enumerate() {
                 for (j, &cj) in idx.iter().enumerate() {
                     let r = mo[i][j].as_f64().unwrap();
-                    worst_m = worst_m.max((mass[(ci, cj)] - r).abs());
+                    worst_m = worst_m.max((mass[(ci.0, cj.0)] - r).abs());
                 }
             }
         }

@@ -31,6 +31,7 @@ use sinew_model::{ForceElement, Model};
 
 use super::ElementState;
 use crate::IdError;
+use sinew_model::BodyIndex;
 
 /// The stiffness law.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,10 +45,10 @@ pub enum Stiffness {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bushing {
     pub name: String,
-    pub body1: usize,
+    pub body1: BodyIndex,
     /// Pose of `F` in body 1.
     pub x_b1_f: Isometry3<f64>,
-    pub body2: usize,
+    pub body2: BodyIndex,
     /// Pose of `M` in body 2.
     pub x_b2_m: Isometry3<f64>,
     /// Names OpenSim reports the frames by.
@@ -127,8 +128,8 @@ impl Bushing {
             x_b1_f,
             body2,
             x_b2_m,
-            frame1_name: frame_name("socket_frame1", "body_1", body1),
-            frame2_name: frame_name("socket_frame2", "body_2", body2),
+            frame1_name: frame_name("socket_frame1", "body_1", body1.0),
+            frame2_name: frame_name("socket_frame2", "body_2", body2.0),
             stiffness,
             damping: cat(vec3(f, "rotational_damping"), vec3(f, "translational_damping")),
             record_at_frames: expression,

@@ -9,12 +9,12 @@
 //! Reference: OpenSim 4.6 `SpringGeneralizedForce::computeForceMagnitude`,
 //! `ExpressionBasedCoordinateForce::calcExpressionForce`.
 
-use sinew_model::ForceElement;
 use sinew_model::expression::Expression;
+use sinew_model::{CoordIndex, ForceElement};
 
 use crate::IdError;
 
-fn coordinate(f: &ForceElement) -> Result<usize, IdError> {
+fn coordinate(f: &ForceElement) -> Result<CoordIndex, IdError> {
     f.coordinate.ok_or_else(|| IdError::ForceCoordinate { type_name: f.type_name.clone(), force: f.name.clone() })
 }
 
@@ -22,7 +22,7 @@ fn coordinate(f: &ForceElement) -> Result<usize, IdError> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpringGeneralized {
     pub name: String,
-    pub coord: usize,
+    pub coord: CoordIndex,
     /// N·m/rad or N/m.
     pub stiffness: f64,
     /// rad or m.
@@ -46,7 +46,7 @@ impl SpringGeneralized {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExpressionCoordinate {
     pub name: String,
-    pub coord: usize,
+    pub coord: CoordIndex,
     pub expression: Expression,
 }
 
@@ -74,11 +74,12 @@ mod tests {
 
     #[test]
     fn spring_and_expression_forces() {
-        let mut f = ForceElement { name: "s".into(), type_name: "SpringGeneralizedForce".into(), coordinate: Some(0), ..Default::default() };
+        let mut f = ForceElement { name: "s".into(), type_name: "SpringGeneralizedForce".into(), coordinate: Some(CoordIndex(0)), ..Default::default() };
         f.scalars.extend([("stiffness".into(), 40.0), ("rest_length".into(), 0.35), ("viscosity".into(), 1.5)]);
         let s = SpringGeneralized::from_force_element(&f).unwrap();
         assert!((s.force(0.5, -2.0) - (-40.0 * 0.15 + 3.0)).abs() < 1e-13);
-        let mut e = ForceElement { name: "e".into(), type_name: "ExpressionBasedCoordinateForce".into(), coordinate: Some(0), ..Default::default() };
+        let mut e =
+            ForceElement { name: "e".into(), type_name: "ExpressionBasedCoordinateForce".into(), coordinate: Some(CoordIndex(0)), ..Default::default() };
         e.texts.insert("expression".into(), "-20*q - 0.8*qdot".into());
         assert_eq!(ExpressionCoordinate::from_force_element(&e).unwrap().force(0.1, 2.0), -2.0 - 1.6);
         e.texts.clear();

@@ -34,15 +34,17 @@ use sinew_muscle::path::PathWorkspace;
 
 use crate::IdError;
 use crate::passive::CoordinateLimit;
+use sinew_model::BodyIndex;
+use sinew_model::CoordIndex;
 
 /// Receives the loads of force elements.
 pub trait ForceSink {
     /// Force `force_n` (ground axes, N) at the ground point `point_m` of `body`.
-    fn point_force(&mut self, body: usize, point_m: &Vector3<f64>, force_n: &Vector3<f64>);
+    fn point_force(&mut self, body: BodyIndex, point_m: &Vector3<f64>, force_n: &Vector3<f64>);
     /// Pure torque (ground axes, N·m) on `body`.
-    fn torque(&mut self, body: usize, torque_nm: &Vector3<f64>);
+    fn torque(&mut self, body: BodyIndex, torque_nm: &Vector3<f64>);
     /// Generalised force (N·m or N) on coordinate `coord`.
-    fn generalized(&mut self, coord: usize, value: f64);
+    fn generalized(&mut self, coord: CoordIndex, value: f64);
 }
 
 /// The state the elements are evaluated at: poses and coordinate values
@@ -206,10 +208,10 @@ fn apply_one(model: &Model, e: &Element, s: &ElementState, pw: &mut PathWorkspac
         Element::Path(p) => {
             let t = p.tension(model, s, pw, scratch);
             generalized.iter_mut().for_each(|v| *v = 0.0);
-            p.path.equivalent_forces(model, s.kin, pw, t, |b, pt, f| sink.point_force(b, &pt, &f), generalized);
+            p.path.equivalent_forces(model, s.kin, pw, t, |b, pt, f| sink.point_force(BodyIndex(b), &pt, &f), generalized);
             for (k, g) in generalized.iter().enumerate() {
                 if *g != 0.0 {
-                    sink.generalized(k, *g);
+                    sink.generalized(CoordIndex(k), *g);
                 }
             }
         }
@@ -279,7 +281,7 @@ pub struct GeneralizedForceSink<'a> {
 }
 
 impl ForceSink for GeneralizedForceSink<'_> {
-    fn point_force(&mut self, body: usize, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
+    fn point_force(&mut self, body: BodyIndex, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
         for &ji in self.model.support(body) {
             let rxf = (point_m - self.kin.o_m[ji]).cross(force_n);
             for col in &self.kin.columns[ji] {
@@ -287,14 +289,14 @@ impl ForceSink for GeneralizedForceSink<'_> {
             }
         }
     }
-    fn torque(&mut self, body: usize, torque_nm: &Vector3<f64>) {
+    fn torque(&mut self, body: BodyIndex, torque_nm: &Vector3<f64>) {
         for &ji in self.model.support(body) {
             for col in &self.kin.columns[ji] {
                 self.tau[col.coord] += col.w.dot(torque_nm);
             }
         }
     }
-    fn generalized(&mut self, coord: usize, value: f64) {
+    fn generalized(&mut self, coord: CoordIndex, value: f64) {
         self.tau[coord] += value;
     }
 }
@@ -308,13 +310,13 @@ pub struct InverseDynamicsSink<'a> {
 }
 
 impl ForceSink for InverseDynamicsSink<'_> {
-    fn point_force(&mut self, body: usize, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
+    fn point_force(&mut self, body: BodyIndex, point_m: &Vector3<f64>, force_n: &Vector3<f64>) {
         self.id.add_force_at_point(body, point_m, force_n);
     }
-    fn torque(&mut self, body: usize, torque_nm: &Vector3<f64>) {
+    fn torque(&mut self, body: BodyIndex, torque_nm: &Vector3<f64>) {
         self.id.add_torque(body, torque_nm);
     }
-    fn generalized(&mut self, coord: usize, value: f64) {
+    fn generalized(&mut self, coord: CoordIndex, value: f64) {
         self.mobility[coord] += value;
     }
 }

@@ -16,13 +16,14 @@ use sinew_model::{ForceElement, Model};
 
 use super::ElementState;
 use crate::IdError;
+use sinew_model::BodyIndex;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointToPointSpring {
     pub name: String,
-    pub body1: usize,
+    pub body1: BodyIndex,
     pub point1_m: Vector3<f64>,
-    pub body2: usize,
+    pub body2: BodyIndex,
     pub point2_m: Vector3<f64>,
     /// N/m.
     pub stiffness: f64,

@@ -12,6 +12,7 @@ use std::path::Path;
 
 use sinew_io::IoError;
 use sinew_io::osim::{self, LoadOptions};
+use sinew_model::CoordIndex;
 use sinew_model::MotionType;
 
 /// A one-body model whose CustomJoint axes are given by `axes` (XML of the
@@ -96,8 +97,8 @@ fn custom_joint_coordinates_follow_the_transform_order() {
     let names: Vec<&str> = m.coordinates().iter().map(|c| c.name.as_str()).collect();
     assert_eq!(names, ["a", "b"]);
     // The axes still drive the right coordinates.
-    assert_eq!(m.joints()[0].axes[0].coordinate, Some(0));
-    assert_eq!(m.joints()[0].axes[1].coordinate, Some(1));
+    assert_eq!(m.joints()[0].axes[0].coordinate, Some(CoordIndex(0)));
+    assert_eq!(m.joints()[0].axes[1].coordinate, Some(CoordIndex(1)));
 }
 
 const WELD: &str = r#"<ConstraintSet><objects><WeldConstraint name="glue"><isEnforced>true</isEnforced>

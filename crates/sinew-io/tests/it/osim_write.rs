@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use sinew_io::osim;
 use sinew_io::osim_write::{SourceDocument, WriteOptions, to_osim};
+use sinew_model::BodyIndex;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -50,7 +51,7 @@ fn round_trip_is_exact_for_every_model() {
             // loader reads after the bodies'; a 1.x file had ground first.
             let mut expected = m.clone().into_builder();
             if way == "generated" || !src.is_4x() {
-                expected.wrap_objects.sort_by_key(|w| w.body == 0);
+                expected.wrap_objects.sort_by_key(|w| w.body == BodyIndex::GROUND);
                 // 3.0's `isDisabled` is written as 4.x's `appliesForce`.
                 for f in expected.forces.iter_mut() {
                     if f.texts.remove("isDisabled").is_some() && !f.applies_force {

@@ -51,7 +51,7 @@ impl MusclePath {
             let body = self.entry_body(cur);
             let mut force = Vector3::zeros();
             if let Some((pb, pd)) = previous
-                && pb != body
+                && pb != body.0
             {
                 force -= pd * tension_n;
             }
@@ -65,12 +65,12 @@ impl MusclePath {
                     force += seg;
                     self.moving_point_work(kin, cur, &seg, mobility);
                     self.moving_point_work(kin, nx, &(-seg), mobility);
-                    previous = Some((body, dir));
+                    previous = Some((body.0, dir));
                 }
                 _ => previous = None,
             }
             if force != Vector3::zeros() {
-                point_force(body, self.entry_ground(pw, cur), force);
+                point_force(body.0, self.entry_ground(pw, cur), force);
             }
         }
     }
@@ -99,6 +99,7 @@ const SIGNIFICANT_REAL: f64 = 1.8189894035458617e-14;
 mod tests {
     use super::super::moment_arm::{MomentArmConvention, add_point_force};
     use super::*;
+    use sinew_model::BodyIndex;
 
     /// The generalised forces of a path's point forces plus its moving
     /// points' terms are `T·r` with OpenSim's moment arms `r` (the moment arm
@@ -126,7 +127,7 @@ mod tests {
                 let mut forces = Vec::new();
                 path.equivalent_forces(&model, &kin, &pw, 250.0, |b, p, f| forces.push((b, p, f)), &mut tau);
                 for (b, p, f) in forces {
-                    add_point_force(&model, &kin, b, &p, &f, &mut tau);
+                    add_point_force(&model, &kin, BodyIndex(b), &p, &f, &mut tau);
                 }
                 for k in 0..nq {
                     assert!((tau[k] - 250.0 * r[k]).abs() < 1e-10, "{file} {}: {} vs {}", path.name(), tau[k], 250.0 * r[k]);

@@ -73,7 +73,7 @@ pub use points::DerivativeRule;
 pub use wrap::{Quadrant, WrapCode};
 
 use nalgebra::{Isometry3, Vector3};
-use sinew_model::{ForceElement, Model, Workspace};
+use sinew_model::{BodyIndex, ForceElement, Model, Workspace};
 
 use points::PointSpec;
 use wrap::WrapLine;
@@ -92,7 +92,7 @@ pub enum PathError {
     #[error("force '{force}': path wrap {index} ('{wrap}') has range [{lo}, {hi}] but the path has {count} points")]
     BadWrapRange { force: String, index: usize, wrap: String, lo: i32, hi: i32, count: usize },
     #[error("force '{force}': path point '{point}' refers to body {body}, which the model does not have")]
-    BadBody { force: String, point: String, body: usize },
+    BadBody { force: String, point: String, body: BodyIndex },
 }
 
 /// How a path wrap chooses the ellipsoid wrapping plane (OpenSim
@@ -135,7 +135,7 @@ struct WrapSpec {
     name: String,
     /// Index into `model.wrap_objects` (identity of the wrap object).
     object: usize,
-    body: usize,
+    body: BodyIndex,
     x_body_wrap: Isometry3<f64>,
     surface: Surface,
     quadrant: Quadrant,
@@ -208,7 +208,7 @@ impl MusclePath {
         }
         let mut points = Vec::with_capacity(n);
         for p in &force.path {
-            if p.body >= model.bodies().len() {
+            if p.body >= BodyIndex(model.bodies().len()) {
                 return Err(PathError::BadBody { force: force.name.clone(), point: p.name.clone(), body: p.body });
             }
             points.push(PointSpec::from_model(model, p));
@@ -328,7 +328,7 @@ impl MusclePath {
     }
 
     /// Body and ground position of a path entry.
-    fn entry_body(&self, e: Entry) -> usize {
+    fn entry_body(&self, e: Entry) -> BodyIndex {
         match e {
             Entry::Point(i) => self.points[i].body,
             Entry::Tangent { wrap, .. } => self.wraps[wrap].body,

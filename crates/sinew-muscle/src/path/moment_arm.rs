@@ -51,7 +51,7 @@
 //! (`tests/it/path_golden.rs`): agreement to ~1e-15 m, wrapped paths included.
 
 use nalgebra::Vector3;
-use sinew_model::{Model, Workspace};
+use sinew_model::{BodyIndex, CoordIndex, Model, Workspace};
 
 /// Which moment arm to compute (they differ only for moving path points
 /// next to a point on the same body, or outside a moving point's
@@ -66,7 +66,7 @@ pub enum MomentArmConvention {
 }
 
 /// `out[k] += f · ∂p/∂q_k` for a point `p` (ground) fixed in `body`.
-pub(crate) fn add_point_force(model: &Model, ws: &Workspace, body: usize, p: &Vector3<f64>, f: &Vector3<f64>, out: &mut [f64]) {
+pub(crate) fn add_point_force(model: &Model, ws: &Workspace, body: BodyIndex, p: &Vector3<f64>, f: &Vector3<f64>, out: &mut [f64]) {
     for &ji in model.support(body) {
         let r = p - ws.o_m[ji];
         // f · (ω × r + v) = ω · (r × f) + v · f
@@ -113,7 +113,7 @@ pub fn to_opensim_coupled_moment_arms(model: &Model, q: &[f64], row: &mut [f64])
 /// `u = E q̇` with `E_ij = f₀ᵢ · ωⱼ` (`f₀ᵢ` the axes of `F₀`, `ωⱼ` the angular
 /// velocity per unit rate of angle `j`, both in ground). Winging and every
 /// other OpenSim coordinate have `u = q̇`.
-fn scapulothoracic_e(model: &Model, ws: &Workspace, mut each: impl FnMut([usize; 3], nalgebra::Matrix3<f64>)) {
+fn scapulothoracic_e(model: &Model, ws: &Workspace, mut each: impl FnMut([CoordIndex; 3], nalgebra::Matrix3<f64>)) {
     use sinew_model::JointKind;
     let quarter = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
     for (ji, joint) in model.joints().iter().enumerate() {

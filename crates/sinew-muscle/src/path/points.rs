@@ -13,7 +13,7 @@
 //!   two agree everywhere inside the coordinate range.
 
 use nalgebra::Vector3;
-use sinew_model::{CoordIndex, Function, Model, PathPointKind};
+use sinew_model::{BodyIndex, CoordIndex, Function, Model, PathPointKind};
 
 /// How the derivative of a moving path point's location is taken outside the
 /// coordinate range (inside the range both rules are the same).
@@ -34,7 +34,7 @@ pub(crate) const CONDITIONAL_SLACK: f64 = 1e-5;
 #[derive(Debug, Clone)]
 pub(crate) struct PointSpec {
     pub name: String,
-    pub body: usize,
+    pub body: BodyIndex,
     pub location_m: Vector3<f64>,
     pub kind: Kind,
 }

@@ -42,17 +42,17 @@ pub fn pendulum(m: f64, l: f64, i_c: f64) -> Model {
     b.joints = vec![Joint {
         name: "pin".into(),
         kind: JointKind::Transform("PinJoint".into()),
-        parent: 0,
-        child: 1,
+        parent: BodyIndex::GROUND,
+        child: BodyIndex(1),
         x_parent_f: Isometry3::identity(),
         x_child_m: Isometry3::identity(),
         axes: vec![TransformAxis {
             kind: AxisKind::Rotation,
             axis: Unit::new_normalize(Vector3::z()),
-            coordinate: Some(0),
+            coordinate: Some(CoordIndex(0)),
             function: Function::Linear { slope: 1.0, intercept: 0.0 },
         }],
-        coordinates: vec![0],
+        coordinates: vec![CoordIndex(0)],
     }];
     b.build().unwrap()
 }
