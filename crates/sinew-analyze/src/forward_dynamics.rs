@@ -123,7 +123,7 @@ mod tests {
     /// on a model without constraints (the gait10dof18musc tree).
     #[test]
     fn forward_dynamics_inverts_inverse_dynamics() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/models/gait10dof18musc/gait10dof18musc.osim");
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models/gait10dof18musc/gait10dof18musc.osim");
         let model = sinew_io::osim::load(&path).unwrap();
         let nq = model.nq();
         let q: Vec<f64> = (0..nq).map(|k| 0.1 * (k as f64 * 0.7).sin()).collect();

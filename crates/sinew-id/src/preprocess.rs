@@ -270,7 +270,7 @@ mod tests {
     /// the filter's padding (which must never leak a frame before t₀).
     #[test]
     fn frames_stay_inside_the_data_without_a_time_range() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
         let model = sinew_io::osim::load(&root.join("models/das3_simplified.osim")).unwrap();
         let table = sinew_io::storage::read(&root.join("motions/brunnstrom/elbow_flexion.mot")).unwrap();
         for lowpass_hz in [None, Some(6.0)] {

@@ -11,7 +11,7 @@ use sinew_model::function::CubicSpline;
 use sinew_model::{CouplerConstraint, Function, Model, Workspace};
 
 fn load(rel: &str) -> Model {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/models").join(rel);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/models").join(rel);
     sinew_io::osim::load(&p).unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -107,8 +107,8 @@ mod tests {
     use serde_json::Value;
 
     /// From `tools/opensim_ref/fk_refs.py`: full coordinate ranges.
-    const REF_FK: &str = include_str!("../../../tests/data/fk/scapulothoracic_xfm.json");
-    const REF_WINGING: &str = include_str!("../../../tests/data/fk/scapulothoracic_xfm_winging.json");
+    const REF_FK: &str = include_str!("../tests/data/fk/scapulothoracic_xfm.json");
+    const REF_WINGING: &str = include_str!("../tests/data/fk/scapulothoracic_xfm_winging.json");
 
     struct Sample {
         q: [f64; 4],

@@ -41,7 +41,7 @@ fn allocations() -> usize {
 }
 
 fn setup(rel: &str) -> sinew_so::setup::LoadedSo {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = sinew_io::so_setup::read(&root.join(rel)).expect("setup");
     sinew_pipeline::tools::load_so_setup(&s, false, false).expect("load")
 }

@@ -13,15 +13,15 @@ use sinew_rehab::exoskeleton::ShoulderCentre;
 use sinew_rehab::{MechanismOptions, compare};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
 fn das3() -> Model {
-    sinew_io::osim::load(&root().join("models/das3_simplified.osim")).unwrap()
+    sinew_io::osim::load(&root().join("tests/data/models/das3_simplified.osim")).unwrap()
 }
 
 fn movement(name: &str) -> sinew_io::storage::StorageTable {
-    sinew_io::storage::read(&root().join(format!("motions/brunnstrom/{name}.mot"))).unwrap()
+    sinew_io::storage::read(&root().join(format!("tests/data/motions/brunnstrom/{name}.mot"))).unwrap()
 }
 
 fn opts() -> MechanismOptions {

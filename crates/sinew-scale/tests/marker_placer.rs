@@ -11,7 +11,7 @@ use sinew_model::{Marker, Model, Workspace};
 use sinew_scale::{MarkerFrames, MarkerPlacerOptions, place_markers};
 
 fn gait() -> Model {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/models/gait10dof18musc/subject01.osim");
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models/gait10dof18musc/subject01.osim");
     sinew_io::osim::load(&p).unwrap()
 }
 

@@ -15,7 +15,7 @@ use sinew_viewer::capture::{BodyMesh, Capture, Table, capture};
 use sinew_viewer::scene::Shape;
 
 fn arm26() -> sinew_model::Model {
-    sinew_io::osim::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/models/arm26/arm26.osim")).unwrap()
+    sinew_io::osim::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models/arm26/arm26.osim")).unwrap()
 }
 
 fn motion(model: &sinew_model::Model) -> (Vec<f64>, Vec<Vec<f64>>) {

@@ -5,8 +5,10 @@
 //! `sinew_io::osim::load` must all reproduce OpenSim's marker positions and
 //! body poses.
 //!
-//! Set `SINEW_UPDATE_GOLDEN=1` to rewrite the committed `.osim` files from
-//! the chain files (then re-run the Python script).
+//! Set `SINEW_UPDATE_GOLDEN=1` to rewrite this crate's `.osim` copies from
+//! the chain files; then copy them over the repository's originals (the
+//! repository's `crate_test_data` test fails until they agree) and re-run
+//! the Python script.
 
 use std::path::PathBuf;
 
@@ -16,12 +18,12 @@ use sinew_dh::chain::{Chain, position, rotation};
 use sinew_dh::osim_export::to_osim;
 
 fn repo(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
 /// (chain file, committed .osim, OpenSim reference json)
 const CASES: [(&str, &str, &str); 2] = [
-    ("models/upper_limb_arm.dh.toml", "models/upper_limb_arm.osim", "tests/data/dh/upper_limb_arm_fk_opensim.json"),
+    ("tests/data/models/upper_limb_arm.dh.toml", "tests/data/models/upper_limb_arm.osim", "tests/data/dh/upper_limb_arm_fk_opensim.json"),
     ("tests/data/dh/std_prismatic.dh.toml", "tests/data/dh/std_prismatic.osim", "tests/data/dh/std_prismatic_fk_opensim.json"),
 ];
 

@@ -9,7 +9,7 @@ use sinew_id::InverseDynamics;
 use sinew_model::MotionType;
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(p)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(p)
 }
 
 /// de Leva's table is self-consistent: the segment masses of a whole body

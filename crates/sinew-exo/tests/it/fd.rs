@@ -12,7 +12,7 @@ use sinew_model::*;
 use crate::common;
 
 fn data(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(p)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(p)
 }
 
 /// Deterministic pseudo-random numbers (SplitMix64) in [lo, hi).

@@ -14,7 +14,7 @@ use sinew_id::preprocess::{self, PrepOptions};
 #[test]
 fn id_loop_matches_opensim() {
     let model = sinew_io::osim::load(&common::repo("tests/data/models/gait10dof18musc/subject01.osim")).unwrap();
-    let trial = Trial::load(&common::repo("tests/data/exo/subject01_walk_IK.mot"), &common::repo("motions/subject01_walk_grf.xml")).unwrap();
+    let trial = Trial::load(&common::repo("tests/data/exo/subject01_walk_IK.mot"), &common::repo("tests/data/motions/subject01_walk_grf.xml")).unwrap();
     let traj = preprocess::prepare(&model, &trial.coordinates, &PrepOptions { lowpass_hz: Some(6.0), ..Default::default() }).unwrap();
     let grf = GrfFrames::sample(&model, &trial, &traj).unwrap();
     let h = load_carriage::HumanSetup { label: "subject01".into(), model: model.clone(), traj, grf };
@@ -67,7 +67,7 @@ fn grf_transfer_keeps_ankle_moments() {
 fn scaled_trial_is_dynamically_similar() {
     let cfg = common::config(&[0.0]);
     let p = sinew_exo::study::prepare(&cfg).unwrap();
-    let trial = Trial::load(&common::repo("tests/data/exo/subject01_walk_IK.mot"), &common::repo("motions/subject01_walk_grf.xml")).unwrap();
+    let trial = Trial::load(&common::repo("tests/data/exo/subject01_walk_IK.mot"), &common::repo("tests/data/motions/subject01_walk_grf.xml")).unwrap();
     let opts = PrepOptions::default();
     let run = |model: &sinew_model::Model, t: &Trial| {
         let traj = preprocess::prepare(model, &t.coordinates, &opts).unwrap();

@@ -9,7 +9,7 @@ use serde_json::Value;
 use sinew_io::c3d;
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/c3d").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/c3d").join(name)
 }
 
 fn reference() -> Value {

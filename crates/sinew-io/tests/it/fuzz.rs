@@ -357,7 +357,7 @@ fn nested_xml(depth: usize, empty_leaf: bool, text: &str) -> String {
 
 fn qualisys() -> &'static [u8] {
     static BYTES: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
-    BYTES.get_or_init(|| std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/c3d/Qualisys.c3d")).unwrap())
+    BYTES.get_or_init(|| std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/c3d/Qualisys.c3d")).unwrap())
 }
 
 proptest! {

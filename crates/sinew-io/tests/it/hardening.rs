@@ -353,7 +353,7 @@ mod c3d {
     use super::*;
 
     fn qualisys_path() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/c3d/Qualisys.c3d")
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/c3d/Qualisys.c3d")
     }
 
     fn qualisys() -> Vec<u8> {

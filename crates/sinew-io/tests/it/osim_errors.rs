@@ -121,7 +121,7 @@ fn body_without_joint_is_invalid() {
 
 #[test]
 fn reserve_actuator_force_set() {
-    let model = osim::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/gait10dof18musc_subject01.osim")).unwrap();
+    let model = osim::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models/gait10dof18musc_subject01.osim")).unwrap();
     let text = r#"<OpenSimDocument Version="30000"><ForceSet name="r"><objects>
       <PointActuator name="FX"><isDisabled>false</isDisabled><min_control>-Inf</min_control><max_control>Inf</max_control>
         <body>pelvis</body><point>-0.034 0.0 0</point><point_is_global>false</point_is_global><direction>1 0 0</direction>

@@ -108,7 +108,7 @@ mod tests {
     /// at a bent pose.
     #[test]
     fn generalised_forces_of_the_point_forces_are_tension_times_moment_arm() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/models");
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/models");
         for file in ["gait10dof18musc/gait10dof18musc.osim", "arm26/arm26.osim"] {
             let model = sinew_io::osim::load(&root.join(file)).unwrap();
             let mut q = model.default_q();

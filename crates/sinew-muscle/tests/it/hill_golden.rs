@@ -26,7 +26,7 @@ use sinew_muscle::hill::{DeGroote2016, Millard2012, Muscle, MuscleKind, SmoothSe
 const REL: f64 = 1e-9;
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
 fn json(name: &str) -> Value {

@@ -28,7 +28,7 @@ const TOL_UNWRAPPED: f64 = 1e-6;
 const TOL_WRAPPED: f64 = 1e-4;
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
 struct Case {
@@ -571,12 +571,12 @@ fn arm26_coupler_matches_opensim() {
 
 #[test]
 fn das3_simplified_matches_opensim() {
-    check_against_opensim("models/das3_simplified.osim", "tests/data/paths/das3_simplified.json", "das3_simplified");
+    check_against_opensim("tests/data/models/das3_simplified.osim", "tests/data/paths/das3_simplified.json", "das3_simplified");
 }
 
 /// The same at the poses of the das3 SO trial (every 10th frame of
 /// `tests/data/das3/das3_movement.mot`).
 #[test]
 fn das3_simplified_trial_poses_match_opensim() {
-    check_against_opensim("models/das3_simplified.osim", "tests/data/paths/das3_simplified_movement.json", "das3_simplified (trial poses)");
+    check_against_opensim("tests/data/models/das3_simplified.osim", "tests/data/paths/das3_simplified_movement.json", "das3_simplified (trial poses)");
 }

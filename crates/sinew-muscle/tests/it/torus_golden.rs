@@ -23,7 +23,7 @@ use sinew_muscle::path::{MomentArmConvention, MusclePath, PathWorkspace};
 const TOL: f64 = 1e-9;
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
 fn floats(v: &serde_json::Value) -> Vec<f64> {

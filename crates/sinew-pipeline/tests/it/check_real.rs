@@ -6,13 +6,13 @@ use std::path::Path;
 use sinew_pipeline::check::*;
 
 fn root() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
 #[test]
 fn bundled_walk_trial_is_clean_and_planted_errors_are_found() {
-    let model = sinew_io::osim::load(&root().join("models/gait10dof18musc_subject01.osim")).unwrap();
-    let trc_path = root().join("motions/subject01_walk.trc");
+    let model = sinew_io::osim::load(&root().join("tests/data/models/gait10dof18musc_subject01.osim")).unwrap();
+    let trc_path = root().join("tests/data/motions/subject01_walk.trc");
     let trc = sinew_io::trc::read(&trc_path).unwrap();
     let f = check_markers(&model, &trc, &trc_path);
     assert!(f.iter().all(|x| x.severity < Severity::Error), "{f:#?}");
@@ -38,7 +38,7 @@ fn bundled_walk_trial_is_clean_and_planted_errors_are_found() {
 
 #[test]
 fn radians_labelled_as_degrees_and_degrees_labelled_as_radians() {
-    let model = sinew_io::osim::load(&root().join("models/gait10dof18musc_subject01.osim")).unwrap();
+    let model = sinew_io::osim::load(&root().join("tests/data/models/gait10dof18musc_subject01.osim")).unwrap();
     // Build a coordinates table in degrees from the model's default pose plus motion.
     let labels: Vec<String> = model.coordinates().iter().map(|c| c.name.clone()).collect();
     let time: Vec<f64> = (0..50).map(|i| i as f64 / 50.0).collect();
@@ -56,8 +56,8 @@ fn radians_labelled_as_degrees_and_degrees_labelled_as_radians() {
 
 #[test]
 fn grf_against_body_weight() {
-    let model = sinew_io::osim::load(&root().join("models/gait10dof18musc_subject01.osim")).unwrap();
-    let p = root().join("motions/subject01_walk_grf.mot");
+    let model = sinew_io::osim::load(&root().join("tests/data/models/gait10dof18musc_subject01.osim")).unwrap();
+    let p = root().join("tests/data/motions/subject01_walk_grf.mot");
     let grf = sinew_io::storage::read(&p).unwrap();
     assert!(check_grf_weight(&model, &grf, &p).is_empty());
     let mut kn = grf.clone();

@@ -13,7 +13,7 @@ use sinew_pipeline::study::Study;
 use sinew_pipeline::{JobEvent, RunOptions, run_study};
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
 fn column_rms(got: &sinew_io::storage::StorageTable, want: &sinew_io::storage::StorageTable) -> f64 {

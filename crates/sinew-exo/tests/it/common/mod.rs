@@ -1,4 +1,4 @@
-//! Shared set-up: the bundled study file, read from the repository, and a
+//! Shared set-up: the bundled study file (a copy in this crate's test data), and a
 //! one-body pendulum model.
 #![allow(dead_code)]
 
@@ -8,12 +8,12 @@ use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
 use sinew_model::*;
 
 pub fn repo(p: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
 /// The bundled study file with a reduced gain sweep.
 pub fn config(sweep: &[f64]) -> sinew_exo::study::StudyConfig {
-    let mut cfg = sinew_exo::study::StudyConfig::read(&repo("studies/exo_load_carriage.toml")).unwrap();
+    let mut cfg = sinew_exo::study::StudyConfig::read(&repo("tests/data/studies/exo_load_carriage.toml")).unwrap();
     cfg.controller.sweep_kp = sweep.to_vec();
     cfg
 }

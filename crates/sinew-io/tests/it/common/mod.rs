@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-/// A file in the repository's `tests/data/formats/` (see tests/data/SOURCES.md).
+/// A file in this crate's `tests/data/formats/` (see tests/data/SOURCES.md).
 pub fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/formats").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/formats").join(name)
 }
 
 pub fn text(name: &str) -> String {
