@@ -53,7 +53,7 @@ fn sinew_id_at(m: &Model, passive: &mut PassiveForces, q: &[f64], u: &[f64], ud:
     let mut kin = Workspace::new(m);
     kin.forward_kinematics(m, q).unwrap();
     let mut generalized = vec![0.0; m.nq()];
-    let state = ElementState { kin: &kin, motion: &id.motion, q, qd: u };
+    let state = ElementState { kin: &kin, motion: &id.kin.motion, q, qd: u };
     passive.apply(m, &state, &mut GeneralizedForceSink { model: m, kin: &kin, tau: &mut generalized });
     tau.iter().zip(&generalized).map(|(t, g)| t - g).collect()
 }
@@ -100,7 +100,7 @@ fn record_values_match_opensim() {
         let mut kin = Workspace::new(&m);
         kin.forward_kinematics(&m, &q).unwrap();
         let mut vals = Vec::new();
-        passive.record(&m, &ElementState { kin: &kin, motion: &id.motion, q: &q, qd: &u }, &mut vals);
+        passive.record(&m, &ElementState { kin: &kin, motion: &id.kin.motion, q: &q, qd: &u }, &mut vals);
         let want = &r["records"][k];
         assert_eq!(labels.len(), want.as_object().unwrap().len(), "labels {labels:?}");
         for (l, v) in labels.iter().zip(&vals) {

@@ -84,7 +84,7 @@ impl ForceReporterSpec {
             }
         }
         if let Some(l) = loads {
-            let mw = &id.motion;
+            let mw = &id.kin.motion;
             for (k, f) in l.forces.iter().enumerate() {
                 let s = l.sample(k, t, id);
                 if f.applies_force() {

@@ -122,7 +122,7 @@ impl ReactionRequest {
 /// Force (N), moment (N·m) and point (m) of a reaction, in its frame,
 /// from `id` after a solve with the state's accelerations and all loads.
 pub fn reaction(model: &Model, id: &InverseDynamics, req: &ReactionRequest) -> [f64; 9] {
-    let mw: &MotionWorkspace = &id.motion;
+    let mw: &MotionWorkspace = &id.kin.motion;
     let j = &model.joints()[req.joint];
     let (f, n_o) = id.subtree_wrench(j.child);
     let p_m = mw.o_m[req.joint];

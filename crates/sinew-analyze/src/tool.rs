@@ -488,11 +488,11 @@ pub fn run_prepared(
                 Spec::Reaction { overrides: Some(_), .. } => continue,
                 Spec::Reaction { reqs, overrides: None } => vec![reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect()],
                 Spec::Muscles(m) => m.record(model, &forces, &fw, &kin, &mut r_scratch),
-                Spec::Bodies(b) => b.record(model, &id.motion).to_vec(),
-                Spec::Point(p) => p.record(&id.motion).to_vec(),
+                Spec::Bodies(b) => b.record(model, &id.kin.motion).to_vec(),
+                Spec::Point(p) => p.record(&id.kin.motion).to_vec(),
                 Spec::Kinematics(kspec) => kspec.record(model, &q, u, &qdd).to_vec(),
                 Spec::Forces(fr) => {
-                    let state = ElementState { kin: &kin, motion: &id.motion, q: &q, qd: u };
+                    let state = ElementState { kin: &kin, motion: &id.kin.motion, q: &q, qd: u };
                     vec![fr.record(model, &mut forces, &fw, &state, loads, &id, t, &mut values)]
                 }
             };
@@ -633,7 +633,7 @@ fn solve_state(
         l.apply(t, id);
     }
     buffer.clear();
-    fw.apply(model, forces, kin, &id.motion, q, u, buffer);
+    fw.apply(model, forces, kin, &id.kin.motion, q, u, buffer);
     buffer.apply_to(id);
     match acc {
         Accelerations::ForwardDynamics => fd.accelerations(model, id, q, u, &buffer.mobility, qdd, t)?,

@@ -575,7 +575,7 @@ impl<'a> CoSim<'a> {
         let w = -self.id_g.gravity * self.exo.total_mass_kg;
         for &(foot, k) in &self.exo.feet {
             if shares[k] > 0.0 {
-                let p = self.id_g.motion.point(foot, &Vector3::zeros());
+                let p = self.id_g.kin.motion.point(foot, &Vector3::zeros());
                 self.id_g.add_force_at_point(foot, &p, &(w * shares[k]));
             }
         }

@@ -131,7 +131,7 @@ pub fn human_carries(h: &HumanSetup, load: &Payload) -> Result<CaseResult> {
         .map(|b| model.body_index(b).ok_or_else(|| ExoError::UnknownBody { model: model.name().to_string(), body: b.clone() }))
         .collect::<Result<_>>()?;
     let tau = inverse_dynamics(&model, &h.traj, grf, |f, id| {
-        let extra = est.extra_force(&id.motion, &id.gravity);
+        let extra = est.extra_force(&id.kin.motion, &id.gravity);
         let up = -id.gravity.normalize();
         let s = &grf.samples[f];
         let total: f64 = s.iter().map(|x| x.force.dot(&up).max(0.0)).sum();

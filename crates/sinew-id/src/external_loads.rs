@@ -215,7 +215,7 @@ impl ExternalLoads {
     /// Force `k` at time `t`, in ground, using the kinematics in `id`.
     pub fn sample(&self, k: usize, t: f64, id: &InverseDynamics) -> LoadSample {
         let f = &self.forces[k];
-        let mw = &id.motion;
+        let mw = &id.kin.motion;
         let to_ground = |frame: usize, v: Vector3<f64>| if frame == 0 { v } else { mw.rot[frame] * v };
         let force = self.vec3(f.force_col, t).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));
         let torque = self.vec3(f.torque_col, t).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));

@@ -43,14 +43,15 @@
 
 use nalgebra::{Matrix3, Vector3};
 use sinew_model::BodyIndex;
-use sinew_model::velocity::MotionWorkspace;
-use sinew_model::{Model, ModelError};
+use sinew_model::{Kinematics, Model, ModelError};
 
 /// Reusable inverse-dynamics state for one model (allocate once per worker).
 #[derive(Debug, Clone)]
 pub struct InverseDynamics {
-    /// Kinematics of the last [`InverseDynamics::set_state`].
-    pub motion: MotionWorkspace,
+    /// The worker's kinematics: the motion level at the last
+    /// [`InverseDynamics::set_state`]; the positions level is the caller's
+    /// to fill (passive elements, muscle paths, body forces).
+    pub kin: Kinematics,
     /// Gravity in ground, m/s² (the model's by default).
     pub gravity: Vector3<f64>,
     /// External force on each body (ground, N) and its moment about the
@@ -69,7 +70,7 @@ impl InverseDynamics {
     pub fn new(model: &Model) -> Self {
         let nb = model.bodies().len();
         Self {
-            motion: MotionWorkspace::new(model),
+            kin: Kinematics::new(model),
             gravity: model.gravity(),
             ext_f: vec![Vector3::zeros(); nb],
             ext_n: vec![Vector3::zeros(); nb],
@@ -83,7 +84,7 @@ impl InverseDynamics {
 
     /// Evaluate the kinematics at `(q, q̇, q̈)` (rad, m, and rates).
     pub fn set_state(&mut self, model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<(), ModelError> {
-        self.motion.update(model, q, qd, qdd)
+        self.kin.update_motion(model, q, qd, qdd)
     }
 
     /// Remove all external loads.
@@ -101,7 +102,7 @@ impl InverseDynamics {
     /// Apply `force_n` (ground axes) at the point fixed in `body` at
     /// `local_m` (body frame), using the current kinematics.
     pub fn add_force_at_body_point(&mut self, body: BodyIndex, local_m: &Vector3<f64>, force_n: &Vector3<f64>) {
-        let p = self.motion.point(body, local_m);
+        let p = self.kin.motion.point(body, local_m);
         self.add_force_at_point(body, &p, force_n);
     }
 
@@ -113,7 +114,7 @@ impl InverseDynamics {
     /// Generalised forces `τ` (N·m or N per coordinate, written into `tau`,
     /// length nq) for the current state and loads.
     pub fn solve(&mut self, model: &Model, tau: &mut [f64]) {
-        let mw = &self.motion;
+        let mw = &self.kin.motion;
         let g = self.gravity;
         for b in 0..model.bodies().len() {
             let m = self.mass[b];

@@ -427,13 +427,13 @@ pub struct IdFrames<'a> {
     plan: forces::ForcePlan,
     ang_joints: Vec<[CoordIndex; 3]>,
     passive: crate::force_elements::PassiveForces,
-    passive_ws: Option<sinew_model::Workspace>,
-    /// Coordinate-only elements never read the poses.
-    empty_kin: sinew_model::Workspace,
+    /// Whether a frame needs the positions level of `id.kin` (passive
+    /// elements that read poses, or equivalent body forces); coordinate-only
+    /// elements never read the poses.
+    needs_poses: bool,
     passive_tau: Vec<f64>,
     order: Vec<CoordIndex>,
     bf_joints: Vec<usize>,
-    bf_ws: Option<sinew_model::Workspace>,
     id: InverseDynamics,
     tau_all: Vec<f64>,
     qd_os: Vec<f64>,
@@ -459,7 +459,6 @@ impl<'a> IdFrames<'a> {
             return Err(IdError::Unsupported { model: model.name().to_string(), elements: plan.unsupported });
         }
         let passive = crate::force_elements::PassiveForces::new(model, &plan.passive)?;
-        let passive_ws = passive.needs_kinematics().then(|| sinew_model::Workspace::new(model));
         // Equivalent body forces at joints (OpenSim's joints_to_report_body_forces).
         let mut bf_joints = Vec::new();
         for name in &opts.joints_to_report_body_forces {
@@ -470,7 +469,7 @@ impl<'a> IdFrames<'a> {
             })?;
             bf_joints.push(j);
         }
-        let bf_ws = (!bf_joints.is_empty()).then(|| sinew_model::Workspace::new(model));
+        let needs_poses = passive.needs_kinematics() || !bf_joints.is_empty();
         let n_loads = loads.map_or(0, |l| l.forces.len());
         Ok(Self {
             model,
@@ -480,12 +479,10 @@ impl<'a> IdFrames<'a> {
             plan,
             ang_joints: angular_velocity_joints(model),
             passive,
-            passive_ws,
-            empty_kin: sinew_model::Workspace::new(model),
+            needs_poses,
             passive_tau: vec![0.0; model.nq()],
             order: tree_order(model),
             bf_joints,
-            bf_ws,
             id: InverseDynamics::new(model),
             tau_all: vec![0.0; model.nq()],
             qd_os: vec![0.0; model.nq()],
@@ -544,7 +541,7 @@ impl<'a> IdFrames<'a> {
                 *v = s.force.dot(&up);
             }
             if let Some(est) = &opts.loaded_grf_estimate {
-                let extra = est.extra_force(&id.motion, &id.gravity);
+                let extra = est.extra_force(&id.kin.motion, &id.gravity);
                 let total: f64 = samples.iter().map(|s| s.force.dot(&up).max(0.0)).sum();
                 self.applied.clear();
                 self.applied.extend(samples.iter().cloned());
@@ -566,19 +563,16 @@ impl<'a> IdFrames<'a> {
         }
         let tau_all = &mut self.tau_all;
         id.solve(model, tau_all);
+        if self.needs_poses {
+            id.kin.update_positions(model, &traj.q[f])?;
+        }
         if !self.passive.is_empty() {
             // The passive elements see the motion ID solves for (OpenSim's
             // rates for ball-type joints when asked).
             let qd_now: &[f64] = if opts.opensim_ball_joint_rates && !ang_joints.is_empty() { &self.qd_os } else { &traj.qd[f] };
-            let kin = match self.passive_ws.as_mut() {
-                Some(ws) => {
-                    ws.forward_kinematics(model, &traj.q[f])?;
-                    &*ws
-                }
-                None => &self.empty_kin,
-            };
+            let kin = &id.kin.poses;
             self.passive_tau.iter_mut().for_each(|v| *v = 0.0);
-            let state = crate::force_elements::ElementState { kin, motion: &id.motion, q: &traj.q[f], qd: qd_now };
+            let state = crate::force_elements::ElementState { kin, motion: &id.kin.motion, q: &traj.q[f], qd: qd_now };
             let mut sink = crate::force_elements::GeneralizedForceSink { model, kin, tau: &mut self.passive_tau };
             self.passive.apply(model, &state, &mut sink);
             for (t, p) in tau_all.iter_mut().zip(&self.passive_tau) {
@@ -588,8 +582,8 @@ impl<'a> IdFrames<'a> {
         if !to_opensim_speeds(ang_joints, &traj.q[f], tau_all) {
             self.gimbal_frames += 1;
         }
-        if let Some(ws) = self.bf_ws.as_mut() {
-            ws.forward_kinematics(model, &traj.q[f])?;
+        if !self.bf_joints.is_empty() {
+            let ws = &id.kin.poses;
             for (&j, row) in self.bf_joints.iter().zip(body_forces.chunks_exact_mut(6)) {
                 let jc = &model.joints()[j].coordinates;
                 let a = ang_joints.iter().find(|aj| jc.len() >= 3 && aj[0] == jc[0]).map(|aj| euler_rate_matrices(traj.q[f][aj[0]], traj.q[f][aj[1]])[0]);

@@ -26,7 +26,7 @@
 //! (Pinocchio's `Data` pattern): the frame loop does not allocate.
 
 use nalgebra::{DMatrix, DVector, Vector3};
-use sinew_model::{Model, Workspace};
+use sinew_model::{Kinematics, Model, Workspace};
 
 use crate::IkError;
 use crate::linalg::{cholesky_in_place, cholesky_solve};
@@ -93,9 +93,9 @@ impl FrameReport {
 pub struct IkSolver<'a> {
     model: &'a Model,
     problem: &'a IkProblem,
-    ws: Workspace,
-    /// Whether `ws` holds the kinematics of `q`.
-    ws_at_q: bool,
+    kin: Kinematics,
+    /// Whether `kin` holds the positions of `q`.
+    kin_at_q: bool,
     default_q: Vec<f64>,
     q: Vec<f64>,
     q_trial: Vec<f64>,
@@ -154,8 +154,8 @@ impl<'a> IkSolver<'a> {
         Self {
             model,
             problem,
-            ws: Workspace::new(model),
-            ws_at_q: false,
+            kin: Kinematics::new(model),
+            kin_at_q: false,
             q: default_q.clone(),
             q_trial: default_q.clone(),
             default_q,
@@ -280,9 +280,9 @@ impl<'a> IkSolver<'a> {
         if !report.no_data && self.problem.exact_point_constraints && self.problem.n_point_constraints > 0 {
             report.iterations += self.enforce_point_constraints()?;
         }
-        if !self.ws_at_q {
-            self.ws.forward_kinematics(self.model, &self.q)?;
-            self.ws_at_q = true;
+        if !self.kin_at_q {
+            self.kin.update_positions(self.model, &self.q)?;
+            self.kin_at_q = true;
         }
         if !report.no_data && !report.underdetermined {
             report.underdetermined = self.rank_deficient();
@@ -340,7 +340,7 @@ impl<'a> IkSolver<'a> {
     pub fn residual_at(&mut self, x: &[f64]) -> Result<DVector<f64>, IkError> {
         self.x_trial.copy_from_slice(x);
         self.eval_trial()?;
-        self.ws_at_q = false;
+        self.kin_at_q = false;
         Ok(self.r_trial.clone())
     }
 
@@ -373,17 +373,17 @@ impl<'a> IkSolver<'a> {
 
     // ---- evaluation ---------------------------------------------------------
 
-    /// Evaluate residuals at `x_trial` into `r_trial` (FK into `ws`);
+    /// Evaluate residuals at `x_trial` into `r_trial` (FK into `kin`);
     /// returns the goal ½‖r‖².
     fn eval_trial(&mut self) -> Result<f64, IkError> {
         let p = self.problem;
         let model = self.model;
         p.expand(model, &self.x_trial, &mut self.q_trial);
-        self.ws.forward_kinematics(model, &self.q_trial)?;
+        self.kin.update_positions(model, &self.q_trial)?;
         let r = &mut self.r_trial;
         for (i, mk) in p.markers.iter().enumerate() {
             let s = self.scale[i];
-            let pos = self.ws.point_in_ground(mk.body, &mk.location_m);
+            let pos = self.kin.poses.point_in_ground(mk.body, &mk.location_m);
             self.pos_trial[i] = pos;
             if s > 0.0 {
                 let e = (pos - self.obs[i]) * s;
@@ -415,7 +415,7 @@ impl<'a> IkSolver<'a> {
         }
         let sp = p.sqrt_point_weight;
         for (k, pc) in model.point_constraints().iter().enumerate() {
-            let d = (self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m)) * sp + self.nu[k];
+            let d = (self.kin.poses.point_in_ground(pc.body1, &pc.point1_m) - self.kin.poses.point_in_ground(pc.body2, &pc.point2_m)) * sp + self.nu[k];
             r[row] = d.x;
             r[row + 1] = d.y;
             r[row + 2] = d.z;
@@ -431,7 +431,7 @@ impl<'a> IkSolver<'a> {
         std::mem::swap(&mut self.r, &mut self.r_trial);
         std::mem::swap(&mut self.pos, &mut self.pos_trial);
         self.cost = cost;
-        self.ws_at_q = true;
+        self.kin_at_q = true;
     }
 
     /// Evaluate and linearise at `x`.
@@ -443,7 +443,7 @@ impl<'a> IkSolver<'a> {
         Ok(())
     }
 
-    /// Jacobian `J = ∂r/∂x`, `A = JᵀJ` and `g = Jᵀr` at `q` (needs `ws` at `q`).
+    /// Jacobian `J = ∂r/∂x`, `A = JᵀJ` and `g = Jᵀr` at `q` (needs `kin` at `q`).
     ///
     /// A marker `i` on body `b` contributes, for each joint column
     /// `(ω_k, v_k)` of the joints supporting `b`, `sᵢ (ω_k × (p − o_M) + v_k)`
@@ -453,7 +453,7 @@ impl<'a> IkSolver<'a> {
     /// `∂q_dep/∂x = s·f'(q_ind) ∂q_ind/∂x`, as
     /// [`sinew_model::jacobian::fold_couplers`] does for full Jacobians.
     fn linearise(&mut self, dense: bool) {
-        debug_assert!(self.ws_at_q);
+        debug_assert!(self.kin_at_q);
         let p = self.problem;
         let model = self.model;
         // dq/dx.
@@ -492,7 +492,7 @@ impl<'a> IkSolver<'a> {
                 continue;
             }
             self.touched.clear();
-            touch_point(model, &self.ws, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, mk.body, &self.pos[i], s);
+            touch_point(model, &self.kin.poses, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, mk.body, &self.pos[i], s);
             add_block(&self.touched, 3 * i, &self.r, a, g, dense.then_some(&mut self.jac));
             for &(v, _) in &self.touched {
                 self.slot[v] = NONE;
@@ -545,8 +545,8 @@ impl<'a> IkSolver<'a> {
         for pc in model.point_constraints() {
             self.touched.clear();
             for (body, local, sign) in [(pc.body1, &pc.point1_m, 1.0), (pc.body2, &pc.point2_m, -1.0)] {
-                let pos = self.ws.point_in_ground(body, local);
-                touch_point(model, &self.ws, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, body, &pos, sign * sp);
+                let pos = self.kin.poses.point_in_ground(body, local);
+                touch_point(model, &self.kin.poses, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, body, &pos, sign * sp);
             }
             add_block(&self.touched, row, &self.r, a, g, dense.then_some(&mut self.jac));
             for &(v, _) in &self.touched {
@@ -670,7 +670,7 @@ impl<'a> IkSolver<'a> {
             }
             let trial_cost = self.eval_trial()?;
             evals += 1;
-            self.ws_at_q = false;
+            self.kin_at_q = false;
             if trial_cost < self.cost || (trial_cost == 0.0 && self.cost == 0.0) {
                 // Gain ratio with the projected step actually taken.
                 let mut pred = 0.0;
@@ -710,7 +710,7 @@ impl<'a> IkSolver<'a> {
         if c <= self.cost {
             self.accept(c);
         } else {
-            self.ws_at_q = false;
+            self.kin_at_q = false;
         }
         Ok(())
     }
@@ -776,13 +776,13 @@ impl<'a> IkSolver<'a> {
         let sp = self.problem.sqrt_point_weight;
         let mut iterations = 0;
         for _ in 0..20 {
-            if !self.ws_at_q {
-                self.ws.forward_kinematics(self.model, &self.q)?;
-                self.ws_at_q = true;
+            if !self.kin_at_q {
+                self.kin.update_positions(self.model, &self.q)?;
+                self.kin_at_q = true;
             }
             let mut worst: f64 = 0.0;
             for (k, pc) in self.model.point_constraints().iter().enumerate() {
-                let c = self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m);
+                let c = self.kin.poses.point_in_ground(pc.body1, &pc.point1_m) - self.kin.poses.point_in_ground(pc.body2, &pc.point2_m);
                 worst = worst.max(c.norm());
                 self.nu[k] += c * sp;
             }
@@ -856,20 +856,20 @@ impl<'a> IkSolver<'a> {
         !matches!(cholesky_in_place(&mut self.m[..nf * nf], nf), Some(r) if r > RANK_RATIO)
     }
 
-    /// Marker errors and objective at `q` (needs `ws` at `q`).
+    /// Marker errors and objective at `q` (needs `kin` at `q`).
     fn fill_errors(&mut self, report: &mut FrameReport) {
         let p = self.problem;
         report.constraint_violation_m = self
             .model
             .point_constraints()
             .iter()
-            .map(|pc| (self.ws.point_in_ground(pc.body1, &pc.point1_m) - self.ws.point_in_ground(pc.body2, &pc.point2_m)).norm())
+            .map(|pc| (self.kin.poses.point_in_ground(pc.body1, &pc.point1_m) - self.kin.poses.point_in_ground(pc.body2, &pc.point2_m)).norm())
             .fold(0.0, f64::max);
         let mut total = 0.0;
         let mut weighted = 0.0;
         let mut worst = (0.0, None);
         for (i, mk) in p.markers.iter().enumerate() {
-            let pos = self.ws.point_in_ground(mk.body, &mk.location_m);
+            let pos = self.kin.poses.point_in_ground(mk.body, &mk.location_m);
             self.positions[i] = pos;
             if self.obs[i].x.is_finite() {
                 let e2 = (pos - self.obs[i]).norm_squared();

@@ -1,6 +1,6 @@
 //! Sinew's model core: an immutable multibody [`Model`], the joint
-//! [`function::Function`]s, and per-worker [`Workspace`]s for forward
-//! kinematics and Jacobians.
+//! [`function::Function`]s, and the per-worker [`Kinematics`] (body poses,
+//! velocities and accelerations) the solvers evaluate it into.
 //!
 //! This crate knows no file format: `sinew-io` builds models from `.osim`
 //! files; `sinew-dh` from Denavit–Hartenberg chains.
@@ -10,6 +10,7 @@ pub mod expression;
 pub mod fk;
 pub mod function;
 pub mod jacobian;
+pub mod kinematics;
 pub mod loads_spec;
 pub mod model;
 pub mod names;
@@ -22,6 +23,7 @@ pub mod velocity;
 pub use builder::ModelBuilder;
 pub use fk::Workspace;
 pub use function::Function;
+pub use kinematics::Kinematics;
 pub use model::*;
 
 /// Errors from model construction and evaluation.

@@ -17,7 +17,7 @@ use sinew_id::external_loads::ExternalLoads;
 use sinew_id::force_elements::{ElementState, GeneralizedForceSink};
 use sinew_id::preprocess::{self, PrepOptions};
 use sinew_model::table::StorageTable;
-use sinew_model::{ForceElement, Model, Workspace};
+use sinew_model::{ForceElement, Model};
 
 use crate::SoError;
 use crate::actuators::{self, ActuatorEntry, PassiveForces};
@@ -226,7 +226,8 @@ pub struct FrameSolver<'a> {
     solver: SoSolver,
     passive_fibre: Vec<f64>,
     passive_tau: Vec<f64>,
-    ws: Workspace,
+    /// ID and the worker's kinematics (`id.kin`: the motion level for ID,
+    /// the positions level for the muscle paths and passive elements).
     id: InverseDynamics,
     tau: Vec<f64>,
     a_full: DMatrix<f64>,
@@ -275,7 +276,6 @@ impl<'a> FrameSolver<'a> {
             solver,
             passive_fibre: vec![0.0; nq],
             passive_tau: vec![0.0; nq],
-            ws: Workspace::new(model),
             id: InverseDynamics::new(model),
             tau: vec![0.0; nq],
             a_full: DMatrix::zeros(nq, n),
@@ -324,12 +324,12 @@ impl<'a> FrameSolver<'a> {
             l.apply(t, id);
         }
         id.solve(model, tau);
-        self.ws.forward_kinematics(model, q)?;
+        id.kin.update_positions(model, q)?;
         if !self.passive.is_empty() {
             // The passive elements' generalised forces are known forces.
             self.passive_tau.iter_mut().for_each(|v| *v = 0.0);
-            let state = ElementState { kin: &self.ws, motion: &id.motion, q, qd };
-            self.passive.apply(model, &state, &mut GeneralizedForceSink { model, kin: &self.ws, tau: &mut self.passive_tau });
+            let state = ElementState { kin: &id.kin.poses, motion: &id.kin.motion, q, qd };
+            self.passive.apply(model, &state, &mut GeneralizedForceSink { model, kin: &id.kin.poses, tau: &mut self.passive_tau });
             for (t, p) in tau.iter_mut().zip(&self.passive_tau) {
                 *t -= p;
             }
@@ -337,7 +337,7 @@ impl<'a> FrameSolver<'a> {
         sinew_id::rnea::fold_couplers(model, q, tau);
         self.passive_fibre.iter_mut().for_each(|v| *v = 0.0);
         let pass = if opts.include_passive_fiber_force { Some(&mut self.passive_fibre[..]) } else { None };
-        actuators::fill_matrix(model, &self.ws, q, qd, &mut self.acts, &mut self.a_full, &mut self.unit, &mut self.scratch, pass);
+        actuators::fill_matrix(model, &id.kin.poses, q, qd, &mut self.acts, &mut self.a_full, &mut self.unit, &mut self.scratch, pass);
         if opts.include_passive_fiber_force {
             sinew_id::rnea::fold_couplers(model, q, &mut self.passive_fibre);
             for (t, p) in tau.iter_mut().zip(&self.passive_fibre) {
