@@ -20,10 +20,10 @@ use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use nalgebra::Vector3;
 use sinew_analyze::Accelerations;
-use sinew_analyze::setup::LoadedAnalyze;
 use sinew_analyze::tool::{Analysis, AnalyzeOptions, AnalyzeResult, Common};
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::preprocess::PrepOptions;
+use sinew_pipeline::analyze_setup::LoadedAnalyze;
 
 #[derive(Clone, Copy, Debug, Default, ValueEnum)]
 pub enum AccelerationsArg {
@@ -137,7 +137,7 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
             bail!("{}: no enabled analysis other than StaticOptimization (use `sinew so` or `sinew run-tool` for that)", setup.display());
         }
         let out = a.out_dir.clone().unwrap_or_else(|| s.results_directory.clone());
-        (sinew_analyze::setup::load(&s, acc)?, out)
+        (sinew_pipeline::analyze_setup::load(&s, acc)?, out)
     } else {
         let (Some(mp), Some(cp)) = (&a.model, &a.coordinates) else { bail!("give --setup SETUP.xml, or --model M.osim --coordinates Q.mot") };
         let Some(out) = a.out_dir.clone() else { bail!("--out-dir DIR is required without --setup") };

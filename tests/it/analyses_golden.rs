@@ -28,7 +28,7 @@ fn data(p: &str) -> PathBuf {
 
 fn run_setup(setup: &str) -> AnalyzeResult {
     let s = sinew_io::analyze_setup::read(&data(setup)).unwrap_or_else(|e| panic!("{e}"));
-    let l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap_or_else(|e| panic!("{e}"));
+    let l = sinew_pipeline::analyze_setup::load(&s, Accelerations::ForwardDynamics).unwrap_or_else(|e| panic!("{e}"));
     l.run().unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -164,7 +164,7 @@ fn gait2392_analyses_match_opensim() {
 fn force_elements_reporter_and_reactions_match_opensim() {
     let setup = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/force_elements/all_elements_Setup_Analyze.xml");
     let s = sinew_io::analyze_setup::read(&setup).unwrap();
-    let r = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
+    let r = sinew_pipeline::analyze_setup::load(&s, Accelerations::ForwardDynamics).unwrap().run().unwrap_or_else(|e| panic!("{e}"));
     let dir = "../force_elements";
     check_outputs("elements", &r, dir, |n| if n.contains("Reaction") { RelPeak(1e-10) } else { RelPeak(1e-11) });
 }
@@ -311,7 +311,7 @@ fn gait2392_joint_reaction_from_sinew_so_forces() {
     let so_result = so.run().unwrap();
     let forces = so_result.force_table();
     let s = sinew_io::analyze_setup::read(&data("gait2392/jointreaction/setup.xml")).unwrap();
-    let mut l = sinew_analyze::setup::load(&s, Accelerations::ForwardDynamics).unwrap();
+    let mut l = sinew_pipeline::analyze_setup::load(&s, Accelerations::ForwardDynamics).unwrap();
     for a in &mut l.analyses {
         if let sinew_analyze::tool::Analysis::JointReaction { forces: f, .. } = a {
             *f = Some(forces.clone());

@@ -23,7 +23,7 @@
 //! force and moment of the coordinate's joint (on its child) are given
 //! beside it, for bearing sizing.
 
-use sinew_io::storage::StorageTable;
+use sinew_model::table::StorageTable;
 
 /// One coordinate's torque and speed over time.
 #[derive(Debug, Clone, PartialEq)]

@@ -38,8 +38,8 @@
 //! [`envelope`] turns inverse-dynamics torques and coordinate speeds into the
 //! per-joint numbers a motor and gearbox are chosen from.
 //!
-//! Knows no file format except through [`setup`], which loads what an
-//! OpenSim setup names.
+//! Knows no file format: `sinew_pipeline::analyze_setup` loads what an
+//! OpenSim `AnalyzeTool` setup names into the in-memory request.
 
 pub mod body_kinematics;
 pub mod envelope;
@@ -50,7 +50,6 @@ pub mod kinematics;
 pub mod model_forces;
 pub mod muscle_analysis;
 pub mod point_kinematics;
-pub mod setup;
 pub mod tool;
 
 /// Where the accelerations of an analysis come from.
@@ -72,8 +71,6 @@ pub enum Accelerations {
 pub enum AnalyzeError {
     #[error(transparent)]
     Model(#[from] sinew_model::ModelError),
-    #[error(transparent)]
-    Io(#[from] sinew_io::IoError),
     #[error(transparent)]
     Id(#[from] sinew_id::IdError),
     #[error(transparent)]

@@ -23,7 +23,7 @@ use sinew_id::InverseDynamics;
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::force_elements::ElementState;
 use sinew_id::preprocess::{self, PrepOptions};
-use sinew_io::storage::StorageTable;
+use sinew_model::table::StorageTable;
 use sinew_model::{ForceElement, Model, Workspace};
 use sinew_muscle::hill::fiber_state::Equilibrium;
 

@@ -5,6 +5,7 @@
 //! plots and the HTML [`report`]. Stages and reports of particular studies
 //! plug in through [`extension`] without this crate depending on them.
 
+pub mod analyze_setup;
 pub mod batch;
 pub mod check;
 pub mod extension;

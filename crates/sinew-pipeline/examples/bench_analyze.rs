@@ -1,6 +1,6 @@
 //! Time the analyses of an AnalyzeTool setup in memory (files loaded once).
 //!
-//!     cargo run --release -p sinew-analyze --example bench_analyze -- tests/data/analyses/gait2392/jointreaction/setup.xml [REPEATS]
+//!     cargo run --release -p sinew-pipeline --example bench_analyze -- tests/data/analyses/gait2392/jointreaction/setup.xml [REPEATS]
 //!
 //! Prints the median time of `tool::run` (coordinate splines, muscle states,
 //! forward dynamics and the analyses, as OpenSim's `tool.run()` minus its
@@ -14,7 +14,7 @@ fn main() {
     let repeats: usize = args.get(2).map(|s| s.parse().expect("REPEATS")).unwrap_or(20);
     let s = sinew_io::analyze_setup::read(std::path::Path::new(setup)).unwrap_or_else(|e| panic!("{e}"));
     let t = Instant::now();
-    let loaded = sinew_analyze::setup::load(&s, sinew_analyze::Accelerations::ForwardDynamics).unwrap_or_else(|e| panic!("{e}"));
+    let loaded = sinew_pipeline::analyze_setup::load(&s, sinew_analyze::Accelerations::ForwardDynamics).unwrap_or_else(|e| panic!("{e}"));
     let load_s = t.elapsed().as_secs_f64();
     let mut times = Vec::new();
     let mut frames = 0;

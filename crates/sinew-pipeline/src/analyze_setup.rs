@@ -1,7 +1,7 @@
 //! Loading what an OpenSim `AnalyzeTool` setup names
-//! ([`sinew_io::analyze_setup`]): the model, force-set files, coordinates,
-//! external loads and the analyses' forces files. The only module of this
-//! crate that reads files (through `sinew-io`).
+//! ([`sinew_io::analyze_setup`]) into the in-memory request of
+//! [`sinew_analyze::tool::run`]: the model, force-set files, coordinates,
+//! external loads and the analyses' forces files.
 
 use nalgebra::Vector3;
 use sinew_id::external_loads::ExternalLoads;
@@ -10,8 +10,10 @@ use sinew_io::analyze_setup::{AnalysisKind, AnalysisSetup, AnalyzeSetup};
 use sinew_io::storage::StorageTable;
 use sinew_model::{ForceElement, Model};
 
-use crate::tool::{Analysis, AnalyzeOptions, AnalyzeResult, Common};
-use crate::{Accelerations, AnalyzeError};
+use sinew_analyze::tool::{Analysis, AnalyzeOptions, AnalyzeResult, Common};
+use sinew_analyze::{Accelerations, AnalyzeError};
+
+use crate::PipelineError;
 
 /// Everything a setup names, loaded.
 #[derive(Debug, Clone)]
@@ -26,7 +28,7 @@ pub struct LoadedAnalyze {
 
 impl LoadedAnalyze {
     pub fn run(&self) -> Result<AnalyzeResult, AnalyzeError> {
-        let mut r = crate::tool::run(&self.model, &self.coordinates, self.loads.as_ref(), &self.analyses, &self.options)?;
+        let mut r = sinew_analyze::tool::run(&self.model, &self.coordinates, self.loads.as_ref(), &self.analyses, &self.options)?;
         let mut notes = self.notes.clone();
         notes.append(&mut r.notes);
         r.notes = notes;
@@ -36,12 +38,12 @@ impl LoadedAnalyze {
 
 /// The analysis request of one setup entry (`StaticOptimization` gives
 /// `None`: the static-optimisation tool runs it).
-pub fn analysis(a: &AnalysisSetup) -> Result<Option<Analysis>, AnalyzeError> {
-    analysis_with(a, forces_table(a)?)
+pub fn analysis(a: &AnalysisSetup) -> Result<Option<Analysis>, PipelineError> {
+    Ok(analysis_with(a, forces_table(a)?)?)
 }
 
 /// The forces file a setup entry names (a JointReaction's `forces_file`), read.
-fn forces_table(a: &AnalysisSetup) -> Result<Option<StorageTable>, AnalyzeError> {
+fn forces_table(a: &AnalysisSetup) -> Result<Option<StorageTable>, PipelineError> {
     match &a.kind {
         AnalysisKind::JointReaction { forces_file: Some(p), .. } => Ok(Some(sinew_io::storage::read(p)?)),
         _ => Ok(None),
@@ -88,16 +90,18 @@ fn analysis_with(a: &AnalysisSetup, forces: Option<StorageTable>) -> Result<Opti
 /// Load a setup's files and analyses (`StaticOptimization` entries are left
 /// to the static-optimisation tool). `accelerations` chooses OpenSim's
 /// forward dynamics (as OpenSim runs the setup) or the motion's own.
-pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<LoadedAnalyze, AnalyzeError> {
-    let need =
-        |p: &Option<std::path::PathBuf>, key: &str| p.clone().ok_or_else(|| AnalyzeError::Invalid(format!("{}: <{key}> is not set", setup.path.display())));
+pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<LoadedAnalyze, PipelineError> {
+    let need = |p: &Option<std::path::PathBuf>, key: &str| {
+        p.clone().ok_or_else(|| PipelineError::Analyze(AnalyzeError::Invalid(format!("{}: <{key}> is not set", setup.path.display()))))
+    };
     for (p, key) in [(&setup.states_file, "states_file"), (&setup.speeds_file, "speeds_file"), (&setup.controls_file, "controls_file")] {
         if let Some(p) = p {
             return Err(AnalyzeError::Unsupported(format!(
                 "{}: <{key}> {} is set; Sinew's analyses take the states from the coordinates file only",
                 setup.path.display(),
                 p.display()
-            )));
+            ))
+            .into());
         }
     }
     let model_file = need(&setup.model_file, "model_file")?;
@@ -109,7 +113,7 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
     // the run that follows here.) Errors are reported in the order the files
     // are named (model first).
     let (model, tables) = std::thread::scope(|s| {
-        let tables = s.spawn(|| -> Result<_, AnalyzeError> {
+        let tables = s.spawn(|| -> Result<_, PipelineError> {
             let coordinates = sinew_io::storage::read(&coordinates_file)?;
             let loads = match &setup.external_loads_file {
                 None => None,
@@ -123,7 +127,7 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
             let forces = setup.other_analyses().map(forces_table).collect::<Result<Vec<_>, _>>()?;
             Ok((coordinates, loads, forces))
         });
-        let model = (|| -> Result<(Model, Vec<ForceElement>), AnalyzeError> {
+        let model = (|| -> Result<(Model, Vec<ForceElement>), PipelineError> {
             let model = sinew_io::osim::load(&model_file)?;
             let mut extra = Vec::new();
             for f in &setup.force_set_files {
