@@ -9,7 +9,7 @@
 //! ```
 //!
 //! Files: CSV with a header row, OpenSim `.sto`/`.mot`, or `.trc` (see
-//! `sinew_metrics::trajectory`). Rows are compared one to one; different row
+//! `sinew_io::trajectory`). Rows are compared one to one; different row
 //! counts or times are an error. Metres in, metres out; output lines are
 //! `name<TAB>value`.
 
@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
-use sinew_metrics::trajectory::{AlignedPair, load_aligned};
+use sinew_metrics::trajectory::AlignedPair;
+use sinew_pipeline::tools::load_aligned;
 
 #[derive(Subcommand)]
 pub enum MetricsCmd {
@@ -92,7 +93,7 @@ pub fn run(c: MetricsCmd) -> anyhow::Result<()> {
             println!("rmse_m\t{}", e.euclidean);
         }
         MetricsCmd::HanFengZhuReport(a) => {
-            let text = sinew_metrics::han_feng_zhu::report();
+            let text = sinew_rehab::han_feng_zhu::report();
             print!("{text}");
             if let Some(out) = a.out {
                 write_report(&out, &text)?;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn data(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/sinew-metrics/data").join(name).display().to_string()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/sinew-rehab/data").join(name).display().to_string()
 }
 
 fn sinew(args: &[&str]) -> Output {
@@ -61,5 +61,5 @@ fn han_feng_zhu_report_is_written() {
 }
 
 fn sinew_metrics_report() -> String {
-    sinew_metrics::han_feng_zhu::report()
+    sinew_rehab::han_feng_zhu::report()
 }

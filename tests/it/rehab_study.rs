@@ -110,7 +110,7 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
     assert!(paper.contains(&format!("| §3.2 Fréchet distance, exoskeleton, flexion/extension | 2 mm (≤ 2 mm) | {fe_exo} |")), "{paper}");
     assert!(paper.contains("## Table 8 time series beside this study's") && out.join("han_feng_zhu_table8_flexion_extension.png").exists(), "{paper}");
     let tables = std::fs::read_to_string(out.join("han_feng_zhu_tables.md")).unwrap();
-    assert_eq!(tables, sinew_metrics::han_feng_zhu::report());
+    assert_eq!(tables, sinew_rehab::han_feng_zhu::report());
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("Exoskeleton vs end-effector") && html.contains("claims beside this study"));
     let _ = std::fs::remove_dir_all(&dir);

@@ -30,5 +30,6 @@ pub mod scale_setup;
 pub mod so_setup;
 pub mod storage;
 mod text;
+pub mod trajectory;
 pub mod trc;
 pub mod xml;

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong computing a metric or loading a trajectory.
+/// Everything that can go wrong computing a metric or aligning two trajectories.
 /// File variants name the file (and line/column where there is one) and say
 /// what was expected.
 #[derive(Debug, thiserror::Error)]
@@ -25,12 +25,6 @@ pub enum MetricsError {
     /// A mobility count that the formula does not accept.
     #[error("mobility: {msg}")]
     Mobility { msg: String },
-    /// Error from `sinew-io` (reading .sto/.mot/.trc, writing files).
-    #[error(transparent)]
-    Io(#[from] sinew_io::IoError),
-    /// A problem in a CSV trajectory file at a 1-based line.
-    #[error("{}:{line}: {msg}", path.display())]
-    Csv { path: PathBuf, line: usize, msg: String },
     /// A requested column is not in a file.
     #[error("{}: no column '{column}'; the file has: {available}", path.display())]
     MissingColumn { path: PathBuf, column: String, available: String },

@@ -2,9 +2,26 @@
 //! (`.mot`/`.sto`, read and written by `sinew-io`'s `storage` module), as
 //! the solvers take them. Values are kept as the source gave them; the
 //! angle unit is recorded in `in_degrees` and converted with
-//! [`StorageTable::convert_to_radians`], `q_rad = q_deg · π/180`.
+//! [`StorageTable::convert_to_radians`], `q_rad = q_deg · π/180`. Also the
+//! plain [`Trajectory`] of a metrics input file.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Samples of a trajectory file (`.csv`, `.sto`/`.mot` or `.trc`, read by
+/// `sinew-io`'s `trajectory` module): one row per time sample, one column
+/// per coordinate, values as the file gives them (a `.trc`'s markers in
+/// metres).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// The file it was read from (for messages).
+    pub path: PathBuf,
+    /// Data column labels (the time column excluded).
+    pub labels: Vec<String>,
+    /// Time of each row, seconds, if the file has a time column.
+    pub time_s: Option<Vec<f64>>,
+    /// `[row][column]`, columns in the order of `labels`.
+    pub rows: Vec<Vec<f64>>,
+}
 
 /// A time series table from a `.mot`/`.sto` file.
 #[derive(Debug, Clone, PartialEq)]

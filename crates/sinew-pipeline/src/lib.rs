@@ -82,6 +82,8 @@ pub enum PipelineError {
     /// An analysis of the `analyze` stage failed.
     #[error(transparent)]
     Analyze(#[from] sinew_analyze::AnalyzeError),
+    #[error(transparent)]
+    Metrics(#[from] sinew_metrics::MetricsError),
     /// `source`, with what was being done when it happened.
     #[error("{context}")]
     Context {

@@ -222,3 +222,19 @@ pub fn load_so_setup_checked(
     };
     Ok((LoadedSo { model, coordinates, loads, options }, findings))
 }
+
+/// Read two trajectory files (`.csv`, `.sto`/`.mot`, `.trc`; see
+/// [`sinew_io::trajectory`]) and align them row by row
+/// ([`sinew_metrics::trajectory::align`]): `columns` from the reference (all
+/// of its data columns when `None`) and `candidate_columns` (default: the
+/// same names) from the candidate. Errors name the file, line or column.
+pub fn load_aligned(
+    reference: &Path,
+    candidate: &Path,
+    columns: Option<&[String]>,
+    candidate_columns: Option<&[String]>,
+) -> Result<sinew_metrics::trajectory::AlignedPair, PipelineError> {
+    let r = sinew_io::trajectory::read(reference)?;
+    let c = sinew_io::trajectory::read(candidate)?;
+    Ok(sinew_metrics::trajectory::align(&r, &c, columns, candidate_columns)?)
+}

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use sinew_exo::study::{self, StudyConfig};
-use sinew_metrics::han_feng_zhu as hfz;
+use sinew_rehab::han_feng_zhu as hfz;
 
 use crate::errors;
 
@@ -19,7 +19,7 @@ use crate::errors;
 /// (`sinew metrics han-feng-zhu-report`), as Markdown.
 #[pyfunction]
 pub fn han_feng_zhu_report(py: Python<'_>) -> String {
-    py.detach(sinew_metrics::han_feng_zhu::report)
+    py.detach(sinew_rehab::han_feng_zhu::report)
 }
 
 /// Han, Feng & Zhu's recomputed numbers at full precision: `fits` (one

@@ -31,7 +31,7 @@ def test_han_feng_zhu_tables_equal_the_cli(sinew_cli):
 
 
 def test_han_feng_zhu_results_match_numpy():
-    """The numbers `crates/sinew-metrics/tests/it/han_feng_zhu_report.rs` checks
+    """The numbers `crates/sinew-rehab/tests/it/han_feng_zhu_report.rs` checks
     against an independent NumPy computation on the same transcribed tables."""
     r = sinew.han_feng_zhu_results()
     fits = r["fits"].set_index(["table", "mechanism"])

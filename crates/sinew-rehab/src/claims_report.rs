@@ -2,7 +2,7 @@
 //! Rehabilitation Training Mechanism Based on Upper Limb Rehabilitation
 //! Movements" (`reports = ["han_feng_zhu"]` in a study file), as a
 //! [`sinew_pipeline::ReportExtension`] ([`ClaimsReport`]): the paper's own tables recomputed from its printed data
-//! (`han_feng_zhu_tables.md`, `sinew_metrics::han_feng_zhu`), and each of its
+//! (`han_feng_zhu_tables.md`, `crate::han_feng_zhu`), and each of its
 //! claims about movements and mechanisms set beside the number this study
 //! computed (`han_feng_zhu_vs_study.md`). Nothing is tuned to match: a claim the
 //! study does not reproduce is marked so.
@@ -14,7 +14,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use sinew_metrics::han_feng_zhu::{TABLE8_PRINTED_RMS, claims};
+use crate::han_feng_zhu::{TABLE8_PRINTED_RMS, claims};
 use sinew_pipeline::study::Study;
 use sinew_pipeline::summary::Summary;
 use sinew_pipeline::{PipelineError, ReportContext, ReportExtension};
@@ -70,7 +70,7 @@ fn show(v: Option<f64>, decimals: usize, unit: &str) -> String {
 /// with the Pearson correlation of the two series and the ratio of their
 /// RMS. Writes `han_feng_zhu_table8_<trial>.svg/.png`; returns Markdown.
 fn table8_series(study: &Study, tag: &str) -> Result<String, PipelineError> {
-    let t8 = sinew_metrics::han_feng_zhu::table8();
+    let t8 = crate::han_feng_zhu::table8();
     let times = t8.time_s.clone().unwrap_or_default();
     let mut md = String::from(
         "\n## Table 8 time series beside this study's\n\nGroup force at each time = RMS over the group's muscles (the study's `<movement>_group_forces.sto`), the paper's samples as printed. r = Pearson correlation of the two series over the paper's 21 sample times; ratio = RMS(study) / RMS(paper).\n\n| movement | group | r | ratio | paper at 0 / 2.5 / 5 s (N) | this study at 0 / 2.5 / 5 s (N) |\n|---|---|---|---|---|---|\n",
@@ -236,7 +236,7 @@ pub fn vs_study(summary: &Summary) -> (Vec<[String; 4]>, String) {
 /// Write `han_feng_zhu_tables.md` and `han_feng_zhu_vs_study.md` into the study's
 /// output folder; returns the second path.
 pub fn write(study: &Study, summary: &Summary, tag: &str) -> Result<PathBuf, PipelineError> {
-    sinew_io::write_atomic(&study.output_root.join(format!("han_feng_zhu_tables{tag}.md")), sinew_metrics::han_feng_zhu::report().as_bytes())?;
+    sinew_io::write_atomic(&study.output_root.join(format!("han_feng_zhu_tables{tag}.md")), crate::han_feng_zhu::report().as_bytes())?;
     let (_, mut md) = vs_study(summary);
     md.push_str(&table8_series(study, tag)?);
     let p = study.output_root.join(format!("han_feng_zhu_vs_study{tag}.md"));

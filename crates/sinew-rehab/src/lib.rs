@@ -35,6 +35,7 @@ pub mod compare;
 pub mod end_effector;
 pub mod exoskeleton;
 pub mod fold;
+pub mod han_feng_zhu;
 pub mod links;
 pub mod study_stage;
 

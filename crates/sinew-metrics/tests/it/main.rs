@@ -3,6 +3,5 @@
 
 mod fit;
 mod frechet;
-mod han_feng_zhu_report;
 mod mobility;
 mod trajectory_files;

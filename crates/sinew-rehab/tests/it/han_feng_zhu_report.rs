@@ -8,7 +8,7 @@
 //! `np.sqrt((x**2).mean(0))` for Table 8.
 
 use approx::assert_relative_eq;
-use sinew_metrics::han_feng_zhu::{self, Verdict, fit, table6, table7, table8_rms, table9};
+use sinew_rehab::han_feng_zhu::{self, Verdict, fit, table6, table7, table8_rms, table9};
 
 #[test]
 fn trajectory_fits_match_numpy() {
