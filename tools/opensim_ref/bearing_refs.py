@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """OpenSim 4.6's JointReaction of the arm chain of models/das3_simplified.osim
 on OpenSim's own static-optimisation forces: the reference for the muscles'
-bearing loads of the mechanism comparison (crates/sinew-rehab/tests/mechanisms.rs).
+bearing loads of the mechanism comparison (crates/sinew-rehab/tests/it/mechanisms.rs).
 
     /work/osimvenv/bin/python tools/opensim_ref/bearing_refs.py
 
