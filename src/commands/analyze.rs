@@ -20,7 +20,7 @@ use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
 use nalgebra::Vector3;
 use sinew_analyze::Accelerations;
-use sinew_analyze::tool::{Analysis, AnalyzeOptions, AnalyzeResult, Common};
+use sinew_analyze::tool::{Analysis, AnalyzeOptions, Common};
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::preprocess::PrepOptions;
 use sinew_pipeline::analyze_setup::LoadedAnalyze;
@@ -224,78 +224,13 @@ fn load(a: &AnalyzeArgs) -> anyhow::Result<(LoadedAnalyze, PathBuf)> {
     Ok((loaded, out))
 }
 
-/// Write every output as `<dir>/<name>.sto`, each whole or not at all.
-/// The texts are formatted on a few threads (most of the work); the files
-/// are then created one after another, because creating and renaming files
-/// in one folder takes that folder's lock and threads queueing for it only
-/// burn CPU. With durable writes (`SINEW_FSYNC=1`) each file waits for its
-/// flush to the disk, so then the files are written in parallel too.
-/// Outputs of fewer numbers than this, in all, are formatted on the
-/// calling thread.
-const SERIAL_RENDER_NUMBERS: usize = 10_000;
-
-pub fn write_outputs(r: &AnalyzeResult, dir: &std::path::Path) -> anyhow::Result<()> {
-    let paths: Vec<PathBuf> = r.outputs.iter().map(|o| dir.join(format!("{}.sto", o.name))).collect();
-    let durable = sinew_io::files::durable_writes();
-    // A single output, or a few small ones, is formatted here: starting
-    // threads costs more than they save (gait2392 JointReaction, one file:
-    // 0.2 ms saved; its analyses, 34 files: threads 0.5 ms faster).
-    let numbers: usize = r.outputs.iter().map(|o| o.table.n_rows() * (o.table.labels.len() + 1)).sum();
-    let threads = if durable {
-        8
-    } else if r.outputs.len() == 1 || numbers < SERIAL_RENDER_NUMBERS {
-        1
-    } else {
-        std::thread::available_parallelism().map_or(1, |n| n.get()).min(4)
-    }
-    .min(r.outputs.len());
-    if threads <= 1 && !durable {
-        for (o, p) in r.outputs.iter().zip(&paths) {
-            sinew_io::write_atomic(p, sinew_io::storage::render(p, &o.table)?.as_bytes())?;
-        }
-        return Ok(());
-    }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let texts: Vec<Vec<(usize, anyhow::Result<Option<String>>)>> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(o) = r.outputs.get(i) else {
-                            return done;
-                        };
-                        let text = sinew_io::storage::render(&paths[i], &o.table).map_err(anyhow::Error::from);
-                        let res = match text {
-                            Ok(t) if durable => sinew_io::write_atomic(&paths[i], t.as_bytes()).map(|()| None).map_err(anyhow::Error::from),
-                            Ok(t) => Ok(Some(t)),
-                            Err(e) => Err(e),
-                        };
-                        done.push((i, res));
-                    }
-                })
-            })
-            .collect();
-        workers.into_iter().map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).collect()
-    });
-    let mut texts: Vec<(usize, anyhow::Result<Option<String>>)> = texts.into_iter().flatten().collect();
-    texts.sort_by_key(|(i, _)| *i);
-    for (i, t) in texts {
-        if let Some(text) = t? {
-            sinew_io::write_atomic(&paths[i], text.as_bytes())?;
-        }
-    }
-    Ok(())
-}
-
 pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let (loaded, out) = load(&a)?;
     let t0 = Instant::now();
     let r = loaded.run()?;
     let secs = t0.elapsed().as_secs_f64();
-    write_outputs(&r, &out)?;
+    sinew_pipeline::stages::analyze::write_outputs(&r, &out)?;
     for n in &r.notes {
         eprintln!("note: {n}");
     }

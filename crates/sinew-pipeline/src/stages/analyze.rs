@@ -215,11 +215,68 @@ pub fn run(
     Ok(AnalyzeStageResult { result, reaction_peaks })
 }
 
+/// Outputs of fewer numbers than this, in all, are formatted on the
+/// calling thread by [`write_outputs`].
+const SERIAL_RENDER_NUMBERS: usize = 10_000;
+
 /// Write every output table of `r` into `dir` as `<name>.sto` (the names
-/// OpenSim gives them), each whole or not at all.
+/// OpenSim gives them), each whole or not at all. The texts are formatted
+/// on a few threads (most of the work); the files are then created one
+/// after another, because creating and renaming files in one folder takes
+/// that folder's lock and threads queueing for it only burn CPU. With
+/// durable writes (`SINEW_FSYNC=1`) each file waits for its flush to the
+/// disk, so then the files are written in parallel too.
 pub fn write_outputs(r: &AnalyzeResult, dir: &std::path::Path) -> Result<(), PipelineError> {
-    for o in &r.outputs {
-        sinew_io::storage::write(&dir.join(format!("{}.sto", o.name)), &o.table)?;
+    let paths: Vec<std::path::PathBuf> = r.outputs.iter().map(|o| dir.join(format!("{}.sto", o.name))).collect();
+    let durable = sinew_io::files::durable_writes();
+    // A single output, or a few small ones, is formatted here: starting
+    // threads costs more than they save (gait2392 JointReaction, one file:
+    // 0.2 ms saved; its analyses, 34 files: threads 0.5 ms faster).
+    let numbers: usize = r.outputs.iter().map(|o| o.table.n_rows() * (o.table.labels.len() + 1)).sum();
+    let threads = if durable {
+        8
+    } else if r.outputs.len() == 1 || numbers < SERIAL_RENDER_NUMBERS {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |n| n.get()).min(4)
+    }
+    .min(r.outputs.len());
+    if threads <= 1 && !durable {
+        for (o, p) in r.outputs.iter().zip(&paths) {
+            sinew_io::write_atomic(p, sinew_io::storage::render(p, &o.table)?.as_bytes())?;
+        }
+        return Ok(());
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let texts: Vec<Vec<(usize, Result<Option<String>, PipelineError>)>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(o) = r.outputs.get(i) else {
+                            return done;
+                        };
+                        let text = sinew_io::storage::render(&paths[i], &o.table).map_err(PipelineError::from);
+                        let res = match text {
+                            Ok(t) if durable => sinew_io::write_atomic(&paths[i], t.as_bytes()).map(|()| None).map_err(PipelineError::from),
+                            Ok(t) => Ok(Some(t)),
+                            Err(e) => Err(e),
+                        };
+                        done.push((i, res));
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).collect()
+    });
+    let mut texts: Vec<(usize, Result<Option<String>, PipelineError>)> = texts.into_iter().flatten().collect();
+    texts.sort_by_key(|(i, _)| *i);
+    for (i, t) in texts {
+        if let Some(text) = t? {
+            sinew_io::write_atomic(&paths[i], text.as_bytes())?;
+        }
     }
     Ok(())
 }
