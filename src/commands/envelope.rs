@@ -65,7 +65,7 @@ pub fn cycles_from_grf(r: &IdResult, name: &str) -> anyhow::Result<Vec<[f64; 2]>
         .position(|n| n == name)
         .with_context(|| format!("--cycles-from-grf {name}: no external force of that name (have: {})", r.external_forces.join(", ")))?;
     let fz: Vec<f64> = r.external_vertical_n.iter().map(|row| row[k]).collect();
-    let hs = sinew_id::study::heel_strikes(&r.times_s, &fz, 20.0);
+    let hs = sinew_id::comparison::heel_strikes(&r.times_s, &fz, 20.0);
     if hs.len() < 2 {
         bail!("--cycles-from-grf {name}: {} heel strike(s) found; a cycle needs two", hs.len());
     }

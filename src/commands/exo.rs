@@ -6,7 +6,7 @@
 //! sinew exo model --height-cm 175 --mass-kg 75 [--sex male|female] --out human.osim
 //! ```
 //!
-//! `study` runs everything of `sinew_exo::study` (anthropometric model, load
+//! `study` runs everything of `sinew_exo::experiment` (anthropometric model, load
 //! carriage inverse dynamics, human–exoskeleton co-simulation with a gain
 //! sweep, stability analysis, the paper's muscle law) and writes CSVs,
 //! SVG/PNG plots and `report.md` into `--out`; the flags override the study
@@ -19,7 +19,7 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use sinew_exo::anthropometry::{self, Sex};
-use sinew_exo::study::{self, StudyConfig};
+use sinew_exo::experiment::{self, ExperimentConfig};
 
 #[derive(Subcommand)]
 pub enum ExoCmd {
@@ -31,7 +31,7 @@ pub enum ExoCmd {
 
 #[derive(Args)]
 pub struct StudyArgs {
-    /// Study file (TOML; keys documented in sinew_exo::study).
+    /// Study file (TOML; keys documented in sinew_exo::experiment).
     #[arg(long, default_value = "studies/exo_load_carriage.toml")]
     pub config: PathBuf,
     /// Subject stature, cm (overrides [subject] height_cm).
@@ -72,7 +72,7 @@ pub fn run(cmd: ExoCmd) -> anyhow::Result<()> {
 }
 
 fn run_study(a: StudyArgs) -> anyhow::Result<()> {
-    let mut cfg = StudyConfig::read(&a.config).with_context(|| format!("reading study file {}", a.config.display()))?;
+    let mut cfg = ExperimentConfig::read(&a.config).with_context(|| format!("reading study file {}", a.config.display()))?;
     if let Some(h) = a.height_cm {
         cfg.subject.height_cm = h;
     }
@@ -96,8 +96,8 @@ fn run_study(a: StudyArgs) -> anyhow::Result<()> {
         cfg.load.mass_kg,
         cfg.controller.sweep_kp.len()
     );
-    let r = study::run(cfg).context("running the exoskeleton study")?;
-    let report = study::write_outputs(&r, &a.out).with_context(|| format!("writing outputs to {}", a.out.display()))?;
+    let r = experiment::run(cfg).context("running the exoskeleton study")?;
+    let report = experiment::write_outputs(&r, &a.out).with_context(|| format!("writing outputs to {}", a.out.display()))?;
     let c = &r.controller;
     if let Some([lo, hi]) = c.critical_bracket {
         eprintln!(

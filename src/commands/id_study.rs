@@ -32,8 +32,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
+use sinew_id::comparison::{self, Axis, Condition};
 use sinew_id::payload::{LoadedGrfEstimate, Payload};
-use sinew_id::study::{self, Axis, Condition};
 
 #[derive(Args, Debug)]
 pub struct IdStudyArgs {
@@ -124,13 +124,13 @@ pub fn run(a: IdStudyArgs) -> anyhow::Result<()> {
         Some(f) => Axis::GaitCycle { force: f.clone(), threshold_n: a.grf_threshold_n },
     };
     let conds: Vec<Condition> = conditions.into_iter().map(|(name, result)| Condition { name, result }).collect();
-    let cmp = study::compare(&conds, &columns, &axis)?;
+    let cmp = comparison::compare(&conds, &columns, &axis)?;
     for (c, cy) in cmp.conditions.iter().zip(&cmp.cycles) {
         let _ = writeln!(notes, "gait cycle [{c}]: heel strikes at {:.4} s and {:.4} s", cy[0], cy[1]);
     }
     sinew_io::write_atomic(&a.out_dir.join("curves.csv"), cmp.curves_csv().as_bytes())?;
     let peaks = cmp.peaks();
-    sinew_io::write_atomic(&a.out_dir.join("peaks.csv"), study::peaks_csv(&peaks, &cmp.x_label).as_bytes())?;
+    sinew_io::write_atomic(&a.out_dir.join("peaks.csv"), comparison::peaks_csv(&peaks, &cmp.x_label).as_bytes())?;
     sinew_io::write_atomic(&a.out_dir.join("notes.txt"), notes.as_bytes())?;
 
     let mut fig = sinew_plot::Figure::new("Inverse dynamics: unloaded vs loaded");

@@ -15,7 +15,7 @@
 //! Integrals treat `τ`, `ω` as linear between samples, so `P` is quadratic
 //! per interval; `∫ max(P, 0)` splits each interval at the roots of `P`
 //! (exact for piecewise-linear data). Cycles are `[t₀, t₁]` intervals (e.g.
-//! heel strike to heel strike, [`sinew_id::study::heel_strikes`]); without
+//! heel strike to heel strike, [`sinew_id::comparison::heel_strikes`]); without
 //! cycles the whole trial counts as one. Units: N·m, rad/s, W, J for
 //! rotational coordinates; N, m/s, W, J for translational ones.
 //!

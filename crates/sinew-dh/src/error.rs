@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DhError {
     #[error("{}: cannot read: {source}", path.display())]
     Read { path: PathBuf, source: std::io::Error },
@@ -20,8 +21,9 @@ pub enum DhError {
     Argument(String),
     #[error("building the Sinew model: {0}")]
     Model(#[from] sinew_model::ModelError),
-    #[error("{}: plotting failed: {msg}", path.display())]
-    Plot { path: PathBuf, msg: String },
+    /// A figure could not be drawn or written (the error names the file).
+    #[error(transparent)]
+    Plot(#[from] sinew_plot::PlotError),
 }
 
 /// 1-based line number of byte `offset` in `text`.

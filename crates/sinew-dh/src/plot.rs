@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use sinew_plot::{Figure, Panel, PlotError, Series};
+use sinew_plot::{Figure, Panel, Series};
 
 use crate::error::DhError;
 use crate::trajectory::Samples;
@@ -43,13 +43,6 @@ impl Quantity {
 
 const QUANTITIES: [Quantity; 3] = [Quantity::Position, Quantity::Velocity, Quantity::Acceleration];
 
-fn plot_err(e: PlotError) -> DhError {
-    match e {
-        PlotError::Draw { path, msg } => DhError::Plot { path, msg },
-        PlotError::Format { path } => DhError::Argument(format!("{}: plot files must end in .svg or .png", path.display())),
-    }
-}
-
 /// One joint's position, velocity and acceleration (three panels), to an
 /// `.svg` or `.png` file (format from the extension).
 pub fn plot_joint(path: &Path, s: &Samples, joint: usize, title: &str) -> Result<(), DhError> {
@@ -67,7 +60,7 @@ pub fn plot_joint(path: &Path, s: &Samples, joint: usize, title: &str) -> Result
             hlines: vec![],
         });
     }
-    f.write(path).map_err(plot_err)
+    Ok(f.write(path)?)
 }
 
 /// One quantity for all joints, to an `.svg` or `.png` file.
@@ -81,7 +74,7 @@ pub fn plot_overview(path: &Path, s: &Samples, q: Quantity, title: &str) -> Resu
         series: (0..s.names.len()).map(|j| Series::new(s.names[j].clone(), s.time_s.clone(), q.values(s, j))).collect(),
         hlines: vec![],
     });
-    f.write(path).map_err(plot_err)
+    Ok(f.write(path)?)
 }
 
 #[cfg(test)]

@@ -21,7 +21,7 @@
 //! # The study file
 //!
 //! `sinew exo study --config studies/exo_load_carriage.toml --out outputs/exo`
-//! runs everything; see [`study::StudyConfig`] for every key (all optional
+//! runs everything; see [`experiment::ExperimentConfig`] for every key (all optional
 //! except the data files), e.g.
 //!
 //! ```toml
@@ -38,6 +38,7 @@
 
 pub mod anthropometry;
 pub mod cosim;
+pub mod experiment;
 pub mod gait;
 pub mod load_carriage;
 pub mod osim_export;
@@ -45,7 +46,6 @@ pub mod paper_muscle;
 pub mod passive;
 pub mod report;
 pub mod stability;
-pub mod study;
 
 use std::path::PathBuf;
 

@@ -7,9 +7,9 @@ use std::path::Path;
 use sinew_plot::{Figure, Panel, Series};
 
 use crate::Result;
+use crate::experiment::{ExperimentResult, JOINTS};
 use crate::gait::normalize_cycle;
 use crate::load_carriage::Case;
-use crate::study::{JOINTS, StudyResult};
 
 /// Peaks quoted by the paper (Fig. 15 caption), N·m: (joint, unloaded, loaded).
 pub const PAPER_PEAKS: [(&str, Option<f64>, Option<f64>); 3] =
@@ -26,7 +26,7 @@ fn cycle_pct() -> Vec<f64> {
 }
 
 /// Per-body inertial parameters of both human models.
-pub fn segments_csv(r: &StudyResult) -> String {
+pub fn segments_csv(r: &ExperimentResult) -> String {
     let mut o = String::from("model,body,mass_kg,com_x_m,com_y_m,com_z_m,ixx_kgm2,iyy_kgm2,izz_kgm2\n");
     for (label, m) in [("deleva", &r.prepared.deleva.model), ("scaled_gait10dof18musc", &r.prepared.scaled)] {
         for b in crate::anthropometry::summarize(m) {
@@ -47,12 +47,12 @@ pub fn segments_csv(r: &StudyResult) -> String {
     o
 }
 
-fn model_sets(r: &StudyResult) -> [(&'static str, &crate::study::ModelCases); 2] {
+fn model_sets(r: &ExperimentResult) -> [(&'static str, &crate::experiment::ModelCases); 2] {
     [("deleva", &r.deleva), ("osim", &r.osim)]
 }
 
 /// Torque and power curves over the gait cycle (0–100 %, 101 points).
-pub fn curves_csv(r: &StudyResult) -> String {
+pub fn curves_csv(r: &ExperimentResult) -> String {
     let [c0, c1] = r.prepared.cycle_s;
     let mut cols: Vec<(String, Vec<f64>)> = vec![("cycle_pct".into(), cycle_pct())];
     for (label, mc) in model_sets(r) {
@@ -80,7 +80,7 @@ fn table(cols: &[(String, Vec<f64>)]) -> String {
     o
 }
 
-pub fn peaks_csv(r: &StudyResult) -> String {
+pub fn peaks_csv(r: &ExperimentResult) -> String {
     let mut o = String::from("model,case,joint,torque_max_nm,torque_min_nm,torque_peak_abs_nm,power_max_w,power_min_w,work_pos_j,work_neg_j\n");
     for (label, mc) in model_sets(r) {
         for (c, stats) in mc.cases.iter().zip(&mc.stats) {
@@ -103,15 +103,15 @@ pub fn peaks_csv(r: &StudyResult) -> String {
     o
 }
 
-fn joint_names(r: &StudyResult) -> Vec<String> {
+fn joint_names(r: &ExperimentResult) -> Vec<String> {
     r.controller.exo.joints.iter().map(|&(e, _)| r.controller.exo.model.coordinates()[e].name.clone()).collect()
 }
 
-fn act_names(r: &StudyResult) -> Vec<String> {
+fn act_names(r: &ExperimentResult) -> Vec<String> {
     r.controller.exo.actuated.iter().map(|&e| r.controller.exo.model.coordinates()[e].name.clone()).collect()
 }
 
-pub fn sweep_csv(r: &StudyResult) -> String {
+pub fn sweep_csv(r: &ExperimentResult) -> String {
     let names = joint_names(r);
     let acts = act_names(r);
     let mut o = String::from("kp,kd_s,k_l,stable,growth_ratio,diverged");
@@ -145,7 +145,7 @@ pub fn sweep_csv(r: &StudyResult) -> String {
     o
 }
 
-pub fn operating_csv(r: &StudyResult) -> String {
+pub fn operating_csv(r: &ExperimentResult) -> String {
     let names = joint_names(r);
     let acts = act_names(r);
     let mut o = String::from("time_s");
@@ -169,7 +169,7 @@ pub fn operating_csv(r: &StudyResult) -> String {
     o
 }
 
-pub fn stability_csv(r: &StudyResult) -> String {
+pub fn stability_csv(r: &ExperimentResult) -> String {
     let c = &r.controller;
     let mut o = String::from("analysis,joint,inertia_kgm2,coupling_stiffness_nm_per_rad,coupling_damping_nms,critical_kp\n");
     for (n, j, k, b, kc) in &c.single_joint {
@@ -188,13 +188,13 @@ pub fn stability_csv(r: &StudyResult) -> String {
     o
 }
 
-fn cyc(r: &StudyResult, t: &[f64], v: &[f64]) -> Vec<f64> {
+fn cyc(r: &ExperimentResult, t: &[f64], v: &[f64]) -> Vec<f64> {
     let [c0, c1] = r.prepared.cycle_s;
     normalize_cycle(t, v, c0, c1, N_CYCLE)
 }
 
 /// All figures, as SVG and PNG.
-pub fn plots(r: &StudyResult, out: &Path) -> Result<()> {
+pub fn plots(r: &ExperimentResult, out: &Path) -> Result<()> {
     let x = cycle_pct();
     // 1. Torques and 2. powers per joint and case.
     for (what, stem, unit) in [("moment", "load_carriage_torques", "N·m"), ("power", "load_carriage_power", "W")] {
@@ -325,7 +325,7 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// The Markdown report.
-pub fn markdown(r: &StudyResult) -> String {
+pub fn markdown(r: &ExperimentResult) -> String {
     let p = &r.prepared;
     let cfg = &r.cfg;
     let d = &p.deleva.dims;
@@ -581,7 +581,7 @@ pub fn markdown(r: &StudyResult) -> String {
             let _ = writeln!(
                 o,
                 "* walking co-simulation: stable at K_p = {a:.2}, unstable at K_p = {b:.2} (a run is unstable if it diverges or its interaction torque grows ×{:.1} over the trial);",
-                crate::study::GROWTH_LIMIT
+                crate::experiment::GROWTH_LIMIT
             );
         }
         None => {

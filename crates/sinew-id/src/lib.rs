@@ -16,6 +16,7 @@
 //! * [`study`]: loaded-vs-unloaded curves, gait-cycle normalisation, peaks.
 
 pub mod body_forces;
+pub mod comparison;
 pub mod crba;
 pub mod external_loads;
 pub mod filter;
@@ -28,7 +29,6 @@ pub mod payload;
 pub mod preprocess;
 pub mod rnea;
 pub mod spline;
-pub mod study;
 pub mod tool;
 
 pub use rnea::InverseDynamics;

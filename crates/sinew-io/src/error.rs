@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum IoError {
     #[error("{}: cannot read: {source}", path.display())]
     Read { path: PathBuf, source: std::io::Error },
@@ -19,6 +20,10 @@ pub enum IoError {
     /// A whole-file problem (e.g. a model that is not a tree).
     #[error("{}: {msg}", path.display())]
     Invalid { path: PathBuf, msg: String },
+    /// The file's model is not a valid model (`ModelBuilder::build`: the
+    /// bodies do not form a tree, an index out of range, …).
+    #[error("{}: {source}", path.display())]
+    Model { path: PathBuf, source: sinew_model::ModelError },
     /// A file Sinew refuses to read or write: not a regular file, too large,
     /// or an output that would replace an input.
     #[error("{}: {msg}", path.display())]

@@ -665,7 +665,7 @@ impl Loader {
             }
             b.dropped = std::mem::take(&mut self.unsupported);
         }
-        b.build().map_err(|e| IoError::Invalid { path: self.path.clone(), msg: e.to_string() })
+        b.build().map_err(|source| IoError::Model { path: self.path.clone(), source })
     }
 
     /// Record an element Sinew cannot simulate (see [`load_with`]).

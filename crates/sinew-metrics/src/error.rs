@@ -6,6 +6,7 @@ use std::path::PathBuf;
 /// File variants name the file (and line/column where there is one) and say
 /// what was expected.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum MetricsError {
     /// A curve or series with no samples.
     #[error("{what} is empty: at least one sample is needed")]

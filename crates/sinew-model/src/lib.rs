@@ -27,7 +27,8 @@ pub use kinematics::Kinematics;
 pub use model::*;
 
 /// Errors from model construction and evaluation.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum ModelError {
     #[error("bad function: {0}")]
     BadFunction(String),

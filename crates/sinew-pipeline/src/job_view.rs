@@ -157,8 +157,8 @@ fn ground_reactions(files: &crate::trial_input::TrialFiles) -> (Vec<ForceFrames>
         };
         let fy: Vec<f64> = ff.force_n.iter().map(|x| x.y).collect();
         match side(&f.applied_to_body, &f.name) {
-            Some(true) => right = sinew_id::study::heel_strikes(&data.time_s, &fy, HEEL_STRIKE_N),
-            Some(false) => left = sinew_id::study::heel_strikes(&data.time_s, &fy, HEEL_STRIKE_N),
+            Some(true) => right = sinew_id::comparison::heel_strikes(&data.time_s, &fy, HEEL_STRIKE_N),
+            Some(false) => left = sinew_id::comparison::heel_strikes(&data.time_s, &fy, HEEL_STRIKE_N),
             None => {}
         }
         forces.push(ff);

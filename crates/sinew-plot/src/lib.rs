@@ -22,6 +22,7 @@ fn register_font() {
 }
 
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PlotError {
     #[error("{}: {msg}", path.display())]
     Draw { path: PathBuf, msg: String },

@@ -64,9 +64,10 @@ pub fn io(py: Python<'_>, e: &sinew_io::IoError) -> PyErr {
         E::Read { path, .. } | E::Write { path, .. } | E::Refused { path, .. } => raise::<FileError>(py, msg, at_file(path)),
         E::Parse { path, line, .. } => raise::<FormatError>(py, msg, At { line: Some(*line), ..at_file(path) }),
         E::Xml { path, element, .. } => raise::<FormatError>(py, msg, At { element: Some(element.clone()), ..at_file(path) }),
-        E::Invalid { path, .. } => raise::<FormatError>(py, msg, at_file(path)),
+        E::Invalid { path, .. } | E::Model { path, .. } => raise::<FormatError>(py, msg, at_file(path)),
         E::Unsupported { path, .. } => raise::<UnsupportedError>(py, msg, at_file(path)),
         E::Setting { .. } => raise::<SettingError>(py, msg, At::default()),
+        _ => raise::<SinewError>(py, msg, At::default()),
     }
 }
 

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use sinew_exo::study::{self, StudyConfig};
+use sinew_exo::experiment::{self, ExperimentConfig};
 use sinew_rehab::han_feng_zhu as hfz;
 
 use crate::errors;
@@ -137,7 +137,7 @@ pub fn exo_study(
     bisection_steps: Option<usize>,
     plot_kp: Option<Vec<f64>>,
 ) -> PyResult<String> {
-    let mut cfg = py.detach(|| StudyConfig::read(&config)).map_err(|e| errors::exo(py, &e))?;
+    let mut cfg = py.detach(|| ExperimentConfig::read(&config)).map_err(|e| errors::exo(py, &e))?;
     if let Some(h) = height_cm {
         cfg.subject.height_cm = h;
     }
@@ -168,6 +168,6 @@ pub fn exo_study(
     if let Some(p) = plot_kp {
         cfg.controller.plot_kp = p;
     }
-    let report = py.detach(|| study::run(cfg).and_then(|r| study::write_outputs(&r, &out))).map_err(|e| errors::exo(py, &e))?;
+    let report = py.detach(|| experiment::run(cfg).and_then(|r| experiment::write_outputs(&r, &out))).map_err(|e| errors::exo(py, &e))?;
     Ok(report.display().to_string())
 }

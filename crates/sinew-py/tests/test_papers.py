@@ -122,7 +122,7 @@ def test_upper_limb_arm_check_equals_the_cli(sinew_cli):
 
 def test_exo_study_tables(tmp_path):
     """The exoskeleton study with the reduced gain sweep of
-    `crates/sinew-exo/tests/it/study.rs`, and what that test asserts: the load
+    `crates/sinew-exo/tests/it/experiment.rs`, and what that test asserts: the load
     carried by the human raises every joint's peak torque, carried by the
     exoskeleton it brings them back within 15 % of the unloaded walk; the two
     human models agree within 25 % on the unloaded peaks; gain 4 is stable,

@@ -16,6 +16,7 @@ pub(crate) fn at(origin: &str) -> String {
 }
 
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ScaleError {
     /// A measurement names a marker the model does not have.
     #[error("{}measurement '{measurement}': marker '{marker}' is not in the model{}", at(origin), hint(closest))]

@@ -86,7 +86,7 @@ pub fn mean_sd(curves: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
 
 /// `y(t)` over one cycle at 101 points.
 pub fn normalise_cycle(times_s: &[f64], y: &[f64], (a, b): (f64, f64)) -> Vec<f64> {
-    (0..=100).map(|k| sinew_id::study::interp(times_s, y, a + (b - a) * k as f64 / 100.0)).collect()
+    (0..=100).map(|k| sinew_id::comparison::interp(times_s, y, a + (b - a) * k as f64 / 100.0)).collect()
 }
 
 /// One figure of small panels for `names` (rows from [`rows_left_right`]),

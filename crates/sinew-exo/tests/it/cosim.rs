@@ -67,8 +67,8 @@ fn interaction_torque_is_generalized_cuff_force() {
 #[test]
 fn integrators_agree() {
     let cfg = common::config(&[0.0]);
-    let p = sinew_exo::study::prepare(&cfg).unwrap();
-    let exo = cosim::build_exoskeleton(&p.deleva, &cfg.exo, Some(&sinew_exo::study::exo_load(&cfg, &p.deleva))).unwrap();
+    let p = sinew_exo::experiment::prepare(&cfg).unwrap();
+    let exo = cosim::build_exoskeleton(&p.deleva, &cfg.exo, Some(&sinew_exo::experiment::exo_load(&cfg, &p.deleva))).unwrap();
     let motion = HumanMotion::from_trajectory(&p.deleva_setup.traj).unwrap();
     let shares = GroundShares::Measured(p.trial.vertical_by_side().unwrap());
     let g = Gains { kp: 3.0, kd_s: 0.015 };
@@ -115,8 +115,8 @@ fn integrators_agree() {
 #[test]
 fn walking_interaction_falls_as_eq3_predicts() {
     let cfg = common::config(&[0.0]);
-    let p = sinew_exo::study::prepare(&cfg).unwrap();
-    let exo = cosim::build_exoskeleton(&p.deleva, &cfg.exo, Some(&sinew_exo::study::exo_load(&cfg, &p.deleva))).unwrap();
+    let p = sinew_exo::experiment::prepare(&cfg).unwrap();
+    let exo = cosim::build_exoskeleton(&p.deleva, &cfg.exo, Some(&sinew_exo::experiment::exo_load(&cfg, &p.deleva))).unwrap();
     let motion = HumanMotion::from_trajectory(&p.deleva_setup.traj).unwrap();
     let shares = GroundShares::Measured(p.trial.vertical_by_side().unwrap());
     let times = &p.deleva_setup.traj.times_s;
@@ -142,8 +142,8 @@ fn walking_interaction_falls_as_eq3_predicts() {
 #[test]
 fn linearized_critical_gain_predicts_walking() {
     let cfg = common::config(&[0.0]);
-    let p = sinew_exo::study::prepare(&cfg).unwrap();
-    let exo = cosim::build_exoskeleton(&p.deleva, &cfg.exo, Some(&sinew_exo::study::exo_load(&cfg, &p.deleva))).unwrap();
+    let p = sinew_exo::experiment::prepare(&cfg).unwrap();
+    let exo = cosim::build_exoskeleton(&p.deleva, &cfg.exo, Some(&sinew_exo::experiment::exo_load(&cfg, &p.deleva))).unwrap();
     let hm = &p.deleva_setup.model;
     let kc = cosim::linearized_critical_kp(hm, &hm.default_q(), &exo, 1e3).unwrap().expect("finite critical gain");
     let motion = HumanMotion::from_trajectory(&p.deleva_setup.traj).unwrap();
@@ -160,6 +160,6 @@ fn linearized_critical_gain_predicts_walking() {
         m(t1 - 0.5, t1) / m(t0 + 0.1, t0 + 1.0)
     };
     let (below, above) = (growth(0.8 * kc), growth(1.25 * kc));
-    assert!(below < sinew_exo::study::GROWTH_LIMIT, "K_p = {}: growth {below}", 0.8 * kc);
-    assert!(above > sinew_exo::study::GROWTH_LIMIT, "K_p = {}: growth {above}", 1.25 * kc);
+    assert!(below < sinew_exo::experiment::GROWTH_LIMIT, "K_p = {}: growth {below}", 0.8 * kc);
+    assert!(above > sinew_exo::experiment::GROWTH_LIMIT, "K_p = {}: growth {above}", 1.25 * kc);
 }

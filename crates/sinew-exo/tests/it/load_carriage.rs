@@ -42,7 +42,7 @@ fn id_loop_matches_opensim() {
 #[test]
 fn grf_transfer_keeps_ankle_moments() {
     let cfg = common::config(&[0.0]);
-    let p = sinew_exo::study::prepare(&cfg).unwrap();
+    let p = sinew_exo::experiment::prepare(&cfg).unwrap();
     let (o, d) = (&p.osim_setup, &p.deleva_setup);
     for (k, body) in o.grf.bodies.iter().enumerate() {
         let side = if body.ends_with("_r") { "ankle_r" } else { "ankle_l" };
@@ -66,7 +66,7 @@ fn grf_transfer_keeps_ankle_moments() {
 #[test]
 fn scaled_trial_is_dynamically_similar() {
     let cfg = common::config(&[0.0]);
-    let p = sinew_exo::study::prepare(&cfg).unwrap();
+    let p = sinew_exo::experiment::prepare(&cfg).unwrap();
     let trial = Trial::load(&common::repo("tests/data/exo/subject01_walk_IK.mot"), &common::repo("tests/data/motions/subject01_walk_grf.xml")).unwrap();
     let opts = PrepOptions::default();
     let run = |model: &sinew_model::Model, t: &Trial| {
@@ -95,10 +95,10 @@ fn scaled_trial_is_dynamically_similar() {
 #[test]
 fn loaded_grf_estimate_balances_the_load() {
     let cfg = common::config(&[0.0]);
-    let p = sinew_exo::study::prepare(&cfg).unwrap();
+    let p = sinew_exo::experiment::prepare(&cfg).unwrap();
     let h = &p.deleva_setup;
     let u = load_carriage::unloaded(h).unwrap();
-    let l = load_carriage::human_carries(h, &sinew_exo::study::torso_payload(&cfg)).unwrap();
+    let l = load_carriage::human_carries(h, &sinew_exo::experiment::torso_payload(&cfg)).unwrap();
     let vf = p.trial.vertical_by_side().unwrap();
     let mut n = 0;
     for c in ["pelvis_tx", "pelvis_ty", "pelvis_tz"] {

@@ -4,8 +4,8 @@
 mod anthropometry;
 mod common;
 mod cosim;
+mod experiment;
 mod fd;
 mod load_carriage;
 mod paper_muscle;
 mod stability;
-mod study;

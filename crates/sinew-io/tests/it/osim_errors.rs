@@ -114,7 +114,8 @@ fn truncated_file() {
 fn body_without_joint_is_invalid() {
     let t = SAMPLE.replace("</objects></BodySet>", "<Body name=\"loose\"><mass>1</mass></Body></objects></BodySet>");
     match load(&t) {
-        Err(IoError::Invalid { msg, .. }) => assert!(msg.contains("loose"), "{msg}"),
+        // The model's own error, wrapped with the file.
+        Err(e @ IoError::Model { .. }) => assert!(e.to_string().contains("loose"), "{e}"),
         other => panic!("expected invalid-model error, got {other:?}"),
     }
 }

@@ -14,6 +14,7 @@ pub use super::thelen2003_compliant::{Equilibrium, FiberState};
 
 /// Why a fibre state is not available.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum FiberStateError {
     #[error(
         "muscle '{muscle}' ({type_name}): Sinew does not compute the elastic-tendon fibre state of this muscle type (supported: Thelen2003Muscle, Millard2012EquilibriumMuscle with an elastic tendon)"

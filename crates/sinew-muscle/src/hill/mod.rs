@@ -73,11 +73,16 @@ use sinew_model::ForceElement;
 
 /// Errors building a muscle model from its description.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum HillError {
     #[error("muscle '{muscle}': property <{property}> is {value}, expected {expected}")]
     InvalidProperty { muscle: String, property: String, value: String, expected: String },
     #[error("muscle '{muscle}': <{curve}>: {message}")]
     Curve { muscle: String, curve: String, message: String },
+    /// A curve's function (e.g. the default spline of a muscle type) could
+    /// not be built.
+    #[error("muscle '{muscle}': <{curve}>: {source}")]
+    CurveFunction { muscle: String, curve: String, source: sinew_model::ModelError },
     /// A curve's parameters are inconsistent (no muscle context yet).
     #[error("invalid curve: {0}")]
     InvalidCurve(String),

@@ -100,7 +100,11 @@ pub struct SchutteIsometric {
 fn curve(p: &Props<'_>, name: &str, x: &[f64], y: &[f64]) -> Result<Function, HillError> {
     match p.fe.functions.get(name) {
         Some(f) => Ok(f.clone()),
-        None => CubicSpline::simm(x.to_vec(), y.to_vec()).map(Function::Cubic).map_err(|e| p.curve_error(name, HillError::InvalidCurve(e.to_string()))),
+        None => CubicSpline::simm(x.to_vec(), y.to_vec()).map(Function::Cubic).map_err(|source| HillError::CurveFunction {
+            muscle: p.fe.name.clone(),
+            curve: name.into(),
+            source,
+        }),
     }
 }
 

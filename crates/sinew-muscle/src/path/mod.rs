@@ -80,6 +80,7 @@ use wrap::WrapLine;
 
 /// Errors building a muscle path.
 #[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum PathError {
     #[error("force '{force}': path has {count} points; a path needs at least 2")]
     TooFewPoints { force: String, count: usize },

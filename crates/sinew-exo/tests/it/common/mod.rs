@@ -12,8 +12,8 @@ pub fn repo(p: &str) -> PathBuf {
 }
 
 /// The bundled study file with a reduced gain sweep.
-pub fn config(sweep: &[f64]) -> sinew_exo::study::StudyConfig {
-    let mut cfg = sinew_exo::study::StudyConfig::read(&repo("tests/data/studies/exo_load_carriage.toml")).unwrap();
+pub fn config(sweep: &[f64]) -> sinew_exo::experiment::ExperimentConfig {
+    let mut cfg = sinew_exo::experiment::ExperimentConfig::read(&repo("tests/data/studies/exo_load_carriage.toml")).unwrap();
     cfg.controller.sweep_kp = sweep.to_vec();
     cfg
 }

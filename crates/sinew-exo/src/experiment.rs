@@ -63,7 +63,7 @@ fn d_name() -> String {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct StudyConfig {
+pub struct ExperimentConfig {
     #[serde(default = "d_name")]
     pub name: String,
     #[serde(default)]
@@ -174,10 +174,10 @@ impl Default for MuscleDemoCfg {
     }
 }
 
-impl StudyConfig {
+impl ExperimentConfig {
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| ExoError::Study { path: path.to_path_buf(), msg: format!("cannot read: {e}") })?;
-        let mut cfg: StudyConfig = toml::from_str(&text).map_err(|e| ExoError::Study { path: path.to_path_buf(), msg: e.to_string() })?;
+        let mut cfg: ExperimentConfig = toml::from_str(&text).map_err(|e| ExoError::Study { path: path.to_path_buf(), msg: e.to_string() })?;
         cfg.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         cfg.check().map_err(|msg| ExoError::Study { path: path.to_path_buf(), msg })?;
         Ok(cfg)
@@ -222,7 +222,7 @@ pub struct Prepared {
     pub notes: Vec<String>,
 }
 
-pub fn prepare(cfg: &StudyConfig) -> Result<Prepared> {
+pub fn prepare(cfg: &ExperimentConfig) -> Result<Prepared> {
     let h = cfg.subject.height_cm / 100.0;
     let m = cfg.subject.mass_kg;
     let source = sinew_io::osim::load(&cfg.path(&cfg.data.model))?;
@@ -311,8 +311,8 @@ pub struct ControllerResult {
 }
 
 /// Everything the study computed.
-pub struct StudyResult {
-    pub cfg: StudyConfig,
+pub struct ExperimentResult {
+    pub cfg: ExperimentConfig,
     pub prepared: Prepared,
     pub deleva: ModelCases,
     pub osim: ModelCases,
@@ -338,7 +338,7 @@ fn growth_ratio(r: &cosim::RunResult, t0: f64, t1: f64) -> f64 {
 /// by more than this factor from the first second to the last half second.
 pub const GROWTH_LIMIT: f64 = 1.5;
 
-pub fn controller(p: &Prepared, cfg: &StudyConfig) -> Result<ControllerResult> {
+pub fn controller(p: &Prepared, cfg: &ExperimentConfig) -> Result<ControllerResult> {
     let d = &p.deleva;
     let load = exo_load(cfg, d);
     let exo = cosim::build_exoskeleton(d, &cfg.exo, Some(&load))?;
@@ -412,13 +412,13 @@ pub fn controller(p: &Prepared, cfg: &StudyConfig) -> Result<ControllerResult> {
 
 /// The load on the exoskeleton frame: the backpack of `[load]` at the same
 /// place relative to the pelvis as on the upright torso.
-pub fn exo_load(cfg: &StudyConfig, d: &Anthropometric) -> Load {
+pub fn exo_load(cfg: &ExperimentConfig, d: &Anthropometric) -> Load {
     let w = d.dims.waist_m;
     let c = cfg.load.com_m;
     Load { mass_kg: cfg.load.mass_kg, com_m: [w.x + c[0], w.y + c[1], w.z + c[2]], inertia_kgm2: cfg.load.inertia_kgm2 }
 }
 
-pub fn torso_payload(cfg: &StudyConfig) -> Payload {
+pub fn torso_payload(cfg: &ExperimentConfig) -> Payload {
     Payload { body: "torso".into(), mass_kg: cfg.load.mass_kg, com_m: Vector3::from(cfg.load.com_m), inertia_kgm2: Vector3::from(cfg.load.inertia_kgm2) }
 }
 
@@ -434,7 +434,7 @@ pub struct MuscleDemo {
     pub window_s: [f64; 2],
 }
 
-pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
+pub fn muscle_demo(p: &Prepared, cfg: &ExperimentConfig) -> Result<MuscleDemo> {
     use crate::paper_muscle::{LinearPathMuscle, PaperMuscle, f_max_from_pcsa};
     use sinew_id::forward_dynamics::MultibodySystem;
     use sinew_id::integrators::{Dopri5, Flow};
@@ -546,7 +546,7 @@ pub fn muscle_demo(p: &Prepared, cfg: &StudyConfig) -> Result<MuscleDemo> {
 }
 
 /// Run the whole study (no files written; see [`write_outputs`]).
-pub fn run(cfg: StudyConfig) -> Result<StudyResult> {
+pub fn run(cfg: ExperimentConfig) -> Result<ExperimentResult> {
     let p = prepare(&cfg)?;
     let load = torso_payload(&cfg);
     let dc = vec![load_carriage::unloaded(&p.deleva_setup)?, load_carriage::human_carries(&p.deleva_setup, &load)?];
@@ -560,7 +560,7 @@ pub fn run(cfg: StudyConfig) -> Result<StudyResult> {
     let deleva = model_cases("de Leva model", dc, p.cycle_s)?;
     let osim = model_cases("scaled gait10dof18musc", oc, p.cycle_s)?;
     let muscle = muscle_demo(&p, &cfg)?;
-    Ok(StudyResult { cfg, prepared: p, deleva, osim, controller: ctl, muscle })
+    Ok(ExperimentResult { cfg, prepared: p, deleva, osim, controller: ctl, muscle })
 }
 
 fn write_text(path: &Path, text: &str) -> Result<()> {
@@ -570,7 +570,7 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
 
 /// Write CSVs, plots, the `.osim` model and the Markdown report into
 /// `out`; returns the report's path.
-pub fn write_outputs(r: &StudyResult, out: &Path) -> Result<PathBuf> {
+pub fn write_outputs(r: &ExperimentResult, out: &Path) -> Result<PathBuf> {
     std::fs::create_dir_all(out).map_err(|e| ExoError::Write { path: out.to_path_buf(), source: e })?;
     let p = &r.prepared;
     crate::osim_export::write(

@@ -2,7 +2,7 @@
 
 use crate::common;
 
-use sinew_exo::study::{self, StudyConfig};
+use sinew_exo::experiment::{self, ExperimentConfig};
 
 #[test]
 fn study_file_errors_name_the_file() {
@@ -15,7 +15,7 @@ fn study_file_errors_name_the_file() {
     ] {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
-        let e = StudyConfig::read(&p).unwrap_err().to_string();
+        let e = ExperimentConfig::read(&p).unwrap_err().to_string();
         assert!(e.contains(name) && e.contains(needle), "{e}");
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -29,9 +29,9 @@ fn bundled_study_end_to_end() {
     let mut cfg = common::config(&[0.0, 4.0, 14.0]);
     cfg.controller.bisection_steps = 1;
     cfg.controller.plot_kp = vec![0.0, 4.0];
-    let r = study::run(cfg).unwrap();
+    let r = experiment::run(cfg).unwrap();
     let out = std::env::temp_dir().join(format!("sinew-exo-out-{}", std::process::id()));
-    let report = study::write_outputs(&r, &out).unwrap();
+    let report = experiment::write_outputs(&r, &out).unwrap();
     let text = std::fs::read_to_string(&report).unwrap();
     assert!(text.contains("## 2. Load carriage") && text.contains("| hip | de Leva |"));
     for f in
