@@ -37,7 +37,7 @@ pub fn read(path: &Path) -> Result<Trajectory, IoError> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     match ext.as_str() {
         "csv" => {
-            let text = std::fs::read_to_string(path).map_err(|source| IoError::Read { path: path.to_path_buf(), source })?;
+            let text = crate::files::read_input_string(path)?;
             parse_csv(&text, path)
         }
         "sto" | "mot" => {
