@@ -108,7 +108,7 @@ pub struct IdArgs {
 }
 
 /// Parse `BODY:FX,FY,FZ[:PX,PY,PZ]`.
-fn parse_body_force(model: &sinew_model::Model, spec: &str) -> anyhow::Result<(usize, Vector3<f64>, Vector3<f64>)> {
+fn parse_body_force(model: &sinew_model::Model, spec: &str) -> anyhow::Result<(sinew_model::BodyIndex, Vector3<f64>, Vector3<f64>)> {
     let parts: Vec<&str> = spec.split(':').collect();
     if parts.len() != 2 && parts.len() != 3 {
         bail!("--body-force '{spec}': expected BODY:FX,FY,FZ[:PX,PY,PZ]");
@@ -127,7 +127,7 @@ fn parse_body_force(model: &sinew_model::Model, spec: &str) -> anyhow::Result<(u
     };
     let f = triple(parts[1], "the force")?;
     let p = if parts.len() == 3 { triple(parts[2], "the point")? } else { Vector3::zeros() };
-    Ok((body.0, f, p))
+    Ok((body, f, p))
 }
 
 /// Load everything the arguments name (a setup, or flags), payloads merged.

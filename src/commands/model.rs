@@ -5,7 +5,6 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Subcommand;
-use sinew_model::CoordIndex;
 use sinew_model::{JointKind, Model, MotionType};
 
 #[derive(Subcommand)]
@@ -104,7 +103,7 @@ pub fn info_text(m: &Model) -> String {
         if c.clamped {
             flags.push("clamped");
         }
-        if m.is_dependent(m.coordinate_index(&c.name).unwrap_or(CoordIndex(usize::MAX))) {
+        if m.coordinate_index(&c.name).is_some_and(|k| m.is_dependent(k)) {
             flags.push("dependent");
         }
         let _ = writeln!(

@@ -310,7 +310,7 @@ impl ForcesWorkspace {
                         self.path_current[i] = true;
                     }
                     self.scratch.iter_mut().for_each(|v| *v = 0.0);
-                    path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(BodyIndex(b), &p, &f), &mut self.scratch);
+                    path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(b, &p, &f), &mut self.scratch);
                     for (k, g) in self.scratch.iter().enumerate() {
                         if *g != 0.0 {
                             sink.generalized(CoordIndex(k), *g);

@@ -490,7 +490,7 @@ pub struct CoSim<'a> {
     forces: Vec<Vector3<f64>>,
     pe: Vec<Vector3<f64>>,
     ph: Vec<Vector3<f64>>,
-    grf: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+    grf: Vec<(BodyIndex, Vector3<f64>, Vector3<f64>)>,
 }
 
 impl<'a> CoSim<'a> {
@@ -621,12 +621,12 @@ impl<'a> CoSim<'a> {
             return;
         }
         let pel = self.exo.prescribed_body_human();
-        let a = self.mw_h.point_acceleration(BodyIndex(pel), &self.exo.frame_com_m);
+        let a = self.mw_h.point_acceleration(pel, &self.exo.frame_com_m);
         let df = (a - self.mw_h_gravity()) * self.exo.total_mass_kg;
         for &(foot, k) in &self.exo.feet {
             if shares[k] > 0.0 {
                 let p = self.mw_e.point(foot, &Vector3::zeros());
-                self.grf.push((foot.0, p, df * shares[k]));
+                self.grf.push((foot, p, df * shares[k]));
             }
         }
     }
@@ -668,16 +668,13 @@ impl<'a> CoSim<'a> {
         for &(e, _) in &self.exo.joints {
             self.tau[e] -= b * self.qd[e];
         }
-        let forces = self.forces.clone();
-        let cuffs = &self.exo.cuffs;
-        let pe = self.pe.clone();
-        let grf = self.grf.clone();
+        let (forces, cuffs, pe, grf) = (&self.forces, &self.exo.cuffs, &self.pe, &self.grf);
         self.fd.accelerations(&self.exo.model, &self.q, &self.qd, &self.tau, &mut self.qdd, |id| {
             for (i, c) in cuffs.iter().enumerate() {
                 id.add_force_at_point(c.exo_body, &pe[i], &forces[i]);
             }
-            for (foot, p, f) in &grf {
-                id.add_force_at_point(BodyIndex(*foot), p, f);
+            for (foot, p, f) in grf {
+                id.add_force_at_point(*foot, p, f);
             }
         })?;
         if let Some(dy) = dy {
@@ -699,8 +696,8 @@ impl<'a> CoSim<'a> {
         for (i, c) in cuffs.iter().enumerate() {
             id.add_force_at_point(c.exo_body, &pe[i], &forces[i]);
         }
-        for (foot, p, f) in &grf {
-            id.add_force_at_point(BodyIndex(*foot), p, f);
+        for (foot, p, f) in grf {
+            id.add_force_at_point(*foot, p, f);
         }
         let mut genf = vec![0.0; self.exo.model.nq()];
         id.solve(&self.exo.model, &mut genf);
@@ -713,15 +710,15 @@ impl<'a> CoSim<'a> {
             t_hm: self.exo.joints.iter().map(|&(e, _)| t_hm_all[e]).collect(),
             t_act,
             g,
-            cuff_force_n: forces,
+            cuff_force_n: forces.clone(),
             cuff_human_point_m: self.ph.clone(),
             back_force_n: [genf[c_tx], genf[c_ty]],
             back_moment_nm: genf[c_tilt],
             pelvis_origin_m: self.mw_h.pos[pel],
             exo_grf_n: {
                 let mut v = vec![Vector3::zeros(); self.exo.feet.len()];
-                for (foot, _, f) in &grf {
-                    if let Some(k) = self.exo.feet.iter().position(|x| x.0 == BodyIndex(*foot)) {
+                for (foot, _, f) in grf {
+                    if let Some(k) = self.exo.feet.iter().position(|x| x.0 == *foot) {
                         v[k] = *f;
                     }
                 }
@@ -757,8 +754,8 @@ impl Sample {
 
 impl Exoskeleton {
     /// Human body the back frame follows (the pelvis).
-    fn prescribed_body_human(&self) -> usize {
-        self.human_pelvis.0
+    fn prescribed_body_human(&self) -> BodyIndex {
+        self.human_pelvis
     }
 }
 

@@ -50,7 +50,7 @@ pub struct IdOptions {
     /// (see [`crate::payload`]).
     pub loaded_grf_estimate: Option<LoadedGrfEstimate>,
     /// Constant external forces: `(body, force in ground N, point in body m)`.
-    pub constant_forces: Vec<(usize, Vector3<f64>, Vector3<f64>)>,
+    pub constant_forces: Vec<(BodyIndex, Vector3<f64>, Vector3<f64>)>,
     /// Reproduce OpenSim's InverseDynamicsTool for ball-type joints (see
     /// [`opensim_rates`]): it takes the coordinates' time derivatives as the
     /// joints' angular velocity and acceleration, which is not the motion in
@@ -559,7 +559,7 @@ impl<'a> IdFrames<'a> {
             }
         }
         for (b, force, local) in &opts.constant_forces {
-            id.add_force_at_body_point(BodyIndex(*b), local, force);
+            id.add_force_at_body_point(*b, local, force);
         }
         let tau_all = &mut self.tau_all;
         id.solve(model, tau_all);

@@ -227,7 +227,7 @@ pub fn inverse_dynamics<'py>(
     }
     for (body, f, p) in body_forces {
         let b = m.body_index(&body).ok_or_else(|| PyValueError::new_err(format!("body_forces: no body '{body}' in model '{}'", m.name())))?;
-        options.constant_forces.push((b.0, f.into(), p.into()));
+        options.constant_forces.push((b, f.into(), p.into()));
     }
     let t0 = std::time::Instant::now();
     // The tool, then freeing the inputs it was given (the external loads' splines and the table's rows:

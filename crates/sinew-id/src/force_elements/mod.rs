@@ -208,7 +208,7 @@ fn apply_one(model: &Model, e: &Element, s: &ElementState, pw: &mut PathWorkspac
         Element::Path(p) => {
             let t = p.tension(model, s, pw, scratch);
             generalized.iter_mut().for_each(|v| *v = 0.0);
-            p.path.equivalent_forces(model, s.kin, pw, t, |b, pt, f| sink.point_force(BodyIndex(b), &pt, &f), generalized);
+            p.path.equivalent_forces(model, s.kin, pw, t, |b, pt, f| sink.point_force(b, &pt, &f), generalized);
             for (k, g) in generalized.iter().enumerate() {
                 if *g != 0.0 {
                     sink.generalized(CoordIndex(k), *g);

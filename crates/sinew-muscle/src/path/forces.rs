@@ -24,7 +24,7 @@
 //! arms do; the forces act at the points' current positions.
 
 use nalgebra::Vector3;
-use sinew_model::{Model, Workspace};
+use sinew_model::{BodyIndex, Model, Workspace};
 
 use super::points::{DerivativeRule, Kind};
 use super::{Entry, MusclePath, PathWorkspace};
@@ -40,18 +40,18 @@ impl MusclePath {
         kin: &Workspace,
         pw: &PathWorkspace,
         tension_n: f64,
-        mut point_force: impl FnMut(usize, Vector3<f64>, Vector3<f64>),
+        mut point_force: impl FnMut(BodyIndex, Vector3<f64>, Vector3<f64>),
         mobility: &mut [f64],
     ) {
         let _ = model;
         let n = pw.path.len();
-        let mut previous: Option<(usize, Vector3<f64>)> = None;
+        let mut previous: Option<(BodyIndex, Vector3<f64>)> = None;
         for i in 0..n {
             let cur = pw.path[i];
             let body = self.entry_body(cur);
             let mut force = Vector3::zeros();
             if let Some((pb, pd)) = previous
-                && pb != body.0
+                && pb != body
             {
                 force -= pd * tension_n;
             }
@@ -65,12 +65,12 @@ impl MusclePath {
                     force += seg;
                     self.moving_point_work(kin, cur, &seg, mobility);
                     self.moving_point_work(kin, nx, &(-seg), mobility);
-                    previous = Some((body.0, dir));
+                    previous = Some((body, dir));
                 }
                 _ => previous = None,
             }
             if force != Vector3::zeros() {
-                point_force(body.0, self.entry_ground(pw, cur), force);
+                point_force(body, self.entry_ground(pw, cur), force);
             }
         }
     }
@@ -99,7 +99,6 @@ const SIGNIFICANT_REAL: f64 = 1.8189894035458617e-14;
 mod tests {
     use super::super::moment_arm::{MomentArmConvention, add_point_force};
     use super::*;
-    use sinew_model::BodyIndex;
 
     /// The generalised forces of a path's point forces plus its moving
     /// points' terms are `T·r` with OpenSim's moment arms `r` (the moment arm
@@ -127,7 +126,7 @@ mod tests {
                 let mut forces = Vec::new();
                 path.equivalent_forces(&model, &kin, &pw, 250.0, |b, p, f| forces.push((b, p, f)), &mut tau);
                 for (b, p, f) in forces {
-                    add_point_force(&model, &kin, BodyIndex(b), &p, &f, &mut tau);
+                    add_point_force(&model, &kin, b, &p, &f, &mut tau);
                 }
                 for k in 0..nq {
                     assert!((tau[k] - 250.0 * r[k]).abs() < 1e-10, "{file} {}: {} vs {}", path.name(), tau[k], 250.0 * r[k]);
