@@ -1,5 +1,6 @@
 //! `sinew`: the command-line front end.
 
+mod alloc;
 mod commands;
 
 use clap::{Parser, Subcommand};
@@ -70,6 +71,7 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    alloc::keep_freed_memory();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Model(c) => commands::model::run(c),

@@ -108,6 +108,7 @@ pub fn run(a: SoArgs) -> anyhow::Result<()> {
                 lowpass_hz: a.lowpass_hz,
                 time_range_s: a.time.as_ref().map(|t| [t[0], t[1]]).unwrap_or([f64::NEG_INFINITY, f64::INFINITY]),
                 accelerations_from_speed_spline: true,
+                ..Default::default()
             },
             qp: SoOptions { exponent: a.exponent, ..Default::default() },
             extra_forces: extra,

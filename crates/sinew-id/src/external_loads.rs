@@ -68,6 +68,22 @@ impl Interp {
             Interp::Spline(s) => s.eval(col, 0, x),
         }
     }
+
+    /// Every column at `x` into `out` (resized), bit for bit
+    /// [`Interp::eval`] of each.
+    fn eval_all(&self, x: f64, out: &mut Vec<f64>) {
+        match self {
+            Interp::Constant(v) => out.clone_from(v),
+            Interp::Linear { cols, .. } => {
+                out.clear();
+                out.extend((0..cols.len()).map(|c| self.eval(c, x)));
+            }
+            Interp::Spline(s) => {
+                out.resize(s.n_columns(), 0.0);
+                s.eval_column_range(0, x, 0, out);
+            }
+        }
+    }
 }
 
 /// One external force ready to apply.
@@ -214,12 +230,29 @@ impl ExternalLoads {
 
     /// Force `k` at time `t`, in ground, using the kinematics in `id`.
     pub fn sample(&self, k: usize, t: f64, id: &InverseDynamics) -> LoadSample {
+        self.sample_with(k, id, |col| self.vec3(col, t))
+    }
+
+    /// Every force at time `t` into `out` (one per force, in order), bit for
+    /// bit [`ExternalLoads::sample`] of each: the data columns are
+    /// interpolated once for all forces (`values` is scratch space, reused
+    /// from frame to frame).
+    pub fn sample_all(&self, t: f64, id: &InverseDynamics, values: &mut Vec<f64>, out: &mut Vec<LoadSample>) {
+        self.interp.eval_all(t, values);
+        let values = &*values;
+        out.clear();
+        out.extend((0..self.forces.len()).map(|k| self.sample_with(k, id, |col| col.map(|c| Vector3::new(values[c], values[c + 1], values[c + 2])))));
+    }
+
+    /// Force `k` from its interpolated columns (`vec3`: the x, y, z values
+    /// of a quantity's first column, `None` for a quantity the force lacks).
+    fn sample_with(&self, k: usize, id: &InverseDynamics, vec3: impl Fn(Option<usize>) -> Option<Vector3<f64>>) -> LoadSample {
         let f = &self.forces[k];
         let mw = &id.kin.motion;
         let to_ground = |frame: usize, v: Vector3<f64>| if frame == 0 { v } else { mw.rot[frame] * v };
-        let force = self.vec3(f.force_col, t).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));
-        let torque = self.vec3(f.torque_col, t).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));
-        let (point, has_point) = match self.vec3(f.point_col, t) {
+        let force = vec3(f.force_col).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));
+        let torque = vec3(f.torque_col).map_or(Vector3::zeros(), |v| to_ground(f.force_frame, v));
+        let (point, has_point) = match vec3(f.point_col) {
             Some(p) => (if f.point_frame == 0 { p } else { mw.point(BodyIndex(f.point_frame), &p) }, true),
             None => (mw.pos[f.body], false),
         };
@@ -230,13 +263,25 @@ impl ExternalLoads {
     pub fn apply(&self, t: f64, id: &mut InverseDynamics) {
         for k in 0..self.forces.len() {
             let s = self.sample(k, t, id);
-            let b = self.forces[k].body;
-            if self.forces[k].force_col.is_some() {
-                id.add_force_at_point(b, &s.point, &s.force);
-            }
-            if self.forces[k].torque_col.is_some() {
-                id.add_torque(b, &s.torque);
-            }
+            self.apply_sample(k, &s, id);
+        }
+    }
+
+    /// Apply the forces sampled by [`ExternalLoads::sample_all`] to `id`
+    /// (the same kinematics they were sampled with).
+    pub fn apply_samples(&self, samples: &[LoadSample], id: &mut InverseDynamics) {
+        for (k, s) in samples.iter().enumerate() {
+            self.apply_sample(k, s, id);
+        }
+    }
+
+    fn apply_sample(&self, k: usize, s: &LoadSample, id: &mut InverseDynamics) {
+        let b = self.forces[k].body;
+        if self.forces[k].force_col.is_some() {
+            id.add_force_at_point(b, &s.point, &s.force);
+        }
+        if self.forces[k].torque_col.is_some() {
+            id.add_torque(b, &s.torque);
         }
     }
 }

@@ -111,12 +111,7 @@ pub fn lowpass_iir(dt_s: f64, fc_hz: f64, x: &[f64]) -> Result<Vec<f64>, IdError
     if x.len() < 4 {
         return Err(IdError::TooFewSamples { samples: x.len(), min: 4 });
     }
-    let fc = effective_cutoff_hz(dt_s, fc_hz);
-    let wa = (std::f64::consts::PI * fc * dt_s).tan();
-    let (wa2, wa3) = (wa * wa, wa * wa * wa);
-    let den = (wa + 1.0) * (wa2 + wa + 1.0);
-    let b = [wa3 / den, 3.0 * wa3 / den, 3.0 * wa3 / den, wa3 / den];
-    let a = [1.0, (3.0 * wa3 + 2.0 * wa2 - 2.0 * wa - 3.0) / den, (3.0 * wa3 - 2.0 * wa2 - 2.0 * wa + 3.0) / den, (wa - 1.0) * (wa2 - wa + 1.0) / den];
+    let (b, a) = butterworth3(dt_s, fc_hz);
     let pass = |x: &[f64]| -> Vec<f64> {
         let mut y = x.to_vec();
         for i in 3..x.len() {
@@ -131,6 +126,89 @@ pub fn lowpass_iir(dt_s: f64, fc_hz: f64, x: &[f64]) -> Result<Vec<f64>, IdError
     Ok(z)
 }
 
+/// The coefficients `(b, a)` of OpenSim's third-order Butterworth section
+/// (`Signal::LowpassIIR`) for the cut-off [`effective_cutoff_hz`].
+fn butterworth3(dt_s: f64, fc_hz: f64) -> ([f64; 4], [f64; 4]) {
+    let fc = effective_cutoff_hz(dt_s, fc_hz);
+    let wa = (std::f64::consts::PI * fc * dt_s).tan();
+    let (wa2, wa3) = (wa * wa, wa * wa * wa);
+    let den = (wa + 1.0) * (wa2 + wa + 1.0);
+    let b = [wa3 / den, 3.0 * wa3 / den, 3.0 * wa3 / den, wa3 / den];
+    let a = [1.0, (3.0 * wa3 + 2.0 * wa2 - 2.0 * wa - 3.0) / den, (3.0 * wa3 - 2.0 * wa2 - 2.0 * wa + 3.0) / den, (wa - 1.0) * (wa2 - wa + 1.0) / den];
+    (b, a)
+}
+
+/// [`lowpass_iir`] of several columns, in place, bit for bit the
+/// column-by-column filter. The recursion of one column is a chain
+/// of dependent operations; [`LANES`] columns run side by side so that
+/// their chains overlap (each column sees exactly its own operations, in
+/// the same order).
+pub fn lowpass_iir_columns(dt_s: f64, fc_hz: f64, columns: &mut [Vec<f64>]) -> Result<(), IdError> {
+    if !(dt_s > 0.0) || !dt_s.is_finite() {
+        return Err(IdError::SampleInterval { dt_s });
+    }
+    if !(fc_hz >= 0.0) || !fc_hz.is_finite() {
+        return Err(IdError::Cutoff { cutoff_hz: fc_hz });
+    }
+    let Some(n) = columns.first().map(Vec::len) else { return Ok(()) };
+    if columns.iter().any(|c| c.len() != n) {
+        // Columns of different lengths: one at a time.
+        for c in columns.iter_mut() {
+            *c = lowpass_iir(dt_s, fc_hz, c)?;
+        }
+        return Ok(());
+    }
+    if n < 4 {
+        return Err(IdError::TooFewSamples { samples: n, min: 4 });
+    }
+    let (b, a) = butterworth3(dt_s, fc_hz);
+    // x: the input, lane-interleaved; y: the forward pass; z: the backward
+    // pass (the forward pass of the reversed signal, read backwards).
+    let mut x = vec![[0.0f64; LANES]; n];
+    let mut y = vec![[0.0f64; LANES]; n];
+    for group in columns.chunks_mut(LANES) {
+        let w = group.len();
+        for (i, xi) in x.iter_mut().enumerate() {
+            for (l, c) in group.iter().enumerate() {
+                xi[l] = c[i];
+            }
+        }
+        y[..3].copy_from_slice(&x[..3]);
+        for i in 3..n {
+            let mut v = [0.0; LANES];
+            for l in 0..LANES {
+                v[l] = b[0] * x[i][l] + b[1] * x[i - 1][l] + b[2] * x[i - 2][l] + b[3] * x[i - 3][l]
+                    - a[1] * y[i - 1][l]
+                    - a[2] * y[i - 2][l]
+                    - a[3] * y[i - 3][l];
+            }
+            y[i] = v;
+        }
+        // The backward pass into x (no longer needed).
+        let z = &mut x;
+        z[n - 3..].copy_from_slice(&y[n - 3..]);
+        for i in (0..n - 3).rev() {
+            let mut v = [0.0; LANES];
+            for l in 0..LANES {
+                v[l] = b[0] * y[i][l] + b[1] * y[i + 1][l] + b[2] * y[i + 2][l] + b[3] * y[i + 3][l]
+                    - a[1] * z[i + 1][l]
+                    - a[2] * z[i + 2][l]
+                    - a[3] * z[i + 3][l];
+            }
+            z[i] = v;
+        }
+        for (l, c) in group.iter_mut().enumerate().take(w) {
+            for (ci, zi) in c.iter_mut().zip(z.iter()) {
+                *ci = zi[l];
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Columns filtered side by side by [`lowpass_iir_columns`].
+const LANES: usize = 4;
+
 /// Smallest time step of a time column (∞ for fewer than two samples).
 pub fn min_time_step(t: &[f64]) -> f64 {
     t.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min)
@@ -139,31 +217,45 @@ pub fn min_time_step(t: &[f64]) -> f64 {
 /// Columns resampled by OpenSim's `Storage::resample(dt, 5)`: returns the
 /// new time grid, the new columns and the step actually used.
 pub fn resample_quintic(t: &[f64], columns: &[Vec<f64>], dt_s: f64) -> Result<(Vec<f64>, Vec<Vec<f64>>, f64), IdError> {
+    let (times, dt) = resample_grid(t, dt_s);
+    let out = resample_quintic_at(t, columns, &times)?;
+    Ok((times, out, dt))
+}
+
+/// The time grid of [`resample_quintic`] over the span of `t`, and the step
+/// actually used.
+pub fn resample_grid(t: &[f64], dt_s: f64) -> (Vec<f64>, f64) {
     let (t0, t1) = (t[0], t[t.len() - 1]);
     let mut dt = dt_s;
     const MAX_SAMPLES: f64 = 100_000.0;
     if (t1 - t0) / dt > MAX_SAMPLES {
         dt = (t1 - t0) / MAX_SAMPLES;
     }
-    let refs: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect();
-    let spl = NaturalSplineSet::fit(3, t, &refs)?;
     let mut times = Vec::new();
     let mut x = t0;
     while x <= t1 {
         times.push(x);
         x += dt;
     }
+    (times, dt)
+}
+
+/// The columns (sampled at `t`) interpolated by their quintic splines at
+/// `times` (the grid of [`resample_grid`]).
+pub fn resample_quintic_at(t: &[f64], columns: &[Vec<f64>], times: &[f64]) -> Result<Vec<Vec<f64>>, IdError> {
+    let refs: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect();
+    let spl = NaturalSplineSet::fit(3, t, &refs)?;
     // Every column at each time at once (one knot-span search per time),
     // bit for bit the per-column evaluation.
     let mut out: Vec<Vec<f64>> = columns.iter().map(|_| Vec::with_capacity(times.len())).collect();
     let mut row = vec![0.0; columns.len()];
-    for &x in &times {
+    for &x in times {
         spl.eval_columns(0, x, &mut row);
         for (o, v) in out.iter_mut().zip(&row) {
             o.push(*v);
         }
     }
-    Ok((times, out, dt))
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -209,6 +301,30 @@ mod tests {
         for k in 1..60 {
             assert!((y[200 - k] - y[200 + k]).abs() < 1e-9);
         }
+    }
+
+    /// The columns filtered side by side are bit for bit the columns
+    /// filtered one at a time: for a column count that is not a multiple of
+    /// the lanes, for the shortest signal, and for columns of different
+    /// lengths.
+    #[test]
+    fn columns_side_by_side_are_each_column() {
+        let signal = |n: usize, c: usize| -> Vec<f64> {
+            (0..n).map(|i| ((i * (c + 3)) as f64 * 0.037).sin() + 0.1 * c as f64 + if i % 7 == 0 { 0.02 } else { 0.0 }).collect()
+        };
+        for (n, n_cols) in [(4, 1), (5, 3), (300, 7), (1000, 9)] {
+            let cols: Vec<Vec<f64>> = (0..n_cols).map(|c| signal(n, c)).collect();
+            let mut together = cols.clone();
+            lowpass_iir_columns(0.01, 6.0, &mut together).unwrap();
+            for (c, (a, x)) in together.iter().zip(&cols).enumerate() {
+                let one = lowpass_iir(0.01, 6.0, x).unwrap();
+                assert!(a.iter().zip(&one).all(|(p, q)| p.to_bits() == q.to_bits()), "{n} samples, column {c}");
+            }
+        }
+        let mut ragged = vec![signal(50, 0), signal(40, 1)];
+        lowpass_iir_columns(0.01, 6.0, &mut ragged).unwrap();
+        assert_eq!(ragged[1], lowpass_iir(0.01, 6.0, &signal(40, 1)).unwrap());
+        assert!(matches!(lowpass_iir_columns(0.01, 6.0, &mut [vec![1.0; 3]]), Err(IdError::TooFewSamples { samples: 3, min: 4 })));
     }
 
     #[test]

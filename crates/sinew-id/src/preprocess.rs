@@ -7,7 +7,7 @@
 //!    is not uniform (mean step − smallest step > machine ε), the columns are
 //!    resampled onto a uniform grid with the smallest step
 //!    ([`filter::resample_quintic`]); then each column is low-pass filtered
-//!    ([`filter::lowpass_iir`]). The padded (and resampled) table replaces
+//!    ([`filter::lowpass_iir_columns`]). The padded (and resampled) table replaces
 //!    the original.
 //! 3. Rotational coordinates are converted to radians if the table says
 //!    `inDegrees=yes` (only coordinates whose motion type is `Rotational`,
@@ -47,11 +47,14 @@ pub struct PrepOptions {
     /// (the InverseDynamicsTool). Both agree on smooth data; they differ
     /// where the data have kinks.
     pub accelerations_from_speed_spline: bool,
+    /// Threads for a large table (`None` = rayon's current pool; `Some(1)`
+    /// = this thread only): see [`PARALLEL_MIN_VALUES`].
+    pub threads: Option<usize>,
 }
 
 impl Default for PrepOptions {
     fn default() -> Self {
-        Self { lowpass_hz: None, time_range_s: [f64::NEG_INFINITY, f64::INFINITY], accelerations_from_speed_spline: false }
+        Self { lowpass_hz: None, time_range_s: [f64::NEG_INFINITY, f64::INFINITY], accelerations_from_speed_spline: false, threads: None }
     }
 }
 
@@ -84,6 +87,17 @@ fn find_index(times: &[f64], t: f64) -> usize {
 
 /// Prepare `(q, q̇, q̈)` for `model` from `table` (see module docs).
 pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Result<CoordinateTrajectory, IdError> {
+    let parallel = opts.threads != Some(1) && rayon::current_num_threads() > 1;
+    match prepare_on(model, table, opts, parallel) {
+        // An error found on column groups is reported as one group finds
+        // it (its column numbers count in the whole table).
+        Err(_) if parallel => prepare_on(model, table, opts, false),
+        r => r,
+    }
+}
+
+/// [`prepare`], with large tables split into column groups when `parallel`.
+fn prepare_on(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel: bool) -> Result<CoordinateTrajectory, IdError> {
     let n_rows = table.n_rows();
     if n_rows == 0 {
         return Err(IdError::EmptyCoordinates { table: table.name.clone() });
@@ -143,15 +157,16 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         }
     }
 
+    // The time grid first (padding, resampling), then the columns on it.
+    let n_cols = cols.len();
+    let mut conditioning = Conditioning { pad: 0, resample: None, lowpass: None };
     if let Some(fc) = opts.lowpass_hz {
         if !(fc >= 0.0) || !fc.is_finite() {
             return Err(IdError::Cutoff { cutoff_hz: fc });
         }
         let p = n_rows / 2;
+        conditioning.pad = p;
         time = filter::pad(&time, p);
-        for d in &mut data {
-            *d = filter::pad(d, p);
-        }
         let n = time.len();
         let mut dt = filter::min_time_step(&time);
         if !(dt >= f64::EPSILON) {
@@ -159,14 +174,13 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         }
         let avg = (time[n - 1] - time[0]) / (n - 1) as f64;
         if avg - dt > f64::EPSILON {
-            let (tn, dn, used) = filter::resample_quintic(&time, &data, dt)?;
+            let (tn, used) = filter::resample_grid(&time, dt);
             notes.push(format!(
                 "time step not uniform (mean {avg} s, smallest {dt} s): resampled {} → {} rows at {used} s, as OpenSim does",
                 time.len(),
                 tn.len()
             ));
-            time = tn;
-            data = dn;
+            conditioning.resample = Some(std::mem::replace(&mut time, tn));
             dt = used;
         }
         if time.len() < 4 {
@@ -176,41 +190,10 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         if fe != fc {
             notes.push(format!("cut-off {fc} Hz is not below half the sampling rate; lowered to {fe} Hz as OpenSim does"));
         }
-        for d in &mut data {
-            *d = filter::lowpass_iir(dt, fc, d)?;
-        }
+        conditioning.lowpass = Some((dt, fc));
     }
-
-    if table.assumed_in_degrees() {
-        let k = std::f64::consts::PI / 180.0;
-        for (j, &(ci, _)) in cols.iter().enumerate() {
-            if model.coordinates()[ci].motion_type == MotionType::Rotational {
-                data[j].iter_mut().for_each(|v| *v *= k);
-            }
-        }
-    }
-
-    let refs: Vec<&[f64]> = data.iter().map(|d| d.as_slice()).collect();
-    let spl = NaturalSplineSet::fit(3, &time, &refs).map_err(|e| match e {
-        source @ sinew_model::ModelError::BadFunction(_) => IdError::CoordinateSplines { table: table.name.clone(), source },
-        e => IdError::Model(e),
-    })?;
-
-    // Optional second spline through the sampled speeds (see PrepOptions).
-    let uspl = if opts.accelerations_from_speed_spline {
-        let mut u: Vec<Vec<f64>> = vec![vec![0.0; time.len()]; cols.len()];
-        let mut at = vec![0.0; cols.len()];
-        for (i, &t) in time.iter().enumerate() {
-            spl.eval_columns(1, t, &mut at);
-            for (uj, v) in u.iter_mut().zip(&at) {
-                uj[i] = *v;
-            }
-        }
-        let urefs: Vec<&[f64]> = u.iter().map(|d| d.as_slice()).collect();
-        Some(NaturalSplineSet::fit(3, &time, &urefs)?)
-    } else {
-        None
-    };
+    let to_radians: Vec<bool> =
+        cols.iter().map(|&(ci, _)| table.assumed_in_degrees() && model.coordinates()[ci].motion_type == MotionType::Rotational).collect();
 
     // An open start is the data's first time exactly, as if a setup gave it
     // as `initial_time`: `find_index` ("last row ≤ t") then picks the grid
@@ -221,6 +204,30 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
     let end = last.min(t1);
     let i0 = find_index(&time, start);
     let i1 = find_index(&time, end);
+    // The columns are independent from here on: large tables are
+    // conditioned and fitted in two groups of columns side by side, with
+    // the same numbers as in one.
+    let frames = &time[i0..=i1.max(i0)];
+    let groups = if parallel && n_cols >= 2 && time.len() * n_cols >= PARALLEL_MIN_VALUES { 2 } else { 1 };
+    let per_group = n_cols.div_ceil(groups);
+    let mut data_groups: Vec<Vec<Vec<f64>>> = Vec::with_capacity(groups);
+    let mut rest = data;
+    while rest.len() > per_group {
+        let tail = rest.split_off(per_group);
+        data_groups.push(rest);
+        rest = tail;
+    }
+    data_groups.push(rest);
+    let fit = |(g, cols): (usize, Vec<Vec<f64>>)| -> Result<FrameValues, IdError> {
+        conditioning.fit(&time, cols, &to_radians[g * per_group..], opts.accelerations_from_speed_spline, frames, &table.name)
+    };
+    let fitted: Vec<Result<FrameValues, IdError>> = if data_groups.len() == 1 {
+        data_groups.into_iter().enumerate().map(fit).collect()
+    } else {
+        use rayon::prelude::*;
+        data_groups.into_par_iter().enumerate().map(fit).collect()
+    };
+    let fitted: Vec<FrameValues> = fitted.into_iter().collect::<Result<_, _>>()?;
     if i1 < i0 || start > end {
         return Err(IdError::NoOverlap { start_s: t0, end_s: t1, first_s: first, last_s: last });
     }
@@ -229,7 +236,7 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
     let nq = model.nq();
     let nf = i1 - i0 + 1;
     let mut out = CoordinateTrajectory {
-        times_s: Vec::with_capacity(nf),
+        times_s: frames.to_vec(),
         q: Vec::with_capacity(nf),
         qd: Vec::with_capacity(nf),
         qdd: Vec::with_capacity(nf),
@@ -237,29 +244,105 @@ pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Resul
         notes,
         first_row: i0,
     };
-    // Every column at once per time (the same numbers as column by column).
-    let (mut v0, mut v1, mut v2) = (vec![0.0; cols.len()], vec![0.0; cols.len()], vec![0.0; cols.len()]);
-    for &t in &time[i0..=i1] {
+    for f in 0..nf {
         let mut q = defaults.clone();
         let mut qd = vec![0.0; nq];
         let mut qdd = vec![0.0; nq];
-        spl.eval_columns(0, t, &mut v0);
-        spl.eval_columns(1, t, &mut v1);
-        match &uspl {
-            Some(u) => u.eval_columns(1, t, &mut v2),
-            None => spl.eval_columns(2, t, &mut v2),
+        for (g, values) in fitted.iter().enumerate() {
+            let w = values.n_cols;
+            let at = f * w..(f + 1) * w;
+            for (j, ((v0, v1), v2)) in values.q[at.clone()].iter().zip(&values.qd[at.clone()]).zip(&values.qdd[at]).enumerate() {
+                let ci = cols[g * per_group + j].0;
+                q[ci] = *v0;
+                qd[ci] = *v1;
+                qdd[ci] = *v2;
+            }
         }
-        for (j, &(ci, _)) in cols.iter().enumerate() {
-            q[ci] = v0[j];
-            qd[ci] = v1[j];
-            qdd[ci] = v2[j];
-        }
-        out.times_s.push(t);
         out.q.push(q);
         out.qd.push(qd);
         out.qdd.push(qdd);
     }
     Ok(out)
+}
+
+/// Tables of at least this many values (rows × coordinate columns, after
+/// padding) are conditioned and fitted in two column groups in parallel:
+/// gait2392's 1500 rows of 23 coordinates (69,000 values padded) take
+/// 2.6 ms instead of 3.8 ms on the 2-core benchmark machine (best of 200 in
+/// one process, rayon's pool running); gait10dof18musc's 151 rows of 10
+/// (3,000) would gain nothing.
+pub const PARALLEL_MIN_VALUES: usize = 20_000;
+
+/// What happens to each column before its spline is fitted: padding by
+/// `pad` samples, resampling from the padded times (`resample`, when the
+/// grid was not uniform) onto the prepared grid, and the low-pass
+/// `(dt_s, cut-off_hz)`.
+struct Conditioning {
+    pad: usize,
+    resample: Option<Vec<f64>>,
+    lowpass: Option<(f64, f64)>,
+}
+
+/// `q, q̇, q̈` of a group of columns at the frames, `[frame · n_cols + column]`.
+struct FrameValues {
+    n_cols: usize,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+}
+
+impl Conditioning {
+    /// Condition the columns `data` onto the grid `time`, convert those
+    /// flagged in `to_radians`, fit their quintic splines (and the speed
+    /// splines when asked) and evaluate them at `frames`.
+    fn fit(&self, time: &[f64], mut data: Vec<Vec<f64>>, to_radians: &[bool], speed_spline: bool, frames: &[f64], table: &str) -> Result<FrameValues, IdError> {
+        if let Some((dt, fc)) = self.lowpass {
+            for d in &mut data {
+                *d = filter::pad(d, self.pad);
+            }
+            if let Some(padded_time) = &self.resample {
+                data = filter::resample_quintic_at(padded_time, &data, time)?;
+            }
+            filter::lowpass_iir_columns(dt, fc, &mut data)?;
+        }
+        let k = std::f64::consts::PI / 180.0;
+        for (d, _) in data.iter_mut().zip(to_radians).filter(|(_, r)| **r) {
+            d.iter_mut().for_each(|v| *v *= k);
+        }
+        let refs: Vec<&[f64]> = data.iter().map(|d| d.as_slice()).collect();
+        let spl = NaturalSplineSet::fit(3, time, &refs).map_err(|e| match e {
+            source @ sinew_model::ModelError::BadFunction(_) => IdError::CoordinateSplines { table: table.to_string(), source },
+            e => IdError::Model(e),
+        })?;
+        let n_cols = data.len();
+        // Optional second spline through the sampled speeds (see PrepOptions).
+        let uspl = if speed_spline {
+            let mut u: Vec<Vec<f64>> = vec![vec![0.0; time.len()]; n_cols];
+            let mut at = vec![0.0; n_cols];
+            for (i, &t) in time.iter().enumerate() {
+                spl.eval_columns(1, t, &mut at);
+                for (uj, v) in u.iter_mut().zip(&at) {
+                    uj[i] = *v;
+                }
+            }
+            let urefs: Vec<&[f64]> = u.iter().map(|d| d.as_slice()).collect();
+            Some(NaturalSplineSet::fit(3, time, &urefs)?)
+        } else {
+            None
+        };
+        // Every column at once per time (the same numbers as column by column).
+        let mut out = FrameValues { n_cols, q: vec![0.0; frames.len() * n_cols], qd: vec![0.0; frames.len() * n_cols], qdd: vec![0.0; frames.len() * n_cols] };
+        for (f, &t) in frames.iter().enumerate() {
+            let at = f * n_cols..(f + 1) * n_cols;
+            spl.eval_columns(0, t, &mut out.q[at.clone()]);
+            spl.eval_columns(1, t, &mut out.qd[at.clone()]);
+            match &uspl {
+                Some(u) => u.eval_columns(1, t, &mut out.qdd[at]),
+                None => spl.eval_columns(2, t, &mut out.qdd[at]),
+            }
+        }
+        Ok(out)
+    }
 }
 
 #[cfg(test)]

@@ -255,7 +255,8 @@ pub fn from_opensim_speeds(joints: &[[CoordIndex; 3]], q: &[f64], tau: &mut [f64
 /// Run inverse dynamics on `coords` (a coordinates table as read from a
 /// `.mot`/`.sto` file) with optional external loads.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &IdOptions) -> Result<IdResult, IdError> {
-    let traj = preprocess::prepare(model, coords, &opts.prep)?;
+    let prep = PrepOptions { threads: opts.prep.threads.or(opts.threads), ..opts.prep.clone() };
+    let traj = preprocess::prepare(model, coords, &prep)?;
     run_prepared(model, &traj, loads, opts)
 }
 
@@ -440,6 +441,8 @@ pub struct IdFrames<'a> {
     qdd_os: Vec<f64>,
     up: Vector3<f64>,
     samples: Vec<crate::external_loads::LoadSample>,
+    /// The external loads' data columns at the frame's time.
+    load_values: Vec<f64>,
     /// The external forces as applied with the loaded-GRF estimate's share.
     applied: Vec<crate::external_loads::LoadSample>,
     vertical: Vec<f64>,
@@ -489,6 +492,7 @@ impl<'a> IdFrames<'a> {
             qdd_os: vec![0.0; model.nq()],
             up: if model.gravity().norm() > 0.0 { -model.gravity().normalize() } else { Vector3::y() },
             samples: Vec::with_capacity(n_loads),
+            load_values: Vec::new(),
             applied: Vec::with_capacity(n_loads),
             vertical: vec![0.0; n_loads],
             gimbal_frames: 0,
@@ -532,10 +536,9 @@ impl<'a> IdFrames<'a> {
         }
         id.clear_loads();
         if let Some(l) = self.loads {
-            l.apply(t, id);
             let samples = &mut self.samples;
-            samples.clear();
-            samples.extend((0..l.forces.len()).map(|k| l.sample(k, t, id)));
+            l.sample_all(t, id, &mut self.load_values, samples);
+            l.apply_samples(samples, id);
             let up = self.up;
             for (v, s) in self.vertical.iter_mut().zip(samples.iter()) {
                 *v = s.force.dot(&up);

@@ -192,7 +192,38 @@ impl BandLu {
 
 /// Span index `s` with `u[s] ≤ t < u[s+1]` among the spans of a B-spline of
 /// degree `p` with `nb` coefficients (`t` clamped into the valid range).
+///
+/// The knots `u[p..=nb]` are the data abscissae, which are sampled at an
+/// almost constant rate; the span is guessed from `t`'s position between
+/// the ends and confirmed (or moved by a few spans) against the knots, so
+/// a call costs a multiplication and two comparisons instead of a
+/// bisection of a few thousand knots. The answer is the bisection's,
+/// [`find_span_bisect`], always: the guess only chooses where to look.
 fn find_span(u: &[f64], p: usize, nb: usize, t: f64) -> usize {
+    if t >= u[nb] {
+        return nb - 1;
+    }
+    if t <= u[p] {
+        return p;
+    }
+    // u[p] < t < u[nb] here; the span is the last s in p..nb with u[s] <= t.
+    let frac = (t - u[p]) / (u[nb] - u[p]);
+    let mut s = p + ((frac * (nb - p) as f64) as usize).min(nb - 1 - p);
+    const MAX_STEPS: usize = 4;
+    for _ in 0..MAX_STEPS {
+        if u[s] > t {
+            s -= 1;
+        } else if u[s + 1] <= t {
+            s += 1;
+        } else {
+            return s;
+        }
+    }
+    find_span_bisect(u, p, nb, t)
+}
+
+/// [`find_span`] by bisection of the knots.
+fn find_span_bisect(u: &[f64], p: usize, nb: usize, t: f64) -> usize {
     if t >= u[nb] {
         return nb - 1;
     }
@@ -568,7 +599,7 @@ mod tests {
     /// every derivative order stored): the reference the current one must
     /// equal bit for bit.
     mod reference {
-        use super::super::{BandLu, KMAX, basis_derivs, find_span};
+        use super::super::{BandLu, KMAX, basis_derivs, find_span_bisect as find_span};
         use crate::ModelError;
 
         /// Interpolating natural splines of degree `2m − 1` through several data
@@ -788,6 +819,32 @@ mod tests {
                     for (i, v) in part.iter().enumerate() {
                         assert_eq!(v.to_bits(), out[first + i].to_bits(), "cols {first}+{i} order {order} t {t}");
                     }
+                }
+            }
+        }
+    }
+
+    /// The guessed span search gives the bisection's span for every `t`:
+    /// at and between the knots, outside them, for uniform, jittered and
+    /// very uneven sampling, and for NaN.
+    #[test]
+    fn span_search_is_the_bisections() {
+        let uniform: Vec<f64> = (0..200).map(|i| 0.5 + i as f64 * 0.001).collect();
+        let jittered: Vec<f64> = (0..200).map(|i| i as f64 * 0.01 + if i % 3 == 0 { 1e-9 } else { 0.0 }).collect();
+        let uneven: Vec<f64> = (0..60).map(|i| (i as f64).powi(3) * 1e-3).collect();
+        for x in [uniform, jittered, uneven] {
+            for m in 1..=4 {
+                let k = 2 * m;
+                let (p, nb) = (k - 1, x.len() + k - 2);
+                let mut u = vec![x[0]; k];
+                u.extend_from_slice(&x[1..x.len() - 1]);
+                u.extend(std::iter::repeat_n(x[x.len() - 1], k));
+                let mut ts: Vec<f64> = vec![x[0] - 1.0, x[x.len() - 1] + 1.0, f64::NAN];
+                for w in x.windows(2) {
+                    ts.extend([w[0], 0.5 * (w[0] + w[1]), w[1].next_down(), w[0].next_up()]);
+                }
+                for t in ts {
+                    assert_eq!(find_span(&u, p, nb, t), find_span_bisect(&u, p, nb, t), "m = {m}, t = {t}");
                 }
             }
         }

@@ -152,7 +152,7 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
     let notes = setup.skipped.iter().map(|s| format!("{s} is off and not run")).collect();
     let options = AnalyzeOptions {
         name: setup.name.clone(),
-        prep: PrepOptions { lowpass_hz: setup.lowpass_hz, time_range_s: setup.time_range_s, accelerations_from_speed_spline: false },
+        prep: PrepOptions { lowpass_hz: setup.lowpass_hz, time_range_s: setup.time_range_s, accelerations_from_speed_spline: false, ..Default::default() },
         solve_for_equilibrium: setup.solve_for_equilibrium,
         accelerations,
         extra_forces: extra,

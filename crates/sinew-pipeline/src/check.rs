@@ -183,14 +183,21 @@ pub fn check_coordinate_units(model: &Model, table: &StorageTable, file: &Path) 
     if rot_cols.is_empty() {
         return out;
     }
-    let max_abs = rot_cols.iter().flat_map(|&j| table.data.iter().map(move |r| r[j].abs())).filter(|v| v.is_finite()).fold(0.0f64, f64::max);
-    let max_range = rot_cols
-        .iter()
-        .map(|&j| {
-            let (lo, hi) = table.data.iter().map(|r| r[j]).filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-            hi - lo
-        })
-        .fold(0.0f64, f64::max);
+    // One pass over the rows: the largest finite |value| and each column's
+    // finite range.
+    let mut max_abs = 0.0f64;
+    let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); rot_cols.len()];
+    for row in &table.data {
+        for (&j, (lo, hi)) in rot_cols.iter().zip(range.iter_mut()) {
+            let v = row[j];
+            if v.is_finite() {
+                max_abs = max_abs.max(v.abs());
+                *lo = lo.min(v);
+                *hi = hi.max(v);
+            }
+        }
+    }
+    let max_range = range.iter().map(|(lo, hi)| hi - lo).fold(0.0f64, f64::max);
     if !degrees && max_abs > 2.0 * std::f64::consts::PI {
         out.push(finding(
             Severity::Error,

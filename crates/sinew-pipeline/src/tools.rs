@@ -209,7 +209,7 @@ pub fn load_so_setup_checked(
         });
     }
     let options = SoToolOptions {
-        prep: PrepOptions { lowpass_hz: setup.lowpass_hz, time_range_s: setup.time_range_s, accelerations_from_speed_spline: true },
+        prep: PrepOptions { lowpass_hz: setup.lowpass_hz, time_range_s: setup.time_range_s, accelerations_from_speed_spline: true, ..Default::default() },
         qp: SoOptions { exponent: setup.activation_exponent, ..Default::default() },
         extra_forces: extra,
         replace_force_set: setup.replace_force_set,

@@ -284,7 +284,7 @@ pub fn static_optimization<'py>(
     let loads = external_loads.as_deref().map(|p| self::external_loads(py, m, p)).transpose()?;
     let read_s = t_read.elapsed().as_secs_f64();
     let mut options = sinew_so::tool::SoToolOptions {
-        prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, accelerations_from_speed_spline: true },
+        prep: PrepOptions { lowpass_hz, time_range_s: range(time_range)?, accelerations_from_speed_spline: true, ..Default::default() },
         qp: sinew_so::SoOptions { exponent, moment_matching_weight: moment_matching, ..Default::default() },
         extra_forces: extra,
         deprecated_thelen,
