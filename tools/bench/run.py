@@ -462,7 +462,10 @@ def machine_info(sinew, osim_py):
             return "?"
 
     commit = sh(["git", "rev-parse", "--short=12", "HEAD"])
-    dirty = sh(["git", "status", "--porcelain", "--untracked-files=no"])
+    # The files a run writes itself (this report, the README's copy of it)
+    # do not make the measured code uncommitted.
+    own = ("tools/bench/RESULTS.md", "README.md", "tools/bench/README_NOTE.md")
+    dirty = [l for l in sh(["git", "status", "--porcelain", "--untracked-files=no"]).splitlines() if l[3:].strip() not in own]
     osim_v = sh([osim_py, "-c", "import opensim; print(opensim.GetVersion())"]) if osim_py else "not measured"
     return {"cpu": cpu, "cores": os.cpu_count(), "memory": mem, "kernel": platform.release(),
             "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
