@@ -69,6 +69,14 @@ impl Interp {
         }
     }
 
+    fn n_columns(&self) -> usize {
+        match self {
+            Interp::Constant(v) => v.len(),
+            Interp::Linear { cols, .. } => cols.len(),
+            Interp::Spline(s) => s.n_columns(),
+        }
+    }
+
     /// Every column at `x` into `out` (resized), bit for bit
     /// [`Interp::eval`] of each.
     fn eval_all(&self, x: f64, out: &mut Vec<f64>) {
@@ -231,6 +239,12 @@ impl ExternalLoads {
     /// Force `k` at time `t`, in ground, using the kinematics in `id`.
     pub fn sample(&self, k: usize, t: f64, id: &InverseDynamics) -> LoadSample {
         self.sample_with(k, id, |col| self.vec3(col, t))
+    }
+
+    /// Number of interpolated data columns (the length of
+    /// [`ExternalLoads::sample_all`]'s scratch space).
+    pub fn n_data_columns(&self) -> usize {
+        self.interp.n_columns()
     }
 
     /// Every force at time `t` into `out` (one per force, in order), bit for

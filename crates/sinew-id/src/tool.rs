@@ -492,7 +492,7 @@ impl<'a> IdFrames<'a> {
             qdd_os: vec![0.0; model.nq()],
             up: if model.gravity().norm() > 0.0 { -model.gravity().normalize() } else { Vector3::y() },
             samples: Vec::with_capacity(n_loads),
-            load_values: Vec::new(),
+            load_values: Vec::with_capacity(loads.map_or(0, |l| l.n_data_columns())),
             applied: Vec::with_capacity(n_loads),
             vertical: vec![0.0; n_loads],
             gimbal_frames: 0,
