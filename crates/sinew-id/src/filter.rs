@@ -244,7 +244,9 @@ pub fn resample_grid(t: &[f64], dt_s: f64) -> (Vec<f64>, f64) {
 /// `times` (the grid of [`resample_grid`]).
 pub fn resample_quintic_at(t: &[f64], columns: &[Vec<f64>], times: &[f64]) -> Result<Vec<Vec<f64>>, IdError> {
     let refs: Vec<&[f64]> = columns.iter().map(|c| c.as_slice()).collect();
-    let spl = NaturalSplineSet::fit(3, t, &refs)?;
+    // The grid lies inside the data's span, where values need only the
+    // values' coefficients.
+    let spl = NaturalSplineSet::fit_values(3, t, &refs)?;
     // Every column at each time at once (one knot-span search per time),
     // bit for bit the per-column evaluation.
     let mut out: Vec<Vec<f64>> = columns.iter().map(|_| Vec::with_capacity(times.len())).collect();

@@ -344,6 +344,21 @@ impl NaturalSplineSet {
     /// the columns `ys` (each as long as `x`). `x` must be strictly
     /// increasing with at least `2m` points (GCVSPL's requirement).
     pub fn fit(m: usize, x: &[f64], ys: &[&[f64]]) -> Result<Self, ModelError> {
+        Self::fit_storing(m, x, ys, false)
+    }
+
+    /// [`NaturalSplineSet::fit`] for evaluations of values inside the data
+    /// range (resampling): only the values' coefficients are stored, so the
+    /// fit skips differencing them. A derivative, or a value outside the
+    /// range, is still right, with the same bits, but derives the column's
+    /// coefficients at every call.
+    pub fn fit_values(m: usize, x: &[f64], ys: &[&[f64]]) -> Result<Self, ModelError> {
+        Self::fit_storing(m, x, ys, true)
+    }
+
+    /// The fit, storing the coefficients of the values only or of every
+    /// order the evaluations use (the `coefs` field).
+    fn fit_storing(m: usize, x: &[f64], ys: &[&[f64]], values_only: bool) -> Result<Self, ModelError> {
         if m == 0 || m > 4 {
             return Err(ModelError::BadFunction(format!("half order {m} not supported (1..=4)")));
         }
@@ -415,7 +430,7 @@ impl NaturalSplineSet {
             rhs[(nb - 1) * nc + c] = y[n - 1];
         }
         lu.solve_columns(&mut rhs, nc);
-        let stored = 2.max(m - 1).min(k - 1) + 1;
+        let stored = if values_only { 1 } else { 2.max(m - 1).min(k - 1) + 1 };
         let mut coefs = Vec::with_capacity(stored);
         coefs.push(rhs);
         for r in 1..stored {
@@ -822,6 +837,32 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A fit storing only the values' coefficients evaluates every order,
+    /// inside and outside the data, with the bits of the full fit.
+    #[test]
+    fn values_only_fit_evaluates_as_the_full_fit() {
+        let x: Vec<f64> = (0..40).map(|i| 0.01 * i as f64 + 1e-3 * ((i * 7) % 5) as f64).collect();
+        let cols: Vec<Vec<f64>> = (0..5).map(|c| x.iter().map(|t| (3.0 * t + c as f64).sin() * (1.0 + c as f64)).collect()).collect();
+        let refs: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+        for m in 1..=4 {
+            let full = NaturalSplineSet::fit(m, &x, &refs).unwrap();
+            let values = NaturalSplineSet::fit_values(m, &x, &refs).unwrap();
+            assert_eq!(values.coefs.len(), 1);
+            let (mut a, mut b) = (vec![0.0; 5], vec![0.0; 5]);
+            for k in 0..120 {
+                let t = if k % 11 == 0 { x[k % x.len()] } else { -0.05 + 0.5 * k as f64 / 119.0 };
+                for order in 0..2 * m + 1 {
+                    full.eval_columns(order, t, &mut a);
+                    values.eval_columns(order, t, &mut b);
+                    for (c, (p, q)) in a.iter().zip(&b).enumerate() {
+                        assert_eq!(p.to_bits(), q.to_bits(), "m {m} col {c} order {order} t {t}");
+                    }
+                }
+            }
+        }
+        assert!(NaturalSplineSet::fit_values(0, &x, &refs).is_err());
     }
 
     /// The guessed span search gives the bisection's span for every `t`:
