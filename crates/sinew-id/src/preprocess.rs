@@ -87,17 +87,23 @@ fn find_index(times: &[f64], t: f64) -> usize {
 
 /// Prepare `(q, q̇, q̈)` for `model` from `table` (see module docs).
 pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Result<CoordinateTrajectory, IdError> {
-    let parallel = opts.threads != Some(1) && rayon::current_num_threads() > 1;
-    match prepare_on(model, table, opts, parallel) {
+    match prepare_on(model, table, opts, opts.threads != Some(1)) {
+        Ok(t) => Ok(t),
         // An error found on column groups is reported as one group finds
         // it (its column numbers count in the whole table).
-        Err(_) if parallel => prepare_on(model, table, opts, false),
-        r => r,
+        Err((_, true)) => prepare_on(model, table, opts, false).map_err(|(e, _)| e),
+        Err((e, false)) => Err(e),
     }
 }
 
-/// [`prepare`], with large tables split into column groups when `parallel`.
-fn prepare_on(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel: bool) -> Result<CoordinateTrajectory, IdError> {
+/// [`prepare`], with large tables split into column groups when `parallel`;
+/// an error says whether they were.
+fn prepare_on(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel: bool) -> Result<CoordinateTrajectory, (IdError, bool)> {
+    let mut grouped = false;
+    prepare_in(model, table, opts, parallel, &mut grouped).map_err(|e| (e, grouped))
+}
+
+fn prepare_in(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel: bool, grouped: &mut bool) -> Result<CoordinateTrajectory, IdError> {
     let n_rows = table.n_rows();
     if n_rows == 0 {
         return Err(IdError::EmptyCoordinates { table: table.name.clone() });
@@ -208,7 +214,9 @@ fn prepare_on(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel:
     // conditioned and fitted in two groups of columns side by side, with
     // the same numbers as in one.
     let frames = &time[i0..=i1.max(i0)];
-    let groups = if parallel && n_cols >= 2 && time.len() * n_cols >= PARALLEL_MIN_VALUES { 2 } else { 1 };
+    // rayon's pool is asked for (and so started) only for a large table.
+    let groups = if parallel && n_cols >= 2 && time.len() * n_cols >= PARALLEL_MIN_VALUES && rayon::current_num_threads() > 1 { 2 } else { 1 };
+    *grouped = groups > 1;
     let per_group = n_cols.div_ceil(groups);
     let mut data_groups: Vec<Vec<Vec<f64>>> = Vec::with_capacity(groups);
     let mut rest = data;

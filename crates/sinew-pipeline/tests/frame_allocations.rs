@@ -51,7 +51,11 @@ const WARM_UP: usize = 3;
 /// Frames after the warm-up that are solved with the allocation count held.
 fn check(rel: &str) {
     let so = setup(rel);
-    let traj = sinew_id::preprocess::prepare(&so.model, &so.coordinates, &so.options.prep).expect("prepare");
+    // The preparation on this thread: a large table would otherwise be
+    // prepared on rayon's pool, whose workers may still be starting (and
+    // allocating) while the frames are counted.
+    let prep = sinew_id::preprocess::PrepOptions { threads: Some(1), ..so.options.prep.clone() };
+    let traj = sinew_id::preprocess::prepare(&so.model, &so.coordinates, &prep).expect("prepare");
     let n_frames = traj.times_s.len();
     assert!(n_frames > WARM_UP + 50, "{rel}: {n_frames} frames");
 
