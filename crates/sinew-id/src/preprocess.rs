@@ -87,22 +87,17 @@ fn find_index(times: &[f64], t: f64) -> usize {
 
 /// Prepare `(q, q̇, q̈)` for `model` from `table` (see module docs).
 pub fn prepare(model: &Model, table: &StorageTable, opts: &PrepOptions) -> Result<CoordinateTrajectory, IdError> {
-    match prepare_on(model, table, opts, opts.threads != Some(1)) {
-        Ok(t) => Ok(t),
+    let mut grouped = false;
+    match prepare_in(model, table, opts, opts.threads != Some(1), &mut grouped) {
         // An error found on column groups is reported as one group finds
         // it (its column numbers count in the whole table).
-        Err((_, true)) => prepare_on(model, table, opts, false).map_err(|(e, _)| e),
-        Err((e, false)) => Err(e),
+        Err(_) if grouped => prepare_in(model, table, opts, false, &mut false),
+        r => r,
     }
 }
 
-/// [`prepare`], with large tables split into column groups when `parallel`;
-/// an error says whether they were.
-fn prepare_on(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel: bool) -> Result<CoordinateTrajectory, (IdError, bool)> {
-    let mut grouped = false;
-    prepare_in(model, table, opts, parallel, &mut grouped).map_err(|e| (e, grouped))
-}
-
+/// [`prepare`], with large tables split into column groups when `parallel`
+/// (`grouped` says whether they were).
 fn prepare_in(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel: bool, grouped: &mut bool) -> Result<CoordinateTrajectory, IdError> {
     let n_rows = table.n_rows();
     if n_rows == 0 {
