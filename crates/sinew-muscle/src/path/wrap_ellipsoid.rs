@@ -36,7 +36,11 @@
 //!
 //! The closest-point problems use D. Eberly's method (Graphics Gems IV):
 //! Newton's method on the Lagrange-multiplier equation, with the planar
-//! special cases for points on a coordinate plane, as OpenSim does.
+//! special cases for points on a coordinate plane, as OpenSim does. The
+//! fan's 298 searches, most of a hybrid wrap's cost, run 16 side by side
+//! (in AVX2 registers where the CPU has them), each with exactly the
+//! operations of one search on its own, so the result is bit for bit
+//! that of OpenSim's order, one sample at a time.
 //!
 //! Because the surface path is a polyline whose number of chords depends on
 //! `|r₁ − r₂|`, the length has tiny jumps (≪ 10⁻⁶ m) where the count changes,
@@ -57,6 +61,8 @@ const MU_BLEND_MIN: f64 = 0.7073;
 const MU_BLEND_MAX: f64 = 0.9;
 const NUM_FAN_SAMPLES: usize = 300;
 const SV_BOUNDARY_BLEND: f64 = 0.3;
+/// Fan samples whose closest points are searched side by side.
+const FAN_LANES: usize = 16;
 /// Target chord length of the surface path, m.
 const SEGMENT_M: f64 = 0.001;
 /// Values within this of zero count as zero in the closest-point special
@@ -139,36 +145,9 @@ pub(crate) fn wrap_line(p1_in: &Vector3<f64>, p2_in: &Vector3<f64>, dims: &Vecto
             }
             if method == WrapMethod::Hybrid && mu[best] < MU_BLEND_MAX {
                 let mid = x1 + chord * 0.5;
-                let mut blade_sum = Vector3::zeros();
                 // (Output buffers start from what OpenSim's hold at this point;
                 // they only matter if Newton's method fails.)
-                // The samples four at a time (the same point for each sample
-                // as one at a time; a failed Newton search keeps the previous
-                // sample's point, as OpenSim's buffer does).
-                let mut c = c1_axis[0];
-                let mut i = 1;
-                while i < NUM_FAN_SAMPLES - 1 {
-                    let n = (NUM_FAN_SAMPLES - 1 - i).min(4);
-                    let mut s = [Vector3::zeros(); 4];
-                    for (l, sl) in s.iter_mut().enumerate().take(n) {
-                        *sl = x1 + chord * ((i + l) as f64 / NUM_FAN_SAMPLES as f64);
-                    }
-                    if s[..n].iter().any(|p| p.iter().any(|x| x.abs() <= ROUNDOFF)) {
-                        for sl in &s[..n] {
-                            closest_point(&a, sl, None, &mut c);
-                            blade_sum += unit_or_zero(&(c - sl));
-                        }
-                    } else {
-                        let found = closest_points4(&a, &s, n);
-                        for (sl, f) in s[..n].iter().zip(found) {
-                            if let Some(x) = f {
-                                c = x;
-                            }
-                            blade_sum += unit_or_zero(&(c - sl));
-                        }
-                    }
-                    i += n;
-                }
+                let blade_sum = fan_blade_sum(&a, &x1, &chord, c1_axis[0]);
                 let fan_target = mid + unit_or_zero(&blade_sum);
                 if mu[best] <= MU_BLEND_MIN {
                     closest_point(&a, &fan_target, None, &mut c1);
@@ -417,50 +396,126 @@ fn closest_point(a: &Vector3<f64>, p: &Vector3<f64>, special: Option<usize>, out
     }
 }
 
-/// [`closest_point`] of the first `n` (≤ 4) of `p`, none of them on a
+/// The sum of the unit directions from the chord samples `x₁ + (i/300) c`,
+/// `i = 1 … 298`, to their closest surface points (the "fan"). Where
+/// Newton's method fails for a sample, the previous sample's point is used
+/// (`c` before the first), as OpenSim's buffer does. The samples are
+/// searched [`FAN_LANES`] at a time, each exactly as one at a time.
+fn fan_blade_sum(a: &Vector3<f64>, x1: &Vector3<f64>, chord: &Vector3<f64>, c: Vector3<f64>) -> Vector3<f64> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked above).
+        return unsafe { fan_blade_sum_avx2(a, x1, chord, c) };
+    }
+    fan_blade_sum_body(a, x1, chord, c)
+}
+
+/// [`fan_blade_sum`] compiled for AVX2: the lanes' arithmetic in 256-bit
+/// registers, the same operations (no fused multiply-adds) and so the same
+/// bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fan_blade_sum_avx2(a: &Vector3<f64>, x1: &Vector3<f64>, chord: &Vector3<f64>, c: Vector3<f64>) -> Vector3<f64> {
+    fan_blade_sum_body(a, x1, chord, c)
+}
+
+/// The work of [`fan_blade_sum`], inlined into each of its compilations.
+#[inline(always)]
+fn fan_blade_sum_body(a: &Vector3<f64>, x1: &Vector3<f64>, chord: &Vector3<f64>, mut c: Vector3<f64>) -> Vector3<f64> {
+    let mut blade_sum = Vector3::zeros();
+    let mut i = 1;
+    while i < NUM_FAN_SAMPLES - 1 {
+        let n = (NUM_FAN_SAMPLES - 1 - i).min(FAN_LANES);
+        let mut s = [Vector3::zeros(); FAN_LANES];
+        for (l, sl) in s.iter_mut().enumerate().take(n) {
+            *sl = x1 + chord * ((i + l) as f64 / NUM_FAN_SAMPLES as f64);
+        }
+        if s[..n].iter().any(|p| p.iter().any(|x| x.abs() <= ROUNDOFF)) {
+            for sl in &s[..n] {
+                closest_point(a, sl, None, &mut c);
+                blade_sum += unit_or_zero(&(c - sl));
+            }
+        } else {
+            let found = closest_points(a, &s, n);
+            // The points (a failed search keeps the one before), then the
+            // unit directions side by side (as `unit_or_zero`), then their
+            // sum in sample order.
+            let (mut dx, mut dy, mut dz) = ([0.0; FAN_LANES], [0.0; FAN_LANES], [0.0; FAN_LANES]);
+            for l in 0..n {
+                if let Some(x) = found[l] {
+                    c = x;
+                }
+                (dx[l], dy[l], dz[l]) = (c.x - s[l].x, c.y - s[l].y, c.z - s[l].z);
+            }
+            for l in 0..FAN_LANES {
+                let norm = (dx[l] * dx[l] + dy[l] * dy[l] + dz[l] * dz[l]).sqrt();
+                let keep = norm >= f64::EPSILON;
+                (dx[l], dy[l], dz[l]) = if keep { (dx[l] / norm, dy[l] / norm, dz[l] / norm) } else { (0.0, 0.0, 0.0) };
+            }
+            for l in 0..n {
+                blade_sum += Vector3::new(dx[l], dy[l], dz[l]);
+            }
+        }
+        i += n;
+    }
+    blade_sum
+}
+
+/// [`closest_point`] of the first `n` (≤ `L`) of `p`, none of them on a
 /// coordinate plane (no special axis): the same operations for each point,
-/// with the four Newton searches interleaved so that their divisions
+/// with the `L` Newton searches interleaved so that their divisions
 /// overlap. `None` where Newton's method does not converge (the caller keeps
 /// its previous point, as [`closest_point`] leaves `out`).
-fn closest_points4(a: &Vector3<f64>, p: &[Vector3<f64>; 4], n: usize) -> [Option<Vector3<f64>>; 4] {
+#[inline(always)]
+fn closest_points<const L: usize>(a: &Vector3<f64>, p: &[Vector3<f64>; L], n: usize) -> [Option<Vector3<f64>>; L] {
     let a2 = a.component_mul(a);
     // Per lane (structure of arrays, so that the lanes' arithmetic runs
     // side by side): k = a²u², b²v², c²w² and the Newton variable t.
-    let (mut k0, mut k1, mut k2) = ([0.0; 4], [0.0; 4], [0.0; 4]);
-    let mut t = [0.0; 4];
-    let mut done = [true; 4];
-    let mut out = [None; 4];
-    for l in 0..n.min(4) {
-        let pp = p[l].component_mul(&p[l]);
-        let k = a2.component_mul(&pp);
-        (k0[l], k1[l], k2[l]) = (k[0], k[1], k[2]);
-        let inside = p[l].component_div(a).norm_squared() < 1.0;
-        t[l] = if inside { 0.0 } else { a.max() * p[l].norm() };
-        done[l] = false;
+    let (mut k0, mut k1, mut k2) = ([0.0; L], [0.0; L], [0.0; L]);
+    let mut t = [0.0; L];
+    let mut active = [false; L];
+    let mut converged = [false; L];
+    let a_max = a.max();
+    for l in 0..L {
+        let (x, y, z) = (p[l].x, p[l].y, p[l].z);
+        (k0[l], k1[l], k2[l]) = (a2[0] * (x * x), a2[1] * (y * y), a2[2] * (z * z));
+        let (xa, ya, za) = (x / a[0], y / a[1], z / a[2]);
+        let inside = xa * xa + ya * ya + za * za < 1.0;
+        t[l] = if inside { 0.0 } else { a_max * (x * x + y * y + z * z).sqrt() };
+        active[l] = l < n;
     }
     for _ in 0..64 {
-        let (mut pa, mut qb, mut rc, mut f) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
-        for l in 0..4 {
+        let (mut pa, mut qb, mut rc, mut f) = ([0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+        for l in 0..L {
             (pa[l], qb[l], rc[l]) = (t[l] + a2[0], t[l] + a2[1], t[l] + a2[2]);
             let (p2, q2, r2) = (pa[l] * pa[l], qb[l] * qb[l], rc[l] * rc[l]);
             f[l] = p2 * q2 * r2 - k0[l] * q2 * r2 - k1[l] * p2 * r2 - k2[l] * p2 * q2;
         }
-        for l in 0..4 {
-            if !done[l] && f[l].abs() < 1e-9 {
-                out[l] = Some(Vector3::new(a2[0] * p[l][0] / pa[l], a2[1] * p[l][1] / qb[l], a2[2] * p[l][2] / rc[l]));
-                done[l] = true;
-            }
+        let mut any = false;
+        for l in 0..L {
+            let now = active[l] && f[l].abs() < 1e-9;
+            converged[l] |= now;
+            active[l] &= !now;
+            any |= active[l];
         }
-        if done.iter().all(|&d| d) {
+        if !any {
             break;
         }
-        for l in 0..4 {
+        for l in 0..L {
             let (pq, pr, qr) = (pa[l] * qb[l], pa[l] * rc[l], qb[l] * rc[l]);
             let pqr = pa[l] * qb[l] * rc[l];
             let fp = 2.0 * (pqr * (qr + pr + pq) - k0[l] * qr * (qb[l] + rc[l]) - k1[l] * pr * (pa[l] + rc[l]) - k2[l] * pq * (pa[l] + qb[l]));
             let next = t[l] - f[l] / fp;
-            // Finished lanes keep their t (their arithmetic is discarded).
-            t[l] = if done[l] { t[l] } else { next };
+            // Finished lanes keep their t, so the point below is computed
+            // from the t at which the lane converged.
+            t[l] = if active[l] { next } else { t[l] };
+        }
+    }
+    let mut out = [None; L];
+    for l in 0..L {
+        if converged[l] {
+            let (pa, qb, rc) = (t[l] + a2[0], t[l] + a2[1], t[l] + a2[2]);
+            out[l] = Some(Vector3::new(a2[0] * p[l][0] / pa, a2[1] * p[l][1] / qb, a2[2] * p[l][2] / rc));
         }
     }
     out
@@ -512,23 +567,27 @@ fn closest_point_ellipse(a: f64, b: f64, u: f64, v: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
-    /// Four at a time gives every point bit for bit as one at a time,
-    /// converged or not.
-    #[test]
-    fn closest_points4_equals_closest_point() {
-        let a = Vector3::new(1.3, 0.7, 0.9);
-        let mut seed = 0x2545F4914F6CDD1Du64;
-        let mut next = || {
+    /// Pseudo-random numbers uniform in `[-half, half)` (xorshift, fixed seed).
+    fn uniform(mut seed: u64, half: f64) -> impl FnMut() -> f64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        };
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * half
+        }
+    }
+
+    /// Several at a time gives every point bit for bit as one at a time,
+    /// converged or not.
+    #[test]
+    fn closest_points_side_by_side_equal_closest_point() {
+        let a = Vector3::new(1.3, 0.7, 0.9);
+        let mut next = uniform(0x2545F4914F6CDD1D, 2.0);
         for _ in 0..500 {
-            let p = [0; 4].map(|_| Vector3::new(next(), next(), next()));
-            for n in 1..=4 {
-                let got = closest_points4(&a, &p, n);
-                for l in 0..4 {
+            let p = [0; FAN_LANES].map(|_| Vector3::new(next(), next(), next()));
+            for n in 1..=FAN_LANES {
+                let got = closest_points(&a, &p, n);
+                for l in 0..FAN_LANES {
                     let mut c = Vector3::repeat(f64::NAN);
                     closest_point(&a, &p[l], None, &mut c);
                     match got[l] {
@@ -538,6 +597,38 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The fan, searched side by side (and, where the CPU has it, with
+    /// AVX2), gives the bits of OpenSim's one sample at a time: chords
+    /// through the ellipsoid, chords in a coordinate plane (the planar
+    /// special case) and chords outside it.
+    #[test]
+    fn fan_side_by_side_is_one_sample_at_a_time() {
+        let a = Vector3::new(0.8, 1.4, 0.8);
+        let one_at_a_time = |x1: &Vector3<f64>, chord: &Vector3<f64>, mut c: Vector3<f64>| {
+            let mut sum = Vector3::zeros();
+            for i in 1..NUM_FAN_SAMPLES - 1 {
+                let s = x1 + chord * (i as f64 / NUM_FAN_SAMPLES as f64);
+                closest_point(&a, &s, None, &mut c);
+                sum += unit_or_zero(&(c - s));
+            }
+            sum
+        };
+        let mut next = uniform(0x9E3779B97F4A7C15, 1.0);
+        for k in 0..300 {
+            let mut x1 = Vector3::new(next(), next(), next()) * (if k % 3 == 2 { 3.0 } else { 0.9 });
+            let mut x2 = Vector3::new(next(), next(), next()) * (if k % 3 == 2 { 3.0 } else { 0.9 });
+            if k % 5 == 0 {
+                // In the plane x = 0.
+                (x1.x, x2.x) = (0.0, 0.0);
+            }
+            let chord = x2 - x1;
+            let c = Vector3::new(next(), next(), next());
+            let want = one_at_a_time(&x1, &chord, c);
+            assert_eq!(fan_blade_sum(&a, &x1, &chord, c), want, "chord {k}");
+            assert_eq!(fan_blade_sum_body(&a, &x1, &chord, c), want, "chord {k} (baseline instructions)");
         }
     }
 
