@@ -185,6 +185,61 @@ pub struct PathWorkspace {
     order: Vec<usize>,
     result: Vec<WrapCode>,
     length_m: f64,
+    /// The wraps computed in this update (multi-wrap paths; see
+    /// [`WrapMemo`]).
+    wrap_memo: WrapMemo,
+}
+
+/// A path with several wraps recomputes every wrap in each pass of its
+/// iteration, and a wrap whose segment's end points have not moved since an
+/// earlier pass gets the same result (a wrap is a function of its object and
+/// the two end points in its frame alone). The last [`WRAP_MEMO_SLOTS`]
+/// wraps of the current update are kept, keyed by the wrap and the end
+/// points' bits, so those repeats are looked up instead.
+#[derive(Debug, Clone, Default)]
+struct WrapMemo {
+    /// `(update, wrap, end points' bits, result)`; a slot counts only in
+    /// the update it was written in.
+    slots: [Option<(u64, usize, [u64; 6], WrapLine)>; WRAP_MEMO_SLOTS],
+    next: usize,
+    update: u64,
+    /// Tests compare against updates that compute every wrap.
+    #[cfg(test)]
+    off: bool,
+    #[cfg(test)]
+    hits: usize,
+}
+
+const WRAP_MEMO_SLOTS: usize = 16;
+
+impl WrapMemo {
+    /// Start a new update (the old slots no longer count).
+    fn clear(&mut self) {
+        self.update += 1;
+        self.next = 0;
+    }
+
+    fn key(p1: &Vector3<f64>, p2: &Vector3<f64>) -> [u64; 6] {
+        [p1.x, p1.y, p1.z, p2.x, p2.y, p2.z].map(f64::to_bits)
+    }
+
+    fn get(&mut self, wrap: usize, key: &[u64; 6]) -> Option<WrapLine> {
+        #[cfg(test)]
+        if self.off {
+            return None;
+        }
+        let found = self.slots.iter().flatten().find(|(u, w, k, _)| *u == self.update && *w == wrap && k == key).map(|(_, _, _, line)| *line);
+        #[cfg(test)]
+        {
+            self.hits += usize::from(found.is_some());
+        }
+        found
+    }
+
+    fn put(&mut self, wrap: usize, key: [u64; 6], line: WrapLine) {
+        self.slots[self.next] = Some((self.update, wrap, key, line));
+        self.next = (self.next + 1) % WRAP_MEMO_SLOTS;
+    }
 }
 
 impl PathWorkspace {
@@ -395,6 +450,9 @@ impl MusclePath {
         pw.result.resize(nw, WrapCode::NoWrap);
         let max_iterations = if nw < 2 { 1 } else { 8 };
         let single = nw == 1;
+        if !single {
+            pw.wrap_memo.clear();
+        }
         let mut last_length = f64::INFINITY;
         for kk in 0..max_iterations {
             for i in 0..nw {
@@ -425,7 +483,16 @@ impl MusclePath {
                     // change uses OpenSim's cached ones.
                     let pa = x_wg * nalgebra::Point3::from(self.entry_ground(pw, a));
                     let pb = x_wg * nalgebra::Point3::from(self.entry_ground(pw, b));
-                    let line = self.wrap_line(spec, &pa.coords, &pb.coords, single);
+                    let line = if single {
+                        self.wrap_line(spec, &pa.coords, &pb.coords, single)
+                    } else {
+                        let key = WrapMemo::key(&pa.coords, &pb.coords);
+                        pw.wrap_memo.get(w, &key).unwrap_or_else(|| {
+                            let line = self.wrap_line(spec, &pa.coords, &pb.coords, single);
+                            pw.wrap_memo.put(w, key, line);
+                            line
+                        })
+                    };
                     pw.result[i] = line.code;
                     match line.code {
                         WrapCode::Mandatory => {
@@ -705,4 +772,46 @@ fn surface_of(force: &ForceElement, wo: &sinew_model::WrapObject) -> Result<Surf
         }
         other => return Err(PathError::UnsupportedWrap { force: force.name.clone(), wrap: wo.name.clone(), type_name: other.to_string() }),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Multi-wrap paths (the shoulder models' muscles over the thorax
+    /// ellipsoid and cylinders) give the same bits with the wrap memo as with
+    /// every wrap computed, at the poses of the OpenSim path references, and
+    /// one workspace shared by every path gives each path what a fresh
+    /// workspace gives it.
+    #[test]
+    fn wrap_memo_changes_no_bits() {
+        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+        for (file, poses) in [
+            ("das3_simplified.osim", "das3_simplified_movement.json"),
+            ("das3_simplified.osim", "das3_simplified.json"),
+            ("thoracoscapular_shoulder/ThoracoscapularShoulderModel.osim", "ThoracoscapularShoulderModel.json"),
+        ] {
+            let model = sinew_io::osim::load(&data.join("models").join(file)).unwrap_or_else(|e| panic!("{e}"));
+            let paths: Vec<MusclePath> = MusclePath::all(&model).unwrap().into_iter().filter(|p| p.n_wraps() > 1).collect();
+            assert!(!paths.is_empty(), "{file}: no multi-wrap path");
+            let text = std::fs::read_to_string(data.join("paths").join(poses)).unwrap();
+            let reference: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let mut kin = Workspace::new(&model);
+            let mut shared = PathWorkspace::new();
+            for sample in reference["samples"].as_array().unwrap() {
+                let q: Vec<f64> = sample["q"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+                kin.forward_kinematics(&model, &q).unwrap();
+                for p in &paths {
+                    let with_memo = p.update(&kin, &mut shared);
+                    let at_memo = p.current_path_positions(&shared);
+                    let mut fresh = PathWorkspace::new();
+                    fresh.wrap_memo.off = true;
+                    let without = p.update(&kin, &mut fresh);
+                    assert_eq!(with_memo.to_bits(), without.to_bits(), "{file}: {} length", p.name());
+                    assert_eq!(at_memo, p.current_path_positions(&fresh), "{file}: {} path points", p.name());
+                }
+            }
+            assert!(shared.wrap_memo.hits > 0, "{file} at {poses}: the memo was never used");
+        }
+    }
 }
