@@ -58,6 +58,14 @@ impl Default for PrepOptions {
     }
 }
 
+impl PrepOptions {
+    /// These options, with a tool's `threads` where they set none (so
+    /// that a tool run on one thread prepares on one thread too).
+    pub fn with_tool_threads(&self, threads: Option<usize>) -> PrepOptions {
+        PrepOptions { threads: self.threads.or(threads), ..self.clone() }
+    }
+}
+
 /// Coordinates and their rates at the frames ID reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoordinateTrajectory {

@@ -255,7 +255,7 @@ pub fn from_opensim_speeds(joints: &[[CoordIndex; 3]], q: &[f64], tau: &mut [f64
 /// Run inverse dynamics on `coords` (a coordinates table as read from a
 /// `.mot`/`.sto` file) with optional external loads.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &IdOptions) -> Result<IdResult, IdError> {
-    let prep = PrepOptions { threads: opts.prep.threads.or(opts.threads), ..opts.prep.clone() };
+    let prep = opts.prep.with_tool_threads(opts.threads);
     let traj = preprocess::prepare(model, coords, &prep)?;
     run_prepared(model, &traj, loads, opts)
 }

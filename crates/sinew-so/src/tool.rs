@@ -134,7 +134,7 @@ pub fn unsupported_elements(model: &Model, forces_of: &Model, extra: &[ForceElem
 
 /// Run static optimisation over a coordinates table.
 pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, opts: &SoToolOptions) -> Result<SoResult, SoError> {
-    let prep = preprocess::PrepOptions { threads: opts.prep.threads.or(opts.threads), ..opts.prep.clone() };
+    let prep = opts.prep.with_tool_threads(opts.threads);
     let traj = preprocess::prepare(model, coords, &prep)?;
     let base;
     let model_for_forces = if opts.replace_force_set {
