@@ -365,3 +365,25 @@ fn gait2392_joint_reaction_from_sinew_so_forces() {
     assert!(wf.1 < 6e-3, "{wf:?}");
     assert!(wm.1 < 6e-3, "{wm:?}");
 }
+
+/// Frames are analysed in chunks over the rayon pool, each chunk with its
+/// own workspaces: every output has the same bits on one thread and on
+/// three (a state carried from one frame to the next, or results gathered
+/// out of order, would show here). Both gait2392 setups: JointReaction on
+/// SO forces, and the muscles at equilibrium with body and point
+/// kinematics.
+#[test]
+fn analyses_have_the_same_bits_on_one_thread_and_on_three() {
+    for setup in ["gait2392/jointreaction/setup.xml", "gait2392/analyses/setup.xml"] {
+        let on = |threads: usize| rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| run_setup(setup));
+        let (one, three) = (on(1), on(3));
+        assert_eq!(one.frames, three.frames, "{setup}");
+        assert_eq!(one.outputs.len(), three.outputs.len(), "{setup}");
+        for (a, b) in one.outputs.iter().zip(&three.outputs) {
+            assert_eq!(a.name, b.name, "{setup}");
+            assert_eq!(a.table.time_s, b.table.time_s, "{setup} {}", a.name);
+            let bits = |t: &StorageTable| t.data.iter().flatten().map(|v| v.to_bits()).collect::<Vec<u64>>();
+            assert!(a.table.n_rows() > 1 && bits(&a.table) == bits(&b.table), "{setup} {}: one thread and three differ", a.name);
+        }
+    }
+}

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Analyses benchmark: `sinew analyze --setup` against OpenSim 4.6's
 # AnalyzeTool on the same setups, in the same run: the gait2392 JointReaction
-# (19 reactions on SO forces, 21 frames of a 1500-row trial) and the gait2392
-# analyses (Kinematics, MuscleAnalysis of 92 muscles, BodyKinematics, 2 ×
-# PointKinematics, 13 frames).
+# (19 reactions on SO forces) and the gait2392 analyses (Kinematics,
+# MuscleAnalysis of 92 muscles, BodyKinematics, 2 × PointKinematics), each
+# on the window of OpenSim's reference run (0.7-0.9 s: 21 and 13 frames) and
+# over the whole trial (tools/bench/setups/*_trial.xml: 150 and 211 frames).
 #
 #   cargo build --release
 #   OSIM_PY=/work/osimvenv/bin/python bash tools/bench/analyses.sh [REPEATS] [OSIM_REPEATS]
@@ -15,7 +16,8 @@
 #     loading, which includes the coordinate splines; OpenSim's tool.run()
 #     with the model already loaded);
 #   * whole process: wall time (median and best) and CPU time (user + system,
-#     all threads, getrusage of the child);
+#     all threads, getrusage of the child), each run writing into a new
+#     folder (as each OpenSim run does);
 # and the ratios OpenSim / Sinew. On a machine shared with other work the
 # wall-time medians move with the load (the load average is printed); the
 # best times and the CPU times move less.
@@ -28,8 +30,9 @@ D="$(mktemp -d)"
 trap 'rm -rf "$D"' EXIT
 json() { python3 -c "import json,sys; d=json.loads(sys.stdin.read()); print(d['$1'])"; }
 echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
-for setup in tests/data/analyses/gait2392/jointreaction/setup.xml tests/data/analyses/gait2392/analyses/setup.xml; do
-  python3 tools/bench/proc_time.py "$R" "$BIN" analyze --setup "$setup" --out-dir "$D/out" > "$D/sinew.json" 2> "$D/log.txt"
+for setup in tests/data/analyses/gait2392/jointreaction/setup.xml tests/data/analyses/gait2392/analyses/setup.xml \
+             tools/bench/setups/gait2392_jointreaction_trial.xml tools/bench/setups/gait2392_analyses_trial.xml; do
+  python3 tools/bench/proc_time.py "$R" --fresh "$D/out" "$BIN" analyze --setup "$setup" --out-dir "$D/out" > "$D/sinew.json" 2> "$D/log.txt"
   sed -i 's/^JSON //' "$D/sinew.json"
   frames=$(grep -oE "on [0-9]+ frames" "$D/log.txt" | grep -oE "[0-9]+")
   # Solve times of REPEATS in-process runs (the same work, timed by the CLI).

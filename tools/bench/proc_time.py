@@ -4,7 +4,12 @@
 getrusage), the same way tools/opensim_ref/bench_setup_opensim.py times
 OpenSim's processes.
 
-    python3 tools/bench/proc_time.py REPEATS CMD [ARG...]
+    python3 tools/bench/proc_time.py REPEATS [--fresh DIR] CMD [ARG...]
+
+With `--fresh DIR`, DIR is removed before each run (outside the timed
+part), so every run writes its outputs into a new folder, as OpenSim's runs
+do (tools/opensim_ref/bench_setup_opensim.py writes each into a new
+temporary folder).
 
 The command's output goes to LOG (stdout and stderr) in a temporary file;
 the last run's text is printed to stderr with a LOG: prefix per line (for
@@ -13,6 +18,7 @@ scripts that read the command's own timing). Prints one line
 """
 import json
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -22,9 +28,14 @@ import time
 def main():
     repeats = int(sys.argv[1])
     cmd = sys.argv[2:]
+    fresh = None
+    if cmd[:1] == ["--fresh"]:
+        fresh, cmd = cmd[1], cmd[2:]
     wall, cpu = [], []
     text = ""
     for _ in range(repeats):
+        if fresh:
+            shutil.rmtree(fresh, ignore_errors=True)
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)

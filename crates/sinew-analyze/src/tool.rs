@@ -17,6 +17,11 @@
 //!
 //! Muscles whose equilibrium fails keep their default fibre length (OpenSim
 //! warns and goes on); the frames are listed in the notes.
+//!
+//! No state passes from one frame to the next (each starts from the
+//! muscles' default fibre lengths), so the frames are analysed in chunks
+//! over the current rayon pool, each chunk with its own workspaces, and
+//! gathered in frame order: the same bits on any number of threads.
 
 use nalgebra::Vector3;
 use sinew_id::InverseDynamics;
@@ -255,7 +260,7 @@ pub fn run_prepared(
     analyses: &[Analysis],
     opts: &AnalyzeOptions,
 ) -> Result<AnalyzeResult, AnalyzeError> {
-    let mut forces = ModelForces::new(model, &opts.extra_forces, opts.replace_force_set)?;
+    let forces = ModelForces::new(model, &opts.extra_forces, opts.replace_force_set)?;
     let mut notes = traj.notes.clone();
     if !traj.missing.is_empty() {
         notes.push(format!(
@@ -354,151 +359,57 @@ pub fn run_prepared(
         Spec::Muscles(m) => 2 * m.coordinates.len() + crate::muscle_analysis::QUANTITIES.len(),
         Spec::Bodies(_) | Spec::Point(_) | Spec::Kinematics(_) => 3,
     };
-    let mut rec: Vec<Recorded> = specs.iter().map(|s| Recorded { times: Vec::new(), tables: vec![Vec::new(); n_tables(s)] }).collect();
-
-    let nq = model.nq();
-    let mut kin = Workspace::new(model);
-    let mut id = InverseDynamics::new(model);
-    let mut fd = ForwardDynamics::new(model);
-    let mut fw = ForcesWorkspace::new(model, &forces);
-    let mut buffer = LoadBuffer::new(nq);
-    let mut qdd = vec![0.0; nq];
-    let mut tau = vec![0.0; nq];
-    let mut over = vec![None; forces.actuators.len()];
-    let mut r_scratch = vec![0.0; nq];
-    let mut values = Vec::new();
     let n_act = forces.actuators.len();
     let activations: Vec<f64> =
         forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_activation, .. } = a.kind { default_activation } else { 0.0 }).collect();
     let defaults: Vec<f64> =
         forces.actuators.iter().map(|a| if let ActuatorKind::Muscle { default_fiber_length_m, .. } = a.kind { default_fiber_length_m } else { 0.0 }).collect();
-    let mut fiber = defaults.clone();
-    let mut failed: Vec<(f64, String)> = Vec::new();
-    let mut lower_bound = 0usize;
     let nf = traj.times_s.len();
-    let mut evaluated = 0;
-
-    for f in 0..nf {
-        let t = traj.times_s[f];
+    // The frames at which some analysis records, and which record there.
+    let recording = |f: usize| -> Vec<bool> {
         let row = traj.first_row + f;
-        let records: Vec<bool> = analyses
+        analyses
             .iter()
             .map(|a| {
                 let c = a.common();
                 c.on && (f == 0 || f == nf - 1 || row.is_multiple_of(c.step_interval))
             })
-            .collect();
-        if !records.iter().any(|&r| r) {
-            continue;
-        }
-        evaluated += 1;
-        let mut q = traj.q[f].clone();
-        model.apply_couplers(&mut q);
-        let u = &traj.qd[f];
-        kin.forward_kinematics(model, &q)?;
-        // The muscles' own state is needed unless every analysis recording
-        // here is a JointReaction with its own forces table (then a path is
-        // evaluated only for a muscle pulling with a tension other than 0).
-        let own_state = specs.iter().zip(&records).any(|(s, &r)| r && !matches!(s, Spec::Reaction { overrides: Some(_), .. }));
-        if own_state || opts.solve_for_equilibrium {
-            fw.update_paths(model, &forces, &kin, u);
-        } else {
-            fw.defer_paths();
-        }
-        // Muscle states.
-        fiber.copy_from_slice(&defaults);
-        if opts.solve_for_equilibrium {
-            for i in 0..n_act {
-                if let ActuatorKind::Muscle { muscle, .. } = &forces.actuators[i].kind {
-                    match muscle.equilibrium(activations[i], fw.lengths_m[i], fw.speeds_mps[i])? {
-                        Equilibrium::Converged { fiber_length_m, .. } => fiber[i] = fiber_length_m,
-                        Equilibrium::AtLowerBound { fiber_length_m, .. } => {
-                            fiber[i] = fiber_length_m;
-                            lower_bound += 1;
-                        }
-                        Equilibrium::Failed { .. } => failed.push((t, forces.actuators[i].name.clone())),
-                    }
+            .collect()
+    };
+    let frames: Vec<usize> = (0..nf).filter(|&f| recording(f).iter().any(|&r| r)).collect();
+    let cx = FrameContext { model, traj, loads, analyses, specs: &specs, opts, activations: &activations, defaults: &defaults, n_act, needs_state_acc };
+    // Frames are independent (no state is carried from one to the next), so
+    // they go in chunks over the current rayon pool, each chunk with its own
+    // workspaces; the results are gathered in frame order, the same numbers
+    // as one frame after another.
+    let solve_chunk = |chunk: &[usize]| -> Result<Vec<FrameRecord>, AnalyzeError> {
+        let mut ws = FrameWorkspace::new(model, &forces);
+        chunk.iter().map(|&f| solve_frame(&cx, &mut ws, f, &recording(f))).collect()
+    };
+    let threads = rayon::current_num_threads().max(1);
+    let parts: Vec<Result<Vec<FrameRecord>, AnalyzeError>> = if threads == 1 || frames.len() < 2 {
+        vec![solve_chunk(&frames)]
+    } else {
+        use rayon::prelude::*;
+        // A few chunks per thread balance frames of unequal cost; each
+        // chunk pays for its workspaces once.
+        let len = frames.len().div_ceil(4 * threads).max(MIN_CHUNK_FRAMES);
+        frames.par_chunks(len).map(solve_chunk).collect()
+    };
+    let mut rec: Vec<Recorded> = specs.iter().map(|s| Recorded { times: Vec::new(), tables: vec![Vec::new(); n_tables(s)] }).collect();
+    let mut failed: Vec<(f64, String)> = Vec::new();
+    let mut lower_bound = 0usize;
+    let evaluated = frames.len();
+    for part in parts {
+        for fr in part? {
+            failed.extend(fr.failed);
+            lower_bound += fr.lower_bound;
+            for (k, rows) in fr.rows.into_iter().enumerate() {
+                let Some(rows) = rows else { continue };
+                rec[k].times.push(fr.t);
+                for (tab, r) in rec[k].tables.iter_mut().zip(rows) {
+                    tab.push(r);
                 }
-            }
-        }
-        // Joint reactions with overridden actuators.
-        for (k, (a, s)) in analyses.iter().zip(&specs).enumerate() {
-            let Spec::Reaction { reqs, overrides: Some(ov) } = s else {
-                continue;
-            };
-            if !records[k] {
-                continue;
-            }
-            ov.at(t, &mut over);
-            fw.set_actuation(&forces, &activations, &fiber, Some(&over))?;
-            solve_state(
-                model,
-                &mut forces,
-                &mut fw,
-                &kin,
-                &mut id,
-                &mut fd,
-                &mut buffer,
-                loads,
-                &q,
-                u,
-                &traj.qdd[f],
-                opts.accelerations,
-                t,
-                &mut qdd,
-                &mut tau,
-            )?;
-            let rowv: Vec<f64> = reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect();
-            rec[k].times.push(t);
-            rec[k].tables[0].push(rowv);
-            let _ = a;
-        }
-        // The muscles' own state, unless every analysis recording here is a
-        // JointReaction with its own forces table (recorded above).
-        if !own_state {
-            continue;
-        }
-        fw.set_actuation(&forces, &activations, &fiber, None)?;
-        if needs_state_acc {
-            solve_state(
-                model,
-                &mut forces,
-                &mut fw,
-                &kin,
-                &mut id,
-                &mut fd,
-                &mut buffer,
-                loads,
-                &q,
-                u,
-                &traj.qdd[f],
-                opts.accelerations,
-                t,
-                &mut qdd,
-                &mut tau,
-            )?;
-        } else {
-            id.set_state(model, &q, u, &traj.qdd[f])?;
-        }
-        for (k, s) in specs.iter().enumerate() {
-            if !records[k] {
-                continue;
-            }
-            let rows: Vec<Vec<f64>> = match s {
-                Spec::Reaction { overrides: Some(_), .. } => continue,
-                Spec::Reaction { reqs, overrides: None } => vec![reqs.iter().flat_map(|r| joint_reaction::reaction(model, &id, r)).collect()],
-                Spec::Muscles(m) => m.record(model, &forces, &fw, &kin, &mut r_scratch),
-                Spec::Bodies(b) => b.record(model, &id.kin.motion).to_vec(),
-                Spec::Point(p) => p.record(&id.kin.motion).to_vec(),
-                Spec::Kinematics(kspec) => kspec.record(model, &q, u, &qdd).to_vec(),
-                Spec::Forces(fr) => {
-                    let state = ElementState { kin: &kin, motion: &id.kin.motion, q: &q, qd: u };
-                    vec![fr.record(model, &mut forces, &fw, &state, loads, &id, t, &mut values)]
-                }
-            };
-            rec[k].times.push(t);
-            for (tab, r) in rec[k].tables.iter_mut().zip(rows) {
-                tab.push(r);
             }
         }
     }
@@ -604,6 +515,151 @@ pub fn run_prepared(
         }
     }
     Ok(AnalyzeResult { outputs, frames: evaluated, notes })
+}
+
+/// Frames per chunk at least, when frames go over several threads.
+const MIN_CHUNK_FRAMES: usize = 4;
+
+/// What every frame of a run reads.
+struct FrameContext<'a> {
+    model: &'a Model,
+    traj: &'a preprocess::CoordinateTrajectory,
+    loads: Option<&'a ExternalLoads>,
+    analyses: &'a [Analysis],
+    specs: &'a [Spec],
+    opts: &'a AnalyzeOptions,
+    activations: &'a [f64],
+    defaults: &'a [f64],
+    n_act: usize,
+    needs_state_acc: bool,
+}
+
+/// One worker's state, allocated once per chunk of frames and reused.
+struct FrameWorkspace {
+    forces: ModelForces,
+    kin: Workspace,
+    id: InverseDynamics,
+    fd: ForwardDynamics,
+    fw: ForcesWorkspace,
+    buffer: LoadBuffer,
+    qdd: Vec<f64>,
+    tau: Vec<f64>,
+    over: Vec<Option<f64>>,
+    r_scratch: Vec<f64>,
+    values: Vec<f64>,
+    fiber: Vec<f64>,
+}
+
+impl FrameWorkspace {
+    fn new(model: &Model, forces: &ModelForces) -> Self {
+        let nq = model.nq();
+        Self {
+            forces: forces.clone(),
+            kin: Workspace::new(model),
+            id: InverseDynamics::new(model),
+            fd: ForwardDynamics::new(model),
+            fw: ForcesWorkspace::new(model, forces),
+            buffer: LoadBuffer::new(nq),
+            qdd: vec![0.0; nq],
+            tau: vec![0.0; nq],
+            over: vec![None; forces.actuators.len()],
+            r_scratch: vec![0.0; nq],
+            values: Vec::new(),
+            fiber: vec![0.0; forces.actuators.len()],
+        }
+    }
+}
+
+/// One frame's results: per analysis, its rows (one per output table)
+/// when it records at this frame.
+struct FrameRecord {
+    t: f64,
+    rows: Vec<Option<Vec<Vec<f64>>>>,
+    /// Muscles whose equilibrium failed here (time, name).
+    failed: Vec<(f64, String)>,
+    /// Muscles at their minimum fibre length here.
+    lower_bound: usize,
+}
+
+/// Every analysis recording at frame `f` (`records`, per analysis).
+fn solve_frame(cx: &FrameContext<'_>, ws: &mut FrameWorkspace, f: usize, records: &[bool]) -> Result<FrameRecord, AnalyzeError> {
+    let (model, traj, loads, opts) = (cx.model, cx.traj, cx.loads, cx.opts);
+    let FrameWorkspace { forces, kin, id, fd, fw, buffer, qdd, tau, over, r_scratch, values, fiber } = ws;
+    let t = traj.times_s[f];
+    let mut out = FrameRecord { t, rows: vec![None; cx.analyses.len()], failed: Vec::new(), lower_bound: 0 };
+    let mut q = traj.q[f].clone();
+    model.apply_couplers(&mut q);
+    let u = &traj.qd[f];
+    kin.forward_kinematics(model, &q)?;
+    // The muscles' own state is needed unless every analysis recording
+    // here is a JointReaction with its own forces table (then a path is
+    // evaluated only for a muscle pulling with a tension other than 0).
+    let own_state = cx.specs.iter().zip(records).any(|(s, &r)| r && !matches!(s, Spec::Reaction { overrides: Some(_), .. }));
+    if own_state || opts.solve_for_equilibrium {
+        fw.update_paths(model, forces, kin, u);
+    } else {
+        fw.defer_paths();
+    }
+    // Muscle states.
+    fiber.copy_from_slice(cx.defaults);
+    if opts.solve_for_equilibrium {
+        for i in 0..cx.n_act {
+            if let ActuatorKind::Muscle { muscle, .. } = &forces.actuators[i].kind {
+                match muscle.equilibrium(cx.activations[i], fw.lengths_m[i], fw.speeds_mps[i])? {
+                    Equilibrium::Converged { fiber_length_m, .. } => fiber[i] = fiber_length_m,
+                    Equilibrium::AtLowerBound { fiber_length_m, .. } => {
+                        fiber[i] = fiber_length_m;
+                        out.lower_bound += 1;
+                    }
+                    Equilibrium::Failed { .. } => out.failed.push((t, forces.actuators[i].name.clone())),
+                }
+            }
+        }
+    }
+    // Joint reactions with overridden actuators.
+    for (k, s) in cx.specs.iter().enumerate() {
+        let Spec::Reaction { reqs, overrides: Some(ov) } = s else {
+            continue;
+        };
+        if !records[k] {
+            continue;
+        }
+        ov.at(t, over);
+        fw.set_actuation(forces, cx.activations, fiber, Some(over))?;
+        solve_state(model, forces, fw, kin, id, fd, buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, qdd, tau)?;
+        let rowv: Vec<f64> = reqs.iter().flat_map(|r| joint_reaction::reaction(model, id, r)).collect();
+        out.rows[k] = Some(vec![rowv]);
+    }
+    // The muscles' own state, unless every analysis recording here is a
+    // JointReaction with its own forces table (recorded above).
+    if !own_state {
+        return Ok(out);
+    }
+    fw.set_actuation(forces, cx.activations, fiber, None)?;
+    if cx.needs_state_acc {
+        solve_state(model, forces, fw, kin, id, fd, buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, qdd, tau)?;
+    } else {
+        id.set_state(model, &q, u, &traj.qdd[f])?;
+    }
+    for (k, s) in cx.specs.iter().enumerate() {
+        if !records[k] {
+            continue;
+        }
+        let rows: Vec<Vec<f64>> = match s {
+            Spec::Reaction { overrides: Some(_), .. } => continue,
+            Spec::Reaction { reqs, overrides: None } => vec![reqs.iter().flat_map(|r| joint_reaction::reaction(model, id, r)).collect()],
+            Spec::Muscles(m) => m.record(model, forces, fw, kin, r_scratch),
+            Spec::Bodies(b) => b.record(model, &id.kin.motion).to_vec(),
+            Spec::Point(p) => p.record(&id.kin.motion).to_vec(),
+            Spec::Kinematics(kspec) => kspec.record(model, &q, u, qdd).to_vec(),
+            Spec::Forces(fr) => {
+                let state = ElementState { kin, motion: &id.kin.motion, q: &q, qd: u };
+                vec![fr.record(model, forces, fw, &state, loads, id, t, values)]
+            }
+        };
+        out.rows[k] = Some(rows);
+    }
+    Ok(out)
 }
 
 /// Apply the model's loads (actuation set in `fw`), the external loads and

@@ -8,13 +8,14 @@
 //! with the environment variable `SINEW_MAX_INPUT_BYTES` (bytes, or with a
 //! `K`, `M`, `G` suffix: `4G`) or [`set_max_input_bytes`].
 //!
-//! An output is written to a temporary file beside it and renamed over it
-//! when complete, so a reader (or a failed run) never sees half a file. By
-//! default the data are not flushed to the storage device first (`fsync`):
+//! An output is written to a temporary file beside it and moved onto it
+//! when complete ([`move_into_place`]), so a reader (or a failed run) never
+//! sees half a file. By default the data are not flushed to the storage
+//! device first (`fsync`):
 //! on a busy disk each flush waits for everyone's pending writes, tens of
 //! milliseconds, more than a whole IK or ID run. Set the environment
 //! variable `SINEW_FSYNC=1` (or call [`set_durable_writes`]) to flush every
-//! output before its rename, so that it also survives a power cut.
+//! output before it is moved into place, so that it also survives a power cut.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -56,7 +57,7 @@ pub fn max_input_bytes() -> u64 {
 static DURABLE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
 
 /// Whether outputs are flushed to the storage device before they are
-/// renamed into place (`SINEW_FSYNC` = `1`, `true`, `yes` or `on`; see the
+/// moved into place (`SINEW_FSYNC` = `1`, `true`, `yes` or `on`; see the
 /// module docs).
 pub fn durable_writes() -> bool {
     match DURABLE.load(Ordering::Relaxed) {
@@ -230,7 +231,7 @@ pub fn write_via_temp<E>(path: &Path, suffix: &str, make: impl FnOnce(&Path) -> 
             let f = std::fs::File::open(&tmp).map_err(err)?;
             f.sync_all().map_err(err)?;
         }
-        std::fs::rename(&tmp, &target).map_err(err)
+        move_into_place(&tmp, &target).map_err(err)
     });
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -238,8 +239,51 @@ pub fn write_via_temp<E>(path: &Path, suffix: &str, make: impl FnOnce(&Path) -> 
     result
 }
 
+/// Move the complete temporary file `tmp` onto `target`, in the same
+/// folder: a reader of `target` sees the old file or the new one, whole.
+///
+/// Where `target` exists, the two names are swapped in one step (Linux's
+/// `renameat2` with `RENAME_EXCHANGE`) and the old file, now at `tmp`, is
+/// removed. A plain `rename` over an existing file makes ext4 (with its
+/// default `auto_da_alloc`) start writing the new file's data to the
+/// device inside the call: about 0.1 ms per file on the benchmark machine,
+/// 0.3 ms under load, which on the gait2392 analyses (34 output files) was a
+/// quarter of a re-run. As with `rename`, the data reach the device later
+/// unless durable writes are on ([`durable_writes`]). Where the swap is not
+/// available (another system or file system, no target yet) this is
+/// `rename`. A directory that appeared at `target` after the checks is
+/// swapped back and refused, as `rename` refuses it.
+pub fn move_into_place(tmp: &Path, target: &Path) -> std::io::Result<()> {
+    #[cfg(target_os = "linux")]
+    if exchange(tmp, target).is_ok() {
+        // `tmp` now names what was at `target`.
+        if std::fs::symlink_metadata(tmp).is_ok_and(|m| m.is_dir()) {
+            exchange(tmp, target)?;
+            return Err(std::io::Error::new(std::io::ErrorKind::IsADirectory, "the output path is a directory"));
+        }
+        // The new file is in place; an old one that cannot be removed only
+        // leaves its temporary name behind.
+        let _ = std::fs::remove_file(tmp);
+        return Ok(());
+    }
+    std::fs::rename(tmp, target)
+}
+
+/// Swap the directory entries `a` and `b` atomically (both must exist).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
+    use std::ffi::CString;
+    use std::os::unix::ffi::OsStrExt;
+    let c = |p: &Path| CString::new(p.as_os_str().as_bytes()).map_err(|_| std::io::Error::from(std::io::ErrorKind::InvalidInput));
+    let (a, b) = (c(a)?, c(b)?);
+    // SAFETY: both paths are NUL-terminated strings that outlive the call;
+    // the system call only reads them.
+    let r = unsafe { libc::syscall(libc::SYS_renameat2, libc::AT_FDCWD, a.as_ptr(), libc::AT_FDCWD, b.as_ptr(), libc::RENAME_EXCHANGE) };
+    if r == 0 { Ok(()) } else { Err(std::io::Error::last_os_error()) }
+}
+
 /// Write `bytes` to `path` whole or not at all (temporary file in the same
-/// folder, renamed over `path` when complete); see [`write_via_temp`].
+/// folder, moved onto `path` when complete); see [`write_via_temp`].
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let p = path.to_path_buf();
     write_via_temp(
@@ -278,6 +322,41 @@ mod tests {
         assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1, "no temporary file left");
         write_atomic(&p, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1, "the old file is not left behind");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn replacing_keeps_other_links_and_never_a_directory() {
+        let d = std::env::temp_dir().join(format!("sinew-files-move-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        // A second hard link to the old file keeps the old contents, as
+        // with `rename`.
+        let (p, link) = (d.join("out.sto"), d.join("kept.sto"));
+        std::fs::write(&p, "old").unwrap();
+        std::fs::hard_link(&p, &link).unwrap();
+        write_atomic(&p, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+        assert_eq!(std::fs::read_to_string(&link).unwrap(), "old");
+        // A directory at the target (appearing after the checks) is refused
+        // and left where it was, with its contents; the new file stays at
+        // its temporary name for the caller to remove.
+        let dir_target = d.join("results");
+        std::fs::create_dir_all(&dir_target).unwrap();
+        std::fs::write(dir_target.join("inside.txt"), "x").unwrap();
+        let tmp = d.join(".results.tmp");
+        std::fs::write(&tmp, "new").unwrap();
+        let e = move_into_place(&tmp, &dir_target).unwrap_err();
+        assert!(matches!(e.kind(), std::io::ErrorKind::IsADirectory | std::io::ErrorKind::DirectoryNotEmpty), "{e}");
+        assert!(std::fs::metadata(&dir_target).unwrap().is_dir());
+        assert_eq!(std::fs::read_to_string(dir_target.join("inside.txt")).unwrap(), "x");
+        assert_eq!(std::fs::read_to_string(&tmp).unwrap(), "new");
+        // Without a target the file is simply moved.
+        let fresh = d.join("fresh.sto");
+        move_into_place(&tmp, &fresh).unwrap();
+        assert_eq!(std::fs::read_to_string(&fresh).unwrap(), "new");
+        assert!(!tmp.exists());
         let _ = std::fs::remove_dir_all(&d);
     }
 }

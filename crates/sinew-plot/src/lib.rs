@@ -28,6 +28,9 @@ pub enum PlotError {
     Draw { path: PathBuf, msg: String },
     #[error("{}: plot files must end in .svg or .png", path.display())]
     Format { path: PathBuf },
+    /// Writing the picture's file (refused target, full disk, …).
+    #[error(transparent)]
+    Write(#[from] sinew_io::IoError),
 }
 
 /// One curve.
@@ -100,49 +103,31 @@ impl Figure {
         Ok(out)
     }
 
-    /// Write as SVG or PNG, chosen by the extension, whole or not at all:
-    /// drawn into a temporary file beside `path` and renamed over it only
-    /// when complete (a full disk leaves the old file, or none, never a
-    /// truncated picture). An existing `path` that is not a regular file
-    /// (a device, FIFO or directory) is refused; a symlink's target is written.
+    /// Write as SVG or PNG, chosen by the extension, whole or not at all
+    /// ([`sinew_io::files::write_atomic`]: drawn in memory, written to a
+    /// temporary file beside `path` and moved onto it only when complete, so
+    /// a full disk leaves the old file, or none, never a truncated picture).
+    /// An existing `path` that is not a regular file (a device, FIFO or
+    /// directory) is refused; a symlink's target is written.
     pub fn write(&self, path: &Path) -> Result<(), PlotError> {
+        let bytes = self.render(path)?;
+        Ok(sinew_io::files::write_atomic(path, &bytes)?)
+    }
+
+    /// The file [`Figure::write`] writes at `path`, in memory.
+    fn render(&self, path: &Path) -> Result<Vec<u8>, PlotError> {
         register_font();
         let (w, h) = self.pixel_size();
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-        if !matches!(ext.as_deref(), Some("svg" | "png")) {
-            return Err(PlotError::Format { path: path.to_path_buf() });
-        }
-        let io = |e: std::io::Error| PlotError::Draw { path: path.to_path_buf(), msg: e.to_string() };
-        let mut target = path.to_path_buf();
-        for _ in 0..40 {
-            match std::fs::symlink_metadata(&target) {
-                Ok(m) if m.file_type().is_symlink() => {
-                    let t = std::fs::read_link(&target).map_err(io)?;
-                    target = if t.is_absolute() { t } else { target.parent().unwrap_or(Path::new("")).join(t) };
-                }
-                Ok(m) if !m.is_file() => {
-                    return Err(PlotError::Draw {
-                        path: path.to_path_buf(),
-                        msg: "exists and is not a regular file (a device, FIFO or directory): refusing to replace it".into(),
-                    });
-                }
-                _ => break,
-            }
-        }
-        let dir = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-        let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let tmp = dir.join(format!(".{name}.tmp{}-{n}.{}", std::process::id(), ext.as_deref().unwrap_or("svg")));
         // Drawn in memory, then written with every write error checked
         // (plotters' own file targets flush on drop and lose such errors).
-        let bytes = match ext.as_deref() {
+        match ext.as_deref() {
             Some("svg") => {
                 let mut svg = String::new();
                 self.draw(SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area(), path)?;
-                svg.into_bytes()
+                Ok(svg.into_bytes())
             }
-            _ => {
+            Some("png") => {
                 let mut rgb = vec![0u8; (w * h * 3) as usize];
                 self.draw(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(), path)?;
                 let mut png_bytes = Vec::new();
@@ -153,33 +138,29 @@ impl Figure {
                 let mut wr = enc.write_header().map_err(e)?;
                 wr.write_image_data(&rgb).map_err(e)?;
                 wr.finish().map_err(e)?;
-                png_bytes
+                Ok(png_bytes)
             }
-        };
-        let result = (|| -> Result<(), PlotError> {
-            use std::io::Write;
-            let mut f = std::fs::File::create_new(&tmp).map_err(io)?;
-            f.write_all(&bytes).map_err(io)?;
-            // Flushed to the device only when asked (`SINEW_FSYNC=1`, as
-            // `sinew_io::files`): a flush per picture waits for the disk.
-            if durable_writes() {
-                f.sync_all().map_err(io)?;
-            }
-            std::fs::rename(&tmp, &target).map_err(io)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
+            _ => Err(PlotError::Format { path: path.to_path_buf() }),
         }
-        result
     }
 
     /// Write `<stem>.svg` and `<stem>.png`.
     pub fn write_svg_png(&self, stem: &Path) -> Result<(PathBuf, PathBuf), PlotError> {
+        let (_, svg, png) = self.write_svg_png_text(stem)?;
+        Ok((svg, png))
+    }
+
+    /// [`Figure::write_svg_png`], also returning the SVG's text (what
+    /// [`Figure::to_svg_string`] gives, for a page that shows the figure
+    /// inline), drawn once.
+    pub fn write_svg_png_text(&self, stem: &Path) -> Result<(String, PathBuf, PathBuf), PlotError> {
         let svg = stem.with_extension("svg");
         let png = stem.with_extension("png");
-        self.write(&svg)?;
+        let text = self.render(&svg)?;
+        sinew_io::files::write_atomic(&svg, &text)?;
         self.write(&png)?;
-        Ok((svg, png))
+        let text = String::from_utf8(text).map_err(|e| PlotError::Draw { path: svg.clone(), msg: format!("SVG text is not UTF-8: {e}") })?;
+        Ok((text, svg, png))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>, path: &Path) -> Result<(), PlotError>
@@ -275,13 +256,6 @@ where
     Ok(())
 }
 
-/// `SINEW_FSYNC` = `1`, `true`, `yes` or `on`: flush pictures to the storage
-/// device before renaming them into place (read once).
-fn durable_writes() -> bool {
-    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *ON.get_or_init(|| std::env::var("SINEW_FSYNC").is_ok_and(|v| ["1", "true", "yes", "on"].iter().any(|t| v.trim().eq_ignore_ascii_case(t))))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -310,6 +284,11 @@ mod tests {
         let bytes = std::fs::read(&png).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
         assert!(matches!(f.write(&dir.join("fig.jpg")), Err(PlotError::Format { .. })));
+        // The SVG's text returned with the files is the file's and the
+        // inline rendering's.
+        let (inline, svg2, _) = f.write_svg_png_text(&dir.join("fig2")).unwrap();
+        assert_eq!(inline, std::fs::read_to_string(&svg2).unwrap());
+        assert_eq!(inline, f.to_svg_string().unwrap());
         // Two columns: a blank first cell, then 3 panels; the legend only in
         // the first panel drawn.
         f.panels.insert(0, Panel::default());

@@ -194,8 +194,8 @@ impl StudyReport {
                 .par_iter()
                 .map(|(kind, f)| {
                     let stem = fig_dir.join(format!("{}_{kind}", file_stem(g)));
-                    let (svg, png) = f.write_svg_png(&stem)?;
-                    Ok((f.title.clone(), f.to_svg_string()?, svg, png))
+                    let (inline, svg, png) = f.write_svg_png_text(&stem)?;
+                    Ok((f.title.clone(), inline, svg, png))
                 })
                 .collect();
             for d in drawn {
