@@ -387,3 +387,49 @@ fn analyses_have_the_same_bits_on_one_thread_and_on_three() {
         }
     }
 }
+
+/// Joint reactions on static optimisation's forces may take the muscle
+/// paths SO evaluated at the same poses (a study's mechanism stage does):
+/// the reactions have the bits of wrapping every path again, and the given
+/// paths are really used (SO's paths of the next frame, labelled with this
+/// frame's pose, change them). The arm26 setup's JointReaction on forces
+/// (its muscles wrap the elbow's cylinder).
+#[test]
+fn joint_reactions_on_so_paths_have_the_same_bits() {
+    use sinew_analyze::tool::{Analysis, run_prepared, run_prepared_with_paths};
+    use sinew_id::preprocess::{PrepOptions, prepare};
+    let s = sinew_io::analyze_setup::read(&data("arm26/setup.xml")).unwrap();
+    let l = sinew_pipeline::analyze_setup::load(&s, Accelerations::ForwardDynamics).unwrap();
+    let prep = l.options.prep.clone();
+    let so_opts = sinew_so::tool::SoToolOptions {
+        prep: PrepOptions { accelerations_from_speed_spline: true, ..prep.clone() },
+        extra_forces: l.options.extra_forces.clone(),
+        keep_paths: true,
+        ..Default::default()
+    };
+    let so = sinew_so::tool::run(&l.model, &l.coordinates, l.loads.as_ref(), &so_opts).unwrap();
+    let paths = so.paths.clone().expect("paths kept");
+    assert_eq!(paths.frames.len(), so.times_s.len());
+    let wrapping = paths.frames[0].paths.iter().flatten().count();
+    assert!(wrapping > 0, "no wrapping path kept");
+    let traj = prepare(&l.model, &l.coordinates, &PrepOptions { accelerations_from_speed_spline: false, ..prep }).unwrap();
+    let mut jr = l.analyses.iter().find(|a| matches!(a, Analysis::JointReaction { .. })).expect("a JointReaction").clone();
+    if let Analysis::JointReaction { forces, common, .. } = &mut jr {
+        *forces = Some(so.force_table());
+        common.step_interval = 1;
+    }
+    // As the mechanism stage runs it: the muscles' own states are not needed.
+    let opts = sinew_analyze::tool::AnalyzeOptions { solve_for_equilibrium: false, ..l.options.clone() };
+    let bits = |r: &AnalyzeResult| r.outputs[0].table.data.iter().flatten().map(|v| v.to_bits()).collect::<Vec<u64>>();
+    let plain = run_prepared(&l.model, &traj, l.loads.as_ref(), std::slice::from_ref(&jr), &opts).unwrap();
+    let given = run_prepared_with_paths(&l.model, &traj, l.loads.as_ref(), std::slice::from_ref(&jr), &opts, Some(&paths)).unwrap();
+    assert_eq!(plain.outputs[0].table.n_rows(), traj.times_s.len());
+    assert!(bits(&plain) == bits(&given), "reactions on SO's paths differ from wrapping them again");
+    let mut shifted = paths.clone();
+    for k in 0..shifted.frames.len() - 1 {
+        shifted.frames[k].paths = paths.frames[k + 1].paths.clone();
+    }
+    let wrong = run_prepared_with_paths(&l.model, &traj, l.loads.as_ref(), std::slice::from_ref(&jr), &opts, Some(&shifted)).unwrap();
+    assert!(bits(&plain) != bits(&wrong), "the given paths were not used");
+    eprintln!("JR on SO's paths: {} frames, {wrapping} wrapping paths per frame, same bits", traj.times_s.len());
+}

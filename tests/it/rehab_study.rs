@@ -85,7 +85,8 @@ fn brunnstrom_study_with_mechanisms_and_paper_report() {
         // The muscles' bearing loads are JointReaction on the job's own SO
         // forces (as written: shortest round-trip numbers).
         let so = sinew_io::storage::read(&out.join(m).join(format!("{m}_StaticOptimization_force.sto"))).unwrap();
-        let cs = sinew_rehab::compare_with_so(&model, &ik, Some(&sinew_rehab::SoForces { model: &model, forces: &so, loads: None }), &opts).unwrap();
+        let cs =
+            sinew_rehab::compare_with_so(&model, &ik, Some(&sinew_rehab::SoForces { model: &model, forces: &so, loads: None, paths: None }), &opts).unwrap();
         assert_eq!(cs.bearing.len(), 4, "{m}");
         for b in &cs.bearing {
             let mu = b.muscles.as_ref().unwrap();

@@ -215,8 +215,20 @@ pub struct ForcesWorkspace {
     pub fibers: Vec<Option<FiberState>>,
     /// Whether each muscle's path is at the current pose (see
     /// [`ForcesWorkspace::defer_paths`]).
-    path_current: Vec<bool>,
+    path_at: Vec<PathAt>,
     scratch: Vec<f64>,
+}
+
+/// Where a muscle's path workspace stands at the current pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PathAt {
+    /// Evaluated at this pose.
+    Current,
+    /// Not evaluated yet: evaluated when the muscle pulls.
+    Deferred,
+    /// Holds this pose's path from an earlier evaluation
+    /// ([`ForcesWorkspace::restore_path`]); otherwise as `Deferred`.
+    Given,
 }
 
 impl ForcesWorkspace {
@@ -228,7 +240,7 @@ impl ForcesWorkspace {
             speeds_mps: vec![f64::NAN; n],
             actuation: vec![0.0; n],
             fibers: vec![None; n],
-            path_current: vec![false; n],
+            path_at: vec![PathAt::Deferred; n],
             scratch: vec![0.0; model.nq()],
         }
     }
@@ -239,7 +251,7 @@ impl ForcesWorkspace {
             if let ActuatorKind::Muscle { path, .. } = &a.kind {
                 self.lengths_m[i] = path.update(kin, &mut self.paths[i]);
                 self.speeds_mps[i] = path.lengthening_speed(model, kin, &self.paths[i], qd, MomentArmConvention::OpenSim, &mut self.scratch);
-                self.path_current[i] = true;
+                self.path_at[i] = PathAt::Current;
             }
         }
     }
@@ -250,9 +262,18 @@ impl ForcesWorkspace {
     /// zero (a path is a function of the pose alone, so the skipped ones
     /// change nothing); lengths and speeds are left unset (NaN).
     pub fn defer_paths(&mut self) {
-        self.path_current.iter_mut().for_each(|c| *c = false);
+        self.path_at.iter_mut().for_each(|c| *c = PathAt::Deferred);
         self.lengths_m.iter_mut().for_each(|v| *v = f64::NAN);
         self.speeds_mps.iter_mut().for_each(|v| *v = f64::NAN);
+    }
+
+    /// Actuator `i`'s path as `state` left it (the same model's path at
+    /// this pose, evaluated earlier: [`sinew_muscle::path::PathState`]),
+    /// after [`ForcesWorkspace::defer_paths`].
+    pub fn restore_path(&mut self, i: usize, state: &sinew_muscle::path::PathState) {
+        self.paths[i].restore(state);
+        self.lengths_m[i] = self.paths[i].length_m();
+        self.path_at[i] = PathAt::Given;
     }
 
     /// Set every actuation: `overrides[i]` where given, else a muscle's
@@ -301,13 +322,15 @@ impl ForcesWorkspace {
             let act = self.actuation[i];
             match &a.kind {
                 ActuatorKind::Muscle { path, .. } => {
-                    if !self.path_current[i] {
+                    if self.path_at[i] != PathAt::Current {
                         // A slack muscle pulls on nothing.
                         if act == 0.0 {
                             continue;
                         }
-                        path.update(kin, &mut self.paths[i]);
-                        self.path_current[i] = true;
+                        if self.path_at[i] == PathAt::Deferred {
+                            path.update(kin, &mut self.paths[i]);
+                        }
+                        self.path_at[i] = PathAt::Current;
                     }
                     self.scratch.iter_mut().for_each(|v| *v = 0.0);
                     path.equivalent_forces(model, kin, &self.paths[i], act, |b, p, f| sink.point_force(b, &p, &f), &mut self.scratch);

@@ -31,6 +31,7 @@ use sinew_id::preprocess::{self, PrepOptions};
 use sinew_model::table::StorageTable;
 use sinew_model::{ForceElement, Model, Workspace};
 use sinew_muscle::hill::fiber_state::Equilibrium;
+use sinew_muscle::path::TrialPaths;
 
 use crate::body_kinematics::BodyKinematicsSpec;
 use crate::force_reporter::ForceReporterSpec;
@@ -260,6 +261,24 @@ pub fn run_prepared(
     analyses: &[Analysis],
     opts: &AnalyzeOptions,
 ) -> Result<AnalyzeResult, AnalyzeError> {
+    run_prepared_with_paths(model, traj, loads, analyses, opts, None)
+}
+
+/// [`run_prepared`] given the muscles' paths at the trial's frames, as an
+/// earlier stage evaluated them on the same model (static optimisation with
+/// [`TrialPaths`] kept): at a frame whose time and coordinates they match
+/// bit for bit, a muscle's path is taken from them instead of being
+/// evaluated again, where the analyses need its geometry only (every
+/// analysis recording there a JointReaction with its own forces table, no
+/// muscle equilibrium). The outputs are the same bits.
+pub fn run_prepared_with_paths(
+    model: &Model,
+    traj: &preprocess::CoordinateTrajectory,
+    loads: Option<&ExternalLoads>,
+    analyses: &[Analysis],
+    opts: &AnalyzeOptions,
+    paths: Option<&TrialPaths>,
+) -> Result<AnalyzeResult, AnalyzeError> {
     let forces = ModelForces::new(model, &opts.extra_forces, opts.replace_force_set)?;
     let mut notes = traj.notes.clone();
     if !traj.missing.is_empty() {
@@ -377,7 +396,13 @@ pub fn run_prepared(
             .collect()
     };
     let frames: Vec<usize> = (0..nf).filter(|&f| recording(f).iter().any(|&r| r)).collect();
-    let cx = FrameContext { model, traj, loads, analyses, specs: &specs, opts, activations: &activations, defaults: &defaults, n_act, needs_state_acc };
+    // Per actuator, its column of the given paths (muscles only).
+    let path_columns: Vec<Option<usize>> = match paths {
+        Some(p) => forces.actuators.iter().map(|a| if a.is_muscle() { p.names.iter().position(|n| n == &a.name) } else { None }).collect(),
+        None => Vec::new(),
+    };
+    let given = paths.map(|p| (p, &path_columns[..]));
+    let cx = FrameContext { model, traj, loads, analyses, specs: &specs, opts, activations: &activations, defaults: &defaults, n_act, needs_state_acc, given };
     // Frames are independent (no state is carried from one to the next), so
     // they go in chunks over the current rayon pool, each chunk with its own
     // workspaces; the results are gathered in frame order, the same numbers
@@ -532,6 +557,8 @@ struct FrameContext<'a> {
     defaults: &'a [f64],
     n_act: usize,
     needs_state_acc: bool,
+    /// Paths evaluated earlier, and each actuator's column in them.
+    given: Option<(&'a TrialPaths, &'a [Option<usize>])>,
 }
 
 /// One worker's state, allocated once per chunk of frames and reused.
@@ -599,6 +626,15 @@ fn solve_frame(cx: &FrameContext<'_>, ws: &mut FrameWorkspace, f: usize, records
         fw.update_paths(model, forces, kin, u);
     } else {
         fw.defer_paths();
+        if let Some((tp, columns)) = cx.given
+            && let Some(pose) = tp.at(t, &q)
+        {
+            for (i, c) in columns.iter().enumerate() {
+                if let Some(state) = c.and_then(|c| pose.paths.get(c)).and_then(Option::as_ref) {
+                    fw.restore_path(i, state);
+                }
+            }
+        }
     }
     // Muscle states.
     fiber.copy_from_slice(cx.defaults);

@@ -14,6 +14,7 @@ use sinew_id::external_loads::ExternalLoads;
 use sinew_id::preprocess::PrepOptions;
 use sinew_io::storage::StorageTable;
 use sinew_model::Model;
+use sinew_muscle::path::TrialPaths;
 
 use crate::PipelineError;
 use crate::batch::{JobOutcome, JobResult};
@@ -39,6 +40,9 @@ pub struct JobContext<'a> {
     /// The external loads SO balanced (the job's ground reactions, or their
     /// loaded estimate), if any.
     pub so_loads: Option<&'a ExternalLoads>,
+    /// The muscles' paths SO evaluated at each frame, kept when a stage of
+    /// the job asks for them ([`StageExtension::wants_so_paths`]).
+    pub so_paths: Option<&'a TrialPaths>,
 }
 
 /// A stage a study crate adds (run after IK, ID and SO, in registration
@@ -53,6 +57,12 @@ pub trait StageExtension: Send + Sync {
     /// the report's jobs table).
     fn plot_kinds(&self) -> &[&str] {
         &[]
+    }
+    /// Whether the stage computes at SO's poses and can take SO's muscle
+    /// paths ([`JobContext::so_paths`]) instead of wrapping them again;
+    /// keeping them costs memory (about 0.6 kB per wrapping muscle and frame).
+    fn wants_so_paths(&self) -> bool {
+        false
     }
 }
 

@@ -404,6 +404,7 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
     // the analyses on its forces.
     let mut loads_of_so = None;
     let mut so_forces = None;
+    let mut so_paths = None;
     // ---- SO ---------------------------------------------------------------
     if job.stages.contains(&Stage::So) {
         let t = Instant::now();
@@ -437,9 +438,11 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
             include_passive_fiber_force: job.so.include_passive_force,
             volume_weighted: job.so.volume_weighted,
             allow_unsupported,
+            keep_paths: registry.stages().any(|e| job.stages.contains(&e.stage()) && e.wants_so_paths()),
             ..Default::default()
         };
-        let r = sinew_so::tool::run(&loaded_model, &coords, so_loads, &opts)?;
+        let mut r = sinew_so::tool::run(&loaded_model, &coords, so_loads, &opts)?;
+        so_paths = r.paths.take();
         finite("SO activations", &r.activation_table())?;
         let force_table = r.force_table();
         finite("SO forces", &force_table)?;
@@ -491,8 +494,17 @@ pub fn run_job(job: &Job, out: &Path, registry: &Registry) -> Result<JobResult, 
     }
     // ---- extension stages -------------------------------------------------
     let so_loads = if so_forces.is_some() { loads_of_so.as_ref().or(loads.as_ref()) } else { None };
-    let cx =
-        JobContext { job, out_dir: out, model: &base, loaded_model: &loaded_model, coordinates: &coords, prep: &prep, so_forces: so_forces.as_ref(), so_loads };
+    let cx = JobContext {
+        job,
+        out_dir: out,
+        model: &base,
+        loaded_model: &loaded_model,
+        coordinates: &coords,
+        prep: &prep,
+        so_forces: so_forces.as_ref(),
+        so_loads,
+        so_paths: so_paths.as_ref(),
+    };
     for ext in registry.stages() {
         if job.stages.contains(&ext.stage()) {
             ext.run(&cx, &mut result)?;

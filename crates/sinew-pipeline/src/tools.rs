@@ -219,6 +219,7 @@ pub fn load_so_setup_checked(
         include_passive_fiber_force: false,
         volume_weighted: false,
         allow_unsupported,
+        keep_paths: false,
     };
     Ok((LoadedSo { model, coordinates, loads, options }, findings))
 }

@@ -38,13 +38,14 @@
 //! muscles too.
 
 use nalgebra::Vector3;
-use sinew_analyze::tool::{Analysis, AnalyzeOptions, Common, run_prepared};
+use sinew_analyze::tool::{Analysis, AnalyzeOptions, Common, run_prepared_with_paths};
 use sinew_analyze::{Accelerations, model_forces::ModelForces};
 use sinew_id::external_loads::ExternalLoads;
 use sinew_id::preprocess::CoordinateTrajectory;
 use sinew_io::external_loads::{ExternalForceSpec, ExternalLoadsSpec};
 use sinew_io::storage::StorageTable;
 use sinew_model::Model;
+use sinew_muscle::path::TrialPaths;
 
 use crate::RehabError;
 use sinew_model::BodyIndex;
@@ -115,6 +116,11 @@ pub struct SoForces<'a> {
     pub forces: &'a StorageTable,
     /// The external loads SO balanced.
     pub loads: Option<&'a ExternalLoads>,
+    /// The muscles' paths SO evaluated at each frame (`SoResult::paths`),
+    /// when kept: the muscles' reactions then take the paths from them at
+    /// the frames whose pose they match instead of wrapping them again (the
+    /// same bits).
+    pub paths: Option<&'a TrialPaths>,
 }
 
 /// A forces table of zeros for every actuator of `model` at `times`: the
@@ -161,6 +167,7 @@ fn reactions(
     joints: &[usize],
     forces: StorageTable,
     loads: Option<&ExternalLoads>,
+    paths: Option<&TrialPaths>,
     notes: &mut Vec<String>,
 ) -> Result<Vec<ReactionSeries>, RehabError> {
     let jr = Analysis::JointReaction {
@@ -169,7 +176,7 @@ fn reactions(
         reactions: joints.iter().map(|&j| (model.joints()[j].name.clone(), "child".to_string(), "ground".to_string())).collect(),
     };
     let opts = AnalyzeOptions { name: "mechanism".into(), solve_for_equilibrium: false, accelerations: Accelerations::Motion, ..Default::default() };
-    let r = run_prepared(model, traj, loads, &[jr], &opts)?;
+    let r = run_prepared_with_paths(model, traj, loads, &[jr], &opts, paths)?;
     notes.extend(r.notes.iter().filter(|n| n.contains("forces table lacks")).cloned());
     let t = &r.outputs[0].table;
     if t.n_rows() != traj.times_s.len() {
@@ -192,9 +199,9 @@ fn reactions(
 pub fn bearing_loads(inputs: &BearingInputs<'_>, notes: &mut Vec<String>) -> Result<Vec<JointBearing>, RehabError> {
     let (m, traj, joints) = (inputs.model, inputs.traj, inputs.joints);
     let times = &traj.times_s;
-    let exo = reactions(inputs.exo_model, traj, joints, zero_forces(inputs.exo_model, times)?, None, notes)?;
+    let exo = reactions(inputs.exo_model, traj, joints, zero_forces(inputs.exo_model, times)?, None, None, notes)?;
     let hand = hand_load(m, inputs.hand_body, &inputs.hand_point_m, times, inputs.hand_force_n)?;
-    let ee = reactions(m, traj, joints, zero_forces(m, times)?, Some(&hand), notes)?;
+    let ee = reactions(m, traj, joints, zero_forces(m, times)?, Some(&hand), None, notes)?;
     let muscles = match inputs.so {
         Some(so) => {
             if so.model.joints().len() != m.joints().len() || joints.iter().any(|&j| so.model.joints()[j].name != m.joints()[j].name) {
@@ -204,7 +211,7 @@ pub fn bearing_loads(inputs: &BearingInputs<'_>, notes: &mut Vec<String>) -> Res
                     m.name()
                 )));
             }
-            Some(reactions(so.model, traj, joints, so.forces.clone(), so.loads, notes)?)
+            Some(reactions(so.model, traj, joints, so.forces.clone(), so.loads, so.paths, notes)?)
         }
         None => None,
     };

@@ -101,11 +101,16 @@ impl StageExtension for MechanismStage {
         &["mechanism_torques", "mechanism_paths"]
     }
 
+    /// The muscles' bearing loads are joint reactions at SO's poses.
+    fn wants_so_paths(&self) -> bool {
+        true
+    }
+
     fn run(&self, cx: &JobContext<'_>, result: &mut JobResult) -> Result<(), PipelineError> {
         let t = Instant::now();
         let ext = |e: RehabError| PipelineError::Extension(Box::new(e));
         let opts = mechanism_options(&cx.job.mechanism, cx.prep.clone()).map_err(ext)?;
-        let so = cx.so_forces.map(|forces| crate::bearing::SoForces { model: cx.loaded_model, forces, loads: cx.so_loads });
+        let so = cx.so_forces.map(|forces| crate::bearing::SoForces { model: cx.loaded_model, forces, loads: cx.so_loads, paths: cx.so_paths });
         let c = crate::compare_with_so(cx.model, cx.coordinates, so.as_ref(), &opts).map_err(|e| ext(e).context("mechanism comparison"))?;
         let series = [("human", &c.human_nm), ("exoskeleton", &c.exoskeleton_nm), ("end-effector", &c.end_effector_nm)];
         for (what, rows) in series {

@@ -23,6 +23,7 @@ use crate::SoError;
 use crate::actuators::{self, ActuatorEntry, PassiveForces};
 use crate::qp::{SoOptions, SoSolver, SoStatus};
 use sinew_model::CoordIndex;
+use sinew_muscle::path::{PosePaths, TrialPaths};
 
 /// Options of a static-optimisation run.
 #[derive(Debug, Clone)]
@@ -51,6 +52,10 @@ pub struct SoToolOptions {
     /// the notes and the output headers. Off by default: the run is refused
     /// ([`SoError::Unsupported`]).
     pub allow_unsupported: bool,
+    /// Keep every wrapping muscle path at every frame ([`SoResult::paths`])
+    /// for a later computation at the same poses (joint reactions on these
+    /// forces), which then need not wrap the paths again.
+    pub keep_paths: bool,
 }
 
 impl Default for SoToolOptions {
@@ -66,6 +71,7 @@ impl Default for SoToolOptions {
             include_passive_fiber_force: false,
             volume_weighted: false,
             allow_unsupported: false,
+            keep_paths: false,
         }
     }
 }
@@ -92,6 +98,8 @@ pub struct SoResult {
     pub forces: Vec<Vec<f64>>,
     pub frames: Vec<FrameDiagnostics>,
     pub notes: Vec<String>,
+    /// The muscles' paths at each frame, with [`SoToolOptions::keep_paths`].
+    pub paths: Option<TrialPaths>,
 }
 
 impl SoResult {
@@ -155,6 +163,7 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     notes.extend(unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
     notes.extend(ignored.into_iter().filter(|n| !n.contains("is not modelled by Sinew's static optimisation")));
     let names: Vec<String> = acts.iter().map(|a| a.name.clone()).collect();
+    let result_names = names.clone();
     drop(acts);
     let step = opts.step_interval.max(1);
     let frames: Vec<usize> = (0..traj.times_s.len()).step_by(step).collect();
@@ -184,10 +193,14 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
         activations: Vec::with_capacity(frames.len()),
         forces: Vec::with_capacity(frames.len()),
         frames: Vec::with_capacity(frames.len()),
+        paths: opts.keep_paths.then(|| TrialPaths { names: result_names.clone(), frames: Vec::with_capacity(frames.len()) }),
         notes,
     };
     for part in parts {
         for row in part? {
+            if let (Some(tp), Some(p)) = (result.paths.as_mut(), row.paths) {
+                tp.frames.push(p);
+            }
             result.times_s.push(row.time_s);
             result.activations.push(row.activations);
             result.forces.push(row.forces);
@@ -209,6 +222,8 @@ pub struct SoFrame {
     /// Forces (N) or generalised forces (N·m) per actuator.
     pub forces: Vec<f64>,
     pub diagnostics: FrameDiagnostics,
+    /// The muscles' paths at this frame, with [`SoToolOptions::keep_paths`].
+    pub paths: Option<PosePaths>,
 }
 
 /// One worker's static optimisation: the actuators, the solver and every
@@ -299,6 +314,7 @@ impl<'a> FrameSolver<'a> {
             activations: vec![0.0; n],
             forces: vec![0.0; n],
             diagnostics: FrameDiagnostics { time_s: 0.0, iterations: 0, unmet: Vec::new(), failed: None },
+            paths: None,
         }
     }
 
@@ -339,6 +355,19 @@ impl<'a> FrameSolver<'a> {
         self.passive_fibre.iter_mut().for_each(|v| *v = 0.0);
         let pass = if opts.include_passive_fiber_force { Some(&mut self.passive_fibre[..]) } else { None };
         actuators::fill_matrix(model, &id.kin.poses, q, qd, &mut self.acts, &mut self.a_full, &mut self.unit, &mut self.scratch, pass);
+        if opts.keep_paths {
+            // Only wrapping paths: one without a wrap object is evaluated
+            // again faster than its state is copied.
+            let paths = self
+                .acts
+                .iter()
+                .map(|e| match &e.actuator {
+                    actuators::Actuator::Muscle { path, work, .. } if path.n_wraps() > 0 => Some(work.state()),
+                    _ => None,
+                })
+                .collect();
+            row.paths = Some(PosePaths { time_s: t, q: q.to_vec(), paths });
+        }
         if opts.include_passive_fiber_force {
             sinew_id::rnea::fold_couplers(model, q, &mut self.passive_fibre);
             for (t, p) in tau.iter_mut().zip(&self.passive_fibre) {

@@ -251,6 +251,87 @@ impl PathWorkspace {
     pub fn length_m(&self) -> f64 {
         self.length_m
     }
+
+    /// The last updated path, without the workspace's scratch: what its
+    /// length, moment arms, lengthening speed and forces read.
+    pub fn state(&self) -> PathState {
+        PathState {
+            ground: self.ground.clone(),
+            active: self.active.clone(),
+            tangent_ground: self.tangent_ground.clone(),
+            tangent_seen: self.tangent_seen.clone(),
+            wrap_length: self.wrap_length.clone(),
+            path: self.path.clone(),
+            order: self.order.clone(),
+            result: self.result.clone(),
+            length_m: self.length_m,
+        }
+    }
+
+    /// Make `state` (of the same path, from [`PathWorkspace::state`]) the
+    /// last updated path: the path's queries then give the bits they gave
+    /// on the workspace it was taken from. The next
+    /// [`MusclePath::update`] starts afresh, as after any other.
+    pub fn restore(&mut self, state: &PathState) {
+        self.ground.clone_from(&state.ground);
+        self.active.clone_from(&state.active);
+        self.tangent_ground.clone_from(&state.tangent_ground);
+        self.tangent_seen.clone_from(&state.tangent_seen);
+        self.wrap_length.clone_from(&state.wrap_length);
+        self.path.clone_from(&state.path);
+        self.order.clone_from(&state.order);
+        self.result.clone_from(&state.result);
+        self.length_m = state.length_m;
+    }
+}
+
+/// A path as [`MusclePath::update`] left it at one pose
+/// ([`PathWorkspace::state`]), kept so that a later computation at the same
+/// pose (joint reactions on static optimisation's forces, after static
+/// optimisation evaluated every path) need not wrap it again.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PathState {
+    ground: Vec<Vector3<f64>>,
+    active: Vec<bool>,
+    tangent_ground: Vec<[Vector3<f64>; 2]>,
+    tangent_seen: Vec<[Option<Vector3<f64>>; 2]>,
+    wrap_length: Vec<f64>,
+    path: Vec<Entry>,
+    order: Vec<usize>,
+    result: Vec<WrapCode>,
+    length_m: f64,
+}
+
+/// The paths of a trial's actuators at each frame of a stage that evaluated
+/// them all (static optimisation), for a later stage at the same poses.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TrialPaths {
+    /// Actuator names, in the order of each frame's `paths`.
+    pub names: Vec<String>,
+    /// In time order.
+    pub frames: Vec<PosePaths>,
+}
+
+/// The actuators' paths at one frame.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PosePaths {
+    pub time_s: f64,
+    /// The coordinates the paths were evaluated at (dependent coordinates
+    /// set from their couplers), rad or m.
+    pub q: Vec<f64>,
+    /// Per actuator, its path's state (`None` for actuators without one).
+    pub paths: Vec<Option<PathState>>,
+}
+
+impl TrialPaths {
+    /// The frame at time `time_s` whose coordinates are `q`, bit for bit
+    /// (a frame at another pose would give other paths).
+    pub fn at(&self, time_s: f64, q: &[f64]) -> Option<&PosePaths> {
+        let k = self.frames.partition_point(|f| f.time_s < time_s);
+        let f = self.frames.get(k)?;
+        let same = f.time_s.to_bits() == time_s.to_bits() && f.q.len() == q.len() && f.q.iter().zip(q).all(|(a, b)| a.to_bits() == b.to_bits());
+        same.then_some(f)
+    }
 }
 
 impl MusclePath {
@@ -813,5 +894,66 @@ mod tests {
             }
             assert!(shared.wrap_memo.hits > 0, "{file} at {poses}: the memo was never used");
         }
+    }
+
+    /// A path state taken after an update and restored into another
+    /// workspace (one last used for another path at another pose) gives the
+    /// length, moment arms, lengthening speed and forces of the workspace it
+    /// was taken from, bit for bit: every muscle of das3 (ellipsoid,
+    /// cylinder and sphere wraps, several per path, OpenSim's stale tangent
+    /// points) at the poses of its trial reference.
+    #[test]
+    fn restored_path_state_gives_the_same_bits() {
+        let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+        let model = sinew_io::osim::load(&data.join("models/das3_simplified.osim")).unwrap_or_else(|e| panic!("{e}"));
+        let paths = MusclePath::all(&model).unwrap();
+        let text = std::fs::read_to_string(data.join("paths/das3_simplified_movement.json")).unwrap();
+        let reference: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let nq = model.nq();
+        let mut kin = Workspace::new(&model);
+        let mut other = PathWorkspace::new();
+        let (mut wrapped, mut loaded) = (0, 0);
+        let queries = |p: &MusclePath, kin: &Workspace, ws: &PathWorkspace, qd: &[f64]| {
+            let (mut r, mut scratch) = (vec![0.0; nq], vec![0.0; nq]);
+            p.moment_arms(&model, kin, ws, MomentArmConvention::OpenSim, &mut r);
+            let v = p.lengthening_speed(&model, kin, ws, qd, MomentArmConvention::OpenSim, &mut scratch);
+            let mut bits: Vec<u64> = r.iter().chain([&ws.length_m(), &v]).map(|x| x.to_bits()).collect();
+            let mut mobility = vec![0.0; nq];
+            p.equivalent_forces(
+                &model,
+                kin,
+                ws,
+                100.0,
+                |b, x, f| bits.extend([b.0 as u64].into_iter().chain(x.iter().chain(f.iter()).map(|v| v.to_bits()))),
+                &mut mobility,
+            );
+            bits.extend(mobility.iter().map(|v| v.to_bits()));
+            bits
+        };
+        let samples = reference["samples"].as_array().unwrap();
+        for (k, sample) in samples.iter().enumerate() {
+            let q: Vec<f64> = sample["q"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+            let qd: Vec<f64> = (0..nq).map(|i| 0.3 + 0.1 * i as f64).collect();
+            kin.forward_kinematics(&model, &q).unwrap();
+            for (i, p) in paths.iter().enumerate() {
+                let mut ws = PathWorkspace::new();
+                p.update(&kin, &mut ws);
+                let state = ws.state();
+                // `other` last held another path at another pose.
+                let prev = &paths[(i + 1) % paths.len()];
+                if k > 0 {
+                    let q0: Vec<f64> = samples[k - 1]["q"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+                    let mut kin0 = Workspace::new(&model);
+                    kin0.forward_kinematics(&model, &q0).unwrap();
+                    prev.update(&kin0, &mut other);
+                }
+                other.restore(&state);
+                assert_eq!(queries(p, &kin, &ws, &qd), queries(p, &kin, &other, &qd), "{} at sample {k}", p.name());
+                assert_eq!(p.current_path_positions(&ws), p.current_path_positions(&other), "{} at sample {k}", p.name());
+                wrapped += usize::from(ws.result.iter().any(|c| matches!(c, WrapCode::Wrapped | WrapCode::Mandatory)));
+                loaded += 1;
+            }
+        }
+        assert!(wrapped > loaded / 4, "only {wrapped} of {loaded} paths wrapped");
     }
 }

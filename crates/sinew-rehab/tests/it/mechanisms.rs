@@ -338,7 +338,7 @@ fn muscle_bearing_loads_match_opensim_joint_reaction_on_so_forces() {
     let coords = sinew_io::storage::read(&data.join("das3_movement.mot")).unwrap();
     let so = sinew_io::storage::read(&data.join("opensim46_SO_force.sto")).unwrap();
     let reference = sinew_io::storage::read(&data.join("opensim46_JR_SO_ReactionLoads.sto")).unwrap();
-    let c = sinew_rehab::compare_with_so(&m, &coords, Some(&sinew_rehab::SoForces { model: &m, forces: &so, loads: None }), &opts()).unwrap();
+    let c = sinew_rehab::compare_with_so(&m, &coords, Some(&sinew_rehab::SoForces { model: &m, forces: &so, loads: None, paths: None }), &opts()).unwrap();
     assert_eq!(c.bearing.iter().map(|b| b.joint.as_str()).collect::<Vec<_>>(), ["glenohumeral", "elbow", "radioulnar", "wrist"]);
     assert_eq!(c.times_s.len(), reference.n_rows());
     for (t, r) in c.times_s.iter().zip(&reference.time_s) {
