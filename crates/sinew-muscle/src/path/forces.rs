@@ -44,10 +44,10 @@ impl MusclePath {
         mobility: &mut [f64],
     ) {
         let _ = model;
-        let n = pw.path.len();
+        let n = pw.last.path.len();
         let mut previous: Option<(BodyIndex, Vector3<f64>)> = None;
         for i in 0..n {
-            let cur = pw.path[i];
+            let cur = pw.last.path[i];
             let body = self.entry_body(cur);
             let mut force = Vector3::zeros();
             if let Some((pb, pd)) = previous
@@ -55,7 +55,7 @@ impl MusclePath {
             {
                 force -= pd * tension_n;
             }
-            let next = (i + 1 < n).then(|| pw.path[i + 1]);
+            let next = (i + 1 < n).then(|| pw.last.path[i + 1]);
             match next {
                 Some(nx) if self.entry_body(nx) != body => {
                     let d = self.seen_ground_ro(pw, nx) - self.seen_ground_ro(pw, cur);

@@ -169,22 +169,8 @@ enum Entry {
 /// is resized on use); results refer to the path last updated.
 #[derive(Debug, Clone, Default)]
 pub struct PathWorkspace {
-    /// Ground position of each path point (moving points evaluated).
-    ground: Vec<Vector3<f64>>,
-    active: Vec<bool>,
-    /// Ground positions of each path wrap's tangent points (valid while
-    /// they are in the path).
-    tangent_ground: Vec<[Vector3<f64>; 2]>,
-    /// The ground position OpenSim's `Point::getLocationInGround` cache
-    /// holds for each tangent point: the value at its first use in this
-    /// pose (see [`MusclePath::set_opensim_stale_tangent_points`]).
-    tangent_seen: Vec<[Option<Vector3<f64>>; 2]>,
-    /// Surface length of each path wrap, m.
-    wrap_length: Vec<f64>,
-    path: Vec<Entry>,
-    order: Vec<usize>,
-    result: Vec<WrapCode>,
-    length_m: f64,
+    /// The last updated path.
+    last: PathState,
     /// The wraps computed in this update (multi-wrap paths; see
     /// [`WrapMemo`]).
     wrap_memo: WrapMemo,
@@ -249,23 +235,13 @@ impl PathWorkspace {
 
     /// Musculotendon length of the last updated path, m.
     pub fn length_m(&self) -> f64 {
-        self.length_m
+        self.last.length_m
     }
 
     /// The last updated path, without the workspace's scratch: what its
     /// length, moment arms, lengthening speed and forces read.
     pub fn state(&self) -> PathState {
-        PathState {
-            ground: self.ground.clone(),
-            active: self.active.clone(),
-            tangent_ground: self.tangent_ground.clone(),
-            tangent_seen: self.tangent_seen.clone(),
-            wrap_length: self.wrap_length.clone(),
-            path: self.path.clone(),
-            order: self.order.clone(),
-            result: self.result.clone(),
-            length_m: self.length_m,
-        }
+        self.last.clone()
     }
 
     /// Make `state` (of the same path, from [`PathWorkspace::state`]) the
@@ -273,15 +249,7 @@ impl PathWorkspace {
     /// on the workspace it was taken from. The next
     /// [`MusclePath::update`] starts afresh, as after any other.
     pub fn restore(&mut self, state: &PathState) {
-        self.ground.clone_from(&state.ground);
-        self.active.clone_from(&state.active);
-        self.tangent_ground.clone_from(&state.tangent_ground);
-        self.tangent_seen.clone_from(&state.tangent_seen);
-        self.wrap_length.clone_from(&state.wrap_length);
-        self.path.clone_from(&state.path);
-        self.order.clone_from(&state.order);
-        self.result.clone_from(&state.result);
-        self.length_m = state.length_m;
+        self.last.clone_from(state);
     }
 }
 
@@ -291,10 +259,17 @@ impl PathWorkspace {
 /// optimisation evaluated every path) need not wrap it again.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PathState {
+    /// Ground position of each path point (moving points evaluated).
     ground: Vec<Vector3<f64>>,
     active: Vec<bool>,
+    /// Ground positions of each path wrap's tangent points (valid while
+    /// they are in the path).
     tangent_ground: Vec<[Vector3<f64>; 2]>,
+    /// The ground position OpenSim's `Point::getLocationInGround` cache
+    /// holds for each tangent point: the value at its first use in this
+    /// pose (see [`MusclePath::set_opensim_stale_tangent_points`]).
     tangent_seen: Vec<[Option<Vector3<f64>>; 2]>,
+    /// Surface length of each path wrap, m.
     wrap_length: Vec<f64>,
     path: Vec<Entry>,
     order: Vec<usize>,
@@ -440,28 +415,28 @@ impl MusclePath {
     pub fn update(&self, kin: &Workspace, pw: &mut PathWorkspace) -> f64 {
         let q = &kin.q;
         let nw = self.wraps.len();
-        pw.ground.clear();
-        pw.active.clear();
+        pw.last.ground.clear();
+        pw.last.active.clear();
         for p in &self.points {
             let loc = p.local(q);
-            pw.ground.push(kin.point_in_ground(p.body, &loc));
-            pw.active.push(p.is_active(q));
+            pw.last.ground.push(kin.point_in_ground(p.body, &loc));
+            pw.last.active.push(p.is_active(q));
         }
-        pw.tangent_ground.clear();
-        pw.tangent_ground.resize(nw, [Vector3::zeros(); 2]);
-        pw.tangent_seen.clear();
-        pw.tangent_seen.resize(nw, [None; 2]);
-        pw.wrap_length.clear();
-        pw.wrap_length.resize(nw, 0.0);
-        pw.path.clear();
-        for (i, &a) in pw.active.iter().enumerate() {
+        pw.last.tangent_ground.clear();
+        pw.last.tangent_ground.resize(nw, [Vector3::zeros(); 2]);
+        pw.last.tangent_seen.clear();
+        pw.last.tangent_seen.resize(nw, [None; 2]);
+        pw.last.wrap_length.clear();
+        pw.last.wrap_length.resize(nw, 0.0);
+        pw.last.path.clear();
+        for (i, &a) in pw.last.active.iter().enumerate() {
             if a {
-                pw.path.push(Entry::Point(i));
+                pw.last.path.push(Entry::Point(i));
             }
         }
         self.apply_wraps(kin, pw);
-        pw.length_m = self.path_length(pw);
-        pw.length_m
+        pw.last.length_m = self.path_length(pw);
+        pw.last.length_m
     }
 
     /// Body and ground position of a path entry.
@@ -474,8 +449,8 @@ impl MusclePath {
 
     fn entry_ground(&self, pw: &PathWorkspace, e: Entry) -> Vector3<f64> {
         match e {
-            Entry::Point(i) => pw.ground[i],
-            Entry::Tangent { wrap, which } => pw.tangent_ground[wrap][which as usize],
+            Entry::Point(i) => pw.last.ground[i],
+            Entry::Tangent { wrap, which } => pw.last.tangent_ground[wrap][which as usize],
         }
     }
 
@@ -485,8 +460,8 @@ impl MusclePath {
     fn seen_ground(&self, pw: &mut PathWorkspace, e: Entry) -> Vector3<f64> {
         match e {
             Entry::Tangent { wrap, which } if self.opensim_stale => {
-                let fresh = pw.tangent_ground[wrap][which as usize];
-                *pw.tangent_seen[wrap][which as usize].get_or_insert(fresh)
+                let fresh = pw.last.tangent_ground[wrap][which as usize];
+                *pw.last.tangent_seen[wrap][which as usize].get_or_insert(fresh)
             }
             _ => self.entry_ground(pw, e),
         }
@@ -496,7 +471,9 @@ impl MusclePath {
     /// entry of the path has been seen).
     fn seen_ground_ro(&self, pw: &PathWorkspace, e: Entry) -> Vector3<f64> {
         match e {
-            Entry::Tangent { wrap, which } if self.opensim_stale => pw.tangent_seen[wrap][which as usize].unwrap_or(pw.tangent_ground[wrap][which as usize]),
+            Entry::Tangent { wrap, which } if self.opensim_stale => {
+                pw.last.tangent_seen[wrap][which as usize].unwrap_or(pw.last.tangent_ground[wrap][which as usize])
+            }
             _ => self.entry_ground(pw, e),
         }
     }
@@ -515,8 +492,8 @@ impl MusclePath {
     }
 
     fn remove_tangents(pw: &mut PathWorkspace, wrap: usize) {
-        if let Some(j) = pw.path.iter().position(|e| *e == Entry::Tangent { wrap, which: 0 }) {
-            pw.path.drain(j..(j + 2).min(pw.path.len()));
+        if let Some(j) = pw.last.path.iter().position(|e| *e == Entry::Tangent { wrap, which: 0 }) {
+            pw.last.path.drain(j..(j + 2).min(pw.last.path.len()));
         }
     }
 
@@ -525,10 +502,10 @@ impl MusclePath {
         if nw == 0 {
             return;
         }
-        pw.order.clear();
-        pw.order.extend(0..nw);
-        pw.result.clear();
-        pw.result.resize(nw, WrapCode::NoWrap);
+        pw.last.order.clear();
+        pw.last.order.extend(0..nw);
+        pw.last.result.clear();
+        pw.last.result.resize(nw, WrapCode::NoWrap);
         let max_iterations = if nw < 2 { 1 } else { 8 };
         let single = nw == 1;
         if !single {
@@ -537,8 +514,8 @@ impl MusclePath {
         let mut last_length = f64::INFINITY;
         for kk in 0..max_iterations {
             for i in 0..nw {
-                pw.result[i] = WrapCode::NoWrap;
-                let w = pw.order[i];
+                pw.last.result[i] = WrapCode::NoWrap;
+                let w = pw.last.order[i];
                 let spec = &self.wraps[w];
                 Self::remove_tangents(pw, w);
                 if !spec.active {
@@ -546,17 +523,17 @@ impl MusclePath {
                 }
                 // First and last active original points of the range, and
                 // their places in the current path.
-                let Some(jf) = (spec.first..=spec.last).find(|&j| pw.active[j]) else { return };
-                let Some(jr) = (spec.first..=spec.last).rev().find(|&j| pw.active[j]) else { return };
-                let start = pw.path.iter().position(|e| *e == Entry::Point(jf));
-                let end = pw.path.iter().position(|e| *e == Entry::Point(jr));
+                let Some(jf) = (spec.first..=spec.last).find(|&j| pw.last.active[j]) else { return };
+                let Some(jr) = (spec.first..=spec.last).rev().find(|&j| pw.last.active[j]) else { return };
+                let start = pw.last.path.iter().position(|e| *e == Entry::Point(jf));
+                let end = pw.last.path.iter().position(|e| *e == Entry::Point(jr));
                 let (Some(start), Some(end)) = (start, end) else { return };
                 let x_gw = kin.x_gb[spec.body] * spec.x_body_wrap;
                 let x_wg = x_gw.inverse();
                 let mut best: Option<(usize, WrapLine)> = None;
                 let mut min_change = f64::INFINITY;
                 for pt1 in start..end {
-                    let (a, b) = (pw.path[pt1], pw.path[pt1 + 1]);
+                    let (a, b) = (pw.last.path[pt1], pw.last.path[pt1 + 1]);
                     if self.on_surface(a, b) {
                         continue;
                     }
@@ -574,7 +551,7 @@ impl MusclePath {
                             line
                         })
                     };
-                    pw.result[i] = line.code;
+                    pw.last.result[i] = line.code;
                     match line.code {
                         WrapCode::Mandatory => {
                             best = Some((pt1, line));
@@ -597,11 +574,11 @@ impl MusclePath {
                 if let Some((pt1, line)) = best {
                     // Tangent points in ground (fixed in the wrap body).
                     for (k, r) in [line.r1, line.r2].iter().enumerate() {
-                        pw.tangent_ground[w][k] = (x_gw * nalgebra::Point3::from(*r)).coords;
+                        pw.last.tangent_ground[w][k] = (x_gw * nalgebra::Point3::from(*r)).coords;
                     }
-                    pw.wrap_length[w] = line.length;
-                    pw.path.insert(pt1 + 1, Entry::Tangent { wrap: w, which: 0 });
-                    pw.path.insert(pt1 + 2, Entry::Tangent { wrap: w, which: 1 });
+                    pw.last.wrap_length[w] = line.length;
+                    pw.last.path.insert(pt1 + 1, Entry::Tangent { wrap: w, which: 0 });
+                    pw.last.path.insert(pt1 + 2, Entry::Tangent { wrap: w, which: 1 });
                 }
             }
             let length = self.path_length(pw);
@@ -609,9 +586,9 @@ impl MusclePath {
                 break;
             }
             last_length = length;
-            if kk == 0 && nw > 1 && pw.result[0] == WrapCode::NoWrap && pw.result[1] == WrapCode::InsideRadius {
-                pw.order[0] = 1;
-                pw.order[1] = 0;
+            if kk == 0 && nw > 1 && pw.last.result[0] == WrapCode::NoWrap && pw.last.result[1] == WrapCode::InsideRadius {
+                pw.last.order[0] = 1;
+                pw.last.order[1] = 0;
                 Self::remove_tangents(pw, 0);
             }
         }
@@ -628,11 +605,11 @@ impl MusclePath {
 
     fn path_length(&self, pw: &mut PathWorkspace) -> f64 {
         let mut length = 0.0;
-        for j in 1..pw.path.len() {
-            let (a, b) = (pw.path[j - 1], pw.path[j]);
+        for j in 1..pw.last.path.len() {
+            let (a, b) = (pw.last.path[j - 1], pw.last.path[j]);
             if self.on_surface(a, b) {
                 if let Entry::Tangent { wrap, which: 1 } = b {
-                    length += pw.wrap_length[wrap];
+                    length += pw.last.wrap_length[wrap];
                 }
             } else {
                 length += (self.seen_ground(pw, b) - self.seen_ground(pw, a)).norm();
@@ -654,7 +631,7 @@ impl MusclePath {
         let opensim = convention == MomentArmConvention::OpenSim;
         let rule = if opensim { DerivativeRule::OpenSim } else { DerivativeRule::Exact };
         let q = &kin.q;
-        for win in pw.path.windows(2) {
+        for win in pw.last.path.windows(2) {
             let (a, b) = (win[0], win[1]);
             let (ba, bb) = (self.entry_body(a), self.entry_body(b));
             if ba == bb {
@@ -738,8 +715,8 @@ impl MusclePath {
         };
         let mut speed = 0.0;
         // Each entry's velocity once (it ends one segment and starts the next).
-        let mut va = pw.path.first().map(|&e| velocity(e));
-        for win in pw.path.windows(2) {
+        let mut va = pw.last.path.first().map(|&e| velocity(e));
+        for win in pw.last.path.windows(2) {
             let (a, b) = (win[0], win[1]);
             let d = self.seen_ground_ro(pw, b) - self.seen_ground_ro(pw, a);
             let vb = velocity(b);
@@ -788,7 +765,8 @@ impl MusclePath {
     /// `GeometryPath::getCurrentPath` lists it: the name of each active path
     /// point, and `~<wrap object>` for each tangent point.
     pub fn current_path_labels(&self, pw: &PathWorkspace) -> Vec<String> {
-        pw.path
+        pw.last
+            .path
             .iter()
             .map(|e| match *e {
                 Entry::Point(i) => self.points[i].name.clone(),
@@ -801,11 +779,12 @@ impl MusclePath {
     /// and for each the surface length of the wrap that ends there (0 for
     /// path points and first tangent points).
     pub fn current_path_positions(&self, pw: &PathWorkspace) -> Vec<(Vector3<f64>, f64)> {
-        pw.path
+        pw.last
+            .path
             .iter()
             .map(|e| {
                 let len = match *e {
-                    Entry::Tangent { wrap, which: 1 } => pw.wrap_length[wrap],
+                    Entry::Tangent { wrap, which: 1 } => pw.last.wrap_length[wrap],
                     _ => 0.0,
                 };
                 (self.entry_ground(pw, *e), len)
@@ -815,7 +794,7 @@ impl MusclePath {
 
     /// True when the last update wrapped the path over at least one object.
     pub fn is_wrapped(&self, pw: &PathWorkspace) -> bool {
-        pw.path.iter().any(|e| matches!(e, Entry::Tangent { .. }))
+        pw.last.path.iter().any(|e| matches!(e, Entry::Tangent { .. }))
     }
 }
 
@@ -950,7 +929,7 @@ mod tests {
                 other.restore(&state);
                 assert_eq!(queries(p, &kin, &ws, &qd), queries(p, &kin, &other, &qd), "{} at sample {k}", p.name());
                 assert_eq!(p.current_path_positions(&ws), p.current_path_positions(&other), "{} at sample {k}", p.name());
-                wrapped += usize::from(ws.result.iter().any(|c| matches!(c, WrapCode::Wrapped | WrapCode::Mandatory)));
+                wrapped += usize::from(ws.last.result.iter().any(|c| matches!(c, WrapCode::Wrapped | WrapCode::Mandatory)));
                 loaded += 1;
             }
         }
