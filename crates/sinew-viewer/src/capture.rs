@@ -244,16 +244,12 @@ pub fn capture(model: &Model, c: &Capture) -> Result<Scene, ViewerError> {
         // Only the markers the model has, in the model's order, so the
         // error lines pair by index.
         let idx: Vec<Option<usize>> = model.markers().iter().map(|m| em.names.iter().position(|n| n == &m.name)).collect();
+        // Each marker's track, gathered once.
+        let tracks: Vec<Option<Vec<Vector3<f64>>>> = idx.iter().map(|k| k.map(|k| em.positions_m.iter().map(|r| r[k]).collect())).collect();
         let positions = c
             .times_s
             .iter()
-            .map(|&x| {
-                idx.iter()
-                    .map(|k| {
-                        k.map(|k| resample_vec(&em.times_s, &em.positions_m.iter().map(|r| r[k]).collect::<Vec<_>>(), x)).unwrap_or(Vector3::repeat(f64::NAN))
-                    })
-                    .collect()
-            })
+            .map(|&x| tracks.iter().map(|tr| tr.as_ref().map(|tr| resample_vec(&em.times_s, tr, x)).unwrap_or(Vector3::repeat(f64::NAN))).collect())
             .collect();
         marker_sets.push(PointTrack {
             label: "experimental markers".into(),

@@ -171,6 +171,8 @@ enum Entry {
 pub struct PathWorkspace {
     /// The last updated path.
     last: PathState,
+    /// What an update works with and no query reads.
+    scratch: UpdateScratch,
     /// The wraps computed in this update (multi-wrap paths; see
     /// [`WrapMemo`]).
     wrap_memo: WrapMemo,
@@ -261,7 +263,6 @@ impl PathWorkspace {
 pub struct PathState {
     /// Ground position of each path point (moving points evaluated).
     ground: Vec<Vector3<f64>>,
-    active: Vec<bool>,
     /// Ground positions of each path wrap's tangent points (valid while
     /// they are in the path).
     tangent_ground: Vec<[Vector3<f64>; 2]>,
@@ -272,9 +273,16 @@ pub struct PathState {
     /// Surface length of each path wrap, m.
     wrap_length: Vec<f64>,
     path: Vec<Entry>,
+    length_m: f64,
+}
+
+/// [`MusclePath::update`]'s working state: which points are active, the
+/// order the wraps are tried in and their outcomes.
+#[derive(Debug, Clone, Default)]
+struct UpdateScratch {
+    active: Vec<bool>,
     order: Vec<usize>,
     result: Vec<WrapCode>,
-    length_m: f64,
 }
 
 /// The paths of a trial's actuators at each frame of a stage that evaluated
@@ -416,11 +424,11 @@ impl MusclePath {
         let q = &kin.q;
         let nw = self.wraps.len();
         pw.last.ground.clear();
-        pw.last.active.clear();
+        pw.scratch.active.clear();
         for p in &self.points {
             let loc = p.local(q);
             pw.last.ground.push(kin.point_in_ground(p.body, &loc));
-            pw.last.active.push(p.is_active(q));
+            pw.scratch.active.push(p.is_active(q));
         }
         pw.last.tangent_ground.clear();
         pw.last.tangent_ground.resize(nw, [Vector3::zeros(); 2]);
@@ -429,7 +437,7 @@ impl MusclePath {
         pw.last.wrap_length.clear();
         pw.last.wrap_length.resize(nw, 0.0);
         pw.last.path.clear();
-        for (i, &a) in pw.last.active.iter().enumerate() {
+        for (i, &a) in pw.scratch.active.iter().enumerate() {
             if a {
                 pw.last.path.push(Entry::Point(i));
             }
@@ -502,10 +510,10 @@ impl MusclePath {
         if nw == 0 {
             return;
         }
-        pw.last.order.clear();
-        pw.last.order.extend(0..nw);
-        pw.last.result.clear();
-        pw.last.result.resize(nw, WrapCode::NoWrap);
+        pw.scratch.order.clear();
+        pw.scratch.order.extend(0..nw);
+        pw.scratch.result.clear();
+        pw.scratch.result.resize(nw, WrapCode::NoWrap);
         let max_iterations = if nw < 2 { 1 } else { 8 };
         let single = nw == 1;
         if !single {
@@ -514,8 +522,8 @@ impl MusclePath {
         let mut last_length = f64::INFINITY;
         for kk in 0..max_iterations {
             for i in 0..nw {
-                pw.last.result[i] = WrapCode::NoWrap;
-                let w = pw.last.order[i];
+                pw.scratch.result[i] = WrapCode::NoWrap;
+                let w = pw.scratch.order[i];
                 let spec = &self.wraps[w];
                 Self::remove_tangents(pw, w);
                 if !spec.active {
@@ -523,8 +531,8 @@ impl MusclePath {
                 }
                 // First and last active original points of the range, and
                 // their places in the current path.
-                let Some(jf) = (spec.first..=spec.last).find(|&j| pw.last.active[j]) else { return };
-                let Some(jr) = (spec.first..=spec.last).rev().find(|&j| pw.last.active[j]) else { return };
+                let Some(jf) = (spec.first..=spec.last).find(|&j| pw.scratch.active[j]) else { return };
+                let Some(jr) = (spec.first..=spec.last).rev().find(|&j| pw.scratch.active[j]) else { return };
                 let start = pw.last.path.iter().position(|e| *e == Entry::Point(jf));
                 let end = pw.last.path.iter().position(|e| *e == Entry::Point(jr));
                 let (Some(start), Some(end)) = (start, end) else { return };
@@ -551,7 +559,7 @@ impl MusclePath {
                             line
                         })
                     };
-                    pw.last.result[i] = line.code;
+                    pw.scratch.result[i] = line.code;
                     match line.code {
                         WrapCode::Mandatory => {
                             best = Some((pt1, line));
@@ -586,9 +594,9 @@ impl MusclePath {
                 break;
             }
             last_length = length;
-            if kk == 0 && nw > 1 && pw.last.result[0] == WrapCode::NoWrap && pw.last.result[1] == WrapCode::InsideRadius {
-                pw.last.order[0] = 1;
-                pw.last.order[1] = 0;
+            if kk == 0 && nw > 1 && pw.scratch.result[0] == WrapCode::NoWrap && pw.scratch.result[1] == WrapCode::InsideRadius {
+                pw.scratch.order[0] = 1;
+                pw.scratch.order[1] = 0;
                 Self::remove_tangents(pw, 0);
             }
         }
@@ -929,7 +937,7 @@ mod tests {
                 other.restore(&state);
                 assert_eq!(queries(p, &kin, &ws, &qd), queries(p, &kin, &other, &qd), "{} at sample {k}", p.name());
                 assert_eq!(p.current_path_positions(&ws), p.current_path_positions(&other), "{} at sample {k}", p.name());
-                wrapped += usize::from(ws.last.result.iter().any(|c| matches!(c, WrapCode::Wrapped | WrapCode::Mandatory)));
+                wrapped += usize::from(ws.scratch.result.iter().any(|c| matches!(c, WrapCode::Wrapped | WrapCode::Mandatory)));
                 loaded += 1;
             }
         }
