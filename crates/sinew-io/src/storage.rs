@@ -315,16 +315,45 @@ pub fn to_string(table: &StorageTable) -> String {
         s.push_str(&label(l, c + 1));
     }
     s.push('\n');
-    for (r, row) in table.data.iter().enumerate() {
-        push_f64(&mut s, table.time_s.get(r).copied().unwrap_or(f64::NAN));
-        for c in 0..table.labels.len() {
-            s.push('\t');
-            push_f64(&mut s, row.get(c).copied().unwrap_or(f64::NAN));
+    let rows = |first: usize, rows: &[Vec<f64>], s: &mut String| {
+        for (r, row) in rows.iter().enumerate() {
+            push_f64(s, table.time_s.get(first + r).copied().unwrap_or(f64::NAN));
+            for c in 0..table.labels.len() {
+                s.push('\t');
+                push_f64(s, row.get(c).copied().unwrap_or(f64::NAN));
+            }
+            s.push('\n');
         }
-        s.push('\n');
+    };
+    let numbers = table.data.len() * n_cols;
+    let threads = rayon::current_num_threads();
+    if numbers < PARALLEL_NUMBERS || threads < 2 {
+        rows(0, &table.data, &mut s);
+    } else {
+        // Large tables (a 1500-frame trial's forces) are formatted in row
+        // blocks on the rayon pool and joined in order: the same text.
+        use rayon::prelude::*;
+        let per = table.data.len().div_ceil(2 * threads);
+        let parts: Vec<String> = table
+            .data
+            .par_chunks(per)
+            .enumerate()
+            .map(|(k, block)| {
+                let mut t = String::with_capacity(20 * block.len() * n_cols);
+                rows(k * per, block, &mut t);
+                t
+            })
+            .collect();
+        for t in parts {
+            s.push_str(&t);
+        }
     }
     s
 }
+
+/// Tables of at least this many numbers are formatted on several threads
+/// ([`to_string`]); below it, waking the pool costs more than it saves.
+const PARALLEL_NUMBERS: usize = 20_000;
 
 #[cfg(test)]
 mod tests {
@@ -338,6 +367,32 @@ mod tests {
 
     fn p() -> &'static Path {
         Path::new("sample.mot")
+    }
+
+    /// A table large enough to be formatted in blocks on several threads
+    /// gives the text of one thread, and reads back to the same bits.
+    #[test]
+    fn large_tables_format_the_same_on_any_thread_count() {
+        let (rows, cols) = (2100, 12);
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 400.0 - 200.0
+        };
+        let labels = (0..cols).map(|c| format!("c{c}")).collect();
+        let time = (0..rows).map(|r| r as f64 / 1000.0).collect();
+        let data = (0..rows).map(|_| (0..cols).map(|_| next()).collect()).collect();
+        let t = StorageTable::new("big", false, labels, time, data);
+        assert!(rows * (cols + 1) >= PARALLEL_NUMBERS);
+        let on = |n: usize| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| to_string(&t));
+        let one = on(1);
+        assert_eq!(one, on(3));
+        let back = parse(&one, p()).unwrap();
+        let bits = |t: &StorageTable| t.data.iter().flatten().map(|v| v.to_bits()).collect::<Vec<u64>>();
+        assert_eq!(bits(&back), bits(&t));
+        assert_eq!(back.time_s, t.time_s);
     }
 
     #[test]
