@@ -54,7 +54,9 @@ pub struct SoToolOptions {
     pub allow_unsupported: bool,
     /// Keep every wrapping muscle path at every frame ([`SoResult::paths`])
     /// for a later computation at the same poses (joint reactions on these
-    /// forces), which then need not wrap the paths again.
+    /// forces), which then need not wrap the paths again; up to 200,000
+    /// path states (frames × wrapping paths, about 120 MB), else none and a
+    /// note says so.
     pub keep_paths: bool,
 }
 
@@ -164,9 +166,23 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     notes.extend(ignored.into_iter().filter(|n| !n.contains("is not modelled by Sinew's static optimisation")));
     let names: Vec<String> = acts.iter().map(|a| a.name.clone()).collect();
     let result_names = names.clone();
+    let wrapping = acts.iter().filter(|a| matches!(&a.actuator, actuators::Actuator::Muscle { path, .. } if path.n_wraps() > 0)).count();
     drop(acts);
     let step = opts.step_interval.max(1);
     let frames: Vec<usize> = (0..traj.times_s.len()).step_by(step).collect();
+    // Kept paths within a memory budget; beyond it a later stage wraps them
+    // again (slower, the same numbers).
+    let kept_opts;
+    let opts = if opts.keep_paths && frames.len() * wrapping > MAX_KEPT_PATH_STATES {
+        notes.push(format!(
+            "muscle paths not kept for the later stages: {} frames × {wrapping} wrapping paths is more than {MAX_KEPT_PATH_STATES} path states; they are wrapped again there",
+            frames.len()
+        ));
+        kept_opts = SoToolOptions { keep_paths: false, ..opts.clone() };
+        &kept_opts
+    } else {
+        opts
+    };
     // Frames go in fixed chunks, each solved from a cold start and then
     // warm-started frame to frame, so the result is the same whatever the
     // number of threads.
@@ -209,6 +225,10 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     }
     Ok(result)
 }
+
+/// Most path states [`SoToolOptions::keep_paths`] keeps (frames × wrapping
+/// paths): about 120 MB at some 0.6 kB each.
+const MAX_KEPT_PATH_STATES: usize = 200_000;
 
 /// Frames per independently solved chunk (see [`run`]).
 pub const CHUNK_FRAMES: usize = 64;
