@@ -231,11 +231,13 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     let r = loaded.run()?;
     let secs = t0.elapsed().as_secs_f64();
     sinew_pipeline::stages::analyze::write_outputs(&r, &out)?;
+    // The notes and the summary in one write (stderr is unbuffered).
+    let mut text = String::new();
     for n in &r.notes {
-        eprintln!("note: {n}");
+        text.push_str(&format!("note: {n}\n"));
     }
-    eprintln!(
-        "analyses: {} ({}) on {} frames in {:.5} s ({:.0} frames/s; {:.4} s with loading); wrote {} file(s) to {}",
+    text.push_str(&format!(
+        "analyses: {} ({}) on {} frames in {:.5} s ({:.0} frames/s; {:.4} s with loading); wrote {} file(s) to {}\n",
         loaded.analyses.len(),
         loaded.analyses.iter().map(|x| format!("{} '{}'", x.type_name(), x.common().name)).collect::<Vec<_>>().join(", "),
         r.frames,
@@ -244,7 +246,12 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         start.elapsed().as_secs_f64(),
         r.outputs.len(),
         out.display()
-    );
+    ));
+    eprint!("{text}");
+    // The process ends after this command: the model, tables and results
+    // go back to the system with it instead of being freed block by block
+    // (about 1 ms of the gait2392 JointReaction process).
+    std::mem::forget((loaded, r));
     Ok(())
 }
 

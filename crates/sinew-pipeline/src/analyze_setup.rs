@@ -87,6 +87,11 @@ fn analysis_with(a: &AnalysisSetup, forces: Option<StorageTable>) -> Result<Opti
     }))
 }
 
+/// A scoped thread's result (its panic goes on in the caller).
+fn join<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))
+}
+
 /// Load a setup's files and analyses (`StaticOptimization` entries are left
 /// to the static-optimisation tool). `accelerations` chooses OpenSim's
 /// forward dynamics (as OpenSim runs the setup) or the motion's own.
@@ -106,13 +111,16 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
     }
     let model_file = need(&setup.model_file, "model_file")?;
     let coordinates_file = need(&setup.coordinates_file, "coordinates_file")?;
-    // The tables on a second thread, the model (and the force sets, which
-    // need it) on this one: the files are independent until the external
-    // loads are resolved against the model. (The model's XML tree is the
-    // largest transient allocation; freed on this thread, its memory serves
-    // the run that follows here.) Errors are reported in the order the files
-    // are named (model first).
-    let (model, tables) = std::thread::scope(|s| {
+    // The model (and the force sets, which need it) on this thread, the
+    // coordinates and external loads on a second one and the analyses'
+    // forces files on a third: the files are independent until the external
+    // loads are resolved against the model, and the three parts take
+    // similar times on the gait2392 JointReaction setup (an OpenSim force
+    // table of 20-decimal numbers parses about as slowly as the model). (The
+    // model's XML tree is the largest transient allocation; freed on this
+    // thread, its memory serves the run that follows here.) Errors are
+    // reported in the order the files are named (model first).
+    let (model, tables, forces) = std::thread::scope(|s| {
         let tables = s.spawn(|| -> Result<_, PipelineError> {
             let coordinates = sinew_io::storage::read(&coordinates_file)?;
             let loads = match &setup.external_loads_file {
@@ -124,9 +132,9 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
                     Some((spec, table))
                 }
             };
-            let forces = setup.other_analyses().map(forces_table).collect::<Result<Vec<_>, _>>()?;
-            Ok((coordinates, loads, forces))
+            Ok((coordinates, loads))
         });
+        let forces = s.spawn(|| setup.other_analyses().map(forces_table).collect::<Result<Vec<_>, _>>());
         let model = (|| -> Result<(Model, Vec<ForceElement>), PipelineError> {
             let model = sinew_io::osim::load(&model_file)?;
             let mut extra = Vec::new();
@@ -135,10 +143,11 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
             }
             Ok((model, extra))
         })();
-        (model, tables.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+        (model, join(tables), join(forces))
     });
     let (model, extra) = model?;
-    let (coordinates, loads, forces) = tables?;
+    let (coordinates, loads) = tables?;
+    let forces = forces?;
     let loads = match loads {
         None => None,
         Some((spec, table)) => Some(ExternalLoads::new(&model, &spec, &table)?),

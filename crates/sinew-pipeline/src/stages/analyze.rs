@@ -247,38 +247,57 @@ pub fn write_outputs(r: &AnalyzeResult, dir: &std::path::Path) -> Result<(), Pip
         }
         return Ok(());
     }
+    // The texts are formatted on the worker threads and written here in
+    // the outputs' order as each one is ready, so writing overlaps the
+    // formatting of the rest and a written text's memory serves the next
+    // one. The first error in that order ends the writing (the files before
+    // it are written), as one thread writing them in turn would.
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let texts: Vec<Vec<(usize, Result<Option<String>, PipelineError>)>> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(o) = r.outputs.get(i) else {
-                            return done;
-                        };
-                        let text = sinew_io::storage::render(&paths[i], &o.table).map_err(PipelineError::from);
-                        let res = match text {
-                            Ok(t) if durable => sinew_io::write_atomic(&paths[i], t.as_bytes()).map(|()| None).map_err(PipelineError::from),
-                            Ok(t) => Ok(Some(t)),
-                            Err(e) => Err(e),
-                        };
-                        done.push((i, res));
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, Result<Option<String>, PipelineError>)>();
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            let tx = tx.clone();
+            let (next, stop, paths) = (&next, &stop, &paths);
+            s.spawn(move || {
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(o) = r.outputs.get(i) else {
+                        return;
+                    };
+                    let text = sinew_io::storage::render(&paths[i], &o.table).map_err(PipelineError::from);
+                    let res = match text {
+                        Ok(t) if durable => sinew_io::write_atomic(&paths[i], t.as_bytes()).map(|()| None).map_err(PipelineError::from),
+                        Ok(t) => Ok(Some(t)),
+                        Err(e) => Err(e),
+                    };
+                    if tx.send((i, res)).is_err() {
+                        return;
                     }
-                })
-            })
-            .collect();
-        workers.into_iter().map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p))).collect()
-    });
-    let mut texts: Vec<(usize, Result<Option<String>, PipelineError>)> = texts.into_iter().flatten().collect();
-    texts.sort_by_key(|(i, _)| *i);
-    for (i, t) in texts {
-        if let Some(text) = t? {
-            sinew_io::write_atomic(&paths[i], text.as_bytes())?;
+                }
+            });
         }
-    }
-    Ok(())
+        drop(tx);
+        let mut ready = std::collections::BTreeMap::new();
+        let mut want = 0;
+        let result = (|| -> Result<(), PipelineError> {
+            for (i, res) in &rx {
+                ready.insert(i, res);
+                while let Some(res) = ready.remove(&want) {
+                    if let Some(text) = res? {
+                        sinew_io::write_atomic(&paths[want], text.as_bytes())?;
+                    }
+                    want += 1;
+                }
+            }
+            Ok(())
+        })();
+        if result.is_err() {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        drop(rx);
+        result
+    })
 }
 
 /// Peak |F| and |M| of every reaction of a JointReaction table (columns
@@ -345,6 +364,45 @@ mod tests {
     fn spec(text: &str) -> Result<(), String> {
         let s: AnalyzeSpec = toml::from_str(text).map_err(|e| e.to_string())?;
         s.validate()
+    }
+
+    /// Outputs formatted on worker threads are written in their order, each
+    /// the text `storage::render` gives; at the first output that cannot be
+    /// written (a folder stands at its path) the writing stops with its
+    /// error, the outputs before it written and none after it.
+    #[test]
+    fn outputs_are_written_in_order_up_to_the_first_failure() {
+        let table = |k: usize| StorageTable {
+            name: format!("t{k}"),
+            version: Some(1),
+            in_degrees: Some(false),
+            header_lines: Vec::new(),
+            labels: (0..40).map(|c| format!("c{c}")).collect(),
+            time_label: "time".into(),
+            time_s: (0..200).map(|r| r as f64 * 0.01).collect(),
+            data: (0..200).map(|r| (0..40).map(|c| (r * 40 + c + k) as f64 * 0.123_456_789).collect()).collect(),
+        };
+        let r = AnalyzeResult {
+            outputs: (0..12).map(|k| sinew_analyze::tool::Output { name: format!("out{k:02}"), analysis: 0, table: table(k) }).collect(),
+            frames: 200,
+            notes: Vec::new(),
+        };
+        assert!(r.outputs.iter().map(|o| o.table.n_rows() * (o.table.labels.len() + 1)).sum::<usize>() >= SERIAL_RENDER_NUMBERS);
+        let dir = std::env::temp_dir().join(format!("sinew_write_outputs_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        write_outputs(&r, &dir).unwrap();
+        for o in &r.outputs {
+            let p = dir.join(format!("{}.sto", o.name));
+            assert_eq!(std::fs::read_to_string(&p).unwrap(), sinew_io::storage::render(&p, &o.table).unwrap(), "{}", o.name);
+        }
+        let again = dir.join("again");
+        std::fs::create_dir_all(again.join("out05.sto")).unwrap();
+        let e = write_outputs(&r, &again).unwrap_err();
+        assert!(e.to_string().contains("out05.sto"), "{e}");
+        let written: Vec<bool> = (0..12).map(|k| again.join(format!("out{k:02}.sto")).is_file()).collect();
+        assert_eq!(written, (0..12).map(|k| k < 5).collect::<Vec<_>>());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
