@@ -323,7 +323,7 @@ fn short_exact(v: f64) -> bool {
 /// double-to-string conversion", 2025, after Giulietti's Schubfach; the
 /// `zmij` crate), which finds the digits the standard library's
 /// Grisu/Dragon finds (the fewest that read back as `v`, the closest to `v`
-/// among them) faster (a third fewer instructions per number than Ryū on the
+/// among them) faster (30 % fewer instructions per number than Ryū on the
 /// gait2392 analyses' outputs), and lays them out as the standard library
 /// does in these two ranges. Where the two could
 /// break a tie differently ([`short_exact`]: whole numbers and values with
