@@ -395,7 +395,7 @@ pub fn run_prepared_with_paths(
             })
             .collect()
     };
-    let frames: Vec<usize> = (0..nf).filter(|&f| recording(f).iter().any(|&r| r)).collect();
+    let frames: Vec<(usize, Vec<bool>)> = (0..nf).map(|f| (f, recording(f))).filter(|(_, r)| r.iter().any(|&r| r)).collect();
     // Per actuator, its column of the given paths (muscles only).
     let path_columns: Vec<Option<usize>> = match paths {
         Some(p) => forces.actuators.iter().map(|a| if a.is_muscle() { p.names.iter().position(|n| n == &a.name) } else { None }).collect(),
@@ -407,9 +407,9 @@ pub fn run_prepared_with_paths(
     // they go in chunks over the current rayon pool, each chunk with its own
     // workspaces; the results are gathered in frame order, the same numbers
     // as one frame after another.
-    let solve_chunk = |chunk: &[usize]| -> Result<Vec<FrameRecord>, AnalyzeError> {
+    let solve_chunk = |chunk: &[(usize, Vec<bool>)]| -> Result<Vec<FrameRecord>, AnalyzeError> {
         let mut ws = FrameWorkspace::new(model, &forces);
-        chunk.iter().map(|&f| solve_frame(&cx, &mut ws, f, &recording(f))).collect()
+        chunk.iter().map(|(f, records)| solve_frame(&cx, &mut ws, *f, records)).collect()
     };
     let threads = rayon::current_num_threads().max(1);
     let parts: Vec<Result<Vec<FrameRecord>, AnalyzeError>> = if threads == 1 || frames.len() < 2 {
@@ -575,6 +575,8 @@ struct FrameWorkspace {
     r_scratch: Vec<f64>,
     values: Vec<f64>,
     fiber: Vec<f64>,
+    /// The frame's coordinates, dependent ones set from their couplers.
+    q: Vec<f64>,
 }
 
 impl FrameWorkspace {
@@ -593,6 +595,7 @@ impl FrameWorkspace {
             r_scratch: vec![0.0; nq],
             values: Vec::new(),
             fiber: vec![0.0; forces.actuators.len()],
+            q: vec![0.0; nq],
         }
     }
 }
@@ -611,13 +614,16 @@ struct FrameRecord {
 /// Every analysis recording at frame `f` (`records`, per analysis).
 fn solve_frame(cx: &FrameContext<'_>, ws: &mut FrameWorkspace, f: usize, records: &[bool]) -> Result<FrameRecord, AnalyzeError> {
     let (model, traj, loads, opts) = (cx.model, cx.traj, cx.loads, cx.opts);
-    let FrameWorkspace { forces, kin, id, fd, fw, buffer, qdd, tau, over, r_scratch, values, fiber } = ws;
+    let FrameWorkspace { forces, kin, id, fd, fw, buffer, qdd, tau, over, r_scratch, values, fiber, q } = ws;
+    let q: &[f64] = {
+        q.copy_from_slice(&traj.q[f]);
+        model.apply_couplers(q);
+        q
+    };
     let t = traj.times_s[f];
     let mut out = FrameRecord { t, rows: vec![None; cx.analyses.len()], failed: Vec::new(), lower_bound: 0 };
-    let mut q = traj.q[f].clone();
-    model.apply_couplers(&mut q);
     let u = &traj.qd[f];
-    kin.forward_kinematics(model, &q)?;
+    kin.forward_kinematics(model, q)?;
     // The muscles' own state is needed unless every analysis recording
     // here is a JointReaction with its own forces table (then a path is
     // evaluated only for a muscle pulling with a tension other than 0).
@@ -627,7 +633,7 @@ fn solve_frame(cx: &FrameContext<'_>, ws: &mut FrameWorkspace, f: usize, records
     } else {
         fw.defer_paths();
         if let Some((tp, columns)) = cx.given
-            && let Some(pose) = tp.at(t, &q)
+            && let Some(pose) = tp.at(t, q)
         {
             for (i, c) in columns.iter().enumerate() {
                 if let Some(state) = c.and_then(|c| pose.paths.get(c)).and_then(Option::as_ref) {
@@ -662,7 +668,7 @@ fn solve_frame(cx: &FrameContext<'_>, ws: &mut FrameWorkspace, f: usize, records
         }
         ov.at(t, over);
         fw.set_actuation(forces, cx.activations, fiber, Some(over))?;
-        solve_state(model, forces, fw, kin, id, fd, buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, qdd, tau)?;
+        solve_state(model, forces, fw, kin, id, fd, buffer, loads, q, u, &traj.qdd[f], opts.accelerations, t, qdd, tau)?;
         let rowv: Vec<f64> = reqs.iter().flat_map(|r| joint_reaction::reaction(model, id, r)).collect();
         out.rows[k] = Some(vec![rowv]);
     }
@@ -673,9 +679,9 @@ fn solve_frame(cx: &FrameContext<'_>, ws: &mut FrameWorkspace, f: usize, records
     }
     fw.set_actuation(forces, cx.activations, fiber, None)?;
     if cx.needs_state_acc {
-        solve_state(model, forces, fw, kin, id, fd, buffer, loads, &q, u, &traj.qdd[f], opts.accelerations, t, qdd, tau)?;
+        solve_state(model, forces, fw, kin, id, fd, buffer, loads, q, u, &traj.qdd[f], opts.accelerations, t, qdd, tau)?;
     } else {
-        id.set_state(model, &q, u, &traj.qdd[f])?;
+        id.set_state(model, q, u, &traj.qdd[f])?;
     }
     for (k, s) in cx.specs.iter().enumerate() {
         if !records[k] {
@@ -687,9 +693,9 @@ fn solve_frame(cx: &FrameContext<'_>, ws: &mut FrameWorkspace, f: usize, records
             Spec::Muscles(m) => m.record(model, forces, fw, kin, r_scratch),
             Spec::Bodies(b) => b.record(model, &id.kin.motion).to_vec(),
             Spec::Point(p) => p.record(&id.kin.motion).to_vec(),
-            Spec::Kinematics(kspec) => kspec.record(model, &q, u, qdd).to_vec(),
+            Spec::Kinematics(kspec) => kspec.record(model, q, u, qdd).to_vec(),
             Spec::Forces(fr) => {
-                let state = ElementState { kin, motion: &id.kin.motion, q: &q, qd: u };
+                let state = ElementState { kin, motion: &id.kin.motion, q, qd: u };
                 vec![fr.record(model, forces, fw, &state, loads, id, t, values)]
             }
         };

@@ -165,7 +165,6 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     notes.extend(unsupported.iter().map(|u| format!("left out (unsupported elements allowed): {u}")));
     notes.extend(ignored.into_iter().filter(|n| !n.contains("is not modelled by Sinew's static optimisation")));
     let names: Vec<String> = acts.iter().map(|a| a.name.clone()).collect();
-    let result_names = names.clone();
     let wrapping = acts.iter().filter(|a| matches!(&a.actuator, actuators::Actuator::Muscle { path, .. } if path.n_wraps() > 0)).count();
     drop(acts);
     let step = opts.step_interval.max(1);
@@ -205,11 +204,11 @@ pub fn run(model: &Model, coords: &StorageTable, loads: Option<&ExternalLoads>, 
     };
     let mut result = SoResult {
         times_s: Vec::with_capacity(frames.len()),
+        paths: opts.keep_paths.then(|| TrialPaths { names: names.clone(), frames: Vec::with_capacity(frames.len()) }),
         names,
         activations: Vec::with_capacity(frames.len()),
         forces: Vec::with_capacity(frames.len()),
         frames: Vec::with_capacity(frames.len()),
-        paths: opts.keep_paths.then(|| TrialPaths { names: result_names.clone(), frames: Vec::with_capacity(frames.len()) }),
         notes,
     };
     for part in parts {
