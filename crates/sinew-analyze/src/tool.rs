@@ -180,13 +180,13 @@ impl AnalyzeResult {
 }
 
 /// A forces table resolved against the actuators.
-struct Overrides {
+struct Overrides<'a> {
     /// Per actuator: the table column, if any.
     columns: Vec<Option<usize>>,
-    table: StorageTable,
+    table: &'a StorageTable,
 }
 
-impl Overrides {
+impl Overrides<'_> {
     /// `Storage::getDataAtTime`: linear interpolation, constant beyond the ends.
     fn at(&self, t: f64, out: &mut [Option<f64>]) {
         let ts = &self.table.time_s;
@@ -220,8 +220,8 @@ impl Overrides {
 }
 
 /// Resolved analyses.
-enum Spec {
-    Reaction { reqs: Vec<ReactionRequest>, overrides: Option<Overrides> },
+enum Spec<'a> {
+    Reaction { reqs: Vec<ReactionRequest>, overrides: Option<Overrides<'a>> },
     Muscles(MuscleAnalysisSpec),
     Bodies(BodyKinematicsSpec),
     Point(PointKinematicsSpec),
@@ -244,7 +244,9 @@ pub fn run(
     analyses: &[Analysis],
     opts: &AnalyzeOptions,
 ) -> Result<AnalyzeResult, AnalyzeError> {
-    let prep = PrepOptions { accelerations_from_speed_spline: false, ..opts.prep.clone() };
+    // Only the frames some analysis records are prepared.
+    let record_steps = analyses.iter().map(|a| a.common()).filter(|c| c.on).map(|c| c.step_interval).collect();
+    let prep = PrepOptions { accelerations_from_speed_spline: false, record_steps, ..opts.prep.clone() };
     let traj = preprocess::prepare(model, coords, &prep)?;
     run_prepared(model, &traj, loads, analyses, opts)
 }
@@ -252,7 +254,7 @@ pub fn run(
 /// [`run`] on coordinates already prepared by [`preprocess::prepare`] (with
 /// `accelerations_from_speed_spline` false: the motion's accelerations are
 /// the coordinate spline's second derivative), e.g. by a study that also
-/// runs inverse dynamics and static optimisation on them. `traj.first_row`
+/// runs inverse dynamics and static optimisation on them. `traj.rows`
 /// aligns the analyses' `step_interval` with OpenSim's storage rows.
 pub fn run_prepared(
     model: &Model,
@@ -344,7 +346,7 @@ pub fn run_prepared_with_paths(
                                     c.name
                                 ));
                             }
-                            Some(Overrides { columns, table: t.clone() })
+                            Some(Overrides { columns, table: t })
                         } else {
                             notes.push(format!(
                                 "JointReaction '{}': the forces table lacks actuator(s) {}; actuator forces come from the states instead, as OpenSim does",
@@ -386,7 +388,7 @@ pub fn run_prepared_with_paths(
     let nf = traj.times_s.len();
     // The frames at which some analysis records, and which record there.
     let recording = |f: usize| -> Vec<bool> {
-        let row = traj.first_row + f;
+        let row = traj.rows[f];
         analyses
             .iter()
             .map(|a| {
@@ -458,9 +460,10 @@ pub fn run_prepared_with_paths(
             continue;
         }
         let base = format!("{}_{}", opts.name, c.name);
-        let r = &rec[k];
+        // Each recorded table goes into its output once (moved, not copied).
+        let r = &mut rec[k];
         let mut push = |what: &str, title: &str, deg: bool, labels: Vec<String>, idx: usize, header: &[&str]| {
-            let mut table = StorageTable::new(title, deg, labels, r.times.clone(), r.tables[idx].clone());
+            let mut table = StorageTable::new(title, deg, labels, r.times.clone(), std::mem::take(&mut r.tables[idx]));
             table.header_lines = header.iter().map(|s| s.to_string()).collect();
             outputs.push(Output { name: format!("{base}_{what}"), analysis: k, table });
         };
@@ -551,7 +554,7 @@ struct FrameContext<'a> {
     traj: &'a preprocess::CoordinateTrajectory,
     loads: Option<&'a ExternalLoads>,
     analyses: &'a [Analysis],
-    specs: &'a [Spec],
+    specs: &'a [Spec<'a>],
     opts: &'a AnalyzeOptions,
     activations: &'a [f64],
     defaults: &'a [f64],

@@ -50,11 +50,22 @@ pub struct PrepOptions {
     /// Threads for a large table (`None` = rayon's current pool; `Some(1)`
     /// = this thread only): see [`PARALLEL_MIN_VALUES`].
     pub threads: Option<usize>,
+    /// Prepare only the frames that an analysis recording every `s`-th
+    /// row for some `s` here records: the first and last frame and those at
+    /// rows (of the prepared table) that are multiples of `s`, as OpenSim's
+    /// analyses count `step_interval`. Empty (the default): every frame.
+    pub record_steps: Vec<usize>,
 }
 
 impl Default for PrepOptions {
     fn default() -> Self {
-        Self { lowpass_hz: None, time_range_s: [f64::NEG_INFINITY, f64::INFINITY], accelerations_from_speed_spline: false, threads: None }
+        Self {
+            lowpass_hz: None,
+            time_range_s: [f64::NEG_INFINITY, f64::INFINITY],
+            accelerations_from_speed_spline: false,
+            threads: None,
+            record_steps: Vec::new(),
+        }
     }
 }
 
@@ -80,10 +91,11 @@ pub struct CoordinateTrajectory {
     pub missing: Vec<usize>,
     /// Informational notes (resampling, cut-off lowered, …).
     pub notes: Vec<String>,
-    /// Row index of the first frame in the prepared (padded, resampled)
-    /// table: frame `f` is row `first_row + f` (OpenSim's analyses count
-    /// `step_interval` in these rows).
-    pub first_row: usize,
+    /// Row index of each frame in the prepared (padded, resampled) table
+    /// (OpenSim's analyses count `step_interval` in these rows): the rows
+    /// of the time range in order, or those of
+    /// [`PrepOptions::record_steps`].
+    pub rows: Vec<usize>,
 }
 
 /// OpenSim's `Storage::findIndex(t)`: the last row whose time is `≤ t`
@@ -216,7 +228,14 @@ fn prepare_in(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel:
     // The columns are independent from here on: large tables are
     // conditioned and fitted in two groups of columns side by side, with
     // the same numbers as in one.
-    let frames = &time[i0..=i1.max(i0)];
+    let rows: Vec<usize> = (i0..=i1.max(i0))
+        .filter(|&r| {
+            let steps = opts.record_steps.iter().filter(|&&s| s > 0);
+            opts.record_steps.is_empty() || r == i0 || r == i1 || steps.clone().any(|&s| r.is_multiple_of(s))
+        })
+        .collect();
+    let frames: Vec<f64> = rows.iter().map(|&r| time[r]).collect();
+    let frames = &frames[..];
     // rayon's pool is asked for (and so started) only for a large table.
     let groups = if parallel && n_cols >= 2 && time.len() * n_cols >= PARALLEL_MIN_VALUES && rayon::current_num_threads() > 1 { 2 } else { 1 };
     *grouped = groups > 1;
@@ -245,7 +264,7 @@ fn prepare_in(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel:
     // OpenSim: Constant(default_value) for coordinates missing from the file.
     let defaults: Vec<f64> = model.coordinates().iter().map(|c| c.default_value).collect();
     let nq = model.nq();
-    let nf = i1 - i0 + 1;
+    let nf = frames.len();
     let mut out = CoordinateTrajectory {
         times_s: frames.to_vec(),
         q: Vec::with_capacity(nf),
@@ -253,7 +272,7 @@ fn prepare_in(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel:
         qdd: Vec::with_capacity(nf),
         missing,
         notes,
-        first_row: i0,
+        rows,
     };
     for f in 0..nf {
         let mut q = defaults.clone();
@@ -372,6 +391,33 @@ mod tests {
             assert_eq!(t.times_s.len(), table.time_s.len(), "{lowpass_hz:?}");
             for (a, b) in t.times_s.iter().zip(&table.time_s) {
                 assert!((a - b).abs() < 1e-12, "{lowpass_hz:?}: frame at {a} s, data row at {b} s");
+            }
+        }
+    }
+
+    /// With `record_steps`, the frames are the first, the last and the rows
+    /// that are multiples of a step, each with the numbers of the full
+    /// preparation at that row, filtered or not and in a time range.
+    #[test]
+    fn recorded_frames_are_the_full_preparations_rows() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+        let model = sinew_io::osim::load(&root.join("models/das3_simplified.osim")).unwrap();
+        let table = sinew_io::storage::read(&root.join("motions/brunnstrom/elbow_flexion.mot")).unwrap();
+        let t0 = table.time_s[3];
+        for (lowpass_hz, time_range_s) in [(None, [f64::NEG_INFINITY, f64::INFINITY]), (Some(6.0), [t0, f64::INFINITY])] {
+            let all = prepare(&model, &table, &PrepOptions { lowpass_hz, time_range_s, ..Default::default() }).unwrap();
+            let some = prepare(&model, &table, &PrepOptions { lowpass_hz, time_range_s, record_steps: vec![7, 0, 10], ..Default::default() }).unwrap();
+            let (first, last) = (all.rows[0], all.rows[all.rows.len() - 1]);
+            assert_eq!(all.rows, (first..=last).collect::<Vec<_>>());
+            let expected: Vec<usize> = all.rows.iter().copied().filter(|&r| r == first || r == last || r % 7 == 0 || r % 10 == 0).collect();
+            assert!(expected.len() > 2 && expected.len() < all.rows.len() / 2, "{} of {}", expected.len(), all.rows.len());
+            assert_eq!(some.rows, expected, "{lowpass_hz:?}");
+            for (f, &r) in some.rows.iter().enumerate() {
+                let k = r - first;
+                assert_eq!(some.times_s[f].to_bits(), all.times_s[k].to_bits());
+                for (a, b) in [(&some.q[f], &all.q[k]), (&some.qd[f], &all.qd[k]), (&some.qdd[f], &all.qdd[k])] {
+                    assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()), "{lowpass_hz:?}: row {r}");
+                }
             }
         }
     }
