@@ -229,10 +229,7 @@ fn prepare_in(model: &Model, table: &StorageTable, opts: &PrepOptions, parallel:
     // conditioned and fitted in two groups of columns side by side, with
     // the same numbers as in one.
     let rows: Vec<usize> = (i0..=i1.max(i0))
-        .filter(|&r| {
-            let steps = opts.record_steps.iter().filter(|&&s| s > 0);
-            opts.record_steps.is_empty() || r == i0 || r == i1 || steps.clone().any(|&s| r.is_multiple_of(s))
-        })
+        .filter(|&r| opts.record_steps.is_empty() || r == i0 || r == i1 || opts.record_steps.iter().any(|&s| s > 0 && r.is_multiple_of(s)))
         .collect();
     let frames: Vec<f64> = rows.iter().map(|&r| time[r]).collect();
     let frames = &frames[..];
