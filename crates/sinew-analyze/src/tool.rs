@@ -728,7 +728,9 @@ fn solve_state(
     qdd: &mut [f64],
     tau: &mut [f64],
 ) -> Result<(), AnalyzeError> {
-    id.set_state(model, q, u, &vec![0.0; q.len()])?;
+    // The state with zero accelerations (`qdd` is written below).
+    qdd.fill(0.0);
+    id.set_state(model, q, u, qdd)?;
     id.clear_loads();
     if let Some(l) = loads {
         l.apply(t, id);

@@ -87,11 +87,6 @@ fn analysis_with(a: &AnalysisSetup, forces: Option<StorageTable>) -> Result<Opti
     }))
 }
 
-/// A scoped thread's result (its panic goes on in the caller).
-fn join<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
-    h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))
-}
-
 /// Load a setup's files and analyses (`StaticOptimization` entries are left
 /// to the static-optimisation tool). `accelerations` chooses OpenSim's
 /// forward dynamics (as OpenSim runs the setup) or the motion's own.
@@ -127,8 +122,7 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
                 None => None,
                 Some(p) => {
                     let spec = sinew_io::external_loads::read(p)?;
-                    let dir = setup.path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-                    let table = sinew_io::external_loads::read_data(&spec, dir)?;
+                    let table = sinew_io::external_loads::read_data(&spec, crate::tools::tool_dir(&setup.path))?;
                     Some((spec, table))
                 }
             };
@@ -143,7 +137,7 @@ pub fn load(setup: &AnalyzeSetup, accelerations: Accelerations) -> Result<Loaded
             }
             Ok((model, extra))
         })();
-        (model, join(tables), join(forces))
+        (model, crate::tools::join(tables), crate::tools::join(forces))
     });
     let (model, extra) = model?;
     let (coordinates, loads) = tables?;

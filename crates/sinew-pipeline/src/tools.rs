@@ -71,9 +71,14 @@ pub fn ik_tasks(model: &Model, tasks: &IkTaskSet, coordinate_file: Option<&Path>
     Ok((marker_tasks, coordinate_tasks))
 }
 
+/// A scoped thread's result (its panic goes on in the caller).
+pub(crate) fn join<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))
+}
+
 /// The folder a setup's relative paths resolve against (OpenSim's tool
 /// directory): the setup file's folder.
-fn tool_dir(setup_path: &Path) -> &Path {
+pub(crate) fn tool_dir(setup_path: &Path) -> &Path {
     setup_path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."))
 }
 
@@ -106,7 +111,7 @@ fn model_and_trial(
             Ok((coordinates, loads))
         });
         let model = sinew_io::osim::load_with(model_file, &sinew_io::osim::LoadOptions { allow_unsupported });
-        (model, tables.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+        (model, join(tables))
     });
     let model = model?;
     let (coordinates, loads) = tables?;
