@@ -3,7 +3,7 @@
 mod alloc;
 mod commands;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, FromArgMatches, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(name = "sinew", version, about = "Musculoskeletal analysis: IK, ID and SO on OpenSim models")]
@@ -70,9 +70,51 @@ enum Command {
     JobWorker(commands::run::JobWorkerArgs),
 }
 
+/// The command line, parsed.
+///
+/// clap describes every subcommand before it parses (its derive builds the
+/// whole tree: about 0.4 M instructions and a page fault for each
+/// subcommand's code, a tenth of a short `sinew model info`). A command
+/// line that names one of the commands below, with arguments and no call
+/// for help, is parsed against that command alone: the same arguments, the
+/// same values and the same errors (a unit test compares the two trees).
+/// Everything else — help, `--version`, a bare command, the rarer
+/// commands — goes through the whole tree.
+fn parse_cli() -> Cli {
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let help = |a: &std::ffi::OsString| a == "-h" || a == "--help" || a == "help";
+    if args.len() > 2
+        && !args[2..].iter().any(help)
+        && let Some(sub) = args[1].to_str().and_then(one_command)
+    {
+        let cmd = clap::Command::new("sinew").subcommand_required(true).subcommand(sub);
+        return cmd.try_get_matches_from(&args).and_then(|m| Cli::from_arg_matches(&m)).unwrap_or_else(|e| e.exit());
+    }
+    Cli::parse()
+}
+
+/// clap's description of the command `name` alone, as [`Command`] derives
+/// it (for the commands [`parse_cli`] parses on their own).
+fn one_command(name: &str) -> Option<clap::Command> {
+    use clap::Command as C;
+    Some(match name {
+        "ik" => commands::ik::IkArgs::augment_args(C::new("ik")),
+        "id" => commands::id::IdArgs::augment_args(C::new("id")),
+        "so" => commands::so::SoArgs::augment_args(C::new("so")),
+        "analyze" => commands::analyze::AnalyzeArgs::augment_args(C::new("analyze")),
+        "scale" => commands::scale::ScaleArgs::augment_args(C::new("scale")),
+        "run-tool" => commands::run_tool::RunToolArgs::augment_args(C::new("run-tool")),
+        "fk" => commands::fk::FkArgs::augment_args(C::new("fk")),
+        "run" => commands::run::RunArgs::augment_args(C::new("run")),
+        "job-worker" => commands::run::JobWorkerArgs::augment_args(C::new("job-worker")),
+        "model" => commands::model::ModelCmd::augment_subcommands(C::new("model").subcommand_required(true).arg_required_else_help(true)),
+        _ => return None,
+    })
+}
+
 fn main() -> std::process::ExitCode {
     alloc::keep_freed_memory();
-    let cli = Cli::parse();
+    let cli = parse_cli();
     let result = match cli.command {
         Command::Model(c) => commands::model::run(c),
         Command::Fk(a) => commands::fk::run(a),
@@ -125,5 +167,53 @@ fn main() -> std::process::ExitCode {
             let locked = e.chain().any(|c| matches!(c.downcast_ref::<sinew_pipeline::PipelineError>(), Some(sinew_pipeline::PipelineError::Locked { .. })));
             std::process::ExitCode::from(if locked { commands::exit::LOCKED } else { commands::exit::ERROR })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// An argument as clap sees it: id, flags, value count and parser.
+    fn shape(a: &clap::Arg) -> String {
+        format!(
+            "{} {:?} {:?} {:?} {:?} {} {:?} {:?} {:?}",
+            a.get_id(),
+            a.get_long(),
+            a.get_short(),
+            a.get_num_args(),
+            a.get_action(),
+            a.is_required_set(),
+            a.get_default_values(),
+            a.get_value_names(),
+            a.get_value_parser().type_id()
+        )
+    }
+
+    fn describe(c: &clap::Command) -> Vec<String> {
+        let mut out: Vec<String> = c.get_arguments().map(shape).collect();
+        out.push(format!("subcommand required {}, help without arguments {}", c.is_subcommand_required_set(), c.is_arg_required_else_help_set()));
+        for g in c.get_groups() {
+            out.push(format!("group {} {:?}", g.get_id(), g.get_args().collect::<Vec<_>>()));
+        }
+        for s in c.get_subcommands() {
+            out.push(format!("subcommand {}", s.get_name()));
+            out.extend(describe(s).into_iter().map(|l| format!("  {l}")));
+        }
+        out
+    }
+
+    #[test]
+    fn each_command_alone_is_the_command_of_the_whole_tree() {
+        let full = super::Cli::command();
+        let mut checked = 0;
+        for sub in full.get_subcommands() {
+            let Some(alone) = super::one_command(sub.get_name()) else { continue };
+            assert_eq!(alone.get_name(), sub.get_name());
+            assert_eq!(describe(&alone), describe(sub), "sinew {}", sub.get_name());
+            checked += 1;
+        }
+        assert_eq!(checked, 10, "every command of one_command is a subcommand of the tree");
+        assert!(super::one_command("no-such-command").is_none());
     }
 }

@@ -85,6 +85,10 @@ pub struct IkArgs {
     /// (refused by default); they are left out and listed in the output header.
     #[arg(long)]
     pub allow_unsupported: bool,
+    /// Worker threads over the segments of trials of 128 frames or more
+    /// (default: one per core). Results are identical for any count.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 /// Everything one IK run needs, from a setup or from flags.
@@ -105,6 +109,7 @@ struct IkJob {
     /// The setup file, when there is one (an input the outputs may not replace).
     setup_file: Option<PathBuf>,
     allow_unsupported: bool,
+    threads: Option<usize>,
 }
 
 pub fn run(a: IkArgs) -> anyhow::Result<()> {
@@ -144,6 +149,7 @@ fn job_from_setup(s: IkSetup, a: &IkArgs) -> anyhow::Result<IkJob> {
         allow_ragged_trc: a.allow_ragged_trc,
         setup_file: Some(s.path.clone()),
         allow_unsupported: a.allow_unsupported,
+        threads: a.threads,
     })
 }
 
@@ -180,6 +186,7 @@ fn job_from_flags(a: &IkArgs) -> anyhow::Result<IkJob> {
         allow_ragged_trc: a.allow_ragged_trc,
         setup_file: None,
         allow_unsupported: a.allow_unsupported,
+        threads: a.threads,
     })
 }
 
@@ -236,7 +243,12 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
     }
     let range = sinew_ik::frame_range(&markers.times_s, job.time_range_s[0], job.time_range_s[1]).with_context(|| format!("{}", job.marker_file.display()))?;
     let t_solve = Instant::now();
-    let result = sinew_ik::solve_trial(&model, &problem, &markers.times_s, &markers.positions_m, range, job.report_marker_locations)?;
+    let trial_options = sinew_ik::TrialOptions {
+        record_marker_locations: job.report_marker_locations,
+        threads: job.threads.map(|n| n.clamp(1, sinew_pipeline::batch::MAX_THREADS)),
+        ..sinew_ik::TrialOptions::default()
+    };
+    let result = sinew_ik::solve_trial_with(&model, &problem, &markers.times_s, &markers.positions_m, range, &trial_options)?;
     let solve_s = t_solve.elapsed().as_secs_f64();
 
     warn_flagged(&problem, &result);
@@ -266,7 +278,8 @@ fn run_job(job: IkJob) -> anyhow::Result<()> {
         let worst = result.reports.iter().max_by(|a, b| a.max_error_m.total_cmp(&b.max_error_m));
         let iters: usize = result.reports.iter().map(|r| r.iterations).sum();
         eprintln!(
-            "IK: {n} frames, {} markers, {} unknowns: solved in {:.4} s ({:.0} frames/s, {:.1} iterations/frame); total {:.3} s",
+            "IK: {n} frames in {} segment(s), {} markers, {} unknowns: solved in {:.4} s ({:.0} frames/s, {:.1} iterations/frame); total {:.3} s",
+            result.segment_starts.len() + 1,
             problem.markers.len(),
             problem.n_vars(),
             solve_s,

@@ -217,6 +217,81 @@ fn gait2392_noisy_markers_with_gaps_and_coordinate_tasks() {
     compare_marker_errors("gait2392", &s, &dir.join("opensim-4.6/subject01_walk1_ik_marker_errors.sto"));
 }
 
+// ---- segments -----------------------------------------------------------------
+
+/// The gait10dof18musc walk's model, markers and problem as `solve` sets
+/// them up, for solving again with other trial options.
+fn walk_problem() -> (Model, MarkerTable, IkProblem, (usize, usize)) {
+    let s = solve(&root().join("tests/data/ik/gait10dof18musc/walk_Setup_IK.xml"));
+    let range = (s.result.frames[0], *s.result.frames.last().unwrap());
+    (s.model, s.markers, s.problem, range)
+}
+
+fn trial(
+    model: &Model,
+    markers: &MarkerTable,
+    rows: &[Vec<Vector3<f64>>],
+    problem: &IkProblem,
+    range: (usize, usize),
+    threads: usize,
+    min_segment_frames: usize,
+) -> TrialResult {
+    let o = sinew_ik::TrialOptions { threads: Some(threads), min_segment_frames, record_marker_locations: true };
+    sinew_ik::solve_trial_with(model, problem, &markers.times_s, rows, range, &o).unwrap()
+}
+
+#[test]
+fn segments_are_the_same_on_any_thread_count_and_agree_with_one_piece() {
+    assert_eq!(sinew_ik::segment_starts(127, 64), [0]);
+    assert_eq!(sinew_ik::segment_starts(128, 64), [0, 64]);
+    assert_eq!(sinew_ik::segment_starts(151, 64), [0, 75]);
+    assert_eq!(sinew_ik::segment_starts(501, 64), [0, 125, 250, 375]);
+    assert_eq!(sinew_ik::segment_starts(10_000, 64).len(), sinew_ik::MAX_SEGMENTS);
+    let (model, markers, problem, range) = walk_problem();
+    let rows = &markers.positions_m;
+    let one = trial(&model, &markers, rows, &problem, range, 1, usize::MAX);
+    let seg1 = trial(&model, &markers, rows, &problem, range, 1, 64);
+    let seg2 = trial(&model, &markers, rows, &problem, range, 2, 64);
+    let seg8 = trial(&model, &markers, rows, &problem, range, 8, 64);
+    // Bit for bit the same, whatever the threads.
+    assert_eq!(seg1, seg2);
+    assert_eq!(seg1, seg8);
+    assert!(one.segment_starts.is_empty());
+    assert_eq!(seg1.segment_starts, [75], "151 frames: two segments, the seam kept");
+    assert!(seg1.reports[75].cold_start && !one.reports[75].cold_start);
+    assert_eq!(seg1.frames, one.frames);
+    assert_eq!(seg1.times_s, one.times_s);
+    // Before the seam, the same frames solved the same way.
+    assert_eq!(seg1.q[..75], one.q[..75]);
+    assert_eq!(seg1.reports[..75], one.reports[..75]);
+    // From the seam on, two converged answers of each frame: within the seam
+    // check's 10 × accuracy (1e-4 rad or m), and observed far closer.
+    let worst = seg1.q.iter().zip(&one.q).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max);
+    assert!(worst > 0.0, "the seam frame starts cold");
+    assert!(worst <= 1e-5, "largest coordinate difference to one piece {worst:e}");
+    let last = seg1.q.last().unwrap().iter().zip(one.q.last().unwrap()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(last <= 1e-12, "the warm starts carry the answer back onto one piece's: {last:e} at the last frame");
+    assert!(seg1.reports.iter().all(|r| r.converged));
+}
+
+#[test]
+fn a_seam_that_fails_its_check_is_solved_in_one_piece() {
+    // The seam frame without data: its segment's cold start holds the
+    // default pose, the warm answer the previous frame's; they disagree, so
+    // the second segment is solved continuing from the first.
+    let (model, markers, problem, range) = walk_problem();
+    let mut rows = markers.positions_m.clone();
+    let seam = range.0 + 75;
+    rows[seam].iter_mut().for_each(|p| *p = Vector3::repeat(f64::NAN));
+    let one = trial(&model, &markers, &rows, &problem, range, 1, usize::MAX);
+    let seg = trial(&model, &markers, &rows, &problem, range, 2, 64);
+    assert!(one.reports[75].no_data);
+    assert!(seg.segment_starts.is_empty(), "the seam was not kept");
+    assert_eq!(seg.q, one.q);
+    assert_eq!(seg.reports, one.reports);
+    assert_eq!(seg.marker_locations_m, one.marker_locations_m);
+}
+
 // ---- end to end: the `sinew` binary ------------------------------------------
 
 /// A fresh temporary folder for one test.

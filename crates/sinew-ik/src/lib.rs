@@ -11,8 +11,9 @@
 //! * [`IkSolver`] holds all per-worker state (a [`sinew_model::Workspace`],
 //!   the iterate, Jacobian and normal equations), allocated once; each
 //!   [`IkSolver::solve_frame`] warm-starts from the previous frame.
-//! * [`solve_trial`] runs the frames of a time range ([`frame_range`]) and
-//!   collects coordinates and [`FrameReport`]s.
+//! * [`solve_trial`] / [`solve_trial_with`] run the frames of a time range
+//!   ([`frame_range`]), in segments on worker threads when it is long, and
+//!   collect coordinates and [`FrameReport`]s.
 //!
 //! The crate knows no file format; `sinew-io` reads setups, `.trc` and
 //! `.mot`, and the `sinew ik` command writes OpenSim's output files.
@@ -90,6 +91,12 @@
 //! keeps the undetermined coordinates at their previous values); a frame
 //! with no data keeps the previous solution and is flagged `no_data`.
 //! Nothing here panics on bad data.
+//!
+//! A long trial is solved in segments on worker threads
+//! ([`solve_trial_with`]); each starts cold, and a seam whose cold start
+//! disagrees with the warm-started answer is solved again in one piece
+//! (see [`trial`]). The segments depend on the trial's length only, so the
+//! numbers do not depend on the thread count.
 
 pub mod error;
 pub mod linalg;
@@ -100,4 +107,4 @@ pub mod trial;
 pub use error::IkError;
 pub use problem::{CoordRole, CoordinateGoal, CoordinateTarget, CoordinateTask, IkOptions, IkProblem, MarkerInUse, MarkerTask, Penalty};
 pub use solver::{FrameReport, IkSolver};
-pub use trial::{TrialResult, frame_range, solve_trial};
+pub use trial::{MAX_SEGMENTS, TrialOptions, TrialResult, frame_range, segment_starts, solve_trial, solve_trial_with};

@@ -51,7 +51,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::IoError;
-use crate::text::{fmt_f64, fmt_scaled, numbered_lines, parse_err, parse_f64, read_text, show, split_cells, split_cells_into};
+use crate::text::{fmt_f64, fmt_scaled, numbered_lines, parse_ascii_row, parse_err, parse_f64, read_text, show, split_cells, split_cells_into};
 
 /// Length unit of the coordinates in a `.trc` file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -227,6 +227,12 @@ pub fn parse(text: &str, path: &Path) -> Result<MarkerTable, IoError> {
 type Ragged = Option<(usize, String)>;
 
 fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoError> {
+    parse_rows(text, path, true)
+}
+
+/// [`parse_lenient`]; `plain_rows` reads the rows [`plain_row`] accepts in
+/// one pass (off only to test that it changes nothing).
+fn parse_rows(text: &str, path: &Path, plain_rows: bool) -> Result<(MarkerTable, Ragged), IoError> {
     let mut ragged: Ragged = None;
     let lines = numbered_lines(text);
     let mut warnings = Vec::new();
@@ -349,8 +355,15 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
     let mut short_rows = 0usize;
     let mut first_short = 0usize;
     let mut cells = Vec::with_capacity(n_cols);
+    let mut values = Vec::with_capacity(n_cols);
     for &(ln, line) in lines.iter().skip(data_start) {
         if line.trim().is_empty() {
+            continue;
+        }
+        if let Some((frame, time, row)) = plain_rows.then(|| plain_row(line, n, units, &mut values)).flatten() {
+            frame_numbers.push(frame);
+            times_s.push(time);
+            positions_m.push(row);
             continue;
         }
         split_cells_into(line, &mut cells);
@@ -451,6 +464,40 @@ fn parse_lenient(text: &str, path: &Path) -> Result<(MarkerTable, Ragged), IoErr
         warnings,
     };
     Ok((table, ragged))
+}
+
+/// A data row of `n_markers` markers read in one pass ([`parse_ascii_row`]),
+/// when it is what the cell-by-cell reading of [`parse_lenient`] accepts as
+/// it stands: exactly `2 + 3·n_markers` cells, all numbers (the same bits:
+/// both read as `str::parse` does), a whole frame number, a finite time and
+/// coordinates that are finite or NaN. Anything else — gaps, short or long
+/// rows, cells that are not numbers — is `None` and left to that reading
+/// and its messages.
+fn plain_row(line: &str, n_markers: usize, units: LengthUnit, values: &mut Vec<f64>) -> Option<(i64, f64, Vec<Vector3<f64>>)> {
+    if !line.is_ascii() {
+        return None;
+    }
+    let r = parse_ascii_row(line, values);
+    if r.bad.is_some() || r.cells != 2 + 3 * n_markers {
+        return None;
+    }
+    let (frame, time) = (values[0], values[1]);
+    // `parse_integer`'s whole numbers: below 9e15 every one is an exact double.
+    if !(frame.is_finite() && frame.fract() == 0.0 && frame.abs() < 9.0e15 && time.is_finite()) {
+        return None;
+    }
+    let mut row = Vec::with_capacity(n_markers);
+    for p in values[2..].chunks_exact(3) {
+        if p.iter().any(|v| v.is_infinite()) {
+            return None;
+        }
+        row.push(if p.iter().any(|v| v.is_nan()) {
+            Vector3::repeat(f64::NAN)
+        } else {
+            Vector3::new(units.to_metres(p[0]), units.to_metres(p[1]), units.to_metres(p[2]))
+        });
+    }
+    Some((frame as i64, time, row))
 }
 
 /// A whole number, written either as an integer (`151`) or as a float with
@@ -587,6 +634,68 @@ mod tests {
 
     fn p() -> &'static Path {
         Path::new("sample.trc")
+    }
+
+    /// What a reading gives, NaN included (`Debug` prints it).
+    fn outcome(text: &str, plain_rows: bool) -> String {
+        format!("{:?}", parse_rows(text, p(), plain_rows))
+    }
+
+    proptest::proptest! {
+        /// Reading the plain rows in one pass changes nothing: tables,
+        /// warnings, ragged-file findings and errors are those of the
+        /// cell-by-cell reading, for rows of every shape.
+        #[test]
+        fn plain_rows_read_as_cell_by_cell(
+            rows in proptest::collection::vec((proptest::collection::vec(0usize..12, 5..8), proptest::bool::ANY, proptest::bool::ANY, proptest::bool::ANY), 1..6),
+        ) {
+            const CELLS: [&str; 12] = ["1", "-2.5", "617.247620", "", "NaN", "inf", "x1", " 3.25 ", "1e3", "7.0", "12345678901234567890", "0.12345678901234567890123"];
+            const PLAIN: [&str; 4] = ["1", "-2.5", "617.247620", "0.000000"];
+            let mut text = String::from("PathFileType\t4\t(X/Y/Z)\ts.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n\
+                100\t100\t3\t2\tmm\t100\t1\t3\nFrame#\tTime\tA\t\t\tB\t\t\t\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n");
+            for (k, (cells, blanks, trailing_tab, plain)) in rows.iter().enumerate() {
+                // Half the rows plain (six numbers after a frame number and
+                // a time); the others of any cells, frame and time included.
+                let mut line: Vec<String> = vec![(k + 1).to_string(), format!("{}", 0.01 * k as f64)];
+                if *plain {
+                    line.extend((0..6).map(|i| PLAIN[cells[i % cells.len()] % 4].to_string()));
+                } else {
+                    line[0] = CELLS[cells[0]].to_string();
+                    line[1] = CELLS[cells[1]].to_string();
+                    line.extend(cells.iter().map(|&c| CELLS[c].to_string()));
+                }
+                let sep = if *blanks { " " } else { "\t" };
+                text.push_str(&line.join(sep));
+                if *trailing_tab && !*blanks {
+                    text.push('\t');
+                }
+                text.push('\n');
+            }
+            proptest::prop_assert_eq!(outcome(&text, true), outcome(&text, false));
+        }
+    }
+
+    /// The same for the marker files of the repository's test data.
+    #[test]
+    fn plain_rows_read_the_test_data_as_cell_by_cell() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
+        let mut files = Vec::new();
+        let mut dirs = vec![data];
+        while let Some(d) = dirs.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let path = e.unwrap().path();
+                if path.is_dir() {
+                    dirs.push(path);
+                } else if path.extension().is_some_and(|x| x == "trc") {
+                    files.push(path);
+                }
+            }
+        }
+        assert!(files.len() >= 5, "{files:?}");
+        for f in &files {
+            let text = std::fs::read_to_string(f).unwrap();
+            assert_eq!(outcome(&text, true), outcome(&text, false), "{}", f.display());
+        }
     }
 
     #[test]

@@ -86,7 +86,7 @@ fn build_tasks(model: &Model, set: &IkTaskSet, coordinates: Option<&StorageTable
 /// Inverse kinematics of marker data `(n, m, 3)` m. Returns a dict of
 /// arrays; see `sinew.ik`.
 #[pyfunction]
-#[pyo3(signature = (model, times, labels, values, tasks=None, marker_weights=None, coordinates=None, time_range=None, accuracy=None, constraint_weight=None, marker_locations=false))]
+#[pyo3(signature = (model, times, labels, values, tasks=None, marker_weights=None, coordinates=None, time_range=None, accuracy=None, constraint_weight=None, marker_locations=false, threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn ik<'py>(
     py: Python<'py>,
@@ -101,6 +101,7 @@ pub fn ik<'py>(
     accuracy: Option<f64>,
     constraint_weight: Option<f64>,
     marker_locations: bool,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let markers = marker_table(&times, labels, &values, 0.0)?;
     let coords = coordinates.as_ref().map(table).transpose()?;
@@ -133,7 +134,12 @@ pub fn ik<'py>(
         let (mt, ct) = build_tasks(m, &set, coords.as_ref())?;
         let problem = IkProblem::new(m, &markers.marker_names, &mt, &ct, options).map_err(IkPrep::Ik)?;
         let fr = sinew_ik::frame_range(&markers.times_s, t_range[0], t_range[1]).map_err(IkPrep::Ik)?;
-        let result = sinew_ik::solve_trial(m, &problem, &markers.times_s, &markers.positions_m, fr, marker_locations).map_err(IkPrep::Ik)?;
+        let trial = sinew_ik::TrialOptions {
+            record_marker_locations: marker_locations,
+            threads: threads.map(|n| n.clamp(1, sinew_pipeline::batch::MAX_THREADS)),
+            ..sinew_ik::TrialOptions::default()
+        };
+        let result = sinew_ik::solve_trial_with(m, &problem, &markers.times_s, &markers.positions_m, fr, &trial).map_err(IkPrep::Ik)?;
         Ok((problem, result, read_s + t0.elapsed().as_secs_f64()))
     });
     let (problem, result, solve_s) = r.map_err(|e| match e {

@@ -41,6 +41,19 @@ def test_ik_equals_cli(data, walk_ik, sinew_cli, tmp_path):
     np.testing.assert_array_equal(rep.values, r.report().values)
 
 
+def test_ik_is_the_same_on_any_thread_count(data, walk_ik):
+    """The 151-frame walk runs in two segments; one thread or two give the
+    same bits (the segments depend on the trial only)."""
+    model, r = walk_ik
+    tasks = data / "ik" / "gait10dof18musc" / "walk_Setup_IK.xml"
+    markers = sinew.read_trc(data / WALK_TRC)
+    one = sinew.ik(model, markers, tasks=tasks, time_range=(0, 2.5), threads=1)
+    two = sinew.ik(model, markers, tasks=tasks, time_range=(0, 2.5), threads=2)
+    np.testing.assert_array_equal(one.q, r.q)
+    np.testing.assert_array_equal(two.q, r.q)
+    assert one.report().column("cold_start")[[0, 75]].tolist() == [1.0, 1.0]
+
+
 def test_ik_matches_opensim(data, walk_ik):
     """Within 0.05° RMS per rotational coordinate and 0.1 mm RMS per
     translational one of OpenSim 4.6's IK (the Rust IK golden test's bounds)."""

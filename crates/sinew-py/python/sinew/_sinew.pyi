@@ -95,7 +95,8 @@ def write_c3d(path: _Path, labels: list[str], values: _F64, rate_hz: float, firs
 def ik(model: Model, times: _F64, labels: list[str], values: _F64, tasks: Optional[str] = None,
        marker_weights: Optional[list[Tuple[str, float]]] = None, coordinates: Optional[_TableArgs] = None,
        time_range: Optional[Tuple[float, float]] = None, accuracy: Optional[float] = None,
-       constraint_weight: Optional[float] = None, marker_locations: bool = False) -> dict[str, Any]: ...
+       constraint_weight: Optional[float] = None, marker_locations: bool = False,
+       threads: Optional[int] = None) -> dict[str, Any]: ...
 def inverse_dynamics(model: Model, coordinates: _TableArgs, external_loads: Optional[str] = None,
                      lowpass_hz: Optional[float] = None, time_range: Optional[Tuple[float, float]] = None,
                      exclude: Optional[list[str]] = None, payloads: list[str] = ..., estimate_loaded_grf: bool = False,

@@ -197,8 +197,13 @@ class SoResult(_Result):
 
 def ik(model, markers, tasks=None, marker_weights: Optional[Mapping[str, float]] = None, coordinates=None,
        time_range: Optional[Sequence[float]] = None, accuracy: Optional[float] = None,
-       constraint_weight: Optional[float] = None, marker_locations: bool = False) -> IkResult:
+       constraint_weight: Optional[float] = None, marker_locations: bool = False,
+       threads: Optional[int] = None) -> IkResult:
     """Inverse kinematics (OpenSim's weighted least squares per frame), as ``sinew ik``.
+
+    A trial of 128 frames or more is solved in segments on ``threads`` workers
+    (default one per core); the segments depend on the trial only, so the
+    numbers are the same for any thread count.
 
     Parameters
     ----------
@@ -220,6 +225,8 @@ def ik(model, markers, tasks=None, marker_weights: Optional[Mapping[str, float]]
         Weight of constraint violations (default infinity: exact).
     marker_locations : bool
         Also return the model's marker positions per frame.
+    threads : int, optional
+        Worker threads over the segments (default one per core).
     """
     m = _model(model)
     mk = _markers(markers)
@@ -230,7 +237,7 @@ def ik(model, markers, tasks=None, marker_weights: Optional[Mapping[str, float]]
     weights = None if marker_weights is None else [(str(k), float(w)) for k, w in marker_weights.items()]
     coords = None if coordinates is None else _table(coordinates)._args()
     d = _sinew.ik(m, t, list(mk.labels), v, _path(tasks), weights, coords, _range(time_range), accuracy,
-                  constraint_weight, marker_locations)
+                  constraint_weight, marker_locations, threads)
     return IkResult(m, d)
 
 
