@@ -176,7 +176,7 @@ def num(pattern, text, cast=float, default=None):
 
 
 def parse_sinew_ik(r, tmp):
-    m = re.search(r"IK: (\d+) frames, .*?solved in ([0-9.eE+-]+) s \(.*?, ([0-9.]+) iterations/frame\); total ([0-9.]+) s", r["stderr"])
+    m = re.search(r"IK: (\d+) frames[^,]*, .*?solved in ([0-9.eE+-]+) s \(.*?, ([0-9.]+) iterations/frame\); total ([0-9.]+) s", r["stderr"])
     if not m:
         raise RuntimeError("no IK summary line in:\n" + r["stderr"][-2000:])
     return {"frames": int(m.group(1)), "stage_s": float(m.group(2)), "stage_what": "IK solve loop",
@@ -306,11 +306,17 @@ def groups(a, sinew, osim_py):
     ik = [("gait10dof18musc walk", "tests/data/ik/gait10dof18musc/walk_Setup_IK.xml", 15e-6),
           ("gait2392 walk1", "tests/data/ik/gait2392/gait2392_Setup_IK.xml", 40e-6)]
     for label, path, us in ik:
-        G.append({"key": "ik", "title": f"IK {label}", "per_frame_target_s": us,
-                  "sinew": [{"name": "`sinew ik --setup`", "parse": parse_sinew_ik,
-                             "cmd": (lambda p: lambda tmp: [sinew, "ik", "--setup", rel(p), "--out", f"{tmp}/ik.mot", "--results-dir", tmp])(path)}],
-                  "osim": child(path), "osim_what": "InverseKinematicsTool.run()",
-                  "targets": [("run", 40), ("process", 100)]})
+        # As users run it (segments on every core: 2 threads here), and on one
+        # thread, on which the per-frame target is judged (the solve's cost per
+        # frame, not its share of two cores).
+        variants = []
+        for t in (1, 2):
+            variants.append({"name": f"`sinew ik --setup --threads {t}`", "threads": t, "parse": parse_sinew_ik,
+                             "cmd": (lambda p, t: lambda tmp: [sinew, "ik", "--setup", rel(p), "--out", f"{tmp}/ik.mot", "--results-dir", tmp,
+                                                               "--threads", str(t)])(path, t)})
+        G.append({"key": "ik", "title": f"IK {label}", "per_frame_target_s": us, "per_frame_threads": 1,
+                  "sinew": variants, "osim": child(path), "osim_what": "InverseKinematicsTool.run()",
+                  "targets": [("run", 40, 2), ("process", 100, 2)]})
     idc = [("gait10dof18musc walk (GRF, 6 Hz)", "tests/data/id/gait10dof18musc/setup_ID_refIK.xml"),
            ("gait2392 walk1 (GRF, 6 Hz)", "tools/bench/setups/gait2392_setup_ID.xml")]
     for label, path in idc:
@@ -553,10 +559,10 @@ def report(G, m, a, load0, load1, t_total, inproc=None):
             for kind, r in (("run", r_run), ("process", r_proc)):
                 if kind in tg and r is not None:
                     what = "OpenSim tool.run()" if kind == "run" else "OpenSim's whole Python process"
-                    extra = "" if g["key"] not in ("so", "brunnstrom") else f", {v['threads']} thread(s)"
+                    extra = "" if g["key"] not in ("so", "brunnstrom", "ik") else f", {v['threads']} thread(s)"
                     targets.append((f"{g['title'].split(':')[0]}{extra}: Sinew whole process ≥ {tg[kind]}× {what}",
                                     f"{r:.1f}×", r >= tg[kind]))
-            if g.get("per_frame_target_s") and s_stage and frames:
+            if g.get("per_frame_target_s") and s_stage and frames and v.get("threads") == g.get("per_frame_threads", v.get("threads")):
                 us = s_stage / frames
                 it = med(v, "iterations_per_frame")
                 targets.append((f"{g['title']}: IK solve ≤ {g['per_frame_target_s'] * 1e6:.0f} µs/frame",
@@ -594,7 +600,7 @@ def report(G, m, a, load0, load1, t_total, inproc=None):
                 if v is not None:
                     targets.insert(1, (f"{kb:.0f} KB .trc read ≤ 1 ms (in-process)", f"{v:.2f} ms", v <= 1.0))
     # Thread scaling.
-    sc = [g for g in G if g["key"] in ("brunnstrom", "batch", "so")]
+    sc = [g for g in G if g["key"] in ("brunnstrom", "batch", "so", "ik")]
     if sc:
         w("")
         w("## Thread scaling (1 → 2 threads, whole process)")
@@ -608,7 +614,7 @@ def report(G, m, a, load0, load1, t_total, inproc=None):
         w("| what | mode | 1 thread s | 2 threads s | speed-up | target | CPU s (1 / 2) | CPU ÷ wall (1 / 2) | before jobs s (1 / 2) | job sum s (1 / 2) | after jobs s (1 / 2) |")
         w("|---|---|---|---|---|---|---|---|---|---|---|")
         for g in sc:
-            for iso in ((True, False) if g["key"] != "so" else (None,)):
+            for iso in ((True, False) if g["key"] not in ("so", "ik") else (None,)):
                 vs = [v for v in g["sinew"] if v.get("isolated") == iso]
                 v1 = next((v for v in vs if v["threads"] == 1), None)
                 v2 = next((v for v in vs if v["threads"] == 2), None)
@@ -622,7 +628,8 @@ def report(G, m, a, load0, load1, t_total, inproc=None):
                                     "1 → 2 threads ≥ 1.8×", f"{sp:.2f}×", sp >= 1.8))
                 else:
                     tgt = "— (fewer than 8 jobs)" if jobs else "—"
-                mode = "worker processes" if iso else "in-process" if iso is False else "frames split over threads"
+                mode = ("worker processes" if iso else "in-process" if iso is False
+                        else "segments over threads" if g["key"] == "ik" else "frames split over threads")
                 def pair(k):
                     return f"{fs(med(v1, k))} / {fs(med(v2, k))}" if med(v1, k) is not None else "—"
                 w(f"| {g['title'].split(':')[0]} | {mode} | {fs(med(v1))} | {fs(med(v2))} | {sp:.2f}× | {tgt} | "
