@@ -243,7 +243,8 @@ pub fn segment_starts(n: usize, min_frames: usize) -> Vec<usize> {
 struct Solved {
     q: Vec<f64>,
     report: FrameReport,
-    locations: Vec<Vector3<f64>>,
+    /// The model marker positions, when recorded.
+    locations: Option<Vec<Vector3<f64>>>,
 }
 
 /// The frames of one segment and the solver that solved them.
@@ -269,7 +270,7 @@ impl<'a> Segment<'a> {
 
     fn solve_check(&mut self, time_s: f64, row: &[Vector3<f64>], record: bool) -> Result<Solved, IkError> {
         let report = self.solver.solve_frame(time_s, row)?;
-        let locations = if record { self.solver.model_marker_positions().to_vec() } else { Vec::new() };
+        let locations = record.then(|| self.solver.model_marker_positions().to_vec());
         Ok(Solved { q: self.solver.q().to_vec(), report, locations })
     }
 
@@ -282,9 +283,7 @@ impl<'a> Segment<'a> {
     fn push(&mut self, s: Solved) {
         self.q.push(s.q);
         self.reports.push(s.report);
-        if !s.locations.is_empty() {
-            self.locations.push(s.locations);
-        }
+        self.locations.extend(s.locations);
     }
 }
 
