@@ -146,15 +146,20 @@ pub fn solve_trial_with(
     let record = options.record_marker_locations;
     // Each segment, and (but for the last) the next segment's first frame
     // solved warm from its end.
+    let go_on = |seg: &mut Segment<'_>, k: usize, from: usize| -> Result<(), IkError> {
+        for f in from..=bounds[k].1 {
+            let s = seg.solve_one(times_s[f], &rows[f], record)?;
+            seg.push(s);
+        }
+        if let Some(&(next, _)) = bounds.get(k + 1) {
+            seg.check = Some(seg.solve_one(times_s[next], &rows[next], record)?);
+        }
+        Ok(())
+    };
     let solve = |k: usize| -> Result<Segment<'_>, IkError> {
         let (a, b) = bounds[k];
         let mut seg = Segment::new(IkSolver::new(model, problem), b - a + 1, record);
-        for f in a..=b {
-            seg.solve(times_s[f], &rows[f], record)?;
-        }
-        if let Some(&(next, _)) = bounds.get(k + 1) {
-            seg.check = Some(seg.solve_check(times_s[next], &rows[next], record)?);
-        }
+        go_on(&mut seg, k, a)?;
         Ok(seg)
     };
     let threads = options.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get())).clamp(1, bounds.len());
@@ -201,12 +206,7 @@ pub fn solve_trial_with(
         let (a, b) = bounds[k];
         let mut redo = Segment::new(std::mem::replace(&mut prev.solver, IkSolver::new(model, problem)), b - a + 1, record);
         redo.push(check);
-        for f in (a + 1)..=b {
-            redo.solve(times_s[f], &rows[f], record)?;
-        }
-        if let Some(&(next, _)) = bounds.get(k + 1) {
-            redo.check = Some(redo.solve_check(times_s[next], &rows[next], record)?);
-        }
+        go_on(&mut redo, k, a + 1)?;
         *seg = redo;
     }
     let mut out = TrialResult {
@@ -268,16 +268,11 @@ impl<'a> Segment<'a> {
         }
     }
 
-    fn solve_check(&mut self, time_s: f64, row: &[Vector3<f64>], record: bool) -> Result<Solved, IkError> {
+    /// The next frame, warm-started from this segment's last.
+    fn solve_one(&mut self, time_s: f64, row: &[Vector3<f64>], record: bool) -> Result<Solved, IkError> {
         let report = self.solver.solve_frame(time_s, row)?;
         let locations = record.then(|| self.solver.model_marker_positions().to_vec());
         Ok(Solved { q: self.solver.q().to_vec(), report, locations })
-    }
-
-    fn solve(&mut self, time_s: f64, row: &[Vector3<f64>], record: bool) -> Result<(), IkError> {
-        let s = self.solve_check(time_s, row, record)?;
-        self.push(s);
-        Ok(())
     }
 
     fn push(&mut self, s: Solved) {
