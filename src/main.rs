@@ -1,5 +1,23 @@
 //! `sinew`: the command-line front end.
 
+/// `eprintln!` that writes its line in one call. Standard error is
+/// unbuffered, so `std`'s macro hands the kernel each formatted piece on
+/// its own: some 40 `write`s for the IK summary line. This one formats the
+/// line first. A failed write to standard error is ignored (there is
+/// nowhere left to report it).
+macro_rules! eprintln {
+    () => {{
+        use std::io::Write as _;
+        let _ = std::io::stderr().write_all(b"\n");
+    }};
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let mut line = format!($($arg)*);
+        line.push('\n');
+        let _ = std::io::stderr().write_all(line.as_bytes());
+    }};
+}
+
 mod alloc;
 mod commands;
 

@@ -84,9 +84,10 @@
 //! The first frame is solved from the default pose twice (root joint first,
 //! then all; and all at once) and the better is kept; if neither converges,
 //! from the middle of the clamped ranges and from zero. A later frame
-//! warm-starts from the previous solutions extrapolated in time, falls back
-//! to the previous solution, then to the cold start if it does not
-//! converge. A frame with fewer residuals than unknowns, or a
+//! warm-starts one Gauss–Newton step from the previous solution against
+//! its own markers (or, where the markers seen changed, from the previous
+//! solutions extrapolated in time), falls back to the previous solution,
+//! then to the cold start if it does not converge. A frame with fewer residuals than unknowns, or a
 //! singular normal matrix, is flagged `underdetermined` (Levenberg damping
 //! keeps the undetermined coordinates at their previous values); a frame
 //! with no data keeps the previous solution and is flagged `no_data`.

@@ -17,10 +17,29 @@
 //! variable; that last short step is taken too (one more kinematics
 //! evaluation), so the remaining error is far below `accuracy`.
 //!
-//! A warm-started frame starts from the previous solutions extrapolated in
-//! time (a quadratic through the last three good frames), which saves about
-//! one iteration per frame on 60–100 Hz gait data; if that fails it restarts
-//! from the previous solution, then from the default pose.
+//! A warm-started frame starts from one Gauss–Newton step away from the
+//! previous frame's solution against this frame's markers, taken with the
+//! Jacobian at that solution and the normal matrix the previous frame
+//! already factored (a chord step: the markers have moved, the model has
+//! not yet):
+//!
+//! ```text
+//! d = −(J_prevᵀJ_prev)⁻¹ J_prevᵀ r(x_prev; this frame),   x₀ = x_prev + ω d
+//! ```
+//!
+//! It needs no kinematics (the residual uses the previous solution's marker
+//! positions) and no new factorisation. `ω` is how far along its chord
+//! step the previous frame's solution lay: with large residuals the chord
+//! step falls short or overshoots by a few per cent, nearly along itself
+//! and much the same from one frame to the next. On noisy marker data this
+//! lands far closer than an extrapolation in time, which amplifies the
+//! noise: on the gait2392 walk the first full step shrinks from about 0.08
+//! to 0.001 and a frame takes 4.2 instead of 5.3 kinematics evaluations
+//! (gait10dof18musc: 5.3 instead of 5.7). The convergence test is the same
+//! as from any start. When the markers seen differ from the previous
+//! frame's, the start is the previous solutions extrapolated in time (a
+//! quadratic through the last three good frames). If that fails it
+//! restarts from the previous solution, then from the default pose.
 //!
 //! All buffers live in [`IkSolver`] and are sized once for the problem
 //! (Pinocchio's `Data` pattern): the frame loop does not allocate.
@@ -140,6 +159,31 @@ pub struct IkSolver<'a> {
     /// Augmented-Lagrangian shift of each point-constraint residual
     /// (`√w c + ν`), kept from frame to frame.
     nu: Vec<Vector3<f64>>,
+    /// Marker scales of the frame whose solution the chord step starts from.
+    chord_scale: Vec<f64>,
+    /// Whether the last frame left its factored normal matrix in `m` (over
+    /// the variables `idx`) for the next frame's chord step.
+    chord_ok: bool,
+    /// Markers grouped by body (bodies in order of their first marker):
+    /// group `k` is body `group_body[k]` with markers
+    /// `group_markers[group_start[k]..group_start[k + 1]]`.
+    group_body: Vec<BodyIndex>,
+    group_start: Vec<usize>,
+    group_markers: Vec<usize>,
+    /// Scratch of one group: its observed markers, its variables, their
+    /// Jacobian columns and the markers' residuals.
+    active: Vec<usize>,
+    vars: Vec<usize>,
+    d: Vec<f64>,
+    e: Vec<f64>,
+    /// This frame's chord step (`x` − previous solution before `omega`),
+    /// when it started from one.
+    chord_dx: Vec<f64>,
+    chord_used: bool,
+    /// Length of the last good frame's solution step along its chord step,
+    /// in chord steps (clamped to 0.5–2): the factor by which the next
+    /// chord step is stretched.
+    omega: f64,
 }
 
 impl<'a> IkSolver<'a> {
@@ -149,6 +193,19 @@ impl<'a> IkSolver<'a> {
         let nr = problem.n_residuals();
         let nm = problem.markers.len();
         let default_q = model.default_q();
+        let mut group_body: Vec<BodyIndex> = Vec::new();
+        for mk in &problem.markers {
+            if !group_body.contains(&mk.body) {
+                group_body.push(mk.body);
+            }
+        }
+        let mut group_start = vec![0];
+        let mut group_markers = Vec::with_capacity(nm);
+        for &b in &group_body {
+            group_markers.extend((0..nm).filter(|&i| problem.markers[i].body == b));
+            group_start.push(group_markers.len());
+        }
+        let largest = group_start.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
         let mut x = vec![0.0; n];
         problem.restrict(&default_q, &mut x);
         Self {
@@ -190,6 +247,18 @@ impl<'a> IkSolver<'a> {
             pos_trial: vec![Vector3::zeros(); nm],
             positions: vec![Vector3::zeros(); nm],
             nu: vec![Vector3::zeros(); model.point_constraints().len()],
+            chord_scale: vec![0.0; nm],
+            chord_ok: false,
+            group_body,
+            group_start,
+            group_markers,
+            active: Vec::with_capacity(largest),
+            vars: Vec::with_capacity(n),
+            d: vec![0.0; 3 * n * largest],
+            e: vec![0.0; 3 * largest],
+            chord_dx: vec![0.0; n],
+            chord_used: false,
+            omega: 1.0,
         }
     }
 
@@ -201,6 +270,8 @@ impl<'a> IkSolver<'a> {
     pub fn reset(&mut self) {
         self.has_prev = false;
         self.n_hist = 0;
+        self.chord_ok = false;
+        self.omega = 1.0;
     }
 
     /// The full coordinate vector of the last solved frame (rad, m).
@@ -246,7 +317,7 @@ impl<'a> IkSolver<'a> {
             self.x.copy_from_slice(&self.hist[0]);
             self.start()?;
         } else if self.has_prev {
-            let predicted = self.predict(time_s);
+            let predicted = self.chord_start() || self.predict(time_s);
             let (it, mut ok) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM)?;
             report.iterations += it;
             if !ok && predicted {
@@ -287,6 +358,12 @@ impl<'a> IkSolver<'a> {
         if !report.no_data && !report.underdetermined {
             report.underdetermined = self.rank_deficient();
         }
+        // The factor `rank_deficient` leaves in `m` is the next frame's
+        // chord step (point constraints carry a shift that moves between
+        // frames; those problems extrapolate instead).
+        self.chord_ok = !report.no_data && !report.underdetermined && self.problem.n_point_constraints == 0;
+        self.chord_scale.copy_from_slice(&self.scale);
+        self.learn_omega(!report.flagged());
         // Remember the solution; only good frames extend the history used
         // for extrapolation.
         self.hist.rotate_right(1);
@@ -297,6 +374,79 @@ impl<'a> IkSolver<'a> {
         self.has_prev = true;
         self.fill_errors(&mut report);
         Ok(report)
+    }
+
+    /// Start point of a warm-started frame in `x`: the Gauss–Newton step
+    /// from the previous solution against this frame's data, with the
+    /// previous frame's factored normal matrix (see the module docs), when
+    /// the previous frame left it and sees the same markers. Returns whether
+    /// it did.
+    fn chord_start(&mut self) -> bool {
+        if !self.chord_ok || !self.kin_at_q || self.scale != self.chord_scale {
+            return false;
+        }
+        let p = self.problem;
+        let model = self.model;
+        // The previous solution's kinematics and marker positions are
+        // known; only the residual against this frame's data is new.
+        self.x.copy_from_slice(&self.hist[0]);
+        self.pos.copy_from_slice(&self.positions);
+        let nm = p.markers.len();
+        for i in 0..nm {
+            let e = if self.scale[i] > 0.0 { (self.positions[i] - self.obs[i]) * self.scale[i] } else { Vector3::zeros() };
+            self.r[3 * i] = e.x;
+            self.r[3 * i + 1] = e.y;
+            self.r[3 * i + 2] = e.z;
+        }
+        for j in 0..p.coordinate_goals.len() + p.penalties.len() {
+            self.r[3 * nm + j] = scalar_residual(p, model, &self.q, &self.targets, j);
+        }
+        self.linearise_with(false, false);
+        if self.chord_step().is_none() {
+            return false;
+        }
+        self.chord_dx.fill(0.0);
+        for (i, &v) in self.idx.iter().enumerate() {
+            self.chord_dx[v] = self.rhs[i];
+            self.x[v] = (self.x[v] + self.omega * self.rhs[i]).max(p.lower[v]).min(p.upper[v]);
+        }
+        self.chord_used = true;
+        true
+    }
+
+    /// After a frame solved from a chord step: how far along that step the
+    /// solution lies (`ω = Δx·d / d·d`, with `d` the chord step and `Δx`
+    /// the solution's step from the previous frame). Where the residuals
+    /// are large the chord step falls short or overshoots by a few per cent,
+    /// nearly along itself and much the same from frame to frame (on the
+    /// gait10dof18musc walk ω goes smoothly through 0.94–1.10); the next
+    /// chord step is stretched by the last ω.
+    fn learn_omega(&mut self, good: bool) {
+        if !std::mem::take(&mut self.chord_used) || !good {
+            return;
+        }
+        let (mut along, mut dd) = (0.0, 0.0);
+        for v in 0..self.problem.n_vars() {
+            along += (self.x[v] - self.hist[0][v]) * self.chord_dx[v];
+            dd += self.chord_dx[v] * self.chord_dx[v];
+        }
+        if dd > 0.0 && along.is_finite() {
+            self.omega = (along / dd).clamp(0.5, 2.0);
+        }
+    }
+
+    /// The chord step `−A_prev⁻¹ g` over the variables `idx` into `rhs`,
+    /// with `A_prev` the previous frame's factored normal matrix in `m` and
+    /// `g` this point's gradient. Returns its largest component, or `None`
+    /// if it is not finite.
+    fn chord_step(&mut self) -> Option<f64> {
+        let nf = self.idx.len();
+        for (i, &v) in self.idx.iter().enumerate() {
+            self.rhs[i] = -self.g[v];
+        }
+        cholesky_solve(&self.m[..nf * nf], nf, &mut self.rhs[..nf]);
+        let big = self.rhs[..nf].iter().fold(0.0f64, |b, d| b.max(d.abs()));
+        big.is_finite().then_some(big)
     }
 
     /// Start point of a warm-started frame at `t` in `x`: the previous
@@ -333,6 +483,13 @@ impl<'a> IkSolver<'a> {
         self.start()?;
         self.linearise(true);
         Ok((self.r.clone(), self.jac.clone()))
+    }
+
+    /// `A = JᵀJ` and `g = Jᵀr` as the last linearisation left them (after
+    /// [`IkSolver::residual_and_jacobian`]: at its `x`), for tests and
+    /// diagnostics.
+    pub fn normal_equations(&self) -> (&DMatrix<f64>, &DVector<f64>) {
+        (&self.a, &self.g)
     }
 
     /// Residual vector at unknowns `x` for the current frame data (for
@@ -397,20 +554,8 @@ impl<'a> IkSolver<'a> {
             }
         }
         let mut row = 3 * p.markers.len();
-        for (j, goal) in p.coordinate_goals.iter().enumerate() {
-            r[row] = goal.weight.sqrt() * (self.q_trial[goal.coordinate] - self.targets[j]);
-            row += 1;
-        }
-        let sc = p.sqrt_constraint_weight;
-        for pen in &p.penalties {
-            r[row] = sc
-                * match *pen {
-                    Penalty::Lock { coord, value } => self.q_trial[coord] - value,
-                    Penalty::Coupler(ci) => {
-                        let c = &model.couplers()[ci];
-                        self.q_trial[c.dependent] - c.scale_factor * c.function.value(self.q_trial[c.independent])
-                    }
-                };
+        for j in 0..p.coordinate_goals.len() + p.penalties.len() {
+            r[row] = scalar_residual(p, model, &self.q_trial, &self.targets, j);
             row += 1;
         }
         let sp = p.sqrt_point_weight;
@@ -453,6 +598,12 @@ impl<'a> IkSolver<'a> {
     /// `∂q_dep/∂x = s·f'(q_ind) ∂q_ind/∂x`, as
     /// [`sinew_model::jacobian::fold_couplers`] does for full Jacobians.
     fn linearise(&mut self, dense: bool) {
+        self.linearise_with(true, dense);
+    }
+
+    /// [`IkSolver::linearise`], or with `hessian` false the gradient `g`
+    /// alone (`A` is left as it was), for the chord step.
+    fn linearise_with(&mut self, hessian: bool, dense: bool) {
         debug_assert!(self.kin_at_q);
         let p = self.problem;
         let model = self.model;
@@ -478,24 +629,86 @@ impl<'a> IkSolver<'a> {
         let n = p.n_vars();
         let a = &mut self.a;
         let g = &mut self.g;
-        a.fill(0.0);
+        if hessian {
+            a.fill(0.0);
+        }
         g.fill(0.0);
         if dense {
             self.jac.fill(0.0);
         }
         // Markers: a 3-row block per marker, touching the variables of the
-        // joints that support its body. Accumulate JᵢᵀJᵢ (lower triangle)
-        // and Jᵢᵀrᵢ over the touched variables only.
-        for (i, mk) in p.markers.iter().enumerate() {
-            let s = self.scale[i];
-            if s == 0.0 {
+        // joints that support its body, the same variables for every marker
+        // on that body. Per body: the columns `d` of all its observed
+        // markers, then each entry of `JᵀJ` (lower triangle) summed over
+        // those markers before it is added into `A` once, and `Jᵀr`.
+        let ws = &self.kin.poses;
+        let (slot, vars, d, active, e) = (&mut self.slot, &mut self.vars, &mut self.d, &mut self.active, &mut self.e);
+        let (pos, scale, d_var, d_fac, r) = (&self.pos, &self.scale, &self.d_var, &self.d_fac, self.r.as_slice());
+        let nn = a.nrows();
+        for (gr, &body) in self.group_body.iter().enumerate() {
+            active.clear();
+            active.extend(self.group_markers[self.group_start[gr]..self.group_start[gr + 1]].iter().copied().filter(|&i| scale[i] != 0.0));
+            let na = active.len();
+            if na == 0 {
                 continue;
             }
-            self.touched.clear();
-            touch_point(model, &self.kin.poses, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, mk.body, &self.pos[i], s);
-            add_block(&self.touched, 3 * i, &self.r, a, g, dense.then_some(&mut self.jac));
-            for &(v, _) in &self.touched {
-                self.slot[v] = NONE;
+            // d[3(c·na + k) + j]: row j of column c (variable vars[c]) of
+            // marker active[k]; a column's rows over the markers are one
+            // contiguous run, so each entry of JᵀJ is one dot product of
+            // two runs.
+            let len = 3 * na;
+            vars.clear();
+            for &ji in model.support(body) {
+                let o_m = ws.o_m[ji];
+                for col in &ws.columns[ji] {
+                    let v = d_var[col.coord];
+                    if v == NONE {
+                        continue;
+                    }
+                    let c = match slot[v] {
+                        NONE => {
+                            let c = vars.len();
+                            slot[v] = c;
+                            vars.push(v);
+                            d[c * len..(c + 1) * len].fill(0.0);
+                            c
+                        }
+                        c => c,
+                    };
+                    let f = d_fac[col.coord];
+                    let dc = &mut d[c * len..(c + 1) * len];
+                    for (k, &i) in active.iter().enumerate() {
+                        let dk = (col.w.cross(&(pos[i] - o_m)) + col.v) * (scale[i] * f);
+                        dc[3 * k] += dk.x;
+                        dc[3 * k + 1] += dk.y;
+                        dc[3 * k + 2] += dk.z;
+                    }
+                }
+            }
+            for (k, &i) in active.iter().enumerate() {
+                e[3 * k..3 * k + 3].copy_from_slice(&r[3 * i..3 * i + 3]);
+            }
+            let e = &e[..len];
+            let am = a.as_mut_slice();
+            for (ca, &va) in vars.iter().enumerate() {
+                let da = &d[ca * len..(ca + 1) * len];
+                g[va] += dot(da, e);
+                if hessian {
+                    for (cb, &vb) in vars.iter().enumerate().skip(ca) {
+                        let sum = dot(da, &d[cb * len..(cb + 1) * len]);
+                        am[if va >= vb { va + vb * nn } else { vb + va * nn }] += sum;
+                    }
+                }
+                if dense {
+                    for (k, &i) in active.iter().enumerate() {
+                        for row in 0..3 {
+                            self.jac[(3 * i + row, va)] = da[3 * k + row];
+                        }
+                    }
+                }
+            }
+            for &v in vars.iter() {
+                slot[v] = NONE;
             }
         }
         // Scalar rows: coordinate goals, then penalties; at most two entries.
@@ -528,9 +741,11 @@ impl<'a> IkSolver<'a> {
                     continue;
                 }
                 g[va] += ca * rj;
-                for &(vb, cb) in &ent[ka..] {
-                    if vb != NONE {
-                        a[(va.max(vb), va.min(vb))] += ca * cb;
+                if hessian {
+                    for &(vb, cb) in &ent[ka..] {
+                        if vb != NONE {
+                            a[(va.max(vb), va.min(vb))] += ca * cb;
+                        }
                     }
                 }
                 if dense {
@@ -548,11 +763,18 @@ impl<'a> IkSolver<'a> {
                 let pos = self.kin.poses.point_in_ground(body, local);
                 touch_point(model, &self.kin.poses, &self.d_var, &self.d_fac, &mut self.slot, &mut self.touched, body, &pos, sign * sp);
             }
-            add_block(&self.touched, row, &self.r, a, g, dense.then_some(&mut self.jac));
+            if hessian {
+                add_block(&self.touched, row, &self.r, a, g, dense.then_some(&mut self.jac));
+            } else {
+                add_gradient(&self.touched, row, &self.r, g);
+            }
             for &(v, _) in &self.touched {
                 self.slot[v] = NONE;
             }
             row += 3;
+        }
+        if !hessian {
+            return;
         }
         // The upper triangle from the lower (column-major: (i, j) at i + j·n).
         let na = a.nrows();
@@ -889,6 +1111,36 @@ impl<'a> IkSolver<'a> {
     }
 }
 
+/// `Σ aᵢbᵢ` of two runs of equal length, in three interleaved sums (the x,
+/// y and z rows of the markers' columns) so that each add does not wait
+/// for the one before.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    let (mut sx, mut sy, mut sz) = (0.0, 0.0, 0.0);
+    for (p, q) in a.chunks_exact(3).zip(b.chunks_exact(3)) {
+        sx += p[0] * q[0];
+        sy += p[1] * q[1];
+        sz += p[2] * q[2];
+    }
+    sx + sy + sz
+}
+
+/// Residual row `j` after the markers' rows at `q`: the coordinate goals
+/// (`√w (q − q̂)`, `targets` = q̂ of the frame), then the penalties.
+fn scalar_residual(p: &IkProblem, model: &Model, q: &[f64], targets: &[f64], j: usize) -> f64 {
+    if let Some(goal) = p.coordinate_goals.get(j) {
+        return goal.weight.sqrt() * (q[goal.coordinate] - targets[j]);
+    }
+    p.sqrt_constraint_weight
+        * match p.penalties[j - p.coordinate_goals.len()] {
+            Penalty::Lock { coord, value } => q[coord] - value,
+            Penalty::Coupler(ci) => {
+                let c = &model.couplers()[ci];
+                q[c.dependent] - c.scale_factor * c.function.value(q[c.independent])
+            }
+        }
+}
+
 /// Accumulate `scale · ∂p/∂x` of a point `pos` (ground) fixed on `body` into
 /// `touched` (variable, 3-vector), one entry per variable (`slot` maps a
 /// variable to its entry, `NONE` when absent): for each joint column
@@ -924,7 +1176,17 @@ fn touch_point(
     }
 }
 
-/// Add a 3-row residual block (rows `row..row+3` of `r`, Jacobian columns
+/// Add a 3-row residual block's share of `g = Jᵀr` alone (see
+/// [`add_block`]).
+fn add_gradient(touched: &[(usize, Vector3<f64>)], row: usize, r: &DVector<f64>, g: &mut DVector<f64>) {
+    let e = Vector3::new(r[row], r[row + 1], r[row + 2]);
+    for &(v, d) in touched {
+        g[v] += d.dot(&e);
+    }
+}
+
+/// Add a 3-row residual block (a point constraint's: markers are added per
+/// body in [`IkSolver::linearise`]; rows `row..row+3` of `r`, Jacobian columns
 /// `touched` = (variable, ∂r/∂x over the 3 rows)) to the lower triangle of
 /// `A = JᵀJ` and to `g = Jᵀr`, and write its rows of `J` when asked.
 fn add_block(touched: &[(usize, Vector3<f64>)], row: usize, r: &DVector<f64>, a: &mut DMatrix<f64>, g: &mut DVector<f64>, jac: Option<&mut DMatrix<f64>>) {
@@ -936,9 +1198,8 @@ fn add_block(touched: &[(usize, Vector3<f64>)], row: usize, r: &DVector<f64>, a:
     for (ka, &(va, da)) in touched.iter().enumerate() {
         g[va] += da.dot(&e);
         // Two products before their two sums into `A`: each entry gets the
-        // same sum as one product at a time, but a product no longer waits
-        // for the store before it (gait10dof18musc's IK solve 4.1 → 3.1 ms
-        // in-process, its process 8.9 → 8.0 ms; gait2392's unchanged).
+        // same sum as one product at a time, but a product does not wait
+        // for the store before it.
         let mut pairs = touched[ka..].chunks_exact(2);
         for p in &mut pairs {
             let (d0, d1) = (da.dot(&p[0].1), da.dot(&p[1].1));

@@ -138,6 +138,16 @@ fn check_jacobian(m: &Model, options: IkOptions) {
             }
         }
     }
+    // The normal equations the solver assembles (per body, summed over its
+    // markers) are JᵀJ and Jᵀr of that Jacobian, to rounding.
+    let (a, g) = solver.normal_equations();
+    let jtj = jac.transpose() * &jac;
+    let jtr = jac.transpose() * &r0;
+    // Rounding bounds: 1e-13 of Σ|Jₖᵢ||Jₖⱼ| and of Σ|Jₖᵢ||rₖ|.
+    let (ja, ra) = (jac.abs(), r0.abs());
+    let (a_bound, g_bound) = ((ja.transpose() * &ja).amax(), (ja.transpose() * &ra).amax());
+    assert!((a - &jtj).amax() <= 1e-13 * a_bound, "A − JᵀJ: {:e} of {a_bound:e}", (a - &jtj).amax());
+    assert!((g - &jtr).amax() <= 1e-13 * g_bound, "g − Jᵀr: {:e} of {g_bound:e}", (g - &jtr).amax());
     eprintln!("{}: worst |J − J_fd| = {worst:.2e}", m.name());
 }
 

@@ -325,15 +325,17 @@ pub fn to_string(table: &StorageTable) -> String {
             s.push('\n');
         }
     };
+    // The pool's size is asked only for a large table: asking starts
+    // rayon's global pool (a thread per core), which a small table's
+    // command would otherwise pay for at its end.
     let numbers = table.data.len() * n_cols;
-    let threads = rayon::current_num_threads();
-    if numbers < PARALLEL_NUMBERS || threads < 2 {
+    if numbers < PARALLEL_NUMBERS || rayon::current_num_threads() < 2 {
         rows(0, &table.data, &mut s);
     } else {
         // Large tables (a 1500-frame trial's forces) are formatted in row
         // blocks on the rayon pool and joined in order: the same text.
         use rayon::prelude::*;
-        let per = table.data.len().div_ceil(2 * threads);
+        let per = table.data.len().div_ceil(2 * rayon::current_num_threads());
         let parts: Vec<String> = table
             .data
             .par_chunks(per)
