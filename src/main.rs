@@ -2,7 +2,7 @@
 
 /// `eprintln!` that writes its line in one call. Standard error is
 /// unbuffered, so `std`'s macro hands the kernel each formatted piece on
-/// its own: some 40 `write`s for the IK summary line. This one formats the
+/// its own: 23 `write`s for the IK summary line. This one formats the
 /// line first. A failed write to standard error is ignored (there is
 /// nowhere left to report it).
 macro_rules! eprintln {

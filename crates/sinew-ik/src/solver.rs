@@ -393,10 +393,7 @@ impl<'a> IkSolver<'a> {
         self.pos.copy_from_slice(&self.positions);
         let nm = p.markers.len();
         for i in 0..nm {
-            let e = if self.scale[i] > 0.0 { (self.positions[i] - self.obs[i]) * self.scale[i] } else { Vector3::zeros() };
-            self.r[3 * i] = e.x;
-            self.r[3 * i + 1] = e.y;
-            self.r[3 * i + 2] = e.z;
+            self.r.as_mut_slice()[3 * i..3 * i + 3].copy_from_slice(marker_residual(&self.positions[i], &self.obs[i], self.scale[i]).as_slice());
         }
         for j in 0..p.coordinate_goals.len() + p.penalties.len() {
             self.r[3 * nm + j] = scalar_residual(p, model, &self.q, &self.targets, j);
@@ -542,16 +539,7 @@ impl<'a> IkSolver<'a> {
             let s = self.scale[i];
             let pos = self.kin.poses.point_in_ground(mk.body, &mk.location_m);
             self.pos_trial[i] = pos;
-            if s > 0.0 {
-                let e = (pos - self.obs[i]) * s;
-                r[3 * i] = e.x;
-                r[3 * i + 1] = e.y;
-                r[3 * i + 2] = e.z;
-            } else {
-                r[3 * i] = 0.0;
-                r[3 * i + 1] = 0.0;
-                r[3 * i + 2] = 0.0;
-            }
+            r.as_mut_slice()[3 * i..3 * i + 3].copy_from_slice(marker_residual(&pos, &self.obs[i], s).as_slice());
         }
         let mut row = 3 * p.markers.len();
         for j in 0..p.coordinate_goals.len() + p.penalties.len() {
@@ -1123,6 +1111,12 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         sz += p[2] * q[2];
     }
     sx + sy + sz
+}
+
+/// A marker's three residual rows: `s (p − p̂)`, zero for a marker not in
+/// use (`s = 0`, whose observation may be NaN).
+fn marker_residual(pos: &Vector3<f64>, obs: &Vector3<f64>, s: f64) -> Vector3<f64> {
+    if s > 0.0 { (pos - obs) * s } else { Vector3::zeros() }
 }
 
 /// Residual row `j` after the markers' rows at `q`: the coordinate goals
