@@ -270,7 +270,12 @@ fn segments_are_the_same_on_any_thread_count_and_agree_with_one_piece() {
     assert!(worst > 0.0, "the seam frame starts cold");
     assert!(worst <= 1e-5, "largest coordinate difference to one piece {worst:e}");
     let last = seg1.q.last().unwrap().iter().zip(one.q.last().unwrap()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    assert!(last <= 1e-12, "the warm starts carry the answer back onto one piece's: {last:e} at the last frame");
+    // Each run carries its own secant estimate of the Gauss–Newton step's
+    // correction from frame to frame (the segment's starts afresh at the
+    // seam), so the remainders below the tolerance stay different: 1.4e-8
+    // rad at the last frame here, against 8e-7 at the seam and an accuracy
+    // of 1e-5.
+    assert!(last <= 1e-7, "the warm starts keep the answer within the tolerance's remainder of one piece's: {last:e} at the last frame");
     assert!(seg1.reports.iter().all(|r| r.converged));
 }
 

@@ -101,7 +101,9 @@
 
 pub mod error;
 pub mod linalg;
+pub mod normal_equations;
 pub mod problem;
+pub mod secant;
 pub mod solver;
 pub mod trial;
 

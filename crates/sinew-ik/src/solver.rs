@@ -34,12 +34,24 @@
 //! and much the same from one frame to the next. On noisy marker data this
 //! lands far closer than an extrapolation in time, which amplifies the
 //! noise: on the gait2392 walk the first full step shrinks from about 0.08
-//! to 0.001 and a frame takes 4.2 instead of 5.3 kinematics evaluations
-//! (gait10dof18musc: 5.3 instead of 5.7). The convergence test is the same
-//! as from any start. When the markers seen differ from the previous
-//! frame's, the start is the previous solutions extrapolated in time (a
-//! quadratic through the last three good frames). If that fails it
-//! restarts from the previous solution, then from the default pose.
+//! to 0.001 and a frame takes 4.2 instead of 5.3 kinematics evaluations.
+//! The convergence test is the same as from any start. When the markers
+//! seen differ from the previous frame's, the start is the previous
+//! solutions extrapolated in time (a quadratic through the last three good
+//! frames). If that fails it restarts from the previous solution, then
+//! from the default pose.
+//!
+//! Where the residuals are large, Gauss–Newton converges only linearly
+//! (each step about tenfold on the gait10dof18musc walk, 36 mm RMS). In
+//! warm-started frames the chord step and the undamped steps with every
+//! unknown free are then corrected by a secant estimate of the missing
+//! second-order term, learnt over the steps and frames (see
+//! [`crate::secant`]; in place of `ω` for the chord step): a frame there
+//! takes 4.3 instead of 5.3 kinematics evaluations. The test of
+//! convergence stays on the plain Gauss–Newton step.
+//!
+//! The markers' `JᵀJ` and `Jᵀr` are summed up the tree without forming the
+//! Jacobian (see [`crate::normal_equations`]).
 //!
 //! All buffers live in [`IkSolver`] and are sized once for the problem
 //! (Pinocchio's `Data` pattern): the frame loop does not allocate.
@@ -49,10 +61,11 @@ use sinew_model::{Kinematics, Model, Workspace};
 
 use crate::IkError;
 use crate::linalg::{cholesky_in_place, cholesky_solve};
+use crate::normal_equations::{Composite, MarkerRows, NONE, add_markers, marker_jacobian};
 use crate::problem::{CoordRole, IkProblem, Penalty};
+use crate::secant::Secant;
 use sinew_model::BodyIndex;
 
-const NONE: usize = usize::MAX;
 /// Damping below which a step counts as a Gauss–Newton step for the
 /// convergence test.
 const LAMBDA_GN: f64 = 1e-3;
@@ -164,18 +177,12 @@ pub struct IkSolver<'a> {
     /// Whether the last frame left its factored normal matrix in `m` (over
     /// the variables `idx`) for the next frame's chord step.
     chord_ok: bool,
-    /// Markers grouped by body (bodies in order of their first marker):
-    /// group `k` is body `group_body[k]` with markers
-    /// `group_markers[group_start[k]..group_start[k + 1]]`.
-    group_body: Vec<BodyIndex>,
-    group_start: Vec<usize>,
-    group_markers: Vec<usize>,
-    /// Scratch of one group: its observed markers, its variables, their
-    /// Jacobian columns and the markers' residuals.
-    active: Vec<usize>,
-    vars: Vec<usize>,
-    d: Vec<f64>,
-    e: Vec<f64>,
+    /// Scratch of the markers' normal equations.
+    composite: Composite,
+    /// The secant correction of the Gauss–Newton step (see [`crate::secant`])
+    /// and its output.
+    secant: Secant,
+    corrected: Vec<f64>,
     /// This frame's chord step (`x` − previous solution before `omega`),
     /// when it started from one.
     chord_dx: Vec<f64>,
@@ -193,19 +200,6 @@ impl<'a> IkSolver<'a> {
         let nr = problem.n_residuals();
         let nm = problem.markers.len();
         let default_q = model.default_q();
-        let mut group_body: Vec<BodyIndex> = Vec::new();
-        for mk in &problem.markers {
-            if !group_body.contains(&mk.body) {
-                group_body.push(mk.body);
-            }
-        }
-        let mut group_start = vec![0];
-        let mut group_markers = Vec::with_capacity(nm);
-        for &b in &group_body {
-            group_markers.extend((0..nm).filter(|&i| problem.markers[i].body == b));
-            group_start.push(group_markers.len());
-        }
-        let largest = group_start.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
         let mut x = vec![0.0; n];
         problem.restrict(&default_q, &mut x);
         Self {
@@ -249,13 +243,9 @@ impl<'a> IkSolver<'a> {
             nu: vec![Vector3::zeros(); model.point_constraints().len()],
             chord_scale: vec![0.0; nm],
             chord_ok: false,
-            group_body,
-            group_start,
-            group_markers,
-            active: Vec::with_capacity(largest),
-            vars: Vec::with_capacity(n),
-            d: vec![0.0; 3 * n * largest],
-            e: vec![0.0; 3 * largest],
+            composite: Composite::new(model),
+            secant: Secant::new(n),
+            corrected: vec![0.0; n],
             chord_dx: vec![0.0; n],
             chord_used: false,
             omega: 1.0,
@@ -272,6 +262,7 @@ impl<'a> IkSolver<'a> {
         self.n_hist = 0;
         self.chord_ok = false;
         self.omega = 1.0;
+        self.secant.forget();
     }
 
     /// The full coordinate vector of the last solved frame (rad, m).
@@ -318,12 +309,12 @@ impl<'a> IkSolver<'a> {
             self.start()?;
         } else if self.has_prev {
             let predicted = self.chord_start() || self.predict(time_s);
-            let (it, mut ok) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM)?;
+            let (it, mut ok) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM, true)?;
             report.iterations += it;
             if !ok && predicted {
                 // The extrapolated start failed: start from the previous frame.
                 self.x.copy_from_slice(&self.hist[0]);
-                let (it, ok2) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM)?;
+                let (it, ok2) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM, true)?;
                 report.iterations += it;
                 ok = ok2;
             }
@@ -364,6 +355,9 @@ impl<'a> IkSolver<'a> {
         self.chord_ok = !report.no_data && !report.underdetermined && self.problem.n_point_constraints == 0;
         self.chord_scale.copy_from_slice(&self.scale);
         self.learn_omega(!report.flagged());
+        if !report.converged {
+            self.secant.forget();
+        }
         // Remember the solution; only good frames extend the history used
         // for extrapolation.
         self.hist.rotate_right(1);
@@ -405,7 +399,24 @@ impl<'a> IkSolver<'a> {
         self.chord_dx.fill(0.0);
         for (i, &v) in self.idx.iter().enumerate() {
             self.chord_dx[v] = self.rhs[i];
-            self.x[v] = (self.x[v] + self.omega * self.rhs[i]).max(p.lower[v]).min(p.upper[v]);
+        }
+        // Stretched by the last ω, or corrected by the secant estimate
+        // where that is in use (all unknowns free).
+        let n = p.n_vars();
+        let all_free = self.idx.len() == n;
+        let big = self.chord_dx.iter().fold(0.0f64, |b, d| b.max(d.abs()));
+        if !(all_free && self.secant.correct(&self.chord_dx, big, &mut self.corrected)) {
+            for v in 0..n {
+                self.corrected[v] = self.omega * self.chord_dx[v];
+            }
+        }
+        for v in 0..n {
+            let x0 = self.x[v];
+            self.x[v] = (x0 + self.corrected[v]).max(p.lower[v]).min(p.upper[v]);
+            self.corrected[v] = self.x[v] - x0;
+        }
+        if all_free {
+            self.secant.record_step(&self.corrected, &self.chord_dx);
         }
         self.chord_used = true;
         true
@@ -624,80 +635,11 @@ impl<'a> IkSolver<'a> {
         if dense {
             self.jac.fill(0.0);
         }
-        // Markers: a 3-row block per marker, touching the variables of the
-        // joints that support its body, the same variables for every marker
-        // on that body. Per body: the columns `d` of all its observed
-        // markers, then each entry of `JᵀJ` (lower triangle) summed over
-        // those markers before it is added into `A` once, and `Jᵀr`.
-        let ws = &self.kin.poses;
-        let (slot, vars, d, active, e) = (&mut self.slot, &mut self.vars, &mut self.d, &mut self.active, &mut self.e);
-        let (pos, scale, d_var, d_fac, r) = (&self.pos, &self.scale, &self.d_var, &self.d_fac, self.r.as_slice());
-        let nn = a.nrows();
-        for (gr, &body) in self.group_body.iter().enumerate() {
-            active.clear();
-            active.extend(self.group_markers[self.group_start[gr]..self.group_start[gr + 1]].iter().copied().filter(|&i| scale[i] != 0.0));
-            let na = active.len();
-            if na == 0 {
-                continue;
-            }
-            // d[3(c·na + k) + j]: row j of column c (variable vars[c]) of
-            // marker active[k]; a column's rows over the markers are one
-            // contiguous run, so each entry of JᵀJ is one dot product of
-            // two runs.
-            let len = 3 * na;
-            vars.clear();
-            for &ji in model.support(body) {
-                let o_m = ws.o_m[ji];
-                for col in &ws.columns[ji] {
-                    let v = d_var[col.coord];
-                    if v == NONE {
-                        continue;
-                    }
-                    let c = match slot[v] {
-                        NONE => {
-                            let c = vars.len();
-                            slot[v] = c;
-                            vars.push(v);
-                            d[c * len..(c + 1) * len].fill(0.0);
-                            c
-                        }
-                        c => c,
-                    };
-                    let f = d_fac[col.coord];
-                    let dc = &mut d[c * len..(c + 1) * len];
-                    for (k, &i) in active.iter().enumerate() {
-                        let dk = (col.w.cross(&(pos[i] - o_m)) + col.v) * (scale[i] * f);
-                        dc[3 * k] += dk.x;
-                        dc[3 * k + 1] += dk.y;
-                        dc[3 * k + 2] += dk.z;
-                    }
-                }
-            }
-            for (k, &i) in active.iter().enumerate() {
-                e[3 * k..3 * k + 3].copy_from_slice(&r[3 * i..3 * i + 3]);
-            }
-            let e = &e[..len];
-            let am = a.as_mut_slice();
-            for (ca, &va) in vars.iter().enumerate() {
-                let da = &d[ca * len..(ca + 1) * len];
-                g[va] += dot(da, e);
-                if hessian {
-                    for (cb, &vb) in vars.iter().enumerate().skip(ca) {
-                        let sum = dot(da, &d[cb * len..(cb + 1) * len]);
-                        am[if va >= vb { va + vb * nn } else { vb + va * nn }] += sum;
-                    }
-                }
-                if dense {
-                    for (k, &i) in active.iter().enumerate() {
-                        for row in 0..3 {
-                            self.jac[(3 * i + row, va)] = da[3 * k + row];
-                        }
-                    }
-                }
-            }
-            for &v in vars.iter() {
-                slot[v] = NONE;
-            }
+        // Markers: summed up the tree (see [`crate::normal_equations`]).
+        let rows = MarkerRows { markers: &p.markers, pos: &self.pos, scale: &self.scale, r: self.r.as_slice(), d_var: &self.d_var, d_fac: &self.d_fac };
+        add_markers(model, &self.kin.poses, &rows, &mut self.composite, hessian.then_some(&mut *a), g.as_mut_slice());
+        if dense {
+            marker_jacobian(model, &self.kin.poses, &rows, &mut self.jac);
         }
         // Scalar rows: coordinate goals, then penalties; at most two entries.
         let mut row = 3 * p.markers.len();
@@ -820,7 +762,11 @@ impl<'a> IkSolver<'a> {
 
     /// Levenberg–Marquardt from the current `x`. Returns (residual
     /// evaluations, converged). Leaves the best point found in `x`/`q`/`cost`.
-    fn minimise(&mut self, max_iter: usize, root_only: bool, lambda0: f64) -> Result<(usize, bool), IkError> {
+    ///
+    /// With `secant` (warm-started frames), undamped steps with every
+    /// unknown free are corrected by, and teach, the secant estimate (see
+    /// [`crate::secant`]); the convergence test is on the plain step.
+    fn minimise(&mut self, max_iter: usize, root_only: bool, lambda0: f64, secant: bool) -> Result<(usize, bool), IkError> {
         let p = self.problem;
         let n = p.n_vars();
         for v in 0..n {
@@ -838,8 +784,19 @@ impl<'a> IkSolver<'a> {
         let mut nu = 2.0;
         let mut converged = false;
         let mut resets = 0;
+        let secant = secant && !root_only && p.n_point_constraints == 0;
+        let mut plain_next = false;
         while evals <= max_iter {
-            let Some(big) = self.solve_step(lambda) else {
+            let step = self.solve_step(lambda);
+            // Every unknown free and the step undamped: a step of the map the
+            // secant estimate is learning.
+            let gauss_newton = secant && step.is_some() && self.idx.len() == n && lambda <= LAMBDA_GN;
+            if gauss_newton {
+                self.secant.update(&self.step);
+            } else {
+                self.secant.drop_step();
+            }
+            let Some(big) = step else {
                 lambda = (lambda * nu).max(LAMBDA_COLD);
                 nu *= 2.0;
                 if lambda > LAMBDA_MAX {
@@ -851,6 +808,9 @@ impl<'a> IkSolver<'a> {
                 if lambda <= LAMBDA_GN {
                     converged = true;
                     if big > 0.0 {
+                        if gauss_newton && self.secant.correct(&self.step, big, &mut self.corrected) {
+                            self.step.copy_from_slice(&self.corrected);
+                        }
                         // Take the last, short Gauss–Newton step too: one
                         // more kinematics evaluation, and the remaining
                         // error is of the order of its square.
@@ -875,13 +835,27 @@ impl<'a> IkSolver<'a> {
                 }
                 continue;
             }
+            let corrected = gauss_newton && !std::mem::take(&mut plain_next) && self.secant.correct(&self.step, big, &mut self.corrected);
+            let dir = if corrected { &self.corrected } else { &self.step };
             for v in 0..n {
-                self.x_trial[v] = (self.x[v] + self.step[v]).max(p.lower[v]).min(p.upper[v]);
+                self.x_trial[v] = (self.x[v] + dir[v]).max(p.lower[v]).min(p.upper[v]);
             }
             let trial_cost = self.eval_trial()?;
             evals += 1;
             self.kin_at_q = false;
+            if corrected && !(trial_cost < self.cost) {
+                // The estimate is off: forget it and take the plain step.
+                self.secant.forget();
+                plain_next = true;
+                continue;
+            }
             if trial_cost < self.cost || (trial_cost == 0.0 && self.cost == 0.0) {
+                if gauss_newton {
+                    for v in 0..n {
+                        self.corrected[v] = self.x_trial[v] - self.x[v];
+                    }
+                    self.secant.record_step(&self.corrected, &self.step);
+                }
                 // Gain ratio with the projected step actually taken.
                 let mut pred = 0.0;
                 for v in 0..n {
@@ -905,6 +879,7 @@ impl<'a> IkSolver<'a> {
                 }
             }
         }
+        self.secant.drop_step();
         Ok((evals, converged))
     }
 
@@ -956,10 +931,10 @@ impl<'a> IkSolver<'a> {
                 if p.root_vars.is_empty() || p.root_vars.len() == n {
                     continue;
                 }
-                let (it, _) = self.minimise(p.options.max_iterations_cold, true, LAMBDA_COLD)?;
+                let (it, _) = self.minimise(p.options.max_iterations_cold, true, LAMBDA_COLD, false)?;
                 evals += it;
             }
-            let (it, ok) = self.minimise(p.options.max_iterations_cold, false, LAMBDA_COLD)?;
+            let (it, ok) = self.minimise(p.options.max_iterations_cold, false, LAMBDA_COLD, false)?;
             evals += it;
             let better = match best {
                 None => true,
@@ -1000,7 +975,7 @@ impl<'a> IkSolver<'a> {
                 break;
             }
             self.start()?;
-            let (it, _) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM)?;
+            let (it, _) = self.minimise(self.problem.options.max_iterations, false, LAMBDA_WARM, false)?;
             iterations += it;
         }
         Ok(iterations)
@@ -1097,20 +1072,6 @@ impl<'a> IkSolver<'a> {
         report.worst_marker = worst.1;
         report.objective = 2.0 * self.cost;
     }
-}
-
-/// `Σ aᵢbᵢ` of two runs of equal length, in three interleaved sums (the x,
-/// y and z rows of the markers' columns) so that each add does not wait
-/// for the one before.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    debug_assert_eq!(a.len(), b.len());
-    let (mut sx, mut sy, mut sz) = (0.0, 0.0, 0.0);
-    for (p, q) in a.chunks_exact(3).zip(b.chunks_exact(3)) {
-        sx += p[0] * q[0];
-        sy += p[1] * q[1];
-        sz += p[2] * q[2];
-    }
-    sx + sy + sz
 }
 
 /// A marker's three residual rows: `s (p − p̂)`, zero for a marker not in

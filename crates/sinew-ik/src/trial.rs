@@ -17,9 +17,10 @@
 //! minimum, or a seam on a frame without data, fails that check, and the
 //! segment is solved again continuing from the one before, exactly as in
 //! one piece. Where the check passes, the two answers differ by the
-//! convergence tolerance's remainder (on the gait10dof18musc walk ≤ 1e-6
-//! rad at the seam, decaying to 1e-16 within the segment), far below the
-//! differences to OpenSim's own answers.
+//! convergence tolerance's remainder (on the gait10dof18musc walk 8e-7
+//! rad at the seam and about 1e-8 further on, where each run's secant
+//! estimate, learnt over its own frames, leaves its own remainder), far
+//! below the differences to OpenSim's own answers.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
