@@ -31,8 +31,10 @@
 //! makes to the step, `κ = ‖H d − d‖∞ / ‖d‖∞`, is averaged over the
 //! recent steps, and below [`KAPPA_MIN`] (residuals small enough that
 //! Gauss–Newton is nearly Newton, as on the gait2392 walk, κ ≈ 0.02) the
-//! plain step is taken. A corrected step that does not lower the goal is
-//! undone and `H` forgotten; the caller then takes the plain step.
+//! plain step is taken. Nor is a correction that departs from the plain
+//! step by more than the step's own size ([`MAX_CHANGE`]). A corrected
+//! step that does not lower the goal is undone and `H` forgotten; the
+//! caller then takes the plain step.
 
 /// Mean relative correction below which the plain step is taken.
 pub const KAPPA_MIN: f64 = 0.04;
@@ -40,9 +42,10 @@ pub const KAPPA_MIN: f64 = 0.04;
 /// Weight of the newest step in the running mean of `κ`.
 const KAPPA_RATE: f64 = 0.2;
 
-/// A corrected step at most this many times the plain one in any unknown
-/// is taken; a larger one means `H` is off.
-const MAX_STRETCH: f64 = 10.0;
+/// A corrected step is taken only when it departs from the plain step `d`
+/// by at most this much of `‖d‖∞` in every unknown (so it is at most twice
+/// as long, as the chord step's ω is); a larger correction means `H` is off.
+pub const MAX_CHANGE: f64 = 1.0;
 
 /// The inverse secant estimate `H` (column-major `n × n`) and the last step.
 #[derive(Debug, Clone)]
@@ -138,16 +141,11 @@ impl Secant {
             return false;
         }
         mat_vec(&self.h, self.n, d, out);
-        let mut change: f64 = 0.0;
-        let mut biggest: f64 = 0.0;
-        for (o, di) in out.iter().zip(d) {
-            change = change.max((o - di).abs());
-            biggest = biggest.max(o.abs());
-        }
-        if !(biggest <= MAX_STRETCH * d_max) {
+        let change = out.iter().zip(d).fold(0.0f64, |c, (o, di)| c.max((o - di).abs())) / d_max;
+        if !(change <= MAX_CHANGE) {
             return false;
         }
-        self.kappa += KAPPA_RATE * (change / d_max - self.kappa);
+        self.kappa += KAPPA_RATE * (change - self.kappa);
         self.kappa >= KAPPA_MIN
     }
 }
