@@ -113,16 +113,19 @@ pub(crate) fn add_markers(model: &Model, ws: &Workspace, rows: &MarkerRows<'_>, 
         let m = s * s;
         let xr = x.cross(&ri) * s;
         let b = &mut sums[mk.body.get()];
+        // The mass also marks the bodies with markers below them.
         b[0] += m;
-        b[1] += m * x.x;
-        b[2] += m * x.y;
-        b[3] += m * x.z;
-        b[4] += m * (x.y * x.y + x.z * x.z);
-        b[5] += m * (x.x * x.x + x.z * x.z);
-        b[6] += m * (x.x * x.x + x.y * x.y);
-        b[7] -= m * x.x * x.y;
-        b[8] -= m * x.x * x.z;
-        b[9] -= m * x.y * x.z;
+        if a.is_some() {
+            b[1] += m * x.x;
+            b[2] += m * x.y;
+            b[3] += m * x.z;
+            b[4] += m * (x.y * x.y + x.z * x.z);
+            b[5] += m * (x.x * x.x + x.z * x.z);
+            b[6] += m * (x.x * x.x + x.y * x.y);
+            b[7] -= m * x.x * x.y;
+            b[8] -= m * x.x * x.z;
+            b[9] -= m * x.y * x.z;
+        }
         b[10] += xr.x;
         b[11] += xr.y;
         b[12] += xr.z;

@@ -138,8 +138,8 @@ fn check_jacobian(m: &Model, options: IkOptions) {
             }
         }
     }
-    // The normal equations the solver assembles (per body, summed over its
-    // markers) are JᵀJ and Jᵀr of that Jacobian, to rounding.
+    // The normal equations the solver assembles (summed up the tree, never
+    // through the Jacobian) are JᵀJ and Jᵀr of that Jacobian, to rounding.
     let (a, g) = solver.normal_equations();
     let jtj = jac.transpose() * &jac;
     let jtr = jac.transpose() * &r0;
